@@ -1,0 +1,56 @@
+"""Command-line entry point. Each command lives in its own module, which provides
+``configure_parser(parser)`` and ``run_command(args) -> int``; this file only wires them up
+and turns the project's own errors into one line on stderr with a non-zero exit code."""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+import traceback
+
+from .errors import UavformError
+
+# command name -> (module, one-line help)
+COMMANDS = {
+    "run": ("uavform.commands.run", "fly one scenario at one fidelity level"),
+    "compare": ("uavform.commands.compare", "fly one scenario at every fidelity level and write a report"),
+    "trim": ("uavform.trim", "trim the JSBSim airframe at a steady flight condition"),
+    "autopilot-test": ("uavform.autopilot_test", "step responses of the inner-loop autopilots"),
+    "batch": ("uavform.batch", "run a study (many runs) locally or on Dask"),
+    "report": ("uavform.study_report", "write the fidelity-gap report of a finished batch"),
+}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="uavform", description=__doc__.split("\n")[0])
+    parser.add_argument("--debug", action="store_true", help="show the full traceback on errors")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for name, (module_name, help_text) in COMMANDS.items():
+        p = sub.add_parser(name, help=help_text, description=help_text)
+        p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
+                       help="show the full traceback on errors")
+        module = importlib.import_module(module_name)
+        module.configure_parser(p)
+        p.set_defaults(_module=module)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    debug = "--debug" in argv
+    try:
+        args = build_parser().parse_args(argv)
+        return int(args._module.run_command(args) or 0)
+    except UavformError as exc:
+        if debug:
+            traceback.print_exc()
+        print(f"uavform: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("uavform: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())
