@@ -1,0 +1,169 @@
+"""The paper's feedback-linearisation map between inertial accelerations and the point-mass
+controls (g-load n, bank phi, thrust T): inverse map (6)-(7), forward map (4), drag (66) and
+the saturation to the control limits. Vectorised over UAVs; SI units, radians.
+
+Frame: x north (down-range), y east (cross-range), h up. chi is the heading clockwise from
+north, gamma the flight-path angle, both taken from the current inertial velocity (7).
+
+Choices where the paper is silent (each recorded in every run's ``readings``):
+
+* ``bank_branch``: ``"atan"`` (the paper's principal value: |phi| < 90 deg, n takes the sign
+  of the vertical-plane demand, so a push-over gives n < 0) or ``"atan2"`` (n >= 0, the
+  aircraft rolls past 90 deg to pull down). Both realise the same acceleration before
+  saturation; the limits |phi| <= 80 deg make them differ after it.
+* ``drag_airspeed``: the drag in T uses the airspeed V - V_w (``"true"``, the same drag the
+  plant sees) or V (``"still_air"``): the law has no integral action, so a drag the map does
+  not model becomes a steady speed offset.
+* ``saturation``: ``"independent"`` clips n, phi and T each to its own limits (the paper's
+  limits read literally); ``"lift_first"`` keeps the vertical lift n cos(phi) when n
+  saturates and gives up bank instead, so a saturated turn does not also sink.
+* Thrust has the paper's upper bound T_max and a lower bound ``thrust_min_n`` (default 0 N:
+  a propeller does not pull backwards; the paper states none).
+* V -> 0: chi and gamma are undefined. Below ``MIN_SPEED_FOR_ANGLES`` the map uses chi = 0,
+  gamma = 0 (level, north); the plants end a run long before that (stall / non-finite).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+MIN_SPEED_FOR_ANGLES = 1e-3  # m/s
+
+BANK_BRANCHES = ("atan", "atan2")
+DRAG_AIRSPEEDS = ("true", "still_air")
+SATURATIONS = ("independent", "lift_first")
+
+
+@dataclass(frozen=True)
+class AirframeConstants:
+    """Point-mass constants of the paper's Section V (also the JSBSim airframe's, by test)."""
+
+    mass_kg: float = 20.0
+    wing_area_m2: float = 1.37
+    cd0: float = 0.02
+    k_d: float = 0.1
+    k_n: float = 1.0
+    rho_kgm3: float = 1.225
+    g_mps2: float = 9.81
+
+
+@dataclass(frozen=True)
+class ControlLimits:
+    """Section V limits: T <= 125 N, -1.5 <= n <= 2, |phi| <= 80 deg (plus our T >= 0)."""
+
+    thrust_max_n: float = 125.0
+    thrust_min_n: float = 0.0
+    n_g_min: float = -1.5
+    n_g_max: float = 2.0
+    bank_max_rad: float = np.deg2rad(80.0)
+
+
+@dataclass
+class ControlCommand:
+    """(n, phi, T) per UAV, arrays of shape (n_uav,)."""
+
+    n_g: np.ndarray
+    phi_rad: np.ndarray
+    thrust_n: np.ndarray
+
+
+@dataclass
+class SaturatedCommand(ControlCommand):
+    """A command after the limits, with a flag per UAV and control (n_uav, 3): n, phi, T."""
+
+    saturated: np.ndarray
+
+
+def flight_angles(velocity: np.ndarray):
+    """Speed V, heading chi and flight-path angle gamma of inertial velocities (n,3), as (7)."""
+    speed = np.linalg.norm(velocity, axis=-1)
+    moving = speed >= MIN_SPEED_FOR_ANGLES
+    chi = np.where(moving, np.arctan2(velocity[..., 1], velocity[..., 0]), 0.0)
+    sin_gamma = np.divide(velocity[..., 2], speed, out=np.zeros_like(speed), where=moving)
+    gamma = np.arcsin(np.clip(sin_gamma, -1.0, 1.0))
+    return speed, chi, gamma
+
+
+def drag(airspeed, n_g, params: AirframeConstants):
+    """Drag (66), read with g^2 so that the induced term is the polar k_d C_L^2 (a force).
+
+    D = 1/2 rho Va^2 S C_D0 + 2 k_d k_n^2 n^2 m^2 g^2 / (rho Va^2 S).
+    """
+    qs = 0.5 * params.rho_kgm3 * np.square(airspeed) * params.wing_area_m2
+    weight = params.mass_kg * params.g_mps2
+    induced = params.k_d * params.k_n**2 * np.square(n_g * weight)
+    return qs * params.cd0 + np.divide(induced, qs, out=np.full_like(qs, np.inf), where=qs > 0)
+
+
+def inverse_map(accel, velocity, params: AirframeConstants, wind_along=0.0,
+                bank_branch: str = "atan", drag_airspeed: str = "true") -> ControlCommand:
+    """Inverse map (6): accelerations (n,3) at velocities (n,3) -> unsaturated (n, phi, T).
+
+    ``wind_along`` is the wind component along the track V_w (m/s, scalar or per UAV).
+    """
+    accel = np.asarray(accel, dtype=float)
+    speed, chi, gamma = flight_angles(np.asarray(velocity, dtype=float))
+    g = params.g_mps2
+    cc, sc, cg, sg = np.cos(chi), np.sin(chi), np.cos(gamma), np.sin(gamma)
+    ax, ay, ah = accel[..., 0], accel[..., 1], accel[..., 2]
+    along_horizontal = ax * cc + ay * sc
+    lateral = ay * cc - ax * sc                     # = g n sin(phi)
+    vertical_plane = cg * (ah + g) - sg * along_horizontal  # = g n cos(phi)
+    if bank_branch == "atan":
+        sign = np.where(vertical_plane >= 0.0, 1.0, -1.0)
+        phi = np.arctan2(lateral * sign, np.abs(vertical_plane))
+        n_g = sign * np.hypot(lateral, vertical_plane) / g
+    elif bank_branch == "atan2":
+        phi = np.arctan2(lateral, vertical_plane)
+        n_g = np.hypot(lateral, vertical_plane) / g
+    else:
+        raise ValueError(f"bank_branch must be one of {BANK_BRANCHES}, got {bank_branch!r}")
+    if drag_airspeed == "true":
+        airspeed = speed - wind_along
+    elif drag_airspeed == "still_air":
+        airspeed = speed
+    else:
+        raise ValueError(f"drag_airspeed must be one of {DRAG_AIRSPEEDS}, got {drag_airspeed!r}")
+    thrust = (sg * (ah + g) + cg * along_horizontal) * params.mass_kg + drag(airspeed, n_g, params)
+    return ControlCommand(n_g=n_g, phi_rad=phi, thrust_n=thrust)
+
+
+def saturate(cmd: ControlCommand, limits: ControlLimits, rule: str = "independent") -> SaturatedCommand:
+    """Clip a command to the limits; ``rule`` as in the module docstring."""
+    n_g, phi = cmd.n_g, cmd.phi_rad
+    if rule == "lift_first":
+        n_clipped = np.clip(n_g, limits.n_g_min, limits.n_g_max)
+        vertical = n_g * np.cos(phi)
+        # Keep n cos(phi) when n saturates and the vertical demand is reachable; bank gives way.
+        reachable = (n_clipped != n_g) & (np.abs(vertical) <= np.abs(n_clipped)) & (n_clipped != 0)
+        cos_keep = np.divide(vertical, n_clipped, out=np.ones_like(vertical), where=reachable)
+        phi = np.where(reachable, np.sign(phi) * np.arccos(np.clip(cos_keep, -1.0, 1.0)), phi)
+        n_g = n_clipped
+    elif rule != "independent":
+        raise ValueError(f"saturation must be one of {SATURATIONS}, got {rule!r}")
+    n_out = np.clip(n_g, limits.n_g_min, limits.n_g_max)
+    phi_out = np.clip(phi, -limits.bank_max_rad, limits.bank_max_rad)
+    t_out = np.clip(cmd.thrust_n, limits.thrust_min_n, limits.thrust_max_n)
+    saturated = np.stack([n_out != cmd.n_g, phi_out != cmd.phi_rad, t_out != cmd.thrust_n], axis=-1)
+    return SaturatedCommand(n_g=n_out, phi_rad=phi_out, thrust_n=t_out, saturated=saturated)
+
+
+def forward_map(cmd: ControlCommand, velocity, params: AirframeConstants, wind_along=0.0,
+                drag_airspeed: str = "true") -> np.ndarray:
+    """Accelerations (n,3) that (4) gives for a command (n, phi, T) at velocities (n,3).
+
+    a = ((T - D)/m - g sin(gamma)) e_V + g (n cos(phi) - cos(gamma)) e_gamma + g n sin(phi) e_chi
+    """
+    speed, chi, gamma = flight_angles(np.asarray(velocity, dtype=float))
+    g = params.g_mps2
+    cc, sc, cg, sg = np.cos(chi), np.sin(chi), np.cos(gamma), np.sin(gamma)
+    airspeed = speed - wind_along if drag_airspeed == "true" else speed
+    along = (cmd.thrust_n - drag(airspeed, cmd.n_g, params)) / params.mass_kg - g * sg
+    normal = g * (cmd.n_g * np.cos(cmd.phi_rad) - cg)
+    lateral = g * cmd.n_g * np.sin(cmd.phi_rad)
+    e_v = np.stack([cg * cc, cg * sc, sg], axis=-1)
+    e_gamma = np.stack([-sg * cc, -sg * sc, cg], axis=-1)
+    e_chi = np.stack([-sc, cc, np.zeros_like(sc)], axis=-1)
+    return along[..., None] * e_v + normal[..., None] * e_gamma + lateral[..., None] * e_chi
