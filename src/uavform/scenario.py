@@ -1,0 +1,373 @@
+"""Scenario files: schema, loading and validation.
+
+A scenario holds everything one run needs: the UAVs' initial states, the communication
+graph, the formation offsets, the reference, the obstacles, the law's weights and radii,
+the control limits, the point-mass airframe constants, the wind, the time steps and the
+readings (the named interpretations of the paper's ambiguities).
+
+Validation uses pydantic (strict types, unknown keys rejected, no NaN/inf) for the shape
+of the file, then checks that need several fields at once: the graph (connected, undirected,
+ids that exist), offsets per UAV, the paper's weight condition (21), and that nobody starts
+inside a collision region. Every failure is an :class:`~uavform.errors.InputError` naming
+the file, the field and what was expected.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Annotated, Literal
+
+import numpy as np
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from .errors import InputError
+from .inverse_map import AirframeConstants, ControlLimits
+
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
+Vec3 = Annotated[list[Finite], Field(min_length=3, max_length=3)]
+
+
+class Strict(BaseModel):
+    model_config = ConfigDict(strict=True, extra="forbid", allow_inf_nan=False, frozen=True)
+
+
+class UAV(Strict):
+    id: Annotated[int, Field(ge=0)]
+    position_m: Vec3
+    speed_mps: Positive
+    gamma_deg: Annotated[float, Field(ge=-90, le=90, allow_inf_nan=False)] = 0.0
+    chi_deg: Annotated[float, Field(ge=-360, le=360, allow_inf_nan=False)] = 0.0
+
+
+class Graph(Strict):
+    """Undirected communication graph: an edge list of UAV ids, or a Laplacian matrix."""
+
+    edges: list[Annotated[list[int], Field(min_length=2, max_length=2)]] | None = None
+    laplacian: list[list[Finite]] | None = None
+
+
+class Reference(Strict):
+    start_m: Vec3
+    velocity_mps: Vec3
+    access: Annotated[list[int], Field(min_length=1)]
+
+
+class Obstacle(Strict):
+    center_m: Vec3
+    radius_m: Positive
+
+
+class Weights(Strict):
+    w_p: Positive
+    w_v: Positive
+    w_c: Positive
+    w_tp: Positive
+    w_tv: Positive
+
+
+class Radii(Strict):
+    uav_m: Positive  # r
+    detection_m: Positive  # R
+    safe_m: Positive  # r_safe
+
+
+class Limits(Strict):
+    thrust_max_n: Positive = 125.0
+    thrust_min_n: NonNegative = 0.0
+    n_g_min: Finite = -1.5
+    n_g_max: Finite = 2.0
+    bank_max_deg: Annotated[float, Field(gt=0, le=90, allow_inf_nan=False)] = 80.0
+
+    def to_control_limits(self) -> ControlLimits:
+        return ControlLimits(thrust_max_n=self.thrust_max_n, thrust_min_n=self.thrust_min_n,
+                             n_g_min=self.n_g_min, n_g_max=self.n_g_max,
+                             bank_max_rad=math.radians(self.bank_max_deg))
+
+
+class Airframe(Strict):
+    mass_kg: Positive = 20.0
+    wing_area_m2: Positive = 1.37
+    cd0: Positive = 0.02
+    k_d: Positive = 0.1
+    k_n: Positive = 1.0
+    rho_kgm3: Positive = 1.225
+    g_mps2: Positive = 9.81
+
+    def constants(self) -> AirframeConstants:
+        return AirframeConstants(**self.model_dump())
+
+
+class Gust(Strict):
+    """The paper's gust (67): a wind along ``direction_deg`` (the heading the air moves
+    toward, clockwise from north) of speed 0.215 V_m log10(h) + 0.285 V_m (h in metres, the
+    formula as printed), plus a seeded Gaussian turbulence of ``turbulence_sigma_mps`` along
+    the same direction, redrawn every ``turbulence_hold_s``."""
+
+    enabled: bool = True
+    mean_wind_mps: NonNegative = 4.0  # V_m
+    turbulence_sigma_mps: NonNegative = 0.36  # 0.09 V_m
+    turbulence_hold_s: Positive = 0.1
+    direction_deg: Annotated[float, Field(ge=-360, le=360, allow_inf_nan=False)] = 0.0
+
+
+class Turbulence(Strict):
+    """JSBSim Dryden turbulence (MIL-F-8785C) for the 6-DOF level only, seeded per UAV."""
+
+    w20_kt: NonNegative = 0.0  # wind speed at 20 ft AGL; 0 switches it off
+
+
+class Readings(Strict):
+    """Named interpretations of the paper's ambiguities (EQUATIONS.md, 'Ambiguities')."""
+
+    tangent_side: Literal["literal", "mirrored"] = "literal"
+    tangent_reference: Literal["x_axis", "heading"] = "x_axis"
+    avoidance_distance: Literal["3d", "horizontal"] = "3d"
+    avoid_uavs: Literal["all_in_range", "neighbours"] = "all_in_range"
+    objects_behind: Literal["act", "ignore"] = "act"
+    bank_branch: Literal["atan", "atan2"] = "atan"
+    drag_airspeed: Literal["true", "still_air"] = "true"
+    saturation: Literal["independent", "lift_first"] = "independent"
+
+
+class Timing(Strict):
+    duration_s: Positive
+    guidance_rate_hz: Positive = 20.0
+    integration_step_s: Positive = 0.01  # RK4 step of the idealized plants
+    jsbsim_rate_hz: Positive = 120.0
+
+
+class Scenario(Strict):
+    name: Annotated[str, Field(min_length=1)]
+    description: str = ""
+    seed: Annotated[int, Field(ge=0)] = 0
+    timing: Timing
+    uavs: Annotated[list[UAV], Field(min_length=1)]
+    graph: Graph
+    formation_offsets_m: list[Vec3]
+    reference: Reference
+    obstacles: list[Obstacle] = []
+    weights: Weights
+    radii: Radii
+    limits: Limits = Limits()
+    airframe: Airframe = Airframe()
+    gust: Gust = Gust()
+    turbulence: Turbulence = Turbulence()
+    readings: Readings = Readings()
+
+    # --- arrays for the numerical code, in UAV order -------------------------------------
+    @property
+    def n_uav(self) -> int:
+        return len(self.uavs)
+
+    def uav_index(self) -> dict[int, int]:
+        return {u.id: i for i, u in enumerate(self.uavs)}
+
+    def laplacian(self) -> np.ndarray:
+        if self.graph.laplacian is not None:
+            return np.array(self.graph.laplacian, dtype=float)
+        index = self.uav_index()
+        lap = np.zeros((self.n_uav, self.n_uav))
+        for a, b in self.graph.edges or []:
+            i, j = index[a], index[b]
+            lap[i, j] = lap[j, i] = -1.0
+        np.fill_diagonal(lap, -lap.sum(axis=1))
+        return lap
+
+    def initial_positions(self) -> np.ndarray:
+        return np.array([u.position_m for u in self.uavs], dtype=float)
+
+    def initial_velocities(self) -> np.ndarray:
+        speed = np.array([u.speed_mps for u in self.uavs])
+        gamma = np.radians([u.gamma_deg for u in self.uavs])
+        chi = np.radians([u.chi_deg for u in self.uavs])
+        return speed[:, None] * np.stack(
+            [np.cos(gamma) * np.cos(chi), np.cos(gamma) * np.sin(chi), np.sin(gamma)], axis=1)
+
+    def offsets(self) -> np.ndarray:
+        return np.array(self.formation_offsets_m, dtype=float)
+
+    def reference_mask(self) -> np.ndarray:
+        index = self.uav_index()
+        mask = np.zeros(self.n_uav, dtype=bool)
+        mask[[index[a] for a in self.reference.access]] = True
+        return mask
+
+    def obstacle_centers(self) -> np.ndarray:
+        return np.array([o.center_m for o in self.obstacles], dtype=float).reshape(-1, 3)
+
+    def obstacle_radii(self) -> np.ndarray:
+        return np.array([o.radius_m for o in self.obstacles], dtype=float)
+
+    def to_dict(self) -> dict:
+        return self.model_dump(mode="python")
+
+    def with_changes(self, source: str = "<modified scenario>", **changes) -> "Scenario":
+        """A re-validated copy with top-level sections replaced (dicts are merged)."""
+        data = self.to_dict()
+        for key, value in changes.items():
+            if isinstance(value, dict) and isinstance(data.get(key), dict):
+                data[key] = {**data[key], **value}
+            else:
+                data[key] = value
+        return scenario_from_dict(data, source)
+
+
+def _field_path(loc) -> str:
+    path = ""
+    for part in loc:
+        if isinstance(part, int):
+            path += f"[{part}]"
+        else:
+            path += f".{part}" if path else str(part)
+    return path or "<top level>"
+
+
+def _first_error(exc: ValidationError, source) -> InputError:
+    err = exc.errors()[0]
+    loc = [p for p in err["loc"] if not (isinstance(p, str) and p.startswith("function-"))]
+    got = err.get("input")
+    got_text = "" if err["type"] == "missing" else f" (got {got!r})"
+    if len(got_text) > 80:
+        got_text = got_text[:77] + "...)"
+    return InputError(source, _field_path(loc), f"{err['msg']}{got_text}")
+
+
+def _is_connected(lap: np.ndarray) -> bool:
+    n = len(lap)
+    seen, frontier = {0}, [0]
+    while frontier:
+        i = frontier.pop()
+        for j in np.flatnonzero(lap[i] != 0):
+            if j not in seen:
+                seen.add(int(j))
+                frontier.append(int(j))
+    return len(seen) == n
+
+
+def _check_graph(sc: Scenario, source) -> np.ndarray:
+    ids = sc.uav_index()
+    g = sc.graph
+    if (g.edges is None) == (g.laplacian is None):
+        raise InputError(source, "graph", "exactly one of 'edges' or 'laplacian'")
+    if g.edges is not None:
+        seen = set()
+        for k, (a, b) in enumerate(g.edges):
+            for end in (a, b):
+                if end not in ids:
+                    raise InputError(source, f"graph.edges[{k}]",
+                                     f"UAV ids from {sorted(ids)} (got {end})")
+            if a == b:
+                raise InputError(source, f"graph.edges[{k}]", f"two different UAVs (got a self-loop on {a})")
+            pair = frozenset((a, b))
+            if pair in seen:
+                raise InputError(source, f"graph.edges[{k}]", f"each edge once (got {a}-{b} again)")
+            seen.add(pair)
+    else:
+        lap = np.array(g.laplacian, dtype=float) if all(
+            len(row) == sc.n_uav for row in g.laplacian) else None
+        if lap is None or lap.shape != (sc.n_uav, sc.n_uav):
+            raise InputError(source, "graph.laplacian", f"a {sc.n_uav}x{sc.n_uav} matrix (one row per UAV)")
+        if not np.allclose(lap, lap.T):
+            raise InputError(source, "graph.laplacian", "a symmetric matrix (the graph must be undirected)")
+        off = lap - np.diag(np.diag(lap))
+        if np.any(off > 0) or not np.allclose(lap.sum(axis=1), 0.0):
+            raise InputError(source, "graph.laplacian",
+                             "a Laplacian: off-diagonal entries <= 0 and rows summing to 0")
+    lap = sc.laplacian()
+    if sc.n_uav > 1 and not _is_connected(lap):
+        raise InputError(source, "graph", "a connected graph (some UAVs cannot reach the others)")
+    return lap
+
+
+def _check(sc: Scenario, source) -> None:
+    ids = [u.id for u in sc.uavs]
+    if len(set(ids)) != len(ids):
+        dup = next(i for i in ids if ids.count(i) > 1)
+        raise InputError(source, "uavs", f"unique UAV ids (got {dup} twice)")
+    lap = _check_graph(sc, source)
+    if len(sc.formation_offsets_m) != sc.n_uav:
+        raise InputError(source, "formation_offsets_m",
+                         f"one offset per UAV: {sc.n_uav} (got {len(sc.formation_offsets_m)})")
+    for k, a in enumerate(sc.reference.access):
+        if a not in sc.uav_index():
+            raise InputError(source, f"reference.access[{k}]", f"a UAV id from {sorted(ids)} (got {a})")
+    lim = sc.limits
+    if lim.n_g_min >= lim.n_g_max:
+        raise InputError(source, "limits.n_g_min", f"less than limits.n_g_max = {lim.n_g_max} (got {lim.n_g_min})")
+    if lim.thrust_min_n >= lim.thrust_max_n:
+        raise InputError(source, "limits.thrust_min_n",
+                         f"less than limits.thrust_max_n = {lim.thrust_max_n} (got {lim.thrust_min_n})")
+    w = sc.weights
+    eig = np.linalg.eigvalsh(lap)
+    for e in eig[eig > 1e-9]:
+        if w.w_v**2 * e**2 - 2 * w.w_p * w.w_c * e <= 0:
+            raise InputError(source, "weights",
+                             f"condition (21) w_v^2 e^2 - 2 w_p w_c e > 0 for every nonzero Laplacian "
+                             f"eigenvalue e (fails at e = {e:.4g}: need w_v^2 > {2 * w.w_p * w.w_c / e:.4g})")
+    t = sc.timing
+    if t.integration_step_s > 1.0 / t.guidance_rate_hz + 1e-12:
+        raise InputError(source, "timing.integration_step_s",
+                         f"at most one guidance period 1/guidance_rate_hz = {1 / t.guidance_rate_hz:.4g} s")
+    if t.duration_s * t.guidance_rate_hz > 5e6:
+        raise InputError(source, "timing", "at most 5e6 guidance ticks (duration_s x guidance_rate_hz)")
+    if sc.radii.detection_m <= sc.radii.uav_m:
+        raise InputError(source, "radii.detection_m",
+                         f"greater than radii.uav_m = {sc.radii.uav_m} (got {sc.radii.detection_m})")
+    r = sc.radii.uav_m
+    pos = sc.initial_positions()
+    for k, p in enumerate(pos):
+        if p[2] <= 0:
+            raise InputError(source, f"uavs[{k}].position_m", f"an altitude above the ground h > 0 (got {p[2]})")
+    for i in range(sc.n_uav):
+        for j in range(i + 1, sc.n_uav):
+            d = float(np.linalg.norm(pos[i] - pos[j]))
+            if d <= 2 * r:
+                raise InputError(source, f"uavs[{j}].position_m",
+                                 f"a start outside UAV {ids[i]}'s collision region (distance {d:.3g} m <= 2r = {2 * r} m)")
+    centers, radii = sc.obstacle_centers(), sc.obstacle_radii()
+    for k in range(len(centers)):
+        for i in range(sc.n_uav):
+            d = float(np.linalg.norm(pos[i] - centers[k]))
+            if d <= r + radii[k]:
+                raise InputError(source, f"obstacles[{k}]",
+                                 f"no UAV inside its collision region at the start (UAV {ids[i]} at {d:.3g} m <= r + r_k = {r + radii[k]} m)")
+        for m in range(k + 1, len(centers)):
+            d = float(np.linalg.norm(centers[k] - centers[m]))
+            if d <= radii[k] + radii[m]:
+                raise InputError(source, f"obstacles[{m}]", f"an obstacle not overlapping obstacles[{k}] (centres {d:.3g} m apart)")
+
+
+def scenario_from_dict(data, source="<scenario>") -> Scenario:
+    if not isinstance(data, dict):
+        raise InputError(source, "<top level>", f"a mapping of scenario sections (got {type(data).__name__})")
+    try:
+        sc = Scenario.model_validate(data)
+    except ValidationError as exc:
+        raise _first_error(exc, source) from None
+    _check(sc, source)
+    return sc
+
+
+def load_yaml(path) -> object:
+    """Read a YAML file, turning I/O and syntax errors into InputError."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise InputError(path, "<file>", "an existing file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(path, "<file>", f"a readable UTF-8 text file ({exc.__class__.__name__})") from None
+    try:
+        return yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        raise InputError(path, "<file>", f"valid YAML{where}: {getattr(exc, 'problem', None) or exc}") from None
+
+
+def load_scenario(path) -> Scenario:
+    return scenario_from_dict(load_yaml(path), Path(path))
