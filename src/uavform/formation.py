@@ -1,0 +1,162 @@
+"""The optimal formation law (43) of Wang & Xin (2013), vectorised over UAVs.
+
+    U = -(w_p/w_c) (L x I3)(p - sigma) - (w_v/w_c) (L x I3) v - 1/(2 w_c^2) dg/dv,
+    g = g_tr + g_a.
+
+Tracking (37)-(38), for the UAVs with access to the reference p_ref(t) = p0 + v_ref t:
+    dg_tr/dv_i = 2 w_tp w_tv (p_i - p_ref) + 2 w_tv^2 (v_i - v_ref)
+(p_i - p_ref, not p_i - sigma_i - p_ref: the paper's reference starts at UAV 1's slot.)
+
+Avoidance (39)-(42), for UAV i and each object k (every obstacle, every other UAV):
+    reaction region r + rk < d <= R + rk:
+        g_ik = ((R + rk)^2 - d^2)^2 / (d^2 - (r + rk)^2)^2 * |v_i^xy - v_ak|^2,
+        v_ak = e e^T v_i^xy, e the horizontal unit tangent from the UAV to the safety circle
+        of radius rk + r_safe around the object,
+        dg_ik/dv_i^xy = 2 coef (v_i^xy - v_ak),  dg_ik/dv_h = 0.
+    safety region d > R + rk: 0.  Collision region d <= r + rk: the law is undefined; the
+    simulation ends a run that enters it, so the coefficient is only evaluated outside it.
+
+Interpretations (each a field of ``Readings``, recorded in every run's output):
+
+* ``tangent_side``: the paper gives the tangent angle as angle(LOS, x) -/+ asin((r_safe + rk)/d)
+  for the two sides of the x line through the UAV. ``"literal"`` reads both cases with (41)-(42)
+  as printed, which selects the same rotational sense for both: the tangent is always at
+  LOS - delta, so a UAV flying along +x always deflects toward -y. ``"mirrored"`` deflects
+  away from the object's side: LOS - delta for an object on the +y side, LOS + delta on the
+  -y side (ties go to the literal choice).
+* ``tangent_reference``: which side an object is on, measured from the x axis (the paper)
+  or from the UAV's own horizontal heading (the generalisation for formations not flying
+  along x). Only ``mirrored`` depends on it.
+* ``avoidance_distance``: d is the 3-D centre distance (the regions are sets in R^3) or the
+  horizontal one (Fig. 4 is planar). The tangent construction itself is planar and always
+  uses the horizontal distance; when the UAV is inside the safety circle (d_xy <= rk + r_safe)
+  the tangent half-angle is taken as 90 deg (tangent perpendicular to the line of sight).
+* ``avoid_uavs``: every other UAV within detection range acts (sensing) or only graph
+  neighbours (communication); obstacles always act when within range.
+* ``objects_behind``: the printed law has no ahead/behind test (``"act"``); ``"ignore"`` drops
+  objects whose horizontal line of sight is more than 90 deg off the UAV's horizontal velocity.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .scenario import Scenario
+
+
+@dataclass
+class LawOutput:
+    """One evaluation of the law for all UAVs."""
+
+    accel: np.ndarray  # (n, 3) commanded acceleration U
+    avoidance_accel: np.ndarray  # (n, 3) the avoidance part of U
+    in_detection: np.ndarray  # (n, n + n_obs) bool: object k inside UAV i's detection region
+    distance: np.ndarray  # (n, n + n_obs) centre distances used by the law (inf on the diagonal)
+
+
+class FormationLaw:
+    """Law (43) for one scenario; columns of the object arrays are the UAVs, then obstacles."""
+
+    def __init__(self, scenario: Scenario):
+        sc = scenario
+        self.n = sc.n_uav
+        self.laplacian = sc.laplacian()
+        self.offsets = sc.offsets()
+        w = sc.weights
+        self.k_p = w.w_p / w.w_c
+        self.k_v = w.w_v / w.w_c
+        self.k_g = 1.0 / (2.0 * w.w_c**2)
+        self.w_tp, self.w_tv = w.w_tp, w.w_tv
+        self.reference_mask = sc.reference_mask()
+        self.ref_start = np.array(sc.reference.start_m, dtype=float)
+        self.ref_velocity = np.array(sc.reference.velocity_mps, dtype=float)
+        self.obstacle_centers = sc.obstacle_centers()
+        r, big_r, r_safe = sc.radii.uav_m, sc.radii.detection_m, sc.radii.safe_m
+        rbar = np.concatenate([np.full(self.n, r), sc.obstacle_radii()])
+        self.collision_radius = r + rbar  # (m,)
+        self.detection_radius = big_r + rbar
+        self.safe_radius = r_safe + rbar
+        self.readings = sc.readings
+        m = len(rbar)
+        acts = np.ones((self.n, m), dtype=bool)
+        acts[:, : self.n] = ~np.eye(self.n, dtype=bool)
+        if sc.readings.avoid_uavs == "neighbours":
+            acts[:, : self.n] &= self.laplacian < 0
+        self.acts = acts
+
+    def reference(self, t: float):
+        return self.ref_start + self.ref_velocity * t, self.ref_velocity
+
+    def object_centers(self, p: np.ndarray) -> np.ndarray:
+        return np.concatenate([p, self.obstacle_centers], axis=0)
+
+    # --- the two penalties and their velocity gradients ---------------------------------
+    def tracking_gradient(self, p, v, t):
+        """dg_tr/dv (38) per UAV (zero for UAVs without reference access)."""
+        p_ref, v_ref = self.reference(t)
+        grad = 2 * self.w_tp * self.w_tv * (p - p_ref) + 2 * self.w_tv**2 * (v - v_ref)
+        return grad * self.reference_mask[:, None]
+
+    def tracking_penalty(self, p, v, t):
+        p_ref, v_ref = self.reference(t)
+        e = self.w_tp * (p - p_ref) + self.w_tv * (v - v_ref)  # the quadratic form is a square
+        return np.sum(e * e, axis=1) * self.reference_mask
+
+    def _geometry(self, p, v):
+        rel = self.object_centers(p)[None, :, :] - p[:, None, :]  # line of sight, UAV -> object
+        d_xy = np.hypot(rel[..., 0], rel[..., 1])
+        if self.readings.avoidance_distance == "3d":
+            d = np.linalg.norm(rel, axis=-1)
+        else:
+            d = d_xy
+        d = np.where(self.acts, d, np.inf)
+        in_detection = d <= self.detection_radius
+        active = in_detection & (d > self.collision_radius)
+        if self.readings.objects_behind == "ignore":
+            ahead = rel[..., 0] * v[:, None, 0] + rel[..., 1] * v[:, None, 1] > 0
+            active &= ahead
+        return rel, d, d_xy, in_detection, active
+
+    def _tangents(self, rel, d_xy, v):
+        los = np.arctan2(rel[..., 1], rel[..., 0])
+        ratio = np.divide(self.safe_radius, d_xy, out=np.ones_like(d_xy), where=d_xy > 0)
+        delta = np.arcsin(np.minimum(ratio, 1.0))
+        if self.readings.tangent_side == "literal":
+            angle = los - delta
+        else:
+            if self.readings.tangent_reference == "x_axis":
+                side = rel[..., 1]
+            else:  # the object's side of the UAV's own horizontal heading
+                side = v[:, None, 0] * rel[..., 1] - v[:, None, 1] * rel[..., 0]
+            angle = los - np.where(side >= 0, 1.0, -1.0) * delta
+        return np.cos(angle), np.sin(angle)
+
+    def _coefficient(self, d, active):
+        d2 = np.square(np.where(active, d, 0.0))
+        num = np.square(self.detection_radius**2 - d2)
+        den = np.square(d2 - self.collision_radius**2)
+        return np.divide(num, den, out=np.zeros_like(d2), where=active)
+
+    def avoidance_terms(self, p, v):
+        """Penalty g_a per UAV (n,), its velocity gradient (n,3), detection mask, distances."""
+        rel, d, d_xy, in_detection, active = self._geometry(p, v)
+        coef = self._coefficient(d, active)
+        ex, ey = self._tangents(rel, d_xy, v)
+        vx, vy = v[:, None, 0], v[:, None, 1]
+        along = ex * vx + ey * vy
+        perp_x, perp_y = vx - along * ex, vy - along * ey  # v_xy - v_ak
+        penalty = np.sum(coef * (perp_x**2 + perp_y**2), axis=1)
+        grad = np.zeros_like(v)
+        grad[:, 0] = 2 * np.sum(coef * perp_x, axis=1)
+        grad[:, 1] = 2 * np.sum(coef * perp_y, axis=1)
+        return penalty, grad, in_detection, d
+
+    def __call__(self, p: np.ndarray, v: np.ndarray, t: float) -> LawOutput:
+        lap = self.laplacian
+        _, grad_a, in_detection, d = self.avoidance_terms(p, v)
+        avoidance = -self.k_g * grad_a
+        accel = (-self.k_p * (lap @ (p - self.offsets)) - self.k_v * (lap @ v)
+                 - self.k_g * self.tracking_gradient(p, v, t) + avoidance)
+        return LawOutput(accel=accel, avoidance_accel=avoidance, in_detection=in_detection, distance=d)

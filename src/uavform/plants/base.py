@@ -1,0 +1,60 @@
+"""The one small interface between the simulation loop and a fidelity level.
+
+Each guidance tick the loop reads ``state()``, computes the law and the inverse map, and
+calls ``advance(command, t, dt)``; the plant integrates over the tick at its own rate with
+the command held (zero-order hold) and returns a :class:`Fault` if the run must end.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Protocol
+
+import numpy as np
+
+
+@dataclass
+class Command:
+    """What guidance hands a plant for one tick (arrays over UAVs)."""
+
+    accel: np.ndarray  # (n,3) law output U: the double integrator flies this directly
+    n_g: np.ndarray  # (n,) saturated g-load
+    phi_rad: np.ndarray  # (n,) saturated bank
+    thrust_n: np.ndarray  # (n,) saturated thrust
+
+
+@dataclass
+class PlantState:
+    p: np.ndarray  # (n,3) position [north, east, up] in the common local frame, m
+    v: np.ndarray  # (n,3) inertial velocity, m/s
+    extras: dict[str, np.ndarray] = field(default_factory=dict)  # per-UAV values to log
+
+
+@dataclass
+class Fault:
+    status: str  # e.g. "ground_contact", "non_finite", "stall", "loss_of_control"
+    reason: str
+    time_s: float
+    uav: int | None = None  # index of the UAV that tripped it
+
+
+class Plant(Protocol):
+    level: str
+    extra_names: tuple[str, ...]  # keys of PlantState.extras, fixed for the run
+
+    def state(self) -> PlantState: ...
+
+    def advance(self, command: Command, t: float, dt: float) -> Fault | None: ...
+
+
+def kinematic_fault(p: np.ndarray, v: np.ndarray, t: float, uav_ids) -> Fault | None:
+    """Faults every level shares: a non-finite state, or a UAV at or below the ground h = 0."""
+    finite = np.isfinite(p).all(axis=1) & np.isfinite(v).all(axis=1)
+    if not finite.all():
+        i = int(np.flatnonzero(~finite)[0])
+        return Fault("non_finite", f"UAV {uav_ids[i]} has a non-finite position or velocity", t, i)
+    below = p[:, 2] <= 0.0
+    if below.any():
+        i = int(np.flatnonzero(below)[0])
+        return Fault("ground_contact", f"UAV {uav_ids[i]} reached the ground (h = {p[i, 2]:.2f} m)", t, i)
+    return None
