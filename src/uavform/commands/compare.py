@@ -1,0 +1,46 @@
+"""``uavform compare SCENARIO``: the same scenario and seed at every fidelity level.
+
+Writes DIR/<level>/ (one run folder per level, as ``uavform run`` writes it) and, beside
+them, the comparison: overlays of the paper's figures, ``comparison.csv`` and ``report.md``.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from ..plants import LEVELS
+
+
+def configure_parser(p: argparse.ArgumentParser) -> None:
+    p.add_argument("scenario", type=Path, help="scenario YAML file")
+    p.add_argument("--levels", nargs="+", choices=LEVELS, default=list(LEVELS),
+                   help="fidelity levels to fly (default: all three)")
+    p.add_argument("--seed", type=int, default=None, help="random seed (default: the scenario's)")
+    p.add_argument("--out", type=Path, default=None, help="output folder (default runs/NAME-compare)")
+    p.add_argument("--force", action="store_true", help="replace an existing output folder")
+    p.add_argument("--no-plots", action="store_true", help="skip the per-run figures (the report keeps its own)")
+
+
+def run_command(args) -> int:
+    from ..atomic import staged_folder
+    from ..report import write_comparison
+    from ..runio import write_run_files
+    from ..scenario import load_scenario
+    from ..simulation import simulate
+
+    sc = load_scenario(args.scenario)
+    seed = sc.seed if args.seed is None else args.seed
+    out = args.out or Path("runs") / f"{sc.name}-compare"
+    runs = {}
+    with staged_folder(out, args.force) as staging:
+        for level in args.levels:
+            result = simulate(sc, level, seed)
+            (staging / level).mkdir()
+            metrics = write_run_files(result, staging / level, plots=not args.no_plots)
+            runs[level] = (result.history, metrics)
+            reason = f" ({metrics['status_reason']})" if metrics["status_reason"] else ""
+            print(f"{sc.name} / {level}: {metrics['status']}{reason}; wall {metrics['wall_time_s']:.2f} s")
+        write_comparison(sc, runs, staging)
+    print(f"report: {out / 'report.md'}")
+    return 0
