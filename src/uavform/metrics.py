@@ -75,7 +75,9 @@ def compute_metrics(result: RunResult) -> dict:
         out["obstacle_distances_m"] = []
         out["min_obstacle_distance_m"] = None
     collision_radius = np.concatenate([np.full(n, 2 * sc.radii.uav_m), sc.radii.uav_m + sc.obstacle_radii()])
-    out["collision"] = bool(result.status == "collision" or np.any(dist <= collision_radius[None, None, :]))
+    others = dist.copy()
+    others[:, np.arange(n), np.arange(n)] = np.inf  # a UAV is not its own collision object
+    out["collision"] = bool(result.status == "collision" or np.any(others <= collision_radius[None, None, :]))
 
     pos_err, vel_spread = formation_errors(hist, sc.offsets())
     out["formation_error_final_m"] = float(pos_err[-1])
