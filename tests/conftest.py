@@ -1,0 +1,29 @@
+"""Shared helpers: the paper's scenario files as raw dicts and a writer for mutated copies."""
+
+from __future__ import annotations
+
+import copy
+from pathlib import Path
+
+import pytest
+import yaml
+
+SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
+PAPER_FILES = {"paper_a": SCENARIOS / "paper_a.yaml", "paper_b": SCENARIOS / "paper_b.yaml"}
+_RAW = {name: yaml.safe_load(path.read_text()) for name, path in PAPER_FILES.items()}
+
+
+def paper_dict(name: str = "paper_a") -> dict:
+    """A fresh, mutable copy of a paper scenario as plain YAML data."""
+    return copy.deepcopy(_RAW[name])
+
+
+def write_yaml(path: Path, data) -> Path:
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+@pytest.fixture(scope="session")
+def paper_a():
+    from uavform.scenario import load_scenario
+    return load_scenario(PAPER_FILES["paper_a"])
