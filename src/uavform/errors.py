@@ -20,6 +20,10 @@ class InputError(UavformError):
 class AircraftLoadError(UavformError):
     """JSBSim could not load the aircraft (missing or malformed XML)."""
 
+    status = "load_failure"  # the run status when this ends a run
+
 
 class TrimError(UavformError):
     """JSBSim could not trim the requested steady state; the message carries JSBSim's reason."""
+
+    status = "trim_failure"
