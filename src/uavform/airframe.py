@@ -247,7 +247,7 @@ class Airframe:
             beta_deg=self.get("aero/beta-deg"),
             theta_deg=self.get("attitude/theta-deg"),
             phi_deg=self.get("attitude/phi-deg"),
-            psi_deg=self.get("attitude/psi-deg"),
+            psi_deg=(self.get("attitude/psi-deg") + 180.0) % 360.0 - 180.0,
             turn_rate_dps=math.degrees(self.get("velocities/psidot-rad_sec")),
             elevator_deg=math.degrees(self.get("fcs/elevator-pos-rad")),
             aileron_deg=math.degrees(self.get("fcs/left-aileron-pos-rad")),

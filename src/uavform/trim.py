@@ -1,0 +1,66 @@
+"""``uavform trim``: trim the JSBSim airframe at a steady state and set the result beside the
+inverse map's (6) prediction for the same state.
+
+The map is fed the steady state's inertial acceleration: zero in straight flight, the
+centripetal ``chi_dot x V`` in a turn, with chi_dot the trimmed turn rate. Its constants are
+the paper's, except rho and g, which are taken from JSBSim at the trimmed altitude so that
+both describe the same air.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+
+import numpy as np
+
+from .airframe import TrimResult, trim_condition
+from .inverse_map import AirframeConstants, ControlCommand, inverse_map
+
+
+def steady_acceleration(result: TrimResult) -> tuple[np.ndarray, np.ndarray]:
+    """Velocity and inertial acceleration of a trimmed state in the paper frame
+    [x north, y east, h up], shapes (1, 3)."""
+    vn, ve, vd = result.velocity_ned_mps
+    velocity = np.array([[vn, ve, -vd]])
+    chi_dot = np.radians(result.turn_rate_dps)
+    accel = np.array([[-chi_dot * ve, chi_dot * vn, 0.0]])
+    return velocity, accel
+
+
+def map_prediction(result: TrimResult, params: AirframeConstants | None = None) -> ControlCommand:
+    """The inverse map's (n, phi, T) for the trimmed state (arrays of length 1)."""
+    base = params if params is not None else AirframeConstants()
+    params = dataclasses.replace(base, rho_kgm3=result.rho_kgm3, g_mps2=result.g_mps2)
+    velocity, accel = steady_acceleration(result)
+    return inverse_map(accel, velocity, params)
+
+
+def configure_parser(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--speed", type=float, required=True, help="true airspeed, m/s")
+    parser.add_argument("--gamma", type=float, default=0.0, help="flight-path angle, deg (+ climb)")
+    parser.add_argument("--bank", type=float, default=0.0,
+                        help="Euler bank angle of a steady coordinated turn, deg (+ right)")
+    parser.add_argument("--altitude", type=float, default=80.0, help="altitude above sea level, m")
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+
+
+def run_command(args: argparse.Namespace) -> int:
+    result = trim_condition(args.speed, gamma_deg=args.gamma, bank_deg=args.bank,
+                            altitude_m=args.altitude)
+    cmd = map_prediction(result)
+    record = dataclasses.asdict(result)
+    record.update(map_phi_deg=float(np.degrees(cmd.phi_rad[0])),
+                  map_load_factor=float(cmd.n_g[0]), map_thrust_n=float(cmd.thrust_n[0]))
+    if args.json:
+        print(json.dumps(record))
+        return 0
+    width = max(len(k) for k in record)
+    for key, value in record.items():
+        if isinstance(value, (tuple, list)):
+            value = "[" + ", ".join(f"{v:.4g}" for v in value) + "]"
+        elif isinstance(value, float):
+            value = f"{value:.6g}"
+        print(f"{key:<{width}}  {value}")
+    return 0
