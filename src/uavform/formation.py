@@ -53,7 +53,8 @@ class LawOutput:
     accel: np.ndarray  # (n, 3) commanded acceleration U
     avoidance_accel: np.ndarray  # (n, 3) the avoidance part of U
     in_detection: np.ndarray  # (n, n + n_obs) bool: object k inside UAV i's detection region
-    distance: np.ndarray  # (n, n + n_obs) centre distances used by the law (inf on the diagonal)
+    distance: np.ndarray  # (n, n + n_obs) centre distances used by the law (inf where none acts)
+    centre_distance: np.ndarray  # (n, n + n_obs) 3-D centre distances, every pair (0 on the diagonal)
 
 
 class FormationLaw:
@@ -107,17 +108,14 @@ class FormationLaw:
     def _geometry(self, p, v):
         rel = self.object_centers(p)[None, :, :] - p[:, None, :]  # line of sight, UAV -> object
         d_xy = np.hypot(rel[..., 0], rel[..., 1])
-        if self.readings.avoidance_distance == "3d":
-            d = np.linalg.norm(rel, axis=-1)
-        else:
-            d = d_xy
-        d = np.where(self.acts, d, np.inf)
+        d3 = np.hypot(d_xy, rel[..., 2])
+        d = np.where(self.acts, d3 if self.readings.avoidance_distance == "3d" else d_xy, np.inf)
         in_detection = d <= self.detection_radius
         active = in_detection & (d > self.collision_radius)
         if self.readings.objects_behind == "ignore":
             ahead = rel[..., 0] * v[:, None, 0] + rel[..., 1] * v[:, None, 1] > 0
             active &= ahead
-        return rel, d, d_xy, in_detection, active
+        return rel, d, d_xy, d3, in_detection, active
 
     def _tangents(self, rel, d_xy, v):
         los = np.arctan2(rel[..., 1], rel[..., 0])
@@ -141,7 +139,11 @@ class FormationLaw:
 
     def avoidance_terms(self, p, v):
         """Penalty g_a per UAV (n,), its velocity gradient (n,3), detection mask, distances."""
-        rel, d, d_xy, in_detection, active = self._geometry(p, v)
+        penalty, grad, in_detection, d, _ = self._avoidance(p, v)
+        return penalty, grad, in_detection, d
+
+    def _avoidance(self, p, v):
+        rel, d, d_xy, d3, in_detection, active = self._geometry(p, v)
         coef = self._coefficient(d, active)
         ex, ey = self._tangents(rel, d_xy, v)
         vx, vy = v[:, None, 0], v[:, None, 1]
@@ -151,12 +153,13 @@ class FormationLaw:
         grad = np.zeros_like(v)
         grad[:, 0] = 2 * np.sum(coef * perp_x, axis=1)
         grad[:, 1] = 2 * np.sum(coef * perp_y, axis=1)
-        return penalty, grad, in_detection, d
+        return penalty, grad, in_detection, d, d3
 
     def __call__(self, p: np.ndarray, v: np.ndarray, t: float) -> LawOutput:
         lap = self.laplacian
-        _, grad_a, in_detection, d = self.avoidance_terms(p, v)
+        _, grad_a, in_detection, d, d3 = self._avoidance(p, v)
         avoidance = -self.k_g * grad_a
         accel = (-self.k_p * (lap @ (p - self.offsets)) - self.k_v * (lap @ v)
                  - self.k_g * self.tracking_gradient(p, v, t) + avoidance)
-        return LawOutput(accel=accel, avoidance_accel=avoidance, in_detection=in_detection, distance=d)
+        return LawOutput(accel=accel, avoidance_accel=avoidance, in_detection=in_detection, distance=d,
+                         centre_distance=d3)

@@ -86,25 +86,34 @@ def flight_angles(velocity: np.ndarray):
     return speed, chi, gamma
 
 
+def drag_coefficients(params: AirframeConstants) -> tuple[float, float]:
+    """(c0, c1) with D = c0 Va^2 + c1 n^2 / Va^2, the form of (66) below."""
+    half_rho_s = 0.5 * params.rho_kgm3 * params.wing_area_m2
+    weight = params.mass_kg * params.g_mps2
+    return half_rho_s * params.cd0, params.k_d * params.k_n**2 * weight**2 / half_rho_s
+
+
 def drag(airspeed, n_g, params: AirframeConstants):
     """Drag (66), read with g^2 so that the induced term is the polar k_d C_L^2 (a force).
 
-    D = 1/2 rho Va^2 S C_D0 + 2 k_d k_n^2 n^2 m^2 g^2 / (rho Va^2 S).
+    D = 1/2 rho Va^2 S C_D0 + 2 k_d k_n^2 n^2 m^2 g^2 / (rho Va^2 S); infinite at Va = 0.
     """
-    qs = 0.5 * params.rho_kgm3 * np.square(airspeed) * params.wing_area_m2
-    weight = params.mass_kg * params.g_mps2
-    induced = params.k_d * params.k_n**2 * np.square(n_g * weight)
-    return qs * params.cd0 + np.divide(induced, qs, out=np.full_like(qs, np.inf), where=qs > 0)
+    c0, c1 = drag_coefficients(params)
+    va2 = np.square(airspeed)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        induced = np.where(va2 > 0, c1 * np.square(n_g) / va2, np.inf)
+    return c0 * va2 + induced
 
 
 def inverse_map(accel, velocity, params: AirframeConstants, wind_along=0.0,
-                bank_branch: str = "atan", drag_airspeed: str = "true") -> ControlCommand:
+                bank_branch: str = "atan", drag_airspeed: str = "true", angles=None) -> ControlCommand:
     """Inverse map (6): accelerations (n,3) at velocities (n,3) -> unsaturated (n, phi, T).
 
-    ``wind_along`` is the wind component along the track V_w (m/s, scalar or per UAV).
+    ``wind_along`` is the wind component along the track V_w (m/s, scalar or per UAV);
+    ``angles`` may pass ``flight_angles(velocity)`` when the caller has them already.
     """
     accel = np.asarray(accel, dtype=float)
-    speed, chi, gamma = flight_angles(np.asarray(velocity, dtype=float))
+    speed, chi, gamma = flight_angles(np.asarray(velocity, dtype=float)) if angles is None else angles
     g = params.g_mps2
     cc, sc, cg, sg = np.cos(chi), np.sin(chi), np.cos(gamma), np.sin(gamma)
     ax, ay, ah = accel[..., 0], accel[..., 1], accel[..., 2]

@@ -110,7 +110,8 @@ def simulate(scenario: Scenario, level: str, seed: int | None = None, plant=None
         unit_v = v / np.maximum(speed, 1e-9)[:, None]
         wind_along = wind.along_track(t, p[:, 2], unit_v)
         out = law(p, v, t)
-        raw = inverse_map(out.accel, v, params, wind_along, readings.bank_branch, readings.drag_airspeed)
+        raw = inverse_map(out.accel, v, params, wind_along, readings.bank_branch, readings.drag_airspeed,
+                          angles=(speed, chi, gamma))
         cmd = saturate(raw, limits, readings.saturation)
 
         hist["t"][k] = t
@@ -121,8 +122,7 @@ def simulate(scenario: Scenario, level: str, seed: int | None = None, plant=None
         hist["n_g"][k], hist["phi"][k], hist["thrust"][k] = cmd.n_g, cmd.phi_rad, cmd.thrust_n
         hist["saturated"][k] = cmd.saturated
         hist["wind_along"][k] = wind_along
-        centers = law.object_centers(p)
-        hist["distance"][k] = np.linalg.norm(centers[None, :, :] - p[:, None, :], axis=-1)
+        hist["distance"][k] = out.centre_distance
         hist["in_detection"][k] = out.in_detection
         for name in plant.extra_names:
             hist[name][k] = state.extras[name]
@@ -131,9 +131,14 @@ def simulate(scenario: Scenario, level: str, seed: int | None = None, plant=None
 
         fault = plant.advance(Command(out.accel, cmd.n_g, cmd.phi_rad, cmd.thrust_n), t, dt)
         new_state = plant.state()
-        d_min, s = _segment_min_distance(p, new_state.p, centers, law.object_centers(new_state.p))
-        hit = (d_min <= collision_radius) & not_self
-        if hit.any():
+        # Only pairs that can close to the collision radius within the tick need the segment test.
+        reach = collision_radius + (speed.max() + np.linalg.norm(new_state.v, axis=1).max()) * dt
+        near = (out.centre_distance <= reach) & not_self
+        if near.any():
+            d_min, s = _segment_min_distance(p, new_state.p, law.object_centers(p),
+                                             law.object_centers(new_state.p))
+            hit = (d_min <= collision_radius) & near
+        if near.any() and hit.any():
             i, j = map(int, np.argwhere(hit)[0])
             t_hit = t + float(s[i, j]) * dt
             if fault is None or t_hit < fault.time_s:

@@ -16,7 +16,7 @@ import math
 
 import numpy as np
 
-from ..inverse_map import drag
+from ..inverse_map import drag_coefficients
 from .base import Command, Fault, PlantState, kinematic_fault
 
 MIN_SPEED_MPS = 1.0
@@ -29,6 +29,7 @@ class PointMass:
 
     def __init__(self, scenario, wind):
         self.params = scenario.airframe.constants()
+        self._drag_c0, self._drag_c1 = drag_coefficients(self.params)
         self.wind = wind
         self.step = scenario.timing.integration_step_s
         self.uav_ids = [u.id for u in scenario.uavs]
@@ -49,20 +50,20 @@ class PointMass:
         unit = np.stack([np.cos(gamma) * np.cos(chi), np.cos(gamma) * np.sin(chi), np.sin(gamma)], axis=1)
         return self.wind.along_track(t, h, unit)
 
-    def _derivatives(self, t, y, cmd: Command):
-        h, speed, gamma, chi = y[2], y[3], y[4], y[5]
-        g, m = self.params.g_mps2, self.params.mass_kg
+    def _derivatives(self, y, cmd: Command, wind_along, out):
+        speed, gamma, chi = y[3], y[4], y[5]
+        p = self.params
         cg, sg = np.cos(gamma), np.sin(gamma)
-        wind_along = self._wind_along_track(t, h, gamma, chi)
-        d = drag(speed - wind_along, cmd.n_g, self.params)
-        return np.stack([
-            speed * cg * np.cos(chi),
-            speed * cg * np.sin(chi),
-            speed * sg,
-            (cmd.thrust_n - d) / m - g * sg,
-            g / speed * (cmd.n_g * np.cos(cmd.phi_rad) - cg),
-            g * cmd.n_g * np.sin(cmd.phi_rad) / (speed * cg),
-        ])
+        va2 = np.square(speed - wind_along)
+        d = self._drag_c0 * va2 + self._drag_c1 * self._n_g2 / va2  # (66)
+        v_horizontal = speed * cg
+        out[0] = v_horizontal * np.cos(chi)
+        out[1] = v_horizontal * np.sin(chi)
+        out[2] = speed * sg
+        out[3] = (cmd.thrust_n - d) / p.mass_kg - p.g_mps2 * sg
+        out[4] = p.g_mps2 / speed * (cmd.n_g * self._cos_phi - cg)
+        out[5] = self._lateral / v_horizontal
+        return out
 
     def state(self) -> PlantState:
         return PlantState(p=self.p.copy(), v=self.velocity(),
@@ -73,12 +74,20 @@ class PointMass:
         y = np.vstack([self.p.T, self.speed, self.gamma, self.chi])
         n_steps = max(1, math.ceil(dt / self.step - 1e-9))
         h_step = dt / n_steps
+        self._cos_phi = np.cos(command.phi_rad)
+        self._lateral = self.params.g_mps2 * command.n_g * np.sin(command.phi_rad)
+        self._n_g2 = np.square(command.n_g)
+        k1, k2, k3, k4 = (np.empty_like(y) for _ in range(4))
         tk = t
+        fault = None
         for _ in range(n_steps):
-            k1 = self._derivatives(tk, y, command)
-            k2 = self._derivatives(tk + h_step / 2, y + h_step / 2 * k1, command)
-            k3 = self._derivatives(tk + h_step / 2, y + h_step / 2 * k2, command)
-            k4 = self._derivatives(tk + h_step, y + h_step * k3, command)
+            # The wind is sampled once per integration step and held over its RK stages: the
+            # turbulence is piecewise constant anyway and the shear varies over metres.
+            wind_along = self._wind_along_track(tk, y[2], y[4], y[5])
+            self._derivatives(y, command, wind_along, k1)
+            self._derivatives(y + h_step / 2 * k1, command, wind_along, k2)
+            self._derivatives(y + h_step / 2 * k2, command, wind_along, k3)
+            self._derivatives(y + h_step * k3, command, wind_along, k4)
             y = y + h_step / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
             tk += h_step
             fault = self._fault(y, tk)
@@ -89,13 +98,12 @@ class PointMass:
         return fault
 
     def _fault(self, y, t) -> Fault | None:
-        p = y[:3].T
-        fault = kinematic_fault(p, self.velocity(y[3], y[4], y[5]), t, self.uav_ids)
-        if fault:
-            return fault
-        bad = (y[3] < MIN_SPEED_MPS) | (np.abs(y[4]) >= MAX_ABS_GAMMA_RAD)
-        if bad.any():
-            i = int(np.flatnonzero(bad)[0])
+        if not (np.isfinite(y).all() and (y[2] > 0).all() and (y[3] >= MIN_SPEED_MPS).all()
+                and (np.abs(y[4]) < MAX_ABS_GAMMA_RAD).all()):
+            fault = kinematic_fault(y[:3].T, self.velocity(y[3], y[4], y[5]), t, self.uav_ids)
+            if fault:
+                return fault
+            i = int(np.flatnonzero((y[3] < MIN_SPEED_MPS) | (np.abs(y[4]) >= MAX_ABS_GAMMA_RAD))[0])
             return Fault("speed_collapse", f"UAV {self.uav_ids[i]} at V = {y[3, i]:.2f} m/s, "
                          f"gamma = {math.degrees(y[4, i]):.1f} deg: the point-mass equations are singular", t, i)
         return None
