@@ -70,6 +70,17 @@ def _segment_min_distance(p0, p1, c0, c1):
     return np.linalg.norm(closest, axis=-1), s
 
 
+def _collision(p0, p1, law: FormationLaw, near, t, dt, uav_ids, labels) -> Fault | None:
+    d_min, s = _segment_min_distance(p0, p1, law.object_centers(p0), law.object_centers(p1))
+    hit = (d_min <= law.collision_radius) & near
+    if not hit.any():
+        return None
+    i, j = map(int, np.argwhere(hit)[0])
+    return Fault("collision", f"UAV {uav_ids[i]} entered the collision region of {labels[j]} "
+                 f"(closest approach {d_min[i, j]:.2f} m <= {law.collision_radius[j]:.2f} m)",
+                 t + float(s[i, j]) * dt, i)
+
+
 def simulate(scenario: Scenario, level: str, seed: int | None = None, plant=None) -> RunResult:
     """Fly ``scenario`` at fidelity ``level``; ``seed`` overrides the scenario's."""
     sc = scenario
@@ -84,7 +95,6 @@ def simulate(scenario: Scenario, level: str, seed: int | None = None, plant=None
     n_ticks = int(round(sc.timing.duration_s * sc.timing.guidance_rate_hz)) + 1
     uav_ids = [u.id for u in sc.uavs]
     labels = object_labels(sc)
-    collision_radius = law.collision_radius
     not_self = ~np.eye(sc.n_uav, len(labels), dtype=bool)  # every UAV-object pair but (i, i)
 
     try:
@@ -132,18 +142,12 @@ def simulate(scenario: Scenario, level: str, seed: int | None = None, plant=None
         fault = plant.advance(Command(out.accel, cmd.n_g, cmd.phi_rad, cmd.thrust_n), t, dt)
         new_state = plant.state()
         # Only pairs that can close to the collision radius within the tick need the segment test.
-        reach = collision_radius + (speed.max() + np.linalg.norm(new_state.v, axis=1).max()) * dt
+        reach = law.collision_radius + (speed.max() + np.linalg.norm(new_state.v, axis=1).max()) * dt
         near = (out.centre_distance <= reach) & not_self
         if near.any():
-            d_min, s = _segment_min_distance(p, new_state.p, law.object_centers(p),
-                                             law.object_centers(new_state.p))
-            hit = (d_min <= collision_radius) & near
-        if near.any() and hit.any():
-            i, j = map(int, np.argwhere(hit)[0])
-            t_hit = t + float(s[i, j]) * dt
-            if fault is None or t_hit < fault.time_s:
-                fault = Fault("collision", f"UAV {uav_ids[i]} entered the collision region of {labels[j]} "
-                              f"(closest approach {d_min[i, j]:.2f} m <= {collision_radius[j]:.2f} m)", t_hit, i)
+            collision = _collision(p, new_state.p, law, near, t, dt, uav_ids, labels)
+            if collision and (fault is None or collision.time_s < fault.time_s):
+                fault = collision
         state = new_state
 
     for key in hist:
