@@ -7,8 +7,9 @@ readings (the named interpretations of the paper's ambiguities).
 
 Validation uses pydantic (strict types, unknown keys rejected, no NaN/inf) for the shape
 of the file, then checks that need several fields at once: the graph (connected, undirected,
-ids that exist), offsets per UAV, the paper's weight condition (21), and that nobody starts
-inside a collision region. Every failure is an :class:`~uavform.errors.InputError` naming
+ids that exist), offsets per UAV, the paper's weight condition (21), that nobody starts
+inside a collision region (as the law's distance reading defines it), and that a run's size
+stays bounded. Repeated YAML keys are rejected rather than silently overwritten. Every failure is an :class:`~uavform.errors.InputError` naming
 the file, the field and what was expected.
 """
 
@@ -39,7 +40,8 @@ class UAV(Strict):
     id: Annotated[int, Field(ge=0)]
     position_m: Vec3
     speed_mps: Positive
-    gamma_deg: Annotated[float, Field(ge=-90, le=90, allow_inf_nan=False)] = 0.0
+    # open interval: at |gamma| = 90 deg the heading is undefined and (4) divides by cos(gamma)
+    gamma_deg: Annotated[float, Field(gt=-90, lt=90, allow_inf_nan=False)] = 0.0
     chi_deg: Annotated[float, Field(ge=-360, le=360, allow_inf_nan=False)] = 0.0
 
 
@@ -248,6 +250,12 @@ def _is_connected(lap: np.ndarray) -> bool:
     return len(seen) == n
 
 
+# Run-size guards: beyond these a run would take days or exhaust memory rather than fail.
+MAX_GUIDANCE_TICKS = 5e6
+MAX_PLANT_STEPS = 5e7
+MAX_TURBULENCE_SAMPLES = 1e6
+
+
 def _check_graph(sc: Scenario, source) -> np.ndarray:
     ids = sc.uav_index()
     g = sc.graph
@@ -271,7 +279,8 @@ def _check_graph(sc: Scenario, source) -> np.ndarray:
             len(row) == sc.n_uav for row in g.laplacian) else None
         if lap is None or lap.shape != (sc.n_uav, sc.n_uav):
             raise InputError(source, "graph.laplacian", f"a {sc.n_uav}x{sc.n_uav} matrix (one row per UAV)")
-        if not np.allclose(lap, lap.T):
+        # the same sparsity both ways (a one-way link is a directed edge however small)
+        if not (np.array_equal(lap != 0, lap.T != 0) and np.allclose(lap, lap.T, rtol=1e-9, atol=0)):
             raise InputError(source, "graph.laplacian", "a symmetric matrix (the graph must be undirected)")
         off = lap - np.diag(np.diag(lap))
         if np.any(off > 0) or not np.allclose(lap.sum(axis=1), 0.0):
@@ -302,18 +311,40 @@ def _check(sc: Scenario, source) -> None:
         raise InputError(source, "limits.thrust_min_n",
                          f"less than limits.thrust_max_n = {lim.thrust_max_n} (got {lim.thrust_min_n})")
     w = sc.weights
-    eig = np.linalg.eigvalsh(lap)
-    for e in eig[eig > 1e-9]:
-        if w.w_v**2 * e**2 - 2 * w.w_p * w.w_c * e <= 0:
-            raise InputError(source, "weights",
-                             f"condition (21) w_v^2 e^2 - 2 w_p w_c e > 0 for every nonzero Laplacian "
-                             f"eigenvalue e (fails at e = {e:.4g}: need w_v^2 > {2 * w.w_p * w.w_c / e:.4g})")
+    # the law uses w_c^2, w_tv^2, w_p/w_c, w_v/w_c: each must be a finite, nonzero float
+    for name, value in w.model_dump().items():
+        if not 0.0 < value * value < math.inf:
+            raise InputError(source, f"weights.{name}",
+                             f"a weight whose square is a finite nonzero float (got {value!r})")
+    if not math.isfinite(w.w_p / w.w_c) or not math.isfinite(w.w_v / w.w_c):
+        raise InputError(source, "weights.w_c", "finite gains w_p/w_c and w_v/w_c")
+    try:
+        eig = np.linalg.eigvalsh(lap)
+    except np.linalg.LinAlgError:
+        raise InputError(source, "graph.laplacian", "a matrix whose eigenvalues can be computed") from None
+    # connected (checked above): exactly one zero eigenvalue, the smallest; a tiny but nonzero
+    # algebraic connectivity must still satisfy (21), which it fails for e < 2 w_p w_c / w_v^2
+    with np.errstate(over="ignore", invalid="ignore"):
+        for e in eig[1:]:
+            if not w.w_v**2 * e > 2 * w.w_p * w.w_c:  # (21) divided by e > 0; NaN fails
+                raise InputError(source, "weights",
+                                 f"condition (21) w_v^2 e^2 - 2 w_p w_c e > 0 for every nonzero Laplacian "
+                                 f"eigenvalue e (fails at e = {e:.4g}: need w_v^2 > {2 * w.w_p * w.w_c / e:.4g})")
     t = sc.timing
     if t.integration_step_s > 1.0 / t.guidance_rate_hz + 1e-12:
         raise InputError(source, "timing.integration_step_s",
                          f"at most one guidance period 1/guidance_rate_hz = {1 / t.guidance_rate_hz:.4g} s")
-    if t.duration_s * t.guidance_rate_hz > 5e6:
-        raise InputError(source, "timing", "at most 5e6 guidance ticks (duration_s x guidance_rate_hz)")
+    if t.duration_s * t.guidance_rate_hz > MAX_GUIDANCE_TICKS:
+        raise InputError(source, "timing", f"at most {MAX_GUIDANCE_TICKS:.0e} guidance ticks (duration_s x guidance_rate_hz)")
+    if t.duration_s / t.integration_step_s > MAX_PLANT_STEPS:
+        raise InputError(source, "timing.integration_step_s",
+                         f"at most {MAX_PLANT_STEPS:.0e} integration steps (duration_s / integration_step_s)")
+    if t.duration_s * t.jsbsim_rate_hz > MAX_PLANT_STEPS:
+        raise InputError(source, "timing.jsbsim_rate_hz",
+                         f"at most {MAX_PLANT_STEPS:.0e} JSBSim steps (duration_s x jsbsim_rate_hz)")
+    if sc.gust.enabled and t.duration_s / sc.gust.turbulence_hold_s > MAX_TURBULENCE_SAMPLES:
+        raise InputError(source, "gust.turbulence_hold_s",
+                         f"at most {MAX_TURBULENCE_SAMPLES:.0e} turbulence samples per UAV (duration_s / turbulence_hold_s)")
     if sc.radii.detection_m <= sc.radii.uav_m:
         raise InputError(source, "radii.detection_m",
                          f"greater than radii.uav_m = {sc.radii.uav_m} (got {sc.radii.detection_m})")
@@ -322,19 +353,27 @@ def _check(sc: Scenario, source) -> None:
     for k, p in enumerate(pos):
         if p[2] <= 0:
             raise InputError(source, f"uavs[{k}].position_m", f"an altitude above the ground h > 0 (got {p[2]})")
+    # the collision regions as the law reads them: balls, or vertical cylinders for the
+    # horizontal reading (the law is undefined inside either)
+    horizontal = sc.readings.avoidance_distance == "horizontal"
+    kind = "horizontal distance" if horizontal else "distance"
+
+    def distance(a, b):
+        return float(np.linalg.norm((a - b)[:2] if horizontal else a - b))
+
     for i in range(sc.n_uav):
         for j in range(i + 1, sc.n_uav):
-            d = float(np.linalg.norm(pos[i] - pos[j]))
+            d = distance(pos[i], pos[j])
             if d <= 2 * r:
                 raise InputError(source, f"uavs[{j}].position_m",
-                                 f"a start outside UAV {ids[i]}'s collision region (distance {d:.3g} m <= 2r = {2 * r} m)")
+                                 f"a start outside UAV {ids[i]}'s collision region ({kind} {d:.3g} m <= 2r = {2 * r} m)")
     centers, radii = sc.obstacle_centers(), sc.obstacle_radii()
     for k in range(len(centers)):
         for i in range(sc.n_uav):
-            d = float(np.linalg.norm(pos[i] - centers[k]))
+            d = distance(pos[i], centers[k])
             if d <= r + radii[k]:
                 raise InputError(source, f"obstacles[{k}]",
-                                 f"no UAV inside its collision region at the start (UAV {ids[i]} at {d:.3g} m <= r + r_k = {r + radii[k]} m)")
+                                 f"no UAV inside its collision region at the start (UAV {ids[i]} at {kind} {d:.3g} m <= r + r_k = {r + radii[k]} m)")
         for m in range(k + 1, len(centers)):
             d = float(np.linalg.norm(centers[k] - centers[m]))
             if d <= radii[k] + radii[m]:
@@ -352,6 +391,24 @@ def scenario_from_dict(data, source="<scenario>") -> Scenario:
     return sc
 
 
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """Safe loader that rejects a key repeated in one mapping (PyYAML keeps the last silently)."""
+
+    def construct_mapping(self, node, deep=False):
+        seen = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=True)
+            try:
+                repeated = key in seen
+            except TypeError:  # unhashable: the base class reports it
+                continue
+            if repeated:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"found duplicate key {key!r}", key_node.start_mark)
+            seen.add(key)
+        return super().construct_mapping(node, deep)
+
+
 def load_yaml(path) -> object:
     """Read a YAML file, turning I/O and syntax errors into InputError."""
     path = Path(path)
@@ -362,11 +419,13 @@ def load_yaml(path) -> object:
     except (OSError, UnicodeDecodeError) as exc:
         raise InputError(path, "<file>", f"a readable UTF-8 text file ({exc.__class__.__name__})") from None
     try:
-        return yaml.safe_load(text)
+        return yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 (a SafeLoader subclass)
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
         raise InputError(path, "<file>", f"valid YAML{where}: {getattr(exc, 'problem', None) or exc}") from None
+    except (ValueError, OverflowError, RecursionError) as exc:  # e.g. an impossible date, deep nesting
+        raise InputError(path, "<file>", f"valid YAML ({exc.__class__.__name__}: {str(exc)[:80]})") from None
 
 
 def load_scenario(path) -> Scenario:
