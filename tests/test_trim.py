@@ -11,6 +11,7 @@ exactly what that geometry predicts.
 
 from __future__ import annotations
 
+import argparse
 import dataclasses
 import json
 import math
@@ -19,10 +20,9 @@ import numpy as np
 import pytest
 
 from uavform.airframe import trim_condition
-from uavform.cli import main
 from uavform.errors import TrimError
 from uavform.inverse_map import AirframeConstants, drag
-from uavform.trim import map_prediction
+from uavform.trim import configure_parser, map_prediction, run_command
 
 LEVEL = [(v, 0.0, 0.0) for v in (35, 45, 55, 65, 75)]
 CLIMB_DESCENT = [(v, g, 0.0) for v in (35, 55, 75) for g in (-5.0, 5.0)]
@@ -124,13 +124,16 @@ def test_impossible_trims_fail_with_reason(speed, gamma, bank, axis):
     assert f"V = {speed:g} m/s" in message and axis in message
 
 
-def test_cli_json_and_failure(capsys):
-    assert main(["trim", "--speed", "55", "--bank", "30", "--json"]) == 0
+def test_command_json_and_failure(capsys):
+    parser = argparse.ArgumentParser()
+    configure_parser(parser)
+    assert run_command(parser.parse_args(["--speed", "55", "--bank", "30", "--json"])) == 0
     record = json.loads(capsys.readouterr().out)
     for key in ("alpha_deg", "theta_deg", "phi_deg", "beta_deg", "gamma_deg", "speed_mps", "throttle",
                 "thrust_n", "drag_n", "lift_n", "load_factor", "map_phi_deg", "map_load_factor",
                 "map_thrust_n"):
         assert isinstance(record[key], float), key
     assert record["map_phi_deg"] == pytest.approx(30.0, abs=0.5)
-    assert main(["trim", "--speed", "12"]) == 2
-    assert "wdot" in capsys.readouterr().err
+    # a TrimError is a UavformError: the CLI prints it on one line and exits 2
+    with pytest.raises(TrimError, match="wdot"):
+        run_command(parser.parse_args(["--speed", "12"]))
