@@ -156,6 +156,17 @@
     command, or ap/throttle-cmd-norm while ap/engage = 1, clipped to [0, 1] (idle floor 0),
     through a first-order lag of 0.3 s standing for motor + propeller spool-up.
     JSBSim bypasses the actuators during trim, so trimmed states have no servo transient.
+
+    Autopilot contract (Systems/autopilot.xml provides these properties):
+      ap/elevator-cmd-norm  [-1, 1]  added to pilot + trim pitch; +1 = 25 deg TE down (nose down)
+      ap/aileron-cmd-norm   [-1, 1]  added to pilot + trim roll;  +1 = 20 deg, roll right
+      ap/rudder-cmd-norm    [-1, 1]  added to pilot + trim yaw;   +1 = 25 deg TE left (nose left)
+      ap/throttle-cmd-norm  [0, 1]   replaces the pilot/trim throttle while ap/engage = 1
+      ap/engage             0 or 1   selects the throttle source; the surface increments are
+                                     always summed, so a disengaged autopilot holds them at 0
+    Surfaces sum because the autopilot works in increments about the trimmed deflections
+    (bumpless engagement); the throttle is replaced because a thrust loop naturally
+    commands an absolute throttle (T / 125 N). Trim with ap/engage = 0.
   -->
   <flight_control name="uav20-fcs">
     <channel name="pitch">

@@ -262,8 +262,8 @@ class Airframe:
             mass_kg=mass,
             rho_kgm3=self.get("atmosphere/rho-slugs_ft3") * SLUGFT3_TO_KGM3,
             g_mps2=g,
-            velocity_ned_mps=tuple(self.velocity_ned()),
-            force_ned_n=tuple(self.force_ned()),
+            velocity_ned_mps=tuple(map(float, self.velocity_ned())),
+            force_ned_n=tuple(map(float, self.force_ned())),
         )
 
     # -- running and readout ------------------------------------------------------------
@@ -305,7 +305,7 @@ class Airframe:
             altitude_m=self.get("position/h-sl-ft") * FT_TO_M,
             latitude_deg=self.get("position/lat-geod-deg"),
             longitude_deg=self.get("position/long-gc-deg"),
-            velocity_ned_mps=tuple(self.velocity_ned()),
+            velocity_ned_mps=tuple(map(float, self.velocity_ned())),
             airspeed_mps=self.get("velocities/vt-fps") * FT_TO_M,
             phi_rad=self.get("attitude/phi-rad"),
             theta_rad=self.get("attitude/theta-rad"),
