@@ -4,8 +4,10 @@ Output folder:
 
     DIR/study.json         the expanded study (run ids, levels, seeds, parameters)
     DIR/runs/<id>.json     one file per finished run: its results-table row (atomic)
-    DIR/histories/<id>.npz each run's history, when the study keeps them
-    DIR/results.csv        one row per run, in run order: parameters, seed, level, status,
+    DIR/histories/<id>.npz each run's history, when the study keeps them (with the run's
+                           scenario as JSON in ``scenario_json``)
+    DIR/results.csv        one row per run, in run order: parameters (``param.*``, with the
+                           sizes of a sample's offsets as ``input.*``), seed, level, status,
                            reason and every metric (rebuilt from runs/ at the end)
     DIR/timings.csv        wall time per run (kept apart so results.csv is reproducible)
 
@@ -36,6 +38,7 @@ import sys
 import time
 import traceback
 from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 
 from . import atomic
@@ -93,7 +96,8 @@ def run_spec(spec: RunSpec) -> dict:
         if spec.keep_history:
             import numpy as np
             buf = io.BytesIO()
-            np.savez_compressed(buf, **history_arrays(result))
+            # the scenario travels with the history so a report can plot the run on its own
+            np.savez_compressed(buf, **history_arrays(result), scenario_json=np.array(json.dumps(spec.scenario)))
             history = buf.getvalue()
     except InputError as exc:
         metrics = {"status": "invalid_input", "status_reason": str(exc), "end_time_s": 0.0}
@@ -103,6 +107,7 @@ def run_spec(spec: RunSpec) -> dict:
                    "status_reason": f"{type(exc).__name__}: {exc} ({Path(last.filename).name}:{last.lineno})"}
     row = {"index": spec.index, "run_id": spec.run_id, "level": spec.level, "seed": spec.seed}
     row.update({f"param.{k}": v for k, v in spec.params.items()})
+    row.update({f"input.{k}": v for k, v in spec.inputs.items()})
     row.update({k: metrics.get(k) for k in RESULT_COLUMNS})
     row.update(flatten_metrics(metrics))
     return {"row": row, "wall_time_s": time.perf_counter() - t0, "history": history}
@@ -124,8 +129,8 @@ def table_text(rows: list[dict]) -> str:
             if k not in seen:
                 seen.add(k)
                 keys.append(k)
-    params = sorted(k for k in keys if k.startswith("param."))
-    rest = [k for k in keys if not k.startswith("param.") and k not in RESULT_COLUMNS]
+    params = sorted(k for k in keys if k.startswith(("param.", "input.")))
+    rest = [k for k in keys if not k.startswith(("param.", "input.")) and k not in RESULT_COLUMNS]
     columns = FIRST_COLUMNS + params + RESULT_COLUMNS + sorted(rest)
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
@@ -136,16 +141,23 @@ def table_text(rows: list[dict]) -> str:
 
 
 def _study_manifest(study: Study) -> dict:
-    return {"name": study.name, "study_file": str(study.path),
+    return {"name": study.name, "study_file": str(study.path.resolve()),
             "runs": [{"index": r.index, "run_id": r.run_id, "level": r.level, "seed": r.seed,
-                      "params": r.params} for r in study.runs]}
+                      "params": r.params, "digest": r.digest()} for r in study.runs]}
+
+
+def _same_study(manifest_file: Path, manifest: dict) -> bool:
+    try:
+        return json.loads(manifest_file.read_text())["runs"] == manifest["runs"]
+    except (OSError, ValueError, KeyError, TypeError):
+        return False
 
 
 def _prepare_folder(study: Study, out: Path, force: bool) -> None:
     manifest = _study_manifest(study)
     existing = out / "study.json"
     if out.exists():
-        same = existing.is_file() and json.loads(existing.read_text())["runs"] == manifest["runs"]
+        same = _same_study(existing, manifest)
         if force:
             shutil.rmtree(out)
         elif not same:
@@ -194,10 +206,14 @@ def _run_local(todo, workers, on_done):
         for spec in todo:
             on_done(spec, run_spec(spec))
         return
-    with ProcessPoolExecutor(max_workers=workers) as pool:
-        futures = {pool.submit(run_spec, spec): spec for spec in todo}
-        for fut in as_completed(futures):
-            on_done(futures[fut], fut.result())
+    try:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            futures = {pool.submit(run_spec, spec): spec for spec in todo}
+            for fut in as_completed(futures):
+                on_done(futures[fut], fut.result())
+    except BrokenProcessPool:  # a worker died outright (a crash in native code, out of memory)
+        raise UavformError("a worker process died; the finished runs are kept: run the same command "
+                           "again to resume (with --workers 1 to see which run kills it)") from None
 
 
 def _run_dask(todo, workers, scheduler, on_done):

@@ -16,6 +16,8 @@
     keep_history: false
 
 Runs = levels x seeds x grid points x samples (one "sample" when there is no ``samples``).
+A sample's offsets depend only on ``samples.seed`` and its index, so sample k starts the same
+at every level, seed and grid point; their sizes go to the table as ``input.*`` columns.
 Each run gets a stable id from its parameters, so a resumed batch finds its finished runs.
 A grid path names a scenario field with dots; ``uavs.speed_mps`` style paths apply to every
 UAV. Every expanded scenario is validated before the batch starts, except dispersed initial
@@ -29,7 +31,8 @@ import copy
 import hashlib
 import itertools
 import json
-from dataclasses import dataclass
+import re
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Literal
 
@@ -83,6 +86,13 @@ class RunSpec:
     scenario: dict  # the run's scenario as a plain dict (validated in the worker)
     source: str
     keep_history: bool
+    inputs: dict = field(default_factory=dict)  # derived from the params (sample offset sizes)
+
+    def digest(self) -> str:
+        """What the run computes: a folder whose runs have other digests holds another study
+        (the id alone does not see edits to the base scenario or the overrides)."""
+        key = json.dumps({"level": self.level, "seed": self.seed, "scenario": self.scenario}, sort_keys=True)
+        return hashlib.sha256(key.encode()).hexdigest()[:16]
 
 
 @dataclass
@@ -123,15 +133,30 @@ def _run_id(level: str, seed: int, params: dict) -> str:
     return hashlib.sha256(key.encode()).hexdigest()[:16]
 
 
-def _disperse(data: dict, samples: Samples, k: int) -> dict:
+def _blamed_axis(axes: list[str], field: str) -> str:
+    """The grid axis a scenario error points at ('uavs[2].speed_mps' -> 'uavs.speed_mps'),
+    or the whole grid when the error is about a combination of fields."""
+    plain = re.sub(r"\[\d+\]", "", field)
+    hits = [a for a in axes if plain == a or plain.startswith(a + ".")]
+    return hits[0] if len(hits) == 1 else "<point>"
+
+
+def _disperse(data: dict, samples: Samples, k: int) -> tuple[dict, dict]:
+    """Sample ``k``: the same offsets at every grid point, seed and level (paired runs).
+    Returns the dispersed scenario and the offsets' sizes (RMS over UAVs) for the table."""
     rng = np.random.default_rng(np.random.SeedSequence([samples.seed, k]))
     out = copy.deepcopy(data)
+    dps, dvs = [], []
     for uav in out["uavs"]:
         dp = rng.normal(0.0, samples.position_sigma_m, 3)
         dv = rng.normal(0.0, samples.speed_sigma_mps)
         uav["position_m"] = [float(a + b) for a, b in zip(uav["position_m"], dp)]
         uav["speed_mps"] = float(uav["speed_mps"] + dv)
-    return out
+        dps.append(float(dp @ dp))
+        dvs.append(float(dv * dv))
+    sizes = {"position_offset_rms_m": float(np.sqrt(np.mean(dps))),
+             "speed_offset_rms_mps": float(np.sqrt(np.mean(dvs)))}
+    return out, sizes
 
 
 def load_study(path) -> Study:
@@ -156,7 +181,13 @@ def load_study(path) -> Study:
         seeds = list(range(spec.seeds.start, spec.seeds.start + spec.seeds.count))
     else:
         seeds = list(spec.seeds)
+    if len(set(seeds)) != len(seeds):
+        raise InputError(path, "seeds", f"distinct seeds (got {seeds})")
     axes = list(spec.grid)
+    for axis in axes:  # a repeated value would give two runs one id
+        values = [json.dumps(v) for v in spec.grid[axis]]
+        if len(set(values)) != len(values):
+            raise InputError(path, f"grid.{axis}", f"distinct values (got {spec.grid[axis]})")
     points = list(itertools.product(*(spec.grid[a] for a in axes)))
     if len(spec.levels) * len(seeds) * len(points) * (spec.samples.count if spec.samples else 1) > 1_000_000:
         raise InputError(path, "grid", "at most 1,000,000 runs in one study")
@@ -167,21 +198,23 @@ def load_study(path) -> Study:
         for axis, value in zip(axes, point):
             _set_path(data, axis, value, path, f"grid.{axis}")
         try:
-            scenario_from_dict(data, f"{path}: grid point {dict(zip(axes, point))}")
+            scenario_from_dict(data, path)
         except InputError as exc:
-            raise InputError(path, f"grid.{exc.field}", exc.expected) from None
+            raise InputError(path, f"grid.{_blamed_axis(axes, exc.field)}",
+                             f"{exc.expected} [scenario field '{exc.field}' at grid point "
+                             f"{dict(zip(axes, point))}]") from None
         grid_scenarios.append((dict(zip(axes, point)), data))
 
     runs = []
     sample_ids = range(spec.samples.count) if spec.samples else [None]
     for level, seed, (params, data), sample in itertools.product(spec.levels, seeds, grid_scenarios, sample_ids):
         run_params = dict(params)
-        scenario = data
+        scenario, inputs = data, {}
         if sample is not None:
             run_params["sample"] = sample
-            scenario = _disperse(data, spec.samples, sample)
+            scenario, inputs = _disperse(data, spec.samples, sample)
         scenario = {**scenario, "seed": seed}
         runs.append(RunSpec(index=len(runs), run_id=_run_id(level, seed, run_params), level=level,
                             seed=seed, params=run_params, scenario=scenario, source=source,
-                            keep_history=spec.keep_history))
+                            keep_history=spec.keep_history, inputs=inputs))
     return Study(name=spec.name, path=path, runs=runs)
