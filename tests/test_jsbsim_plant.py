@@ -38,9 +38,14 @@ def test_frame_follows_known_straight_motion(paper_a, chi_deg, gamma_deg):
     h = result.history
     g, c = math.radians(gamma_deg), math.radians(chi_deg)
     expected_v = speed * np.array([math.cos(g) * math.cos(c), math.cos(g) * math.sin(c), math.sin(g)])
-    expected_p = np.array([0.0, 0.0, 80.0]) + expected_v * duration
     np.testing.assert_allclose(h["v"][-1, 0], expected_v, atol=0.5)
-    np.testing.assert_allclose(h["p"][-1, 0], expected_p, atol=3.0)  # 500 m flown
+    # positions from lat/lon/altitude agree with the integral of JSBSim's NED velocity ...
+    flown = h["p"][-1, 0] - h["p"][0, 0]
+    integral = np.trapezoid(h["v"][:, 0], h["t"], axis=0)
+    np.testing.assert_allclose(flown, integral, atol=0.3)  # over 500 m
+    # ... and point along the commanded straight line
+    direction = expected_v / speed
+    assert np.degrees(np.arccos(np.clip(flown @ direction / np.linalg.norm(flown), -1, 1))) < 0.2
     assert math.degrees(h["gamma"][-1, 0]) == pytest.approx(gamma_deg, abs=0.3)
     chi = math.degrees(h["chi"][-1, 0]) % 360.0
     assert min(abs(chi - chi_deg % 360), 360 - abs(chi - chi_deg % 360)) < 0.5
@@ -85,7 +90,10 @@ def test_forced_into_the_ground_ends_with_ground_contact(paper_a):
     assert result.status == "ground_contact"
     expected = 20.0 / (50.0 * math.sin(math.radians(5.0)))  # 4.6 s down the straight path
     assert result.end_time_s == pytest.approx(expected, rel=0.1)
-    assert len(result.history["t"]) == pytest.approx(expected * sc.timing.guidance_rate_hz, abs=2)
+    t = result.history["t"]  # the history runs up to the fault, its last row at the fault
+    assert t[-1] == pytest.approx(result.end_time_s)
+    assert len(t) == pytest.approx(result.end_time_s * sc.timing.guidance_rate_hz + 1, abs=1.01)
+    assert result.history["p"][-1, 0, 2] <= 0.0 < result.history["p"][-2, 0, 2]
     m = compute_metrics(result)
     assert m["status"] == "ground_contact" and "ground" in m["status_reason"]
 

@@ -1,10 +1,13 @@
 """The 6-DOF level: one JSBSim uav20 per UAV, flown by its inner-loop autopilots.
 
-Common frame: every aircraft is placed on one geodetic origin (``ORIGIN_LAT_DEG``, lon 0)
-and its position is mapped back to the paper's local frame (x north, y east, h up) through
-the origin's meridian and prime-vertical radii: x = M dlat, y = N cos(lat0) dlon, h = the
-altitude above the (flat, sea-level) ground. Over the paper's 10 km this map is exact to
-better than a metre; the velocity is JSBSim's own NED inertial velocity, with h up.
+Common frame: every aircraft is placed relative to one origin (lat 0, lon 0) on the
+airframe's planet, a non-rotating sphere (uav20.xml), and its position is mapped back to the
+paper's local frame (x north, y east, h up) along the sphere with geocentric angles:
+x = R lat_gc, y = R cos(lat_gc,0) lon, h = the altitude above the sea-level ground. (JSBSim's
+"geodetic" latitude still uses the WGS84 flattening on a spherical planet, which would
+stretch x by 0.7 %, so it is used only to hand JSBSim its initial latitude.) Over the
+paper's 10 km the map's error is below (h/R) x 10 km ~ 0.1 m; the velocity is JSBSim's own
+NED inertial velocity with h up.
 
 Each UAV starts at its scenario state (speed, gamma, heading chi) trimmed in still air,
 then the autopilots are engaged bumplessly and the wind is switched on (JSBSim resets the
@@ -31,24 +34,19 @@ from ..autopilot import Autopilot
 from ..units import FT_TO_M, KT_TO_MPS, M_TO_FT
 from .base import Command, Fault, PlantState
 
-ORIGIN_LAT_DEG = 45.0  # mid-latitude: JSBSim's gravity there (9.806 m/s^2) is the paper's g
-_WGS84_A = 6378137.0
-_WGS84_E2 = 6.69437999014e-3
-_LAT0 = math.radians(ORIGIN_LAT_DEG)
-_DEN = 1.0 - _WGS84_E2 * math.sin(_LAT0) ** 2
-MERIDIAN_RADIUS_M = _WGS84_A * (1.0 - _WGS84_E2) / _DEN**1.5
-PRIME_VERTICAL_RADIUS_M = _WGS84_A / math.sqrt(_DEN)
+ORIGIN_LAT_RAD = 0.0
+WGS84_E2 = 6.69437999014e-3  # JSBSim's default ellipsoid, used in its geodetic latitude
 
 OVERSPEED_MPS = 90.0  # 1.2 x the top of the 35-75 m/s design envelope
 LOSS_OF_CONTROL_PHI_RAD = math.radians(110.0)  # 30 deg past the 80 deg bank limit
 LOSS_OF_CONTROL_THETA_RAD = math.radians(60.0)
 
 
-def local_to_geodetic(p):
-    """(x north, y east) m in the common frame -> (lat, lon) degrees."""
-    lat = ORIGIN_LAT_DEG + math.degrees(p[0] / MERIDIAN_RADIUS_M)
-    lon = math.degrees(p[1] / (PRIME_VERTICAL_RADIUS_M * math.cos(_LAT0)))
-    return lat, lon
+def local_to_geodetic(p, radius_m: float) -> tuple[float, float]:
+    """(x north, y east) m in the common frame -> JSBSim's (geodetic lat, lon) in degrees."""
+    lat_gc = ORIGIN_LAT_RAD + p[0] / radius_m
+    lat_gd = math.atan(math.tan(lat_gc) / (1.0 - WGS84_E2))
+    return math.degrees(lat_gd), math.degrees(p[1] / (radius_m * math.cos(ORIGIN_LAT_RAD)))
 
 
 @lru_cache(maxsize=1)
@@ -68,7 +66,7 @@ class _Aircraft:
         self.autopilot = autopilot
         node = airframe.node
         self.run = airframe.fdm.run
-        self.lat, self.lon = node("position/lat-geod-rad"), node("position/long-gc-rad")
+        self.lat, self.lon = node("position/lat-gc-rad"), node("position/long-gc-rad")
         self.h = node("position/h-sl-ft")
         self.v_n, self.v_e, self.v_d = (node("velocities/v-north-fps"), node("velocities/v-east-fps"),
                                         node("velocities/v-down-fps"))
@@ -93,7 +91,8 @@ class JSBSimPlant:
         self.aircraft: list[_Aircraft] = []
         for i, uav in enumerate(sc.uavs):
             airframe = Airframe(dt=self.dt)
-            lat, lon = local_to_geodetic(uav.position_m)
+            self.radius_m = airframe.get("inertial/sea-level-radius_ft") * FT_TO_M
+            lat, lon = local_to_geodetic(uav.position_m, self.radius_m)
             airframe.trim(uav.speed_mps, uav.gamma_deg, 0.0, uav.position_m[2], uav.chi_deg, lat, lon)
             autopilot = Autopilot(airframe)
             autopilot.engage()
@@ -108,9 +107,8 @@ class JSBSimPlant:
         self._set_wind(0.0)
 
     def _positions(self) -> np.ndarray:
-        lat0 = _LAT0
-        return np.array([[(a.lat.get_double_value() - lat0) * MERIDIAN_RADIUS_M,
-                          a.lon.get_double_value() * PRIME_VERTICAL_RADIUS_M * math.cos(lat0),
+        r, r_lon = self.radius_m, self.radius_m * math.cos(ORIGIN_LAT_RAD)
+        return np.array([[(a.lat.get_double_value() - ORIGIN_LAT_RAD) * r, a.lon.get_double_value() * r_lon,
                           a.h.get_double_value() * FT_TO_M] for a in self.aircraft])
 
     def _velocities(self) -> np.ndarray:
