@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
+from matplotlib.ticker import NullFormatter
 from matplotlib.patches import Circle
 
 from . import atomic
@@ -105,6 +106,13 @@ def pair_thresholds(scenario, r_bar: float) -> dict[str, float]:
     """Centre-distance thresholds of a UAV against an object of radius r_bar."""
     rad = scenario.radii
     return {"collision": rad.uav_m + r_bar, "safety": r_bar + rad.safe_m, "detection": rad.detection_m + r_bar}
+
+
+def log_distance_axis(ax) -> None:
+    """Log scale for distances: thresholds of 3 m and 100 m and a separation of kilometres
+    stay readable on one axis. Minor ticks unlabelled (they crowd short ranges)."""
+    ax.set_yscale("log")
+    ax.yaxis.set_minor_formatter(NullFormatter())
 
 
 def threshold_lines(ax, thresholds: dict[str, float]) -> list:
@@ -392,7 +400,7 @@ def _distances_uav(scenario, history, metrics, path):
         handles.append(Line2D([], [], color=color, label=f"UAV {labels[i]}-{labels[j]}"))
     handles += threshold_lines(ax, pair_thresholds(scenario, scenario.radii.uav_m))
     mark_end(ax, metrics)
-    ax.set_yscale("log")
+    log_distance_axis(ax)
     ax.set_xlabel("t [s]")
     ax.set_ylabel("UAV-UAV centre distance [m] (log)")
     ax.grid(alpha=0.3, which="both")
@@ -412,7 +420,7 @@ def _distances_obstacles(scenario, history, metrics, path):
             ax.plot(t, dist[:, i, n + k], color=uav_color(i), lw=1.3)
         lines = threshold_lines(ax, pair_thresholds(scenario, float(scenario.obstacle_radii()[k])))
         mark_end(ax, metrics)
-        ax.set_yscale("log")
+        log_distance_axis(ax)
         ax.set_ylabel(f"to obstacle {k + 1} [m] (log)")
         ax.grid(alpha=0.3, which="both")
         ax.legend(handles=lines, loc="upper right", fontsize=7, framealpha=0.8)
