@@ -22,22 +22,21 @@ COMMANDS = {
 }
 
 
-def build_parser() -> argparse.ArgumentParser:
-    parser = argparse.ArgumentParser(prog="uavform", description=__doc__.split("\n")[0])
+def build_parser(command: str | None = None) -> argparse.ArgumentParser:
+    """The parser; only ``command``'s module is imported (the others stay unloaded, so a
+    command does not pay for JSBSim or matplotlib when it needs neither)."""
+    parser = argparse.ArgumentParser(
+        prog="uavform", description="Flight testbed: the Wang & Xin (2013) formation law at three fidelity levels.")
     parser.add_argument("--debug", action="store_true", help="show the full traceback on errors")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     for name, (module_name, help_text) in COMMANDS.items():
         p = sub.add_parser(name, help=help_text, description=help_text)
         p.add_argument("--debug", action="store_true", default=argparse.SUPPRESS,
                        help="show the full traceback on errors")
-        try:
+        if name == command:
             module = importlib.import_module(module_name)
-        except ModuleNotFoundError as exc:
-            if exc.name != module_name:
-                raise
-            continue  # command not built in this checkout
-        module.configure_parser(p)
-        p.set_defaults(_module=module)
+            module.configure_parser(p)
+            p.set_defaults(_module=module)
     return parser
 
 
@@ -45,7 +44,8 @@ def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     debug = "--debug" in argv
     try:
-        args = build_parser().parse_args(argv)
+        command = next((a for a in argv if not a.startswith("-")), None)
+        args = build_parser(command).parse_args(argv)
         return int(args._module.run_command(args) or 0)
     except UavformError as exc:
         if debug:
