@@ -1,0 +1,44 @@
+"""Bare JSBSim stepping of a scenario's airframes: the floor the 6-DOF level is measured against.
+
+The same aircraft (uav20, with its autopilot system), count, JSBSim step and duration as
+``uavform run SCENARIO --model jsbsim``, loaded and trimmed the same way, then stepped with
+the trimmed commands held: no guidance, no logging, no Python per step beyond ``run()``.
+
+    python benchmarks/bare_jsbsim.py scenarios/paper_b.yaml
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+from uavform.airframe import Airframe
+from uavform.autopilot import Autopilot
+from uavform.plants.jsbsim_plant import local_to_geodetic
+from uavform.scenario import load_scenario
+from uavform.units import FT_TO_M
+
+
+def main(path: str) -> None:
+    sc = load_scenario(path)
+    t0 = time.perf_counter()
+    runs = []
+    for uav in sc.uavs:
+        airframe = Airframe(dt=1.0 / sc.timing.jsbsim_rate_hz)
+        radius = airframe.get("inertial/sea-level-radius_ft") * FT_TO_M
+        lat, lon = local_to_geodetic(uav.position_m, radius)
+        airframe.trim(uav.speed_mps, uav.gamma_deg, 0.0, uav.position_m[2], uav.chi_deg, lat, lon)
+        Autopilot(airframe).engage()
+        runs.append(airframe.fdm.run)
+    t1 = time.perf_counter()
+    steps = round(sc.timing.duration_s * sc.timing.jsbsim_rate_hz)
+    for run in runs:
+        for _ in range(steps):
+            run()
+    t2 = time.perf_counter()
+    print(f"load+trim {t1 - t0:.4f} s; stepping {len(runs)} x {steps} steps {t2 - t1:.4f} s "
+          f"({(t2 - t1) / (len(runs) * steps) * 1e6:.2f} us/step)")
+
+
+if __name__ == "__main__":
+    main(sys.argv[1])
