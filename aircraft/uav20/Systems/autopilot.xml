@@ -61,6 +61,12 @@
   <property value="-0.93">ap/gain/ari</property>          <!-- rudder per aileron per C_L -->
 
   <channel name="ap-air-data">
+    <!-- 1 when engaged. The PID inputs are multiplied by it: JSBSim's PID integrates with
+         Adams-Bashforth (1.5 x_k - 0.5 x_k-1), so a non-zero input left over from the
+         disengaged frames would kick the integrators at engagement. -->
+    <fcs_function name="ap/engaged">
+      <function><ge><property>ap/engage</property><value>0.5</value></ge></function>
+    </fcs_function>
     <fcs_function name="ap/qbar-ratio">
       <function>
         <quotient>
@@ -211,10 +217,14 @@
       <input>ap/ng-model-input</input>
       <c1>ap/ng-model-bandwidth</c1>
     </lag_filter>
-    <summer name="ap/ng-error">
-      <input>ap/ng-model</input>
-      <input>-ap/ng-achieved</input>
-    </summer>
+    <fcs_function name="ap/ng-error">
+      <function>
+        <product>
+          <property>ap/engaged</property>
+          <difference><property>ap/ng-model</property><property>ap/ng-achieved</property></difference>
+        </product>
+      </function>
+    </fcs_function>
 
     <fcs_function name="ap/ng-kp-sched">
       <function><product><property>ap/gain/ng-kp</property><property>ap/qbar-ratio</property></product></function>
@@ -324,10 +334,14 @@
        follows it proportionally, plus an integral of the bank error for the steady aileron
        a turn needs. -->
   <channel name="ap-roll">
-    <summer name="ap/bank-error">
-      <input>ap/bank-cmd-lim</input>
-      <input>-ap/bank-achieved-rad</input>
-    </summer>
+    <fcs_function name="ap/bank-error">
+      <function>
+        <product>
+          <property>ap/engaged</property>
+          <difference><property>ap/bank-cmd-lim</property><property>ap/bank-achieved-rad</property></difference>
+        </product>
+      </function>
+    </fcs_function>
     <fcs_function name="ap/roll-rate-cmd">
       <function>
         <product><property>ap/gain/bank-kp</property><property>ap/bank-error</property></product>
@@ -450,8 +464,10 @@
 
     <!-- Feed-forward of the steady-turn rudder: balances the yaw damping at the reference
          yaw rate, -(C_n_r / C_n_dr)(b / 2V) r / 25 deg = -18.5 ft / V per rad/s, so the
-         sideslip integrator does not have to find it (it matches the trimmed turns). -->
-    <fcs_function name="ap/yaw-rate-ff">
+         sideslip integrator does not have to find it (it matches the trimmed turns). As the
+         trim rudder already holds a trimmed turn, it acts on the change since engagement
+         (reference latched while disengaged). -->
+    <fcs_function name="ap/yaw-rate-ff-now">
       <function>
         <quotient>
           <product>
@@ -462,6 +478,14 @@
         </quotient>
       </function>
     </fcs_function>
+    <switch name="ap/yaw-rate-ff-ref">
+      <default value="ap/yaw-rate-ff-ref"/>
+      <test value="ap/yaw-rate-ff-now">ap/engage LT 0.5</test>
+    </switch>
+    <summer name="ap/yaw-rate-ff">
+      <input>ap/yaw-rate-ff-now</input>
+      <input>-ap/yaw-rate-ff-ref</input>
+    </summer>
 
     <fcs_function name="ap/beta-kp-sched">
       <function><product><property>ap/gain/beta-kp</property><property>ap/qbar-ratio</property></product></function>
@@ -487,8 +511,11 @@
         </ifthen>
       </function>
     </fcs_function>
+    <fcs_function name="ap/beta-input">
+      <function><product><property>ap/engaged</property><property>aero/beta-rad</property></product></function>
+    </fcs_function>
     <pid name="ap/beta-pi">
-      <input>aero/beta-rad</input>
+      <input>ap/beta-input</input>
       <kp>ap/beta-kp-sched</kp>
       <ki>ap/beta-ki-sched</ki>
       <kd>0</kd>
