@@ -388,6 +388,21 @@ def markdown(steps: list[dict], manoeuvres: list[dict], image_prefix: str | None
             f"{r['max_abs_beta_deg']:.2f} | {r['rms_beta_deg']:.3f} | "
             f"{r['rms_elevator_deg']:.2g} / {r['rms_aileron_deg']:.2g} / {r['rms_rudder_deg']:.2g} | "
             f"{r['min_airspeed_mps']:.1f} |")
+    lines += [
+        "",
+        "Notes:",
+        "",
+        "* Thrust rise is the motor's: first-order spool lag tau = 0.3 s (t90 = 0.69 s), deliberately "
+        "not compensated; the steady error is the map's (throttle = T / 125 N is exact).",
+        "* Turbulence: a vertical gust w changes alpha by w / V and the lift by qbar S C_L_alpha w / V, "
+        "so the open-loop load-factor disturbance grows with V (estimated 1.5 g RMS at 55 m/s for this "
+        "20 kg, 1.37 m2 airframe); the elevator loop removes the slow part, but the Dryden spectrum "
+        "has energy above the short-period bandwidth (a few rad/s), which stays in the RMS error. "
+        "That is a fidelity effect of the 6-DOF level, not a tuning fault: the point-mass model (4) "
+        "realises n instantly.",
+        "* Steady: the surface RMS in trimmed flight is the slow drift off the trim point "
+        "(phugoid), not a limit cycle.",
+    ]
     if image_prefix is not None:
         lines += ["", "## Figures", ""]
         lines += [f"![{name}]({image_prefix}{name}.png)" for name in ("ng", "bank", "thrust", "combined")]

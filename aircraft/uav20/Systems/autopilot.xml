@@ -14,8 +14,9 @@
                              i.e. what turns the flight path in (4). L alone would leave the
                              part of the weight carried by the body-axis thrust untracked.
        ap/bank-achieved-rad  wind-axis bank mu (rotation about the air-relative velocity),
-                             the phi of (4). The Euler roll angle differs from it by roughly
-                             alpha x turn rate terms when gamma != 0 or beta != 0.
+                             the phi of (4), so the guidance's inverse map (6) and the
+                             airframe agree on where the lift points. The Euler roll angle
+                             differs from it when gamma != 0 or beta != 0.
        ap/thrust-achieved-n  engine thrust after the spool lag (along the body x axis).
 
      Contract with the FCS in uav20.xml:
@@ -27,8 +28,9 @@
      Bumpless engagement: JSBSim's trim leaves the trimmed surface positions in the trim
      commands and the autopilot adds increments to them. With ng-cmd = trimmed n,
      bank-cmd = trimmed bank and thrust-cmd = trimmed thrust, every increment is zero at the
-     moment of engagement (the pitch and yaw rate references are the steady-turn rates, so a
-     trimmed turn also engages without a jump).
+     moment of engagement: the feed-forward references are latched while disengaged, the
+     PID inputs are zero while disengaged, and the pitch and yaw rate references are the
+     steady-turn rates, so a trimmed turn also engages without a jump.
 
      Gains are scheduled on dynamic pressure: the surface moments scale with qbar, so each
      surface gain is multiplied by ap/qbar-ratio = qbar_ref / qbar (qbar_ref = 38.4 psf,
@@ -41,8 +43,9 @@
   <property value="0">ap/bank-cmd-rad</property>
   <property value="0">ap/thrust-cmd-n</property>
 
-  <!-- elevator, normalised per g (negative: nose-up for more g). Measured from trimmed
-       turns: -44.9 deg psf / qbar per g at 40, 55 and 70 m/s, i.e. -0.047 norm/g at qbar_ref -->
+  <!-- elevator feed-forward, normalised per g at qbar_ref (negative: nose up for more g):
+       the elevator change per g of a pull-up, 0.95 deg/g at 55 m/s (trimmed turns need
+       1.17 deg/g because of their larger pitch rate; the PI supplies the difference) -->
   <property value="-0.038">ap/gain/ng-ff</property>
   <property value="30">ap/gain/ng-model-length-ft</property>
   <property value="-0.03">ap/gain/ng-kp</property>
@@ -54,8 +57,8 @@
   <property value="0.15">ap/gain/roll-kp</property>       <!-- aileron norm per rad/s -->
   <property value="1.0">ap/gain/bank-ki</property>        <!-- aileron norm per rad s -->
   <property value="0.05">ap/gain/bank-integ-window</property>  <!-- rad -->
-  <property value="0.3">ap/gain/yaw-damp</property>
-  <property value="-18.5">ap/gain/yaw-ff-length-ft</property>       <!-- rudder norm per rad/s -->
+  <property value="0.3">ap/gain/yaw-damp</property>       <!-- rudder norm per rad/s -->
+  <property value="-18.5">ap/gain/yaw-ff-length-ft</property>
   <property value="-1.0">ap/gain/beta-kp</property>       <!-- rudder norm per rad -->
   <property value="-4.0">ap/gain/beta-ki</property>       <!-- rudder norm per rad s -->
   <property value="-0.93">ap/gain/ari</property>          <!-- rudder per aileron per C_L -->
