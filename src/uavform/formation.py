@@ -94,9 +94,10 @@ class FormationLaw:
         return np.concatenate([p, self.obstacle_centers], axis=0)
 
     # --- the two penalties and their velocity gradients ---------------------------------
-    def tracking_gradient(self, p, v, t):
-        """dg_tr/dv (38) per UAV (zero for UAVs without reference access)."""
-        p_ref, v_ref = self.reference(t)
+    def tracking_gradient(self, p, v, t, reference=None):
+        """dg_tr/dv (38) per UAV (zero for UAVs without reference access); ``reference`` may
+        give the (p_ref, v_ref) each UAV knows, (n,3) each, instead of the exact one."""
+        p_ref, v_ref = self.reference(t) if reference is None else reference
         grad = 2 * self.w_tp * self.w_tv * (p - p_ref) + 2 * self.w_tv**2 * (v - v_ref)
         return grad * self.reference_mask[:, None]
 
@@ -105,8 +106,9 @@ class FormationLaw:
         e = self.w_tp * (p - p_ref) + self.w_tv * (v - v_ref)  # the quadratic form is a square
         return np.sum(e * e, axis=1) * self.reference_mask
 
-    def _geometry(self, p, v):
-        rel = self.object_centers(p)[None, :, :] - p[:, None, :]  # line of sight, UAV -> object
+    def _geometry(self, p, v, seen=None):
+        centers = self.object_centers(p)[None, :, :] if seen is None else seen
+        rel = centers - p[:, None, :]  # line of sight, UAV -> object
         d_xy = np.hypot(rel[..., 0], rel[..., 1])
         d3 = np.hypot(d_xy, rel[..., 2])
         d = np.where(self.acts, d3 if self.readings.avoidance_distance == "3d" else d_xy, np.inf)
@@ -142,8 +144,8 @@ class FormationLaw:
         penalty, grad, in_detection, d, _ = self._avoidance(p, v)
         return penalty, grad, in_detection, d
 
-    def _avoidance(self, p, v):
-        rel, d, d_xy, d3, in_detection, active = self._geometry(p, v)
+    def _avoidance(self, p, v, seen=None):
+        rel, d, d_xy, d3, in_detection, active = self._geometry(p, v, seen)
         coef = self._coefficient(d, active)
         ex, ey = self._tangents(rel, d_xy, v)
         vx, vy = v[:, None, 0], v[:, None, 1]
@@ -155,11 +157,28 @@ class FormationLaw:
         grad[:, 1] = 2 * np.sum(coef * perp_y, axis=1)
         return penalty, grad, in_detection, d, d3
 
-    def __call__(self, p: np.ndarray, v: np.ndarray, t: float) -> LawOutput:
-        lap = self.laplacian
-        _, grad_a, in_detection, d, d3 = self._avoidance(p, v)
+    def consensus(self, p, v, neighbours=None):
+        """The two Laplacian terms of (43). ``neighbours`` may give (view_p, view_v), (n,n,3):
+        row i is what UAV i knows of each neighbour, instead of their exact states."""
+        if neighbours is None:
+            return -self.k_p * (self.laplacian @ (p - self.offsets)) - self.k_v * (self.laplacian @ v)
+        view_p, view_v = neighbours
+        adj = -self.laplacian * ~np.eye(self.n, dtype=bool)
+        deg = adj.sum(axis=1)[:, None]
+        rel_p = deg * (p - self.offsets) - np.einsum("ij,ijk->ik", adj, view_p - self.offsets[None])
+        rel_v = deg * v - np.einsum("ij,ijk->ik", adj, view_v)
+        return -self.k_p * rel_p - self.k_v * rel_v
+
+    def __call__(self, p: np.ndarray, v: np.ndarray, t: float, neighbours=None, reference=None,
+                 seen=None) -> LawOutput:
+        """U for every UAV from its own (p, v); by default with the paper's perfect information.
+        ``neighbours``/``reference`` as in consensus/tracking_gradient; ``seen`` (n, m, 3) the
+        object centres as each UAV sees them (the distances logged stay the true ones)."""
+        _, grad_a, in_detection, d, d3 = self._avoidance(p, v, seen)
+        if seen is not None:
+            d3 = np.linalg.norm(self.object_centers(p)[None, :, :] - p[:, None, :], axis=-1)
         avoidance = -self.k_g * grad_a
-        accel = (-self.k_p * (lap @ (p - self.offsets)) - self.k_v * (lap @ v)
-                 - self.k_g * self.tracking_gradient(p, v, t) + avoidance)
+        accel = (self.consensus(p, v, neighbours) - self.k_g * self.tracking_gradient(p, v, t, reference)
+                 + avoidance)
         return LawOutput(accel=accel, avoidance_accel=avoidance, in_detection=in_detection, distance=d,
                          centre_distance=d3)

@@ -48,6 +48,9 @@ def compute_metrics(result: RunResult) -> dict:
         "readings": sc.readings.model_dump(),
         "timing": sc.timing.model_dump(),
         "wall_time_s": result.wall_time_s,
+        "communication": "perfect" if not sc.communication.enabled else "modelled",
+        "sensing": "exact" if not sc.sensing.enabled else "modelled",
+        **result.info,
     }
     if len(t) == 0:
         return out
@@ -103,5 +106,7 @@ def compute_metrics(result: RunResult) -> dict:
             hits = np.flatnonzero(det[:, i, m])
             if len(hits):
                 events.append({"uav": ids[i], "object": labels[m], "time_s": float(t[hits[0]])})
+    if "nav_error_m" in hist:
+        out["nav_error_rms_m"] = float(np.sqrt(np.nanmean(np.square(hist["nav_error_m"]))))
     out["detection_events"] = sorted(events, key=lambda e: (e["time_s"], e["uav"]))
     return out

@@ -122,6 +122,42 @@ class Turbulence(Strict):
     w20_kt: NonNegative = 0.0  # wind speed at 20 ft AGL; 0 switches it off
 
 
+class Loss(Strict):
+    """Packet loss per message: none, Bernoulli(probability), or Gilbert-Elliott bursts
+    (per-link good/bad chain; loss probability ``probability`` when good, ``loss_in_burst``
+    when bad)."""
+
+    model: Literal["none", "bernoulli", "gilbert_elliott"] = "none"
+    probability: Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)] = 0.0
+    burst_enter_probability: Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)] = 0.0
+    burst_exit_probability: Annotated[float, Field(gt=0, le=1, allow_inf_nan=False)] = 1.0
+    loss_in_burst: Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)] = 1.0
+
+
+class Communication(Strict):
+    """Neighbour information over the graph's links (see comm.py); off: the paper's perfect links."""
+
+    enabled: bool = False
+    update_rate_hz: Positive = 20.0
+    latency_s: NonNegative = 0.0
+    latency_jitter_s: NonNegative = 0.0
+    loss: Loss = Loss()
+    hold: Literal["last", "extrapolate"] = "last"
+    reference_link: bool = True
+
+
+class Sensing(Strict):
+    """Navigation errors of each UAV's own state and range-dependent object errors (sensing.py)."""
+
+    enabled: bool = False
+    gnss_rate_hz: Positive = 5.0
+    position_sigma_m: NonNegative = 1.5
+    vertical_sigma_m: NonNegative = 3.0
+    velocity_sigma_mps: NonNegative = 0.1
+    object_sigma_m: NonNegative = 0.5
+    object_sigma_per_m: NonNegative = 0.01
+
+
 class Readings(Strict):
     """Named interpretations of the paper's ambiguities (EQUATIONS.md, 'Ambiguities')."""
 
@@ -158,6 +194,8 @@ class Scenario(Strict):
     airframe: Airframe = Airframe()
     gust: Gust = Gust()
     turbulence: Turbulence = Turbulence()
+    communication: Communication = Communication()
+    sensing: Sensing = Sensing()
     readings: Readings = Readings()
 
     # --- arrays for the numerical code, in UAV order -------------------------------------

@@ -16,7 +16,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .formation import FormationLaw
-from .inverse_map import flight_angles, inverse_map, saturate
+from .guidance import Guidance
+from .inverse_map import flight_angles
 from .plants import make_plant
 from .plants.base import Command, Fault
 from .scenario import Scenario
@@ -35,6 +36,7 @@ class RunResult:
     fault_uav: int | None = None
     wall_time_s: float = 0.0
     extra_names: tuple[str, ...] = field(default_factory=tuple)
+    info: dict = field(default_factory=dict)  # run-level facts of the guidance (e.g. link delivery)
 
 
 def object_labels(scenario: Scenario) -> list[str]:
@@ -87,10 +89,8 @@ def simulate(scenario: Scenario, level: str, seed: int | None = None, plant=None
     seed = sc.seed if seed is None else seed
     wall0 = time.perf_counter()
     wind = GustField(sc.gust, sc.n_uav, seed)
-    law = FormationLaw(sc)
-    params = sc.airframe.constants()
-    limits = sc.limits.to_control_limits()
-    readings = sc.readings
+    guidance = Guidance(sc, seed)
+    law = guidance.law
     dt = 1.0 / sc.timing.guidance_rate_hz
     n_ticks = int(round(sc.timing.duration_s * sc.timing.guidance_rate_hz)) + 1
     uav_ids = [u.id for u in sc.uavs]
@@ -107,7 +107,8 @@ def simulate(scenario: Scenario, level: str, seed: int | None = None, plant=None
         hist = _allocate(0, sc.n_uav, len(labels), ())
         return RunResult(sc, level, seed, hist, status, str(exc), 0.0, None, time.perf_counter() - wall0)
 
-    hist = _allocate(n_ticks, sc.n_uav, len(labels), plant.extra_names)
+    logged = plant.extra_names + (("nav_error_m",) if guidance.navigation is not None else ())
+    hist = _allocate(n_ticks, sc.n_uav, len(labels), logged)
     fault: Fault | None = None
     last = n_ticks - 1
     state = plant.state()
@@ -117,12 +118,8 @@ def simulate(scenario: Scenario, level: str, seed: int | None = None, plant=None
         t = fault.time_s if fault is not None and fault.status != "collision" else k * dt
         p, v = state.p, state.v
         speed, chi, gamma = flight_angles(v)
-        unit_v = v / np.maximum(speed, 1e-9)[:, None]
-        wind_along = wind.along_track(t, p[:, 2], unit_v)
-        out = law(p, v, t)
-        raw = inverse_map(out.accel, v, params, wind_along, readings.bank_branch, readings.drag_airspeed,
-                          angles=(speed, chi, gamma))
-        cmd = saturate(raw, limits, readings.saturation)
+        g = guidance(t, p, v, wind)
+        out, raw, cmd = g.law, g.raw, g.command
 
         hist["t"][k] = t
         hist["p"][k], hist["v"][k] = p, v
@@ -131,7 +128,9 @@ def simulate(scenario: Scenario, level: str, seed: int | None = None, plant=None
         hist["n_g_raw"][k], hist["phi_raw"][k], hist["thrust_raw"][k] = raw.n_g, raw.phi_rad, raw.thrust_n
         hist["n_g"][k], hist["phi"][k], hist["thrust"][k] = cmd.n_g, cmd.phi_rad, cmd.thrust_n
         hist["saturated"][k] = cmd.saturated
-        hist["wind_along"][k] = wind_along
+        hist["wind_along"][k] = g.wind_along
+        if g.nav_error_m is not None:
+            hist["nav_error_m"][k] = g.nav_error_m
         hist["distance"][k] = out.centre_distance
         hist["in_detection"][k] = out.in_detection
         for name in plant.extra_names:
@@ -152,7 +151,7 @@ def simulate(scenario: Scenario, level: str, seed: int | None = None, plant=None
 
     for key in hist:
         hist[key] = hist[key][: k + 1]
-    result = RunResult(sc, level, seed, hist, extra_names=plant.extra_names,
+    result = RunResult(sc, level, seed, hist, extra_names=logged, info=guidance.info(),
                        end_time_s=float(hist["t"][-1]), wall_time_s=time.perf_counter() - wall0)
     if fault is not None:
         result.status, result.status_reason, result.fault_uav = fault.status, fault.reason, fault.uav
