@@ -19,6 +19,7 @@ COMMANDS = {
     "autopilot-test": ("uavform.autopilot_test", "step responses of the inner-loop autopilots"),
     "batch": ("uavform.batch", "run a study (many runs) locally or on Dask"),
     "report": ("uavform.study_report", "write the fidelity-gap report of a finished batch"),
+    "export-acmi": ("uavform.commands.export_acmi", "export a run folder as a Tacview ACMI replay"),
 }
 
 
