@@ -1,7 +1,8 @@
 """``uavform compare SCENARIO``: the same scenario and seed at every fidelity level.
 
 Writes DIR/<level>/ (one run folder per level, as ``uavform run`` writes it) and, beside
-them, the comparison: overlays of the paper's figures, ``comparison.csv`` and ``report.md``.
+them, the comparison: overlays of the paper's figures, ``comparison.csv``, ``report.md`` and
+the Tacview replay ``replay.acmi``.
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ def configure_parser(p: argparse.ArgumentParser) -> None:
 
 
 def run_command(args) -> int:
+    from ..acmi import write_compare_replay
     from ..atomic import staged_folder
     from ..report import write_comparison
     from ..runio import write_run_files
@@ -42,5 +44,6 @@ def run_command(args) -> int:
             reason = f" ({metrics['status_reason']})" if metrics["status_reason"] else ""
             print(f"{sc.name} / {level}: {metrics['status']}{reason}; wall {metrics['wall_time_s']:.2f} s")
         write_comparison(sc, runs, staging)
+        write_compare_replay(staging)  # replay.acmi: jsbsim with point-mass ghosts
     print(f"report: {out / 'report.md'}")
     return 0
