@@ -23,10 +23,21 @@ COMMANDS = {
 }
 
 
+class _Parser(argparse.ArgumentParser):
+    """Usage errors in one line, like every other error; the usage is one ``--help`` away."""
+
+    def error(self, message: str):
+        self.exit(2, f"{self.prog}: error: {one_line(message)} (see '{self.prog} --help')\n")
+
+
+def one_line(text) -> str:
+    return " ".join(str(text).split())
+
+
 def build_parser(command: str | None = None) -> argparse.ArgumentParser:
     """The parser; only ``command``'s module is imported (the others stay unloaded, so a
     command does not pay for JSBSim or matplotlib when it needs neither)."""
-    parser = argparse.ArgumentParser(
+    parser = _Parser(
         prog="uavform", description="Flight testbed: the Wang & Xin (2013) formation law at three fidelity levels.")
     parser.add_argument("--debug", action="store_true", help="show the full traceback on errors")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
@@ -51,7 +62,13 @@ def main(argv: list[str] | None = None) -> int:
     except UavformError as exc:
         if debug:
             traceback.print_exc()
-        print(f"uavform: error: {exc}", file=sys.stderr)
+        print(f"uavform: error: {one_line(exc)}", file=sys.stderr)
+        return 2
+    except OSError as exc:  # writing outputs: disk full, permissions, a file where a folder goes
+        if debug:
+            traceback.print_exc()
+        where = f"{exc.filename}: " if exc.filename else ""
+        print(f"uavform: error: {where}{one_line(exc.strerror or exc)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("uavform: interrupted", file=sys.stderr)
