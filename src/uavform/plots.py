@@ -115,13 +115,19 @@ def log_distance_axis(ax) -> None:
     ax.yaxis.set_minor_formatter(NullFormatter())
 
 
+THRESHOLD_NAMES = {"collision": "collision r + r̄", "safety": "safety r̄ + r_safe", "detection": "detection R + r̄"}
+
+
 def threshold_lines(ax, thresholds: dict[str, float]) -> list:
+    """Threshold lines, each value written in the right margin (not in a legend box that
+    would cover data); returns generic legend handles, valid for any r̄."""
     handles = []
-    names = {"collision": "collision r + r̄", "safety": "safety r̄ + r_safe", "detection": "detection R + r̄"}
     for key, value in thresholds.items():
         color, ls = THRESHOLD_STYLE[key]
         ax.axhline(value, color=color, ls=ls, lw=1.2)
-        handles.append(Line2D([], [], color=color, ls=ls, lw=1.2, label=f"{names[key]} = {value:g} m"))
+        ax.annotate(f"{value:g} m", (1.0, value), xycoords=("axes fraction", "data"), xytext=(3, 0),
+                    textcoords="offset points", va="center", fontsize=7, color=color)
+        handles.append(Line2D([], [], color=color, ls=ls, lw=1.2, label=THRESHOLD_NAMES[key]))
     return handles
 
 
@@ -368,7 +374,7 @@ def _controls(scenario, history, metrics, path):
     for ax, (key, raw_key, ylabel, scale, lo, hi) in zip(axes, control_channels(scenario)):
         sat, raw = history[key] * scale, history[raw_key] * scale
         for i in range(scenario.n_uav):
-            ax.plot(t, raw[:, i], color=uav_color(i), lw=0.8, alpha=0.35)
+            ax.plot(t, raw[:, i], color=uav_color(i), lw=1.0, alpha=0.4)
             ax.plot(t, sat[:, i], color=uav_color(i), lw=1.3)
         limit_lines(ax, lo, hi)
         clipped |= control_ylim(ax, lo, hi, sat, raw)
@@ -377,7 +383,7 @@ def _controls(scenario, history, metrics, path):
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("t [s]")
     raw_label = "raw (pre-saturation)" + (", clipped to the axis" if clipped else "")
-    handles = (uav_handles(scenario) + [Line2D([], [], color="gray", alpha=0.35, label=raw_label), limit_handle()]
+    handles = (uav_handles(scenario) + [Line2D([], [], color="gray", alpha=0.4, label=raw_label), limit_handle()]
                + end_handle(metrics))
     fig.legend(handles=handles, loc="outside right center", fontsize=8)
     suptitle(fig, "Controls: commanded after saturation (solid), before saturation (light)", scenario, metrics)
@@ -395,9 +401,10 @@ def _distances_uav(scenario, history, metrics, path):
     labels = [u.id for u in scenario.uavs]
     handles = []
     for m, (i, j) in enumerate(uav_pairs(scenario.n_uav)):
-        color = PAIR_COLORS[m % len(PAIR_COLORS)]
-        ax.plot(t, dist[:, i, j], color=color, lw=1.3)
-        handles.append(Line2D([], [], color=color, label=f"UAV {labels[i]}-{labels[j]}"))
+        # the line style cycles too: symmetric pairs (1-3 and 2-4 in the paper) coincide
+        color, ls = PAIR_COLORS[m % len(PAIR_COLORS)], ("-", "--", "-.")[m % 3]
+        ax.plot(t, dist[:, i, j], color=color, ls=ls, lw=1.3)
+        handles.append(Line2D([], [], color=color, ls=ls, label=f"UAV {labels[i]}-{labels[j]}"))
     handles += threshold_lines(ax, pair_thresholds(scenario, scenario.radii.uav_m))
     mark_end(ax, metrics)
     log_distance_axis(ax)
@@ -414,7 +421,7 @@ def _distances_obstacles(scenario, history, metrics, path):
     n_obs = len(scenario.obstacles)
     fig = new_figure((10.0, max(4.0, 3.2 * n_obs)))
     axes = np.atleast_1d(fig.subplots(n_obs, 1, sharex=True))
-    handles = uav_handles(scenario)
+    lines = []
     for k, ax in enumerate(axes):
         for i in range(n):
             ax.plot(t, dist[:, i, n + k], color=uav_color(i), lw=1.3)
@@ -423,9 +430,8 @@ def _distances_obstacles(scenario, history, metrics, path):
         log_distance_axis(ax)
         ax.set_ylabel(f"to obstacle {k + 1} [m] (log)")
         ax.grid(alpha=0.3, which="both")
-        ax.legend(handles=lines, loc="upper right", fontsize=7, framealpha=0.8)
     axes[-1].set_xlabel("t [s]")
-    fig.legend(handles=handles + end_handle(metrics), loc="outside right center", fontsize=8)
+    fig.legend(handles=uav_handles(scenario) + lines + end_handle(metrics), loc="outside right center", fontsize=8)
     suptitle(fig, "Relative distances UAV-obstacle (3-D, centre to centre)", scenario, metrics)
     return save(fig, path)
 

@@ -30,6 +30,8 @@ from .plots import (AXIS_LABELS, AXIS_NAMES, control_channels, control_ylim, dra
                     uav_color, uav_handles, uav_labels, uav_pairs, unwrapped_deg, zoom_to_obstacle)
 
 LEVEL_COLORS = {"double-integrator": "#1b9e77", "point-mass": "#d95f02", "jsbsim": "#7570b3"}
+# thick underneath, thin on top: where the levels agree every colour still shows
+LEVEL_WIDTHS = {"double-integrator": 2.6, "point-mass": 1.7, "jsbsim": 1.0}
 # (commanded key, achieved key, label, scale to the plotted unit) of the 6-DOF audit
 AUDIT_CHANNELS = (("n_g", "n_g_achieved", "n_g [g]", 1.0),
                   ("phi", "phi_achieved", "φ [deg]", math.degrees(1.0)),
@@ -42,8 +44,12 @@ def level_color(level: str) -> str:
     return LEVEL_COLORS.get(level, "black")
 
 
+def level_width(level: str) -> float:
+    return LEVEL_WIDTHS.get(level, 1.2)
+
+
 def level_handles(levels) -> list:
-    return [Line2D([], [], color=level_color(lv), lw=1.5, label=lv) for lv in levels]
+    return [Line2D([], [], color=level_color(lv), lw=level_width(lv), label=lv) for lv in levels]
 
 
 def end_lines(ax, metrics_by_level: dict) -> None:
@@ -247,7 +253,7 @@ def _compare_top_view(scenario, flown, metrics, path):
         ax.plot(p_ref[:, 0], p_ref[:, 1], color="black", ls="--", lw=1.0)
         for level, (h, m) in flown.items():
             for i in range(scenario.n_uav):
-                ax.plot(h["p"][:, i, 0], h["p"][:, i, 1], color=level_color(level), lw=1.3)
+                ax.plot(h["p"][:, i, 0], h["p"][:, i, 1], color=level_color(level), lw=level_width(level))
                 if m["status"] != "ok":
                     ax.plot(*h["p"][-1, i, :2], "x", color=level_color(level), ms=7)
         drawn = draw_obstacles_xy(ax, scenario, label=ax is panels[0])
@@ -262,7 +268,9 @@ def _compare_top_view(scenario, flown, metrics, path):
     for ax, k in zip(panels[1:], met):
         zoom_to_obstacle(ax, scenario, k)
     handles = (level_handles(flown) + [Line2D([], [], color="black", ls="--", label=reference_label(scenario))]
-               + obs_handles + [Line2D([], [], color="gray", marker="x", ls="", label="run end (fault)")])
+               + obs_handles)
+    if any(m["status"] != "ok" for _, m in flown.values()):
+        handles.append(Line2D([], [], color="gray", marker="x", ls="", label="run end (fault)"))
     fig.legend(handles=handles, loc="outside right center", fontsize=8)
     comparison_title(fig, "Top view (x-y), all levels", scenario, metrics)
     return save(fig, path)
@@ -271,13 +279,17 @@ def _compare_top_view(scenario, flown, metrics, path):
 def _compare_3d(scenario, flown, metrics, path):
     fig = new_figure((10.0, 7.0))
     ax = fig.add_subplot(projection="3d")
+    t_max = max(h["t"][-1] for h, _ in flown.values())
+    p_ref, _ = reference_track(scenario, np.array([0.0, t_max]))
+    ax.plot(p_ref[:, 0], p_ref[:, 1], p_ref[:, 2], color="black", ls="--", lw=1.0)
     for level, (h, _) in flown.items():
         for i in range(scenario.n_uav):
-            ax.plot(h["p"][:, i, 0], h["p"][:, i, 1], h["p"][:, i, 2], color=level_color(level), lw=1.2)
+            ax.plot(h["p"][:, i, 0], h["p"][:, i, 1], h["p"][:, i, 2], color=level_color(level), lw=level_width(level))
     first = next(iter(flown.values()))[0]["p"][0]
     for i, lab in enumerate(uav_labels(scenario)):
         ax.text(*first[i], lab, fontsize=8, color=uav_color(i))
-    handles = level_handles(flown) + draw_obstacles_3d(ax, scenario)
+    handles = (level_handles(flown) + [Line2D([], [], color="black", ls="--", label=reference_label(scenario))]
+               + draw_obstacles_3d(ax, scenario))
     style_3d(ax, [h["p"] for h, _ in flown.values()], scenario)
     fig.legend(handles=handles, loc="outside lower center", ncols=4, fontsize=8)
     comparison_title(fig, "3-D trajectories, all levels", scenario, metrics)
@@ -288,8 +300,8 @@ def _compare_axis(scenario, flown, metrics, axis, path):
     fig, axes = _grid(scenario.n_uav, 2)
     for level, (h, _) in flown.items():
         for i in range(scenario.n_uav):
-            axes[i, 0].plot(h["t"], h["p"][:, i, axis], color=level_color(level), lw=1.2)
-            axes[i, 1].plot(h["t"], h["v"][:, i, axis], color=level_color(level), lw=1.2)
+            axes[i, 0].plot(h["t"], h["p"][:, i, axis], color=level_color(level), lw=level_width(level))
+            axes[i, 1].plot(h["t"], h["v"][:, i, axis], color=level_color(level), lw=level_width(level))
     name = AXIS_NAMES[axis]
     for i, lab in enumerate(uav_labels(scenario)):
         axes[i, 0].set_ylabel(f"{name} [m]")
@@ -306,7 +318,7 @@ def _compare_flight_angles(scenario, flown, metrics, path):
         series = (h["V"], np.degrees(h["gamma"]), unwrapped_deg(h["chi"]))
         for c, data in enumerate(series):
             for i in range(scenario.n_uav):
-                axes[i, c].plot(h["t"], data[:, i], color=level_color(level), lw=1.2)
+                axes[i, c].plot(h["t"], data[:, i], color=level_color(level), lw=level_width(level))
     for i, lab in enumerate(uav_labels(scenario)):
         for c, ylabel in enumerate(("V [m/s]", "γ [deg]", "χ [deg]")):
             axes[i, c].set_ylabel(ylabel)
@@ -322,7 +334,7 @@ def _compare_controls(scenario, flown, metrics, path):
             ax = axes[i, c]
             shown = [h[key][:, i] * scale for h, _ in flown.values()]
             for level, data in zip(flown, shown):
-                ax.plot(flown[level][0]["t"], data, color=level_color(level), lw=1.1)
+                ax.plot(flown[level][0]["t"], data, color=level_color(level), lw=level_width(level))
             limit_lines(ax, lo, hi)
             control_ylim(ax, lo, hi, np.concatenate(shown))
             ax.set_ylabel(ylabel)
@@ -340,7 +352,7 @@ def _compare_distances_uav(scenario, flown, metrics, path):
     lines = []
     for ax, (i, j) in zip(axes.ravel(), pairs):
         for level, (h, _) in flown.items():
-            ax.plot(h["t"], h["distance"][:, i, j], color=level_color(level), lw=1.2)
+            ax.plot(h["t"], h["distance"][:, i, j], color=level_color(level), lw=level_width(level))
         lines = threshold_lines(ax, pair_thresholds(scenario, scenario.radii.uav_m))
         log_distance_axis(ax)
         ax.set_ylabel("distance [m] (log)")
@@ -359,15 +371,12 @@ def _compare_distances_obstacles(scenario, flown, metrics, path):
         for i, lab in enumerate(uav_labels(scenario)):
             ax = axes[k, i]
             for level, (h, _) in flown.items():
-                ax.plot(h["t"], h["distance"][:, i, n + k], color=level_color(level), lw=1.2)
+                ax.plot(h["t"], h["distance"][:, i, n + k], color=level_color(level), lw=level_width(level))
             lines = threshold_lines(ax, pair_thresholds(scenario, float(scenario.obstacle_radii()[k])))
             log_distance_axis(ax)
             _row_label(ax, f"{lab} to obstacle {k + 1}")
         axes[k, 0].set_ylabel("distance [m] (log)")
-    # the thresholds differ per obstacle (r_k): name them generically in the legend
-    generic = [Line2D([], [], color=ln.get_color(), ls=ln.get_linestyle(), label=ln.get_label().split(" = ")[0])
-               for ln in lines]
-    _finish_grid(fig, axes, scenario, metrics, "UAV-obstacle centre distances", generic)
+    _finish_grid(fig, axes, scenario, metrics, "UAV-obstacle centre distances", lines)
     return save(fig, path)
 
 
@@ -447,8 +456,11 @@ def fmt(value, digits: int = 2) -> str:
 
 
 def md_table(header: list[str], rows: list[list]) -> str:
-    lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    lines += ["| " + " | ".join(fmt(c) if not isinstance(c, str) else c for c in row) + " |" for row in rows]
+    def cell(c) -> str:
+        return (c if isinstance(c, str) else fmt(c)).replace("|", "\\|")  # '|' in |x| would split the cell
+
+    lines = ["| " + " | ".join(map(cell, header)) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(map(cell, row)) + " |" for row in rows]
     return "\n".join(lines) + "\n"
 
 
@@ -535,7 +547,8 @@ def _key_rows(sc, runs) -> list[list]:
                  if "final_velocity_mps" in x else None) for i in ids]
     rows += [row(f"min speed UAV {i} [m/s]", sub("min_speed_mps", i)) for i in ids]
     rows += [row(f"saturated n_g / φ / T UAV {i} [% of ticks]",
-                 lambda x, i=i: " / ".join(f"{100 * x['saturation_fraction'][i][c]:.1f}" for c in ("n_g", "phi", "thrust"))
+                 lambda x, i=i: " / ".join(f"{100 * x['saturation_fraction'][i][c]:.1f}"
+                                           for c in ("n_g", "phi", "thrust"))
                  if "saturation_fraction" in x else None) for i in ids]
     rows.append(row("wall time [s]", sub("wall_time_s")))
     return rows
@@ -583,18 +596,21 @@ def _audit_section(sc, audit) -> str:
     text = ["## Idealization audit (jsbsim)\n",
             "Commanded = the saturated command the guidance handed the plant; achieved = what the 6-DOF "
             "airframe flew. The paper's point mass achieves its command instantly and exactly.\n"]
-    rows = [[ch, uav, s["rms"], s["mean"], s["max_abs"]] for ch, per in audit["tracking"].items()
+    label = {cmd: lab for cmd, _, lab, _ in AUDIT_CHANNELS}
+    rows = [[label[ch], uav, s["rms"], s["mean"], s["max_abs"]] for ch, per in audit["tracking"].items()
             for uav, s in per.items()]
     if rows:
-        text.append(md_table(["channel (unit as plotted)", "UAV", "RMS cmd − ach", "mean cmd − ach",
+        text.append(md_table(["channel", "UAV", "RMS cmd − ach", "mean cmd − ach",
                               "max |cmd − ach|"], rows))
         text.append("\n![commanded vs achieved](audit_controls.png)\n")
     ang = audit["angles"]
     if "alpha" in ang or "beta" in ang:
         share = ang.get("thrust_lift_share_max", {})
-        rows = [[uav, ang.get("alpha", {}).get(uav, {}).get("rms_deg"), ang.get("alpha", {}).get(uav, {}).get("max_abs_deg"),
-                 ang.get("beta", {}).get(uav, {}).get("rms_deg"), ang.get("beta", {}).get(uav, {}).get("max_abs_deg"),
-                 share.get(uav)] for uav in (str(u.id) for u in sc.uavs)]
+        def stat(name, uav, key):
+            return ang.get(name, {}).get(uav, {}).get(key)
+
+        rows = [[uav, stat("alpha", uav, "rms_deg"), stat("alpha", uav, "max_abs_deg"), stat("beta", uav, "rms_deg"),
+                 stat("beta", uav, "max_abs_deg"), share.get(uav)] for uav in (str(u.id) for u in sc.uavs)]
         text.append("\n" + md_table(["UAV", "α RMS [deg]", "max |α| [deg]", "β RMS [deg]", "max |β| [deg]",
                                      "max |T sin α| / (m g)"], rows))
         text.append("\n![alpha and beta](audit_alpha_beta.png)\n")
@@ -612,7 +628,8 @@ def _closing_numbers(sc, runs, margins, dev_stats, audit) -> str:
                      f"(margin {fmt(mg['separation_margin_m'])} m over 2r); {obs or 'no obstacles'}; "
                      f"formation error final {fmt(m.get('formation_error_final_m'))} m, settle "
                      f"{fmt(m.get('formation_settle_time_s'))} s; tracking error final "
-                     f"{fmt(m.get('tracking_error_final_m'))} m / {fmt(m.get('tracking_velocity_error_final_mps'))} m/s; "
+                     f"{fmt(m.get('tracking_error_final_m'))} m / "
+                     f"{fmt(m.get('tracking_velocity_error_final_mps'))} m/s; "
                      f"wall {fmt(m.get('wall_time_s'))} s.")
     for (level, base), st in dev_stats.items():
         worst = max(st["per_uav"].items(), key=lambda kv: -1 if kv[1]["max_m"] is None else kv[1]["max_m"])
@@ -641,21 +658,18 @@ def write_comparison(scenario, runs: dict, folder) -> dict:
     flown = {lv: (h, m) for lv, (h, m) in runs.items() if len(h["t"]) > 1}
     flown_metrics = {lv: m for lv, (_, m) in flown.items()}
 
-    figures = []  # (caption, file name)
-    if flown:
-        figures += [("Top view", _compare_top_view(sc, flown, flown_metrics, folder / "compare_top_view.png")),
-                    ("3-D trajectories", _compare_3d(sc, flown, flown_metrics, folder / "compare_trajectory_3d.png"))]
-        figures += [(f"{AXIS_LABELS[a]} and its rate",
-                     _compare_axis(sc, flown, flown_metrics, a, folder / f"compare_position_velocity_{AXIS_NAMES[a]}.png"))
-                    for a in range(3)]
-        figures += [("V, γ, χ", _compare_flight_angles(sc, flown, flown_metrics, folder / "compare_flight_angles.png")),
-                    ("Controls", _compare_controls(sc, flown, flown_metrics, folder / "compare_controls.png"))]
-        if sc.n_uav > 1:
-            figures.append(("UAV-UAV distances",
-                            _compare_distances_uav(sc, flown, flown_metrics, folder / "compare_distances_uav.png")))
-        if sc.obstacles:
-            figures.append(("UAV-obstacle distances", _compare_distances_obstacles(
-                sc, flown, flown_metrics, folder / "compare_distances_obstacles.png")))
+    plan = [("Top view", _compare_top_view, "compare_top_view.png", ()),
+            ("3-D trajectories", _compare_3d, "compare_trajectory_3d.png", ())]
+    plan += [(f"{AXIS_LABELS[a]} and its rate", _compare_axis, f"compare_position_velocity_{AXIS_NAMES[a]}.png", (a,))
+             for a in range(3)]
+    plan += [("V, γ, χ", _compare_flight_angles, "compare_flight_angles.png", ()),
+             ("Controls", _compare_controls, "compare_controls.png", ())]
+    if sc.n_uav > 1:
+        plan.append(("UAV-UAV distances", _compare_distances_uav, "compare_distances_uav.png", ()))
+    if sc.obstacles:
+        plan.append(("UAV-obstacle distances", _compare_distances_obstacles, "compare_distances_obstacles.png", ()))
+    figures = [(caption, draw(sc, flown, flown_metrics, *args, folder / name))
+               for caption, draw, name, args in plan] if flown else []
 
     deviations = {(lv, base): trajectory_deviation(flown[lv][0], flown[base][0])
                   for lv, base in DEVIATION_PAIRS if lv in flown and base in flown}
@@ -699,7 +713,9 @@ def write_comparison(scenario, runs: dict, folder) -> dict:
           + "\nEvery metric: [comparison.csv](comparison.csv).\n",
           _margins_section(sc, runs, margins),
           "## Figures\n\nOne colour per level"
-          + (", per-run figures: " + ", ".join(per_run) if per_run else "") + ".\n\n"
+          + (", per-run figures: " + ", ".join(per_run) if per_run else "") + ". The double integrator flies "
+          "the law's acceleration directly: its controls are what the inverse map (6) would command, not "
+          "flown.\n\n"
           + "\n".join(f"### {cap}\n\n![{cap}]({p.name})\n" for cap, p in figures),
           _deviation_section(sc, dev_stats),
           _audit_section(sc, audit),
