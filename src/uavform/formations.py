@@ -1,10 +1,10 @@
 """Formation and graph generators for any number of UAVs.
 
 Shapes (offsets sigma_i in the paper's frame, x along the direction of flight, centred on
-the formation's centroid so the reference tracks the centre): ``rhombus`` (the paper's
-four-UAV diamond, generalised as points on a diamond outline), ``line_abreast``,
-``echelon`` (a diagonal line back and to the right), ``vee``, ``grid`` (rows across the
-track), ``ring``. Graphs (undirected edge lists of UAV ids 1..n, always connected):
+the formation's centroid; the reference is UAV 1's slot, see formation.py): ``rhombus``
+(the paper's four-UAV diamond, generalised as points on a diamond outline), ``line_abreast``,
+``echelon`` (a diagonal line back and to the right), ``vee`` (symmetric about the track),
+``grid`` (rows across the track), ``ring``. Graphs (undirected edge lists of UAV ids 1..n, always connected):
 ``path``, ``ring``, ``k_nearest`` (each UAV to its k nearest slots, plus the path so the
 graph is connected), ``random`` (a random spanning tree plus extra edges, seeded).
 """
@@ -29,7 +29,10 @@ def formation_offsets(shape: str, n: int, spacing: float = 100.0, altitude_offse
     elif shape == "echelon":
         xy = np.stack([-k * spacing / math.sqrt(2), k * spacing / math.sqrt(2)], axis=1)
     elif shape == "vee":
-        side = np.where(k % 2 == 1, 1.0, -1.0) * np.ceil(k / 2)
+        # the apex, then pairs right/left down the arms; an even n leaves the apex empty so
+        # the vee stays symmetric about the track
+        j = k if n % 2 else k + 1
+        side = np.where(j % 2 == 1, 1.0, -1.0) * np.ceil(j / 2)
         xy = np.stack([-np.abs(side) * spacing / math.sqrt(2), side * spacing / math.sqrt(2)], axis=1)
     elif shape == "grid":
         cols = math.ceil(math.sqrt(n))
@@ -43,8 +46,11 @@ def formation_offsets(shape: str, n: int, spacing: float = 100.0, altitude_offse
         if n == 4:
             xy = np.array([[0.0, -1.0], [1.0, 0.0], [-1.0, 0.0], [0.0, 1.0]]) * spacing
         else:
-            t = 4.0 * k / n  # walk the diamond |x| + |y| = spacing
-            corners = np.array([[0.0, -1.0], [1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]]) * spacing
+            # walk the diamond |x| + |y| = a, grown with n so neighbours stay sqrt(2) spacing
+            # apart as in the paper's n = 4
+            t = 4.0 * k / n
+            a = spacing * max(1.0, n / 4.0)
+            corners = np.array([[0.0, -1.0], [1.0, 0.0], [0.0, 1.0], [-1.0, 0.0], [0.0, -1.0]]) * a
             i = np.floor(t).astype(int)
             xy = corners[i] + (t - i)[:, None] * (corners[i + 1] - corners[i])
     else:
@@ -66,7 +72,8 @@ def graph_edges(kind: str, n: int, k: int = 2, offsets: np.ndarray | None = None
             raise ValueError("k_nearest needs the formation offsets")
         d = np.linalg.norm(offsets[:, None, :2] - offsets[None, :, :2], axis=-1)
         np.fill_diagonal(d, np.inf)
-        pairs = {tuple(sorted((i + 1, int(j) + 1))) for i in range(n) for j in np.argsort(d[i])[:k]}
+        # at most n - 1 neighbours: past that argsort reaches the UAV itself (a self-loop)
+        pairs = {tuple(sorted((i + 1, int(j) + 1))) for i in range(n) for j in np.argsort(d[i])[:min(k, n - 1)]}
         edges = [list(p) for p in sorted(pairs | {tuple(e) for e in path})]
     elif kind == "random":
         rng = np.random.default_rng(np.random.SeedSequence([seed, 1700]))
