@@ -146,6 +146,8 @@ class FormationLaw:
 
     def _avoidance(self, p, v, seen=None):
         rel, d, d_xy, d3, in_detection, active = self._geometry(p, v, seen)
+        if not active.any():  # the common case: nothing in any reaction region
+            return np.zeros(self.n), np.zeros_like(v), in_detection, d, d3
         coef = self._coefficient(d, active)
         ex, ey = self._tangents(rel, d_xy, v)
         vx, vy = v[:, None, 0], v[:, None, 1]

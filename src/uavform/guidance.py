@@ -43,7 +43,8 @@ class Guidance:
                                    sc.initial_positions(), sc.initial_velocities(), p_ref0, v_ref, seed)
         self.navigation = Navigation(sc.sensing, sc.n_uav, seed) if sc.sensing.enabled else None
 
-    def __call__(self, t: float, p: np.ndarray, v: np.ndarray, wind) -> GuidanceOutput:
+    def __call__(self, t: float, p: np.ndarray, v: np.ndarray, wind, angles=None) -> GuidanceOutput:
+        """``angles``: flight_angles(v) of the true velocity, when the caller has them."""
         nav_error = None
         p_known, v_known, seen = p, v, None
         if self.navigation is not None:
@@ -55,7 +56,8 @@ class Guidance:
             neighbours = self.network.neighbour_views(t, p_known, v_known)
             reference = self.network.reference_views(t, *self.law.reference(t))
         out = self.law(p_known, v_known, t, neighbours, reference, seen)
-        angles = flight_angles(v_known)
+        if angles is None or self.navigation is not None:
+            angles = flight_angles(v_known)
         unit_v = v_known / np.maximum(angles[0], 1e-9)[:, None]
         wind_along = wind.along_track(t, p[:, 2], unit_v)
         raw = inverse_map(out.accel, v_known, self.params, wind_along, self.readings.bank_branch,

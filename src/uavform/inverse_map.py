@@ -82,7 +82,7 @@ def flight_angles(velocity: np.ndarray):
     moving = speed >= MIN_SPEED_FOR_ANGLES
     chi = np.where(moving, np.arctan2(velocity[..., 1], velocity[..., 0]), 0.0)
     sin_gamma = np.divide(velocity[..., 2], speed, out=np.zeros_like(speed), where=moving)
-    gamma = np.arcsin(np.clip(sin_gamma, -1.0, 1.0))
+    gamma = np.arcsin(np.minimum(np.maximum(sin_gamma, -1.0), 1.0))
     return speed, chi, gamma
 
 
@@ -100,8 +100,7 @@ def drag(airspeed, n_g, params: AirframeConstants):
     """
     c0, c1 = drag_coefficients(params)
     va2 = np.square(airspeed)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        induced = np.where(va2 > 0, c1 * np.square(n_g) / va2, np.inf)
+    induced = np.divide(c1 * np.square(n_g), va2, out=np.full_like(va2, np.inf), where=va2 > 0)
     return c0 * va2 + induced
 
 
@@ -152,9 +151,10 @@ def saturate(cmd: ControlCommand, limits: ControlLimits, rule: str = "independen
         n_g = n_clipped
     elif rule != "independent":
         raise ValueError(f"saturation must be one of {SATURATIONS}, got {rule!r}")
-    n_out = np.clip(n_g, limits.n_g_min, limits.n_g_max)
-    phi_out = np.clip(phi, -limits.bank_max_rad, limits.bank_max_rad)
-    t_out = np.clip(cmd.thrust_n, limits.thrust_min_n, limits.thrust_max_n)
+    # minimum/maximum rather than np.clip: the same result at a fraction of the call cost
+    n_out = np.minimum(np.maximum(n_g, limits.n_g_min), limits.n_g_max)
+    phi_out = np.minimum(np.maximum(phi, -limits.bank_max_rad), limits.bank_max_rad)
+    t_out = np.minimum(np.maximum(cmd.thrust_n, limits.thrust_min_n), limits.thrust_max_n)
     saturated = np.stack([n_out != cmd.n_g, phi_out != cmd.phi_rad, t_out != cmd.thrust_n], axis=-1)
     return SaturatedCommand(n_g=n_out, phi_rad=phi_out, thrust_n=t_out, saturated=saturated)
 

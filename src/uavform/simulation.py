@@ -118,7 +118,7 @@ def simulate(scenario: Scenario, level: str, seed: int | None = None, plant=None
         t = fault.time_s if fault is not None and fault.status != "collision" else k * dt
         p, v = state.p, state.v
         speed, chi, gamma = flight_angles(v)
-        g = guidance(t, p, v, wind)
+        g = guidance(t, p, v, wind, angles=(speed, chi, gamma))
         out, raw, cmd = g.law, g.raw, g.command
 
         hist["t"][k] = t

@@ -49,6 +49,8 @@ class Plant(Protocol):
 
 def kinematic_fault(p: np.ndarray, v: np.ndarray, t: float, uav_ids) -> Fault | None:
     """Faults every level shares: a non-finite state, or a UAV at or below the ground h = 0."""
+    if np.isfinite(p).all() and np.isfinite(v).all() and (p[:, 2] > 0.0).all():
+        return None
     finite = np.isfinite(p).all(axis=1) & np.isfinite(v).all(axis=1)
     if not finite.all():
         i = int(np.flatnonzero(~finite)[0])
