@@ -1,1 +1,15 @@
 """CLI commands that drive the simulation (each module: configure_parser, run_command)."""
+
+import argparse
+
+
+def seed(text: str) -> int:
+    """An argparse type for ``--seed``: the non-negative integer a scenario's ``seed`` is
+    (numpy's SeedSequence rejects a negative one deep inside the run)."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"an integer (got {text!r})") from None
+    if value < 0:
+        raise argparse.ArgumentTypeError(f"a non-negative integer (got {value})")
+    return value

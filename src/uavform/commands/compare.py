@@ -11,13 +11,14 @@ import argparse
 from pathlib import Path
 
 from ..plants import LEVELS
+from . import seed
 
 
 def configure_parser(p: argparse.ArgumentParser) -> None:
     p.add_argument("scenario", type=Path, help="scenario YAML file")
     p.add_argument("--levels", nargs="+", choices=LEVELS, default=list(LEVELS),
                    help="fidelity levels to fly (default: all three)")
-    p.add_argument("--seed", type=int, default=None, help="random seed (default: the scenario's)")
+    p.add_argument("--seed", type=seed, default=None, help="random seed (default: the scenario's)")
     p.add_argument("--out", type=Path, default=None, help="output folder (default runs/NAME-compare)")
     p.add_argument("--force", action="store_true", help="replace an existing output folder")
     p.add_argument("--no-plots", action="store_true", help="skip the per-run figures (the report keeps its own)")

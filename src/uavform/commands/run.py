@@ -6,12 +6,13 @@ import argparse
 from pathlib import Path
 
 from ..plants import LEVELS
+from . import seed
 
 
 def configure_parser(p: argparse.ArgumentParser) -> None:
     p.add_argument("scenario", type=Path, help="scenario YAML file")
     p.add_argument("--model", choices=LEVELS, default="point-mass", help="fidelity level (default point-mass)")
-    p.add_argument("--seed", type=int, default=None, help="random seed (default: the scenario's)")
+    p.add_argument("--seed", type=seed, default=None, help="random seed (default: the scenario's)")
     p.add_argument("--out", type=Path, default=None, help="output folder (default runs/NAME-MODEL-seedN)")
     p.add_argument("--force", action="store_true", help="replace an existing output folder")
     p.add_argument("--no-plots", action="store_true", help="skip the figures")
