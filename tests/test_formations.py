@@ -170,3 +170,16 @@ def test_unknown_names_are_refused():
         graph_edges("star", 4)
     with pytest.raises(ValueError):
         formation_offsets("grid", 0)
+
+
+def test_grid16_obstacles_is_the_generated_grid():
+    """scenarios/grid16_obstacles.yaml is what its header says: scaled_scenario's grid of 16
+    at 150 m (starts rounded to 0.1 m) with obstacles added, and it loads."""
+    from conftest import SCENARIOS
+    from uavform.scenario import load_scenario
+    sc = load_scenario(SCENARIOS / "grid16_obstacles.yaml")
+    data = scaled_scenario(paper_dict("paper_b"), 16, "grid", "k_nearest", spacing=150.0)
+    assert np.allclose(sc.initial_positions(), [u["position_m"] for u in data["uavs"]], atol=0.05)
+    assert np.allclose(sc.offsets(), data["formation_offsets_m"])
+    assert sc.graph.edges == data["graph"]["edges"]
+    assert len(sc.obstacles) == 3
