@@ -426,7 +426,7 @@ def _safe(name: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.-]", "_", name)
 
 
-def write_report(folder, worst: int = 5, plotted: int = 2) -> Path:
+def write_report(folder, worst: int = 5, plotted: int = 8) -> Path:
     """Write DIR/report.md and DIR/report/; returns the report's path."""
     folder = Path(folder)
     runs = load_runs(folder)
@@ -551,39 +551,42 @@ def _axes_section(axes, runs, levels, gaps, staging, local, folder, name) -> lis
 
 def _worst_section(runs, gaps, n, plotted, manifest, staging, local, folder) -> list[str]:
     out = ["## Worst runs\n"]
+    lists = [(title, items) for title, items in worst_lists(runs, gaps, n) if items]
+    # figures cost seconds per run: the first `plotted` distinct runs, taking every list's worst first
+    chosen = {}
+    for rank in range(n):
+        for _, items in lists:
+            if rank < len(items) and len(chosen) < plotted:
+                chosen.setdefault(items[rank][0].run_id, items[rank][0])
     study_scenarios = None  # re-expanded from the study file only when a history lacks its scenario
     links: dict[str, str] = {}
     any_history = False
-    for title, items in worst_lists(runs, gaps, n):
-        if not items:
-            continue
+    for run in chosen.values():
+        history = _load_history(folder, run)
+        any_history |= history is not None
+        figures = run_plots(history, run, staging) if history is not None else []
+        scenario = json.loads(str(history["scenario_json"])) if history and "scenario_json" in history else None
+        if scenario is None:
+            if study_scenarios is None:
+                study_scenarios = _study_scenarios(manifest)
+            scenario = study_scenarios.get(run.run_id)
+        parts = [f"[{RUN_FIGURES[f.name]}]({_rel(local(f), folder)})" for f in figures]
+        if scenario is not None:
+            sc_file = _rel(local(_write_scenario(staging, run, scenario)), folder)
+            parts.append(f"re-fly: `uavform run {sc_file} --model {run.level} --seed {run.seed}`")
+        links[run.run_id] = ", ".join(parts)
+    for title, items in lists:
         out.append(f"**{title}**\n")
-        rows = []
-        for rank, (run, value) in enumerate(items):
-            if rank < plotted and run.run_id not in links:
-                history = _load_history(folder, run)
-                any_history |= history is not None
-                figures = run_plots(history, run, staging) if history is not None else []
-                scenario = json.loads(str(history["scenario_json"])) if history and "scenario_json" in history \
-                    else None
-                if scenario is None:
-                    if study_scenarios is None:
-                        study_scenarios = _study_scenarios(manifest)
-                    scenario = study_scenarios.get(run.run_id)
-                parts = [f"[{RUN_FIGURES[f.name]}]({_rel(local(f), folder)})" for f in figures]
-                if scenario is not None:
-                    sc_file = _rel(local(_write_scenario(staging, run, scenario)), folder)
-                    parts.append(f"re-fly: `uavform run {sc_file} --model {run.level} --seed {run.seed}`")
-                links[run.run_id] = ", ".join(parts)
-            rows.append([str(rank + 1), value, run.level, run.describe(), run.status, run.end_time_s,
-                         f"`{run.run_id}`", links.get(run.run_id, "")])
+        rows = [[str(rank + 1), value, run.level, run.describe(), run.status, run.end_time_s,
+                 f"`{run.run_id}`", links.get(run.run_id, "")] for rank, (run, value) in enumerate(items)]
         out.append(_md_table(["#", "value", "level", "run", "status", "end [s]", "run id", "figures"], rows))
     kept = (f"The figures are `uavform.plots.plot_run`'s, from the batch's `histories/<run id>.npz`. "
             if any_history else "The batch kept no histories (set `keep_history: true` in the study for "
             "figures here). ")
-    out.append(f"{kept}For the top {plotted} of each list the run's scenario is written to "
-               f"`report/scenarios/<run id>.yaml`; the command beside it (run from the batch folder) flies "
-               f"the run alone and writes all its figures to `runs/<scenario>-<level>-seed<seed>/`.\n")
+    out.append(f"{kept}For the first {len(chosen)} distinct runs (every list's worst first) the run's "
+               f"scenario is written to `report/scenarios/<run id>.yaml`; the command beside it (run from the "
+               f"batch folder) flies the run alone and writes all its figures to "
+               f"`runs/<scenario>-<level>-seed<seed>/`.\n")
     return out
 
 
@@ -598,8 +601,9 @@ def _write_scenario(staging: Path, run: Run, scenario: dict) -> Path:
 def configure_parser(p: argparse.ArgumentParser) -> None:
     p.add_argument("folder", type=Path, metavar="DIR", help="a batch output folder (holds results.csv)")
     p.add_argument("--worst", type=int, default=5, help="runs listed per worst-run criterion (default 5)")
-    p.add_argument("--plotted", type=int, default=2,
-                   help="of those, how many get per-run figures or a scenario file (default 2)")
+    p.add_argument("--plotted", type=int, default=8,
+                   help="distinct worst runs that get figures (from kept histories) and a scenario "
+                        "file, every list's worst first (default 8)")
 
 
 def run_command(args) -> int:

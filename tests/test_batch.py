@@ -1,0 +1,231 @@
+"""Studies, the batch command and the study report: expansion, validation, crash-resume,
+failed runs, Dask against the local pool, the table's round trip, and ``uavform report``.
+Tiny studies at the idealized levels with a few seconds of flight keep this file fast."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import os
+import re
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+from conftest import PAPER_FILES, write_yaml
+from uavform.batch import run_batch
+from uavform.errors import InputError
+from uavform.study import load_study
+from uavform.study_report import write_report
+
+SHORT = {"timing": {"duration_s": 3.0}}
+
+
+def study_file(tmp_path: Path, name="st", **fields) -> Path:
+    data = {"name": name, "base": str(PAPER_FILES["paper_a"]), "levels": ["double-integrator"],
+            "overrides": SHORT, **fields}
+    return write_yaml(tmp_path / f"{name}.yaml", data)
+
+
+def load_yaml(path):
+    return yaml.safe_load(Path(path).read_text())
+
+
+def read_table(path: Path) -> list[dict]:
+    with open(path, newline="") as fh:
+        return list(csv.DictReader(fh))
+
+
+# --- expansion -----------------------------------------------------------------------------
+
+def test_expansion_counts_order_and_stable_ids(tmp_path):
+    f = study_file(tmp_path, levels=["double-integrator", "point-mass"], seeds={"count": 3, "start": 5},
+                   grid={"gust.mean_wind_mps": [0.0, 4.0], "uavs.speed_mps": [45.0, 50.0, 55.0]},
+                   samples={"count": 2, "seed": 3, "position_sigma_m": 1.0})
+    study = load_study(f)
+    assert len(study.runs) == 2 * 3 * 6 * 2
+    assert [r.index for r in study.runs] == list(range(72))
+    assert len({r.run_id for r in study.runs}) == 72
+    assert {r.seed for r in study.runs} == {5, 6, 7}
+    assert all(r.scenario["seed"] == r.seed for r in study.runs)
+    run = next(r for r in study.runs if r.params["uavs.speed_mps"] == 55.0)
+    # a path through the UAV list sets every UAV (before the sample's speed offset, sigma 0 here)
+    assert [u["speed_mps"] for u in run.scenario["uavs"]] == [55.0] * 4
+    again = load_study(f)
+    assert [r.run_id for r in again.runs] == [r.run_id for r in study.runs]
+
+    # the id is the run's parameters; the digest sees an edit to what the run computes
+    write_yaml(f, {**load_yaml(f), "overrides": {"timing": {"duration_s": 4.0}}})
+    edited = load_study(f)
+    assert [r.run_id for r in edited.runs] == [r.run_id for r in study.runs]
+    assert all(a.digest() != b.digest() for a, b in zip(edited.runs, study.runs))
+
+
+def positions(study, sample):
+    return [u["position_m"] for u in next(r for r in study.runs if r.params["sample"] == sample).scenario["uavs"]]
+
+
+def test_samples_are_seeded_and_shared_across_levels_and_seeds(tmp_path):
+    samples = {"count": 3, "seed": 7, "position_sigma_m": 20.0, "speed_sigma_mps": 2.0}
+    a = load_study(study_file(tmp_path, "a", levels=["double-integrator", "point-mass"], seeds=[1, 2],
+                              samples=samples))
+    b = load_study(study_file(tmp_path, "b", samples=samples))
+    c = load_study(study_file(tmp_path, "c", samples={**samples, "seed": 8}))
+    assert positions(a, 1) == positions(b, 1)
+    assert positions(a, 1) != positions(c, 1)
+    assert positions(a, 0) != positions(a, 1)
+    base = [u["position_m"] for u in load_yaml(PAPER_FILES["paper_a"])["uavs"]]
+    assert positions(a, 0) != base
+    # sample k starts the same at every level and seed: the runs pair up
+    for k in range(3):
+        starts = {json.dumps(r.scenario["uavs"]) for r in a.runs if r.params["sample"] == k}
+        assert len(starts) == 1
+    run = a.runs[0]
+    assert set(run.inputs) == {"position_offset_rms_m", "speed_offset_rms_mps"}
+    assert run.inputs["position_offset_rms_m"] > 0
+
+
+# --- validation ----------------------------------------------------------------------------
+
+@pytest.mark.parametrize("fields, field, words", [
+    ({"gird": {"gust.mean_wind_mps": [1.0]}}, "gird", "Extra inputs"),
+    ({"levels": ["six-dof"]}, "levels[0]", "double-integrator"),
+    ({"grid": {"bogus.mean_wind_mps": [1.0]}}, "grid.bogus.mean_wind_mps", "no section 'bogus'"),
+    ({"grid": {"gust.bogus_mps": [1.0]}}, "grid.gust.bogus_mps", "Extra inputs"),
+    ({"grid": {"uavs.speed_mps": [50.0, -3.0]}}, "grid.uavs.speed_mps", "greater than 0"),
+    ({"grid": {"gust.mean_wind_mps": [1.0, 1.0]}}, "grid.gust.mean_wind_mps", "distinct values"),
+    ({"seeds": [1, 1]}, "seeds", "distinct seeds"),
+    ({"base": "missing.yaml"}, "base", "existing scenario file"),
+])
+def test_validation_errors_name_file_and_field(tmp_path, fields, field, words):
+    f = study_file(tmp_path, **fields)
+    with pytest.raises(InputError) as err:
+        load_study(f)
+    assert err.value.file == str(f)
+    assert err.value.field == field
+    assert words in str(err.value)
+
+
+def test_bad_grid_value_names_the_scenario_field_and_point(tmp_path):
+    f = study_file(tmp_path, grid={"gust.mean_wind_mps": [0.0], "uavs.speed_mps": [50.0, -3.0]})
+    with pytest.raises(InputError) as err:
+        load_study(f)
+    assert "uavs[0].speed_mps" in str(err.value) and "-3.0" in str(err.value)
+
+
+# --- running -------------------------------------------------------------------------------
+
+def cli(*args) -> list[str]:
+    return [sys.executable, "-m", "uavform.cli", *map(str, args)]
+
+
+def test_killed_batch_resumes_to_the_uninterrupted_table(tmp_path):
+    f = study_file(tmp_path, seeds={"count": 12}, overrides={"timing": {"duration_s": 8.0}})
+    out = tmp_path / "killed"
+    proc = subprocess.Popen(cli("batch", f, "--out", out, "--workers", "2"), start_new_session=True,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
+    deadline = time.monotonic() + 60
+    try:
+        while len(list((out / "runs").glob("*.json"))) < 2:
+            assert proc.poll() is None, proc.stderr.read().decode()
+            assert time.monotonic() < deadline, "no run finished in 60 s"
+            time.sleep(0.02)
+    finally:
+        os.killpg(proc.pid, signal.SIGKILL)  # the batch and its pool workers, mid-batch
+        proc.wait()
+    done = len(list((out / "runs").glob("*.json")))
+    assert 2 <= done < 12
+    assert not (out / "results.csv").exists()
+
+    resumed = subprocess.run(cli("batch", f, "--out", out, "--workers", "2"), capture_output=True, text=True)
+    assert resumed.returncode == 0, resumed.stderr
+    assert re.search(rf"skipped {done} ", resumed.stdout)
+    reference = tmp_path / "whole"
+    run_batch(load_study(f), reference, workers=1)
+    assert (out / "results.csv").read_bytes() == (reference / "results.csv").read_bytes()
+    assert len(read_table(out / "results.csv")) == 12
+
+
+def test_edited_study_does_not_resume_into_an_old_folder(tmp_path):
+    f = study_file(tmp_path)
+    run_batch(load_study(f), tmp_path / "out", workers=1)
+    write_yaml(f, {**load_yaml(f), "overrides": {"timing": {"duration_s": 2.0}}})
+    res = subprocess.run(cli("batch", f, "--out", tmp_path / "out"), capture_output=True, text=True)
+    assert res.returncode == 2 and "holds another study" in res.stderr
+
+
+def test_failed_runs_are_recorded_and_the_batch_goes_on(tmp_path, monkeypatch):
+    # an obstacle 17 m from UAV 1's start [0, -200, 70] (collision region 16.5 m): some
+    # dispersed starts land inside it
+    obstacle = {"center_m": [0.0, -183.0, 70.0], "radius_m": 15.0}
+    f = study_file(tmp_path, seeds=[1, 2], overrides={**SHORT, "obstacles": [obstacle]},
+                   samples={"count": 6, "seed": 1, "position_sigma_m": 3.0})
+
+    import uavform.simulation
+    real = uavform.simulation.simulate
+
+    def flaky(scenario, level, seed=None, plant=None):
+        if seed == 2:
+            raise RuntimeError("induced failure")
+        return real(scenario, level, seed, plant)
+
+    monkeypatch.setattr(uavform.simulation, "simulate", flaky)
+    summary = run_batch(load_study(f), tmp_path / "out", workers=1)  # in-process: the patch applies
+    rows = read_table(tmp_path / "out" / "results.csv")
+    assert len(rows) == summary["runs"] == 12 and summary["missing"] == 0
+    seed1 = [r for r in rows if r["seed"] == "1"]
+    invalid = [r for r in seed1 if r["status"] == "invalid_input"]
+    assert invalid and len(invalid) < len(seed1)
+    assert all("collision region" in r["status_reason"] and "obstacles[0]" in r["status_reason"] for r in invalid)
+    assert all(r["min_separation_m"] for r in seed1 if r["status"] != "invalid_input")
+    errors = [r for r in rows if r["seed"] == "2"]
+    # an invalid start is found before the plant runs; every other seed-2 run raised
+    assert all(r["status"] in ("error", "invalid_input") for r in errors)
+    assert all("RuntimeError: induced failure" in r["status_reason"] for r in errors if r["status"] == "error")
+    assert summary["failed"] == len(invalid) + len(errors)
+
+
+def test_dask_local_cluster_matches_local_pool_and_floats_round_trip(tmp_path):
+    f = study_file(tmp_path, levels=["double-integrator", "point-mass"], seeds=[1, 2],
+                   grid={"gust.mean_wind_mps": [0.0, 6.0]})
+    study = load_study(f)
+    run_batch(study, tmp_path / "local", workers=2)
+    run_batch(study, tmp_path / "dask", workers=2, executor="dask")
+    local = (tmp_path / "local" / "results.csv").read_bytes()
+    assert local == (tmp_path / "dask" / "results.csv").read_bytes()
+
+    rows = read_table(tmp_path / "local" / "results.csv")
+    assert [int(r["index"]) for r in rows] == list(range(8))
+    for row in rows:
+        record = json.loads((tmp_path / "local" / "runs" / f"{row['run_id']}.json").read_text())["row"]
+        for key, value in record.items():
+            if isinstance(value, float):  # repr in the table: the same double back (NaN as nan)
+                assert float(row[key]) == value or (math.isnan(value) and row[key] == "nan"), key
+        assert float(row["min_separation_m"]) > 0
+
+
+def test_report_of_a_small_batch(tmp_path):
+    f = study_file(tmp_path, levels=["double-integrator", "point-mass"], seeds=[1],
+                   grid={"gust.mean_wind_mps": [0.0, 6.0]}, keep_history=True)
+    run_batch(load_study(f), tmp_path / "b", workers=2)
+    res = subprocess.run(cli("report", tmp_path / "b", "--worst", "2", "--plotted", "1"),
+                         capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    text = (tmp_path / "b" / "report.md").read_text()
+    for heading in ("Run status per level", "Key metrics per level", "point-mass − double-integrator",
+                    "gust.mean_wind_mps", "Worst runs"):
+        assert heading in text
+    links = re.findall(r"\]\(([^)]+)\)", text)
+    images = re.findall(r"!\[[^\]]*\]\(([^)]+)\)", text)
+    assert len(images) >= 3 and any("/runs/" in link for link in links)
+    for link in links:
+        target = tmp_path / "b" / link
+        assert target.is_file() and target.suffix == ".png", link
+    scenarios = re.findall(r"uavform run (\S+\.yaml)", text)
+    assert scenarios and all((tmp_path / "b" / s).is_file() for s in scenarios)
