@@ -24,15 +24,15 @@ PNG_MAGIC = b"\x89PNG\r\n\x1a\n"
 
 @pytest.fixture(scope="module")
 def short_b():
-    # UAVs 2 and 3 of scenario B (they enter each other's detection region at about 6 s) for
-    # 12 s at 10 Hz: every figure is drawn, with few panels, so the module stays fast
+    # UAVs 2 and 3 of scenario B (they enter each other's detection region at about 6 s) and
+    # obstacle 1, for 12 s at 10 Hz: every figure is drawn, with few panels, so the module stays fast
     sc = load_scenario(ROOT / "scenarios" / "paper_b.yaml")
     keep = [1, 2]
     return sc.with_changes(
         timing={"duration_s": 12.0, "guidance_rate_hz": 10.0},
         uavs=[sc.uavs[k].model_dump() for k in keep], graph={"edges": [[2, 3]]},
         formation_offsets_m=[sc.formation_offsets_m[k] for k in keep],
-        reference={**sc.reference.model_dump(), "access": [2]})
+        reference={**sc.reference.model_dump(), "access": [2]}, obstacles=[sc.obstacles[0].model_dump()])
 
 
 @pytest.fixture(scope="module")

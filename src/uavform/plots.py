@@ -308,7 +308,7 @@ def _top_view(scenario, history, metrics, path):
 
 
 def _trajectory_3d(scenario, history, metrics, path):
-    fig = new_figure((10.0, 7.0))
+    fig = new_figure((10.0, 6.5))
     ax = fig.add_subplot(projection="3d")
     p = history["p"]
     p_ref, _ = reference_track(scenario, history["t"])
@@ -316,7 +316,13 @@ def _trajectory_3d(scenario, history, metrics, path):
     for i in range(scenario.n_uav):
         ax.plot(p[:, i, 0], p[:, i, 1], p[:, i, 2], color=uav_color(i), lw=1.4)
         ax.scatter(*p[0, i], color=uav_color(i), s=15)
+    ended = metrics.get("status") != "ok"
+    if ended:
+        ax.scatter(p[-1, :, 0], p[-1, :, 1], p[-1, :, 2], c=[uav_color(i) for i in range(scenario.n_uav)],
+                   marker="x", s=40)
     handles = uav_handles(scenario) + [Line2D([], [], color="black", ls="--", label=reference_label(scenario))]
+    if ended:
+        handles.append(Line2D([], [], color="gray", marker="x", ls="", label=f"run end ({metrics['status']})"))
     handles += draw_obstacles_3d(ax, scenario)
     style_3d(ax, [p], scenario)
     # below the box: at the right the legend would hide the altitude axis

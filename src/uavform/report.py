@@ -277,7 +277,7 @@ def _compare_top_view(scenario, flown, metrics, path):
 
 
 def _compare_3d(scenario, flown, metrics, path):
-    fig = new_figure((10.0, 7.0))
+    fig = new_figure((10.0, 6.5))
     ax = fig.add_subplot(projection="3d")
     t_max = max(h["t"][-1] for h, _ in flown.values())
     p_ref, _ = reference_track(scenario, np.array([0.0, t_max]))
@@ -588,11 +588,12 @@ def _deviation_section(sc, dev_stats) -> str:
     return "\n".join(text)
 
 
-def _audit_section(sc, audit) -> str:
+def _audit_section(sc, audit, jsbsim_metrics: dict | None) -> str:
     if audit is None:
-        return ("## Idealization audit (jsbsim)\n\nNo jsbsim run in this comparison: the audit of the "
-                "paper's idealizations (instant controls, thrust along the velocity, coordinated flight) "
-                "is skipped.\n")
+        why = ("No jsbsim run in this comparison" if jsbsim_metrics is None else
+               f"The jsbsim run did not fly ({jsbsim_metrics['status']}: {jsbsim_metrics.get('status_reason', '')})")
+        return (f"## Idealization audit (jsbsim)\n\n{why}: the audit of the paper's idealizations (instant "
+                "controls, thrust along the velocity, coordinated flight) is skipped.\n")
     text = ["## Idealization audit (jsbsim)\n",
             "Commanded = the saturated command the guidance handed the plant; achieved = what the 6-DOF "
             "airframe flew. The paper's point mass achieves its command instantly and exactly.\n"]
@@ -718,7 +719,7 @@ def write_comparison(scenario, runs: dict, folder) -> dict:
           "flown.\n\n"
           + "\n".join(f"### {cap}\n\n![{cap}]({p.name})\n" for cap, p in figures),
           _deviation_section(sc, dev_stats),
-          _audit_section(sc, audit),
+          _audit_section(sc, audit, metrics.get("jsbsim")),
           _closing_numbers(sc, runs, margins, dev_stats, audit)]
     atomic.write_text(folder / "report.md", "\n".join(s for s in md if s))
     return summary
