@@ -447,6 +447,11 @@ def write_report(folder, worst: int = 5, plotted: int = 8) -> Path:
                   f"{len(runs)} of {expected} runs in `results.csv`"
                   + (f" (**{expected - len(runs)} missing: the batch did not finish**; rerun the same "
                      f"`uavform batch` command to resume)" if len(runs) < expected else "") + ".\n")
+        summary = folder / "summary.json"
+        if summary.is_file():
+            s = json.loads(summary.read_text())
+            md.append(f"Last `uavform batch` call: {s['done']} runs flown, {s['skipped']} already done, "
+                      f"wall {s['wall_time_s']:.1f} s.\n")
         md.append(f"Levels: {', '.join(levels) or 'none'}. Axes: "
                   + (", ".join(f"`{a.name}` ({len(_axis_values(a, runs))} values)" if a.discrete
                                else f"`{a.kind}.{a.name}` (continuous)" for a in axes) or "none")
