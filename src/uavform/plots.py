@@ -251,11 +251,14 @@ def unwrapped_deg(angle: np.ndarray) -> np.ndarray:
     return np.degrees(np.unwrap(angle, axis=0))
 
 
+ANGLE_EXTRAS = frozenset({"alpha", "beta", "theta", "euler_phi", "phi_achieved"})  # logged in rad
+
+
 def extra_unit(name: str):
     """(label, scale) of an extra channel from its name: angles in rad are shown in deg."""
     if name.endswith("_mps"):
         return f"{name[:-4]} [m/s]", 1.0
-    if name.endswith("_rad") or name in ("alpha", "beta", "phi_achieved"):
+    if name.endswith("_rad") or name in ANGLE_EXTRAS:
         return f"{name.removesuffix('_rad')} [deg]", np.degrees(1.0)
     if name.endswith("_n") or name == "thrust_achieved":
         return f"{name.removesuffix('_n')} [N]", 1.0

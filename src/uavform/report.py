@@ -31,7 +31,7 @@ from .plots import (AXIS_LABELS, AXIS_NAMES, control_channels, control_ylim, dra
 
 LEVEL_COLORS = {"double-integrator": "#1b9e77", "point-mass": "#d95f02", "jsbsim": "#7570b3"}
 # thick underneath, thin on top: where the levels agree every colour still shows
-LEVEL_WIDTHS = {"double-integrator": 2.6, "point-mass": 1.7, "jsbsim": 1.0}
+LEVEL_WIDTHS = {"double-integrator": 2.2, "point-mass": 1.5, "jsbsim": 1.0}
 # (commanded key, achieved key, label, scale to the plotted unit) of the 6-DOF audit
 AUDIT_CHANNELS = (("n_g", "n_g_achieved", "n_g [g]", 1.0),
                   ("phi", "phi_achieved", "φ [deg]", math.degrees(1.0)),
