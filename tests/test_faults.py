@@ -1,0 +1,183 @@
+"""Numerical and physical faults at every fidelity level end the run with a status and a
+reason that reach ``metrics.json``, and the history up to the fault reaches ``history.npz``.
+
+Each run is written with ``runio.write_run`` and read back. Faults: a non-finite state
+injected mid-run into the plant's own state (NaN and inf), two UAVs flown into each other
+with an avoidance too short-sighted to act, a UAV following its reference into the ground,
+a 6-DOF stall, and the 6-DOF setup failures (trim, load) that end a run before it starts.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import uavform.simulation as simulation
+from uavform.runio import load_history, load_metrics, write_run
+from uavform.scenario import load_scenario
+
+LEVELS = ("double-integrator", "point-mass", "jsbsim")
+
+
+@pytest.fixture(scope="module")
+def paper_a():
+    return load_scenario("scenarios/paper_a.yaml")
+
+
+def written(result, folder, plots=False):
+    """Write the run, read it back, and check that the files say what the run said."""
+    write_run(result, folder, plots=plots)
+    metrics, hist = load_metrics(folder), load_history(folder)
+    assert metrics["status"] == result.status and metrics["status_reason"] == result.status_reason
+    assert metrics["end_time_s"] == result.end_time_s
+    assert str(hist["level"]) == result.level
+    for key, value in result.history.items():
+        np.testing.assert_array_equal(hist[key], value, err_msg=key)
+    return metrics, hist
+
+
+def single_uav(base, speed=50.0, gamma_deg=0.0, altitude=80.0, duration=10.0, reference_rise_m=0.0,
+               reference_speed=None):
+    """One UAV whose reference starts at it (``reference_rise_m`` above) and flies its
+    initial straight line (at ``reference_speed``)."""
+    g = math.radians(gamma_deg)
+    v = speed if reference_speed is None else reference_speed
+    return base.with_changes(
+        uavs=[{"id": 1, "position_m": [0.0, 0.0, altitude], "speed_mps": speed, "gamma_deg": gamma_deg}],
+        graph={"edges": []}, formation_offsets_m=[[0.0, 0.0, 0.0]],
+        reference={"start_m": [0.0, 0.0, altitude + reference_rise_m],
+                   "velocity_mps": [v * math.cos(g), 0.0, v * math.sin(g)], "access": [1]},
+        obstacles=[], timing={"duration_s": duration}, gust={"enabled": False})
+
+
+class Corrupting:
+    """A plant whose own state is corrupted once, at the first tick from ``t0`` on."""
+
+    def __init__(self, plant, t0, corrupt):
+        self._plant, self._t0, self._corrupt, self._done = plant, t0, corrupt, False
+
+    def __getattr__(self, name):
+        return getattr(self._plant, name)
+
+    def state(self):
+        return self._plant.state()
+
+    def advance(self, command, t, dt):
+        if t >= self._t0 and not self._done:
+            self._corrupt(self._plant)
+            self._done = True
+        return self._plant.advance(command, t, dt)
+
+
+def _set_di(plant, value):
+    plant.v[1, 0] = value
+
+
+def _set_pm(plant, value):
+    plant.speed[1] = value
+
+
+def _set_jsbsim(plant, value):
+    plant.aircraft[1].airframe.set("position/h-sl-ft", value)
+
+
+CORRUPT = {"double-integrator": _set_di, "point-mass": _set_pm, "jsbsim": _set_jsbsim}
+
+
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")  # the non-finite row goes through numpy as it is
+@pytest.mark.parametrize("value", [math.nan, math.inf], ids=["nan", "inf"])
+@pytest.mark.parametrize("level", LEVELS)
+def test_non_finite_state_mid_run_ends_the_run(paper_a, tmp_path, monkeypatch, level, value):
+    t0, dt = 1.0, 1.0 / paper_a.timing.guidance_rate_hz
+    real = simulation.make_plant
+    monkeypatch.setattr(simulation, "make_plant", lambda lvl, sc, wind, seed: Corrupting(
+        real(lvl, sc, wind, seed), t0, lambda plant: CORRUPT[lvl](plant, value)))
+    result = simulation.simulate(paper_a.with_changes(timing={"duration_s": 3.0}), level)
+    # one case draws the figures too: an infinite last row must not break their axis limits
+    plotted = level == "point-mass" and value == math.inf
+    metrics, hist = written(result, tmp_path / "run", plots=plotted)
+
+    assert metrics["status"] == "non_finite" and "UAV 2" in metrics["status_reason"]
+    assert metrics["fault_uav"] == 2
+    assert t0 < metrics["end_time_s"] <= t0 + dt + 1e-12
+    assert hist["t"][-1] == metrics["end_time_s"]
+    state = np.concatenate([hist["p"], hist["v"]], axis=-1)
+    assert np.isfinite(state[:-1]).all() and not np.isfinite(state[-1, 1]).all()
+    assert np.isfinite(state[-1, [0, 2, 3]]).all()  # the other UAVs were untouched
+    if plotted:
+        assert len(list((tmp_path / "run" / "plots").glob("*.png"))) >= 5
+
+
+def crossing_pair(base):
+    """Two UAVs side by side whose formation offsets make them swap sides through each
+    other; a detection radius of 3.5 m (collision region 3 m) leaves avoidance no room."""
+    return base.with_changes(
+        uavs=[{"id": 1, "position_m": [0.0, -30.0, 80.0], "speed_mps": 50.0},
+              {"id": 2, "position_m": [0.0, 30.0, 80.0], "speed_mps": 50.0}],
+        graph={"edges": [[1, 2]]}, formation_offsets_m=[[0.0, 30.0, 0.0], [0.0, -30.0, 0.0]],
+        reference={"start_m": [0.0, 0.0, 80.0], "velocity_mps": [50.0, 0.0, 0.0], "access": [1, 2]},
+        obstacles=[], radii={"uav_m": 1.5, "detection_m": 3.5, "safe_m": 0.1},
+        timing={"duration_s": 30.0}, gust={"enabled": False})
+
+
+@pytest.mark.parametrize("level", LEVELS)
+def test_collision_mid_run_ends_the_run(paper_a, tmp_path, level):
+    result = simulation.simulate(crossing_pair(paper_a), level)
+    metrics, hist = written(result, tmp_path / "run")
+    assert metrics["status"] == "collision" and metrics["collision"] is True
+    assert "UAV 1 entered the collision region of UAV 2" in metrics["status_reason"]
+    assert 5.0 < metrics["end_time_s"] < 30.0
+    # the tick in which the UAVs met runs to its end; the collision time lies inside it
+    dt = 1.0 / paper_a.timing.guidance_rate_hz
+    assert hist["t"][-1] - dt - 1e-9 <= metrics["end_time_s"] <= hist["t"][-1] + 1e-9
+    assert metrics["min_separation_m"] < 2 * paper_a.radii.uav_m + 2.0
+
+
+@pytest.mark.parametrize("level", LEVELS)
+def test_ground_contact_ends_the_run(paper_a, tmp_path, level):
+    sc = single_uav(paper_a, 50.0, gamma_deg=-5.0, altitude=20.0, duration=10.0)
+    metrics, hist = written(simulation.simulate(sc, level), tmp_path / "run")
+    assert metrics["status"] == "ground_contact" and "ground" in metrics["status_reason"]
+    expected = 20.0 / (50.0 * math.sin(math.radians(5.0)))  # 4.6 s down the straight path
+    assert metrics["end_time_s"] == pytest.approx(expected, rel=0.05)
+    assert hist["t"][-1] == metrics["end_time_s"]
+    assert hist["p"][-1, 0, 2] <= 0.0 < hist["p"][-2, 0, 2]
+
+
+def test_jsbsim_stall_ends_the_run(paper_a, tmp_path):
+    # at 25 m/s, told to climb 300 m and slow to 10 m/s: the pull-up passes the lift peak
+    sc = single_uav(paper_a, 25.0, reference_rise_m=300.0, reference_speed=10.0, duration=15.0)
+    metrics, hist = written(simulation.simulate(sc, "jsbsim"), tmp_path / "run")
+    assert metrics["status"] == "stall" and "beyond the lift peak" in metrics["status_reason"]
+    assert 1.0 < metrics["end_time_s"] < 15.0
+    assert hist["t"][-1] == metrics["end_time_s"]
+    from uavform.plants.jsbsim_plant import stall_alpha_rad
+    assert hist["alpha"][-1, 0] > stall_alpha_rad()[1] > hist["alpha"][:-1, 0].max()
+
+
+def test_jsbsim_setup_failures_write_an_empty_run(paper_a, tmp_path, monkeypatch):
+    """A trim or load failure ends the run before its first tick: the folder still holds
+    the status, the reason and an (empty) history, so a batch or a report can read it."""
+    trim = simulation.simulate(single_uav(paper_a, speed=12.0, duration=5.0), "jsbsim")  # below stall
+    import uavform.airframe as airframe
+    (tmp_path / "empty_root").mkdir()
+    monkeypatch.setattr(airframe, "aircraft_root", lambda: tmp_path / "empty_root")  # no uav20 in it
+    load = simulation.simulate(single_uav(paper_a, duration=1.0), "jsbsim")
+    for result, status, words in ((trim, "trim_failure", "12"), (load, "load_failure", "empty_root")):
+        metrics, hist = written(result, tmp_path / status, plots=True)
+        assert metrics["status"] == status and words in metrics["status_reason"]
+        assert metrics["end_time_s"] == 0.0 and len(hist["t"]) == 0
+        assert sorted(p.name for p in (tmp_path / status).iterdir()) == ["history.npz", "metrics.json",
+                                                                        "scenario.yaml"]
+
+
+@pytest.mark.xfail(strict=True, raises=OSError, reason="airframe.Airframe lets JSBSim's OSError (\"Can't find root "
+                   "directory\") out of FGFDMExec() when the aircraft folder is missing, instead of "
+                   "AircraftLoadError: the run crashes (a batch records 'error') instead of ending as load_failure")
+def test_missing_aircraft_folder_is_a_load_failure(paper_a, tmp_path, monkeypatch):
+    import uavform.airframe as airframe
+    monkeypatch.setattr(airframe, "aircraft_root", lambda: tmp_path / "no_aircraft")
+    result = simulation.simulate(single_uav(paper_a, duration=1.0), "jsbsim")
+    assert result.status == "load_failure" and "no_aircraft" in result.status_reason
