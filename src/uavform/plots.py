@@ -447,7 +447,7 @@ def _distances_obstacles(scenario, history, metrics, path):
 
 def _extras(scenario, history, metrics, names, path):
     t = history["t"]
-    fig = new_figure((10.0, max(4.0, 2.2 * len(names))))
+    fig = new_figure((10.0, max(4.0, 1.7 * len(names))))
     axes = np.atleast_1d(fig.subplots(len(names), 1, sharex=True))
     for ax, name in zip(axes, names):
         ylabel, scale = extra_unit(name)
