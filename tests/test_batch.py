@@ -101,6 +101,10 @@ def test_samples_are_seeded_and_shared_across_levels_and_seeds(tmp_path):
     ({"grid": {"uavs.speed_mps": [50.0, -3.0]}}, "grid.uavs.speed_mps", "greater than 0"),
     ({"grid": {"gust.mean_wind_mps": [1.0, 1.0]}}, "grid.gust.mean_wind_mps", "distinct values"),
     ({"seeds": [1, 1]}, "seeds", "distinct seeds"),
+    ({"levels": ["point-mass", "point-mass"]}, "levels", "distinct levels"),
+    ({"grid": {"seed": [3, 4]}}, "grid.seed", "vary it with 'seeds'"),
+    ({"grid": {"uavs.position_m.x": [1.0]}}, "grid.uavs.position_m.x", "no section 'position_m'"),
+    ({"base": "base.yaml\x00"}, "base", "existing scenario file"),
     ({"base": "missing.yaml"}, "base", "existing scenario file"),
 ])
 def test_validation_errors_name_file_and_field(tmp_path, fields, field, words):

@@ -107,7 +107,8 @@ def _set_path(data: dict, path: str, value, source, field: str) -> None:
     node = data
     for k, part in enumerate(parts[:-1]):
         child = node.get(part) if isinstance(node, dict) else None
-        if isinstance(child, list):  # a list of UAVs / obstacles: apply to every element
+        if isinstance(child, list) and child and all(isinstance(item, dict) for item in child):
+            # a list of UAVs / obstacles: apply to every element
             rest = ".".join(parts[k + 1:])
             for item in child:
                 _set_path(item, rest, value, source, field)
@@ -168,8 +169,12 @@ def load_study(path) -> Study:
         spec = StudyFile.model_validate(raw)
     except ValidationError as exc:
         raise _first_error(exc, path) from None
-    base_path = (path.parent / spec.base).resolve()
-    if not base_path.is_file():
+    try:
+        base_path = (path.parent / spec.base).resolve()
+        found = base_path.is_file()
+    except (OSError, ValueError):  # e.g. a NUL byte in the name
+        base_path, found = spec.base, False
+    if not found:
         raise InputError(path, "base", f"an existing scenario file (no file {base_path})")
     base = _merge(load_scenario(base_path).to_dict(), spec.overrides)
     source = f"{path} (base {base_path.name})"
@@ -181,6 +186,10 @@ def load_study(path) -> Study:
         seeds = list(range(spec.seeds.start, spec.seeds.start + spec.seeds.count))
     else:
         seeds = list(spec.seeds)
+    if len(set(spec.levels)) != len(spec.levels):
+        raise InputError(path, "levels", f"distinct levels (got {spec.levels})")
+    if "seed" in spec.grid:  # the study's seeds set it per run
+        raise InputError(path, "grid.seed", "a scenario field other than seed (vary it with 'seeds')")
     if len(set(seeds)) != len(seeds):
         raise InputError(path, "seeds", f"distinct seeds (got {seeds})")
     axes = list(spec.grid)
