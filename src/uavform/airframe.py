@@ -154,7 +154,10 @@ class Airframe:
         self._log.take()
         root = Path(aircraft_dir) if aircraft_dir is not None else aircraft_root()
         model_file = root / "aircraft" / AIRCRAFT / f"{AIRCRAFT}.xml"
-        self.fdm = jsbsim.FGFDMExec(str(root))
+        try:
+            self.fdm = jsbsim.FGFDMExec(str(root))
+        except OSError as exc:  # JSBSim refuses a root folder that does not exist
+            raise AircraftLoadError(f"cannot load {model_file}: {exc}") from exc
         self.fdm.set_dt(self.dt)
         try:
             loaded = self.fdm.load_model(AIRCRAFT)

@@ -24,12 +24,10 @@ or |theta| far beyond anything guidance commands). A tripped monitor ends the ru
 from __future__ import annotations
 
 import math
-import xml.etree.ElementTree as ET
-from functools import lru_cache
 
 import numpy as np
 
-from ..airframe import AIRCRAFT, Airframe, aircraft_root
+from ..airframe import Airframe
 from ..autopilot import Autopilot
 from ..units import FT_TO_M, KT_TO_MPS, M_TO_FT
 from .base import Command, Fault, PlantState
@@ -47,15 +45,6 @@ def local_to_geodetic(p, radius_m: float) -> tuple[float, float]:
     lat_gc = ORIGIN_LAT_RAD + p[0] / radius_m
     lat_gd = math.atan(math.tan(lat_gc) / (1.0 - WGS84_E2))
     return math.degrees(lat_gd), math.degrees(p[1] / (radius_m * math.cos(ORIGIN_LAT_RAD)))
-
-
-@lru_cache(maxsize=1)
-def stall_alpha_rad() -> tuple[float, float]:
-    """The airframe's stall angles (its ``<alphalimits>``: the trough and peak of C_L(alpha))."""
-    root = ET.parse(aircraft_root() / "aircraft" / AIRCRAFT / f"{AIRCRAFT}.xml").getroot()
-    limits = root.find("aerodynamics/alphalimits")
-    scale = math.pi / 180.0 if limits.get("unit", "RAD").upper() == "DEG" else 1.0
-    return float(limits.find("min").text) * scale, float(limits.find("max").text) * scale
 
 
 class _Aircraft:
@@ -87,7 +76,6 @@ class JSBSimPlant:
         self.wind = wind
         self.uav_ids = [u.id for u in sc.uavs]
         self.dt = 1.0 / sc.timing.jsbsim_rate_hz
-        self.alpha_min, self.alpha_max = stall_alpha_rad()
         self.aircraft: list[_Aircraft] = []
         for i, uav in enumerate(sc.uavs):
             airframe = Airframe(dt=self.dt)
@@ -103,6 +91,9 @@ class JSBSimPlant:
                              sc.turbulence.w20_kt * KT_TO_MPS * M_TO_FT)
                 airframe.set("atmosphere/turbulence/milspec/severity", 3)
             self.aircraft.append(_Aircraft(airframe, autopilot))
+        # the stall monitor's limits: the airframe's <alphalimits>, the trough and peak of C_L(alpha)
+        self.alpha_min = self.aircraft[0].airframe.get("aero/alpha-min-rad")
+        self.alpha_max = self.aircraft[0].airframe.get("aero/alpha-max-rad")
         self._steps_done = 0
         self._set_wind(0.0)
 
