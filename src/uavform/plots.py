@@ -399,8 +399,18 @@ def _controls(scenario, history, metrics, path):
     return save(fig, path)
 
 
+MAX_UAVS_FOR_PAIRS = 5  # 10 pairs; beyond that each UAV's nearest neighbour is drawn instead
+
+
 def uav_pairs(n: int) -> list[tuple[int, int]]:
     return [(i, j) for i in range(n) for j in range(i + 1, n)]
+
+
+def nearest_uav_distance(history, n: int) -> np.ndarray:
+    """(K, n): each UAV's distance to its nearest other UAV."""
+    d = history["distance"][:, :, :n].copy()
+    d[:, np.arange(n), np.arange(n)] = np.inf
+    return d.min(axis=2)
 
 
 def _distances_uav(scenario, history, metrics, path):
@@ -409,7 +419,12 @@ def _distances_uav(scenario, history, metrics, path):
     ax = fig.add_subplot()
     labels = [u.id for u in scenario.uavs]
     handles = []
-    for m, (i, j) in enumerate(uav_pairs(scenario.n_uav)):
+    if scenario.n_uav > MAX_UAVS_FOR_PAIRS:
+        nearest = nearest_uav_distance(history, scenario.n_uav)
+        for i in range(scenario.n_uav):
+            ax.plot(t, nearest[:, i], color=uav_color(i), lw=1.1)
+        handles = uav_handles(scenario)
+    for m, (i, j) in enumerate(uav_pairs(scenario.n_uav) if scenario.n_uav <= MAX_UAVS_FOR_PAIRS else []):
         # the line style cycles too: symmetric pairs (1-3 and 2-4 in the paper) coincide
         color, ls = PAIR_COLORS[m % len(PAIR_COLORS)], ("-", "--", "-.")[m % 3]
         ax.plot(t, dist[:, i, j], color=color, ls=ls, lw=1.3)
@@ -418,7 +433,8 @@ def _distances_uav(scenario, history, metrics, path):
     mark_end(ax, metrics)
     log_distance_axis(ax)
     ax.set_xlabel("t [s]")
-    ax.set_ylabel("UAV-UAV centre distance [m] (log)")
+    ax.set_ylabel("UAV-UAV centre distance [m] (log)" if scenario.n_uav <= MAX_UAVS_FOR_PAIRS
+                  else "distance to the nearest other UAV [m] (log)")
     ax.grid(alpha=0.3, which="both")
     fig.legend(handles=handles + end_handle(metrics), loc="outside right center", fontsize=8)
     suptitle(fig, "Relative distances between UAVs", scenario, metrics)

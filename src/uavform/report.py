@@ -24,10 +24,11 @@ import numpy as np
 from matplotlib.lines import Line2D
 
 from . import atomic
-from .plots import (AXIS_LABELS, AXIS_NAMES, control_channels, control_ylim, draw_obstacles_3d,
+from .plots import (MAX_UAVS_FOR_PAIRS, AXIS_LABELS, AXIS_NAMES, control_channels, control_ylim, draw_obstacles_3d,
                     draw_obstacles_xy, limit_handle, limit_lines, log_distance_axis, new_figure, obstacle_radii,
                     obstacles_met, pair_thresholds, reference_label, reference_track, save, style_3d, threshold_lines,
-                    uav_color, uav_handles, uav_labels, uav_pairs, unwrapped_deg, zoom_to_obstacle)
+                    nearest_uav_distance, uav_color, uav_handles, uav_labels, uav_pairs, unwrapped_deg,
+                    zoom_to_obstacle)
 
 LEVEL_COLORS = {"double-integrator": "#1b9e77", "point-mass": "#d95f02", "jsbsim": "#7570b3"}
 # thick underneath, thin on top: where the levels agree every colour still shows
@@ -344,20 +345,25 @@ def _compare_controls(scenario, flown, metrics, path):
 
 
 def _compare_distances_uav(scenario, flown, metrics, path):
-    pairs = uav_pairs(scenario.n_uav)
-    n_cols = min(3, len(pairs))
-    n_rows = math.ceil(len(pairs) / n_cols)
+    """One panel per pair; for larger formations one per UAV, its nearest other UAV."""
+    n = scenario.n_uav
+    by_pair = n <= MAX_UAVS_FOR_PAIRS
+    panels = uav_pairs(n) if by_pair else [(i, None) for i in range(n)]
+    n_cols = min(3, len(panels))
+    n_rows = math.ceil(len(panels) / n_cols)
     fig, axes = _grid(n_rows, n_cols, row_height=2.6)
     ids = [u.id for u in scenario.uavs]
+    nearest = {level: nearest_uav_distance(h, n) for level, (h, _) in flown.items()}
     lines = []
-    for ax, (i, j) in zip(axes.ravel(), pairs):
+    for ax, (i, j) in zip(axes.ravel(), panels):
         for level, (h, _) in flown.items():
-            ax.plot(h["t"], h["distance"][:, i, j], color=level_color(level), lw=level_width(level))
+            d = h["distance"][:, i, j] if by_pair else nearest[level][:, i]
+            ax.plot(h["t"], d, color=level_color(level), lw=level_width(level))
         lines = threshold_lines(ax, pair_thresholds(scenario, scenario.radii.uav_m))
         log_distance_axis(ax)
         ax.set_ylabel("distance [m] (log)")
-        _row_label(ax, f"UAV {ids[i]}-{ids[j]}")
-    for ax in axes.ravel()[len(pairs):]:
+        _row_label(ax, f"UAV {ids[i]}-{ids[j]}" if by_pair else f"UAV {ids[i]} to its nearest UAV")
+    for ax in axes.ravel()[len(panels):]:
         ax.set_visible(False)
     _finish_grid(fig, axes, scenario, metrics, "UAV-UAV centre distances", lines)
     return save(fig, path)
