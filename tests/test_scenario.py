@@ -92,6 +92,8 @@ CASES = {
     "2-vector position": (_set(["uavs", 1, "position_m"], [0.0, 1.0]), "uavs[1].position_m"),
     "NaN position": (_set(["uavs", 0, "position_m"], [0.0, float("nan"), 70.0]), "uavs[0].position_m[1]"),
     "inf weight": (_set(["weights", "w_v"], float("inf")), "weights.w_v"),
+    "position beyond 1e7 m": (_set(["uavs", 0, "position_m"], [1e308, 0.0, 70.0]), "uavs[0].position_m[0]"),
+    "huge obstacle radius": (_set(["obstacles", 0, "radius_m"], 1e308), "obstacles[0].radius_m"),
     "negative speed": (_set(["uavs", 0, "speed_mps"], -40.0), "uavs[0].speed_mps"),
     "zero UAV radius": (_set(["radii", "uav_m"], 0.0), "radii.uav_m"),
     "negative obstacle radius": (_set(["obstacles", 0, "radius_m"], -15.0), "obstacles[0].radius_m"),

@@ -26,10 +26,16 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError
 from .errors import InputError
 from .inverse_map import AirframeConstants, ControlLimits
 
+# Positions, velocities, speeds, radii and Laplacian entries are bounded far beyond any
+# flat-earth scenario (10,000 km, 10 km/s) so that their squares and sums stay finite floats
+# in the checks and the law (1e308 passed as finite, then overflowed to inf with warnings).
+MAX_MAGNITUDE = 1e7
 Finite = Annotated[float, Field(allow_inf_nan=False)]
 Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
-Vec3 = Annotated[list[Finite], Field(min_length=3, max_length=3)]
+Bounded = Annotated[float, Field(ge=-MAX_MAGNITUDE, le=MAX_MAGNITUDE, allow_inf_nan=False)]
+Length = Annotated[float, Field(gt=0, le=MAX_MAGNITUDE, allow_inf_nan=False)]
+Vec3 = Annotated[list[Bounded], Field(min_length=3, max_length=3)]
 
 
 class Strict(BaseModel):
@@ -39,7 +45,7 @@ class Strict(BaseModel):
 class UAV(Strict):
     id: Annotated[int, Field(ge=0)]
     position_m: Vec3
-    speed_mps: Positive
+    speed_mps: Length
     # open interval: at |gamma| = 90 deg the heading is undefined and (4) divides by cos(gamma)
     gamma_deg: Annotated[float, Field(gt=-90, lt=90, allow_inf_nan=False)] = 0.0
     chi_deg: Annotated[float, Field(ge=-360, le=360, allow_inf_nan=False)] = 0.0
@@ -49,7 +55,7 @@ class Graph(Strict):
     """Undirected communication graph: an edge list of UAV ids, or a Laplacian matrix."""
 
     edges: list[Annotated[list[int], Field(min_length=2, max_length=2)]] | None = None
-    laplacian: list[list[Finite]] | None = None
+    laplacian: list[list[Bounded]] | None = None
 
 
 class Reference(Strict):
@@ -60,7 +66,7 @@ class Reference(Strict):
 
 class Obstacle(Strict):
     center_m: Vec3
-    radius_m: Positive
+    radius_m: Length
 
 
 class Weights(Strict):
@@ -72,9 +78,9 @@ class Weights(Strict):
 
 
 class Radii(Strict):
-    uav_m: Positive  # r
-    detection_m: Positive  # R
-    safe_m: Positive  # r_safe
+    uav_m: Length  # r
+    detection_m: Length  # R
+    safe_m: Length  # r_safe
 
 
 class Limits(Strict):
