@@ -13,7 +13,6 @@ from uavform.simulation import simulate
 from uavform.wind import GustField
 
 LEVELS = ("double-integrator", "point-mass")
-G = 9.81
 
 
 @pytest.fixture(scope="module")
