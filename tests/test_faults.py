@@ -4,7 +4,8 @@ reason that reach ``metrics.json``, and the history up to the fault reaches ``hi
 Each run is written with ``runio.write_run`` and read back. Faults: a non-finite state
 injected mid-run into the plant's own state (NaN and inf), two UAVs flown into each other
 with an avoidance too short-sighted to act, a UAV following its reference into the ground,
-a 6-DOF stall, and the 6-DOF setup failures (trim, load) that end a run before it starts.
+a 6-DOF stall, and the 6-DOF setup failures (trim, load, a missing aircraft folder) that
+end a run before it starts.
 """
 
 from __future__ import annotations
@@ -153,8 +154,9 @@ def test_jsbsim_stall_ends_the_run(paper_a, tmp_path):
     assert metrics["status"] == "stall" and "beyond the lift peak" in metrics["status_reason"]
     assert 1.0 < metrics["end_time_s"] < 15.0
     assert hist["t"][-1] == metrics["end_time_s"]
-    from uavform.plants.jsbsim_plant import stall_alpha_rad
-    assert hist["alpha"][-1, 0] > stall_alpha_rad()[1] > hist["alpha"][:-1, 0].max()
+    from uavform.airframe import Airframe
+    peak = Airframe().get("aero/alpha-max-rad")  # the airframe's <alphalimits>, as the monitor reads them
+    assert hist["alpha"][-1, 0] > peak > hist["alpha"][:-1, 0].max()
 
 
 def test_jsbsim_setup_failures_write_an_empty_run(paper_a, tmp_path, monkeypatch):
@@ -162,22 +164,16 @@ def test_jsbsim_setup_failures_write_an_empty_run(paper_a, tmp_path, monkeypatch
     the status, the reason and an (empty) history, so a batch or a report can read it."""
     trim = simulation.simulate(single_uav(paper_a, speed=12.0, duration=5.0), "jsbsim")  # below stall
     import uavform.airframe as airframe
+    loads = {}
     (tmp_path / "empty_root").mkdir()
-    monkeypatch.setattr(airframe, "aircraft_root", lambda: tmp_path / "empty_root")  # no uav20 in it
-    load = simulation.simulate(single_uav(paper_a, duration=1.0), "jsbsim")
-    for result, status, words in ((trim, "trim_failure", "12"), (load, "load_failure", "empty_root")):
-        metrics, hist = written(result, tmp_path / status, plots=True)
+    for root in ("empty_root", "no_root"):  # a folder without uav20, no folder at all
+        monkeypatch.setattr(airframe, "aircraft_root", lambda root=root: tmp_path / root)
+        loads[root] = simulation.simulate(single_uav(paper_a, duration=1.0), "jsbsim")
+    for result, status, words in ((trim, "trim_failure", "12"), (loads["empty_root"], "load_failure", "empty_root"),
+                                  (loads["no_root"], "load_failure", "no_root")):
+        metrics, hist = written(result, tmp_path / "runs" / words, plots=True)
         assert metrics["status"] == status and words in metrics["status_reason"]
         assert metrics["end_time_s"] == 0.0 and len(hist["t"]) == 0
-        assert sorted(p.name for p in (tmp_path / status).iterdir()) == ["history.npz", "metrics.json",
+        assert sorted(p.name for p in (tmp_path / "runs" / words).iterdir()) == ["history.npz", "metrics.json",
                                                                         "scenario.yaml"]
 
-
-@pytest.mark.xfail(strict=True, raises=OSError, reason="airframe.Airframe lets JSBSim's OSError (\"Can't find root "
-                   "directory\") out of FGFDMExec() when the aircraft folder is missing, instead of "
-                   "AircraftLoadError: the run crashes (a batch records 'error') instead of ending as load_failure")
-def test_missing_aircraft_folder_is_a_load_failure(paper_a, tmp_path, monkeypatch):
-    import uavform.airframe as airframe
-    monkeypatch.setattr(airframe, "aircraft_root", lambda: tmp_path / "no_aircraft")
-    result = simulation.simulate(single_uav(paper_a, duration=1.0), "jsbsim")
-    assert result.status == "load_failure" and "no_aircraft" in result.status_reason

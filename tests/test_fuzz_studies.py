@@ -13,8 +13,6 @@ the loader's promises. Any other exception fails the test.
 
 Counts: 1000 generated cases in the default suite (about 15 s on one core); more on
 demand, e.g. ``UAVFORM_FUZZ_EXAMPLES=20000 pytest tests/test_fuzz_studies.py``.
-
-Known bugs in study.py are kept out of the generator and pinned by xfail tests at the end.
 """
 
 from __future__ import annotations
@@ -66,7 +64,7 @@ GRID_PATHS = ["gust.mean_wind_mps", "uavs.speed_mps", "timing.duration_s", "radi
               "turbulence.w20_kt", "obstacles.radius_m", "uavs.gamma_deg", "gust.enabled",
               "gust.nonexistent", "nosuch.field", "uavs.nosuch", "uavs", "timing", "", ".", "gust..mean_wind_mps",
               "gust.mean_wind_mps.", "name.x", "uavs.0", "UAVS.speed_mps", "limits.n_g_min", "weights.w_p",
-              "reference.access", "uavs.id", "graph.edges"]
+              "reference.access", "uavs.id", "graph.edges", "uavs.position_m.x", "obstacles.center_m.0", "seed"]
 # values that keep some fields valid and make others invalid (negative, zero, huge, wrong type)
 GRID_VALUES = [[0.0], [1.0, 2.0], [-1.0], [0.0, -3.0], [1e9], [1e12], [math.nan], [math.inf], [-math.inf],
                ["atan2"], ["sideways"], [True], [False, True], [1, 2], [7], [200.0], [89.99], [95.0], ["x", 1]]
@@ -76,7 +74,7 @@ OVERRIDES = [{}, {"timing": {"duration_s": -1.0}}, {"timing": {"duration_s": 0.0
              {"timing": {"guidance_rate_hz": 1e9}}, {"graph": {"edges": [[1, 9]]}},
              {"obstacles": [{"center_m": [0.0, -200.0, 70.0], "radius_m": 5.0}]}, [1], "x"]
 BASES = ["base.yaml", "missing.yaml", "", "adir", "broken_base.yaml", "study.yaml", "../nowhere/base.yaml",
-         "/", "invalid_base.yaml", "BASE.yaml"]
+         "/", "invalid_base.yaml", "BASE.yaml", "base.yaml\x00"]
 YAML_NOISE = list(":[]{}-#&*!|>'\"\t%@`,?\n ") + ["\u00e9", "\x00", "\ufeff"]
 
 
@@ -119,8 +117,7 @@ def m_empty(draw, data):
 
 
 def m_levels(draw, data):
-    # distinct names: a repeated level is the known bug of test_duplicate_levels_are_refused
-    data["levels"] = draw(st.lists(st.sampled_from(LEVEL_NAMES), min_size=0, max_size=3, unique=True))
+    data["levels"] = draw(st.lists(st.sampled_from(LEVEL_NAMES), min_size=0, max_size=3))
 
 
 def m_seeds(draw, data):
@@ -307,41 +304,18 @@ def test_mutated_studies_start_a_batch_or_raise_input_error(folder, parse_base_o
     _check_study(started[0], text)
 
 
-# --- known bugs in study.py, kept out of the generator above --------------------------------
+# --- regressions the fuzz test found ----------------------------------------------------------
 def _study(folder, **fields):
     return write_yaml(folder / "known.yaml", {**copy.deepcopy(VALID), **fields})
 
 
-@pytest.mark.xfail(strict=True, reason="study.py accepts a repeated level: both runs get one run id, so the "
-                   "second is skipped as done on resume and results.csv repeats the first")
-def test_duplicate_levels_are_refused(folder):
+@pytest.mark.parametrize("fields, field", [
+    ({"levels": ["point-mass", "point-mass"]}, "levels"),  # two runs with one id
+    ({"grid": {"uavs.position_m.x": [1.0]}}, "grid.uavs.position_m.x"),  # was a TypeError
+    ({"base": "base.yaml\x00"}, "base"),  # was a ValueError
+    ({"grid": {"seed": [3, 4]}}, "grid.seed"),  # was silently overwritten by the study's seeds
+])
+def test_found_by_fuzzing(folder, fields, field):
     with pytest.raises(InputError) as err:
-        load_study(_study(folder, levels=["point-mass", "point-mass"]))
-    assert err.value.field == "levels"
-
-
-@pytest.mark.xfail(strict=True, reason="study._set_path walks into a list of numbers (uavs.position_m.x) "
-                   "and raises TypeError instead of InputError")
-def test_grid_path_into_a_vector_is_an_input_error(folder):
-    with pytest.raises(InputError) as err:
-        load_study(_study(folder, grid={"uavs.position_m.x": [1.0]}))
-    assert err.value.field.startswith("grid.uavs.position_m")
-
-
-@pytest.mark.xfail(strict=True, reason="a NUL byte in 'base' raises ValueError (embedded null byte) from "
-                   "Path.resolve instead of InputError")
-def test_nul_byte_in_base_is_an_input_error(folder):
-    with pytest.raises(InputError) as err:
-        load_study(_study(folder, base="base.yaml\x00"))
-    assert err.value.field == "base"
-
-
-@pytest.mark.xfail(strict=True, reason="a grid axis 'seed' is silently overwritten by the study's seeds: "
-                   "results.csv shows param.seed 3 and 4 for runs flown with seeds 1 and 2")
-def test_grid_on_seed_is_refused_or_flown(folder):
-    try:
-        study = load_study(_study(folder, grid={"seed": [3, 4]}))
-    except InputError as err:
-        assert err.field == "grid.seed"
-        return
-    assert all(r.scenario["seed"] == r.params["seed"] for r in study.runs)
+        load_study(_study(folder, **fields))
+    assert err.value.file == str(folder / "known.yaml") and err.value.field == field
