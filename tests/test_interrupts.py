@@ -8,9 +8,9 @@ each trial starts the command (``--force``, so a trial also replaces the previou
 output) and kills it after a seeded random delay, up to about the command's duration on
 this machine; then the command runs to the end, and the output each trial left must equal
 that one. The ``run`` trials start over a finished output, so they also check that
---force keeps the old output whole until a finished one replaces it. Five trials for ``run`` and two for ``compare`` (a slower command) by default,
-N of each with ``UAVFORM_INTERRUPT_TRIALS=N``. (``uavform batch`` is killed and resumed in
-test_batch.py.)
+--force keeps the old output whole until a finished one replaces it. Five trials for
+``run`` and two for ``compare`` (a slower command) by default, N of each with
+``UAVFORM_INTERRUPT_TRIALS=N``. (``uavform batch`` is killed and resumed in test_batch.py.)
 """
 
 from __future__ import annotations
@@ -102,8 +102,9 @@ def kill_trials(tmp_path: Path, command: list, required: list[str], max_delay_s:
             snapshots.append(shutil.copytree(out, tmp_path / f"trial{k}"))
         stray = leftovers(out)
         assert all(name.endswith(".partial") and (out.parent / name).is_dir() for name in stray), stray
-        # a later command removes a killed one's staging: at most the last trial's is left
-        assert len(stray) <= 1, stray
+        # a later command removes a killed one's staging: at most the last trial's is left (its
+        # staging folder and, killed amid a --force replacement, the one holding the old output)
+        assert len(stray) <= 2, stray
         outcomes.append(f"{'finished' if finished else f'killed at {delay:.1f} s'}: "
                         f"{'complete' if out.exists() else 'absent'}, {len(stray)} staging folder(s)")
     run_to_end([*command, "--out", out, "--force"])
