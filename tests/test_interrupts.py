@@ -11,6 +11,7 @@ that one. The ``run`` trials start over a finished output, so they also check th
 --force keeps the old output whole until a finished one replaces it. Five trials for
 ``run`` and two for ``compare`` (a slower command) by default, N of each with
 ``UAVFORM_INTERRUPT_TRIALS=N``. (``uavform batch`` is killed and resumed in test_batch.py.)
+A staging folder that a running command holds is never taken for a stale one.
 """
 
 from __future__ import annotations
@@ -134,3 +135,24 @@ def test_killed_compare_leaves_a_complete_comparison_or_none(scenario, tmp_path)
     required = [f"{lvl}/{f}" for lvl in levels for f in RUN_FILES] + ["report.md", "comparison.csv"]
     kill_trials(tmp_path, ["compare", scenario, "--levels", *levels, "--no-plots"], required,
                 max_delay_s=10.0, default_trials=2, seed=2, complete_first=False)
+
+
+def test_staging_of_a_live_command_is_kept(tmp_path):
+    """Only unlocked staging folders are stale: one a running command holds stays."""
+    from uavform import atomic
+
+    holder = subprocess.Popen(
+        [sys.executable, "-c", "import sys, time; from pathlib import Path; from uavform import atomic; "
+         "folder, lock = atomic._locked_folder(Path(sys.argv[1]), 'out'); print(folder.name, flush=True); "
+         "time.sleep(60)", str(tmp_path)], stdout=subprocess.PIPE, text=True)
+    try:
+        live = holder.stdout.readline().strip()
+        (tmp_path / ".out.deadbeef.partial").mkdir()  # a killed command's
+        (tmp_path / ".other.deadbeef.partial").mkdir()  # another output's
+        atomic.remove_stale_staging(tmp_path / "out")
+        assert sorted(p.name for p in tmp_path.iterdir()) == sorted([live, ".other.deadbeef.partial"])
+    finally:
+        holder.kill()
+        holder.wait()
+    atomic.remove_stale_staging(tmp_path / "out")  # its holder is gone: now it is stale
+    assert [p.name for p in tmp_path.iterdir()] == [".other.deadbeef.partial"]

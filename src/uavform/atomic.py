@@ -126,29 +126,24 @@ def _unlock(fd: int | None) -> None:
         os.close(fd)
 
 
-def remove_stale_staging(path) -> int:
+def remove_stale_staging(path) -> None:
     """Remove the staging folders of ``path`` left by killed processes (unlocked ones);
-    a folder another live process is building stays. Returns how many were removed."""
+    a folder another live process is building stays."""
     path = Path(path)
-    parent = path.resolve().parent
     pattern = re.compile(rf"\.{re.escape(path.name)}\.[^.]+\.partial")
-    removed = 0
     try:
-        entries = [e for e in parent.iterdir() if pattern.fullmatch(e.name)]
+        entries = [e for e in path.resolve().parent.iterdir() if pattern.fullmatch(e.name)]
     except OSError:
-        return 0
+        return
     for entry in entries:
         if entry.is_symlink() or not entry.is_dir():
             continue
         fd = _try_lock(entry)
-        if fd is None:
-            continue
-        try:
-            shutil.rmtree(entry, ignore_errors=True)
-            removed += 1
-        finally:
-            _unlock(fd)
-    return removed
+        if fd is not None:
+            try:
+                shutil.rmtree(entry, ignore_errors=True)
+            finally:
+                _unlock(fd)
 
 
 @contextmanager
