@@ -104,14 +104,7 @@ def test_point_mass_realises_the_commanded_acceleration_when_unsaturated(paper_a
 
 def test_point_mass_logged_airspeed_is_ground_speed_minus_wind(paper_a_runs):
     hist = paper_a_runs["point-mass"][0].history
-    np.testing.assert_allclose(hist["airspeed_mps"][1:], (hist["V"] - hist["wind_along"])[1:], atol=1e-9)
-
-
-@pytest.mark.xfail(strict=True, reason="point_mass.py: _wind_along starts at zeros in __init__, so the "
-                   "logged airspeed at t = 0 is the ground speed, inconsistent with the logged wind_along")
-def test_point_mass_logged_airspeed_at_the_start(paper_a_runs):
-    hist = paper_a_runs["point-mass"][0].history
-    np.testing.assert_allclose(hist["airspeed_mps"][0], hist["V"][0] - hist["wind_along"][0], atol=1e-9)
+    np.testing.assert_allclose(hist["airspeed_mps"], hist["V"] - hist["wind_along"], atol=1e-9)
 
 
 # --- faults ------------------------------------------------------------------------------

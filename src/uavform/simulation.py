@@ -62,10 +62,13 @@ def _allocate(n_ticks: int, n: int, n_obj: int, extra_names) -> dict[str, np.nda
     return hist
 
 
-def _segment_min_distance(p0, p1, c0, c1):
-    """Closest approach (n, m) of each UAV i to each object k while both move linearly."""
+def _segment_min_distance(p0, p1, c0, c1, horizontal=False):
+    """Closest approach (n, m) of each UAV i to each object k while both move linearly
+    (in the horizontal plane only when ``horizontal``)."""
     r0 = c0[None, :, :] - p0[:, None, :]
     dr = (c1[None, :, :] - p1[:, None, :]) - r0
+    if horizontal:
+        r0, dr = r0[..., :2], dr[..., :2]
     dr2 = np.sum(dr * dr, axis=-1)
     s = np.clip(np.divide(-np.sum(r0 * dr, axis=-1), dr2, out=np.zeros_like(dr2), where=dr2 > 0), 0.0, 1.0)
     closest = r0 + s[..., None] * dr
@@ -73,7 +76,11 @@ def _segment_min_distance(p0, p1, c0, c1):
 
 
 def _collision(p0, p1, law: FormationLaw, near, t, dt, uav_ids, labels) -> Fault | None:
-    d_min, s = _segment_min_distance(p0, p1, law.object_centers(p0), law.object_centers(p1))
+    """The collision region is the set the law's distance reading defines: a sphere of radius
+    r + r_k, or under ``avoidance_distance: horizontal`` the vertical cylinder the law is
+    undefined in."""
+    horizontal = law.readings.avoidance_distance == "horizontal"
+    d_min, s = _segment_min_distance(p0, p1, law.object_centers(p0), law.object_centers(p1), horizontal)
     hit = (d_min <= law.collision_radius) & near
     if not hit.any():
         return None
@@ -96,6 +103,7 @@ def simulate(scenario: Scenario, level: str, seed: int | None = None, plant=None
     uav_ids = [u.id for u in sc.uavs]
     labels = object_labels(sc)
     not_self = ~np.eye(sc.n_uav, len(labels), dtype=bool)  # every UAV-object pair but (i, i)
+    horizontal = sc.readings.avoidance_distance == "horizontal"  # the 3-D prefilter does not apply
 
     try:
         plant = plant or make_plant(level, sc, wind, seed)
@@ -142,7 +150,7 @@ def simulate(scenario: Scenario, level: str, seed: int | None = None, plant=None
         new_state = plant.state()
         # Only pairs that can close to the collision radius within the tick need the segment test.
         reach = law.collision_radius + (speed.max() + np.linalg.norm(new_state.v, axis=1).max()) * dt
-        near = (out.centre_distance <= reach) & not_self
+        near = not_self if horizontal else (out.centre_distance <= reach) & not_self
         if near.any():
             collision = _collision(p, new_state.p, law, near, t, dt, uav_ids, labels)
             if collision and (fault is None or collision.time_s < fault.time_s):

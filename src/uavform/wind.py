@@ -33,13 +33,14 @@ class GustField:
         self.direction = np.array([np.cos(heading), np.sin(heading), 0.0])
         self.n = n_uav
         self._rng = np.random.default_rng(np.random.SeedSequence([seed, 67]))
-        self._samples = np.empty((0, n_uav))
+        self._blocks: list[np.ndarray] = []  # drawn in order, so sample k depends only on (seed, k)
 
     def turbulence(self, t: float) -> np.ndarray:
         k = int(np.floor(t / self.hold + 1e-9))
-        while k >= len(self._samples):
-            self._samples = np.vstack([self._samples, self._rng.normal(0.0, 1.0, (_BLOCK, self.n))])
-        return self.sigma * self._samples[k]
+        block, row = divmod(k, _BLOCK)
+        while block >= len(self._blocks):
+            self._blocks.append(self._rng.normal(0.0, 1.0, (_BLOCK, self.n)))
+        return self.sigma * self._blocks[block][row]
 
     def speed(self, t: float, altitude: np.ndarray) -> np.ndarray:
         """Wind speed (n,) along the gust direction."""

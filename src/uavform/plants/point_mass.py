@@ -37,7 +37,7 @@ class PointMass:
         self.speed = np.array([u.speed_mps for u in scenario.uavs], dtype=float)
         self.gamma = np.radians([u.gamma_deg for u in scenario.uavs])
         self.chi = np.radians([u.chi_deg for u in scenario.uavs])
-        self._wind_along = np.zeros(len(self.uav_ids))
+        self._wind_along = self._wind_along_track(0.0, self.p[:, 2], self.gamma, self.chi)
 
     def velocity(self, speed=None, gamma=None, chi=None) -> np.ndarray:
         speed = self.speed if speed is None else speed
