@@ -11,7 +11,8 @@ that one. The ``run`` trials start over a finished output, so they also check th
 --force keeps the old output whole until a finished one replaces it. Five trials for
 ``run`` and two for ``compare`` (a slower command) by default, N of each with
 ``UAVFORM_INTERRUPT_TRIALS=N``. (``uavform batch`` is killed and resumed in test_batch.py.)
-A staging folder that a running command holds is never taken for a stale one.
+A staging folder that a running command holds is never taken for a stale one, and Ctrl-C
+cleans up after itself.
 """
 
 from __future__ import annotations
@@ -23,6 +24,7 @@ import shutil
 import signal
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -156,3 +158,20 @@ def test_staging_of_a_live_command_is_kept(tmp_path):
         holder.wait()
     atomic.remove_stale_staging(tmp_path / "out")  # its holder is gone: now it is stale
     assert [p.name for p in tmp_path.iterdir()] == [".other.deadbeef.partial"]
+
+
+def test_ctrl_c_while_writing_cleans_up_and_says_so(scenario, tmp_path):
+    """SIGINT (Ctrl-C) while the run is being written: exit 130, one line, nothing left."""
+    out = tmp_path / "out"
+    proc = start(["run", scenario, "--model", "point-mass", "--out", out])
+    try:
+        while not leftovers(out):  # the figures are being drawn into the staging folder
+            assert proc.poll() is None, proc.stderr.read()
+            time.sleep(0.01)
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    assert proc.returncode == 130
+    assert err.strip().splitlines() == ["uavform: interrupted"]
+    assert list(tmp_path.iterdir()) == []
