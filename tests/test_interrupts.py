@@ -5,8 +5,8 @@ removes them.
 
 For ``uavform run`` (point-mass, 10 s of flight, with figures) and ``uavform compare``:
 each trial starts the command (``--force``, so a trial also replaces the previous trial's
-output) and kills it after a seeded random delay, up to about the command's duration on
-this machine; then the command runs to the end, and the output each trial left must equal
+output) and kills it after a seeded random delay of 0.2 s up to most of the command's
+duration on this machine (5 s, 8 s); then the command runs to the end, and the output each trial left must equal
 that one. The ``run`` trials start over a finished output, so they also check that
 --force keeps the old output whole until a finished one replaces it. Five trials for
 ``run`` and two for ``compare`` (a slower command) by default, N of each with
@@ -136,7 +136,7 @@ def test_killed_compare_leaves_a_complete_comparison_or_none(scenario, tmp_path)
     levels = ["double-integrator", "point-mass"]
     required = [f"{lvl}/{f}" for lvl in levels for f in RUN_FILES] + ["report.md", "comparison.csv"]
     kill_trials(tmp_path, ["compare", scenario, "--levels", *levels, "--no-plots"], required,
-                max_delay_s=10.0, default_trials=2, seed=2, complete_first=False)
+                max_delay_s=8.0, default_trials=2, seed=2, complete_first=False)
 
 
 def test_staging_of_a_live_command_is_kept(tmp_path):
