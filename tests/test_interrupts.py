@@ -6,8 +6,8 @@ removes them.
 For ``uavform run`` (point-mass, 10 s of flight, with figures) and ``uavform compare``:
 each trial starts the command (``--force``, so a trial also replaces the previous trial's
 output) and kills it after a seeded random delay of 0.2 s up to most of the command's
-duration on this machine (5 s, 8 s); then the command runs to the end, and the output each trial left must equal
-that one. The ``run`` trials start over a finished output, so they also check that
+duration on this machine (5 s, 8 s); then the command runs to the end, and the output each
+trial left must equal that one. The ``run`` trials start over a finished output, so they also check that
 --force keeps the old output whole until a finished one replaces it. Five trials for
 ``run`` and two for ``compare`` (a slower command) by default, N of each with
 ``UAVFORM_INTERRUPT_TRIALS=N``. (``uavform batch`` is killed and resumed in test_batch.py.)
