@@ -4,7 +4,9 @@ The same aircraft (uav20, with its autopilot system), count, JSBSim step and dur
 ``uavform run SCENARIO --model jsbsim``, loaded and trimmed the same way, then stepped with
 the trimmed commands held: no guidance, no logging, no Python per step beyond ``run()``.
 
-    python benchmarks/bare_jsbsim.py scenarios/paper_b.yaml
+    python benchmarks/bare_jsbsim.py scenarios/paper_b.yaml [DURATION_S]
+
+DURATION_S (default: the scenario's) lets it match a run that ended early.
 """
 
 from __future__ import annotations
@@ -19,8 +21,9 @@ from uavform.scenario import load_scenario
 from uavform.units import FT_TO_M
 
 
-def main(path: str) -> None:
+def main(path: str, duration_s: float | None = None) -> None:
     sc = load_scenario(path)
+    duration_s = sc.timing.duration_s if duration_s is None else duration_s
     t0 = time.perf_counter()
     runs = []
     for uav in sc.uavs:
@@ -31,7 +34,7 @@ def main(path: str) -> None:
         Autopilot(airframe).engage()
         runs.append(airframe.fdm.run)
     t1 = time.perf_counter()
-    steps = round(sc.timing.duration_s * sc.timing.jsbsim_rate_hz)
+    steps = round(duration_s * sc.timing.jsbsim_rate_hz)
     for run in runs:
         for _ in range(steps):
             run()
@@ -41,4 +44,4 @@ def main(path: str) -> None:
 
 
 if __name__ == "__main__":
-    main(sys.argv[1])
+    main(sys.argv[1], float(sys.argv[2]) if len(sys.argv) > 2 else None)

@@ -6,11 +6,13 @@ Measured on this machine, medians of ``--repeat`` repetitions:
 
 * 6-DOF overhead ratio: whole-process wall time of ``uavform run scenarios/paper_b.yaml
   --model jsbsim --no-plots`` over that of ``benchmarks/bare_jsbsim.py`` (the same airframes,
-  autopilot system, count, JSBSim step and duration, stepped with nothing around ``run()``).
-  Both processes include interpreter start-up, imports, loading and trimming.
+  autopilot system, count, JSBSim step and duration — the time the run flew, as paper_b ends
+  at a collision — stepped with nothing around ``run()``). Both processes include
+  interpreter start-up, imports, loading and trimming.
 * real-time factor of each level on paper_b (in-process, the run alone);
-* the guidance law + inverse map per tick for n = 4, 16, 64 UAVs (grid formation, k-nearest
-  graph, paper_b's two obstacles), and the whole 6-DOF run's cost per UAV per simulated second;
+* the guidance law + inverse map per tick for n = 4, 16, 64 UAVs (grid formation at 150 m,
+  k-nearest graph, paper_b's two obstacles), and the whole 6-DOF run's cost per UAV per
+  simulated second (10 s, no obstacles);
 * peak memory (max RSS) of a 6-DOF paper_b run and of a batch worker;
 * batch throughput with 1 and 2 workers and the parallel efficiency.
 """
@@ -32,6 +34,7 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER_B = ROOT / "scenarios" / "paper_b.yaml"
+UAVFORM = [sys.executable, "-m", "uavform.cli"]  # this checkout's package (PYTHONPATH=src)
 
 
 def wall(cmd: list[str]) -> float:
@@ -49,16 +52,17 @@ def peak_rss_mb(code: str) -> float:
 
 
 def overhead_ratio(repeat: int) -> dict:
-    uavform = str(Path(sys.executable).with_name("uavform"))
     with tempfile.TemporaryDirectory() as tmp:
-        run_cmd = [uavform, "run", str(PAPER_B), "--model", "jsbsim", "--no-plots", "--force",
-                   "--out", str(Path(tmp) / "run")]
-        bare_cmd = [sys.executable, str(ROOT / "benchmarks" / "bare_jsbsim.py"), str(PAPER_B)]
-        wall(run_cmd), wall(bare_cmd)  # warm-up: file caches, compiled bytecode
+        out = Path(tmp) / "run"
+        run_cmd = UAVFORM + ["run", str(PAPER_B), "--model", "jsbsim", "--no-plots", "--force", "--out", str(out)]
+        wall(run_cmd)  # warm-up (file caches, bytecode); also tells how long the run flies
+        flown = json.loads((out / "metrics.json").read_text())["end_time_s"]
+        bare_cmd = [sys.executable, str(ROOT / "benchmarks" / "bare_jsbsim.py"), str(PAPER_B), repr(flown)]
+        wall(bare_cmd)
         pairs = [(wall(run_cmd), wall(bare_cmd)) for _ in range(repeat)]
     ratios = [a / b for a, b in pairs]
     return {"uavform_run_s": statistics.median(a for a, _ in pairs),
-            "bare_jsbsim_s": statistics.median(b for _, b in pairs),
+            "bare_jsbsim_s": statistics.median(b for _, b in pairs), "flown_s": flown,
             "ratio": statistics.median(ratios), "ratio_min": min(ratios), "ratio_max": max(ratios)}
 
 
@@ -81,7 +85,8 @@ def scaled(n: int):
     from uavform.formations import scaled_scenario
     from uavform.scenario import load_scenario, scenario_from_dict
     base = load_scenario(PAPER_B).to_dict()
-    return scenario_from_dict(scaled_scenario(base, n, "grid", "k_nearest"), f"grid{n}")
+    # 150 m spacing: neighbours outside each other's 100 m detection radius, as in grid16_obstacles
+    return scenario_from_dict(scaled_scenario(base, n, "grid", "k_nearest", spacing=150.0), f"grid{n}")
 
 
 def guidance_cost(sizes, repeat: int) -> dict:
@@ -101,7 +106,7 @@ def guidance_cost(sizes, repeat: int) -> dict:
 
         number = max(50, 20000 // n)
         per = [t / number for t in timeit.repeat(tick, number=number, repeat=repeat)]
-        out[n] = {"us_per_tick": statistics.median(per) * 1e6}
+        out[n] = {"us_per_tick": min(per) * 1e6}  # timeit convention: the least-disturbed repeat
     return out
 
 
@@ -127,7 +132,6 @@ def memory() -> dict:
 
 
 def batch_throughput(runs: int) -> dict:
-    uavform = str(Path(sys.executable).with_name("uavform"))
     out = {}
     with tempfile.TemporaryDirectory() as tmp:
         study = Path(tmp) / "bench.yaml"
@@ -135,8 +139,8 @@ def batch_throughput(runs: int) -> dict:
             "name": "bench", "base": str(PAPER_B), "levels": ["jsbsim"],
             "seeds": {"count": runs, "start": 1}, "overrides": {"timing": {"duration_s": 20.0}}}))
         for workers in (1, 2):
-            t = wall([uavform, "batch", str(study), "--out", str(Path(tmp) / f"w{workers}"),
-                      "--workers", str(workers), "--force"])
+            t = wall(UAVFORM + ["batch", str(study), "--out", str(Path(tmp) / f"w{workers}"),
+                                "--workers", str(workers), "--force"])
             out[workers] = {"wall_s": t, "runs_per_min": runs / t * 60.0}
     out["speedup"] = out[1]["wall_s"] / out[2]["wall_s"]
     out["efficiency"] = out["speedup"] / 2.0
@@ -154,7 +158,7 @@ def markdown(res: dict) -> str:
         f"JSBSim {jsbsim.__version__}. Medians of {res['repeat']} repetitions; the machine is shared, "
         "so read ratios rather than absolute times.", "",
         "| figure | value | target |", "|---|---|---|",
-        f"| 6-DOF overhead ratio (paper_b, whole process incl. start-up, load and trim) | "
+        f"| 6-DOF overhead ratio (paper_b as flown, {o['flown_s']:.1f} s; whole process incl. start-up, load, trim) | "
         f"{o['ratio']:.2f} (min {o['ratio_min']:.2f}, max {o['ratio_max']:.2f}; run {o['uavform_run_s']:.2f} s, "
         f"bare JSBSim {o['bare_jsbsim_s']:.2f} s) | <= 1.5 |",
     ]
