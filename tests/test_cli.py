@@ -216,7 +216,5 @@ def test_an_oserror_while_writing_is_one_line(files, tmp_path, monkeypatch, caps
     assert list(tmp_path.iterdir()) == []
 
 
-@pytest.mark.xfail(strict=True, reason="trim.py accepts --altitude below the ground (h = 0) and reports "
-                   "a trim of an aircraft 10 m underground as a success (exit 0)")
 def test_trim_refuses_an_altitude_below_the_ground():
     assert_one_line_error(uavform("trim", "--speed", "50", "--altitude", "-10"), "--altitude")

@@ -16,6 +16,7 @@ import json
 import numpy as np
 
 from .airframe import TrimResult, trim_condition
+from .errors import UavformError
 from .inverse_map import AirframeConstants, ControlCommand, inverse_map
 
 
@@ -46,7 +47,18 @@ def configure_parser(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print one JSON object")
 
 
+def _check(args: argparse.Namespace) -> None:
+    checks = (("--speed", args.speed, args.speed > 0, "a positive airspeed in m/s"),
+              ("--altitude", args.altitude, args.altitude > 0, "an altitude above the ground (h > 0 m)"),
+              ("--gamma", args.gamma, abs(args.gamma) < 90, "a flight-path angle within (-90, 90) deg"),
+              ("--bank", args.bank, abs(args.bank) < 90, "a bank angle within (-90, 90) deg"))
+    for option, value, ok, expected in checks:
+        if not (ok and np.isfinite(value)):
+            raise UavformError(f"{option}: expected {expected} (got {value:g})")
+
+
 def run_command(args: argparse.Namespace) -> int:
+    _check(args)
     result = trim_condition(args.speed, gamma_deg=args.gamma, bank_deg=args.bank,
                             altitude_m=args.altitude)
     cmd = map_prediction(result)
