@@ -75,6 +75,8 @@ OVERRIDES = [{}, {"timing": {"duration_s": -1.0}}, {"timing": {"duration_s": 0.0
              {"obstacles": [{"center_m": [0.0, -200.0, 70.0], "radius_m": 5.0}]}, [1], "x"]
 BASES = ["base.yaml", "missing.yaml", "", "adir", "broken_base.yaml", "study.yaml", "../nowhere/base.yaml",
          "/", "invalid_base.yaml", "BASE.yaml", "base.yaml\x00"]
+# later mutations change what earlier ones inserted: draw copies, never the shared constants
+WEIRD_VALUES = st.sampled_from(WEIRD).map(copy.deepcopy)
 YAML_NOISE = list(":[]{}-#&*!|>'\"\t%@`,?\n ") + ["\u00e9", "\x00", "\ufeff"]
 
 
@@ -94,7 +96,7 @@ def _get(data, path):
 # --- mutations: each takes (draw, data) and changes data in place ------------------------
 def m_set(draw, data):
     path = draw(st.sampled_from(list(_paths(data))))
-    _get(data, path[:-1])[path[-1]] = draw(st.sampled_from(WEIRD))
+    _get(data, path[:-1])[path[-1]] = draw(WEIRD_VALUES)
 
 
 def m_delete(draw, data):
@@ -107,7 +109,7 @@ def m_delete(draw, data):
 def m_unknown_key(draw, data):
     dicts = [p for p in [()] + list(_paths(data)) if isinstance(_get(data, p), dict)]
     target = _get(data, draw(st.sampled_from(dicts)))
-    target[draw(st.sampled_from(["gird", "level", "Seeds", "colour", "count"]))] = draw(st.sampled_from(WEIRD))
+    target[draw(st.sampled_from(["gird", "level", "Seeds", "colour", "count"]))] = draw(WEIRD_VALUES)
 
 
 def m_empty(draw, data):
@@ -122,10 +124,10 @@ def m_levels(draw, data):
 
 def m_seeds(draw, data):
     data["seeds"] = draw(st.one_of(
-        st.lists(st.one_of(st.integers(-2, 5), st.sampled_from(WEIRD)), max_size=4),
+        st.lists(st.one_of(st.integers(-2, 5), WEIRD_VALUES), max_size=4),
         st.fixed_dictionaries({"count": st.sampled_from([0, 1, 3, -1, 1.5, 100001, None, "2"]),
                                "start": st.sampled_from([0, 5, -1, 2**64, math.nan, "0"])}),
-        st.sampled_from(WEIRD)))
+        WEIRD_VALUES))
 
 
 def m_grid_axis(draw, data):
@@ -230,6 +232,11 @@ def _root(field: str) -> str:
     return re.split(r"[.\[]", field)[0]
 
 
+def _under(field: str, names) -> bool:
+    """Whether ``field`` is one of ``names`` or inside one (a name may hold '.' or '[')."""
+    return any(field == n or field.startswith((f"{n}.", f"{n}[")) for n in names)
+
+
 def _check_error(err: InputError, study: Path, text: str):
     assert str(err) == f"{err.file}: field '{err.field}': {err.expected}"
     assert err.field and err.expected
@@ -242,13 +249,13 @@ def _check_error(err: InputError, study: Path, text: str):
     if err.file == str(study):
         # a study naming itself as its base is read as a scenario too
         own_base = isinstance(parsed, dict) and parsed.get("base") == study.name
-        assert _root(err.field) in STUDY_ROOTS | keys | (SCENARIO_ROOTS if own_base else set()) or non_str_keys, err
+        assert _under(err.field, STUDY_ROOTS | keys | (SCENARIO_ROOTS if own_base else set())) or non_str_keys, err
     elif err.file == f"{study}: overrides":
         overrides = parsed.get("overrides") if isinstance(parsed, dict) else None
-        assert _root(err.field) in SCENARIO_ROOTS | {str(k) for k in overrides or {}}, err
+        assert _under(err.field, SCENARIO_ROOTS | {str(k) for k in overrides or {}}), err
     else:  # the base scenario itself is broken: the error names that file
         assert Path(err.file).name in ("broken_base.yaml", "invalid_base.yaml"), err
-        assert _root(err.field) in SCENARIO_ROOTS, err
+        assert _under(err.field, SCENARIO_ROOTS), err
 
 
 def _check_study(study, text: str):
