@@ -119,25 +119,30 @@ class FormationLaw:
             active &= ahead
         return rel, d, d_xy, d3, in_detection, active
 
-    def _tangents(self, rel, d_xy, v):
-        los = np.arctan2(rel[..., 1], rel[..., 0])
-        ratio = np.divide(self.safe_radius, d_xy, out=np.ones_like(d_xy), where=d_xy > 0)
-        delta = np.arcsin(np.minimum(ratio, 1.0))
+    def _tangents(self, rel, d_xy, safe_radius, v, uav):
+        """Unit tangents (ex, ey) for active pairs: rel (k,3), d_xy (k,) and the safety radii
+        (k,) of the pairs' objects, seen from UAVs ``uav`` (k,).
+
+        The line of sight u rotated by -side x delta, sin(delta) = (r_k + r_safe) / d_xy, without
+        trigonometric calls: e = (u_x c + side s u_y, u_y c - side s u_x), c = cos(delta). An
+        object straight above or below (d_xy = 0) has its line of sight taken along x.
+        """
+        above = d_xy == 0
+        d_safe = np.where(above, 1.0, d_xy)
+        ux = np.where(above, 1.0, rel[:, 0] / d_safe)
+        uy = rel[:, 1] / d_safe
+        sin_d = np.where(above, 1.0, np.minimum(safe_radius / d_safe, 1.0))
+        cos_d = np.sqrt(1.0 - sin_d * sin_d)
         if self.readings.tangent_side == "literal":
-            angle = los - delta
+            side = 1.0
         else:
             if self.readings.tangent_reference == "x_axis":
-                side = rel[..., 1]
+                lateral = rel[:, 1]
             else:  # the object's side of the UAV's own horizontal heading
-                side = v[:, None, 0] * rel[..., 1] - v[:, None, 1] * rel[..., 0]
-            angle = los - np.where(side >= 0, 1.0, -1.0) * delta
-        return np.cos(angle), np.sin(angle)
-
-    def _coefficient(self, d, active):
-        d2 = np.square(np.where(active, d, 0.0))
-        num = np.square(self.detection_radius**2 - d2)
-        den = np.square(d2 - self.collision_radius**2)
-        return np.divide(num, den, out=np.zeros_like(d2), where=active)
+                lateral = v[uav, 0] * rel[:, 1] - v[uav, 1] * rel[:, 0]
+            side = np.where(lateral >= 0, 1.0, -1.0)
+        sin_s = side * sin_d
+        return ux * cos_d + sin_s * uy, uy * cos_d - sin_s * ux
 
     def avoidance_terms(self, p, v):
         """Penalty g_a per UAV (n,), its velocity gradient (n,3), detection mask, distances."""
@@ -146,17 +151,20 @@ class FormationLaw:
 
     def _avoidance(self, p, v, seen=None):
         rel, d, d_xy, d3, in_detection, active = self._geometry(p, v, seen)
-        if not active.any():  # the common case: nothing in any reaction region
-            return np.zeros(self.n), np.zeros_like(v), in_detection, d, d3
-        coef = self._coefficient(d, active)
-        ex, ey = self._tangents(rel, d_xy, v)
-        vx, vy = v[:, None, 0], v[:, None, 1]
+        penalty, grad = np.zeros(self.n), np.zeros_like(v)
+        uav, obj = np.nonzero(active)  # few pairs are ever in a reaction region: work on those only
+        if len(uav) == 0:
+            return penalty, grad, in_detection, d, d3
+        d_act = d[uav, obj]
+        coef = (np.square(self.detection_radius[obj] ** 2 - d_act**2)
+                / np.square(d_act**2 - self.collision_radius[obj] ** 2))
+        ex, ey = self._tangents(rel[uav, obj], d_xy[uav, obj], self.safe_radius[obj], v, uav)
+        vx, vy = v[uav, 0], v[uav, 1]
         along = ex * vx + ey * vy
         perp_x, perp_y = vx - along * ex, vy - along * ey  # v_xy - v_ak
-        penalty = np.sum(coef * (perp_x**2 + perp_y**2), axis=1)
-        grad = np.zeros_like(v)
-        grad[:, 0] = 2 * np.sum(coef * perp_x, axis=1)
-        grad[:, 1] = 2 * np.sum(coef * perp_y, axis=1)
+        np.add.at(penalty, uav, coef * (perp_x**2 + perp_y**2))
+        np.add.at(grad[:, 0], uav, 2 * coef * perp_x)
+        np.add.at(grad[:, 1], uav, 2 * coef * perp_y)
         return penalty, grad, in_detection, d, d3
 
     def consensus(self, p, v, neighbours=None):
