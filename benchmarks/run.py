@@ -14,7 +14,8 @@ Measured on this machine, medians of ``--repeat`` repetitions:
   k-nearest graph, paper_b's two obstacles), and the whole 6-DOF run's cost per UAV per
   simulated second (10 s, no obstacles);
 * peak memory (max RSS) of a 6-DOF paper_b run and of a batch worker;
-* batch throughput with 1 and 2 workers and the parallel efficiency.
+* batch throughput with 1 and 2 workers and the parallel efficiency (16 runs of paper_a,
+  60 s each, at the 6-DOF level; whole-process wall time of ``uavform batch``).
 """
 
 from __future__ import annotations
@@ -131,18 +132,23 @@ def memory() -> dict:
     return {"sixdof_run_mb": peak_rss_mb(run), "batch_worker_mb": peak_rss_mb(worker)}
 
 
-def batch_throughput(runs: int) -> dict:
-    out = {}
+def batch_throughput(runs: int, repeat: int) -> dict:
+    """1 and 2 workers in turn, ``repeat`` pairs; the median speed-up of the pairs."""
+    walls = {1: [], 2: []}
     with tempfile.TemporaryDirectory() as tmp:
         study = Path(tmp) / "bench.yaml"
-        study.write_text(json.dumps({
-            "name": "bench", "base": str(PAPER_B), "levels": ["jsbsim"],
-            "seeds": {"count": runs, "start": 1}, "overrides": {"timing": {"duration_s": 20.0}}}))
-        for workers in (1, 2):
-            t = wall(UAVFORM + ["batch", str(study), "--out", str(Path(tmp) / f"w{workers}"),
-                                "--workers", str(workers), "--force"])
-            out[workers] = {"wall_s": t, "runs_per_min": runs / t * 60.0}
-    out["speedup"] = out[1]["wall_s"] / out[2]["wall_s"]
+        study.write_text(json.dumps({  # paper_a flies its whole duration at every seed
+            "name": "bench", "base": str(ROOT / "scenarios" / "paper_a.yaml"), "levels": ["jsbsim"],
+            "seeds": {"count": runs, "start": 1}, "overrides": {"timing": {"duration_s": 60.0}}}))
+        for _ in range(repeat):
+            for workers in (1, 2):
+                walls[workers].append(wall(UAVFORM + ["batch", str(study), "--out", str(Path(tmp) / f"w{workers}"),
+                                                      "--workers", str(workers), "--force"]))
+    speedups = [a / b for a, b in zip(walls[1], walls[2])]
+    out = {w: {"wall_s": statistics.median(t), "runs_per_min": runs / statistics.median(t) * 60.0}
+           for w, t in walls.items()}
+    out["speedup"] = statistics.median(speedups)
+    out["speedup_min"], out["speedup_max"] = min(speedups), max(speedups)
     out["efficiency"] = out["speedup"] / 2.0
     return out
 
@@ -177,7 +183,8 @@ def markdown(res: dict) -> str:
         f"| peak memory, batch worker (6-DOF paper_b, history kept) | {m['batch_worker_mb']:.0f} MB | |",
         f"| batch throughput, 1 worker | {b[1]['runs_per_min']:.1f} runs/min | |",
         f"| batch throughput, 2 workers | {b[2]['runs_per_min']:.1f} runs/min | |",
-        f"| batch parallel efficiency, 2 workers | {b['efficiency']:.2f} (speed-up {b['speedup']:.2f}) | >= 0.85 |",
+        f"| batch parallel efficiency, 2 workers | {b['efficiency']:.2f} (speed-up {b['speedup']:.2f}, "
+        f"min {b['speedup_min']:.2f}, max {b['speedup_max']:.2f}) | >= 0.85 |",
         "",
     ]
     return "\n".join(lines)
@@ -193,7 +200,7 @@ def main() -> None:
     res = {"date": time.strftime("%Y-%m-%d"), "repeat": args.repeat,
            "overhead": overhead_ratio(args.repeat), "rtf": real_time_factors(max(1, args.repeat // 2)),
            "guidance": guidance_cost(sizes, args.repeat), "scaling": sixdof_scaling(sizes, 10.0),
-           "memory": memory(), "batch": batch_throughput(8)}
+           "memory": memory(), "batch": batch_throughput(16, max(1, args.repeat // 2))}
     text = markdown(res)
     from uavform.atomic import write_json, write_text
     write_text(args.out, text)
