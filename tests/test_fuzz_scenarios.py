@@ -35,6 +35,7 @@ from conftest import paper_dict
 from uavform.errors import InputError
 from uavform.formation import FormationLaw
 from uavform.scenario import Communication, Readings, Scenario, Sensing, load_scenario
+from nested import YAML_NOISE, node_at, tree_paths
 
 EXAMPLES = int(os.environ.get("UAVFORM_FUZZ_EXAMPLES", "1000"))
 
@@ -47,25 +48,10 @@ FACTORS = [-1.0, 0.0, 1e-300, 1e-6, 0.5, 0.999, 1.001, 2.0, 1e6, 1e300]
 BASES = {name: {**paper_dict(name), "communication": Communication().model_dump(), "sensing": Sensing().model_dump()}
          for name in ("paper_a", "paper_b")}
 READING_CHOICES = {name: list(field.annotation.__args__) for name, field in Readings.model_fields.items()}
-YAML_NOISE = list(":[]{}-#&*!|>'\"\t%@`,?\n ") + ["\u00e9", "\x00", "\ufeff"]
-
-
-def _paths(node, prefix=()):
-    """Every non-root location in nested dicts and lists."""
-    items = node.items() if isinstance(node, dict) else enumerate(node) if isinstance(node, list) else ()
-    for key, child in items:
-        yield prefix + (key,)
-        yield from _paths(child, prefix + (key,))
-
-
-def _get(data, path):
-    for key in path:
-        data = data[key]
-    return data
 
 
 def _containers(data, kind):
-    return [p for p in [()] + list(_paths(data)) if isinstance(_get(data, p), kind)]
+    return [p for p in [()] + list(tree_paths(data)) if isinstance(node_at(data, p), kind)]
 
 
 def _uav_list(data):
@@ -127,36 +113,36 @@ def _copy(x):
 
 # --- mutations: each takes (rnd, data) and changes data in place ------------------------
 def m_set(rnd, data):
-    paths = list(_paths(data))
+    paths = list(tree_paths(data))
     if paths:
         path = rnd.choice(paths)
-        _get(data, path[:-1])[path[-1]] = _copy(rnd.choice(WEIRD))  # a copy: WEIRD must not be mutated later
+        node_at(data, path[:-1])[path[-1]] = _copy(rnd.choice(WEIRD))  # a copy: WEIRD must not be mutated later
 
 
 def m_scale_number(rnd, data):
-    paths = [p for p in _paths(data) if type(_get(data, p)) in (int, float)]
+    paths = [p for p in tree_paths(data) if type(node_at(data, p)) in (int, float)]
     if paths:
         path = rnd.choice(paths)
-        value = _get(data, path) * rnd.choice(FACTORS)
-        _get(data, path[:-1])[path[-1]] = int(value) if type(_get(data, path)) is int and abs(value) < 2**63 else value
+        value = node_at(data, path) * rnd.choice(FACTORS)
+        node_at(data, path[:-1])[path[-1]] = int(value) if type(node_at(data, path)) is int and abs(value) < 2**63 else value
 
 
 def m_delete(rnd, data):
-    paths = [p for p in _paths(data) if isinstance(_get(data, p[:-1]), dict)]
+    paths = [p for p in tree_paths(data) if isinstance(node_at(data, p[:-1]), dict)]
     if paths:
         path = rnd.choice(paths)
-        del _get(data, path[:-1])[path[-1]]
+        del node_at(data, path[:-1])[path[-1]]
 
 
 def m_unknown_key(rnd, data):
-    target = _get(data, rnd.choice(_containers(data, dict)))
+    target = node_at(data, rnd.choice(_containers(data, dict)))
     target[rnd.choice(UNKNOWN_KEYS)] = _copy(rnd.choice(WEIRD))  # a copy: WEIRD must not be mutated later
 
 
 def m_list_length(rnd, data):
     lists = _containers(data, list)
     if lists:
-        target = _get(data, rnd.choice(lists))
+        target = node_at(data, rnd.choice(lists))
         action = rnd.choice(("empty", "drop", "duplicate"))
         if action == "empty":
             target.clear()

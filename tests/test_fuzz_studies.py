@@ -40,6 +40,7 @@ from uavform import batch
 from uavform.errors import InputError
 from uavform.scenario import Scenario, scenario_from_dict
 from uavform.study import StudyFile, load_study
+from nested import YAML_NOISE, node_at, tree_paths
 
 EXAMPLES = int(os.environ.get("UAVFORM_FUZZ_EXAMPLES", "1000"))
 Dumper = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
@@ -77,45 +78,31 @@ BASES = ["base.yaml", "missing.yaml", "", "adir", "broken_base.yaml", "study.yam
          "/", "invalid_base.yaml", "BASE.yaml", "base.yaml\x00"]
 # later mutations change what earlier ones inserted: draw copies, never the shared constants
 WEIRD_VALUES = st.sampled_from(WEIRD).map(copy.deepcopy)
-YAML_NOISE = list(":[]{}-#&*!|>'\"\t%@`,?\n ") + ["\u00e9", "\x00", "\ufeff"]
-
-
-def _paths(node, prefix=()):
-    items = node.items() if isinstance(node, dict) else enumerate(node) if isinstance(node, list) else ()
-    for key, child in items:
-        yield prefix + (key,)
-        yield from _paths(child, prefix + (key,))
-
-
-def _get(data, path):
-    for key in path:
-        data = data[key]
-    return data
 
 
 # --- mutations: each takes (draw, data) and changes data in place ------------------------
 def m_set(draw, data):
-    path = draw(st.sampled_from(list(_paths(data))))
-    _get(data, path[:-1])[path[-1]] = draw(WEIRD_VALUES)
+    path = draw(st.sampled_from(list(tree_paths(data))))
+    node_at(data, path[:-1])[path[-1]] = draw(WEIRD_VALUES)
 
 
 def m_delete(draw, data):
-    paths = [p for p in _paths(data) if isinstance(_get(data, p[:-1]), dict)]
+    paths = [p for p in tree_paths(data) if isinstance(node_at(data, p[:-1]), dict)]
     if paths:
         path = draw(st.sampled_from(paths))
-        del _get(data, path[:-1])[path[-1]]
+        del node_at(data, path[:-1])[path[-1]]
 
 
 def m_unknown_key(draw, data):
-    dicts = [p for p in [()] + list(_paths(data)) if isinstance(_get(data, p), dict)]
-    target = _get(data, draw(st.sampled_from(dicts)))
+    dicts = [p for p in [()] + list(tree_paths(data)) if isinstance(node_at(data, p), dict)]
+    target = node_at(data, draw(st.sampled_from(dicts)))
     target[draw(st.sampled_from(["gird", "level", "Seeds", "colour", "count"]))] = draw(WEIRD_VALUES)
 
 
 def m_empty(draw, data):
-    containers = [p for p in _paths(data) if isinstance(_get(data, p), (list, dict))]
+    containers = [p for p in tree_paths(data) if isinstance(node_at(data, p), (list, dict))]
     if containers:
-        _get(data, draw(st.sampled_from(containers))).clear()
+        node_at(data, draw(st.sampled_from(containers))).clear()
 
 
 def m_levels(draw, data):
