@@ -127,14 +127,14 @@ class JSBSimPlant:
         self._set_wind(t)
         target = int(round((t + dt) / self.dt))
         n_steps = target - self._steps_done
-        h_floor = 0.0
-        for i, a in enumerate(self.aircraft):
-            a.autopilot.command(command.n_g[i], command.phi_rad[i], command.thrust_n[i])
-            run, h, alpha = a.run, a.h, a.alpha
-            for k in range(n_steps):
+        alpha_min, alpha_max = self.alpha_min, self.alpha_max
+        commands = zip(command.n_g.tolist(), command.phi_rad.tolist(), command.thrust_n.tolist())
+        for i, (a, (n_g, phi, thrust)) in enumerate(zip(self.aircraft, commands)):
+            a.autopilot.command(n_g, phi, thrust)
+            run, h, alpha = a.run, a.h.get_double_value, a.alpha.get_double_value
+            for k in range(n_steps):  # the per-step monitors: ground contact and stall
                 run()
-                al = alpha.get_double_value()
-                if h.get_double_value() <= h_floor or not self.alpha_min <= al <= self.alpha_max:
+                if h() <= 0.0 or not alpha_min <= alpha() <= alpha_max:
                     return self._step_fault(i, t + (k + 1) * self.dt)
             fault = self._attitude_fault(i, t + dt)
             if fault:
