@@ -39,9 +39,17 @@ UAVFORM = [sys.executable, "-m", "uavform.cli"]  # this checkout's package (PYTH
 
 
 def wall(cmd: list[str]) -> float:
+    return timed(cmd)[0]
+
+
+def timed(cmd: list[str]) -> tuple[float, float]:
+    """(wall, CPU) seconds of a child process; CPU (user + sys) is steadier on a shared machine."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t0 = time.perf_counter()
     subprocess.run(cmd, check=True, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    return time.perf_counter() - t0
+    elapsed = time.perf_counter() - t0
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return elapsed, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
 
 
 def peak_rss_mb(code: str) -> float:
@@ -60,11 +68,14 @@ def overhead_ratio(repeat: int) -> dict:
         flown = json.loads((out / "metrics.json").read_text())["end_time_s"]
         bare_cmd = [sys.executable, str(ROOT / "benchmarks" / "bare_jsbsim.py"), str(PAPER_B), repr(flown)]
         wall(bare_cmd)
-        pairs = [(wall(run_cmd), wall(bare_cmd)) for _ in range(repeat)]
-    ratios = [a / b for a, b in pairs]
-    return {"uavform_run_s": statistics.median(a for a, _ in pairs),
-            "bare_jsbsim_s": statistics.median(b for _, b in pairs), "flown_s": flown,
-            "ratio": statistics.median(ratios), "ratio_min": min(ratios), "ratio_max": max(ratios)}
+        pairs = [(timed(run_cmd), timed(bare_cmd)) for _ in range(repeat)]
+    ratios = [a[0] / b[0] for a, b in pairs]
+    cpu_ratios = [a[1] / b[1] for a, b in pairs]
+    return {"uavform_run_s": statistics.median(a[0] for a, _ in pairs),
+            "bare_jsbsim_s": statistics.median(b[0] for _, b in pairs), "flown_s": flown,
+            "ratio": statistics.median(ratios), "ratio_min": min(ratios), "ratio_max": max(ratios),
+            "cpu_ratio": statistics.median(cpu_ratios), "cpu_ratio_min": min(cpu_ratios),
+            "cpu_ratio_max": max(cpu_ratios)}
 
 
 def real_time_factors(repeat: int) -> dict:
@@ -164,9 +175,11 @@ def markdown(res: dict) -> str:
         f"JSBSim {jsbsim.__version__}. Medians of {res['repeat']} repetitions; the machine is shared, "
         "so read ratios rather than absolute times.", "",
         "| figure | value | target |", "|---|---|---|",
-        f"| 6-DOF overhead ratio (paper_b as flown, {o['flown_s']:.1f} s; whole process incl. start-up, load, trim) | "
-        f"{o['ratio']:.2f} (min {o['ratio_min']:.2f}, max {o['ratio_max']:.2f}; run {o['uavform_run_s']:.2f} s, "
-        f"bare JSBSim {o['bare_jsbsim_s']:.2f} s) | <= 1.5 |",
+        f"| 6-DOF overhead ratio, wall time (paper_b as flown, {o['flown_s']:.1f} s; whole process incl. "
+        f"start-up, load, trim) | {o['ratio']:.2f} (min {o['ratio_min']:.2f}, max {o['ratio_max']:.2f}; "
+        f"run {o['uavform_run_s']:.2f} s, bare JSBSim {o['bare_jsbsim_s']:.2f} s) | <= 1.5 |",
+        f"| 6-DOF overhead ratio, CPU time (the same pairs) | {o['cpu_ratio']:.2f} "
+        f"(min {o['cpu_ratio_min']:.2f}, max {o['cpu_ratio_max']:.2f}) | <= 1.5 |",
     ]
     for level, v in rtf.items():
         lines.append(f"| real-time factor, {level} (paper_b, {v['simulated_s']:.1f} s simulated, {v['status']}) | "
@@ -198,7 +211,7 @@ def main() -> None:
     args = ap.parse_args()
     sizes = (4, 16, 64)
     res = {"date": time.strftime("%Y-%m-%d"), "repeat": args.repeat,
-           "overhead": overhead_ratio(args.repeat), "rtf": real_time_factors(max(1, args.repeat // 2)),
+           "overhead": overhead_ratio(2 * args.repeat), "rtf": real_time_factors(max(1, args.repeat // 2)),
            "guidance": guidance_cost(sizes, args.repeat), "scaling": sixdof_scaling(sizes, 10.0),
            "memory": memory(), "batch": batch_throughput(16, max(1, args.repeat // 2))}
     text = markdown(res)
