@@ -96,14 +96,17 @@ class Limits(Strict):
                              bank_max_rad=math.radians(self.bank_max_deg))
 
 
+_PAPER_AIRFRAME = AirframeConstants()  # the paper's values, defined once in inverse_map
+
+
 class Airframe(Strict):
-    mass_kg: Positive = 20.0
-    wing_area_m2: Positive = 1.37
-    cd0: Positive = 0.02
-    k_d: Positive = 0.1
-    k_n: Positive = 1.0
-    rho_kgm3: Positive = 1.225
-    g_mps2: Positive = 9.81
+    mass_kg: Positive = _PAPER_AIRFRAME.mass_kg
+    wing_area_m2: Positive = _PAPER_AIRFRAME.wing_area_m2
+    cd0: Positive = _PAPER_AIRFRAME.cd0
+    k_d: Positive = _PAPER_AIRFRAME.k_d
+    k_n: Positive = _PAPER_AIRFRAME.k_n
+    rho_kgm3: Positive = _PAPER_AIRFRAME.rho_kgm3
+    g_mps2: Positive = _PAPER_AIRFRAME.g_mps2
 
     def constants(self) -> AirframeConstants:
         return AirframeConstants(**self.model_dump())
@@ -424,13 +427,18 @@ def _check(sc: Scenario, source) -> None:
                 raise InputError(source, f"obstacles[{m}]", f"an obstacle not overlapping obstacles[{k}] (centres {d:.3g} m apart)")
 
 
-def scenario_from_dict(data, source="<scenario>") -> Scenario:
+def validate_file_model(model, data, source, what: str):
+    """``model`` validated from a file's parsed YAML, every failure an InputError."""
     if not isinstance(data, dict):
-        raise InputError(source, "<top level>", f"a mapping of scenario sections (got {type(data).__name__})")
+        raise InputError(source, "<top level>", f"a mapping of {what} sections (got {type(data).__name__})")
     try:
-        sc = Scenario.model_validate(data)
+        return model.model_validate(data)
     except ValidationError as exc:
         raise _first_error(exc, source) from None
+
+
+def scenario_from_dict(data, source="<scenario>") -> Scenario:
+    sc = validate_file_model(Scenario, data, source, "scenario")
     _check(sc, source)
     return sc
 

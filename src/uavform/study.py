@@ -37,10 +37,10 @@ from pathlib import Path
 from typing import Annotated, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field
 
 from .errors import InputError
-from .scenario import _first_error, load_scenario, load_yaml, scenario_from_dict
+from .scenario import load_scenario, load_yaml, scenario_from_dict, validate_file_model
 
 Level = Literal["double-integrator", "point-mass", "jsbsim"]
 GridValue = bool | int | float | str
@@ -162,13 +162,7 @@ def _disperse(data: dict, samples: Samples, k: int) -> tuple[dict, dict]:
 
 def load_study(path) -> Study:
     path = Path(path)
-    raw = load_yaml(path)
-    if not isinstance(raw, dict):
-        raise InputError(path, "<top level>", f"a mapping of study sections (got {type(raw).__name__})")
-    try:
-        spec = StudyFile.model_validate(raw)
-    except ValidationError as exc:
-        raise _first_error(exc, path) from None
+    spec = validate_file_model(StudyFile, load_yaml(path), path, "study")
     try:
         base_path = (path.parent / spec.base).resolve()
         found = base_path.is_file()
