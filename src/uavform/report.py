@@ -370,17 +370,22 @@ def _compare_distances_uav(scenario, flown, metrics, path):
 
 
 def _compare_distances_obstacles(scenario, flown, metrics, path):
+    """A panel per UAV and obstacle; for larger formations one per obstacle, its nearest UAV."""
     n, n_obs = scenario.n_uav, len(scenario.obstacles)
-    fig, axes = _grid(n_obs, n, width=12.0, row_height=2.8)
+    by_uav = n <= MAX_UAVS_FOR_PAIRS
+    columns = list(enumerate(uav_labels(scenario))) if by_uav else [(None, "the nearest UAV")]
+    fig, axes = _grid(n_obs, len(columns), width=12.0 if by_uav else 10.0, row_height=2.8)
     lines = []
     for k in range(n_obs):
-        for i, lab in enumerate(uav_labels(scenario)):
-            ax = axes[k, i]
+        for c, (i, lab) in enumerate(columns):
+            ax = axes[k, c]
             for level, (h, _) in flown.items():
-                ax.plot(h["t"], h["distance"][:, i, n + k], color=level_color(level), lw=level_width(level))
+                to_obstacle = h["distance"][:, :n, n + k]
+                d = to_obstacle[:, i] if by_uav else to_obstacle.min(axis=1)
+                ax.plot(h["t"], d, color=level_color(level), lw=level_width(level))
             lines = threshold_lines(ax, pair_thresholds(scenario, float(scenario.obstacle_radii()[k])))
             log_distance_axis(ax)
-            _row_label(ax, f"{lab} to obstacle {k + 1}")
+            _row_label(ax, f"{lab} to obstacle {k + 1}" if by_uav else f"obstacle {k + 1}: {lab}")
         axes[k, 0].set_ylabel("distance [m] (log)")
     _finish_grid(fig, axes, scenario, metrics, "UAV-obstacle centre distances", lines)
     return save(fig, path)
