@@ -357,12 +357,11 @@ def _axis_history(scenario, history, metrics, axis, path):
     return save(fig, path)
 
 
-def _flight_angles(scenario, history, metrics, path):
+def _stacked_per_uav(scenario, history, metrics, series, title, path, fig_size=FIGSIZE):
+    """One panel per (data (K, n), ylabel) of ``series``, one line per UAV, shared time axis."""
     t = history["t"]
-    fig = new_figure()
-    axes = fig.subplots(3, 1, sharex=True)
-    series = ((history["V"], "V [m/s]"), (np.degrees(history["gamma"]), "γ (flight path) [deg]"),
-              (unwrapped_deg(history["chi"]), "χ (heading) [deg]"))
+    fig = new_figure(fig_size)
+    axes = np.atleast_1d(fig.subplots(len(series), 1, sharex=True))
     for ax, (data, ylabel) in zip(axes, series):
         for i in range(scenario.n_uav):
             ax.plot(t, data[:, i], color=uav_color(i), lw=1.3)
@@ -371,8 +370,14 @@ def _flight_angles(scenario, history, metrics, path):
         ax.grid(alpha=0.3)
     axes[-1].set_xlabel("t [s]")
     fig.legend(handles=uav_handles(scenario) + end_handle(metrics), loc="outside right center", fontsize=8)
-    suptitle(fig, "Speed, flight-path angle and heading", scenario, metrics)
+    suptitle(fig, title, scenario, metrics)
     return save(fig, path)
+
+
+def _flight_angles(scenario, history, metrics, path):
+    series = ((history["V"], "V [m/s]"), (np.degrees(history["gamma"]), "γ (flight path) [deg]"),
+              (unwrapped_deg(history["chi"]), "χ (heading) [deg]"))
+    return _stacked_per_uav(scenario, history, metrics, series, "Speed, flight-path angle and heading", path)
 
 
 def _controls(scenario, history, metrics, path):
@@ -462,20 +467,12 @@ def _distances_obstacles(scenario, history, metrics, path):
 
 
 def _extras(scenario, history, metrics, names, path):
-    t = history["t"]
-    fig = new_figure((10.0, max(4.0, 1.7 * len(names))))
-    axes = np.atleast_1d(fig.subplots(len(names), 1, sharex=True))
-    for ax, name in zip(axes, names):
+    series = []
+    for name in names:
         ylabel, scale = extra_unit(name)
-        for i in range(scenario.n_uav):
-            ax.plot(t, history[name][:, i] * scale, color=uav_color(i), lw=1.3)
-        mark_end(ax, metrics)
-        ax.set_ylabel(ylabel)
-        ax.grid(alpha=0.3)
-    axes[-1].set_xlabel("t [s]")
-    fig.legend(handles=uav_handles(scenario) + end_handle(metrics), loc="outside right center", fontsize=8)
-    suptitle(fig, "Plant channels", scenario, metrics)
-    return save(fig, path)
+        series.append((history[name] * scale, ylabel))
+    return _stacked_per_uav(scenario, history, metrics, series, "Plant channels", path,
+                            (10.0, max(4.0, 1.7 * len(names))))
 
 
 CORE_KEYS = frozenset({"t", "p", "v", "V", "gamma", "chi", "accel_cmd", "accel_avoid", "n_g_raw", "phi_raw",
