@@ -17,17 +17,38 @@ What is tracked:
 * thrust ``T``: engine thrust, along the body x axis (the paper's is along the velocity; the
   difference is ``T (1 - cos(alpha))``, below 0.5 % for |alpha| < 6 deg). It follows the
   command through the motor's 0.3 s spool lag, deliberately not compensated.
+
+Sensors: the loops feed back what they measure, ``ap/sensed/*`` in JSBSim, the true attitude,
+rates, air data and load factor plus the :class:`SensorNoise` set here (white Gaussian noise
+drawn at every JSBSim step from the FDM's own generator, seeded through
+``simulation/randomseed``; a constant roll/pitch bias per aircraft). :meth:`Autopilot.achieved`
+is always the truth; :meth:`Autopilot.measured` is what the loops saw.
 """
 
 from __future__ import annotations
 
 import math
+import numpy as np
 
 from .airframe import Airframe
+from .sensing import SensorNoise
+from .units import M_TO_FT
 
 NG_LIMITS = (-1.5, 2.0)                 # the paper's Section V limits; also clipped in the XML
 BANK_LIMIT_RAD = math.radians(80.0)
 THRUST_MAX_N = 125.0
+
+
+def wind_axis_bank(alpha, beta, theta, phi):
+    """The wind-axis bank mu [rad] from the Euler pitch and roll and the aerodynamic angles
+    (floats or arrays): the body-axis down vector rotated by alpha and beta into wind axes is
+    (-sin gamma, sin mu cos gamma, cos mu cos gamma). The autopilot XML computes the same
+    from its sensed values (``ap/bank-measured-rad``)."""
+    sa, ca, sb, cb = np.sin(alpha), np.cos(alpha), np.sin(beta), np.cos(beta)
+    st, ct, sp, cp = np.sin(theta), np.cos(theta), np.sin(phi), np.cos(phi)
+    sin_mu_cos_gamma = ca * sb * st + cb * sp * ct - sa * sb * cp * ct
+    cos_mu_cos_gamma = sa * st + ca * cp * ct
+    return np.arctan2(sin_mu_cos_gamma, cos_mu_cos_gamma)
 
 
 class Autopilot:
@@ -45,8 +66,11 @@ class Autopilot:
         self._bank_cmd = node("ap/bank-cmd-rad")
         self._thrust_cmd = node("ap/thrust-cmd-n")
         self._ng = node("ap/ng-achieved")
-        self._bank = node("ap/bank-achieved-rad")
         self._thrust = node("ap/thrust-achieved-n")
+        self._angles = [node(name) for name in ("aero/alpha-rad", "aero/beta-rad",
+                                                 "attitude/theta-rad", "attitude/phi-rad")]
+        self._ng_measured = node("ap/ng-measured")
+        self._bank_measured = node("ap/bank-measured-rad")
         self._integrators = [node(f"{name}/initial-integrator-value")
                              for name in ("ap/ng-pi", "ap/bank-i", "ap/beta-pi")]
 
@@ -78,7 +102,24 @@ class Autopilot:
         self._bank_cmd.set_double_value(phi_rad)
         self._thrust_cmd.set_double_value(thrust_n)
 
+    def set_sensor_noise(self, noise: SensorNoise) -> None:
+        """Measure through ``noise`` from now on (the noise draws restart from its seed)."""
+        set_ = self.airframe.set
+        set_("simulation/randomseed", float(noise.seed))
+        set_("ap/sensor/attitude-sigma-rad", noise.attitude_sigma_rad)
+        set_("ap/sensor/phi-bias-rad", noise.phi_bias_rad)
+        set_("ap/sensor/theta-bias-rad", noise.theta_bias_rad)
+        set_("ap/sensor/rate-sigma-rps", noise.rate_sigma_rps)
+        set_("ap/sensor/airdata-sigma-rad", noise.airdata_sigma_rad)
+        set_("ap/sensor/airspeed-sigma-fps", noise.airspeed_sigma_mps * M_TO_FT)
+        set_("ap/sensor/ng-sigma", noise.load_factor_sigma_g)
+
     def achieved(self) -> tuple[float, float, float]:
-        """(n_g, phi_rad, thrust_n) as defined in the module docstring, from the last step."""
-        return (self._ng.get_double_value(), self._bank.get_double_value(),
-                self._thrust.get_double_value())
+        """(n_g, phi_rad, thrust_n) as defined in the module docstring, from the last step:
+        the true values, whatever the sensors."""
+        bank = float(wind_axis_bank(*(a.get_double_value() for a in self._angles)))
+        return self._ng.get_double_value(), bank, self._thrust.get_double_value()
+
+    def measured(self) -> tuple[float, float]:
+        """(n_g, phi_rad) as the loops measured them at the last step."""
+        return self._ng_measured.get_double_value(), self._bank_measured.get_double_value()

@@ -156,7 +156,8 @@ class Communication(Strict):
 
 
 class Sensing(Strict):
-    """Navigation errors of each UAV's own state and range-dependent object errors (sensing.py)."""
+    """Navigation errors of each UAV's own state, range-dependent object errors and, at the
+    6-DOF level, the errors of what the inner-loop autopilots measure (sensing.py)."""
 
     enabled: bool = False
     gnss_rate_hz: Positive = 5.0
@@ -165,6 +166,13 @@ class Sensing(Strict):
     velocity_sigma_mps: NonNegative = 0.1
     object_sigma_m: NonNegative = 0.5
     object_sigma_per_m: NonNegative = 0.01
+    # the autopilots' sensors; the sigmas are white noise per JSBSim sample
+    attitude_sigma_deg: NonNegative = 0.1
+    attitude_bias_sigma_deg: NonNegative = 0.5
+    rate_sigma_dps: NonNegative = 0.1
+    airdata_angle_sigma_deg: NonNegative = 0.5
+    airspeed_sigma_mps: NonNegative = 0.5
+    load_factor_sigma_g: NonNegative = 0.01
 
 
 class Readings(Strict):

@@ -11,15 +11,50 @@ it sees with a range-dependent error.
   centre with a Gaussian error of sigma = ``object_sigma_m`` + ``object_sigma_per_m`` x range
   per axis, drawn afresh every guidance tick (independent detections).
 
-The attitude and air data the 6-DOF autopilots use are JSBSim's true values: their
-sensor noise is outside this module.
+* Autopilot sensors (6-DOF level only; the idealized plants have no inner loops): the roll
+  and pitch, body rates, alpha, beta, airspeed and load factor the autopilots feed back carry
+  white Gaussian noise drawn at every JSBSim step inside JSBSim (``ap/sensed/*`` in
+  autopilot.xml, seeded per UAV from the run's seed), plus a constant roll and pitch bias per
+  UAV (an AHRS level error) drawn here. :func:`autopilot_sensor_noise` turns the scenario's
+  settings into one :class:`SensorNoise` per UAV.
 """
 
 from __future__ import annotations
 
+import math
+from dataclasses import dataclass
+
 import numpy as np
 
 from .scenario import Sensing
+
+
+@dataclass(frozen=True)
+class SensorNoise:
+    """One UAV's autopilot sensor errors (SI, radians). The sigmas are per JSBSim sample;
+    the biases are constant for the run; ``seed`` seeds JSBSim's generator (0 .. 2**31-1)."""
+
+    seed: int = 0
+    attitude_sigma_rad: float = 0.0
+    phi_bias_rad: float = 0.0
+    theta_bias_rad: float = 0.0
+    rate_sigma_rps: float = 0.0
+    airdata_sigma_rad: float = 0.0
+    airspeed_sigma_mps: float = 0.0
+    load_factor_sigma_g: float = 0.0
+
+
+def autopilot_sensor_noise(cfg: Sensing, n: int, seed: int) -> list[SensorNoise]:
+    """The sensor errors of each of ``n`` UAVs; the biases and seeds are drawn from ``seed``."""
+    rng = np.random.default_rng(np.random.SeedSequence([seed, 0xA4]))
+    bias = np.radians(cfg.attitude_bias_sigma_deg) * rng.normal(0.0, 1.0, (n, 2))
+    seeds = rng.integers(1, 2**31 - 1, n)
+    return [SensorNoise(seed=int(seeds[i]), attitude_sigma_rad=math.radians(cfg.attitude_sigma_deg),
+                        phi_bias_rad=float(bias[i, 0]), theta_bias_rad=float(bias[i, 1]),
+                        rate_sigma_rps=math.radians(cfg.rate_sigma_dps),
+                        airdata_sigma_rad=math.radians(cfg.airdata_angle_sigma_deg),
+                        airspeed_sigma_mps=cfg.airspeed_sigma_mps,
+                        load_factor_sigma_g=cfg.load_factor_sigma_g) for i in range(n)]
 
 
 class Navigation:

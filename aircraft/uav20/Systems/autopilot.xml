@@ -13,11 +13,27 @@
                              normal to the velocity in the symmetric plane (aero + thrust),
                              i.e. what turns the flight path in (4). L alone would leave the
                              part of the weight carried by the body-axis thrust untracked.
-       ap/bank-achieved-rad  wind-axis bank mu (rotation about the air-relative velocity),
+       ap/ng-measured        ap/ng-achieved as the autopilot measures it (plus sensor noise)
+       ap/bank-measured-rad  wind-axis bank mu (rotation about the air-relative velocity),
                              the phi of (4), so the guidance's inverse map (6) and the
-                             airframe agree on where the lift points. The Euler roll angle
-                             differs from it when gamma != 0 or beta != 0.
+                             airframe agree on where the lift points, computed from the
+                             measured attitude and air data. The Euler roll angle differs
+                             from it when gamma != 0 or beta != 0. (The true mu is computed
+                             in Python, autopilot.py, from the same formula.)
        ap/thrust-achieved-n  engine thrust after the spool lag (along the body x axis).
+
+     Sensors (set from Python, autopilot.py): every quantity the loops feed back is read
+     through ap/sensed/* = true value + bias + sigma x N(0, 1), a fresh Gaussian draw at every
+     JSBSim step from the FDM's generator (seeded by simulation/randomseed). With every sigma
+     and bias at 0 (the default) the sensed values are the true ones to the bit.
+       ap/sensor/attitude-sigma-rad, ap/sensor/phi-bias-rad, ap/sensor/theta-bias-rad
+                                   roll and pitch (AHRS: white noise + a level error)
+       ap/sensor/rate-sigma-rps    body rates p, q, r (gyros)
+       ap/sensor/airdata-sigma-rad alpha and beta (vanes)
+       ap/sensor/airspeed-sigma-fps true airspeed (pitot); the gain schedule's qbar follows it
+       ap/sensor/ng-sigma          load factor estimate from the accelerometers [g]
+     The aileron-rudder interconnect's C_L schedule uses the aerodynamic model's C_L: it only
+     sets a gain, nothing is fed back through it.
 
      Contract with the FCS in uav20.xml:
        ap/elevator-cmd-norm  [-1, 1]  added to pilot + trim pitch command; +1 = nose down
@@ -42,6 +58,13 @@
   <property value="1">ap/ng-cmd</property>
   <property value="0">ap/bank-cmd-rad</property>
   <property value="0">ap/thrust-cmd-n</property>
+  <property value="0">ap/sensor/attitude-sigma-rad</property>
+  <property value="0">ap/sensor/phi-bias-rad</property>
+  <property value="0">ap/sensor/theta-bias-rad</property>
+  <property value="0">ap/sensor/rate-sigma-rps</property>
+  <property value="0">ap/sensor/airdata-sigma-rad</property>
+  <property value="0">ap/sensor/airspeed-sigma-fps</property>
+  <property value="0">ap/sensor/ng-sigma</property>
 
   <!-- elevator feed-forward, normalised per g at qbar_ref (negative: nose up for more g):
        the elevator change per g of a pull-up, 0.95 deg/g at 55 m/s (trimmed turns need
@@ -63,6 +86,32 @@
   <property value="-4.0">ap/gain/beta-ki</property>       <!-- rudder norm per rad s -->
   <property value="-0.93">ap/gain/ari</property>          <!-- rudder per aileron per C_L -->
 
+  <channel name="ap-sensors">
+    <fcs_function name="ap/sensed/phi-rad"><function><sum><property>attitude/phi-rad</property><property>ap/sensor/phi-bias-rad</property><product><property>ap/sensor/attitude-sigma-rad</property><random/></product></sum></function></fcs_function>
+    <fcs_function name="ap/sensed/theta-rad"><function><sum><property>attitude/theta-rad</property><property>ap/sensor/theta-bias-rad</property><product><property>ap/sensor/attitude-sigma-rad</property><random/></product></sum></function></fcs_function>
+    <fcs_function name="ap/sensed/p-rad_sec"><function><sum><property>velocities/p-rad_sec</property><product><property>ap/sensor/rate-sigma-rps</property><random/></product></sum></function></fcs_function>
+    <fcs_function name="ap/sensed/q-rad_sec"><function><sum><property>velocities/q-rad_sec</property><product><property>ap/sensor/rate-sigma-rps</property><random/></product></sum></function></fcs_function>
+    <fcs_function name="ap/sensed/r-rad_sec"><function><sum><property>velocities/r-rad_sec</property><product><property>ap/sensor/rate-sigma-rps</property><random/></product></sum></function></fcs_function>
+    <fcs_function name="ap/sensed/alpha-rad"><function><sum><property>aero/alpha-rad</property><product><property>ap/sensor/airdata-sigma-rad</property><random/></product></sum></function></fcs_function>
+    <fcs_function name="ap/sensed/beta-rad"><function><sum><property>aero/beta-rad</property><product><property>ap/sensor/airdata-sigma-rad</property><random/></product></sum></function></fcs_function>
+    <fcs_function name="ap/sensed/vt-fps"><function><sum><property>velocities/vt-fps</property><product><property>ap/sensor/airspeed-sigma-fps</property><random/></product></sum></function></fcs_function>
+    <!-- the pitot measures qbar; the sensed airspeed is derived from it -->
+    <fcs_function name="ap/sensed/qbar-psf">
+      <function>
+        <product>
+          <property>aero/qbar-psf</property>
+          <pow>
+            <quotient>
+              <property>ap/sensed/vt-fps</property>
+              <max><property>velocities/vt-fps</property><value>1.0</value></max>
+            </quotient>
+            <value>2</value>
+          </pow>
+        </product>
+      </function>
+    </fcs_function>
+  </channel>
+
   <channel name="ap-air-data">
     <!-- 1 when engaged. The PID inputs are multiplied by it: JSBSim's PID integrates with
          Adams-Bashforth (1.5 x_k - 0.5 x_k-1), so a non-zero input left over from the
@@ -74,7 +123,7 @@
       <function>
         <quotient>
           <value>38.4</value>
-          <max><property>aero/qbar-psf</property><value>8.0</value></max>
+          <max><property>ap/sensed/qbar-psf</property><value>8.0</value></max>
         </quotient>
       </function>
     </fcs_function>
@@ -83,7 +132,7 @@
       <function>
         <quotient>
           <property>accelerations/gravity-ft_sec2</property>
-          <max><property>velocities/vt-fps</property><value>30.0</value></max>
+          <max><property>ap/sensed/vt-fps</property><value>30.0</value></max>
         </quotient>
       </function>
     </fcs_function>
@@ -106,27 +155,36 @@
       </function>
     </fcs_function>
 
+    <fcs_function name="ap/ng-measured">
+      <function>
+        <sum>
+          <property>ap/ng-achieved</property>
+          <product><property>ap/sensor/ng-sigma</property><random/></product>
+        </sum>
+      </function>
+    </fcs_function>
+
     <!-- Down unit vector in wind axes = (-sin gamma, sin mu cos gamma, cos mu cos gamma),
          obtained from the body-axis one by the alpha, beta rotation. -->
     <fcs_function name="ap/sin-mu-cos-gamma">
       <function>
         <sum>
           <product>
-            <cos><property>aero/alpha-rad</property></cos>
-            <sin><property>aero/beta-rad</property></sin>
-            <sin><property>attitude/theta-rad</property></sin>
+            <cos><property>ap/sensed/alpha-rad</property></cos>
+            <sin><property>ap/sensed/beta-rad</property></sin>
+            <sin><property>ap/sensed/theta-rad</property></sin>
           </product>
           <product>
-            <cos><property>aero/beta-rad</property></cos>
-            <sin><property>attitude/phi-rad</property></sin>
-            <cos><property>attitude/theta-rad</property></cos>
+            <cos><property>ap/sensed/beta-rad</property></cos>
+            <sin><property>ap/sensed/phi-rad</property></sin>
+            <cos><property>ap/sensed/theta-rad</property></cos>
           </product>
           <product>
             <value>-1</value>
-            <sin><property>aero/alpha-rad</property></sin>
-            <sin><property>aero/beta-rad</property></sin>
-            <cos><property>attitude/phi-rad</property></cos>
-            <cos><property>attitude/theta-rad</property></cos>
+            <sin><property>ap/sensed/alpha-rad</property></sin>
+            <sin><property>ap/sensed/beta-rad</property></sin>
+            <cos><property>ap/sensed/phi-rad</property></cos>
+            <cos><property>ap/sensed/theta-rad</property></cos>
           </product>
         </sum>
       </function>
@@ -135,18 +193,18 @@
       <function>
         <sum>
           <product>
-            <sin><property>aero/alpha-rad</property></sin>
-            <sin><property>attitude/theta-rad</property></sin>
+            <sin><property>ap/sensed/alpha-rad</property></sin>
+            <sin><property>ap/sensed/theta-rad</property></sin>
           </product>
           <product>
-            <cos><property>aero/alpha-rad</property></cos>
-            <cos><property>attitude/phi-rad</property></cos>
-            <cos><property>attitude/theta-rad</property></cos>
+            <cos><property>ap/sensed/alpha-rad</property></cos>
+            <cos><property>ap/sensed/phi-rad</property></cos>
+            <cos><property>ap/sensed/theta-rad</property></cos>
           </product>
         </sum>
       </function>
     </fcs_function>
-    <fcs_function name="ap/bank-achieved-rad">
+    <fcs_function name="ap/bank-measured-rad">
       <function>
         <atan2>
           <property>ap/sin-mu-cos-gamma</property>
@@ -165,12 +223,12 @@
       <function>
         <sum>
           <product>
-            <property>velocities/p-rad_sec</property>
-            <cos><property>aero/alpha-rad</property></cos>
+            <property>ap/sensed/p-rad_sec</property>
+            <cos><property>ap/sensed/alpha-rad</property></cos>
           </product>
           <product>
-            <property>velocities/r-rad_sec</property>
-            <sin><property>aero/alpha-rad</property></sin>
+            <property>ap/sensed/r-rad_sec</property>
+            <sin><property>ap/sensed/alpha-rad</property></sin>
           </product>
         </sum>
       </function>
@@ -205,13 +263,13 @@
          overshoot). While disengaged it follows the achieved load factor, so it starts at
          the trimmed value. -->
     <switch name="ap/ng-model-input">
-      <default value="ap/ng-achieved"/>
+      <default value="ap/ng-measured"/>
       <test value="ap/ng-cmd-lim">ap/engage GE 0.5</test>
     </switch>
     <fcs_function name="ap/ng-model-bandwidth">
       <function>
         <quotient>
-          <property>velocities/vt-fps</property>
+          <property>ap/sensed/vt-fps</property>
           <property>ap/gain/ng-model-length-ft</property>
         </quotient>
       </function>
@@ -224,7 +282,7 @@
       <function>
         <product>
           <property>ap/engaged</property>
-          <difference><property>ap/ng-model</property><property>ap/ng-achieved</property></difference>
+          <difference><property>ap/ng-model</property><property>ap/ng-measured</property></difference>
         </product>
       </function>
     </fcs_function>
@@ -277,7 +335,7 @@
     </fcs_function>
     <fcs_function name="ap/ng-ff-now">
       <function>
-        <product><property>ap/ng-achieved</property><property>ap/qbar-ratio</property></product>
+        <product><property>ap/ng-measured</property><property>ap/qbar-ratio</property></product>
       </function>
     </fcs_function>
     <switch name="ap/ng-ff-ref">
@@ -301,7 +359,7 @@
         <product>
           <property>ap/g-over-v</property>
           <difference>
-            <property>ap/ng-achieved</property>
+            <property>ap/ng-measured</property>
             <property>ap/cos-mu-cos-gamma</property>
           </difference>
         </product>
@@ -313,7 +371,7 @@
           <property>ap/gain/pitch-damp</property>
           <property>ap/qbar-ratio</property>
           <difference>
-            <property>velocities/q-rad_sec</property>
+            <property>ap/sensed/q-rad_sec</property>
             <property>ap/pitch-rate-ref</property>
           </difference>
         </product>
@@ -341,7 +399,7 @@
       <function>
         <product>
           <property>ap/engaged</property>
-          <difference><property>ap/bank-cmd-lim</property><property>ap/bank-achieved-rad</property></difference>
+          <difference><property>ap/bank-cmd-lim</property><property>ap/bank-measured-rad</property></difference>
         </product>
       </function>
     </fcs_function>
@@ -381,7 +439,7 @@
             <property>ap/gain/roll-ff-length-ft</property>
             <property>ap/roll-rate-cmd-lim</property>
           </product>
-          <max><property>velocities/vt-fps</property><value>30.0</value></max>
+          <max><property>ap/sensed/vt-fps</property><value>30.0</value></max>
         </quotient>
       </function>
     </fcs_function>
@@ -441,13 +499,13 @@
         <sum>
           <product>
             <property>ap/g-over-v</property>
-            <property>ap/ng-achieved</property>
-            <sin><property>ap/bank-achieved-rad</property></sin>
-            <cos><property>attitude/phi-rad</property></cos>
+            <property>ap/ng-measured</property>
+            <sin><property>ap/bank-measured-rad</property></sin>
+            <cos><property>ap/sensed/phi-rad</property></cos>
           </product>
           <product>
-            <property>velocities/p-rad_sec</property>
-            <tan><property>aero/alpha-rad</property></tan>
+            <property>ap/sensed/p-rad_sec</property>
+            <tan><property>ap/sensed/alpha-rad</property></tan>
           </product>
         </sum>
       </function>
@@ -458,7 +516,7 @@
           <property>ap/gain/yaw-damp</property>
           <property>ap/qbar-ratio</property>
           <difference>
-            <property>velocities/r-rad_sec</property>
+            <property>ap/sensed/r-rad_sec</property>
             <property>ap/yaw-rate-ref</property>
           </difference>
         </product>
@@ -477,7 +535,7 @@
             <property>ap/gain/yaw-ff-length-ft</property>
             <property>ap/yaw-rate-ref</property>
           </product>
-          <max><property>velocities/vt-fps</property><value>30.0</value></max>
+          <max><property>ap/sensed/vt-fps</property><value>30.0</value></max>
         </quotient>
       </function>
     </fcs_function>
@@ -504,18 +562,18 @@
           <or>
             <and>
               <ge><property>fcs/yaw-cmd-sum</property><value>0.98</value></ge>
-              <lt><property>aero/beta-rad</property><value>0</value></lt>
+              <lt><property>ap/sensed/beta-rad</property><value>0</value></lt>
             </and>
             <and>
               <le><property>fcs/yaw-cmd-sum</property><value>-0.98</value></le>
-              <gt><property>aero/beta-rad</property><value>0</value></gt>
+              <gt><property>ap/sensed/beta-rad</property><value>0</value></gt>
             </and>
           </or>
         </ifthen>
       </function>
     </fcs_function>
     <fcs_function name="ap/beta-input">
-      <function><product><property>ap/engaged</property><property>aero/beta-rad</property></product></function>
+      <function><product><property>ap/engaged</property><property>ap/sensed/beta-rad</property></product></function>
     </fcs_function>
     <pid name="ap/beta-pi">
       <input>ap/beta-input</input>

@@ -14,7 +14,8 @@ then the autopilots are engaged bumplessly and the wind is switched on (JSBSim r
 wind in every trim iteration). Each guidance tick the plant sets the wind at each aircraft
 (the full gust vector of ``wind.py``, at the aircraft's altitude) and the autopilot
 commands (n, phi, T), and steps every aircraft at ``timing.jsbsim_rate_hz``. Optional
-Dryden turbulence (MIL-F-8785C, JSBSim's own) is seeded per UAV from the run's seed.
+Dryden turbulence (MIL-F-8785C, JSBSim's own) is seeded per UAV from the run's seed, and so
+is the autopilots' sensor noise when ``sensing`` is enabled (sensing.py).
 
 Envelope monitoring at every JSBSim step: ground contact, stall (alpha beyond the lift
 peak of the airframe's C_L table), overspeed, a non-finite state, loss of control (|phi|
@@ -28,7 +29,8 @@ import math
 import numpy as np
 
 from ..airframe import Airframe
-from ..autopilot import Autopilot
+from ..autopilot import Autopilot, wind_axis_bank
+from ..sensing import autopilot_sensor_noise
 from ..units import FT_TO_M, KT_TO_MPS, M_TO_FT
 from .base import Command, Fault, PlantState
 
@@ -62,6 +64,7 @@ class _Aircraft:
         self.alpha, self.beta = node("aero/alpha-rad"), node("aero/beta-rad")
         self.phi, self.theta = node("attitude/phi-rad"), node("attitude/theta-rad")
         self.vt = node("velocities/vt-fps")
+        self.ng, self.thrust = node("ap/ng-achieved"), node("ap/thrust-achieved-n")
         self.wind_n, self.wind_e, self.wind_d = (node("atmosphere/wind-north-fps"), node("atmosphere/wind-east-fps"),
                                                  node("atmosphere/wind-down-fps"))
 
@@ -77,6 +80,7 @@ class JSBSimPlant:
         self.uav_ids = [u.id for u in sc.uavs]
         self.dt = 1.0 / sc.timing.jsbsim_rate_hz
         self.aircraft: list[_Aircraft] = []
+        noise = autopilot_sensor_noise(sc.sensing, sc.n_uav, seed) if sc.sensing.enabled else None
         for i, uav in enumerate(sc.uavs):
             airframe = Airframe(dt=self.dt)
             self.radius_m = airframe.get("inertial/sea-level-radius_ft") * FT_TO_M
@@ -84,6 +88,8 @@ class JSBSimPlant:
             airframe.trim(uav.speed_mps, uav.gamma_deg, 0.0, uav.position_m[2], uav.chi_deg, lat, lon)
             autopilot = Autopilot(airframe)
             autopilot.engage()
+            if noise:  # after the engagement, which latches the true trimmed values
+                autopilot.set_sensor_noise(noise[i])
             if sc.turbulence.w20_kt > 0:
                 airframe.set("atmosphere/randomseed", float(np.random.SeedSequence([seed, 8785, i]).generate_state(1)[0] % 2**31))
                 airframe.set("atmosphere/turb-type", 3)
@@ -107,10 +113,11 @@ class JSBSimPlant:
                          for a in self.aircraft]) * FT_TO_M
 
     def state(self) -> PlantState:
-        achieved = np.array([a.autopilot.achieved() for a in self.aircraft])
+        achieved = np.array([(a.ng.get_double_value(), a.thrust.get_double_value()) for a in self.aircraft])
         angles = np.array([[a.alpha.get_double_value(), a.beta.get_double_value(), a.theta.get_double_value(),
                             a.phi.get_double_value(), a.vt.get_double_value() * FT_TO_M] for a in self.aircraft])
-        extras = {"n_g_achieved": achieved[:, 0], "phi_achieved": achieved[:, 1], "thrust_achieved": achieved[:, 2],
+        bank = wind_axis_bank(angles[:, 0], angles[:, 1], angles[:, 2], angles[:, 3])
+        extras = {"n_g_achieved": achieved[:, 0], "phi_achieved": bank, "thrust_achieved": achieved[:, 1],
                   "alpha": angles[:, 0], "beta": angles[:, 1], "theta": angles[:, 2], "euler_phi": angles[:, 3],
                   "airspeed_mps": angles[:, 4]}
         return PlantState(p=self._positions(), v=self._velocities(), extras=extras)
