@@ -9,10 +9,12 @@ engages bumplessly, holds the trimmed commands for ``T_STEP`` seconds, then step
   2 g limit), what an altitude-holding guidance would ask for.
 * ``thrust``: 40 -> 100 N (40 N held from engagement), load factor 1 g, bank 0. The rise is
   the motor's first-order spool lag (tau = 0.3 s: t90 = 0.69 s), not compensated.
-* ``combined``: bank 60 deg with n = 2 g together, in still air and in moderate Dryden
-  turbulence (MIL-F-8785C, W20 = 30 kt); RMS tracking errors after the step.
+* ``combined``: bank 60 deg with n = 2 g together, in still air, in moderate Dryden
+  turbulence (MIL-F-8785C, W20 = 30 kt) and with the scenario's default autopilot sensor
+  noise (sensing.py; white noise only, the attitude bias left out); RMS tracking errors of
+  the true values after the step.
 * ``steady``: trimmed flight, engaged, nothing commanded: RMS of the surface motion
-  (a limit cycle would show here).
+  (a limit cycle would show here), with perfect and with noisy sensors.
 
 Metrics: rise time from the step to 90 % of the change; overshoot beyond the target in % of
 the change; settling time to stay within 5 % of the change; steady error =
@@ -32,6 +34,8 @@ import numpy as np
 
 from .airframe import Airframe
 from .autopilot import Autopilot
+from .scenario import Sensing
+from .sensing import autopilot_sensor_noise
 from .units import KT_TO_MPS, M_TO_FT
 
 ALTITUDE_M = 80.0
@@ -42,6 +46,7 @@ STEADY_WINDOW = 0.5     # s at the end over which the steady error is averaged
 TURBULENCE_W20_KT = 30.0   # "moderate" (MIL-F-8785C: 15 light, 30 moderate, 45 severe)
 TURBULENCE_SEVERITY = 4
 CHANNELS = ("ng", "bank", "thrust")
+SENSED = Sensing(enabled=True, attitude_bias_sigma_deg=0.0)  # the defaults' white noise, no bias
 
 # Logged every step: name -> (property, scale to the unit in the name).
 LOG = {
@@ -67,13 +72,14 @@ class Case:
     duration_s: float = 3.0         # after the step
     trim_bank_deg: float = 0.0
     turbulence: bool = False
+    sensor_noise: bool = False
     seed: int = 1
 
     @property
     def label(self) -> str:
         unit = {"ng": "g", "bank": "deg", "thrust": "N"}.get(self.channel, "")
         text = f"{self.channel} {self.start:g} -> {self.end:g} {unit} at {self.speed_mps:g} m/s"
-        return text + (" (turbulence)" if self.turbulence else "")
+        return text + (" (turbulence)" if self.turbulence else "") + (" (sensor noise)" if self.sensor_noise else "")
 
 
 @dataclass
@@ -97,8 +103,14 @@ def manoeuvre_cases(speeds=SPEEDS_MPS) -> list[Case]:
     cases = []
     for v in speeds:
         cases += [Case("combined", v, 0.0, 60.0, 6.0), Case("combined", v, 0.0, 60.0, 6.0, turbulence=True),
-                  Case("steady", v, 0.0, 0.0, 10.0)]
+                  Case("combined", v, 0.0, 60.0, 6.0, sensor_noise=True),
+                  Case("steady", v, 0.0, 0.0, 10.0), Case("steady", v, 0.0, 0.0, 10.0, sensor_noise=True)]
     return cases
+
+
+def manoeuvre_name(row: dict) -> str:
+    return row["channel"] + (" + turbulence" if row["turbulence"] else "") + (
+        " + sensor noise" if row["sensor_noise"] else "")
 
 
 def _turbulence_on(airframe: Airframe, seed: int) -> None:
@@ -117,6 +129,8 @@ def fly(case: Case, dt: float = 1.0 / 120.0) -> History:
     n0, phi0, thrust0 = ap.engage()
     if case.turbulence:
         _turbulence_on(airframe, case.seed)
+    if case.sensor_noise:
+        ap.set_sensor_noise(autopilot_sensor_noise(SENSED, 1, case.seed)[0])
     nodes = {k: (airframe.node(p), s) for k, (p, s) in LOG.items()}
     steps = int(round((T_STEP + case.duration_s) / dt))
     t = np.arange(1, steps + 1) * dt - T_STEP   # time of the state after each step, step at 0
@@ -187,6 +201,7 @@ def manoeuvre_metrics(case: Case, h: History) -> dict:
     keep = h.t >= (1.0 if case.channel == "combined" else 0.0)
     err = {k: h.achieved[k][keep] - h.cmd[k][keep] for k in ("ng", "bank_deg")}
     row = {"channel": case.channel, "speed_mps": case.speed_mps, "turbulence": case.turbulence,
+           "sensor_noise": case.sensor_noise,
            "rms_ng_error": float(np.sqrt(np.mean(err["ng"] ** 2))),
            "rms_bank_error_deg": float(np.sqrt(np.mean(err["bank_deg"] ** 2))),
            "max_abs_beta_deg": float(np.max(np.abs(h.log["beta_deg"]))),
@@ -274,23 +289,26 @@ def _step_figure(title: str, signal: str, ylabel: str, columns, histories, speed
 
 
 def _combined_figure(histories, speeds):
-    fig = _figure(4, 2)
-    axes = fig.subplots(4, 2, sharex=True, squeeze=False)
-    for j, turbulence in enumerate((False, True)):
+    variants = [("still air", {}),
+                (f"Dryden turbulence, W20 = {TURBULENCE_W20_KT:g} kt", {"turbulence": True}),
+                ("still air, sensor noise", {"sensor_noise": True})]
+    fig = _figure(4, len(variants))
+    axes = fig.subplots(4, len(variants), sharex=True, sharey="row", squeeze=False)
+    for j, (title, variant) in enumerate(variants):
+        lw = 0.8 if variant else 1.5
         for v in speeds:
-            h = histories[Case("combined", v, 0.0, 60.0, 6.0, turbulence=turbulence).label]
+            h = histories[Case("combined", v, 0.0, 60.0, 6.0, **variant).label]
             c = _color(v)
             axes[0, j].plot(h.t, h.cmd["ng"], color=c, ls="--", lw=1)
-            axes[0, j].plot(h.t, h.achieved["ng"], color=c, lw=0.8 if turbulence else 1.5)
+            axes[0, j].plot(h.t, h.achieved["ng"], color=c, lw=lw)
             axes[1, j].plot(h.t, h.cmd["bank_deg"], color=c, ls="--", lw=1)
-            axes[1, j].plot(h.t, h.achieved["bank_deg"], color=c, lw=0.8 if turbulence else 1.5)
+            axes[1, j].plot(h.t, h.achieved["bank_deg"], color=c, lw=lw)
             axes[2, j].plot(h.t, h.log["alpha_deg"], color=c, lw=0.8)
             axes[2, j].plot(h.t, h.log["beta_deg"], color=c, ls=":")
             axes[3, j].plot(h.t, h.log["elevator_deg"], color=c, lw=0.8)
             axes[3, j].plot(h.t, h.log["aileron_deg"], color=c, ls=":", lw=0.8)
             axes[3, j].plot(h.t, h.log["rudder_deg"], color=c, ls="-.", lw=0.8)
-        axes[0, j].set_title("still air" if not turbulence else
-                             f"Dryden turbulence, W20 = {TURBULENCE_W20_KT:g} kt", fontsize=10)
+        axes[0, j].set_title(title, fontsize=10)
         axes[-1, j].set_xlabel("time from the step [s]")
     for ax, label in zip(axes[:, 0], ("load factor [g]", "bank mu [deg]", "alpha, beta [deg]",
                                       "surfaces [deg]")):
@@ -375,14 +393,19 @@ def markdown(steps: list[dict], manoeuvres: list[dict], image_prefix: str | None
         "Combined: bank 0 → 60 deg with n 1 → 2 g at once, held 6 s; RMS errors from 1 s after "
         f"the step. Turbulence: JSBSim Dryden (MIL-F-8785C, `turb-type` 3), W20 = "
         f"{TURBULENCE_W20_KT:g} kt, severity {TURBULENCE_SEVERITY}. Steady: trimmed level flight, "
-        "engaged, 10 s; surface RMS about the mean (a limit cycle would show here).",
+        "engaged, 10 s; surface RMS about the mean (a limit cycle would show here). Sensor noise: the "
+        "scenario's default autopilot sensor errors (`sensing`, white per JSBSim sample: "
+        f"attitude {SENSED.attitude_sigma_deg:g} deg, rates {SENSED.rate_sigma_dps:g} deg/s, alpha/beta "
+        f"{SENSED.airdata_angle_sigma_deg:g} deg, airspeed {SENSED.airspeed_sigma_mps:g} m/s, load factor "
+        f"{SENSED.load_factor_sigma_g:g} g; the attitude bias left out); the errors are those of the true "
+        "values.",
         "",
         "| case | V [m/s] | RMS n error [g] | RMS bank error [deg] | max abs beta [deg] | RMS beta [deg] "
         "| RMS elevator / aileron / rudder [deg] | min V [m/s] |",
         "|---|---|---|---|---|---|---|---|",
     ]
     for r in manoeuvres:
-        name = r["channel"] + (" + turbulence" if r["turbulence"] else "")
+        name = manoeuvre_name(r)
         lines.append(
             f"| {name} | {r['speed_mps']:g} | {r['rms_ng_error']:.4f} | {r['rms_bank_error_deg']:.3f} | "
             f"{r['max_abs_beta_deg']:.2f} | {r['rms_beta_deg']:.3f} | "
@@ -457,8 +480,8 @@ def run_command(args: argparse.Namespace) -> int:
               f"{_fmt(r['settling_time_s'], 2):>11}  {_fmt(r['steady_error'], 4):>10}  "
               f"{r['max_abs_beta_deg']:14.2f}  {'ok' if passes(r) else 'FAIL'}")
     for r in manoeuvres:
-        name = r["channel"] + (" + turbulence" if r["turbulence"] else "")
-        print(f"{name:<22} V {r['speed_mps']:g}: RMS n err {r['rms_ng_error']:.4f} g, bank err "
+        name = manoeuvre_name(r)
+        print(f"{name:<24} V {r['speed_mps']:g}: RMS n err {r['rms_ng_error']:.4f} g, bank err "
               f"{r['rms_bank_error_deg']:.3f} deg, max |beta| {r['max_abs_beta_deg']:.2f} deg, surfaces RMS "
               f"{r['rms_elevator_deg']:.2g}/{r['rms_aileron_deg']:.2g}/{r['rms_rudder_deg']:.2g} deg")
     return 0
