@@ -106,6 +106,19 @@ def test_comparison_of_the_two_idealized_levels(short_b, runs, tmp_path):
         assert_png(png)
     text = (tmp_path / "report.md").read_text()
     assert "No jsbsim run" in text and not (tmp_path / "audit_controls.png").exists()
+    assert "- Communication: perfect (the paper's)" in text and "- Sensing: exact (the paper's)" in text
+
+
+def test_the_report_states_the_link_and_sensor_settings(short_b, runs, tmp_path):
+    imperfect = short_b.with_changes(
+        communication={"enabled": True, "update_rate_hz": 10.0, "latency_s": 0.2, "hold": "extrapolate",
+                       "loss": {"model": "bernoulli", "probability": 0.3}},
+        sensing={"enabled": True, "position_sigma_m": 4.0, "attitude_bias_sigma_deg": 2.0})
+    write_comparison(imperfect, runs, tmp_path)
+    text = (tmp_path / "report.md").read_text()
+    assert ("- Communication: 10 Hz broadcasts, latency 0.2 s + jitter 0 s, Bernoulli loss 0.3, "
+            "last value extrapolated with its velocity; reference over a link.") in text
+    assert "- Sensing: GNSS 5 Hz, σ 4 m horizontal" in text and "bias σ 2 deg" in text
 
 
 def test_deviation_of_a_known_offset(runs):

@@ -514,8 +514,33 @@ redrawn every {g.turbulence_hold_s:g} s, toward {g.direction_deg:g} deg; JSBSim 
 {sc.turbulence.w20_kt:g} kt.
 - Timing: {tm.duration_s:g} s, guidance {tm.guidance_rate_hz:g} Hz, idealized plants RK4 \
 {tm.integration_step_s:g} s, JSBSim {tm.jsbsim_rate_hz:g} Hz; seed {sc.seed}.
+- Communication: {_communication_text(sc.communication)}
+- Sensing: {_sensing_text(sc.sensing)}
 """)
     return "\n".join(text)
+
+
+def _communication_text(c) -> str:
+    if not c.enabled:
+        return "perfect (the paper's): every UAV has its neighbours' and the reference's exact states."
+    loss = c.loss
+    lost = ("no loss" if loss.model == "none" else
+            f"Bernoulli loss {loss.probability:g}" if loss.model == "bernoulli" else
+            f"Gilbert-Elliott loss (enter {loss.burst_enter_probability:g}, exit {loss.burst_exit_probability:g}, "
+            f"{loss.loss_in_burst:g} in a burst, {loss.probability:g} outside)")
+    return (f"{c.update_rate_hz:g} Hz broadcasts, latency {c.latency_s:g} s + jitter {c.latency_jitter_s:g} s, "
+            f"{lost}, {'last value held' if c.hold == 'last' else 'last value extrapolated with its velocity'}; reference {'over a link' if c.reference_link else 'exact'}.")
+
+
+def _sensing_text(s) -> str:
+    if not s.enabled:
+        return "exact (the paper's): own states, objects and, at the 6-DOF level, the autopilots' inputs."
+    return (f"GNSS {s.gnss_rate_hz:g} Hz, σ {s.position_sigma_m:g} m horizontal, {s.vertical_sigma_m:g} m "
+            f"vertical, {s.velocity_sigma_mps:g} m/s; objects σ {s.object_sigma_m:g} m + "
+            f"{s.object_sigma_per_m:g} × range; 6-DOF autopilot sensors (white per JSBSim sample) attitude "
+            f"{s.attitude_sigma_deg:g} deg + bias σ {s.attitude_bias_sigma_deg:g} deg, rates {s.rate_sigma_dps:g} "
+            f"deg/s, α/β {s.airdata_angle_sigma_deg:g} deg, airspeed {s.airspeed_sigma_mps:g} m/s, load factor "
+            f"{s.load_factor_sigma_g:g} g.")
 
 
 def _key_rows(sc, runs) -> list[list]:
