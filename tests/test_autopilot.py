@@ -10,6 +10,7 @@ import numpy as np
 import pytest
 
 from uavform import autopilot_test as apt
+from uavform.commands import autopilot_test as apt_command
 from uavform.airframe import Airframe
 from uavform.autopilot import Autopilot
 
@@ -156,10 +157,10 @@ def test_achieved_load_factor_includes_thrust_normal_to_velocity():
 def test_command_line_json_and_output_folder(tmp_path, capsys):
     import argparse
     parser = argparse.ArgumentParser()
-    apt.configure_parser(parser)
+    apt_command.configure_parser(parser)
     out = tmp_path / "ap"
     args = parser.parse_args(["--speed", "55", "--json", "--out", str(out)])
-    assert apt.run_command(args) == 0
+    assert apt_command.run_command(args) == 0
     rows = json.loads(capsys.readouterr().out)
     assert {r["channel"] for r in rows} == {"ng", "bank", "thrust"}
     for r in rows:
@@ -171,4 +172,4 @@ def test_command_line_json_and_output_folder(tmp_path, capsys):
                                                "autopilot_ng.png", "autopilot_bank.png"}
     from uavform.atomic import OutputError
     with pytest.raises(OutputError):
-        apt.run_command(parser.parse_args(["--speed", "55", "--out", str(out)]))
+        apt_command.run_command(parser.parse_args(["--speed", "55", "--out", str(out)]))

@@ -22,7 +22,6 @@ from conftest import PAPER_FILES, write_yaml
 from uavform.batch import run_batch
 from uavform.errors import InputError
 from uavform.study import load_study
-from uavform.study_report import write_report
 
 SHORT = {"timing": {"duration_s": 3.0}}
 

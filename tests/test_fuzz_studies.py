@@ -6,7 +6,7 @@ sample on a short paper_a, applies one to three random mutations (wrong types, N
 missing and unknown keys, empty lists and mappings, bad or duplicate levels and seeds,
 grid paths to fields that do not exist, grid values and overrides that make the scenario
 invalid, a missing, broken or wrong base file), dumps it as YAML, sometimes corrupts that
-text, and hands the file to ``uavform batch`` (``batch.run_command``) with the batch itself
+text, and hands the file to ``uavform batch`` (``commands.batch.run_command``) with the batch itself
 replaced by a spy. Every case must either raise ``InputError`` naming the file and a field,
 with no run started and no output folder made, or start the batch with a study that keeps
 the loader's promises. Any other exception fails the test.
@@ -37,6 +37,7 @@ from hypothesis import strategies as st
 from conftest import paper_dict, write_yaml
 import uavform.study
 from uavform import batch
+from uavform.commands import batch as batch_command
 from uavform.errors import InputError
 from uavform.scenario import Scenario, scenario_from_dict
 from uavform.study import StudyFile, load_study
@@ -287,7 +288,7 @@ def test_mutated_studies_start_a_batch_or_raise_input_error(folder, parse_base_o
             contextlib.redirect_stdout(io.StringIO()):
         warnings.simplefilter("ignore", RuntimeWarning)  # absurd sigmas overflow a sample's RMS
         try:
-            batch.run_command(args)
+            batch_command.run_command(args)
         except InputError as err:
             _check_error(err, study_file, text)
             assert not started and not out.exists()

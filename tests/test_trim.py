@@ -22,7 +22,8 @@ import pytest
 from uavform.airframe import trim_condition
 from uavform.errors import TrimError
 from uavform.inverse_map import AirframeConstants, drag
-from uavform.trim import configure_parser, map_prediction, run_command
+from uavform.commands.trim import configure_parser, run_command
+from uavform.trim import map_prediction
 
 LEVEL = [(v, 0.0, 0.0) for v in (35, 45, 55, 65, 75)]
 CLIMB_DESCENT = [(v, g, 0.0) for v in (35, 55, 75) for g in (-5.0, 5.0)]

@@ -26,7 +26,6 @@ runs on a process pool, a Dask LocalCluster, or a remote Dask scheduler.
 
 from __future__ import annotations
 
-import argparse
 import csv
 import io
 import json
@@ -43,7 +42,7 @@ from pathlib import Path
 
 from . import atomic
 from .errors import InputError, UavformError
-from .study import RunSpec, Study, load_study
+from .study import RunSpec, Study
 
 FIRST_COLUMNS = ["index", "run_id", "level", "seed"]
 RESULT_COLUMNS = ["status", "status_reason", "end_time_s"]
@@ -270,29 +269,3 @@ def run_batch(study: Study, out, workers: int | None = None, executor: str = "lo
                **counts, "skipped": skipped, "missing": missing, "wall_time_s": time.perf_counter() - t0}
     atomic.write_json(out / "summary.json", summary)
     return summary
-
-
-def configure_parser(p: argparse.ArgumentParser) -> None:
-    p.add_argument("study", type=Path, help="study YAML file")
-    p.add_argument("--out", type=Path, default=None, help="output folder (default runs/STUDY-NAME)")
-    p.add_argument("--workers", type=int, default=None, help="worker processes (default: all cores)")
-    p.add_argument("--executor", choices=("local", "dask"), default="local",
-                   help="local process pool (default) or Dask distributed")
-    p.add_argument("--scheduler", default=None,
-                   help="Dask scheduler address (default: start a LocalCluster)")
-    p.add_argument("--force", action="store_true",
-                   help="start afresh in an existing output folder (without it the same study resumes)")
-
-
-def run_command(args) -> int:
-    if args.workers is not None and args.workers < 1:
-        raise UavformError(f"--workers must be at least 1 (got {args.workers})")
-    if args.scheduler and args.executor != "dask":
-        raise UavformError("--scheduler goes with --executor dask")
-    study = load_study(args.study)
-    out = args.out or Path("runs") / study.name
-    s = run_batch(study, out, args.workers, args.executor, args.scheduler, args.force)
-    print(f"{study.name}: {s['runs']} runs: done {s['done']} (ok {s['ok']}, faulted {s['faulted']}), "
-          f"failed {s['failed']}, skipped {s['skipped']} (already done); "
-          f"wall {s['wall_time_s']:.1f} s -> {out / 'results.csv'}")
-    return 0

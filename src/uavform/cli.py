@@ -15,10 +15,10 @@ from .errors import UavformError
 COMMANDS = {
     "run": ("uavform.commands.run", "fly one scenario at one fidelity level"),
     "compare": ("uavform.commands.compare", "fly one scenario at every fidelity level and write a report"),
-    "trim": ("uavform.trim", "trim the JSBSim airframe at a steady flight condition"),
-    "autopilot-test": ("uavform.autopilot_test", "step responses of the inner-loop autopilots"),
-    "batch": ("uavform.batch", "run a study (many runs) locally or on Dask"),
-    "report": ("uavform.study_report", "write the fidelity-gap report of a finished batch"),
+    "trim": ("uavform.commands.trim", "trim the JSBSim airframe at a steady flight condition"),
+    "autopilot-test": ("uavform.commands.autopilot_test", "step responses of the inner-loop autopilots"),
+    "batch": ("uavform.commands.batch", "run a study (many runs) locally or on Dask"),
+    "report": ("uavform.commands.report", "write the fidelity-gap report of a finished batch"),
     "export-acmi": ("uavform.commands.export_acmi", "export a run folder as a Tacview ACMI replay"),
 }
 

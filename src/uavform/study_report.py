@@ -19,7 +19,6 @@ renamed into place, and report.md is written atomically after it.
 
 from __future__ import annotations
 
-import argparse
 import csv
 import json
 import math
@@ -585,7 +584,7 @@ def _worst_section(runs, gaps, n, plotted, manifest, staging, local, folder) -> 
         rows = [[str(rank + 1), value, run.level, run.describe(), run.status, run.end_time_s,
                  f"`{run.run_id}`", links.get(run.run_id, "")] for rank, (run, value) in enumerate(items)]
         out.append(_md_table(["#", "value", "level", "run", "status", "end [s]", "run id", "figures"], rows))
-    kept = (f"The figures are `uavform.plots.plot_run`'s, from the batch's `histories/<run id>.npz`. "
+    kept = ("The figures are `uavform.plots.plot_run`'s, from the batch's `histories/<run id>.npz`. "
             if any_history else "The batch kept no histories (set `keep_history: true` in the study for "
             "figures here). ")
     out.append(f"{kept}For the first {len(chosen)} distinct runs (every list's worst first) the run's "
@@ -601,19 +600,3 @@ def _write_scenario(staging: Path, run: Run, scenario: dict) -> Path:
     atomic.write_text(path, f"# run {run.run_id}: {run.level}, {run.describe()}\n"
                       + yaml.safe_dump(scenario, sort_keys=False))
     return path
-
-
-def configure_parser(p: argparse.ArgumentParser) -> None:
-    p.add_argument("folder", type=Path, metavar="DIR", help="a batch output folder (holds results.csv)")
-    p.add_argument("--worst", type=int, default=5, help="runs listed per worst-run criterion (default 5)")
-    p.add_argument("--plotted", type=int, default=8,
-                   help="distinct worst runs that get figures (from kept histories) and a scenario "
-                        "file, every list's worst first (default 8)")
-
-
-def run_command(args) -> int:
-    if args.worst < 1 or args.plotted < 0:
-        raise UavformError("--worst must be at least 1 and --plotted at least 0")
-    report = write_report(args.folder, args.worst, args.plotted)
-    print(f"report -> {report}")
-    return 0

@@ -1,4 +1,5 @@
-"""CLI commands that drive the simulation (each module: configure_parser, run_command)."""
+"""The CLI commands, one module each (``configure_parser(parser)``, ``run_command(args)``);
+the work itself lives in the modules they import."""
 
 import argparse
 

@@ -6,8 +6,6 @@ is constant over a tick, so the integration is exact: p += v dt + U dt^2/2, v +=
 
 from __future__ import annotations
 
-import numpy as np
-
 from .base import Command, Fault, PlantState, kinematic_fault
 
 
