@@ -24,8 +24,10 @@
 
      Sensors (set from Python, autopilot.py): every quantity the loops feed back is read
      through ap/sensed/* = true value + bias + sigma x N(0, 1), a fresh Gaussian draw at every
-     JSBSim step from the FDM's generator (seeded by simulation/randomseed). With every sigma
-     and bias at 0 (the default) the sensed values are the true ones to the bit.
+     JSBSim step from the FDM's generator (<random/>, seeded by simulation/randomseed). A
+     <sensor> component would draw the same way, but its noise amplitude is a constant of this
+     file, and a scenario sets the sigmas per run. With every sigma and bias at 0 (the default)
+     the sensed values are the true ones to the bit.
        ap/sensor/attitude-sigma-rad, ap/sensor/phi-bias-rad, ap/sensor/theta-bias-rad
                                    roll and pitch (AHRS: white noise + a level error)
        ap/sensor/rate-sigma-rps    body rates p, q, r (gyros)
