@@ -179,3 +179,54 @@ def test_scenario_settings_become_per_uav_noise():
     assert math.degrees(first.rate_sigma_rps) == pytest.approx(0.5)
     assert math.degrees(first.airdata_sigma_rad) == pytest.approx(0.4)
     assert (first.airspeed_sigma_mps, first.load_factor_sigma_g) == (0.6, 0.02)
+
+
+def _paper_a(seconds: float, **sensing):
+    from uavform.scenario import load_scenario
+    return load_scenario("scenarios/paper_a.yaml").with_changes(
+        timing={"duration_s": seconds}, sensing={"enabled": True, **sensing})
+
+
+QUIET_AUTOPILOT = dict(attitude_sigma_deg=0.0, attitude_bias_sigma_deg=0.0, rate_sigma_dps=0.0,
+                       airdata_angle_sigma_deg=0.0, airspeed_sigma_mps=0.0, load_factor_sigma_g=0.0)
+
+
+def test_the_6dof_run_with_sensor_noise_is_set_by_its_seed():
+    from uavform.simulation import simulate
+    sc = _paper_a(4.0)
+    a, b, c = simulate(sc, "jsbsim", 1), simulate(sc, "jsbsim", 1), simulate(sc, "jsbsim", 2)
+    for key in a.history:
+        np.testing.assert_array_equal(a.history[key], b.history[key], err_msg=key)
+    assert not np.array_equal(a.history["phi_achieved"], c.history["phi_achieved"])
+
+
+def test_autopilot_sensor_settings_act_at_the_6dof_level_only():
+    from uavform.simulation import simulate
+    noisy, quiet = _paper_a(4.0), _paper_a(4.0, **QUIET_AUTOPILOT)
+    pm_noisy, pm_quiet = simulate(noisy, "point-mass"), simulate(quiet, "point-mass")
+    for key in pm_noisy.history:
+        np.testing.assert_array_equal(pm_noisy.history[key], pm_quiet.history[key], err_msg=key)
+    six_noisy, six_quiet = simulate(noisy, "jsbsim"), simulate(quiet, "jsbsim")
+    # the same GNSS errors reach guidance in both (drawn in Python from the same seed) ...
+    np.testing.assert_array_equal(six_noisy.history["nav_error_m"][0], six_quiet.history["nav_error_m"][0])
+    # ... but the autopilots fly differently
+    assert not np.array_equal(six_noisy.history["phi_achieved"], six_quiet.history["phi_achieved"])
+
+
+def test_guidance_cancels_each_roll_bias_but_not_the_groups_common_one():
+    """Each UAV's roll bias b_i tilts its true bank by -b_i; law (43)'s velocity terms answer
+    within seconds by commanding b_i more bank, so the UAVs' true banks end up alike. What is
+    left, a common tilt against the mean bias, is a lateral force on the whole group that only
+    the leader's (slow) tracking term resists: the origin of the tracking offset of the sensing
+    study (reports/findings.md)."""
+    from uavform.simulation import simulate
+    biased = _paper_a(10.0, **{**QUIET_AUTOPILOT, "attitude_bias_sigma_deg": 2.0})
+    quiet = _paper_a(10.0, **QUIET_AUTOPILOT)
+    a, b = simulate(biased, "jsbsim"), simulate(quiet, "jsbsim")
+    bias = np.degrees([n.phi_bias_rad for n in autopilot_sensor_noise(biased.sensing, 4, biased.seed)])
+    late = a.history["t"] >= 4.0
+    commanded = np.degrees(a.history["phi"] - b.history["phi"])[late].mean(axis=0)
+    true = np.degrees(a.history["phi_achieved"] - b.history["phi_achieved"])[late].mean(axis=0)
+    assert np.all(np.abs(commanded - bias) < 0.3)                      # biases 0.6 .. 1.6 deg
+    assert np.ptp(true) < 0.15                                          # alike ...
+    assert np.sign(true.mean()) == -np.sign(bias.mean()) and abs(true.mean()) < abs(bias.mean())

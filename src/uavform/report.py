@@ -528,8 +528,9 @@ def _communication_text(c) -> str:
             f"Bernoulli loss {loss.probability:g}" if loss.model == "bernoulli" else
             f"Gilbert-Elliott loss (enter {loss.burst_enter_probability:g}, exit {loss.burst_exit_probability:g}, "
             f"{loss.loss_in_burst:g} in a burst, {loss.probability:g} outside)")
+    held = "last value held" if c.hold == "last" else "last value extrapolated with its velocity"
     return (f"{c.update_rate_hz:g} Hz broadcasts, latency {c.latency_s:g} s + jitter {c.latency_jitter_s:g} s, "
-            f"{lost}, {'last value held' if c.hold == 'last' else 'last value extrapolated with its velocity'}; reference {'over a link' if c.reference_link else 'exact'}.")
+            f"{lost}, {held}; reference {'over a link' if c.reference_link else 'exact'}.")
 
 
 def _sensing_text(s) -> str:
