@@ -232,3 +232,12 @@ def test_report_of_a_small_batch(tmp_path):
         assert target.is_file() and target.suffix == ".png", link
     scenarios = re.findall(r"uavform run (\S+\.yaml)", text)
     assert scenarios and all((tmp_path / "b" / s).is_file() for s in scenarios)
+
+
+def test_the_report_names_its_folders_relative_to_the_working_directory(tmp_path, monkeypatch):
+    from uavform.study_report import write_report
+    f = study_file(tmp_path, levels=["double-integrator"], seeds=[1], grid={"gust.mean_wind_mps": [0.0]})
+    run_batch(load_study(f), tmp_path / "b", workers=1)
+    monkeypatch.chdir(tmp_path)
+    text = write_report(tmp_path / "b").read_text()
+    assert f"Batch folder `b`; study file `{f.name}`." in text

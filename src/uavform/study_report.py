@@ -421,6 +421,15 @@ def _image(path: Path, folder: Path, alt: str) -> str:
     return f"![{alt}]({_rel(path, folder)})\n"
 
 
+def _shown(path) -> str:
+    """A path as the report shows it: relative to the working directory when inside it, so a
+    kept report names the repository's files rather than one machine's."""
+    try:
+        return str(Path(path).resolve().relative_to(Path.cwd()))
+    except ValueError:
+        return str(path)
+
+
 def _safe(name: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.-]", "_", name)
 
@@ -442,7 +451,7 @@ def write_report(folder, worst: int = 5, plotted: int = 8) -> Path:
         def local(p: Path) -> Path:  # a staged file's final path, for the links
             return final / p.relative_to(staging)
 
-        md.append(f"Batch folder `{folder}`; study file `{manifest.get('study_file', '?')}`. "
+        md.append(f"Batch folder `{_shown(folder)}`; study file `{_shown(manifest.get('study_file', '?'))}`. "
                   f"{len(runs)} of {expected} runs in `results.csv`"
                   + (f" (**{expected - len(runs)} missing: the batch did not finish**; rerun the same "
                      f"`uavform batch` command to resume)" if len(runs) < expected else "") + ".\n")
