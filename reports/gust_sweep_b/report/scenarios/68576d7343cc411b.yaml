@@ -6,7 +6,7 @@ seed: 1
 timing:
   duration_s: 140.0
   guidance_rate_hz: 20.0
-  integration_step_s: 0.01
+  integration_step_s: 0.05
   jsbsim_rate_hz: 120.0
 uavs:
 - id: 1
@@ -117,6 +117,33 @@ gust:
   direction_deg: 0.0
 turbulence:
   w20_kt: 0.0
+communication:
+  enabled: false
+  update_rate_hz: 20.0
+  latency_s: 0.0
+  latency_jitter_s: 0.0
+  loss:
+    model: none
+    probability: 0.0
+    burst_enter_probability: 0.0
+    burst_exit_probability: 1.0
+    loss_in_burst: 1.0
+  hold: last
+  reference_link: true
+sensing:
+  enabled: false
+  gnss_rate_hz: 5.0
+  position_sigma_m: 1.5
+  vertical_sigma_m: 3.0
+  velocity_sigma_mps: 0.1
+  object_sigma_m: 0.5
+  object_sigma_per_m: 0.01
+  attitude_sigma_deg: 0.1
+  attitude_bias_sigma_deg: 0.5
+  rate_sigma_dps: 0.1
+  airdata_angle_sigma_deg: 0.5
+  airspeed_sigma_mps: 0.5
+  load_factor_sigma_g: 0.01
 readings:
   tangent_side: literal
   tangent_reference: x_axis

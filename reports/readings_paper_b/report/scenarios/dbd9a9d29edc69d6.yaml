@@ -138,6 +138,12 @@ sensing:
   velocity_sigma_mps: 0.1
   object_sigma_m: 0.5
   object_sigma_per_m: 0.01
+  attitude_sigma_deg: 0.1
+  attitude_bias_sigma_deg: 0.5
+  rate_sigma_dps: 0.1
+  airdata_angle_sigma_deg: 0.5
+  airspeed_sigma_mps: 0.5
+  load_factor_sigma_g: 0.01
 readings:
   tangent_side: mirrored
   tangent_reference: x_axis
