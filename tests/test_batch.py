@@ -241,3 +241,18 @@ def test_the_report_names_its_folders_relative_to_the_working_directory(tmp_path
     monkeypatch.chdir(tmp_path)
     text = write_report(tmp_path / "b").read_text()
     assert f"Batch folder `b`; study file `{f.name}`." in text
+
+
+def test_flat_metrics_are_drawn_around_their_value_without_an_offset():
+    from uavform.plots import new_figure
+    from uavform.study_report import _plain_y
+    fig = new_figure(figsize=(3, 2))
+    flat, spread = fig.subplots(1, 2)
+    flat.plot([0, 1, 2], [40.0, 40.0 + 1e-11, 40.0 - 1e-11])
+    spread.plot([0, 1], [90.0, 93.0])
+    _plain_y(flat)
+    _plain_y(spread)
+    fig.canvas.draw()
+    assert flat.get_ylim() == pytest.approx((39.6, 40.4))
+    assert flat.yaxis.get_offset_text().get_text() == ""
+    assert spread.get_ylim()[0] < 90.0 and spread.get_ylim()[1] > 93.0

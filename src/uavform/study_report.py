@@ -257,6 +257,20 @@ def _box(ax, groups: list[np.ndarray], labels: list[str], colors: list[str]) -> 
     ax.set_xticks(pos, [lab for _, lab, _ in keep], fontsize=8)
 
 
+def _plain_y(ax) -> None:
+    """Call after plotting: y ticks without an offset or scientific notation, and a set of
+    values that is flat (constant up to rounding) gets a range around it instead of matplotlib
+    zooming into the rounding noise."""
+    ax.ticklabel_format(axis="y", useOffset=False, style="plain")
+    lo, hi = ax.dataLim.intervaly
+    if not (np.isfinite(lo) and np.isfinite(hi)):
+        return
+    scale = max(1.0, abs(lo), abs(hi))
+    if hi - lo < 1e-6 * scale:
+        mid, half = 0.5 * (lo + hi), max(0.01 * abs(0.5 * (lo + hi)), 0.01)
+        ax.set_ylim(mid - half, mid + half)
+
+
 def _grid_figure(n: int, ncols: int = 3, panel=(4.6, 3.4)):
     nrows = math.ceil(n / ncols)
     fig = new_figure(figsize=(panel[0] * ncols, panel[1] * nrows))
@@ -274,6 +288,7 @@ def fig_distributions(runs: list[Run], levels: list[str], path: Path, study: str
         ax.set_title(m.label, fontsize=10)
         ax.set_ylabel(f"[{m.unit}]")
         ax.grid(True, axis="y", alpha=0.3)
+        _plain_y(ax)
     fig.suptitle(f"{study}: key metrics per fidelity level (every run; faulted runs up to their fault)",
                  fontsize=11)
     return save(fig, path)
@@ -289,6 +304,7 @@ def fig_gaps(gaps: dict, path: Path, study: str) -> Path:
         ax.set_title(f"Δ {m.label}", fontsize=10)
         ax.set_ylabel(f"Δ [{m.unit}]")
         ax.grid(True, axis="y", alpha=0.3)
+        _plain_y(ax)
     fig.suptitle(f"{study}: paired gap per run (same seed and parameters), level − baseline", fontsize=11)
     return save(fig, path)
 
@@ -325,6 +341,7 @@ def fig_axis(axis: Axis, runs: list[Run], levels: list[str], gaps: dict, path: P
         ax.set_ylabel(m.axis_label())
         ax.set_xlabel(axis.label())
         ax.grid(True, alpha=0.3)
+        _plain_y(ax)
         if c == 0:
             ax.legend(fontsize=7)
         if gaps:
@@ -338,6 +355,7 @@ def fig_axis(axis: Axis, runs: list[Run], levels: list[str], gaps: dict, path: P
             ax.set_ylabel(f"Δ [{m.unit}]")
             ax.set_xlabel(axis.label())
             ax.grid(True, alpha=0.3)
+            _plain_y(ax)
             if c == 0:
                 ax.legend(fontsize=7)
     others = "the other axes and the seeds" if axis.discrete else "everything else"
