@@ -19,8 +19,8 @@ What is tracked:
   command through the motor's 0.3 s spool lag, deliberately not compensated.
 
 Sensors: the loops feed back what they measure, ``ap/sensed/*`` in JSBSim, the true attitude,
-rates, air data and load factor plus the :class:`SensorNoise` set here (white Gaussian noise
-drawn at every JSBSim step from the FDM's own generator, seeded through
+rates, air data and load factor plus the errors :meth:`Autopilot.set_sensor_noise` sets (white
+Gaussian noise drawn at every JSBSim step from the FDM's own generator, seeded through
 ``simulation/randomseed``; a constant roll/pitch bias per aircraft). :meth:`Autopilot.achieved`
 is always the truth; :meth:`Autopilot.measured` is what the loops saw.
 """
@@ -28,6 +28,7 @@ is always the truth; :meth:`Autopilot.measured` is what the loops saw.
 from __future__ import annotations
 
 import math
+
 import numpy as np
 
 from .airframe import Airframe

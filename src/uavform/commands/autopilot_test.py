@@ -21,7 +21,7 @@ def configure_parser(parser: argparse.ArgumentParser) -> None:
 
 def run_command(args: argparse.Namespace) -> int:
     from .. import atomic
-    from ..autopilot_test import SPEEDS_MPS, figures, fmt, markdown, passes, png, manoeuvre_name, run_all
+    from ..autopilot_test import SPEEDS_MPS, figures, fmt, manoeuvre_name, markdown, passes, png, run_all
 
     speeds = tuple(args.speed) if args.speed else SPEEDS_MPS
     if args.out is not None:
