@@ -2,6 +2,7 @@
 the work itself lives in the modules they import."""
 
 import argparse
+from pathlib import Path
 
 
 def seed(text: str) -> int:
@@ -14,3 +15,20 @@ def seed(text: str) -> int:
     if value < 0:
         raise argparse.ArgumentTypeError(f"a non-negative integer (got {value})")
     return value
+
+
+def add_flight_options(p: argparse.ArgumentParser, out_default: str, plots_help: str) -> None:
+    """The options of the commands that fly a scenario (run, compare)."""
+    p.add_argument("--seed", type=seed, default=None, help="random seed (default: the scenario's)")
+    p.add_argument("--out", type=Path, default=None, help=f"output folder (default {out_default})")
+    p.add_argument("--force", action="store_true", help="replace an existing output folder")
+    p.add_argument("--no-plots", action="store_true", help=plots_help)
+
+
+def scenario_and_seed(args):
+    """The scenario file's model and the seed to fly it with (``--seed`` or the scenario's)."""
+    from ..scenario import load_scenario
+
+    sc = load_scenario(args.scenario)
+    return sc, sc.seed if args.seed is None else args.seed
+

@@ -11,17 +11,14 @@ import argparse
 from pathlib import Path
 
 from ..plants import LEVELS
-from . import seed
+from . import add_flight_options, scenario_and_seed
 
 
 def configure_parser(p: argparse.ArgumentParser) -> None:
     p.add_argument("scenario", type=Path, help="scenario YAML file")
     p.add_argument("--levels", nargs="+", choices=LEVELS, default=list(LEVELS),
                    help="fidelity levels to fly (default: all three)")
-    p.add_argument("--seed", type=seed, default=None, help="random seed (default: the scenario's)")
-    p.add_argument("--out", type=Path, default=None, help="output folder (default runs/NAME-compare)")
-    p.add_argument("--force", action="store_true", help="replace an existing output folder")
-    p.add_argument("--no-plots", action="store_true", help="skip the per-run figures (the report keeps its own)")
+    add_flight_options(p, "runs/NAME-compare", "skip the per-run figures (the report keeps its own)")
 
 
 def run_command(args) -> int:
@@ -29,11 +26,9 @@ def run_command(args) -> int:
     from ..atomic import staged_folder
     from ..report import write_comparison
     from ..runio import write_run_files
-    from ..scenario import load_scenario
     from ..simulation import simulate
 
-    sc = load_scenario(args.scenario)
-    seed = sc.seed if args.seed is None else args.seed
+    sc, seed = scenario_and_seed(args)
     out = args.out or Path("runs") / f"{sc.name}-compare"
     runs = {}
     with staged_folder(out, args.force) as staging:

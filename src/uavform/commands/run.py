@@ -6,27 +6,22 @@ import argparse
 from pathlib import Path
 
 from ..plants import LEVELS
-from . import seed
+from . import add_flight_options, scenario_and_seed
 
 
 def configure_parser(p: argparse.ArgumentParser) -> None:
     p.add_argument("scenario", type=Path, help="scenario YAML file")
     p.add_argument("--model", choices=LEVELS, default="point-mass", help="fidelity level (default point-mass)")
-    p.add_argument("--seed", type=seed, default=None, help="random seed (default: the scenario's)")
-    p.add_argument("--out", type=Path, default=None, help="output folder (default runs/NAME-MODEL-seedN)")
-    p.add_argument("--force", action="store_true", help="replace an existing output folder")
-    p.add_argument("--no-plots", action="store_true", help="skip the figures")
+    add_flight_options(p, "runs/NAME-MODEL-seedN", "skip the figures")
 
 
 def run_command(args) -> int:
+    from ..atomic import prepare_output
     from ..runio import write_run
-    from ..scenario import load_scenario
     from ..simulation import simulate
 
-    sc = load_scenario(args.scenario)
-    seed = sc.seed if args.seed is None else args.seed
+    sc, seed = scenario_and_seed(args)
     out = args.out or Path("runs") / f"{sc.name}-{args.model}-seed{seed}"
-    from ..atomic import prepare_output
     prepare_output(out, args.force)
     result = simulate(sc, args.model, seed)
     metrics = write_run(result, out, plots=not args.no_plots, force=args.force)
