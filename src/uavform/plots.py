@@ -165,6 +165,30 @@ def obstacles_met(scenario, histories) -> list[int]:
     return met
 
 
+def top_view_figure(scenario, histories):
+    """The x-y figure of one or several runs: the whole trajectories on top and, below, a zoom
+    on each obstacle some UAV came near. Returns (fig, panels, obstacles met)."""
+    met = obstacles_met(scenario, histories)
+    fig = new_figure((10.0, 8.0 if met else 6.0))
+    grid = fig.add_gridspec(2 if met else 1, max(1, len(met)), height_ratios=[1.2, 1] if met else [1])
+    panels = [fig.add_subplot(grid[0, :])] + [fig.add_subplot(grid[1, j]) for j in range(len(met))]
+    return fig, panels, met
+
+
+def finish_top_view(scenario, panels, met) -> list:
+    """Obstacles, axis labels and grid on every panel, the zooms; the obstacles' legend handles."""
+    handles = []
+    for ax in panels:
+        drawn = draw_obstacles_xy(ax, scenario, label=ax is panels[0])
+        handles = handles or drawn
+        ax.set_xlabel("x (north) [m]")
+        ax.set_ylabel("y (east) [m]")
+        ax.grid(alpha=0.3)
+    for ax, k in zip(panels[1:], met):
+        zoom_to_obstacle(ax, scenario, k)
+    return handles
+
+
 def zoom_to_obstacle(ax, scenario, k: int) -> None:
     c = scenario.obstacle_centers()[k]
     half = obstacle_radii(scenario)["detection"][k]
@@ -274,14 +298,10 @@ def extra_unit(name: str):
 def _top_view(scenario, history, metrics, path):
     t, p = history["t"], history["p"]
     n = scenario.n_uav
-    met = obstacles_met(scenario, [history])
-    fig = new_figure((10.0, 6.0 if not met else 8.0))
-    grid = fig.add_gridspec(2 if met else 1, max(1, len(met)), height_ratios=[1.2, 1] if met else [1])
-    panels = [fig.add_subplot(grid[0, :])] + [fig.add_subplot(grid[1, j]) for j in range(len(met))]
+    fig, panels, met = top_view_figure(scenario, [history])
     active = history["in_detection"].any(axis=2)
     ended = metrics.get("status") != "ok"
     p_ref, _ = reference_track(scenario, t)
-    obs_handles = []
     for ax in panels:
         ax.plot(p_ref[:, 0], p_ref[:, 1], color="black", ls="--", lw=1.0)
         for i in range(n):
@@ -291,13 +311,7 @@ def _top_view(scenario, history, metrics, path):
                     color=uav_color(i), lw=6, alpha=0.25, solid_capstyle="butt")
             ax.plot(*p[0, i, :2], "o", color=uav_color(i), ms=5)
             ax.plot(*p[-1, i, :2], "x" if ended else ">", color=uav_color(i), ms=7)
-        drawn = draw_obstacles_xy(ax, scenario, label=ax is panels[0])
-        obs_handles = obs_handles or drawn
-        ax.set_xlabel("x (north) [m]")
-        ax.set_ylabel("y (east) [m]")
-        ax.grid(alpha=0.3)
-    for ax, k in zip(panels[1:], met):
-        zoom_to_obstacle(ax, scenario, k)
+    obs_handles = finish_top_view(scenario, panels, met)
     handles = (uav_handles(scenario)
                + [Line2D([], [], color="gray", lw=6, alpha=0.3, label="avoidance active (in R + r̄)"),
                   Line2D([], [], color="black", ls="--", lw=1.0, label=reference_label(scenario)),

@@ -24,11 +24,10 @@ import numpy as np
 from matplotlib.lines import Line2D
 
 from . import atomic
-from .plots import (MAX_UAVS_FOR_PAIRS, AXIS_LABELS, AXIS_NAMES, control_channels, control_ylim, draw_obstacles_3d,
-                    draw_obstacles_xy, limit_handle, limit_lines, log_distance_axis, new_figure, obstacle_radii,
-                    obstacles_met, pair_thresholds, reference_label, reference_track, save, style_3d, threshold_lines,
-                    nearest_uav_distance, uav_color, uav_handles, uav_labels, uav_pairs, unwrapped_deg,
-                    zoom_to_obstacle)
+from .plots import (AXIS_LABELS, AXIS_NAMES, MAX_UAVS_FOR_PAIRS, control_channels, control_ylim, draw_obstacles_3d,
+                    finish_top_view, limit_handle, limit_lines, log_distance_axis, nearest_uav_distance, new_figure,
+                    obstacle_radii, pair_thresholds, reference_label, reference_track, save, style_3d,
+                    threshold_lines, top_view_figure, uav_color, uav_handles, uav_labels, uav_pairs, unwrapped_deg)
 
 LEVEL_COLORS = {"double-integrator": "#1b9e77", "point-mass": "#d95f02", "jsbsim": "#7570b3"}
 # thick underneath, thin on top: where the levels agree every colour still shows
@@ -242,14 +241,10 @@ def _row_label(ax, text: str) -> None:
 
 def _compare_top_view(scenario, flown, metrics, path):
     hists = [h for h, _ in flown.values()]
-    met = obstacles_met(scenario, hists)
-    fig = new_figure((10.0, 8.0 if met else 6.0))
-    grid = fig.add_gridspec(2 if met else 1, max(1, len(met)), height_ratios=[1.2, 1] if met else [1])
-    panels = [fig.add_subplot(grid[0, :])] + [fig.add_subplot(grid[1, j]) for j in range(len(met))]
+    fig, panels, met = top_view_figure(scenario, hists)
     t_max = max(h["t"][-1] for h in hists)
     p_ref, _ = reference_track(scenario, np.array([0.0, t_max]))
     labels = uav_labels(scenario)
-    obs_handles = []
     for ax in panels:
         ax.plot(p_ref[:, 0], p_ref[:, 1], color="black", ls="--", lw=1.0)
         for level, (h, m) in flown.items():
@@ -257,17 +252,11 @@ def _compare_top_view(scenario, flown, metrics, path):
                 ax.plot(h["p"][:, i, 0], h["p"][:, i, 1], color=level_color(level), lw=level_width(level))
                 if m["status"] != "ok":
                     ax.plot(*h["p"][-1, i, :2], "x", color=level_color(level), ms=7)
-        drawn = draw_obstacles_xy(ax, scenario, label=ax is panels[0])
-        obs_handles = obs_handles or drawn
-        ax.set_xlabel("x (north) [m]")
-        ax.set_ylabel("y (east) [m]")
-        ax.grid(alpha=0.3)
+    obs_handles = finish_top_view(scenario, panels, met)
     first = hists[0]["p"][0]
     for i, lab in enumerate(labels):
         panels[0].annotate(lab, first[i, :2], xytext=(-6, 0), textcoords="offset points", ha="right", va="center",
                            fontsize=8, color=uav_color(i))
-    for ax, k in zip(panels[1:], met):
-        zoom_to_obstacle(ax, scenario, k)
     handles = (level_handles(flown) + [Line2D([], [], color="black", ls="--", label=reference_label(scenario))]
                + obs_handles)
     if any(m["status"] != "ok" for _, m in flown.values()):
