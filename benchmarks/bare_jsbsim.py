@@ -14,11 +14,11 @@ from __future__ import annotations
 import sys
 import time
 
-from uavform.airframe import Airframe
-from uavform.autopilot import Autopilot
-from uavform.plants.jsbsim_plant import local_to_geodetic
-from uavform.scenario import load_scenario
-from uavform.units import FT_TO_M
+from uavform.plants.jsbsim.airframe import Airframe
+from uavform.plants.jsbsim.autopilot import Autopilot
+from uavform.plants.jsbsim.plant import local_to_geodetic
+from uavform.config.scenario import load_scenario
+from uavform.plants.jsbsim.units import FT_TO_M
 
 
 def main(path: str, duration_s: float | None = None) -> None:

@@ -79,8 +79,8 @@ def overhead_ratio(repeat: int) -> dict:
 
 
 def real_time_factors(repeat: int) -> dict:
-    from uavform.scenario import load_scenario
-    from uavform.simulation import simulate
+    from uavform.config.scenario import load_scenario
+    from uavform.sim.loop import simulate
     sc = load_scenario(PAPER_B)
     out = {}
     for level in ("double-integrator", "point-mass", "jsbsim"):
@@ -94,16 +94,16 @@ def real_time_factors(repeat: int) -> dict:
 
 
 def scaled(n: int):
-    from uavform.formations import scaled_scenario
-    from uavform.scenario import load_scenario, scenario_from_dict
+    from uavform.config.generators import scaled_scenario
+    from uavform.config.scenario import load_scenario, scenario_from_dict
     base = load_scenario(PAPER_B).to_dict()
     # 150 m spacing: neighbours outside each other's 100 m detection radius, as in grid16_obstacles
     return scenario_from_dict(scaled_scenario(base, n, "grid", "k_nearest", spacing=150.0), f"grid{n}")
 
 
 def guidance_cost(sizes, repeat: int) -> dict:
-    from uavform.formation import FormationLaw
-    from uavform.inverse_map import flight_angles, inverse_map, saturate
+    from uavform.laws.wang_xin_2013 import FormationLaw
+    from uavform.guidance.inverse_map import flight_angles, inverse_map, saturate
     out = {}
     for n in sizes:
         sc = scaled(n)
@@ -123,7 +123,7 @@ def guidance_cost(sizes, repeat: int) -> dict:
 
 
 def sixdof_scaling(sizes, duration_s: float) -> dict:
-    from uavform.simulation import simulate
+    from uavform.sim.loop import simulate
     out = {}
     for n in sizes:
         sc = scaled(n).with_changes(timing={"duration_s": duration_s}, obstacles=[])
@@ -134,10 +134,10 @@ def sixdof_scaling(sizes, duration_s: float) -> dict:
 
 
 def memory() -> dict:
-    run = ("from uavform.scenario import load_scenario; from uavform.simulation import simulate;"
+    run = ("from uavform.config.scenario import load_scenario; from uavform.sim.loop import simulate;"
            f"simulate(load_scenario({str(PAPER_B)!r}), 'jsbsim')")
-    worker = ("from uavform.batch import run_spec; from uavform.study import RunSpec;"
-              "from uavform.scenario import load_scenario;"
+    worker = ("from uavform.sim.batch import run_spec; from uavform.config.study import RunSpec;"
+              "from uavform.config.scenario import load_scenario;"
               f"sc = load_scenario({str(PAPER_B)!r}).to_dict();"
               "run_spec(RunSpec(0, 'x', 'jsbsim', 1, {}, sc, 'bench', True))")
     return {"sixdof_run_mb": peak_rss_mb(run), "batch_worker_mb": peak_rss_mb(worker)}
@@ -215,7 +215,7 @@ def main() -> None:
            "guidance": guidance_cost(sizes, args.repeat), "scaling": sixdof_scaling(sizes, 10.0),
            "memory": memory(), "batch": batch_throughput(16, max(1, args.repeat // 2))}
     text = markdown(res)
-    from uavform.atomic import write_json, write_text
+    from uavform.sim.atomic import write_json, write_text
     write_text(args.out, text)
     if args.json:
         write_json(args.json, res)

@@ -1,5 +1,5 @@
 # A 16-UAV grid with three obstacles on its columns' paths.
-# Generated once with uavform.formations.scaled_scenario(paper_b, 16, 'grid', 'k_nearest',
+# Generated once with uavform.config.generators.scaled_scenario(paper_b, 16, 'grid', 'k_nearest',
 # spacing=150) (its seed=0: starts within a seeded jitter of each slot, all at the
 # reference speed; UAV 1 holds the reference, whose start is its slot), starts rounded to
 # 0.1 m; then the obstacles were placed by hand and the file written out as plain YAML.

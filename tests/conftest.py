@@ -25,5 +25,5 @@ def write_yaml(path: Path, data) -> Path:
 
 @pytest.fixture(scope="session")
 def paper_a():
-    from uavform.scenario import load_scenario
+    from uavform.config.scenario import load_scenario
     return load_scenario(PAPER_FILES["paper_a"])

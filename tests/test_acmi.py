@@ -8,8 +8,8 @@ import numpy as np
 import pytest
 import yaml
 
-from uavform import acmi
-from uavform.acmi import export_acmi, lonlat_to_local, parse_acmi, write_compare_replay
+from uavform.reporting import acmi
+from uavform.reporting.acmi import export_acmi, lonlat_to_local, parse_acmi, write_compare_replay
 from uavform.cli import main
 
 ANGLE_TOL_DEG = 1e-6  # the file prints angles to 1e-6 deg, so the error is at most 5e-7
@@ -19,8 +19,8 @@ POS_TOL_M = 0.01
 @pytest.fixture(scope="module")
 def pm_run(tmp_path_factory, paper_a):
     """The point-mass level on paper_a, 10 s."""
-    from uavform.runio import write_run
-    from uavform.simulation import simulate
+    from uavform.sim.record import write_run
+    from uavform.sim.loop import simulate
     sc = paper_a.with_changes(timing={"duration_s": 10.0})
     folder = tmp_path_factory.mktemp("pm") / "point-mass"
     write_run(simulate(sc, "point-mass"), folder, plots=False)
@@ -86,7 +86,7 @@ def test_header_and_global_object(pm_run):
 
 
 def test_point_mass_run_round_trip(pm_run, paper_a):
-    from uavform.runio import load_history
+    from uavform.sim.record import load_history
     hist = load_history(pm_run)
     text = export_acmi(pm_run)
     parsed = parse_acmi(text)
@@ -142,7 +142,7 @@ def test_ghosts_distinct_and_ids_unique(tmp_path, pm_run):
         assert props["Name"] == f"UAV {u} (point-mass)"
         assert props["Color"] != objects[run_ids[0]]["props"]["Color"]
         assert props["Type"] == "Air+FixedWing"
-    from uavform.runio import load_history
+    from uavform.sim.record import load_history
     ghost_hist = load_history(pm_run)
     check_uav_track(parsed, ghost_ids[2], ghost_hist, 2, roll_key="phi", pitch_key="gamma")
     # frames are in time order and each time appears once
@@ -151,7 +151,7 @@ def test_ghosts_distinct_and_ids_unique(tmp_path, pm_run):
 
 
 def test_stride_keeps_the_last_tick(pm_run):
-    from uavform.runio import load_history
+    from uavform.sim.record import load_history
     hist = load_history(pm_run)
     parsed = parse_acmi(export_acmi(pm_run, stride=7))
     ticks = np.array(sorted(set(range(0, len(hist["t"]), 7)) | {len(hist["t"]) - 1}))

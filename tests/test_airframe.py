@@ -14,10 +14,10 @@ import numpy as np
 import pytest
 import yaml
 
-from uavform.airframe import Airframe, aircraft_root
-from uavform.airframe_report import CHORD, X_NEUTRAL_POINT, dynamic_modes, mass_buildup
+from uavform.plants.jsbsim.airframe import Airframe, aircraft_root
+from uavform.reporting.airframe_sheet import CHORD, X_NEUTRAL_POINT, dynamic_modes, mass_buildup
 from uavform.errors import AircraftLoadError
-from uavform.units import LBF_TO_N
+from uavform.plants.jsbsim.units import LBF_TO_N
 
 REPO = Path(__file__).resolve().parents[1]
 MODEL = aircraft_root() / "aircraft" / "uav20"

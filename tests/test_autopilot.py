@@ -9,10 +9,10 @@ import math
 import numpy as np
 import pytest
 
-from uavform import autopilot_test as apt
-from uavform.commands import autopilot_test as apt_command
-from uavform.airframe import Airframe
-from uavform.autopilot import Autopilot
+from uavform.plants.jsbsim import step_response as apt
+from uavform.cli import autopilot_test as apt_command
+from uavform.plants.jsbsim.airframe import Airframe
+from uavform.plants.jsbsim.autopilot import Autopilot
 
 SPEEDS = (40.0, 55.0, 70.0)
 
@@ -170,6 +170,6 @@ def test_command_line_json_and_output_folder(tmp_path, capsys):
             assert isinstance(r[key], float)
     assert {p.name for p in out.iterdir()} >= {"steps.json", "manoeuvres.json", "report.md",
                                                "autopilot_ng.png", "autopilot_bank.png"}
-    from uavform.atomic import OutputError
+    from uavform.sim.atomic import OutputError
     with pytest.raises(OutputError):
         apt_command.run_command(parser.parse_args(["--speed", "55", "--out", str(out)]))

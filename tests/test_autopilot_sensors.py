@@ -9,10 +9,10 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from uavform.airframe import Airframe
-from uavform.autopilot import Autopilot, wind_axis_bank
-from uavform.scenario import Sensing
-from uavform.sensing import SensorNoise, autopilot_sensor_noise
+from uavform.plants.jsbsim.airframe import Airframe
+from uavform.plants.jsbsim.autopilot import Autopilot, wind_axis_bank
+from uavform.config.scenario import Sensing
+from uavform.guidance.sensing import SensorNoise, autopilot_sensor_noise
 
 G = 9.80665
 N_SAMPLES = 4000
@@ -182,7 +182,7 @@ def test_scenario_settings_become_per_uav_noise():
 
 
 def _paper_a(seconds: float, **sensing):
-    from uavform.scenario import load_scenario
+    from uavform.config.scenario import load_scenario
     return load_scenario("scenarios/paper_a.yaml").with_changes(
         timing={"duration_s": seconds}, sensing={"enabled": True, **sensing})
 
@@ -192,7 +192,7 @@ QUIET_AUTOPILOT = dict(attitude_sigma_deg=0.0, attitude_bias_sigma_deg=0.0, rate
 
 
 def test_the_6dof_run_with_sensor_noise_is_set_by_its_seed():
-    from uavform.simulation import simulate
+    from uavform.sim.loop import simulate
     sc = _paper_a(4.0)
     a, b, c = simulate(sc, "jsbsim", 1), simulate(sc, "jsbsim", 1), simulate(sc, "jsbsim", 2)
     for key in a.history:
@@ -201,7 +201,7 @@ def test_the_6dof_run_with_sensor_noise_is_set_by_its_seed():
 
 
 def test_autopilot_sensor_settings_act_at_the_6dof_level_only():
-    from uavform.simulation import simulate
+    from uavform.sim.loop import simulate
     noisy, quiet = _paper_a(4.0), _paper_a(4.0, **QUIET_AUTOPILOT)
     pm_noisy, pm_quiet = simulate(noisy, "point-mass"), simulate(quiet, "point-mass")
     for key in pm_noisy.history:
@@ -219,7 +219,7 @@ def test_guidance_cancels_each_roll_bias_but_not_the_groups_common_one():
     left, a common tilt against the mean bias, is a lateral force on the whole group that only
     the leader's (slow) tracking term resists: the origin of the tracking offset of the sensing
     study (reports/findings.md)."""
-    from uavform.simulation import simulate
+    from uavform.sim.loop import simulate
     biased = _paper_a(10.0, **{**QUIET_AUTOPILOT, "attitude_bias_sigma_deg": 2.0})
     quiet = _paper_a(10.0, **QUIET_AUTOPILOT)
     a, b = simulate(biased, "jsbsim"), simulate(quiet, "jsbsim")

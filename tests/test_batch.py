@@ -19,9 +19,9 @@ import pytest
 import yaml
 
 from conftest import PAPER_FILES, write_yaml
-from uavform.batch import run_batch
+from uavform.sim.batch import run_batch
 from uavform.errors import InputError
-from uavform.study import load_study
+from uavform.config.study import load_study
 
 SHORT = {"timing": {"duration_s": 3.0}}
 
@@ -170,15 +170,15 @@ def test_failed_runs_are_recorded_and_the_batch_goes_on(tmp_path, monkeypatch):
     f = study_file(tmp_path, seeds=[1, 2], overrides={**SHORT, "obstacles": [obstacle]},
                    samples={"count": 6, "seed": 1, "position_sigma_m": 3.0})
 
-    import uavform.simulation
-    real = uavform.simulation.simulate
+    import uavform.sim.loop
+    real = uavform.sim.loop.simulate
 
     def flaky(scenario, level, seed=None, plant=None):
         if seed == 2:
             raise RuntimeError("induced failure")
         return real(scenario, level, seed, plant)
 
-    monkeypatch.setattr(uavform.simulation, "simulate", flaky)
+    monkeypatch.setattr(uavform.sim.loop, "simulate", flaky)
     summary = run_batch(load_study(f), tmp_path / "out", workers=1)  # in-process: the patch applies
     rows = read_table(tmp_path / "out" / "results.csv")
     assert len(rows) == summary["runs"] == 12 and summary["missing"] == 0
@@ -235,7 +235,7 @@ def test_report_of_a_small_batch(tmp_path):
 
 
 def test_the_report_names_its_folders_relative_to_the_working_directory(tmp_path, monkeypatch):
-    from uavform.study_report import write_report
+    from uavform.reporting.study import write_report
     f = study_file(tmp_path, levels=["double-integrator"], seeds=[1], grid={"gust.mean_wind_mps": [0.0]})
     run_batch(load_study(f), tmp_path / "b", workers=1)
     monkeypatch.chdir(tmp_path)
@@ -244,8 +244,8 @@ def test_the_report_names_its_folders_relative_to_the_working_directory(tmp_path
 
 
 def test_flat_metrics_are_drawn_around_their_value_without_an_offset():
-    from uavform.plots import new_figure
-    from uavform.study_report import _plain_y
+    from uavform.reporting.figures import new_figure
+    from uavform.reporting.study import _plain_y
     fig = new_figure(figsize=(3, 2))
     flat, spread = fig.subplots(1, 2)
     flat.plot([0, 1, 2], [40.0, 40.0 + 1e-11, 40.0 - 1e-11])

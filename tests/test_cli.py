@@ -202,7 +202,7 @@ def test_force_does_not_replace_the_working_folder(files, tmp_path):
 
 def test_an_oserror_while_writing_is_one_line(files, tmp_path, monkeypatch, capsys):
     """A full disk while the run is written: one line naming the file, no half-written output."""
-    import uavform.atomic as atomic
+    import uavform.sim.atomic as atomic
 
     def full(path, arrays):
         raise OSError(errno.ENOSPC, "No space left on device", str(path))

@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from uavform.comm import Network
-from uavform.formation import FormationLaw
-from uavform.scenario import Communication, Sensing, load_scenario
-from uavform.sensing import Navigation
-from uavform.simulation import simulate
+from uavform.guidance.communication import Network
+from uavform.laws.wang_xin_2013 import FormationLaw
+from uavform.config.scenario import Communication, Sensing, load_scenario
+from uavform.guidance.sensing import Navigation
+from uavform.sim.loop import simulate
 
 TWO_UAV_LAPLACIAN = np.array([[1.0, -1.0], [-1.0, 1.0]])
 

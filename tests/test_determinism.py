@@ -16,10 +16,10 @@ import numpy as np
 import pytest
 
 from conftest import paper_dict, write_yaml
-from uavform.metrics import compute_metrics
-from uavform.runio import load_history, load_metrics
-from uavform.scenario import load_scenario
-from uavform.simulation import simulate
+from uavform.sim.metrics import compute_metrics
+from uavform.sim.record import load_history, load_metrics
+from uavform.config.scenario import load_scenario
+from uavform.sim.loop import simulate
 
 LEVELS = ("double-integrator", "point-mass", "jsbsim")
 

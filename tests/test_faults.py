@@ -15,9 +15,9 @@ import math
 import numpy as np
 import pytest
 
-import uavform.simulation as simulation
-from uavform.runio import load_history, load_metrics, write_run
-from uavform.scenario import load_scenario
+import uavform.sim.loop as simulation
+from uavform.sim.record import load_history, load_metrics, write_run
+from uavform.config.scenario import load_scenario
 
 LEVELS = ("double-integrator", "point-mass", "jsbsim")
 
@@ -154,7 +154,7 @@ def test_jsbsim_stall_ends_the_run(paper_a, tmp_path):
     assert metrics["status"] == "stall" and "beyond the lift peak" in metrics["status_reason"]
     assert 1.0 < metrics["end_time_s"] < 15.0
     assert hist["t"][-1] == metrics["end_time_s"]
-    from uavform.airframe import Airframe
+    from uavform.plants.jsbsim.airframe import Airframe
     peak = Airframe().get("aero/alpha-max-rad")  # the airframe's <alphalimits>, as the monitor reads them
     assert hist["alpha"][-1, 0] > peak > hist["alpha"][:-1, 0].max()
 
@@ -163,7 +163,7 @@ def test_jsbsim_setup_failures_write_an_empty_run(paper_a, tmp_path, monkeypatch
     """A trim or load failure ends the run before its first tick: the folder still holds
     the status, the reason and an (empty) history, so a batch or a report can read it."""
     trim = simulation.simulate(single_uav(paper_a, speed=12.0, duration=5.0), "jsbsim")  # below stall
-    import uavform.airframe as airframe
+    import uavform.plants.jsbsim.airframe as airframe
     loads = {}
     (tmp_path / "empty_root").mkdir()
     for root in ("empty_root", "no_root"):  # a folder without uav20, no folder at all

@@ -14,8 +14,8 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from conftest import paper_dict
-from uavform.formation import FormationLaw
-from uavform.scenario import scenario_from_dict
+from uavform.laws.wang_xin_2013 import FormationLaw
+from uavform.config.scenario import scenario_from_dict
 
 LAPLACIAN_68 = np.array([[1, -1, 0, 0], [-1, 2, -1, 0], [0, -1, 2, -1], [0, 0, -1, 1]], dtype=float)
 READINGS = list(itertools.product(["literal", "mirrored"], ["3d", "horizontal"]))

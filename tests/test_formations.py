@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from conftest import paper_dict
-from uavform.formations import GRAPHS, SHAPES, formation_offsets, graph_edges, scaled_scenario
+from uavform.config.generators import GRAPHS, SHAPES, formation_offsets, graph_edges, scaled_scenario
 
 SPACING = 100.0
 SIZES = [1, 2, 3, 4, 5, 7, 9, 16, 40]
@@ -134,7 +134,7 @@ def test_random_graph_is_deterministic_per_seed():
 
 @pytest.mark.parametrize("n", [16, 64])
 def test_scaled_scenario_validates(n):
-    from uavform.scenario import scenario_from_dict
+    from uavform.config.scenario import scenario_from_dict
     base = paper_dict("paper_b")
     untouched = copy.deepcopy(base)
     data = scaled_scenario(base, n, "grid", "k_nearest")
@@ -152,7 +152,7 @@ def test_scaled_scenario_validates(n):
 @pytest.mark.parametrize("shape", SHAPES)
 def test_sixteen_in_each_shape_against_condition_21(shape):
     from uavform.errors import InputError
-    from uavform.scenario import scenario_from_dict
+    from uavform.config.scenario import scenario_from_dict
     data = scaled_scenario(paper_dict("paper_b"), 16, shape, "k_nearest")
     if shape in ("line_abreast", "echelon"):
         # a line's nearest neighbours make a 16-long chain: e_2 = 2 (1 - cos(pi/16)) = 0.038,
@@ -176,7 +176,7 @@ def test_grid16_obstacles_is_the_generated_grid():
     """scenarios/grid16_obstacles.yaml is what its header says: scaled_scenario's grid of 16
     at 150 m (starts rounded to 0.1 m) with obstacles added, and it loads."""
     from conftest import SCENARIOS
-    from uavform.scenario import load_scenario
+    from uavform.config.scenario import load_scenario
     sc = load_scenario(SCENARIOS / "grid16_obstacles.yaml")
     data = scaled_scenario(paper_dict("paper_b"), 16, "grid", "k_nearest", spacing=150.0)
     assert np.allclose(sc.initial_positions(), [u["position_m"] for u in data["uavs"]], atol=0.05)

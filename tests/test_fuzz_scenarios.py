@@ -33,8 +33,8 @@ from hypothesis import strategies as st
 
 from conftest import paper_dict
 from uavform.errors import InputError
-from uavform.formation import FormationLaw
-from uavform.scenario import Communication, Readings, Scenario, Sensing, load_scenario
+from uavform.laws.wang_xin_2013 import FormationLaw
+from uavform.config.scenario import Communication, Readings, Scenario, Sensing, load_scenario
 from nested import YAML_NOISE, node_at, tree_paths
 
 EXAMPLES = int(os.environ.get("UAVFORM_FUZZ_EXAMPLES", "1000"))

@@ -35,12 +35,12 @@ from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
 from conftest import paper_dict, write_yaml
-import uavform.study
-from uavform import batch
-from uavform.commands import batch as batch_command
+import uavform.config.study
+from uavform.sim import batch
+from uavform.cli import batch as batch_command
 from uavform.errors import InputError
-from uavform.scenario import Scenario, scenario_from_dict
-from uavform.study import StudyFile, load_study
+from uavform.config.scenario import Scenario, scenario_from_dict
+from uavform.config.study import StudyFile, load_study
 from nested import YAML_NOISE, node_at, tree_paths
 
 EXAMPLES = int(os.environ.get("UAVFORM_FUZZ_EXAMPLES", "1000"))
@@ -204,10 +204,10 @@ def folder(tmp_path_factory):
 def parse_base_once(folder):
     """The good base file does not change between examples: parse it once (the pure-Python
     YAML parser takes most of a study's loading time); every other base goes the real way."""
-    real = uavform.study.load_scenario
+    real = uavform.config.study.load_scenario
     good = (folder / "base.yaml").resolve()
     cached = functools.lru_cache(maxsize=1)(lambda: real(good))
-    with mock.patch.object(uavform.study, "load_scenario",
+    with mock.patch.object(uavform.config.study, "load_scenario",
                            side_effect=lambda p: cached() if Path(p) == good else real(p)):
         yield
 

@@ -141,10 +141,10 @@ def test_killed_compare_leaves_a_complete_comparison_or_none(scenario, tmp_path)
 
 def test_staging_of_a_live_command_is_kept(tmp_path):
     """Only unlocked staging folders are stale: one a running command holds stays."""
-    from uavform import atomic
+    from uavform.sim import atomic
 
     holder = subprocess.Popen(
-        [sys.executable, "-c", "import sys, time; from pathlib import Path; from uavform import atomic; "
+        [sys.executable, "-c", "import sys, time; from pathlib import Path; from uavform.sim import atomic; "
          "folder, lock = atomic._locked_folder(Path(sys.argv[1]), 'out'); print(folder.name, flush=True); "
          "time.sleep(60)", str(tmp_path)], stdout=subprocess.PIPE, text=True)
     try:

@@ -9,7 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from uavform.inverse_map import (MIN_SPEED_FOR_ANGLES, AirframeConstants, ControlCommand, ControlLimits,
+from uavform.guidance.inverse_map import (MIN_SPEED_FOR_ANGLES, AirframeConstants, ControlCommand, ControlLimits,
                                  drag, flight_angles, forward_map, inverse_map, saturate)
 
 AF = AirframeConstants()  # Section V: m = 20 kg, S = 1.37 m^2, C_D0 = 0.02, k_d = 0.1, k_n = 1

@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from uavform.metrics import compute_metrics, formation_errors
-from uavform.scenario import load_scenario
-from uavform.simulation import simulate
+from uavform.sim.metrics import compute_metrics, formation_errors
+from uavform.config.scenario import load_scenario
+from uavform.sim.loop import simulate
 
 
 @pytest.fixture(scope="module")
@@ -106,7 +106,7 @@ def test_trim_failure_at_the_initial_state_is_a_run_status(paper_a):
 
 
 def test_missing_aircraft_is_a_load_failure(paper_a, tmp_path, monkeypatch):
-    import uavform.airframe as airframe
+    import uavform.plants.jsbsim.airframe as airframe
     monkeypatch.setattr(airframe, "aircraft_root", lambda: tmp_path)
     result = simulate(single_uav(paper_a, duration=1.0), "jsbsim")
     assert result.status == "load_failure"

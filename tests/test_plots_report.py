@@ -9,11 +9,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from uavform.metrics import compute_metrics
-from uavform.plots import plot_run
-from uavform.report import trajectory_deviation, write_comparison
-from uavform.scenario import load_scenario
-from uavform.simulation import simulate
+from uavform.sim.metrics import compute_metrics
+from uavform.reporting.figures import plot_run
+from uavform.reporting.comparison import trajectory_deviation, write_comparison
+from uavform.config.scenario import load_scenario
+from uavform.sim.loop import simulate
 
 ROOT = Path(__file__).resolve().parents[1]
 EXPECTED_PLOTS = {"trajectory_3d.png", "top_view.png", "position_velocity_x.png", "position_velocity_y.png",

@@ -8,7 +8,7 @@ import pytest
 
 from conftest import PAPER_FILES, paper_dict, write_yaml
 from uavform.errors import InputError
-from uavform.scenario import load_scenario
+from uavform.config.scenario import load_scenario
 
 
 @pytest.mark.parametrize("name", sorted(PAPER_FILES))

@@ -7,10 +7,10 @@ import numpy as np
 import pytest
 
 from conftest import paper_dict
-from uavform.metrics import compute_metrics
-from uavform.scenario import scenario_from_dict
-from uavform.simulation import simulate
-from uavform.wind import GustField
+from uavform.sim.metrics import compute_metrics
+from uavform.config.scenario import scenario_from_dict
+from uavform.sim.loop import simulate
+from uavform.guidance.wind import GustField
 
 LEVELS = ("double-integrator", "point-mass")
 

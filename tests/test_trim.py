@@ -19,11 +19,11 @@ import math
 import numpy as np
 import pytest
 
-from uavform.airframe import trim_condition
+from uavform.plants.jsbsim.airframe import trim_condition
 from uavform.errors import TrimError
-from uavform.inverse_map import AirframeConstants, drag
-from uavform.commands.trim import configure_parser, run_command
-from uavform.trim import map_prediction
+from uavform.guidance.inverse_map import AirframeConstants, drag
+from uavform.cli.trim import configure_parser, run_command
+from uavform.plants.jsbsim.trim import map_prediction
 
 LEVEL = [(v, 0.0, 0.0) for v in (35, 45, 55, 65, 75)]
 CLIMB_DESCENT = [(v, g, 0.0) for v in (35, 55, 75) for g in (-5.0, 5.0)]

@@ -6,7 +6,7 @@ is constant over a tick, so the integration is exact: p += v dt + U dt^2/2, v +=
 
 from __future__ import annotations
 
-from .base import Command, Fault, PlantState, kinematic_fault
+from uavform.plants.base import Command, Fault, PlantState, kinematic_fault
 
 
 class DoubleIntegrator:

@@ -16,8 +16,8 @@ import math
 
 import numpy as np
 
-from ..inverse_map import drag_coefficients
-from .base import Command, Fault, PlantState, kinematic_fault
+from uavform.guidance.inverse_map import drag_coefficients
+from uavform.plants.base import Command, Fault, PlantState, kinematic_fault
 
 MIN_SPEED_MPS = 1.0
 MAX_ABS_GAMMA_RAD = math.radians(89.0)

@@ -1,0 +1,31 @@
+"""``uavform run SCENARIO --model LEVEL``: fly one scenario at one fidelity level."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from uavform.plants import LEVELS
+from uavform.cli.common import add_flight_options, scenario_and_seed
+
+
+def configure_parser(p: argparse.ArgumentParser) -> None:
+    p.add_argument("scenario", type=Path, help="scenario YAML file")
+    p.add_argument("--model", choices=LEVELS, default="point-mass", help="fidelity level (default point-mass)")
+    add_flight_options(p, "runs/NAME-MODEL-seedN", "skip the figures")
+
+
+def run_command(args) -> int:
+    from uavform.sim.atomic import prepare_output
+    from uavform.sim.record import write_run
+    from uavform.sim.loop import simulate
+
+    sc, seed = scenario_and_seed(args)
+    out = args.out or Path("runs") / f"{sc.name}-{args.model}-seed{seed}"
+    prepare_output(out, args.force)
+    result = simulate(sc, args.model, seed)
+    metrics = write_run(result, out, plots=not args.no_plots, force=args.force)
+    status = metrics["status"] + (f" ({metrics['status_reason']})" if metrics["status_reason"] else "")
+    print(f"{sc.name} / {args.model} / seed {seed}: {status}; end {metrics['end_time_s']:.2f} s; "
+          f"wall {metrics['wall_time_s']:.2f} s -> {out}")
+    return 0

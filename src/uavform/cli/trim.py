@@ -1,0 +1,55 @@
+"""``uavform trim``: trim the JSBSim airframe at a steady state and set the result beside the
+inverse map's (6) prediction for the same state (``uavform.plants.jsbsim.trim.map_prediction``)."""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+
+import numpy as np
+
+from uavform.errors import UavformError
+
+
+def configure_parser(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--speed", type=float, required=True, help="true airspeed, m/s")
+    parser.add_argument("--gamma", type=float, default=0.0, help="flight-path angle, deg (+ climb)")
+    parser.add_argument("--bank", type=float, default=0.0,
+                        help="Euler bank angle of a steady coordinated turn, deg (+ right)")
+    parser.add_argument("--altitude", type=float, default=80.0, help="altitude above sea level, m")
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+
+
+def _check(args: argparse.Namespace) -> None:
+    checks = (("--speed", args.speed, args.speed > 0, "a positive airspeed in m/s"),
+              ("--altitude", args.altitude, args.altitude > 0, "an altitude above the ground (h > 0 m)"),
+              ("--gamma", args.gamma, abs(args.gamma) < 90, "a flight-path angle within (-90, 90) deg"),
+              ("--bank", args.bank, abs(args.bank) < 90, "a bank angle within (-90, 90) deg"))
+    for option, value, ok, expected in checks:
+        if not (ok and np.isfinite(value)):
+            raise UavformError(f"{option}: expected {expected} (got {value:g})")
+
+
+def run_command(args: argparse.Namespace) -> int:
+    from uavform.plants.jsbsim.airframe import trim_condition
+    from uavform.plants.jsbsim.trim import map_prediction
+
+    _check(args)
+    result = trim_condition(args.speed, gamma_deg=args.gamma, bank_deg=args.bank,
+                            altitude_m=args.altitude)
+    cmd = map_prediction(result)
+    record = dataclasses.asdict(result)
+    record.update(map_phi_deg=float(np.degrees(cmd.phi_rad[0])),
+                  map_load_factor=float(cmd.n_g[0]), map_thrust_n=float(cmd.thrust_n[0]))
+    if args.json:
+        print(json.dumps(record))
+        return 0
+    width = max(len(k) for k in record)
+    for key, value in record.items():
+        if isinstance(value, (tuple, list)):
+            value = "[" + ", ".join(f"{v:.4g}" for v in value) + "]"
+        elif isinstance(value, float):
+            value = f"{value:.6g}"
+        print(f"{key:<{width}}  {value}")
+    return 0

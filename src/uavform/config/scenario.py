@@ -1,0 +1,492 @@
+"""Scenario files: schema, loading and validation.
+
+A scenario holds everything one run needs: the UAVs' initial states, the communication
+graph, the formation offsets, the reference, the obstacles, the law's weights and radii,
+the control limits, the point-mass airframe constants, the wind, the time steps and the
+readings (the named interpretations of the paper's ambiguities).
+
+Validation uses pydantic (strict types, unknown keys rejected, no NaN/inf) for the shape
+of the file, then checks that need several fields at once: the graph (connected, undirected,
+ids that exist), offsets per UAV, the paper's weight condition (21), that nobody starts
+inside a collision region (as the law's distance reading defines it), and that a run's size
+stays bounded. Repeated YAML keys are rejected rather than silently overwritten. Every failure is an :class:`~uavform.errors.InputError` naming
+the file, the field and what was expected.
+"""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Annotated, Literal
+
+import numpy as np
+import yaml
+from pydantic import BaseModel, ConfigDict, Field, ValidationError
+
+from uavform.errors import InputError
+from uavform.guidance.inverse_map import AirframeConstants, ControlLimits
+
+# Positions, velocities, speeds, radii and Laplacian entries are bounded far beyond any
+# flat-earth scenario (10,000 km, 10 km/s) so that their squares and sums stay finite floats
+# in the checks and the law (1e308 passed as finite, then overflowed to inf with warnings).
+MAX_MAGNITUDE = 1e7
+Finite = Annotated[float, Field(allow_inf_nan=False)]
+Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
+NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
+Bounded = Annotated[float, Field(ge=-MAX_MAGNITUDE, le=MAX_MAGNITUDE, allow_inf_nan=False)]
+Length = Annotated[float, Field(gt=0, le=MAX_MAGNITUDE, allow_inf_nan=False)]
+Vec3 = Annotated[list[Bounded], Field(min_length=3, max_length=3)]
+
+
+class Strict(BaseModel):
+    model_config = ConfigDict(strict=True, extra="forbid", allow_inf_nan=False, frozen=True)
+
+
+class UAV(Strict):
+    id: Annotated[int, Field(ge=0)]
+    position_m: Vec3
+    speed_mps: Length
+    # open interval: at |gamma| = 90 deg the heading is undefined and (4) divides by cos(gamma)
+    gamma_deg: Annotated[float, Field(gt=-90, lt=90, allow_inf_nan=False)] = 0.0
+    chi_deg: Annotated[float, Field(ge=-360, le=360, allow_inf_nan=False)] = 0.0
+
+
+class Graph(Strict):
+    """Undirected communication graph: an edge list of UAV ids, or a Laplacian matrix."""
+
+    edges: list[Annotated[list[int], Field(min_length=2, max_length=2)]] | None = None
+    laplacian: list[list[Bounded]] | None = None
+
+
+class Reference(Strict):
+    start_m: Vec3
+    velocity_mps: Vec3
+    access: Annotated[list[int], Field(min_length=1)]
+
+
+class Obstacle(Strict):
+    center_m: Vec3
+    radius_m: Length
+
+
+class Weights(Strict):
+    w_p: Positive
+    w_v: Positive
+    w_c: Positive
+    w_tp: Positive
+    w_tv: Positive
+
+
+class Radii(Strict):
+    uav_m: Length  # r
+    detection_m: Length  # R
+    safe_m: Length  # r_safe
+
+
+class Limits(Strict):
+    thrust_max_n: Positive = 125.0
+    thrust_min_n: NonNegative = 0.0
+    n_g_min: Finite = -1.5
+    n_g_max: Finite = 2.0
+    bank_max_deg: Annotated[float, Field(gt=0, le=90, allow_inf_nan=False)] = 80.0
+
+    def to_control_limits(self) -> ControlLimits:
+        return ControlLimits(thrust_max_n=self.thrust_max_n, thrust_min_n=self.thrust_min_n,
+                             n_g_min=self.n_g_min, n_g_max=self.n_g_max,
+                             bank_max_rad=math.radians(self.bank_max_deg))
+
+
+_PAPER_AIRFRAME = AirframeConstants()  # the paper's values, defined once in inverse_map
+
+
+class Airframe(Strict):
+    mass_kg: Positive = _PAPER_AIRFRAME.mass_kg
+    wing_area_m2: Positive = _PAPER_AIRFRAME.wing_area_m2
+    cd0: Positive = _PAPER_AIRFRAME.cd0
+    k_d: Positive = _PAPER_AIRFRAME.k_d
+    k_n: Positive = _PAPER_AIRFRAME.k_n
+    rho_kgm3: Positive = _PAPER_AIRFRAME.rho_kgm3
+    g_mps2: Positive = _PAPER_AIRFRAME.g_mps2
+
+    def constants(self) -> AirframeConstants:
+        return AirframeConstants(**self.model_dump())
+
+
+class Gust(Strict):
+    """The paper's gust (67): a wind along ``direction_deg`` (the heading the air moves
+    toward, clockwise from north) of speed 0.215 V_m log10(h) + 0.285 V_m (h in metres, the
+    formula as printed), plus a seeded Gaussian turbulence of ``turbulence_sigma_mps`` along
+    the same direction, redrawn every ``turbulence_hold_s``."""
+
+    enabled: bool = True
+    mean_wind_mps: NonNegative = 4.0  # V_m
+    turbulence_sigma_mps: NonNegative = 0.36  # 0.09 V_m
+    turbulence_hold_s: Positive = 0.1
+    direction_deg: Annotated[float, Field(ge=-360, le=360, allow_inf_nan=False)] = 0.0
+
+
+class Turbulence(Strict):
+    """JSBSim Dryden turbulence (MIL-F-8785C) for the 6-DOF level only, seeded per UAV."""
+
+    w20_kt: NonNegative = 0.0  # wind speed at 20 ft AGL; 0 switches it off
+
+
+class Loss(Strict):
+    """Packet loss per message: none, Bernoulli(probability), or Gilbert-Elliott bursts
+    (per-link good/bad chain; loss probability ``probability`` when good, ``loss_in_burst``
+    when bad)."""
+
+    model: Literal["none", "bernoulli", "gilbert_elliott"] = "none"
+    probability: Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)] = 0.0
+    burst_enter_probability: Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)] = 0.0
+    burst_exit_probability: Annotated[float, Field(gt=0, le=1, allow_inf_nan=False)] = 1.0
+    loss_in_burst: Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)] = 1.0
+
+
+class Communication(Strict):
+    """Neighbour information over the graph's links (see comm.py); off: the paper's perfect links."""
+
+    enabled: bool = False
+    update_rate_hz: Positive = 20.0
+    latency_s: NonNegative = 0.0
+    latency_jitter_s: NonNegative = 0.0
+    loss: Loss = Loss()
+    hold: Literal["last", "extrapolate"] = "last"
+    reference_link: bool = True
+
+
+class Sensing(Strict):
+    """Navigation errors of each UAV's own state, range-dependent object errors and, at the
+    6-DOF level, the errors of what the inner-loop autopilots measure (sensing.py)."""
+
+    enabled: bool = False
+    gnss_rate_hz: Positive = 5.0
+    position_sigma_m: NonNegative = 1.5
+    vertical_sigma_m: NonNegative = 3.0
+    velocity_sigma_mps: NonNegative = 0.1
+    object_sigma_m: NonNegative = 0.5
+    object_sigma_per_m: NonNegative = 0.01
+    # the autopilots' sensors; the sigmas are white noise per JSBSim sample
+    attitude_sigma_deg: NonNegative = 0.1
+    attitude_bias_sigma_deg: NonNegative = 0.5
+    rate_sigma_dps: NonNegative = 0.1
+    airdata_angle_sigma_deg: NonNegative = 0.5
+    airspeed_sigma_mps: NonNegative = 0.5
+    load_factor_sigma_g: NonNegative = 0.01
+
+
+class Readings(Strict):
+    """Named interpretations of the paper's ambiguities (EQUATIONS.md, 'Ambiguities')."""
+
+    tangent_side: Literal["literal", "mirrored"] = "literal"
+    tangent_reference: Literal["x_axis", "heading"] = "x_axis"
+    avoidance_distance: Literal["3d", "horizontal"] = "3d"
+    avoid_uavs: Literal["all_in_range", "neighbours"] = "all_in_range"
+    objects_behind: Literal["act", "ignore"] = "act"
+    bank_branch: Literal["atan", "atan2"] = "atan"
+    drag_airspeed: Literal["true", "still_air"] = "true"
+    saturation: Literal["independent", "lift_first"] = "independent"
+
+
+class Timing(Strict):
+    duration_s: Positive
+    guidance_rate_hz: Positive = 20.0
+    integration_step_s: Positive = 0.01  # RK4 step of the idealized plants
+    jsbsim_rate_hz: Positive = 120.0
+
+
+class Scenario(Strict):
+    name: Annotated[str, Field(min_length=1)]
+    description: str = ""
+    seed: Annotated[int, Field(ge=0)] = 0
+    timing: Timing
+    uavs: Annotated[list[UAV], Field(min_length=1)]
+    graph: Graph
+    formation_offsets_m: list[Vec3]
+    reference: Reference
+    obstacles: list[Obstacle] = []
+    weights: Weights
+    radii: Radii
+    limits: Limits = Limits()
+    airframe: Airframe = Airframe()
+    gust: Gust = Gust()
+    turbulence: Turbulence = Turbulence()
+    communication: Communication = Communication()
+    sensing: Sensing = Sensing()
+    readings: Readings = Readings()
+
+    # --- arrays for the numerical code, in UAV order -------------------------------------
+    @property
+    def n_uav(self) -> int:
+        return len(self.uavs)
+
+    def uav_index(self) -> dict[int, int]:
+        return {u.id: i for i, u in enumerate(self.uavs)}
+
+    def laplacian(self) -> np.ndarray:
+        if self.graph.laplacian is not None:
+            return np.array(self.graph.laplacian, dtype=float)
+        index = self.uav_index()
+        lap = np.zeros((self.n_uav, self.n_uav))
+        for a, b in self.graph.edges or []:
+            i, j = index[a], index[b]
+            lap[i, j] = lap[j, i] = -1.0
+        np.fill_diagonal(lap, -lap.sum(axis=1))
+        return lap
+
+    def initial_positions(self) -> np.ndarray:
+        return np.array([u.position_m for u in self.uavs], dtype=float)
+
+    def initial_velocities(self) -> np.ndarray:
+        speed = np.array([u.speed_mps for u in self.uavs])
+        gamma = np.radians([u.gamma_deg for u in self.uavs])
+        chi = np.radians([u.chi_deg for u in self.uavs])
+        return speed[:, None] * np.stack(
+            [np.cos(gamma) * np.cos(chi), np.cos(gamma) * np.sin(chi), np.sin(gamma)], axis=1)
+
+    def offsets(self) -> np.ndarray:
+        return np.array(self.formation_offsets_m, dtype=float)
+
+    def reference_mask(self) -> np.ndarray:
+        index = self.uav_index()
+        mask = np.zeros(self.n_uav, dtype=bool)
+        mask[[index[a] for a in self.reference.access]] = True
+        return mask
+
+    def obstacle_centers(self) -> np.ndarray:
+        return np.array([o.center_m for o in self.obstacles], dtype=float).reshape(-1, 3)
+
+    def obstacle_radii(self) -> np.ndarray:
+        return np.array([o.radius_m for o in self.obstacles], dtype=float)
+
+    def to_dict(self) -> dict:
+        return self.model_dump(mode="python")
+
+    def with_changes(self, source: str = "<modified scenario>", **changes) -> "Scenario":
+        """A re-validated copy with top-level sections replaced (dicts are merged)."""
+        data = self.to_dict()
+        for key, value in changes.items():
+            if isinstance(value, dict) and isinstance(data.get(key), dict):
+                data[key] = {**data[key], **value}
+            else:
+                data[key] = value
+        return scenario_from_dict(data, source)
+
+
+def _field_path(loc) -> str:
+    path = ""
+    for part in loc:
+        if isinstance(part, int):
+            path += f"[{part}]"
+        else:
+            path += f".{part}" if path else str(part)
+    return path or "<top level>"
+
+
+def _first_error(exc: ValidationError, source) -> InputError:
+    err = exc.errors()[0]
+    loc = [p for p in err["loc"] if not (isinstance(p, str) and p.startswith("function-"))]
+    got = err.get("input")
+    got_text = "" if err["type"] == "missing" else f" (got {got!r})"
+    if len(got_text) > 80:
+        got_text = got_text[:77] + "...)"
+    return InputError(source, _field_path(loc), f"{err['msg']}{got_text}")
+
+
+def _is_connected(lap: np.ndarray) -> bool:
+    n = len(lap)
+    seen, frontier = {0}, [0]
+    while frontier:
+        i = frontier.pop()
+        for j in np.flatnonzero(lap[i] != 0):
+            if j not in seen:
+                seen.add(int(j))
+                frontier.append(int(j))
+    return len(seen) == n
+
+
+# Run-size guards: beyond these a run would take days or exhaust memory rather than fail.
+MAX_GUIDANCE_TICKS = 5e6
+MAX_PLANT_STEPS = 5e7
+MAX_TURBULENCE_SAMPLES = 1e6
+
+
+def _check_graph(sc: Scenario, source) -> np.ndarray:
+    ids = sc.uav_index()
+    g = sc.graph
+    if (g.edges is None) == (g.laplacian is None):
+        raise InputError(source, "graph", "exactly one of 'edges' or 'laplacian'")
+    if g.edges is not None:
+        seen = set()
+        for k, (a, b) in enumerate(g.edges):
+            for end in (a, b):
+                if end not in ids:
+                    raise InputError(source, f"graph.edges[{k}]",
+                                     f"UAV ids from {sorted(ids)} (got {end})")
+            if a == b:
+                raise InputError(source, f"graph.edges[{k}]", f"two different UAVs (got a self-loop on {a})")
+            pair = frozenset((a, b))
+            if pair in seen:
+                raise InputError(source, f"graph.edges[{k}]", f"each edge once (got {a}-{b} again)")
+            seen.add(pair)
+    else:
+        lap = np.array(g.laplacian, dtype=float) if all(
+            len(row) == sc.n_uav for row in g.laplacian) else None
+        if lap is None or lap.shape != (sc.n_uav, sc.n_uav):
+            raise InputError(source, "graph.laplacian", f"a {sc.n_uav}x{sc.n_uav} matrix (one row per UAV)")
+        # the same sparsity both ways (a one-way link is a directed edge however small)
+        if not (np.array_equal(lap != 0, lap.T != 0) and np.allclose(lap, lap.T, rtol=1e-9, atol=0)):
+            raise InputError(source, "graph.laplacian", "a symmetric matrix (the graph must be undirected)")
+        off = lap - np.diag(np.diag(lap))
+        if np.any(off > 0) or not np.allclose(lap.sum(axis=1), 0.0):
+            raise InputError(source, "graph.laplacian",
+                             "a Laplacian: off-diagonal entries <= 0 and rows summing to 0")
+    lap = sc.laplacian()
+    if sc.n_uav > 1 and not _is_connected(lap):
+        raise InputError(source, "graph", "a connected graph (some UAVs cannot reach the others)")
+    return lap
+
+
+def _check(sc: Scenario, source) -> None:
+    ids = [u.id for u in sc.uavs]
+    if len(set(ids)) != len(ids):
+        dup = next(i for i in ids if ids.count(i) > 1)
+        raise InputError(source, "uavs", f"unique UAV ids (got {dup} twice)")
+    lap = _check_graph(sc, source)
+    if len(sc.formation_offsets_m) != sc.n_uav:
+        raise InputError(source, "formation_offsets_m",
+                         f"one offset per UAV: {sc.n_uav} (got {len(sc.formation_offsets_m)})")
+    for k, a in enumerate(sc.reference.access):
+        if a not in sc.uav_index():
+            raise InputError(source, f"reference.access[{k}]", f"a UAV id from {sorted(ids)} (got {a})")
+    lim = sc.limits
+    if lim.n_g_min >= lim.n_g_max:
+        raise InputError(source, "limits.n_g_min", f"less than limits.n_g_max = {lim.n_g_max} (got {lim.n_g_min})")
+    if lim.thrust_min_n >= lim.thrust_max_n:
+        raise InputError(source, "limits.thrust_min_n",
+                         f"less than limits.thrust_max_n = {lim.thrust_max_n} (got {lim.thrust_min_n})")
+    w = sc.weights
+    # the law uses w_c^2, w_tv^2, w_p/w_c, w_v/w_c: each must be a finite, nonzero float
+    for name, value in w.model_dump().items():
+        if not 0.0 < value * value < math.inf:
+            raise InputError(source, f"weights.{name}",
+                             f"a weight whose square is a finite nonzero float (got {value!r})")
+    if not math.isfinite(w.w_p / w.w_c) or not math.isfinite(w.w_v / w.w_c):
+        raise InputError(source, "weights.w_c", "finite gains w_p/w_c and w_v/w_c")
+    try:
+        eig = np.linalg.eigvalsh(lap)
+    except np.linalg.LinAlgError:
+        raise InputError(source, "graph.laplacian", "a matrix whose eigenvalues can be computed") from None
+    # connected (checked above): exactly one zero eigenvalue, the smallest; a tiny but nonzero
+    # algebraic connectivity must still satisfy (21), which it fails for e < 2 w_p w_c / w_v^2
+    with np.errstate(over="ignore", invalid="ignore"):
+        for e in eig[1:]:
+            if not w.w_v**2 * e > 2 * w.w_p * w.w_c:  # (21) divided by e > 0; NaN fails
+                raise InputError(source, "weights",
+                                 f"condition (21) w_v^2 e^2 - 2 w_p w_c e > 0 for every nonzero Laplacian "
+                                 f"eigenvalue e (fails at e = {e:.4g}: need w_v^2 > {2 * w.w_p * w.w_c / e:.4g})")
+    t = sc.timing
+    if t.integration_step_s > 1.0 / t.guidance_rate_hz + 1e-12:
+        raise InputError(source, "timing.integration_step_s",
+                         f"at most one guidance period 1/guidance_rate_hz = {1 / t.guidance_rate_hz:.4g} s")
+    if t.duration_s * t.guidance_rate_hz > MAX_GUIDANCE_TICKS:
+        raise InputError(source, "timing", f"at most {MAX_GUIDANCE_TICKS:.0e} guidance ticks (duration_s x guidance_rate_hz)")
+    if t.duration_s / t.integration_step_s > MAX_PLANT_STEPS:
+        raise InputError(source, "timing.integration_step_s",
+                         f"at most {MAX_PLANT_STEPS:.0e} integration steps (duration_s / integration_step_s)")
+    if t.duration_s * t.jsbsim_rate_hz > MAX_PLANT_STEPS:
+        raise InputError(source, "timing.jsbsim_rate_hz",
+                         f"at most {MAX_PLANT_STEPS:.0e} JSBSim steps (duration_s x jsbsim_rate_hz)")
+    if sc.gust.enabled and t.duration_s / sc.gust.turbulence_hold_s > MAX_TURBULENCE_SAMPLES:
+        raise InputError(source, "gust.turbulence_hold_s",
+                         f"at most {MAX_TURBULENCE_SAMPLES:.0e} turbulence samples per UAV (duration_s / turbulence_hold_s)")
+    if sc.radii.detection_m <= sc.radii.uav_m:
+        raise InputError(source, "radii.detection_m",
+                         f"greater than radii.uav_m = {sc.radii.uav_m} (got {sc.radii.detection_m})")
+    r = sc.radii.uav_m
+    pos = sc.initial_positions()
+    for k, p in enumerate(pos):
+        if p[2] <= 0:
+            raise InputError(source, f"uavs[{k}].position_m", f"an altitude above the ground h > 0 (got {p[2]})")
+    # the collision regions as the law reads them: balls, or vertical cylinders for the
+    # horizontal reading (the law is undefined inside either)
+    horizontal = sc.readings.avoidance_distance == "horizontal"
+    kind = "horizontal distance" if horizontal else "distance"
+
+    def distance(a, b):
+        return float(np.linalg.norm((a - b)[:2] if horizontal else a - b))
+
+    for i in range(sc.n_uav):
+        for j in range(i + 1, sc.n_uav):
+            d = distance(pos[i], pos[j])
+            if d <= 2 * r:
+                raise InputError(source, f"uavs[{j}].position_m",
+                                 f"a start outside UAV {ids[i]}'s collision region ({kind} {d:.3g} m <= 2r = {2 * r} m)")
+    centers, radii = sc.obstacle_centers(), sc.obstacle_radii()
+    for k in range(len(centers)):
+        for i in range(sc.n_uav):
+            d = distance(pos[i], centers[k])
+            if d <= r + radii[k]:
+                raise InputError(source, f"obstacles[{k}]",
+                                 f"no UAV inside its collision region at the start (UAV {ids[i]} at {kind} {d:.3g} m <= r + r_k = {r + radii[k]} m)")
+        for m in range(k + 1, len(centers)):
+            d = float(np.linalg.norm(centers[k] - centers[m]))
+            if d <= radii[k] + radii[m]:
+                raise InputError(source, f"obstacles[{m}]", f"an obstacle not overlapping obstacles[{k}] (centres {d:.3g} m apart)")
+
+
+def validate_file_model(model, data, source, what: str):
+    """``model`` validated from a file's parsed YAML, every failure an InputError."""
+    if not isinstance(data, dict):
+        raise InputError(source, "<top level>", f"a mapping of {what} sections (got {type(data).__name__})")
+    try:
+        return model.model_validate(data)
+    except ValidationError as exc:
+        raise _first_error(exc, source) from None
+
+
+def scenario_from_dict(data, source="<scenario>") -> Scenario:
+    sc = validate_file_model(Scenario, data, source, "scenario")
+    _check(sc, source)
+    return sc
+
+
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """Safe loader that rejects a key repeated in one mapping (PyYAML keeps the last silently)."""
+
+    def construct_mapping(self, node, deep=False):
+        seen = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=True)
+            try:
+                repeated = key in seen
+            except TypeError:  # unhashable: the base class reports it
+                continue
+            if repeated:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"found duplicate key {key!r}", key_node.start_mark)
+            seen.add(key)
+        return super().construct_mapping(node, deep)
+
+
+def load_yaml(path) -> object:
+    """Read a YAML file, turning I/O and syntax errors into InputError."""
+    path = Path(path)
+    try:
+        text = path.read_text()
+    except FileNotFoundError:
+        raise InputError(path, "<file>", "an existing file") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise InputError(path, "<file>", f"a readable UTF-8 text file ({exc.__class__.__name__})") from None
+    try:
+        return yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 (a SafeLoader subclass)
+    except yaml.YAMLError as exc:
+        mark = getattr(exc, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark else ""
+        raise InputError(path, "<file>", f"valid YAML{where}: {getattr(exc, 'problem', None) or exc}") from None
+    except (ValueError, OverflowError, RecursionError) as exc:  # e.g. an impossible date, deep nesting
+        raise InputError(path, "<file>", f"valid YAML ({exc.__class__.__name__}: {str(exc)[:80]})") from None
+
+
+def load_scenario(path) -> Scenario:
+    return scenario_from_dict(load_yaml(path), Path(path))

@@ -1,0 +1,223 @@
+"""Study files: a base scenario and the axes to vary, expanded into a list of runs.
+
+    name: gust_sweep_b
+    base: ../paper_b.yaml            # relative to the study file
+    levels: [point-mass, jsbsim]     # the fidelity levels are an axis
+    seeds: [1, 2, 3]                 # or {count: 10, start: 100}
+    overrides: {timing: {duration_s: 60.0}}   # applied to every run
+    grid:                            # explicit grid: the Cartesian product of these
+      gust.mean_wind_mps: [0.0, 4.0, 8.0]
+      turbulence.w20_kt: [0.0, 15.0, 30.0]
+    samples:                         # seeded random dispersions of the initial state
+      count: 20
+      seed: 7
+      position_sigma_m: 20.0         # per axis, per UAV
+      speed_sigma_mps: 2.0
+    keep_history: false
+
+Runs = levels x seeds x grid points x samples (one "sample" when there is no ``samples``).
+A sample's offsets depend only on ``samples.seed`` and its index, so sample k starts the same
+at every level, seed and grid point; their sizes go to the table as ``input.*`` columns.
+Each run gets a stable id from its parameters, so a resumed batch finds its finished runs.
+A grid path names a scenario field with dots; ``uavs.speed_mps`` style paths apply to every
+UAV. Every expanded scenario is validated before the batch starts, except dispersed initial
+states, which are validated per run: a sample that starts inside a collision region is a
+failed run with its reason, not a broken study.
+"""
+
+from __future__ import annotations
+
+import copy
+import hashlib
+import itertools
+import json
+import re
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Annotated, Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field
+
+from uavform.errors import InputError
+from uavform.levels import Level
+from uavform.config.scenario import load_scenario, load_yaml, scenario_from_dict, validate_file_model
+
+GridValue = bool | int | float | str
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(strict=True, extra="forbid", allow_inf_nan=False, frozen=True)
+
+
+class SeedRange(_Strict):
+    count: Annotated[int, Field(ge=1, le=100000)]
+    start: Annotated[int, Field(ge=0)] = 0
+
+
+class Samples(_Strict):
+    count: Annotated[int, Field(ge=1, le=100000)]
+    seed: Annotated[int, Field(ge=0)] = 0
+    position_sigma_m: Annotated[float, Field(ge=0, allow_inf_nan=False)] = 0.0
+    speed_sigma_mps: Annotated[float, Field(ge=0, allow_inf_nan=False)] = 0.0
+
+
+class StudyFile(_Strict):
+    name: Annotated[str, Field(min_length=1, pattern=r"^[A-Za-z0-9_.-]+$")]
+    description: str = ""
+    base: Annotated[str, Field(min_length=1)]
+    levels: Annotated[list[Level], Field(min_length=1)]
+    seeds: Annotated[list[Annotated[int, Field(ge=0)]], Field(min_length=1)] | SeedRange | None = None
+    overrides: dict = {}
+    grid: dict[str, Annotated[list[GridValue], Field(min_length=1)]] = {}
+    samples: Samples | None = None
+    keep_history: bool = False
+
+
+@dataclass(frozen=True)
+class RunSpec:
+    """One run of a study: everything a worker needs, picklable (no JSBSim objects)."""
+
+    index: int
+    run_id: str
+    level: str
+    seed: int
+    params: dict  # axis name -> value, for the results table
+    scenario: dict  # the run's scenario as a plain dict (validated in the worker)
+    source: str
+    keep_history: bool
+    inputs: dict = field(default_factory=dict)  # derived from the params (sample offset sizes)
+
+    def digest(self) -> str:
+        """What the run computes: a folder whose runs have other digests holds another study
+        (the id alone does not see edits to the base scenario or the overrides)."""
+        key = json.dumps({"level": self.level, "seed": self.seed, "scenario": self.scenario}, sort_keys=True)
+        return hashlib.sha256(key.encode()).hexdigest()[:16]
+
+
+@dataclass
+class Study:
+    name: str
+    path: Path
+    runs: list[RunSpec]
+
+
+def _set_path(data: dict, path: str, value, source, field: str) -> None:
+    parts = path.split(".")
+    node = data
+    for k, part in enumerate(parts[:-1]):
+        child = node.get(part) if isinstance(node, dict) else None
+        if isinstance(child, list) and child and all(isinstance(item, dict) for item in child):
+            # a list of UAVs / obstacles: apply to every element
+            rest = ".".join(parts[k + 1:])
+            for item in child:
+                _set_path(item, rest, value, source, field)
+            return
+        if not isinstance(child, dict):
+            raise InputError(source, field, f"a path to a scenario field (no section '{part}' in '{path}')")
+        node = child
+    node[parts[-1]] = value  # an unknown field name is caught when the scenario is validated
+
+
+def _merge(base: dict, over: dict) -> dict:
+    out = copy.deepcopy(base)
+    for key, value in over.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = _merge(out[key], value)
+        else:
+            out[key] = copy.deepcopy(value)
+    return out
+
+
+def _run_id(level: str, seed: int, params: dict) -> str:
+    key = json.dumps({"level": level, "seed": seed, "params": params}, sort_keys=True)
+    return hashlib.sha256(key.encode()).hexdigest()[:16]
+
+
+def _blamed_axis(axes: list[str], field: str) -> str:
+    """The grid axis a scenario error points at ('uavs[2].speed_mps' -> 'uavs.speed_mps'),
+    or the whole grid when the error is about a combination of fields."""
+    plain = re.sub(r"\[\d+\]", "", field)
+    hits = [a for a in axes if plain == a or plain.startswith(a + ".")]
+    return hits[0] if len(hits) == 1 else "<point>"
+
+
+def _disperse(data: dict, samples: Samples, k: int) -> tuple[dict, dict]:
+    """Sample ``k``: the same offsets at every grid point, seed and level (paired runs).
+    Returns the dispersed scenario and the offsets' sizes (RMS over UAVs) for the table."""
+    rng = np.random.default_rng(np.random.SeedSequence([samples.seed, k]))
+    out = copy.deepcopy(data)
+    dps, dvs = [], []
+    for uav in out["uavs"]:
+        dp = rng.normal(0.0, samples.position_sigma_m, 3)
+        dv = rng.normal(0.0, samples.speed_sigma_mps)
+        uav["position_m"] = [float(a + b) for a, b in zip(uav["position_m"], dp)]
+        uav["speed_mps"] = float(uav["speed_mps"] + dv)
+        dps.append(float(dp @ dp))
+        dvs.append(float(dv * dv))
+    sizes = {"position_offset_rms_m": float(np.sqrt(np.mean(dps))),
+             "speed_offset_rms_mps": float(np.sqrt(np.mean(dvs)))}
+    return out, sizes
+
+
+def load_study(path) -> Study:
+    path = Path(path)
+    spec = validate_file_model(StudyFile, load_yaml(path), path, "study")
+    try:
+        base_path = (path.parent / spec.base).resolve()
+        found = base_path.is_file()
+    except (OSError, ValueError):  # e.g. a NUL byte in the name
+        base_path, found = spec.base, False
+    if not found:
+        raise InputError(path, "base", f"an existing scenario file (no file {base_path})")
+    base = _merge(load_scenario(base_path).to_dict(), spec.overrides)
+    source = f"{path} (base {base_path.name})"
+    scenario_from_dict(base, f"{path}: overrides")
+
+    if spec.seeds is None:
+        seeds = [int(base["seed"])]
+    elif isinstance(spec.seeds, SeedRange):
+        seeds = list(range(spec.seeds.start, spec.seeds.start + spec.seeds.count))
+    else:
+        seeds = list(spec.seeds)
+    if len(set(spec.levels)) != len(spec.levels):
+        raise InputError(path, "levels", f"distinct levels (got {spec.levels})")
+    if "seed" in spec.grid:  # the study's seeds set it per run
+        raise InputError(path, "grid.seed", "a scenario field other than seed (vary it with 'seeds')")
+    if len(set(seeds)) != len(seeds):
+        raise InputError(path, "seeds", f"distinct seeds (got {seeds})")
+    axes = list(spec.grid)
+    for axis in axes:  # a repeated value would give two runs one id
+        values = [json.dumps(v) for v in spec.grid[axis]]
+        if len(set(values)) != len(values):
+            raise InputError(path, f"grid.{axis}", f"distinct values (got {spec.grid[axis]})")
+    points = list(itertools.product(*(spec.grid[a] for a in axes)))
+    if len(spec.levels) * len(seeds) * len(points) * (spec.samples.count if spec.samples else 1) > 1_000_000:
+        raise InputError(path, "grid", "at most 1,000,000 runs in one study")
+
+    grid_scenarios = []
+    for point in points:
+        data = copy.deepcopy(base)
+        for axis, value in zip(axes, point):
+            _set_path(data, axis, value, path, f"grid.{axis}")
+        try:
+            scenario_from_dict(data, path)
+        except InputError as exc:
+            raise InputError(path, f"grid.{_blamed_axis(axes, exc.field)}",
+                             f"{exc.expected} [scenario field '{exc.field}' at grid point "
+                             f"{dict(zip(axes, point))}]") from None
+        grid_scenarios.append((dict(zip(axes, point)), data))
+
+    runs = []
+    sample_ids = range(spec.samples.count) if spec.samples else [None]
+    for level, seed, (params, data), sample in itertools.product(spec.levels, seeds, grid_scenarios, sample_ids):
+        run_params = dict(params)
+        scenario, inputs = data, {}
+        if sample is not None:
+            run_params["sample"] = sample
+            scenario, inputs = _disperse(data, spec.samples, sample)
+        scenario = {**scenario, "seed": seed}
+        runs.append(RunSpec(index=len(runs), run_id=_run_id(level, seed, run_params), level=level,
+                            seed=seed, params=run_params, scenario=scenario, source=source,
+                            keep_history=spec.keep_history, inputs=inputs))
+    return Study(name=spec.name, path=path, runs=runs)

@@ -1,0 +1,58 @@
+"""One wind definition for every fidelity level: the paper's gust (67) as a wind field.
+
+The wind at UAV i is a horizontal vector along ``gust.direction_deg`` (the heading the air
+moves toward, clockwise from north) of speed
+
+    V_w,i = 0.215 V_m log10(h_i) + 0.285 V_m + V_w,tan,i
+
+with h_i in metres (the formula as printed; below 1 m the log is held at h = 1 m) and a
+Gaussian turbulence V_w,tan,i ~ N(0, sigma^2) drawn independently per UAV and held for
+``turbulence_hold_s``. Sample k of the turbulence covers [k*hold, (k+1)*hold) and depends
+only on the seed and k, so every level (and any integrator) sees the same wind.
+
+The paper's point mass sees only the component along its velocity (through the airspeed
+V - V_w in the drag); the 6-DOF airframe sees the full vector.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from uavform.config.scenario import Gust
+
+_BLOCK = 1024
+
+
+class GustField:
+    def __init__(self, gust: Gust, n_uav: int, seed: int):
+        self.enabled = gust.enabled
+        self.v_m = gust.mean_wind_mps
+        self.sigma = gust.turbulence_sigma_mps
+        self.hold = gust.turbulence_hold_s
+        heading = np.radians(gust.direction_deg)
+        self.direction = np.array([np.cos(heading), np.sin(heading), 0.0])
+        self.n = n_uav
+        self._rng = np.random.default_rng(np.random.SeedSequence([seed, 67]))
+        self._blocks: list[np.ndarray] = []  # drawn in order, so sample k depends only on (seed, k)
+
+    def turbulence(self, t: float) -> np.ndarray:
+        k = int(np.floor(t / self.hold + 1e-9))
+        block, row = divmod(k, _BLOCK)
+        while block >= len(self._blocks):
+            self._blocks.append(self._rng.normal(0.0, 1.0, (_BLOCK, self.n)))
+        return self.sigma * self._blocks[block][row]
+
+    def speed(self, t: float, altitude: np.ndarray) -> np.ndarray:
+        """Wind speed (n,) along the gust direction."""
+        if not self.enabled:
+            return np.zeros(self.n)
+        shear = 0.215 * self.v_m * np.log10(np.maximum(altitude, 1.0)) + 0.285 * self.v_m
+        return shear + self.turbulence(t)
+
+    def vector(self, t: float, altitude: np.ndarray) -> np.ndarray:
+        """Wind vectors (n,3) [north, east, up] at the UAVs."""
+        return self.speed(t, altitude)[:, None] * self.direction
+
+    def along_track(self, t: float, altitude: np.ndarray, unit_velocity: np.ndarray) -> np.ndarray:
+        """V_w of (66): the wind component along each UAV's velocity."""
+        return self.speed(t, altitude) * (unit_velocity @ self.direction)

@@ -1,0 +1,1 @@
+"""Formation guidance laws. ``wang_xin_2013`` is the paper's law (43)."""

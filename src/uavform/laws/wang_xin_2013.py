@@ -1,0 +1,194 @@
+"""The optimal formation law (43) of Wang & Xin (2013), vectorised over UAVs.
+
+    U = -(w_p/w_c) (L x I3)(p - sigma) - (w_v/w_c) (L x I3) v - 1/(2 w_c^2) dg/dv,
+    g = g_tr + g_a.
+
+Tracking (37)-(38), for the UAVs with access to the reference p_ref(t) = p0 + v_ref t:
+    dg_tr/dv_i = 2 w_tp w_tv (p_i - p_ref) + 2 w_tv^2 (v_i - v_ref)
+(p_i - p_ref, not p_i - sigma_i - p_ref: the paper's reference starts at UAV 1's slot.)
+
+Avoidance (39)-(42), for UAV i and each object k (every obstacle, every other UAV):
+    reaction region r + rk < d <= R + rk:
+        g_ik = ((R + rk)^2 - d^2)^2 / (d^2 - (r + rk)^2)^2 * |v_i^xy - v_ak|^2,
+        v_ak = e e^T v_i^xy, e the horizontal unit tangent from the UAV to the safety circle
+        of radius rk + r_safe around the object,
+        dg_ik/dv_i^xy = 2 coef (v_i^xy - v_ak),  dg_ik/dv_h = 0.
+    safety region d > R + rk: 0.  Collision region d <= r + rk: the law is undefined; the
+    simulation ends a run that enters it, so the coefficient is only evaluated outside it.
+
+Interpretations (each a field of ``Readings``, recorded in every run's output):
+
+* ``tangent_side``: the paper gives the tangent angle as angle(LOS, x) -/+ asin((r_safe + rk)/d)
+  for the two sides of the x line through the UAV. ``"literal"`` reads both cases with (41)-(42)
+  as printed, which selects the same rotational sense for both: the tangent is always at
+  LOS - delta, so a UAV flying along +x always deflects toward -y. ``"mirrored"`` deflects
+  away from the object's side: LOS - delta for an object on the +y side, LOS + delta on the
+  -y side (ties go to the literal choice).
+* ``tangent_reference``: which side an object is on, measured from the x axis (the paper)
+  or from the UAV's own horizontal heading (the generalisation for formations not flying
+  along x). Only ``mirrored`` depends on it.
+* ``avoidance_distance``: d is the 3-D centre distance (the regions are sets in R^3) or the
+  horizontal one (Fig. 4 is planar). The tangent construction itself is planar and always
+  uses the horizontal distance; when the UAV is inside the safety circle (d_xy <= rk + r_safe)
+  the tangent half-angle is taken as 90 deg (tangent perpendicular to the line of sight).
+* ``avoid_uavs``: every other UAV within detection range acts (sensing) or only graph
+  neighbours (communication); obstacles always act when within range.
+* ``objects_behind``: the printed law has no ahead/behind test (``"act"``); ``"ignore"`` drops
+  objects whose horizontal line of sight is more than 90 deg off the UAV's horizontal velocity.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from uavform.config.scenario import Scenario
+
+
+@dataclass
+class LawOutput:
+    """One evaluation of the law for all UAVs."""
+
+    accel: np.ndarray  # (n, 3) commanded acceleration U
+    avoidance_accel: np.ndarray  # (n, 3) the avoidance part of U
+    in_detection: np.ndarray  # (n, n + n_obs) bool: object k inside UAV i's detection region
+    distance: np.ndarray  # (n, n + n_obs) centre distances used by the law (inf where none acts)
+    centre_distance: np.ndarray  # (n, n + n_obs) 3-D centre distances, every pair (0 on the diagonal)
+
+
+class FormationLaw:
+    """Law (43) for one scenario; columns of the object arrays are the UAVs, then obstacles."""
+
+    def __init__(self, scenario: Scenario):
+        sc = scenario
+        self.n = sc.n_uav
+        self.laplacian = sc.laplacian()
+        self.offsets = sc.offsets()
+        w = sc.weights
+        self.k_p = w.w_p / w.w_c
+        self.k_v = w.w_v / w.w_c
+        self.k_g = 1.0 / (2.0 * w.w_c**2)
+        self.w_tp, self.w_tv = w.w_tp, w.w_tv
+        self.reference_mask = sc.reference_mask()
+        self.ref_start = np.array(sc.reference.start_m, dtype=float)
+        self.ref_velocity = np.array(sc.reference.velocity_mps, dtype=float)
+        self.obstacle_centers = sc.obstacle_centers()
+        r, big_r, r_safe = sc.radii.uav_m, sc.radii.detection_m, sc.radii.safe_m
+        rbar = np.concatenate([np.full(self.n, r), sc.obstacle_radii()])
+        self.collision_radius = r + rbar  # (m,)
+        self.detection_radius = big_r + rbar
+        self.safe_radius = r_safe + rbar
+        self.readings = sc.readings
+        m = len(rbar)
+        acts = np.ones((self.n, m), dtype=bool)
+        acts[:, : self.n] = ~np.eye(self.n, dtype=bool)
+        if sc.readings.avoid_uavs == "neighbours":
+            acts[:, : self.n] &= self.laplacian < 0
+        self.acts = acts
+
+    def reference(self, t: float):
+        return self.ref_start + self.ref_velocity * t, self.ref_velocity
+
+    def object_centers(self, p: np.ndarray) -> np.ndarray:
+        return np.concatenate([p, self.obstacle_centers], axis=0)
+
+    # --- the two penalties and their velocity gradients ---------------------------------
+    def tracking_gradient(self, p, v, t, reference=None):
+        """dg_tr/dv (38) per UAV (zero for UAVs without reference access); ``reference`` may
+        give the (p_ref, v_ref) each UAV knows, (n,3) each, instead of the exact one."""
+        p_ref, v_ref = self.reference(t) if reference is None else reference
+        grad = 2 * self.w_tp * self.w_tv * (p - p_ref) + 2 * self.w_tv**2 * (v - v_ref)
+        return grad * self.reference_mask[:, None]
+
+    def tracking_penalty(self, p, v, t):
+        p_ref, v_ref = self.reference(t)
+        e = self.w_tp * (p - p_ref) + self.w_tv * (v - v_ref)  # the quadratic form is a square
+        return np.sum(e * e, axis=1) * self.reference_mask
+
+    def _geometry(self, p, v, seen=None):
+        centers = self.object_centers(p)[None, :, :] if seen is None else seen
+        rel = centers - p[:, None, :]  # line of sight, UAV -> object
+        d_xy = np.hypot(rel[..., 0], rel[..., 1])
+        d3 = np.hypot(d_xy, rel[..., 2])
+        d = np.where(self.acts, d3 if self.readings.avoidance_distance == "3d" else d_xy, np.inf)
+        in_detection = d <= self.detection_radius
+        active = in_detection & (d > self.collision_radius)
+        if self.readings.objects_behind == "ignore":
+            ahead = rel[..., 0] * v[:, None, 0] + rel[..., 1] * v[:, None, 1] > 0
+            active &= ahead
+        return rel, d, d_xy, d3, in_detection, active
+
+    def _tangents(self, rel, d_xy, safe_radius, v, uav):
+        """Unit tangents (ex, ey) for active pairs: rel (k,3), d_xy (k,) and the safety radii
+        (k,) of the pairs' objects, seen from UAVs ``uav`` (k,).
+
+        The line of sight u rotated by -side x delta, sin(delta) = (r_k + r_safe) / d_xy, without
+        trigonometric calls: e = (u_x c + side s u_y, u_y c - side s u_x), c = cos(delta). An
+        object straight above or below (d_xy = 0) has its line of sight taken along x.
+        """
+        above = d_xy == 0
+        d_safe = np.where(above, 1.0, d_xy)
+        ux = np.where(above, 1.0, rel[:, 0] / d_safe)
+        uy = rel[:, 1] / d_safe
+        sin_d = np.where(above, 1.0, np.minimum(safe_radius / d_safe, 1.0))
+        cos_d = np.sqrt(1.0 - sin_d * sin_d)
+        if self.readings.tangent_side == "literal":
+            side = 1.0
+        else:
+            if self.readings.tangent_reference == "x_axis":
+                lateral = rel[:, 1]
+            else:  # the object's side of the UAV's own horizontal heading
+                lateral = v[uav, 0] * rel[:, 1] - v[uav, 1] * rel[:, 0]
+            side = np.where(lateral >= 0, 1.0, -1.0)
+        sin_s = side * sin_d
+        return ux * cos_d + sin_s * uy, uy * cos_d - sin_s * ux
+
+    def avoidance_terms(self, p, v):
+        """Penalty g_a per UAV (n,), its velocity gradient (n,3), detection mask, distances."""
+        penalty, grad, in_detection, d, _ = self._avoidance(p, v)
+        return penalty, grad, in_detection, d
+
+    def _avoidance(self, p, v, seen=None):
+        rel, d, d_xy, d3, in_detection, active = self._geometry(p, v, seen)
+        penalty, grad = np.zeros(self.n), np.zeros_like(v)
+        uav, obj = np.nonzero(active)  # few pairs are ever in a reaction region: work on those only
+        if len(uav) == 0:
+            return penalty, grad, in_detection, d, d3
+        d_act = d[uav, obj]
+        coef = (np.square(self.detection_radius[obj] ** 2 - d_act**2)
+                / np.square(d_act**2 - self.collision_radius[obj] ** 2))
+        ex, ey = self._tangents(rel[uav, obj], d_xy[uav, obj], self.safe_radius[obj], v, uav)
+        vx, vy = v[uav, 0], v[uav, 1]
+        along = ex * vx + ey * vy
+        perp_x, perp_y = vx - along * ex, vy - along * ey  # v_xy - v_ak
+        np.add.at(penalty, uav, coef * (perp_x**2 + perp_y**2))
+        np.add.at(grad[:, 0], uav, 2 * coef * perp_x)
+        np.add.at(grad[:, 1], uav, 2 * coef * perp_y)
+        return penalty, grad, in_detection, d, d3
+
+    def consensus(self, p, v, neighbours=None):
+        """The two Laplacian terms of (43). ``neighbours`` may give (view_p, view_v), (n,n,3):
+        row i is what UAV i knows of each neighbour, instead of their exact states."""
+        if neighbours is None:
+            return -self.k_p * (self.laplacian @ (p - self.offsets)) - self.k_v * (self.laplacian @ v)
+        view_p, view_v = neighbours
+        adj = -self.laplacian * ~np.eye(self.n, dtype=bool)
+        deg = adj.sum(axis=1)[:, None]
+        rel_p = deg * (p - self.offsets) - np.einsum("ij,ijk->ik", adj, view_p - self.offsets[None])
+        rel_v = deg * v - np.einsum("ij,ijk->ik", adj, view_v)
+        return -self.k_p * rel_p - self.k_v * rel_v
+
+    def __call__(self, p: np.ndarray, v: np.ndarray, t: float, neighbours=None, reference=None,
+                 seen=None) -> LawOutput:
+        """U for every UAV from its own (p, v); by default with the paper's perfect information.
+        ``neighbours``/``reference`` as in consensus/tracking_gradient; ``seen`` (n, m, 3) the
+        object centres as each UAV sees them (the distances logged stay the true ones)."""
+        _, grad_a, in_detection, d, d3 = self._avoidance(p, v, seen)
+        if seen is not None:
+            d3 = np.linalg.norm(self.object_centers(p)[None, :, :] - p[:, None, :], axis=-1)
+        avoidance = -self.k_g * grad_a
+        accel = (self.consensus(p, v, neighbours) - self.k_g * self.tracking_gradient(p, v, t, reference)
+                 + avoidance)
+        return LawOutput(accel=accel, avoidance_accel=avoidance, in_detection=in_detection, distance=d,
+                         centre_distance=d3)

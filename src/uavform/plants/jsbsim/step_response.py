@@ -1,0 +1,429 @@
+"""Step responses of the uav20 inner-loop autopilots (run by ``uavform autopilot-test``).
+
+Every case starts from a JSBSim trim at the given speed and 80 m (autopilot disengaged),
+engages bumplessly, holds the trimmed commands for ``T_STEP`` seconds, then steps one command:
+
+* ``ng``: load factor +0.5 g and -0.5 g from the trimmed 1 g, bank 0, trimmed thrust.
+* ``bank``: 0 -> 60 deg (from level trim) and 60 -> -60 deg (from a trimmed 60 deg turn).
+  While banking the load factor follows ``cos(gamma) / cos(bank achieved)`` (clipped to the
+  2 g limit), what an altitude-holding guidance would ask for.
+* ``thrust``: 40 -> 100 N (40 N held from engagement), load factor 1 g, bank 0. The rise is
+  the motor's first-order spool lag (tau = 0.3 s: t90 = 0.69 s), not compensated.
+* ``combined``: bank 60 deg with n = 2 g together, in still air, in moderate Dryden
+  turbulence (MIL-F-8785C, W20 = 30 kt) and with the scenario's default autopilot sensor
+  noise (sensing.py; white noise only, the attitude bias left out); RMS tracking errors of
+  the true values after the step.
+* ``steady``: trimmed flight, engaged, nothing commanded: RMS of the surface motion
+  (a limit cycle would show here), with perfect and with noisy sensors.
+
+Metrics: rise time from the step to 90 % of the change; overshoot beyond the target in % of
+the change; settling time to stay within 5 % of the change; steady error =
+|mean(achieved - target)| over the last 0.5 s of the case; |beta| max over the whole case.
+"""
+
+from __future__ import annotations
+
+import io
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from uavform.plants.jsbsim.airframe import Airframe
+from uavform.plants.jsbsim.autopilot import Autopilot
+from uavform.config.scenario import Sensing
+from uavform.guidance.sensing import autopilot_sensor_noise
+from uavform.plants.jsbsim.units import KT_TO_MPS, M_TO_FT
+
+ALTITUDE_M = 80.0
+SPEEDS_MPS = (40.0, 55.0, 70.0)
+T_STEP = 0.5            # s of trimmed, engaged flight before the step
+SETTLE_BAND = 0.05      # settling band, fraction of the step size
+STEADY_WINDOW = 0.5     # s at the end over which the steady error is averaged
+TURBULENCE_W20_KT = 30.0   # "moderate" (MIL-F-8785C: 15 light, 30 moderate, 45 severe)
+TURBULENCE_SEVERITY = 4
+CHANNELS = ("ng", "bank", "thrust")
+SENSED = Sensing(enabled=True, attitude_bias_sigma_deg=0.0)  # the defaults' white noise, no bias
+
+# Logged every step: name -> (property, scale to the unit in the name).
+LOG = {
+    "alpha_deg": ("aero/alpha-deg", 1.0),
+    "beta_deg": ("aero/beta-deg", 1.0),
+    "elevator_deg": ("fcs/elevator-pos-rad", math.degrees(1.0)),
+    "aileron_deg": ("fcs/left-aileron-pos-rad", math.degrees(1.0)),
+    "rudder_deg": ("fcs/rudder-pos-rad", math.degrees(1.0)),
+    "throttle": ("fcs/throttle-pos-norm", 1.0),
+    "airspeed_mps": ("velocities/vt-fps", 0.3048),
+    "altitude_m": ("position/h-sl-ft", 0.3048),
+}
+
+
+@dataclass(frozen=True)
+class Case:
+    """One step response to fly."""
+
+    channel: str                    # ng, bank, thrust, combined, steady
+    speed_mps: float
+    start: float                    # commanded value before the step (g, deg, N)
+    end: float                      # after the step
+    duration_s: float = 3.0         # after the step
+    trim_bank_deg: float = 0.0
+    turbulence: bool = False
+    sensor_noise: bool = False
+    seed: int = 1
+
+    @property
+    def label(self) -> str:
+        unit = {"ng": "g", "bank": "deg", "thrust": "N"}.get(self.channel, "")
+        text = f"{self.channel} {self.start:g} -> {self.end:g} {unit} at {self.speed_mps:g} m/s"
+        return text + (" (turbulence)" if self.turbulence else "") + (" (sensor noise)" if self.sensor_noise else "")
+
+
+@dataclass
+class History:
+    t: np.ndarray
+    cmd: dict[str, np.ndarray]          # ng, bank_deg, thrust_n
+    achieved: dict[str, np.ndarray]
+    log: dict[str, np.ndarray] = field(default_factory=dict)
+
+
+def standard_cases(speeds=SPEEDS_MPS) -> list[Case]:
+    cases = []
+    for v in speeds:
+        cases += [Case("ng", v, 1.0, 1.5), Case("ng", v, 1.0, 0.5),
+                  Case("bank", v, 0.0, 60.0, 3.0), Case("bank", v, 60.0, -60.0, 3.0, trim_bank_deg=60.0),
+                  Case("thrust", v, 40.0, 100.0, 3.0)]
+    return cases
+
+
+def manoeuvre_cases(speeds=SPEEDS_MPS) -> list[Case]:
+    cases = []
+    for v in speeds:
+        cases += [Case("combined", v, 0.0, 60.0, 6.0), Case("combined", v, 0.0, 60.0, 6.0, turbulence=True),
+                  Case("combined", v, 0.0, 60.0, 6.0, sensor_noise=True),
+                  Case("steady", v, 0.0, 0.0, 10.0), Case("steady", v, 0.0, 0.0, 10.0, sensor_noise=True)]
+    return cases
+
+
+def manoeuvre_name(row: dict) -> str:
+    return row["channel"] + (" + turbulence" if row["turbulence"] else "") + (
+        " + sensor noise" if row["sensor_noise"] else "")
+
+
+def _turbulence_on(airframe: Airframe, seed: int) -> None:
+    airframe.set("atmosphere/randomseed", seed)
+    airframe.set("atmosphere/turb-type", 3)  # Dryden, MIL-F-8785C ("milspec")
+    airframe.set("atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps",
+                 TURBULENCE_W20_KT * KT_TO_MPS * M_TO_FT)
+    airframe.set("atmosphere/turbulence/milspec/severity", TURBULENCE_SEVERITY)
+
+
+def fly(case: Case, dt: float = 1.0 / 120.0) -> History:
+    """Trim, engage, hold, step, and log every FDM step."""
+    airframe = Airframe(dt)
+    airframe.trim(case.speed_mps, bank_deg=case.trim_bank_deg, altitude_m=ALTITUDE_M)
+    ap = Autopilot(airframe)
+    n0, phi0, thrust0 = ap.engage()
+    if case.turbulence:
+        _turbulence_on(airframe, case.seed)
+    if case.sensor_noise:
+        ap.set_sensor_noise(autopilot_sensor_noise(SENSED, 1, case.seed)[0])
+    nodes = {k: (airframe.node(p), s) for k, (p, s) in LOG.items()}
+    steps = int(round((T_STEP + case.duration_s) / dt))
+    t = np.arange(1, steps + 1) * dt - T_STEP   # time of the state after each step, step at 0
+    cmd = np.empty((steps, 3))
+    ach = np.empty((steps, 3))
+    log = np.empty((steps, len(nodes)))
+    ng_cmd, bank_cmd, thrust_cmd = n0, phi0, thrust0
+    if case.channel == "bank":
+        bank_cmd = math.radians(case.start)
+    elif case.channel == "thrust":
+        thrust_cmd = case.start
+    for i in range(steps):
+        stepped = i * dt >= T_STEP
+        if stepped:
+            if case.channel == "ng":
+                ng_cmd = case.end
+            elif case.channel in ("bank", "combined"):
+                bank_cmd = math.radians(case.end)
+            elif case.channel == "thrust":
+                thrust_cmd = case.end
+            if case.channel == "combined":
+                ng_cmd = 2.0
+        if case.channel == "bank":
+            ng_cmd = min(2.0, 1.0 / max(math.cos(ap.achieved()[1]), 0.5))
+        ap.command(ng_cmd, bank_cmd, thrust_cmd)
+        airframe.step()
+        cmd[i] = ng_cmd, math.degrees(bank_cmd), thrust_cmd
+        n, phi, thrust = ap.achieved()
+        ach[i] = n, math.degrees(phi), thrust
+        log[i] = [node.get_double_value() * s for node, s in nodes.values()]
+    names = ("ng", "bank_deg", "thrust_n")
+    return History(t, {k: cmd[:, j] for j, k in enumerate(names)},
+                   {k: ach[:, j] for j, k in enumerate(names)},
+                   {k: log[:, j] for j, k in enumerate(nodes)})
+
+
+_SIGNAL = {"ng": "ng", "bank": "bank_deg", "thrust": "thrust_n"}
+
+
+def step_metrics(case: Case, h: History) -> dict:
+    """Rise/overshoot/settling/steady error of the stepped channel; |beta| max throughout."""
+    y = h.achieved[_SIGNAL[case.channel]]
+    after = h.t >= 0
+    t, y = h.t[after], y[after]
+    start, end = case.start, case.end
+    if case.channel == "ng":       # from the trimmed value, exactly where the step starts
+        start = float(h.achieved["ng"][~after][-1])
+    change = end - start
+    progress = (y - start) / change
+    reached = np.nonzero(progress >= 0.9)[0]
+    rise = float(t[reached[0]]) if reached.size else math.nan
+    overshoot = max(0.0, float(np.max(progress) - 1.0)) * 100.0
+    outside = np.nonzero(np.abs(y - end) > SETTLE_BAND * abs(change))[0]
+    settling = float(t[outside[-1] + 1]) if outside.size and outside[-1] + 1 < t.size else (
+        math.nan if outside.size else 0.0)
+    tail = t >= t[-1] - STEADY_WINDOW
+    return {
+        "channel": case.channel, "speed_mps": case.speed_mps, "from": start, "to": end,
+        "rise_time_s": rise, "overshoot_pct": overshoot, "settling_time_s": settling,
+        "steady_error": abs(float(np.mean(y[tail] - end))),
+        "max_abs_beta_deg": float(np.max(np.abs(h.log["beta_deg"]))),
+    }
+
+
+def manoeuvre_metrics(case: Case, h: History) -> dict:
+    """RMS tracking errors after the commands have been reached (1 s after the step), and the
+    surface motion RMS (about the mean) for the steady case."""
+    keep = h.t >= (1.0 if case.channel == "combined" else 0.0)
+    err = {k: h.achieved[k][keep] - h.cmd[k][keep] for k in ("ng", "bank_deg")}
+    row = {"channel": case.channel, "speed_mps": case.speed_mps, "turbulence": case.turbulence,
+           "sensor_noise": case.sensor_noise,
+           "rms_ng_error": float(np.sqrt(np.mean(err["ng"] ** 2))),
+           "rms_bank_error_deg": float(np.sqrt(np.mean(err["bank_deg"] ** 2))),
+           "max_abs_beta_deg": float(np.max(np.abs(h.log["beta_deg"]))),
+           "rms_beta_deg": float(np.sqrt(np.mean(h.log["beta_deg"][keep] ** 2))),
+           "altitude_change_m": float(h.log["altitude_m"][-1] - h.log["altitude_m"][0]),
+           "min_airspeed_mps": float(np.min(h.log["airspeed_mps"]))}
+    for s in ("elevator_deg", "aileron_deg", "rudder_deg"):
+        row[f"rms_{s}"] = float(np.std(h.log[s][keep]))
+    return row
+
+
+# The issue's specifications: channel -> metric -> limit (None: reported, not specified).
+SPEC = {
+    "ng": {"rise_time_s": 0.6, "overshoot_pct": 15.0, "steady_error": 0.02},
+    "bank": {"rise_time_s": 1.5, "overshoot_pct": 10.0, "steady_error": 0.5, "max_abs_beta_deg": 3.0},
+    "thrust": {"steady_error": 1.0},
+}
+UNITS = {"ng": "g", "bank": "deg", "thrust": "N"}
+
+
+def run_all(speeds=SPEEDS_MPS) -> tuple[list[dict], list[dict], dict]:
+    """All step and manoeuvre cases: (step rows, manoeuvre rows, histories by case label)."""
+    steps, manoeuvres, histories = [], [], {}
+    for case in standard_cases(speeds):
+        h = histories[case.label] = fly(case)
+        steps.append(step_metrics(case, h))
+    for case in manoeuvre_cases(speeds):
+        h = histories[case.label] = fly(case)
+        manoeuvres.append(manoeuvre_metrics(case, h))
+    return steps, manoeuvres, histories
+
+
+def passes(row: dict) -> bool:
+    return all(row[k] <= limit for k, limit in SPEC[row["channel"]].items())
+
+
+# -- figures ---------------------------------------------------------------------------------
+SPEED_COLORS = {40.0: "tab:blue", 55.0: "tab:orange", 70.0: "tab:green"}
+
+
+def _color(speed: float) -> str:
+    return SPEED_COLORS.get(speed, "tab:purple")
+
+
+def _figure(rows: int, cols: int):
+    from matplotlib.figure import Figure
+    return Figure(figsize=(5.0 * cols, 1.9 * rows + 0.8), dpi=80, layout="constrained")
+
+
+def _legend(fig, speeds) -> None:
+    from matplotlib.lines import Line2D
+    handles = [Line2D([], [], color=_color(v), label=f"{v:g} m/s") for v in speeds]
+    handles += [Line2D([], [], color="k", ls="--", lw=1, label="commanded"),
+                Line2D([], [], color="k", label="achieved / alpha / elevator"),
+                Line2D([], [], color="k", ls=":", label="beta / aileron"),
+                Line2D([], [], color="k", ls="-.", label="rudder")]
+    fig.legend(handles=handles, loc="outside lower center", ncols=len(handles), fontsize=8)
+
+
+def _step_figure(title: str, signal: str, ylabel: str, columns, histories, speeds):
+    """Rows: command vs achieved, alpha/beta, surfaces, throttle; one column per step."""
+    fig = _figure(4, len(columns))
+    axes = fig.subplots(4, len(columns), sharex=True, squeeze=False)
+    for j, (col_title, case_of) in enumerate(columns):
+        for v in speeds:
+            h = histories[case_of(v).label]
+            c = _color(v)
+            axes[0, j].plot(h.t, h.cmd[signal], color=c, ls="--", lw=1)
+            axes[0, j].plot(h.t, h.achieved[signal], color=c)
+            axes[1, j].plot(h.t, h.log["alpha_deg"], color=c)
+            axes[1, j].plot(h.t, h.log["beta_deg"], color=c, ls=":")
+            axes[2, j].plot(h.t, h.log["elevator_deg"], color=c)
+            axes[2, j].plot(h.t, h.log["aileron_deg"], color=c, ls=":")
+            axes[2, j].plot(h.t, h.log["rudder_deg"], color=c, ls="-.")
+            axes[3, j].plot(h.t, h.log["throttle"], color=c)
+        axes[0, j].set_title(col_title, fontsize=10)
+        axes[-1, j].set_xlabel("time from the step [s]")
+    for ax, label in zip(axes[:, 0], (ylabel, "alpha, beta [deg]", "surfaces [deg]", "throttle [0..1]")):
+        ax.set_ylabel(label)
+    for ax in axes.flat:
+        ax.grid(True, alpha=0.3)
+    fig.suptitle(title, fontsize=11)
+    _legend(fig, speeds)
+    return fig
+
+
+def _combined_figure(histories, speeds):
+    variants = [("still air", {}),
+                (f"Dryden turbulence, W20 = {TURBULENCE_W20_KT:g} kt", {"turbulence": True}),
+                ("still air, sensor noise", {"sensor_noise": True})]
+    fig = _figure(4, len(variants))
+    axes = fig.subplots(4, len(variants), sharex=True, sharey="row", squeeze=False)
+    for j, (title, variant) in enumerate(variants):
+        lw = 0.8 if variant else 1.5
+        for v in speeds:
+            h = histories[Case("combined", v, 0.0, 60.0, 6.0, **variant).label]
+            c = _color(v)
+            axes[0, j].plot(h.t, h.cmd["ng"], color=c, ls="--", lw=1)
+            axes[0, j].plot(h.t, h.achieved["ng"], color=c, lw=lw)
+            axes[1, j].plot(h.t, h.cmd["bank_deg"], color=c, ls="--", lw=1)
+            axes[1, j].plot(h.t, h.achieved["bank_deg"], color=c, lw=lw)
+            axes[2, j].plot(h.t, h.log["alpha_deg"], color=c, lw=0.8)
+            axes[2, j].plot(h.t, h.log["beta_deg"], color=c, ls=":")
+            axes[3, j].plot(h.t, h.log["elevator_deg"], color=c, lw=0.8)
+            axes[3, j].plot(h.t, h.log["aileron_deg"], color=c, ls=":", lw=0.8)
+            axes[3, j].plot(h.t, h.log["rudder_deg"], color=c, ls="-.", lw=0.8)
+        axes[0, j].set_title(title, fontsize=10)
+        axes[-1, j].set_xlabel("time from the step [s]")
+    for ax, label in zip(axes[:, 0], ("load factor [g]", "bank mu [deg]", "alpha, beta [deg]",
+                                      "surfaces [deg]")):
+        ax.set_ylabel(label)
+    for ax in axes.flat:
+        ax.grid(True, alpha=0.3)
+    fig.suptitle("Combined manoeuvre: bank 0 -> 60 deg with n 1 -> 2 g", fontsize=11)
+    _legend(fig, speeds)
+    return fig
+
+
+def figures(histories, speeds) -> dict:
+    """name -> Figure."""
+    return {
+        "ng": _step_figure("Load-factor steps (bank 0, trimmed thrust)", "ng", "load factor [g]",
+                           [("n 1 -> 1.5 g", lambda v: Case("ng", v, 1.0, 1.5)),
+                            ("n 1 -> 0.5 g", lambda v: Case("ng", v, 1.0, 0.5))], histories, speeds),
+        "bank": _step_figure("Bank steps (n = 1 / cos mu, limited to 2 g)", "bank_deg", "bank mu [deg]",
+                             [("bank 0 -> 60 deg", lambda v: Case("bank", v, 0.0, 60.0, 3.0)),
+                              ("bank 60 -> -60 deg", lambda v: Case("bank", v, 60.0, -60.0, 3.0,
+                                                                    trim_bank_deg=60.0))],
+                             histories, speeds),
+        "thrust": _step_figure("Thrust step (n 1 g, bank 0; motor lag tau = 0.3 s)", "thrust_n",
+                               "thrust [N]", [("thrust 40 -> 100 N",
+                                               lambda v: Case("thrust", v, 40.0, 100.0, 3.0))],
+                               histories, speeds),
+        "combined": _combined_figure(histories, speeds),
+    }
+
+
+def png(fig) -> bytes:
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=80)
+    return buf.getvalue()
+
+
+# -- report ----------------------------------------------------------------------------------
+def fmt(value: float, digits: int) -> str:
+    return "n/a" if value is None or (isinstance(value, float) and math.isnan(value)) else f"{value:.{digits}f}"
+
+
+def markdown(steps: list[dict], manoeuvres: list[dict], image_prefix: str | None) -> str:
+    lines = [
+        "# uav20 inner-loop autopilots: step responses",
+        "",
+        "Generated by `uavform autopilot-test`. Each case starts from a JSBSim trim at 80 m "
+        "(autopilot disengaged), engages bumplessly and steps one command 0.5 s later; "
+        "FDM rate 120 Hz. Loops: `aircraft/uav20/Systems/autopilot.xml`.",
+        "",
+        "* load factor tracked: `(L + T sin alpha) / (m g)`, every non-gravitational force normal "
+        "to the velocity (the n of the paper's (4));",
+        "* bank tracked: the wind-axis bank mu about the air-relative velocity (the phi of (4));",
+        "* during bank steps the load factor follows `1 / cos(mu achieved)` (limited to 2 g);",
+        "* thrust: throttle = T / 125 N through the motor's linear map; the 0.3 s spool lag is left in "
+        "(its own t90 is 0.69 s).",
+        "",
+        "Rise: step to 90 % of the change. Overshoot: % of the change. Settling: to stay within 5 % "
+        "of the change. Steady error: |mean error| over the last 0.5 s (units of the channel). "
+        "Spec in brackets; a failed spec is marked **FAIL**.",
+        "",
+        "| channel | V [m/s] | step | rise [s] | overshoot [%] | settling [s] | steady error | max abs beta [deg] | spec |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for r in steps:
+        spec = SPEC[r["channel"]]
+        unit = UNITS[r["channel"]]
+
+        def cell(key, digits):
+            text = fmt(r[key], digits)
+            if key in spec:
+                text += f" (≤ {spec[key]:g})"
+            return text
+        lines.append(
+            f"| {r['channel']} | {r['speed_mps']:g} | {r['from']:.3g} → {r['to']:.3g} {unit} | "
+            f"{cell('rise_time_s', 3)} | {cell('overshoot_pct', 1)} | {fmt(r['settling_time_s'], 2)} | "
+            f"{cell('steady_error', 3)} | {cell('max_abs_beta_deg', 2)} | "
+            f"{'ok' if passes(r) else '**FAIL**'} |")
+    lines += [
+        "",
+        "## Combined manoeuvre, turbulence and steady flight",
+        "",
+        "Combined: bank 0 → 60 deg with n 1 → 2 g at once, held 6 s; RMS errors from 1 s after "
+        f"the step. Turbulence: JSBSim Dryden (MIL-F-8785C, `turb-type` 3), W20 = "
+        f"{TURBULENCE_W20_KT:g} kt, severity {TURBULENCE_SEVERITY}. Steady: trimmed level flight, "
+        "engaged, 10 s; surface RMS about the mean (a limit cycle would show here). Sensor noise: the "
+        "scenario's default autopilot sensor errors (`sensing`, white per JSBSim sample: "
+        f"attitude {SENSED.attitude_sigma_deg:g} deg, rates {SENSED.rate_sigma_dps:g} deg/s, alpha/beta "
+        f"{SENSED.airdata_angle_sigma_deg:g} deg, airspeed {SENSED.airspeed_sigma_mps:g} m/s, load factor "
+        f"{SENSED.load_factor_sigma_g:g} g; the attitude bias left out); the errors are those of the true "
+        "values.",
+        "",
+        "| case | V [m/s] | RMS n error [g] | RMS bank error [deg] | max abs beta [deg] | RMS beta [deg] "
+        "| RMS elevator / aileron / rudder [deg] | min V [m/s] |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for r in manoeuvres:
+        name = manoeuvre_name(r)
+        lines.append(
+            f"| {name} | {r['speed_mps']:g} | {r['rms_ng_error']:.4f} | {r['rms_bank_error_deg']:.3f} | "
+            f"{r['max_abs_beta_deg']:.2f} | {r['rms_beta_deg']:.3f} | "
+            f"{r['rms_elevator_deg']:.2g} / {r['rms_aileron_deg']:.2g} / {r['rms_rudder_deg']:.2g} | "
+            f"{r['min_airspeed_mps']:.1f} |")
+    lines += [
+        "",
+        "Notes:",
+        "",
+        "* Thrust rise is the motor's: first-order spool lag tau = 0.3 s (t90 = 0.69 s), deliberately "
+        "not compensated; the steady error is the map's (throttle = T / 125 N is exact).",
+        "* Turbulence: a vertical gust w changes alpha by w / V and the lift by qbar S C_L_alpha w / V, "
+        "so the open-loop load-factor disturbance grows with V (estimated 1.5 g RMS at 55 m/s for this "
+        "20 kg, 1.37 m2 airframe); the elevator loop removes the slow part, but the Dryden spectrum "
+        "has energy above the short-period bandwidth (a few rad/s), which stays in the RMS error. "
+        "That is a fidelity effect of the 6-DOF level, not a tuning fault: the point-mass model (4) "
+        "realises n instantly.",
+        "* Steady: the surface RMS in trimmed flight is the slow drift off the trim point "
+        "(phugoid), not a limit cycle.",
+    ]
+    if image_prefix is not None:
+        lines += ["", "## Figures", ""]
+        lines += [f"![{name}]({image_prefix}{name}.png)" for name in ("ng", "bank", "thrust", "combined")]
+    return "\n".join(lines) + "\n"

@@ -1,0 +1,167 @@
+"""The simulation loop: scenario -> guidance (law 43) -> inverse map (6) -> plant -> history.
+
+Guidance runs at ``timing.guidance_rate_hz`` with zero-order hold; the plant integrates in
+between at its own rate. Every tick is logged into preallocated arrays. The run ends early,
+keeping the history so far, on a plant fault (ground contact, non-finite state, stall, ...)
+or when a UAV enters a collision region; collisions are detected on the straight segment
+between two ticks (closest approach of the linearly interpolated relative position), so a
+fast crossing between ticks is not missed.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from uavform.laws.wang_xin_2013 import FormationLaw
+from uavform.guidance.pipeline import Guidance
+from uavform.guidance.inverse_map import flight_angles
+from uavform.plants import make_plant
+from uavform.plants.base import Command, Fault
+from uavform.config.scenario import Scenario
+from uavform.guidance.wind import GustField
+
+
+@dataclass
+class RunResult:
+    scenario: Scenario
+    level: str
+    seed: int
+    history: dict[str, np.ndarray]
+    status: str = "ok"
+    status_reason: str = ""
+    end_time_s: float = 0.0
+    fault_uav: int | None = None
+    wall_time_s: float = 0.0
+    extra_names: tuple[str, ...] = field(default_factory=tuple)
+    info: dict = field(default_factory=dict)  # run-level facts of the guidance (e.g. link delivery)
+
+
+def object_labels(scenario: Scenario) -> list[str]:
+    """Names of the law's object columns: the UAVs, then the obstacles."""
+    return [f"UAV {u.id}" for u in scenario.uavs] + [f"obstacle {k + 1}" for k in range(len(scenario.obstacles))]
+
+
+def _allocate(n_ticks: int, n: int, n_obj: int, extra_names) -> dict[str, np.ndarray]:
+    f = lambda *shape: np.full((n_ticks, *shape), np.nan)  # noqa: E731
+    hist = {
+        "t": np.full(n_ticks, np.nan),
+        "p": f(n, 3), "v": f(n, 3), "V": f(n), "gamma": f(n), "chi": f(n),
+        "accel_cmd": f(n, 3), "accel_avoid": f(n, 3),
+        "n_g_raw": f(n), "phi_raw": f(n), "thrust_raw": f(n),
+        "n_g": f(n), "phi": f(n), "thrust": f(n),
+        "saturated": np.zeros((n_ticks, n, 3), dtype=bool),
+        "wind_along": f(n),
+        "distance": f(n, n_obj),  # 3-D centre distance UAV i -> object k (UAVs, then obstacles)
+        "in_detection": np.zeros((n_ticks, n, n_obj), dtype=bool),
+    }
+    for name in extra_names:
+        hist[name] = f(n)
+    return hist
+
+
+def _segment_min_distance(p0, p1, c0, c1, horizontal=False):
+    """Closest approach (n, m) of each UAV i to each object k while both move linearly
+    (in the horizontal plane only when ``horizontal``)."""
+    r0 = c0[None, :, :] - p0[:, None, :]
+    dr = (c1[None, :, :] - p1[:, None, :]) - r0
+    if horizontal:
+        r0, dr = r0[..., :2], dr[..., :2]
+    dr2 = np.sum(dr * dr, axis=-1)
+    s = np.clip(np.divide(-np.sum(r0 * dr, axis=-1), dr2, out=np.zeros_like(dr2), where=dr2 > 0), 0.0, 1.0)
+    closest = r0 + s[..., None] * dr
+    return np.linalg.norm(closest, axis=-1), s
+
+
+def _collision(p0, p1, law: FormationLaw, near, t, dt, uav_ids, labels) -> Fault | None:
+    """The collision region is the set the law's distance reading defines: a sphere of radius
+    r + r_k, or under ``avoidance_distance: horizontal`` the vertical cylinder the law is
+    undefined in."""
+    horizontal = law.readings.avoidance_distance == "horizontal"
+    d_min, s = _segment_min_distance(p0, p1, law.object_centers(p0), law.object_centers(p1), horizontal)
+    hit = (d_min <= law.collision_radius) & near
+    if not hit.any():
+        return None
+    i, j = map(int, np.argwhere(hit)[0])
+    return Fault("collision", f"UAV {uav_ids[i]} entered the collision region of {labels[j]} "
+                 f"(closest approach {d_min[i, j]:.2f} m <= {law.collision_radius[j]:.2f} m)",
+                 t + float(s[i, j]) * dt, i)
+
+
+def simulate(scenario: Scenario, level: str, seed: int | None = None, plant=None) -> RunResult:
+    """Fly ``scenario`` at fidelity ``level``; ``seed`` overrides the scenario's."""
+    sc = scenario
+    seed = sc.seed if seed is None else seed
+    wall0 = time.perf_counter()
+    wind = GustField(sc.gust, sc.n_uav, seed)
+    guidance = Guidance(sc, seed)
+    law = guidance.law
+    dt = 1.0 / sc.timing.guidance_rate_hz
+    n_ticks = int(round(sc.timing.duration_s * sc.timing.guidance_rate_hz)) + 1
+    uav_ids = [u.id for u in sc.uavs]
+    labels = object_labels(sc)
+    not_self = ~np.eye(sc.n_uav, len(labels), dtype=bool)  # every UAV-object pair but (i, i)
+    horizontal = sc.readings.avoidance_distance == "horizontal"  # the 3-D prefilter does not apply
+
+    try:
+        plant = plant or make_plant(level, sc, wind, seed)
+    except Exception as exc:  # load/trim failures are run outcomes, not crashes
+        from uavform.errors import UavformError
+        if not isinstance(exc, UavformError):
+            raise
+        status = getattr(exc, "status", "setup_failure")
+        hist = _allocate(0, sc.n_uav, len(labels), ())
+        return RunResult(sc, level, seed, hist, status, str(exc), 0.0, None, time.perf_counter() - wall0)
+
+    logged = plant.extra_names + (("nav_error_m",) if guidance.navigation is not None else ())
+    hist = _allocate(n_ticks, sc.n_uav, len(labels), logged)
+    fault: Fault | None = None
+    last = n_ticks - 1
+    state = plant.state()
+    k = 0
+    for k in range(n_ticks):
+        # a plant stops where it faulted; a collision is flagged within a tick that ran to its end
+        t = fault.time_s if fault is not None and fault.status != "collision" else k * dt
+        p, v = state.p, state.v
+        speed, chi, gamma = flight_angles(v)
+        g = guidance(t, p, v, wind, angles=(speed, chi, gamma))
+        out, raw, cmd = g.law, g.raw, g.command
+
+        hist["t"][k] = t
+        hist["p"][k], hist["v"][k] = p, v
+        hist["V"][k], hist["gamma"][k], hist["chi"][k] = speed, gamma, chi
+        hist["accel_cmd"][k], hist["accel_avoid"][k] = out.accel, out.avoidance_accel
+        hist["n_g_raw"][k], hist["phi_raw"][k], hist["thrust_raw"][k] = raw.n_g, raw.phi_rad, raw.thrust_n
+        hist["n_g"][k], hist["phi"][k], hist["thrust"][k] = cmd.n_g, cmd.phi_rad, cmd.thrust_n
+        hist["saturated"][k] = cmd.saturated
+        hist["wind_along"][k] = g.wind_along
+        if g.nav_error_m is not None:
+            hist["nav_error_m"][k] = g.nav_error_m
+        hist["distance"][k] = out.centre_distance
+        hist["in_detection"][k] = out.in_detection
+        for name in plant.extra_names:
+            hist[name][k] = state.extras[name]
+        if fault is not None or k == last:
+            break
+
+        fault = plant.advance(Command(out.accel, cmd.n_g, cmd.phi_rad, cmd.thrust_n), t, dt)
+        new_state = plant.state()
+        # Only pairs that can close to the collision radius within the tick need the segment test.
+        reach = law.collision_radius + (speed.max() + np.linalg.norm(new_state.v, axis=1).max()) * dt
+        near = not_self if horizontal else (out.centre_distance <= reach) & not_self
+        if near.any():
+            collision = _collision(p, new_state.p, law, near, t, dt, uav_ids, labels)
+            if collision and (fault is None or collision.time_s < fault.time_s):
+                fault = collision
+        state = new_state
+
+    for key in hist:
+        hist[key] = hist[key][: k + 1]
+    result = RunResult(sc, level, seed, hist, extra_names=logged, info=guidance.info(),
+                       end_time_s=float(hist["t"][-1]), wall_time_s=time.perf_counter() - wall0)
+    if fault is not None:
+        result.status, result.status_reason, result.fault_uav = fault.status, fault.reason, fault.uav
+        result.end_time_s = float(fault.time_s)
+    return result
