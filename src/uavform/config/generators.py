@@ -15,6 +15,8 @@ import math
 
 import numpy as np
 
+from uavform import streams
+
 SHAPES = ("rhombus", "line_abreast", "echelon", "vee", "grid", "ring")
 GRAPHS = ("path", "ring", "k_nearest", "random")
 
@@ -76,7 +78,7 @@ def graph_edges(kind: str, n: int, k: int = 2, offsets: np.ndarray | None = None
         pairs = {tuple(sorted((i + 1, int(j) + 1))) for i in range(n) for j in np.argsort(d[i])[:min(k, n - 1)]}
         edges = [list(p) for p in sorted(pairs | {tuple(e) for e in path})]
     elif kind == "random":
-        rng = np.random.default_rng(np.random.SeedSequence([seed, 1700]))
+        rng = streams.generator("random_graph", seed)
         order = rng.permutation(n) + 1
         pairs = {tuple(sorted((int(order[i]), int(order[rng.integers(0, i)])))) for i in range(1, n)}
         for i in range(1, n + 1):
@@ -95,7 +97,7 @@ def scaled_scenario(base: dict, n: int, shape: str = "grid", graph: str = "k_nea
     (behind the reference start, seeded jitter) at the reference speed; UAV 1 keeps the
     reference, whose start moves to UAV 1's slot."""
     offsets = formation_offsets(shape, n, spacing, altitude_offset=1.0)
-    rng = np.random.default_rng(np.random.SeedSequence([seed, n]))
+    rng = streams.generator("formation_start", seed, n)
     ref = base["reference"]
     centre = np.array(ref["start_m"], dtype=float) - offsets[0]
     starts = centre + offsets + rng.normal(0.0, start_jitter_m, (n, 3)) * [1.0, 1.0, 0.2]

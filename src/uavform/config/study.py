@@ -39,6 +39,7 @@ from typing import Annotated, Literal
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
 
+from uavform import streams
 from uavform.errors import InputError
 from uavform.levels import Level
 from uavform.config.scenario import load_scenario, load_yaml, scenario_from_dict, validate_file_model
@@ -145,7 +146,7 @@ def _blamed_axis(axes: list[str], field: str) -> str:
 def _disperse(data: dict, samples: Samples, k: int) -> tuple[dict, dict]:
     """Sample ``k``: the same offsets at every grid point, seed and level (paired runs).
     Returns the dispersed scenario and the offsets' sizes (RMS over UAVs) for the table."""
-    rng = np.random.default_rng(np.random.SeedSequence([samples.seed, k]))
+    rng = streams.generator("study_samples", samples.seed, k)
     out = copy.deepcopy(data)
     dps, dvs = [], []
     for uav in out["uavs"]:

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from uavform import streams
 from uavform.config.scenario import Communication
 
 
@@ -101,7 +102,7 @@ class Network:
                  p0: np.ndarray, v0: np.ndarray, ref_p0, ref_v, seed: int):
         self.cfg = cfg
         self.n = len(laplacian)
-        rng = np.random.default_rng(np.random.SeedSequence([seed, 0xC0]))
+        rng = streams.generator("communication", seed)
         dst, src = np.nonzero(laplacian < 0)  # receiver i, sender j for each edge, both ways
         self.links = LinkSet(cfg, src, dst, p0[src], v0[src], rng)
         self.has_reference = reference_mask

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from uavform import streams
 from uavform.config.scenario import Sensing
 
 
@@ -46,7 +47,7 @@ class SensorNoise:
 
 def autopilot_sensor_noise(cfg: Sensing, n: int, seed: int) -> list[SensorNoise]:
     """The sensor errors of each of ``n`` UAVs; the biases and seeds are drawn from ``seed``."""
-    rng = np.random.default_rng(np.random.SeedSequence([seed, 0xA4]))
+    rng = streams.generator("autopilot_sensors", seed)
     bias = np.radians(cfg.attitude_bias_sigma_deg) * rng.normal(0.0, 1.0, (n, 2))
     seeds = rng.integers(1, 2**31 - 1, n)
     return [SensorNoise(seed=int(seeds[i]), attitude_sigma_rad=math.radians(cfg.attitude_sigma_deg),
@@ -60,7 +61,7 @@ def autopilot_sensor_noise(cfg: Sensing, n: int, seed: int) -> list[SensorNoise]
 class Navigation:
     def __init__(self, cfg: Sensing, n: int, seed: int):
         self.cfg = cfg
-        self.rng = np.random.default_rng(np.random.SeedSequence([seed, 0x5E]))
+        self.rng = streams.generator("navigation", seed)
         self.period = 1.0 / cfg.gnss_rate_hz
         self.next_fix = 0.0
         self.fix_time = 0.0

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from uavform import streams
 from uavform.config.scenario import Gust
 
 _BLOCK = 1024
@@ -32,7 +33,7 @@ class GustField:
         heading = np.radians(gust.direction_deg)
         self.direction = np.array([np.cos(heading), np.sin(heading), 0.0])
         self.n = n_uav
-        self._rng = np.random.default_rng(np.random.SeedSequence([seed, 67]))
+        self._rng = streams.generator("gust", seed)
         self._blocks: list[np.ndarray] = []  # drawn in order, so sample k depends only on (seed, k)
 
     def turbulence(self, t: float) -> np.ndarray:

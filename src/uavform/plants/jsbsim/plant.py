@@ -28,6 +28,7 @@ import math
 
 import numpy as np
 
+from uavform import streams
 from uavform.plants.jsbsim.airframe import Airframe
 from uavform.plants.jsbsim.autopilot import Autopilot, wind_axis_bank
 from uavform.guidance.sensing import autopilot_sensor_noise
@@ -91,7 +92,7 @@ class JSBSimPlant:
             if noise:  # after the engagement, which latches the true trimmed values
                 autopilot.set_sensor_noise(noise[i])
             if sc.turbulence.w20_kt > 0:
-                airframe.set("atmosphere/randomseed", float(np.random.SeedSequence([seed, 8785, i]).generate_state(1)[0] % 2**31))
+                airframe.set("atmosphere/randomseed", float(streams.seed_sequence("dryden", seed, i).generate_state(1)[0] % 2**31))
                 airframe.set("atmosphere/turb-type", 3)
                 airframe.set("atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps",
                              sc.turbulence.w20_kt * KT_TO_MPS * M_TO_FT)
