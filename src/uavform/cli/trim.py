@@ -10,6 +10,7 @@ import json
 import numpy as np
 
 from uavform.errors import UavformError
+from uavform.reporting.format import number, vector
 
 
 def configure_parser(parser: argparse.ArgumentParser) -> None:
@@ -45,11 +46,12 @@ def run_command(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(record))
         return 0
+    # Text for people: float noise of the trim (gamma -1.8e-15 deg) prints as 0; --json keeps it.
     width = max(len(k) for k in record)
     for key, value in record.items():
         if isinstance(value, (tuple, list)):
-            value = "[" + ", ".join(f"{v:.4g}" for v in value) + "]"
+            value = vector(value)
         elif isinstance(value, float):
-            value = f"{value:.6g}"
+            value = number(value)
         print(f"{key:<{width}}  {value}")
     return 0

@@ -20,6 +20,7 @@ from uavform.plants.jsbsim.airframe import Airframe, aircraft_root, trim_conditi
 from uavform.errors import TrimError
 from uavform.guidance.inverse_map import AirframeConstants, drag
 from uavform.plants.jsbsim.trim import map_prediction
+from uavform.reporting.format import fixed
 
 # Geometry (structural frame, x aft from the nose, z up; metres), as in uav20.xml.
 WING_AREA = 1.37
@@ -271,11 +272,11 @@ def write_report(out_dir: Path) -> Path:
           "whole normal force (L + T sin α)/W and its T the thrust along the velocity.", "",
           _md_table(["V", "γ", "φ", "α", "θ", "β", "δe", "δa", "δr", "thr", "T [N]", "D [N]",
                      "D/D66−1", "L/W", "n map", "φ map", "T map"],
-                    [[f"{v:g}", f"{g:g}", f"{b:g}", f"{r.alpha_deg:.2f}", f"{r.theta_deg:.2f}",
-                      f"{r.beta_deg:.3f}", f"{r.elevator_deg:.2f}", f"{r.aileron_deg:.2f}",
-                      f"{r.rudder_deg:.2f}", f"{r.throttle:.3f}", f"{r.thrust_n:.2f}", f"{r.drag_n:.2f}",
+                    [[f"{v:g}", f"{g:g}", f"{b:g}", fixed(r.alpha_deg, 2), fixed(r.theta_deg, 2),
+                      fixed(r.beta_deg, 3), fixed(r.elevator_deg, 2), fixed(r.aileron_deg, 2),
+                      fixed(r.rudder_deg, 2), f"{r.throttle:.3f}", f"{r.thrust_n:.2f}", f"{r.drag_n:.2f}",
                       f"{r.drag_n / _drag66(r) - 1:.1e}", f"{r.load_factor:.4f}",
-                      f"{cmd.n_g[0]:.4f}", f"{math.degrees(cmd.phi_rad[0]):.2f}", f"{cmd.thrust_n[0]:.2f}"]
+                      f"{cmd.n_g[0]:.4f}", fixed(math.degrees(cmd.phi_rad[0]), 2), f"{cmd.thrust_n[0]:.2f}"]
                      for (v, g, b), r in trims for cmd in [map_prediction(r)]]), "",
           "Angles in degrees. Largest differences over this table: "
           + _largest_differences(trims) + ".", "",

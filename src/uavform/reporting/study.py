@@ -35,6 +35,7 @@ from uavform.sim import atomic
 from uavform.errors import UavformError
 from uavform.levels import GAP_PAIRS, LEVEL_COLORS, LEVELS as LEVEL_ORDER
 from uavform.reporting.figures import new_figure, save
+from uavform.reporting.format import difference, number
 
 GAP_COLORS = {pair: LEVEL_COLORS[pair[0]] for pair in GAP_PAIRS}  # a gap in its more faithful level's colour
 MAX_DISCRETE_VALUES = 12  # an axis with more distinct values is plotted as a scatter
@@ -148,7 +149,7 @@ def _fmt(x) -> str:
         return x
     if x is None or not math.isfinite(x):
         return "–"
-    return f"{x:.4g}"
+    return number(x, 4)
 
 
 def _md_table(header: list[str], rows: list[list]) -> str:
@@ -178,7 +179,9 @@ def paired(runs: list[Run], level: str, baseline: str) -> list[tuple[Run, Run]]:
 
 
 def gap(pair: tuple[Run, Run], key: str) -> float:
-    return pair[0].values[key] - pair[1].values[key]
+    """The run's metric minus its partner's, 0 where they agree to float noise (both levels
+    start at the same speed, read back through different unit conversions)."""
+    return difference(pair[0].values[key], pair[1].values[key])
 
 
 def _gap_pairs(runs: list[Run]) -> dict:

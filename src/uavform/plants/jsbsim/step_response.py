@@ -34,6 +34,7 @@ from uavform.plants.jsbsim.autopilot import Autopilot
 from uavform.config.scenario import Sensing
 from uavform.guidance.sensing import autopilot_sensor_noise
 from uavform.plants.jsbsim.units import KT_TO_MPS, M_TO_FT
+from uavform.reporting.format import number
 
 ALTITUDE_M = 80.0
 SPEEDS_MPS = (40.0, 55.0, 70.0)
@@ -406,7 +407,8 @@ def markdown(steps: list[dict], manoeuvres: list[dict], image_prefix: str | None
         lines.append(
             f"| {name} | {r['speed_mps']:g} | {r['rms_ng_error']:.4f} | {r['rms_bank_error_deg']:.3f} | "
             f"{r['max_abs_beta_deg']:.2f} | {r['rms_beta_deg']:.3f} | "
-            f"{r['rms_elevator_deg']:.2g} / {r['rms_aileron_deg']:.2g} / {r['rms_rudder_deg']:.2g} | "
+            f"{number(r['rms_elevator_deg'], 2)} / {number(r['rms_aileron_deg'], 2)} / "
+            f"{number(r['rms_rudder_deg'], 2)} | "
             f"{r['min_airspeed_mps']:.1f} |")
     lines += [
         "",

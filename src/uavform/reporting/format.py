@@ -1,0 +1,68 @@
+"""Numbers for people to read: tables, reports and command-line text.
+
+Floating-point arithmetic leaves residues where the true value is zero (a trimmed flight-path
+angle of -1.8e-15 deg, a gap of 5.7e-14 m/s between two runs that started at the same speed)
+and signs on values that round to zero ("-0.000"). Printed as they come, they read as
+findings. Everything here rounds them away; data files (JSON, CSV, NPZ) keep full precision
+and never go through this module.
+
+A value counts as float noise when it is smaller than ``NOISE`` times the scale of the
+quantities it was computed from: 1 by default (the SI and degree quantities printed by the
+project are of order one or larger, and nothing it measures is meaningful at 1e-9), or the
+largest component of the vector it belongs to.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+
+NOISE = 1e-9
+
+
+def is_noise(value: float, scale: float = 1.0) -> bool:
+    """True when ``value`` is float noise against ``scale`` (see the module docstring)."""
+    return abs(value) <= NOISE * max(abs(scale), 1.0)
+
+
+def number(value: float, digits: int = 6, scale: float = 1.0) -> str:
+    """``value`` to ``digits`` significant digits (``%g`` style); noise and -0 print as ``0``,
+    a non-finite value as ``nan``/``inf``."""
+    value = float(value)
+    if not math.isfinite(value):
+        return str(value)
+    if is_noise(value, scale):
+        return "0"
+    text = f"{value:.{digits}g}"
+    return "0" if float(text) == 0.0 else text
+
+
+def fixed(value: float, decimals: int, scale: float = 1.0) -> str:
+    """``value`` with ``decimals`` decimals, without a sign on a value that rounds to zero."""
+    value = float(value)
+    if not math.isfinite(value):
+        return str(value)
+    if is_noise(value, scale):
+        value = 0.0
+    text = f"{value:.{decimals}f}"
+    return text[1:] if text.startswith("-") and float(text) == 0.0 else text
+
+
+def vector(values: Iterable[float], digits: int = 4) -> str:
+    """``[a, b, c]``: each component rounded to the decimal of the largest one's last
+    significant digit, so a component that is zero up to float noise prints as ``0``."""
+    values = [float(v) for v in values]
+    finite = [abs(v) for v in values if math.isfinite(v)]
+    largest = max(finite, default=0.0)
+    if largest == 0.0:
+        return "[" + ", ".join(number(v, digits) for v in values) + "]"
+    resolution = 10.0 ** (math.floor(math.log10(largest)) - digits + 1)
+    return "[" + ", ".join(number(round(v / resolution) * resolution if math.isfinite(v) else v, digits, largest)
+                           for v in values) + "]"
+
+
+def difference(a: float, b: float) -> float:
+    """``a - b`` for display, 0.0 where the two agree to float noise of their own size (the
+    same quantity computed along two paths: 40 m/s and 39.99999999999994 m/s)."""
+    d = a - b
+    return 0.0 if math.isfinite(d) and is_noise(d, max(abs(a), abs(b))) else d

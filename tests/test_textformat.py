@@ -1,0 +1,59 @@
+"""Human-readable numbers: float noise and negative zeros print as 0, real values keep their
+significant digits; the JSON output of the same command keeps full precision."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+from uavform.cli.trim import configure_parser, run_command
+from uavform.reporting.format import difference, fixed, number, vector
+
+
+def test_noise_and_negative_zero_print_as_zero():
+    assert number(-1.83311e-15) == "0"
+    assert number(-0.0) == "0"
+    assert fixed(-1e-14, 3) == "0.000"
+    assert fixed(-0.0004, 3) == "0.000"  # rounds to zero: no sign
+    assert vector([55.0, 1.226e-16, 1.76e-15]) == "[55, 0, 0]"
+    assert vector([-2.558e-06, 4.1e-15, -196.2]) == "[0, 0, -196.2]"
+    assert difference(40.0, 39.99999999999994) == 0.0
+    assert difference(1001.7983829094555, 1001.7983829094500) == 0.0
+
+
+def test_real_values_keep_their_digits():
+    assert number(19.999999724) == "20"  # six significant digits
+    assert number(19.999999724, 10) == "19.99999972"
+    assert number(3.6e-05, 2) == "3.6e-05"  # small but far above noise
+    assert number(-0.352569) == "-0.352569"
+    assert fixed(-0.36, 2) == "-0.36"
+    assert vector([39.85, 1.76, -3.49]) == "[39.85, 1.76, -3.49]"
+    assert difference(40.0, 39.5) == 0.5
+    assert number(math.inf) == "inf" and fixed(math.nan, 2) == "nan"
+
+
+@given(st.floats(min_value=1e-6, max_value=1e6), st.integers(min_value=1, max_value=9))
+def test_number_is_the_value_to_its_digits(value, digits):
+    for v in (value, -value):
+        assert float(number(v, digits)) == pytest.approx(v, rel=10.0 ** (1 - digits))
+
+
+def test_trim_text_rounds_noise_and_json_keeps_it(capsys):
+    parser = argparse.ArgumentParser()
+    configure_parser(parser)
+    assert run_command(parser.parse_args(["--speed", "55", "--json"])) == 0
+    record = json.loads(capsys.readouterr().out)
+    assert run_command(parser.parse_args(["--speed", "55"])) == 0
+    text = dict(line.split(None, 1) for line in capsys.readouterr().out.splitlines())
+    # straight, level trim: gamma, bank and sideslip are zero up to JSBSim's float residue
+    assert 0 < abs(record["gamma_deg"]) < 1e-9 or record["gamma_deg"] == 0.0
+    assert text["gamma_deg"] == "0" and text["beta_deg"] == "0" and text["phi_deg"] == "0"
+    assert text["mass_kg"] == "20" and record["mass_kg"] == pytest.approx(20.0, rel=1e-6)
+    assert text["speed_mps"] == "55"
+    assert float(text["alpha_deg"]) == pytest.approx(record["alpha_deg"], rel=1e-5)
+    assert text["velocity_ned_mps"] == "[55, 0, 0]"
