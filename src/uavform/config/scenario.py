@@ -176,7 +176,8 @@ class Sensing(Strict):
 
 
 class Readings(Strict):
-    """Named interpretations of the paper's ambiguities (EQUATIONS.md, 'Ambiguities')."""
+    """Named interpretations of the paper's ambiguities; each option and why it exists:
+    docs/model.md, 'Readings'."""
 
     tangent_side: Literal["literal", "mirrored"] = "literal"
     tangent_reference: Literal["x_axis", "heading"] = "x_axis"

@@ -732,7 +732,7 @@ def write_comparison(scenario, runs: dict, folder) -> dict:
     md = [f"# Comparison: {sc.name} at {', '.join(levels)}\n",
           _scenario_section(sc),
           "## Readings in force\n\nThe named interpretations of the paper's ambiguities "
-          "(EQUATIONS.md, 'Ambiguities'), the same for every level:\n\n"
+          "(docs/model.md, 'Readings'), the same for every level:\n\n"
           + md_table(["reading", "value"], [[k, str(v)] for k, v in readings.items()]),
           "## Metrics side by side\n\n" + md_table(["metric", *levels], _key_rows(sc, runs))
           + "\nEvery metric: [comparison.csv](comparison.csv).\n",
