@@ -7,7 +7,7 @@ seed: 1
 timing:
   duration_s: 100.0
   guidance_rate_hz: 20.0
-  integration_step_s: 0.05  # one RK4 step per guidance tick: converged to 1e-4 m vs 0.01 s (reports/findings.md)
+  integration_step_s: 0.05  # one RK4 step per guidance tick; against 0.01 s: reports/findings.md, 'Numerics'
   jsbsim_rate_hz: 120.0
 uavs:
   - {id: 1, position_m: [0.0, -200.0, 70.0], speed_mps: 40.0, gamma_deg: 0.0, chi_deg: 0.0}

@@ -1,5 +1,5 @@
 # Variant of paper_b (not the paper's scenario): the same values, with the reading that
-# objects behind a UAV do not act on it (ambiguity 9 of EQUATIONS.md). Under the printed
+# objects behind a UAV do not act on it (docs/model.md, 'objects_behind'). Under the printed
 # reading ("act") every level but the double integrator hits obstacle 1; see reports/.
 name: paper_b_ignore_behind
 description: "paper_b with the objects-behind reading: objects behind a UAV (line of sight more than 90 deg off its velocity) do not act"
@@ -7,7 +7,7 @@ seed: 1
 timing:
   duration_s: 140.0
   guidance_rate_hz: 20.0
-  integration_step_s: 0.05  # one RK4 step per guidance tick: converged to 1e-4 m vs 0.01 s (reports/findings.md)
+  integration_step_s: 0.05  # one RK4 step per guidance tick; against 0.01 s: reports/findings.md, 'Numerics'
   jsbsim_rate_hz: 120.0
 uavs:
   - {id: 1, position_m: [0.0, -200.0, 70.0], speed_mps: 40.0, gamma_deg: 0.0, chi_deg: 0.0}

@@ -2,7 +2,7 @@
 # dispersed by 20 m per axis and its speed by 2 m/s, 40 samples, each flown with two gust
 # seeds at all three fidelity levels. Sample k starts identically at every level and seed,
 # so the report pairs the levels run by run. 3 levels x 2 seeds x 40 samples = 240 runs at
-# the paper's full 100 s (about 20 min on two cores). A sample that starts inside a
+# the paper's full 100 s (the kept batch's summary.json records its wall time). A sample that starts inside a
 # collision region is recorded as invalid_input and the batch goes on.
 name: dispersion_mc_a
 description: "paper_a: Monte Carlo over initial position/speed dispersion and gust seeds, three fidelity levels"

@@ -3,7 +3,7 @@
 # The double integrator feels neither, so it is the no-wind baseline the other levels are
 # paired against; point-mass and double-integrator rows along the turbulence axis repeat
 # each other by construction. 3 levels x 3 seeds x 3 x 3 grid points = 81 runs at the
-# paper's full 140 s (a few minutes on two cores).
+# paper's full 140 s.
 name: gust_sweep_b
 description: "paper_b: gust mean wind x Dryden turbulence, three fidelity levels, three seeds"
 base: ../paper_b.yaml
