@@ -13,6 +13,8 @@ table and notes, both convergence tables and their bounds; the README's results 
 Not covered, because they are read from run histories (``python reports/findings_facts.py``
 re-derives them): decelerations, raw thrusts, lateral offsets at detection, the push-over,
 the sensor biases, the runs without gust and the RK4-step comparison.
+
+Also: every citation of the model notes names a section of docs/model.md that exists.
 """
 
 from __future__ import annotations
@@ -354,3 +356,19 @@ def test_every_kept_study_quoted_is_complete():
     for study, runs in ((RA, 12), (RB, 12), (COMM, 24), (SENS, 54), (CONV_A, 12), (CONV_B, 6)):
         assert len(results(study)) == runs, study
         assert all(r["status"] != "failed" for r in results(study)), study
+
+
+def test_citations_of_the_model_notes_name_their_sections():
+    """Every "docs/model.md, 'Section'" in the repository names a heading of docs/model.md,
+    and nothing cites a model document the repository does not hold."""
+    headings = set(re.findall(r"^#+ (.+)$", (ROOT / "docs" / "model.md").read_text(), re.M))
+    files = [p for folder in ("src", "scenarios", "reports", "tests", "docs") for p in (ROOT / folder).rglob("*")
+             if p.suffix in {".py", ".md", ".yaml", ".xml"} and p != Path(__file__).resolve()] + [ROOT / "README.md"]
+    cited = 0
+    for path in files:
+        text = path.read_text()
+        assert "EQUATIONS.md" not in text, f"{path.relative_to(ROOT)} cites EQUATIONS.md, which is not in the repository"
+        for section in re.findall(r"docs/model\.md`?,\s+'([^']+)'", text):
+            cited += 1
+            assert section in headings, f"{path.relative_to(ROOT)} cites docs/model.md, '{section}': no such section"
+    assert cited >= 5  # the comparison report, the Readings schema, findings.md, the README, a scenario
