@@ -19,11 +19,10 @@ from pathlib import Path
 
 import numpy as np
 
-from uavform.inverse_map import drag
-from uavform.metrics import compute_metrics
-from uavform.scenario import load_scenario
-from uavform.sensing import autopilot_sensor_noise
-from uavform.simulation import simulate
+from uavform import load_scenario, simulate
+from uavform.guidance.inverse_map import drag
+from uavform.guidance.sensing import autopilot_sensor_noise
+from uavform.sim.metrics import compute_metrics
 
 ROOT = Path(__file__).resolve().parents[1]
 READINGS = [(side, behind) for side in ("literal", "mirrored") for behind in ("act", "ignore")]
