@@ -15,7 +15,7 @@ import pytest
 import yaml
 
 from uavform.plants.jsbsim.airframe import Airframe, aircraft_root
-from uavform.reporting.airframe_sheet import CHORD, X_NEUTRAL_POINT, dynamic_modes, mass_buildup
+from uavform.reporting.airframe_sheet import dynamic_modes, load, mass_buildup
 from uavform.errors import AircraftLoadError
 from uavform.plants.jsbsim.units import LBF_TO_N
 
@@ -109,7 +109,8 @@ def test_reference_points_and_static_margin():
     cm_alpha = (cm[1, 1] - cm[0, 1]) / (cm[1, 0] - cm[0, 0])
     margin = -cm_alpha / cl_alpha
     assert 0.05 <= margin <= 0.15
-    assert margin == pytest.approx((X_NEUTRAL_POINT - cg[0]) / CHORD, abs=0.005)
+    derived = load("uav20")
+    assert margin == pytest.approx((derived["x_np"] - cg[0]) / derived["c"], abs=0.005)
 
 
 def test_trim_is_steady_and_bumpless(trimmed):

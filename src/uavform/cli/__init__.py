@@ -15,6 +15,7 @@ from uavform.errors import UavformError
 COMMANDS = {
     "run": ("uavform.cli.run", "fly one scenario at one fidelity level"),
     "compare": ("uavform.cli.compare", "fly one scenario at every fidelity level and write a report"),
+    "airframe": ("uavform.cli.airframe", "generate an airframe's JSBSim XML from its parameter file"),
     "trim": ("uavform.cli.trim", "trim the JSBSim airframe at a steady flight condition"),
     "autopilot-test": ("uavform.cli.autopilot_test", "step responses of the inner-loop autopilots"),
     "batch": ("uavform.cli.batch", "run a study (many runs) locally or on Dask"),

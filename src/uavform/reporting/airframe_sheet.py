@@ -1,7 +1,10 @@
-"""Data sheet of the uav20 JSBSim airframe: ``python -m uavform.reporting.airframe_sheet`` writes
-``reports/airframe.md`` and ``reports/airframe_drag.png``.
+"""Data sheet of a JSBSim airframe: ``python -m uavform.reporting.airframe_sheet [--airframe NAME]``
+writes ``reports/airframe.md`` and ``reports/airframe_drag.png`` (``airframe_NAME.md`` and
+``airframe_NAME_drag.png`` for an airframe other than uav20).
 
-It reproduces the mass build-up quoted in ``aircraft/uav20/uav20.xml``, trims the envelope,
+It reads the geometry and the mass build-up from the airframe's parameter file
+(``aircraft/<name>/airframe.yaml``, through :mod:`uavform.plants.jsbsim.params`, the same
+numbers the XML was generated from) and everything it flies from JSBSim: it trims the envelope,
 compares the trimmed drag with (66) and the inverse map (6), and linearises about trim with
 JSBSim's own ``FGLinearization`` to get the dynamic modes.
 """
@@ -16,79 +19,26 @@ from pathlib import Path
 
 import numpy as np
 
-from uavform.plants.jsbsim.airframe import Airframe, aircraft_root, trim_condition
+from uavform.plants.jsbsim.airframe import Airframe, airframe_folder, aircraft_root, trim_condition
+from uavform.plants.jsbsim.params import PARAMETER_FILE, Derived, derive, load_params
 from uavform.errors import TrimError
 from uavform.guidance.inverse_map import AirframeConstants, drag
 from uavform.plants.jsbsim.trim import map_prediction
 from uavform.reporting.format import fixed
 
-# Geometry (structural frame, x aft from the nose, z up; metres), as in uav20.xml.
-WING_AREA = 1.37
-SPAN = 2.40
-CHORD = WING_AREA / SPAN
-X_LE = 0.55
-HTAIL_SPAN, HTAIL_CHORD, X_AC_HTAIL = 1.142, 0.285, 1.893
-FIN_HEIGHT, FIN_CHORD = 0.453, 0.302
-FUSELAGE_LENGTH, FUSELAGE_RADIUS = 2.0, 0.11
-X_NEUTRAL_POINT = 0.7775
-CL_ALPHA = 4.189  # per rad, whole aircraft
+def load(airframe="uav20", overrides: dict | None = None) -> Derived:
+    """The airframe's parameter file, derived (the sheet's geometry and mass build-up)."""
+    return derive(load_params(airframe_folder(airframe) / PARAMETER_FILE, overrides))
 
 
-@dataclass(frozen=True)
-class Component:
-    """A mass item: position of its centroid and its inertia about that centroid (body axes)."""
-
-    name: str
-    mass_kg: float
-    x_m: float
-    z_m: float
-    own_inertia: tuple[float, float, float]   # Ixx, Iyy, Izz about its own centroid
-
-
-def _plate(m, span, chord):
-    """Thin flat plate in the x-y plane (wing, tailplane): span along y, chord along x."""
-    return (m * span**2 / 12, m * chord**2 / 12, m * (span**2 + chord**2) / 12)
-
-
-def _box(m, lx, ly, lz):
-    return (m * (ly**2 + lz**2) / 12, m * (lx**2 + lz**2) / 12, m * (lx**2 + ly**2) / 12)
-
-
-def components() -> list[Component]:
-    r, length = FUSELAGE_RADIUS, FUSELAGE_LENGTH
-    return [
-        Component("wing", 3.20, X_LE + 0.40 * CHORD, 0.10, _plate(3.20, SPAN, CHORD)),
-        Component("fuselage", 3.60, 0.85, 0.0,
-                  (3.60 * r**2 / 2, 3.60 * (3 * r**2 + length**2) / 12, 3.60 * (3 * r**2 + length**2) / 12)),
-        Component("horizontal tail", 0.45, X_AC_HTAIL + 0.15 * HTAIL_CHORD, 0.05,
-                  _plate(0.45, HTAIL_SPAN, HTAIL_CHORD)),
-        # fin: a plate in the x-z plane, height along z
-        Component("vertical tail", 0.35, X_AC_HTAIL + 0.10 * FIN_CHORD, 0.05 + 0.42 * FIN_HEIGHT,
-                  (0.35 * FIN_HEIGHT**2 / 12, 0.35 * (FIN_HEIGHT**2 + FIN_CHORD**2) / 12, 0.35 * FIN_CHORD**2 / 12)),
-        Component("motor+prop+ESC", 1.60, 0.06, 0.0, _box(1.60, 0.10, 0.10, 0.10)),
-        Component("payload (gimbal)", 3.00, 0.30, -0.05, _box(3.00, 0.20, 0.20, 0.20)),
-        Component("avionics+servos", 1.40, 0.95, 0.0, _box(1.40, 0.30, 0.12, 0.08)),
-        Component("recovery chute", 1.00, 1.10, 0.05, _box(1.00, 0.20, 0.12, 0.12)),
-        Component("battery (LiPo)", 5.40, 0.72, -0.02, _box(5.40, 0.30, 0.12, 0.08)),
-    ]
-
-
-def mass_buildup():
-    """Rows (component, mass, x, z, Ixx, Iyy, Izz, Ixz about the total CG) and the totals.
-    Ixz = sum m dx dz, the same in structural and body axes (both x and z flip)."""
-    comps = components()
-    mass = sum(c.mass_kg for c in comps)
-    x_cg = sum(c.mass_kg * c.x_m for c in comps) / mass
-    z_cg = sum(c.mass_kg * c.z_m for c in comps) / mass
-    rows = []
-    for c in comps:
-        dx, dz = c.x_m - x_cg, c.z_m - z_cg
-        ixx, iyy, izz = c.own_inertia
-        rows.append((c.name, c.mass_kg, c.x_m, c.z_m, c.mass_kg * dz**2 + ixx,
-                     c.mass_kg * (dx**2 + dz**2) + iyy, c.mass_kg * dx**2 + izz, c.mass_kg * dx * dz))
-    totals = {"mass_kg": mass, "x_cg_m": x_cg, "z_cg_m": z_cg,
-              "ixx": sum(r[4] for r in rows), "iyy": sum(r[5] for r in rows),
-              "izz": sum(r[6] for r in rows), "ixz": sum(r[7] for r in rows)}
+def mass_buildup(airframe="uav20"):
+    """Rows (component, mass, x, z, Ixx, Iyy, Izz, Ixz about the total CG) and the totals,
+    from the parameter file's build-up. Ixz = sum m dx dz, the same in structural and body
+    axes (both x and z flip)."""
+    d = load(airframe)
+    rows = [(r.name, r.mass_kg, r.x_m, r.z_m, r.ixx, r.iyy, r.izz, r.ixz) for r in d.mass_rows]
+    totals = {"mass_kg": d["mass"], "x_cg_m": d["x_cg"], "z_cg_m": d["z_cg"], "ixx": d["ixx"],
+              "iyy": d["iyy"], "izz": d["izz"], "ixz": d["ixz"]}
     return rows, totals
 
 
@@ -119,15 +69,15 @@ class Mode:
         return -1.0 / lam if lam < 0 else -math.log(2.0) / lam
 
 
-def dynamic_modes(speed_mps: float, altitude_m: float = 80.0) -> list[Mode]:
+def dynamic_modes(speed_mps: float, altitude_m: float = 80.0, airframe="uav20") -> list[Mode]:
     """Short period, phugoid, roll, spiral and Dutch roll about straight level trim, from the
     longitudinal and lateral blocks of JSBSim's linearisation (they decouple in level flight;
     heading and position states are neutral and dropped)."""
     import jsbsim
 
-    airframe = Airframe()
-    airframe.trim(speed_mps, altitude_m=altitude_m)
-    lin = jsbsim.FGLinearization(airframe.fdm)
+    model = Airframe(airframe=airframe)
+    model.trim(speed_mps, altitude_m=altitude_m)
+    lin = jsbsim.FGLinearization(model.fdm)
     a, names = lin.system_matrix, list(lin.x_names)
 
     def block(states):
@@ -148,26 +98,40 @@ def dynamic_modes(speed_mps: float, altitude_m: float = 80.0) -> list[Mode]:
 
 
 # -- envelope ------------------------------------------------------------------------------
-ENVELOPE = ([(v, 0.0, 0.0) for v in (35, 45, 55, 65, 75)]
-            + [(v, g, 0.0) for v in (35, 55, 75) for g in (-5.0, 5.0)]
-            + [(v, 0.0, b) for v in (40, 55, 70) for b in (30.0, 45.0, 60.0)]
-            + [(v, g, 60.0) for v in (40, 70) for g in (-5.0, 5.0)])
+def envelope(d: Derived) -> list[tuple[float, float, float]]:
+    """(V, gamma, bank) trim points: five level speeds across the envelope, climbs and
+    descents of 5 deg at its ends and middle, turns of 30-60 deg at the design speeds, and
+    climbing/descending 60 deg turns at the outer design speeds."""
+    e = d.params.envelope
+    lo, hi = e.speed_min_mps, e.speed_max_mps
+    level = [float(x) for x in np.linspace(lo, hi, 5)]
+    design = list(e.design_speeds_mps)
+    return ([(v, 0.0, 0.0) for v in level]
+            + [(v, g, 0.0) for v in (lo, 0.5 * (lo + hi), hi) for g in (-5.0, 5.0)]
+            + [(v, 0.0, b) for v in design for b in (30.0, 45.0, 60.0)]
+            + [(v, g, 60.0) for v in (design[0], design[-1]) for g in (-5.0, 5.0)])
 
 
-def _local(result):
-    return dataclasses.replace(AirframeConstants(), rho_kgm3=result.rho_kgm3, g_mps2=result.g_mps2)
+def constants(d: Derived) -> AirframeConstants:
+    """The airframe's own point-mass constants (its parameter file's mass, area and polar)."""
+    a = d.params.aerodynamics
+    return AirframeConstants(mass_kg=d["mass"], wing_area_m2=d["S"], cd0=a.cd0, k_d=a.k, k_n=1.0)
 
 
-def _drag66(result):
-    return float(drag(np.array([result.speed_mps]), np.array([result.load_factor]), _local(result))[0])
+def _local(result, base: AirframeConstants):
+    return dataclasses.replace(base, rho_kgm3=result.rho_kgm3, g_mps2=result.g_mps2)
 
 
-def _speed_limit(ok_speed: float, bad_speed: float, tol: float = 0.05) -> float:
+def _drag66(result, base: AirframeConstants):
+    return float(drag(np.array([result.speed_mps]), np.array([result.load_factor]), _local(result, base))[0])
+
+
+def _speed_limit(ok_speed: float, bad_speed: float, airframe="uav20", tol: float = 0.05) -> float:
     """Bisect the level-flight trim boundary between a trimmable and an untrimmable speed."""
     while abs(bad_speed - ok_speed) > tol:
         mid = 0.5 * (ok_speed + bad_speed)
         try:
-            trim_condition(mid)
+            trim_condition(mid, airframe=airframe)
             ok_speed = mid
         except TrimError:
             bad_speed = mid
@@ -180,7 +144,7 @@ def _md_table(header, rows):
     return "\n".join(lines)
 
 
-def _drag_plot(path: Path, trims) -> None:
+def _drag_plot(path: Path, trims, base: AirframeConstants, name: str, speed_range) -> None:
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
@@ -188,20 +152,20 @@ def _drag_plot(path: Path, trims) -> None:
     fig, (ax, ax_err) = plt.subplots(2, 1, figsize=(7.5, 7.0), sharex=True,
                                      gridspec_kw={"height_ratios": [3, 1.3]})
     ref = trims[0][1]
-    speeds = np.linspace(30, 80, 200)
+    speeds = np.linspace(*speed_range, 200)
     for n, colour in ((1.0, "C0"), (1 / math.cos(math.radians(30)), "C1"),
                       (1 / math.cos(math.radians(45)), "C2"), (2.0, "C3")):
-        ax.plot(speeds, drag(speeds, np.full_like(speeds, n), _local(ref)), color=colour, lw=1.2,
+        ax.plot(speeds, drag(speeds, np.full_like(speeds, n), _local(ref, base)), color=colour, lw=1.2,
                 label=f"(66), n = {n:.3f}")
     for (v, g, b), r in trims:
         marker = "o" if b == 0 and g == 0 else ("s" if b == 0 else "^")
         ax.plot(r.speed_mps, r.drag_n, marker, color="k", mfc="none", ms=6)
-        ax_err.plot(r.speed_mps, 100 * (r.drag_n / _drag66(r) - 1), marker, color="k", mfc="none", ms=6)
+        ax_err.plot(r.speed_mps, 100 * (r.drag_n / _drag66(r, base) - 1), marker, color="k", mfc="none", ms=6)
     ax.plot([], [], "o", color="k", mfc="none", label="JSBSim trim, level")
     ax.plot([], [], "s", color="k", mfc="none", label="JSBSim trim, climb/descent +-5 deg")
     ax.plot([], [], "^", color="k", mfc="none", label="JSBSim trim, turn 30-60 deg bank")
     ax.set_ylabel("drag D [N]")
-    ax.set_title("uav20: trimmed drag against (66) at 80 m (rho = %.4f kg/m$^3$)" % ref.rho_kgm3)
+    ax.set_title("%s: trimmed drag against (66) at %g m (rho = %.4f kg/m$^3$)" % (name, ref.altitude_m, ref.rho_kgm3))
     ax.grid(True, alpha=0.3)
     ax.legend(fontsize=8, loc="upper left")
     ax_err.axhline(0, color="0.5", lw=0.8)
@@ -214,39 +178,66 @@ def _drag_plot(path: Path, trims) -> None:
     plt.close(fig)
 
 
-def write_report(out_dir: Path) -> Path:
-    out_dir.mkdir(parents=True, exist_ok=True)
-    rows, tot = mass_buildup()
-    trims = [((v, g, b), trim_condition(v, gamma_deg=g, bank_deg=b)) for v, g, b in ENVELOPE]
-    _drag_plot(out_dir / "airframe_drag.png", trims)
-    v_min, v_max = _speed_limit(30.0, 10.0), _speed_limit(80.0, 100.0)
-    modes = {v: dynamic_modes(v) for v in (40.0, 55.0, 70.0)}
-    # n/alpha = qbar S C_L_alpha / W, for the control anticipation parameter omega_sp^2/(n/alpha)
-    n_alpha = {v: 0.5 * trims[0][1].rho_kgm3 * v**2 * WING_AREA * CL_ALPHA / trims[0][1].weight_n
-               for v in modes}
-    airframe = Airframe()
-    airframe.trim(55.0)
-    inertia = airframe.inertia_kgm2()
-    sm = (X_NEUTRAL_POINT - tot["x_cg_m"]) / CHORD
+def report_names(name: str) -> tuple[str, str]:
+    """(markdown, figure) file names of an airframe's sheet: uav20 keeps the historic names."""
+    stem = "airframe" if name == "uav20" else f"airframe_{name}"
+    return f"{stem}.md", f"{stem}_drag.png"
 
-    md = ["# uav20 airframe data sheet", "",
-          "Generated by `python -m uavform.reporting.airframe_sheet` from `aircraft/uav20/` (JSBSim "
-          "1.3.3). Every coefficient's origin is commented in `aircraft/uav20/uav20.xml`.", "",
+
+def write_report(out_dir: Path, airframe="uav20") -> Path:
+    """Write the data sheet of ``airframe`` into ``out_dir``; returns the markdown path."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    d = load(airframe)
+    p, v = d.params, d.values
+    name = p.name
+    md_name, png_name = report_names(name)
+    base = constants(d)
+    rows, tot = mass_buildup(airframe)
+    e = p.envelope
+    points = envelope(d)
+    trims = [((sp, g, b), trim_condition(sp, gamma_deg=g, bank_deg=b, altitude_m=e.altitude_m, airframe=airframe))
+             for sp, g, b in points]
+    _drag_plot(out_dir / png_name, trims, base, name, (e.speed_min_mps - 5, e.speed_max_mps + 5))
+    v_min = _speed_limit(e.speed_min_mps - 5, 0.3 * e.speed_min_mps, airframe)
+    v_max = _speed_limit(e.speed_max_mps + 5, 1.4 * e.speed_max_mps, airframe)
+    modes = {sp: dynamic_modes(sp, e.altitude_m, airframe) for sp in e.design_speeds_mps}
+    # n/alpha = qbar S C_L_alpha / W, for the control anticipation parameter omega_sp^2/(n/alpha)
+    n_alpha = {sp: 0.5 * trims[0][1].rho_kgm3 * sp**2 * v["S"] * v["CL_alpha"] / trims[0][1].weight_n
+               for sp in modes}
+    model = Airframe(airframe=airframe)
+    model.trim(e.reference_speed_mps, altitude_m=e.altitude_m)
+    inertia = model.inertia_kgm2()
+    a, s_, mo = p.aerodynamics, p.surfaces, p.motor
+    ht, vt, fu = p.geometry.horizontal_tail, p.geometry.vertical_tail, p.geometry.fuselage
+    lo, hi = a.linear_alpha_deg
+    cl_max = max(c for _, c in a.stall_lift)
+    wing_loading = v["mass"] * p.planet.g_mps2 / v["S"]
+    md = [f"# {name} airframe data sheet", "",
+          f"Generated by `python -m uavform.reporting.airframe_sheet --airframe {name}` from "
+          f"`aircraft/{name}/airframe.yaml` (geometry, mass build-up) and JSBSim 1.3.3 (everything "
+          f"flown). Every coefficient's origin is commented in `aircraft/{name}/{name}.xml`, which "
+          f"`uavform airframe build {name}` generates from the same file.", "",
+          _wrap_description(p.description), "",
           "## Geometry", "",
           _md_table(["item", "value"], [
-              ["wing area S", f"{WING_AREA} m²"], ["span b / chord c", f"{SPAN} m / {CHORD:.4f} m"],
-              ["aspect ratio", f"{SPAN**2 / WING_AREA:.2f} (Oswald e = 1/(π AR k) = "
-                               f"{1 / (math.pi * SPAN**2 / WING_AREA * 0.1):.2f} for k = 0.1)"],
-              ["horizontal tail", "0.326 m², AR 4, V_H = 0.50 (0.49 about the CG), arm 1.172 m"],
-              ["vertical tail", "0.137 m², AR 1.5, V_V = 0.050 (0.049 about the CG), arm 1.172 m"],
-              ["fuselage", f"{FUSELAGE_LENGTH} m × {2 * FUSELAGE_RADIUS} m"],
-              ["neutral point / CG", f"x = {X_NEUTRAL_POINT} m / {tot['x_cg_m']:.4f} m "
-                                     f"(static margin {100 * sm:.1f} % MAC)"],
+              ["wing area S", f"{v['S']:g} m²"], ["span b / chord c", f"{v['b']:g} m / {v['c']:.4f} m"],
+              ["aspect ratio", f"{v['AR']:.2f} (Oswald e = 1/(π AR k) = {v['e_oswald']:.2f} for k = {a.k:g})"],
+              ["wing loading W/S", f"{wing_loading:.1f} N/m² ({v['mass'] / v['S']:.2f} kg/m²)"],
+              ["horizontal tail", f"{v['S_h']:.3f} m², AR {ht.aspect_ratio:g}, V_H = {ht.volume:.2f} "
+                                  f"({v['V_H_cg']:.2f} about the CG), arm {v['l_t']:.3f} m"],
+              ["vertical tail", f"{v['S_v']:.3f} m², AR {vt.aspect_ratio:g}, V_V = {vt.volume:.3f} "
+                                f"({v['V_V_cg']:.3f} about the CG), arm {v['l_v']:.3f} m"],
+              ["fuselage", f"{fu.length_m:g} m × {fu.diameter_m:g} m"],
+              ["neutral point / CG", f"x = {v['x_np']:.4f} m / {tot['x_cg_m']:.4f} m "
+                                     f"(static margin {100 * v['static_margin']:.1f} % MAC)"],
               ["aero reference, thrust line", "at the CG height (no thrust pitching moment); "
                                               "thrust along body x"],
-              ["surfaces", "elevator ±25°, ailerons ±20°, rudder ±25°; servos τ = 0.05 s, 450 °/s"],
-              ["motor", "125 N × throttle, spool lag τ = 0.3 s, idle floor 0"],
-              ["planet", "non-rotating sphere, g = 9.81 m/s² at 80 m (paper's assumptions)"],
+              ["surfaces", f"elevator ±{s_.elevator.max_deg:g}°, ailerons ±{s_.aileron.max_deg:g}°, "
+                           f"rudder ±{s_.rudder.max_deg:g}°; servos τ = {s_.servo.tau_s:g} s, "
+                           f"{s_.servo.rate_dps:g} °/s"],
+              ["motor", f"{mo.thrust_max_n:g} N × throttle, spool lag τ = {mo.spool_tau_s:g} s, idle floor 0"],
+              ["planet", f"non-rotating sphere, g = {p.planet.g_mps2:g} m/s² at {p.planet.g_altitude_m:g} m "
+                         "(paper's assumptions)"],
           ]), "",
           "## Mass properties (build-up about the CG, body axes)", "",
           _md_table(["component", "m [kg]", "x [m]", "z [m]", "Ixx", "Iyy", "Izz", "Ixz"],
@@ -257,59 +248,71 @@ def write_report(out_dir: Path) -> Path:
                        ["JSBSim reads", "", "", "", f"{inertia['ixx']:.3f}", f"{inertia['iyy']:.3f}",
                         f"{inertia['izz']:.3f}", f"{inertia['ixz']:.3f}"]]), "",
           "Inertias in kg m². Components are point masses plus their own inertia (wing and "
-          "tails as thin plates, fuselage as a solid cylinder, the rest as boxes).", "",
+          "tails as thin plates, fuselage as a solid cylinder, the rest as boxes)"
+          + ("." if p.mass.ixx_factor == 1.0 else
+             f"; Ixx is {p.mass.ixx_factor:g} × the build-up's (`mass.ixx_factor`)."), "",
           "## Aerodynamics", "",
-          "Drag is one function of the total lift coefficient, C_D = 0.02 + 0.1 C_L² (the "
-          "paper's C_D0 and k_d k_n²), with C_L including the elevator, pitch-rate and α̇ "
+          f"Drag is one function of the total lift coefficient, C_D = {a.cd0:g} + {a.k:g} C_L² (the "
+          "point-mass model's C_D0 and k_d k_n²), with C_L including the elevator, pitch-rate and α̇ "
           "terms, so the trimmed drag is (66) with n = L/(m g) exactly; the only other drag "
-          "is a post-stall increment that is zero inside −11° … 12°. C_L = 0.10 + 4.189 α "
-          "(rad) to 12°, C_Lmax = 1.05 at 14°; trim searches α in [−13°, 14°].", "",
-          f"Trimmable level speeds at 80 m: {v_min:.1f} m/s (stall) to {v_max:.1f} m/s (125 N).", "",
-          "## Trim across the envelope (80 m, JSBSim trim) and the inverse map", "",
+          f"is a post-stall increment that is zero inside {lo:g}° … {hi:g}°. C_L = {a.cl0:g} + "
+          f"{v['CL_alpha']:.3f} α (rad) over that range, C_Lmax = {cl_max:g}; trim searches α in "
+          f"[{a.alpha_limits_deg[0]:g}°, {a.alpha_limits_deg[1]:g}°].", "",
+          f"Trimmable level speeds at {e.altitude_m:g} m: {v_min:.1f} m/s (stall) to {v_max:.1f} m/s "
+          f"({mo.thrust_max_n:g} N).", "",
+          f"## Trim across the envelope ({e.altitude_m:g} m, JSBSim trim) and the inverse map", "",
           "n = L/W is JSBSim's aerodynamic load factor (the n of (66)); the map is fed the "
           "steady-state acceleration (zero, or the centripetal χ̇ × V of the trimmed turn) "
-          "with the paper's constants in the local air (ρ, g from JSBSim). Its n is the "
+          "with this airframe's constants in the local air (ρ, g from JSBSim). Its n is the "
           "whole normal force (L + T sin α)/W and its T the thrust along the velocity.", "",
           _md_table(["V", "γ", "φ", "α", "θ", "β", "δe", "δa", "δr", "thr", "T [N]", "D [N]",
                      "D/D66−1", "L/W", "n map", "φ map", "T map"],
-                    [[f"{v:g}", f"{g:g}", f"{b:g}", fixed(r.alpha_deg, 2), fixed(r.theta_deg, 2),
+                    [[f"{sp:g}", f"{g:g}", f"{b:g}", fixed(r.alpha_deg, 2), fixed(r.theta_deg, 2),
                       fixed(r.beta_deg, 3), fixed(r.elevator_deg, 2), fixed(r.aileron_deg, 2),
                       fixed(r.rudder_deg, 2), f"{r.throttle:.3f}", f"{r.thrust_n:.2f}", f"{r.drag_n:.2f}",
-                      f"{r.drag_n / _drag66(r) - 1:.1e}", f"{r.load_factor:.4f}",
+                      f"{r.drag_n / _drag66(r, base) - 1:.1e}", f"{r.load_factor:.4f}",
                       f"{cmd.n_g[0]:.4f}", fixed(math.degrees(cmd.phi_rad[0]), 2), f"{cmd.thrust_n[0]:.2f}"]
-                     for (v, g, b), r in trims for cmd in [map_prediction(r)]]), "",
+                     for (sp, g, b), r in trims for cmd in [map_prediction(r, base)]]), "",
           "Angles in degrees. Largest differences over this table: "
-          + _largest_differences(trims) + ".", "",
-          "![trimmed drag against (66)](airframe_drag.png)", "",
-          "## Dynamic modes (JSBSim FGLinearization about level trim at 80 m)", "",
+          + _largest_differences(trims, base) + ".", "",
+          f"![trimmed drag against (66)]({png_name})", "",
+          f"## Dynamic modes (JSBSim FGLinearization about level trim at {e.altitude_m:g} m)", "",
           _md_table(["mode", "V [m/s]", "ω_n [rad/s]", "ζ", "τ [s]", "eigenvalue"],
-                    [[m.name, f"{v:g}", _f(m.frequency_rps), _f(m.damping), _f(m.time_constant_s),
+                    [[m.name, f"{sp:g}", _f(m.frequency_rps), _f(m.damping), _f(m.time_constant_s),
                       f"{m.eigenvalue.real:.3f}{m.eigenvalue.imag:+.3f}j"]
-                     for v, ms in modes.items() for m in ms]), "",
+                     for sp, ms in modes.items() for m in ms]), "",
           "τ is −1/λ for a real root (negative would mean an unstable root's time to double).", "",
           _mil_spec_text(modes, n_alpha), ""]
-    path = out_dir / "airframe.md"
+    path = out_dir / md_name
     path.write_text("\n".join(md))
     return path
+
+
+def _wrap_description(text: str) -> str:
+    return " ".join(text.split())
 
 
 def _f(x: float) -> str:
     return "–" if math.isnan(x) else f"{x:.3f}"
 
 
-def _largest_differences(trims) -> str:
+def _largest_differences(trims, base: AirframeConstants) -> str:
     dphi = dn = dn_corr = dt = ddrag = 0.0
     for _, r in trims:
-        cmd = map_prediction(r)
+        cmd = map_prediction(r, base)
         normal_share = r.load_factor + r.thrust_n * math.sin(math.radians(r.alpha_deg)) / r.weight_n
         dphi = max(dphi, abs(math.degrees(cmd.phi_rad[0]) - r.phi_deg))
         dn = max(dn, abs(cmd.n_g[0] / r.load_factor - 1))
         dt = max(dt, abs(cmd.thrust_n[0] / r.thrust_n - 1))
-        ddrag = max(ddrag, abs(r.drag_n / _drag66(r) - 1))
+        ddrag = max(ddrag, abs(r.drag_n / _drag66(r, base) - 1))
         dn_corr = max(dn_corr, abs(cmd.n_g[0] / normal_share - 1))
     return (f"|φ_map − φ| = {dphi:.4f}°, |n_map/(L/W) − 1| = {100 * dn:.2f} % (the thrust share "
             f"T sin α/W; against (L + T sin α)/W: {100 * dn_corr:.3f} %), |T_map/T − 1| = "
             f"{100 * dt:.2f} %, |D/D66 − 1| = {100 * ddrag:.4f} %")
+
+
+def _met(ok: bool) -> str:
+    return "met" if ok else "**not met**"
 
 
 def _mil_spec_text(modes, n_alpha) -> str:
@@ -319,26 +322,30 @@ def _mil_spec_text(modes, n_alpha) -> str:
     ph = [m for ms in modes.values() for m in ms if m.name == "phugoid"]
     roll = [m for ms in modes.values() for m in ms if m.name == "roll"]
     spiral = [m for ms in modes.values() for m in ms if m.name == "spiral"]
+    sp_ok = all(0.35 <= m.damping <= 1.30 for m in sp)
+    spiral_stable = all(m.time_constant_s > 0 for m in spiral)
+    spiral_ok = all(m.time_constant_s > 0 or -m.time_constant_s >= 12.0 for m in spiral)
+    cat_b = all(m.damping >= 0.08 and m.damping * m.frequency_rps >= 0.15 for m in dr)
+    cat_a = all(m.damping >= 0.19 for m in dr)
     return "\n".join([
         "### Against MIL-F-8785C, Level 1, Class I (formation flight is Category A)", "",
         f"- Short period: ζ = {min(m.damping for m in sp):.2f}–{max(m.damping for m in sp):.2f} "
-        "(Level 1: 0.35–1.30) — met. ω_n grows with speed; the control anticipation parameter "
-        "ω²/(n/α) is " f"{min(cap):.1f}–{max(cap):.1f}" " 1/(s² g/rad) against the Level 1 upper bound 3.6: the short period is "
-        "faster than the piloted-aircraft band. Both CAP terms are large for a small airframe: "
-        "c·SM·W/Iyy (the static margin) and the pitch damping Z_α·M_q; the band was set "
-        "for a pilot's perception and does not carry over to an autopilot, for which a fast, "
-        "well-damped short period is what an inner g-loop wants.",
-        f"- Phugoid: ζ = {min(m.damping for m in ph):.2f}–{max(m.damping for m in ph):.2f} (≥ 0.04) — met.",
+        f"(Level 1: 0.35–1.30) — {_met(sp_ok)}. The control anticipation parameter "
+        f"ω²/(n/α) is {min(cap):.1f}–{max(cap):.1f} 1/(s² g/rad) against the Level 1 upper bound 3.6"
+        + (": the short period is faster than the piloted-aircraft band, a band set for a pilot's "
+           "perception that does not carry over to an autopilot, for which a fast, well-damped "
+           "short period is what an inner g-loop wants." if max(cap) > 3.6 else "."),
+        f"- Phugoid: ζ = {min(m.damping for m in ph):.2f}–{max(m.damping for m in ph):.2f} (≥ 0.04) — "
+        f"{_met(all(m.damping >= 0.04 for m in ph))}.",
         f"- Roll: τ_R = {min(m.time_constant_s for m in roll):.3f}–{max(m.time_constant_s for m in roll):.3f} s "
-        "(≤ 1.0 s) — met; very fast because of the small Ixx, so the 0.05 s aileron servo "
-        "dominates the roll response.",
-        f"- Spiral: stable, τ = {min(m.time_constant_s for m in spiral):.0f}–"
-        f"{max(m.time_constant_s for m in spiral):.0f} s (Level 1 allows a divergence doubling in ≥ 12 s) — met.",
+        f"(≤ 1.0 s) — {_met(all(0 < m.time_constant_s <= 1.0 for m in roll))}.",
+        f"- Spiral: {'stable' if spiral_stable else 'divergent'}, τ = "
+        f"{min(m.time_constant_s for m in spiral):.0f}–{max(m.time_constant_s for m in spiral):.0f} s "
+        f"(Level 1 allows a divergence doubling in ≥ 12 s) — {_met(spiral_ok)}.",
         f"- Dutch roll: ζ = {min(m.damping for m in dr):.3f}–{max(m.damping for m in dr):.3f}, "
         f"ω_n = {min(m.frequency_rps for m in dr):.1f}–{max(m.frequency_rps for m in dr):.1f} rad/s. "
-        "Category B (ζ ≥ 0.08, ζω ≥ 0.15) is met; Category A asks ζ ≥ 0.19, which the bare "
-        "airframe misses slightly (fin sized by V_V = 0.05, Cn_r = −0.104). The rudder "
-        "coordination loop is expected to add the yaw damping, as on most small UAVs.",
+        f"Category B (ζ ≥ 0.08, ζω ≥ 0.15): {_met(cat_b)}; Category A (ζ ≥ 0.19): {_met(cat_a)}"
+        + ("" if cat_a else "; the rudder coordination loop adds the yaw damping, as on most small UAVs") + ".",
     ])
 
 
@@ -348,8 +355,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", type=Path,
                         default=repo_reports if repo_reports.is_dir() else Path("reports"),
                         help="output folder (default: the repository's reports/)")
+    parser.add_argument("--airframe", default="uav20", help="airframe name or folder (default uav20)")
     args = parser.parse_args(argv)
-    print(write_report(args.out))
+    print(write_report(args.out, args.airframe))
     return 0
 
 

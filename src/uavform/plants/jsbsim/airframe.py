@@ -1,4 +1,4 @@
-"""The JSBSim 6-DOF airframe (``aircraft/uav20``): loading, initial conditions, trim, stepping
+"""A JSBSim 6-DOF airframe (``aircraft/<name>``, default ``uav20``): loading, initial conditions, trim, stepping
 and an SI state readout. This module is the one boundary where JSBSim's English units are
 converted (with the constants of :mod:`uavform.plants.jsbsim.units`); everything it returns is SI, angles
 in degrees where the field name says ``_deg``, radians otherwise.
@@ -24,7 +24,7 @@ from uavform.plants.jsbsim.units import FT_TO_M, LBF_TO_N, M_TO_FT, SLUG_TO_KG, 
 os.environ.setdefault("JSBSIM_DEBUG", "0")
 import jsbsim  # noqa: E402
 
-AIRCRAFT = "uav20"
+AIRCRAFT = "uav20"   # the default airframe, the paper's constants
 TRIM_FULL = 1   # straight flight: longitudinal + lateral (phi, aileron, rudder, beta)
 TRIM_TURN = 5   # steady turn at ic/phi-deg (climbing turn with ic/gamma-deg)
 # What JSBSim's "<axis> doesn't appear to be trimmable" means for this airframe.
@@ -43,6 +43,22 @@ def aircraft_root() -> Path:
     if (package / "aircraft" / AIRCRAFT).is_dir():
         return package
     return package.parents[1]
+
+
+def airframe_folder(airframe: str | os.PathLike = AIRCRAFT) -> Path:
+    """The folder of an airframe: a name of the shipped ones (``uav20``) or a folder path
+    (anything with a path separator, or an existing folder) holding ``<folder name>.xml``."""
+    text = os.fspath(airframe)
+    path = Path(text)
+    if os.sep in text or "/" in text or path.is_dir():
+        return path
+    return aircraft_root() / "aircraft" / text
+
+
+def shipped_airframes() -> list[str]:
+    """Names of the airframes in the repository's ``aircraft/`` folder."""
+    root = aircraft_root() / "aircraft"
+    return sorted(d.name for d in root.iterdir() if (d / f"{d.name}.xml").is_file())
 
 
 class _CapturingLogger(jsbsim.FGLogger):
@@ -143,24 +159,35 @@ class TrimResult:
 
 
 class Airframe:
-    """One JSBSim uav20 instance (a fresh ``FGFDMExec``; JSBSim cannot reload a model).
+    """One JSBSim airframe instance (a fresh ``FGFDMExec``; JSBSim cannot reload a model).
 
     ``dt`` is latched by the FCS filters at load time, so it is fixed per instance.
     """
 
-    def __init__(self, dt: float = 1.0 / 120.0, aircraft_dir: str | os.PathLike | None = None):
+    def __init__(self, dt: float = 1.0 / 120.0, aircraft_dir: str | os.PathLike | None = None,
+                 airframe: str | os.PathLike = AIRCRAFT):
+        """``airframe``: a shipped name or a folder (see :func:`airframe_folder`);
+        ``aircraft_dir``: instead, a root folder holding ``aircraft/<airframe>/``."""
         self.dt = float(dt)
         self._log = _logger()
         self._log.take()
-        root = Path(aircraft_dir) if aircraft_dir is not None else aircraft_root()
-        model_file = root / "aircraft" / AIRCRAFT / f"{AIRCRAFT}.xml"
+        if aircraft_dir is not None:
+            folder = Path(aircraft_dir) / "aircraft" / os.fspath(airframe)
+        else:
+            folder = airframe_folder(airframe)
+        self.folder = folder
+        self.name = folder.name
+        model_file = folder / f"{folder.name}.xml"
+        root = folder.parent.parent if aircraft_dir is None else Path(aircraft_dir)
         try:
             self.fdm = jsbsim.FGFDMExec(str(root))
         except OSError as exc:  # JSBSim refuses a root folder that does not exist
             raise AircraftLoadError(f"cannot load {model_file}: {exc}") from exc
         self.fdm.set_dt(self.dt)
         try:
-            loaded = self.fdm.load_model(AIRCRAFT)
+            # an absolute aircraft path: the folder need not sit in an aircraft/ tree
+            self.fdm.set_aircraft_path(str(folder.parent.absolute()))
+            loaded = self.fdm.load_model(folder.name)
         except jsbsim.BaseError as exc:
             raise AircraftLoadError(f"cannot load {model_file}: {exc} {self._log.take()}") from exc
         if not loaded:
@@ -333,7 +360,8 @@ class Airframe:
 
 def trim_condition(speed_mps: float, gamma_deg: float = 0.0, bank_deg: float = 0.0,
                    altitude_m: float = 80.0, chi_deg: float = 0.0, dt: float = 1.0 / 120.0,
-                   aircraft_dir: str | os.PathLike | None = None) -> TrimResult:
+                   aircraft_dir: str | os.PathLike | None = None,
+                   airframe: str | os.PathLike = AIRCRAFT) -> TrimResult:
     """Trim a fresh airframe at one steady state (see :meth:`Airframe.trim`)."""
-    return Airframe(dt=dt, aircraft_dir=aircraft_dir).trim(speed_mps, gamma_deg, bank_deg,
-                                                           altitude_m, chi_deg)
+    return Airframe(dt=dt, aircraft_dir=aircraft_dir, airframe=airframe).trim(
+        speed_mps, gamma_deg, bank_deg, altitude_m, chi_deg)

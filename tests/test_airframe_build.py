@@ -1,0 +1,118 @@
+"""Airframes generated from their parameter files: no drift between a committed XML and what
+its file generates, the uav20 regenerated equal to the hand-written model it replaced
+(tests/data/uav20_baseline.json, written by tests/airframe_baseline.py before the change),
+and bad parameter files refused with one line naming the field."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import shutil
+from pathlib import Path
+
+import pytest
+
+from uavform.cli import main
+from uavform.errors import InputError
+from uavform.plants.jsbsim.airframe import Airframe, aircraft_root, shipped_airframes, trim_condition
+from uavform.plants.jsbsim.build import build, generate, stale_files
+from uavform.plants.jsbsim.params import PARAMETER_FILE, derive, helmbold, load_params
+from uavform.plants.jsbsim.step_response import Case, fly, step_metrics
+from uavform.reporting.airframe_sheet import dynamic_modes
+
+AIRCRAFT = aircraft_root() / "aircraft"
+BASELINE = json.loads((Path(__file__).parent / "data" / "uav20_baseline.json").read_text())
+
+
+@pytest.mark.parametrize("name", shipped_airframes())
+def test_committed_xml_is_what_the_parameter_file_generates(name):
+    assert (AIRCRAFT / name / PARAMETER_FILE).is_file()
+    assert stale_files(AIRCRAFT / name) == []
+
+
+def test_generation_is_deterministic_and_loads_in_stock_jsbsim(tmp_path):
+    params = load_params(AIRCRAFT / "uav20" / PARAMETER_FILE)
+    assert generate(params) == generate(params)
+    build(AIRCRAFT / "uav20", out=tmp_path / "copy" / "uav20")
+    assert Airframe(airframe=tmp_path / "copy" / "uav20").trim(55.0).speed_mps == pytest.approx(55.0)
+
+
+def test_an_edited_xml_is_detected(tmp_path, capsys):
+    folder = tmp_path / "uav20"
+    shutil.copytree(AIRCRAFT / "uav20", folder)
+    xml = folder / "uav20.xml"
+    xml.write_text(xml.read_text().replace("<emptywt unit=\"KG\"> 20 </emptywt>", "<emptywt unit=\"KG\"> 21 </emptywt>"))
+    assert stale_files(folder) == ["uav20.xml"]
+    assert main(["airframe", "build", str(folder), "--check"]) == 1
+    assert "uav20.xml: differs" in capsys.readouterr().out
+    assert main(["airframe", "build", str(folder)]) == 0
+    assert stale_files(folder) == []
+
+
+# Today's hand-written coefficients carried 3-4 significant digits; the generated ones are the
+# formulas' values to 5. The differences below are that rounding. The one exception: C_l_p,
+# written -0.457 where its quoted parts (-0.428 - 0.023 - 0.004) sum to -0.455; the roll root
+# moves by the same 0.4 %, and the near-neutral spiral root (a small difference of products of
+# lateral derivatives) by up to 1 %.
+TRIM_ANGLE_TOL_DEG = 2e-3
+TRIM_FORCE_REL = 1e-5
+
+
+@pytest.mark.parametrize("point", BASELINE["trims"], ids=lambda t: f"{t['speed_mps']:g}-{t['gamma_deg']:g}-{t['bank_deg']:g}")
+def test_regenerated_uav20_trims_as_the_hand_written_one(point):
+    r = dataclasses.asdict(trim_condition(point["speed_mps"], gamma_deg=point["gamma_deg"], bank_deg=point["bank_deg"]))
+    for key in ("alpha_deg", "theta_deg", "elevator_deg", "aileron_deg", "rudder_deg", "phi_deg"):
+        assert r[key] == pytest.approx(point[key], abs=TRIM_ANGLE_TOL_DEG), key
+    for key in ("thrust_n", "drag_n", "lift_n"):
+        assert r[key] == pytest.approx(point[key], rel=TRIM_FORCE_REL), key
+
+
+MODE_REL = {"short period": 5e-4, "phugoid": 5e-4, "roll": 5e-3, "Dutch roll": 5e-3, "spiral": 1.5e-2}
+
+
+@pytest.mark.parametrize("speed", [40.0, 55.0, 70.0])
+def test_regenerated_uav20_modes_as_the_hand_written_one(speed):
+    for mode in dynamic_modes(speed):
+        old = next(m for m in BASELINE["modes"] if m["speed_mps"] == speed and m["mode"] == mode.name)
+        before = complex(old["real"], old["imag"])
+        assert abs(mode.eigenvalue - before) <= MODE_REL[mode.name] * abs(before), mode.name
+
+
+@pytest.mark.parametrize("row", BASELINE["steps"], ids=lambda s: f"{s['channel']}-{s['speed_mps']:g}")
+def test_regenerated_uav20_steps_as_the_hand_written_one(row):
+    case = Case(**{k: row[k] for k in ("channel", "speed_mps", "start", "end", "duration_s",
+                                        "trim_bank_deg", "turbulence", "sensor_noise", "seed")})
+    m = step_metrics(case, fly(case))
+    assert m["rise_time_s"] == pytest.approx(row["rise_time_s"], abs=1.01 / 120)   # one FDM step
+    assert m["overshoot_pct"] == pytest.approx(row["overshoot_pct"], abs=0.1)
+    assert m["max_abs_beta_deg"] == pytest.approx(row["max_abs_beta_deg"], abs=0.01)
+
+
+def test_derivation_against_hand_formulas():
+    """Physics, not previous output: Helmbold's slope tends to 2 pi eta for a long wing and to
+    pi AR / 2 for a short one; the CG sits at the declared static margin; the mass is the sum."""
+    assert helmbold(1e4, 0.95) == pytest.approx(2 * math.pi * 0.95, rel=1e-3)
+    assert helmbold(1e-3, 0.95) == pytest.approx(math.pi * 1e-3 / 2, rel=1e-3)
+    d = derive(load_params(AIRCRAFT / "uav20" / PARAMETER_FILE))
+    assert (d["x_np"] - d["x_cg"]) / d["c"] == pytest.approx(d.params.aerodynamics.static_margin, abs=1e-12)
+    assert d["mass"] == pytest.approx(sum(c.mass_kg for c in d.params.mass.components))
+    assert d["S_h"] * (d["x_ac_h"] - d["x_ac"]) / (d["S"] * d["c"]) == pytest.approx(0.5)
+    assert d["Cm_alpha"] == pytest.approx(-d["CL_alpha"] * 0.10)
+
+
+def test_ixx_factor_scales_only_roll_inertia():
+    base = derive(load_params(AIRCRAFT / "uav20" / PARAMETER_FILE))
+    heavy = derive(load_params(AIRCRAFT / "uav20" / PARAMETER_FILE, {"mass.ixx_factor": 3.0}))
+    assert heavy["ixx"] == pytest.approx(3 * base["ixx"])
+    assert (heavy["iyy"], heavy["izz"], heavy["ixz"]) == (base["iyy"], base["izz"], base["ixz"])
+
+
+@pytest.mark.parametrize("override, field", [
+    ({"mass.ixx_factor": -1.0}, "mass.ixx_factor"),
+    ({"aerodynamics.static_margin": 0.7}, "aerodynamics.static_margin"),
+    ({"mass.no_such_field": 1.0}, "mass.no_such_field"),
+])
+def test_bad_parameter_file_names_the_field(override, field):
+    with pytest.raises(InputError, match=f"field '{field}'"):
+        load_params(AIRCRAFT / "uav20" / PARAMETER_FILE, override)
