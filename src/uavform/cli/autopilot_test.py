@@ -9,8 +9,9 @@ from pathlib import Path
 
 
 def configure_parser(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--airframe", default="uav20", help="airframe name (aircraft/NAME) or folder (default uav20)")
     parser.add_argument("--speed", type=float, action="append", metavar="V",
-                        help="airspeed of the cases, m/s (repeatable; default 40, 55, 70)")
+                        help="airspeed of the cases, m/s (repeatable; default the airframe's design speeds)")
     parser.add_argument("--out", type=Path, default=None,
                         help="output folder: steps.json, manoeuvres.json, report.md, autopilot_*.png")
     parser.add_argument("--report", type=Path, default=None,
@@ -21,21 +22,21 @@ def configure_parser(parser: argparse.ArgumentParser) -> None:
 
 def run_command(args: argparse.Namespace) -> int:
     from uavform.sim import atomic
-    from uavform.plants.jsbsim.step_response import SPEEDS_MPS, figures, fmt, manoeuvre_name, markdown, passes, png, run_all
+    from uavform.plants.jsbsim.step_response import design_speeds, figures, fmt, manoeuvre_name, markdown, passes, png, run_all
 
-    speeds = tuple(args.speed) if args.speed else SPEEDS_MPS
+    speeds = tuple(args.speed) if args.speed else design_speeds(args.airframe)
     if args.out is not None:
         atomic.prepare_output(args.out, args.force)
     if args.report is not None and args.report.exists() and not args.force:
         raise atomic.OutputError(f"{args.report}: report exists (use --force to replace it)")
-    steps, manoeuvres, histories = run_all(speeds)
+    steps, manoeuvres, histories = run_all(speeds, args.airframe)
     pngs = {name: png(fig) for name, fig in figures(histories, speeds).items()} if (
         args.out is not None or args.report is not None) else {}
     if args.out is not None:
         with atomic.staged_folder(args.out, args.force) as folder:
             atomic.write_json(folder / "steps.json", steps)
             atomic.write_json(folder / "manoeuvres.json", manoeuvres)
-            atomic.write_text(folder / "report.md", markdown(steps, manoeuvres, "autopilot_"))
+            atomic.write_text(folder / "report.md", markdown(steps, manoeuvres, "autopilot_", args.airframe))
             for name, data in pngs.items():
                 atomic.write_bytes(folder / f"autopilot_{name}.png", data)
     if args.report is not None:
@@ -43,7 +44,7 @@ def run_command(args: argparse.Namespace) -> int:
         prefix = f"{args.report.stem}_"
         for name, data in pngs.items():
             atomic.write_bytes(args.report.with_name(f"{prefix}{name}.png"), data)
-        atomic.write_text(args.report, markdown(steps, manoeuvres, prefix))
+        atomic.write_text(args.report, markdown(steps, manoeuvres, prefix, args.airframe))
     if args.json:
         print(json.dumps(steps))
         return 0

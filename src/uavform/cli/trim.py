@@ -1,4 +1,4 @@
-"""``uavform trim``: trim the JSBSim airframe at a steady state and set the result beside the
+"""``uavform trim [--airframe NAME]``: trim a JSBSim airframe at a steady state and set the result beside the
 inverse map's (6) prediction for the same state (``uavform.plants.jsbsim.trim.map_prediction``)."""
 
 from __future__ import annotations
@@ -14,6 +14,7 @@ from uavform.reporting.format import number, vector
 
 
 def configure_parser(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--airframe", default="uav20", help="airframe name (aircraft/NAME) or folder (default uav20)")
     parser.add_argument("--speed", type=float, required=True, help="true airspeed, m/s")
     parser.add_argument("--gamma", type=float, default=0.0, help="flight-path angle, deg (+ climb)")
     parser.add_argument("--bank", type=float, default=0.0,
@@ -33,14 +34,23 @@ def _check(args: argparse.Namespace) -> None:
 
 
 def run_command(args: argparse.Namespace) -> int:
-    from uavform.plants.jsbsim.airframe import trim_condition
+    from uavform.plants.jsbsim.airframe import airframe_folder, trim_condition
+    from uavform.plants.jsbsim.polar import fit_polar
     from uavform.plants.jsbsim.trim import map_prediction
+    from uavform.guidance.inverse_map import AirframeConstants
 
     _check(args)
+    folder = airframe_folder(args.airframe)
+    if not (folder / f"{folder.name}.xml").is_file():
+        raise UavformError(f"--airframe: expected a shipped airframe name or a folder with "
+                           f"<name>.xml (got {args.airframe!r}: no {folder / (folder.name + '.xml')})")
     result = trim_condition(args.speed, gamma_deg=args.gamma, bank_deg=args.bank,
-                            altitude_m=args.altitude)
-    cmd = map_prediction(result)
-    record = dataclasses.asdict(result)
+                            altitude_m=args.altitude, airframe=folder)
+    # the map with the airframe's own constants: its mass, area and fitted polar
+    fit = fit_polar(folder)
+    cmd = map_prediction(result, AirframeConstants(mass_kg=fit.mass_kg, wing_area_m2=fit.wing_area_m2,
+                                                   cd0=fit.cd0, k_d=fit.k, k_n=1.0))
+    record = {"airframe": folder.name, **dataclasses.asdict(result)}
     record.update(map_phi_deg=float(np.degrees(cmd.phi_rad[0])),
                   map_load_factor=float(cmd.n_g[0]), map_thrust_n=float(cmd.thrust_n[0]))
     if args.json:

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from typing import Annotated, Literal
+from typing import Annotated, ClassVar, Literal
 
 import numpy as np
 import yaml
@@ -100,16 +100,53 @@ _PAPER_AIRFRAME = AirframeConstants()  # the paper's values, defined once in inv
 
 
 class Airframe(Strict):
-    mass_kg: Positive = _PAPER_AIRFRAME.mass_kg
-    wing_area_m2: Positive = _PAPER_AIRFRAME.wing_area_m2
-    cd0: Positive = _PAPER_AIRFRAME.cd0
-    k_d: Positive = _PAPER_AIRFRAME.k_d
+    """The 6-DOF airframe (``jsbsim``: a shipped name or a folder, with parameter-file
+    overrides ``params`` for studies) and the point-mass constants of the paper's model (4),
+    (66). A constant left unset (``mass_kg``, ``wing_area_m2``, ``cd0``, ``k_d``) follows the
+    chosen airframe: its mass and area as JSBSim reads them and the polar fitted to its trims
+    (``uavform.plants.jsbsim.polar``); a stated one is the scenario's (the paper's scenarios
+    state the paper's values, so they fly exactly those)."""
+
+    jsbsim: Annotated[str, Field(min_length=1)] = "uav20"
+    params: dict[str, bool | int | float | str] = {}
+    mass_kg: Positive | None = None
+    wing_area_m2: Positive | None = None
+    cd0: Positive | None = None
+    k_d: Positive | None = None
     k_n: Positive = _PAPER_AIRFRAME.k_n
     rho_kgm3: Positive = _PAPER_AIRFRAME.rho_kgm3
     g_mps2: Positive = _PAPER_AIRFRAME.g_mps2
 
+    FOLLOWED: ClassVar[tuple[str, ...]] = ("mass_kg", "wing_area_m2", "cd0", "k_d")
+
+    def follows_airframe(self) -> list[str]:
+        """The point-mass constants taken from the 6-DOF airframe (unset in the scenario)."""
+        return [name for name in self.FOLLOWED if getattr(self, name) is None]
+
     def constants(self) -> AirframeConstants:
-        return AirframeConstants(**self.model_dump())
+        """The point-mass constants: the scenario's where stated, else the airframe's."""
+        values = self.model_dump(exclude={"jsbsim", "params"})
+        missing = self.follows_airframe()
+        if missing:
+            fitted = self.airframe_constants()
+            values.update({name: getattr(fitted, name) for name in missing})
+            if "k_d" in missing:   # the airframe's k is k_d k_n^2
+                values["k_d"] = fitted.k_d / self.k_n**2
+        return AirframeConstants(**values)
+
+    def airframe_constants(self) -> AirframeConstants:
+        """The chosen airframe's own mass, wing area and fitted polar (k_n = 1: k_d is its k)."""
+        from uavform.plants.jsbsim.polar import fit_polar, materialize  # noqa: PLC0415 (JSBSim)
+
+        fit = fit_polar(materialize(self.jsbsim, self.params))
+        return AirframeConstants(mass_kg=fit.mass_kg, wing_area_m2=fit.wing_area_m2, cd0=fit.cd0,
+                                 k_d=fit.k, k_n=1.0, rho_kgm3=self.rho_kgm3, g_mps2=self.g_mps2)
+
+    def folder(self):
+        """The folder of the airframe the 6-DOF level loads (generated when ``params`` is set)."""
+        from uavform.plants.jsbsim.polar import materialize  # noqa: PLC0415
+
+        return materialize(self.jsbsim, self.params)
 
 
 class Gust(Strict):
@@ -386,6 +423,7 @@ def _check(sc: Scenario, source) -> None:
                 raise InputError(source, "weights",
                                  f"condition (21) w_v^2 e^2 - 2 w_p w_c e > 0 for every nonzero Laplacian "
                                  f"eigenvalue e (fails at e = {e:.4g}: need w_v^2 > {2 * w.w_p * w.w_c / e:.4g})")
+    _check_airframe(sc, source)
     t = sc.timing
     if t.integration_step_s > 1.0 / t.guidance_rate_hz + 1e-12:
         raise InputError(source, "timing.integration_step_s",
@@ -434,6 +472,24 @@ def _check(sc: Scenario, source) -> None:
             d = float(np.linalg.norm(centers[k] - centers[m]))
             if d <= radii[k] + radii[m]:
                 raise InputError(source, f"obstacles[{m}]", f"an obstacle not overlapping obstacles[{k}] (centres {d:.3g} m apart)")
+
+
+def _check_airframe(sc: Scenario, source) -> None:
+    """The named airframe exists and its parameter overrides are fields of its parameter file."""
+    af = sc.airframe
+    if af.jsbsim == "uav20" and not af.params:
+        return   # the shipped default: nothing to look up (and no JSBSim import)
+    from uavform.plants.jsbsim.airframe import airframe_folder, shipped_airframes  # noqa: PLC0415
+    from uavform.plants.jsbsim.params import PARAMETER_FILE, load_params  # noqa: PLC0415
+
+    folder = airframe_folder(af.jsbsim)
+    if not (folder / f"{folder.name}.xml").is_file():
+        raise InputError(source, "airframe.jsbsim", f"a shipped airframe ({', '.join(shipped_airframes())}) "
+                                                    f"or a folder holding <name>/<name>.xml (got {af.jsbsim!r})")
+    if af.params:
+        if not (folder / PARAMETER_FILE).is_file():
+            raise InputError(source, "airframe.params", f"an airframe with a parameter file ({folder / PARAMETER_FILE})")
+        load_params(folder / PARAMETER_FILE, af.params)
 
 
 def validate_file_model(model, data, source, what: str):

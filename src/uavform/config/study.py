@@ -20,7 +20,8 @@ A sample's offsets depend only on ``samples.seed`` and its index, so sample k st
 at every level, seed and grid point; their sizes go to the table as ``input.*`` columns.
 Each run gets a stable id from its parameters, so a resumed batch finds its finished runs.
 A grid path names a scenario field with dots; ``uavs.speed_mps`` style paths apply to every
-UAV. Every expanded scenario is validated before the batch starts, except dispersed initial
+UAV; ``airframe.params.mass.ixx_factor`` names a field of the 6-DOF airframe's parameter file
+(the run's XML is generated from it, see ``uavform.plants.jsbsim.polar.materialize``). Every expanded scenario is validated before the batch starts, except dispersed initial
 states, which are validated per run: a sample that starts inside a collision region is a
 failed run with its reason, not a broken study.
 """
@@ -105,6 +106,13 @@ class Study:
 
 def _set_path(data: dict, path: str, value, source, field: str) -> None:
     parts = path.split(".")
+    if parts[:2] == ["airframe", "params"] and len(parts) > 2:
+        # a field of the airframe's parameter file: the rest of the path is its key
+        section = data.setdefault("airframe", {})
+        if not isinstance(section, dict):
+            raise InputError(source, field, "a scenario whose 'airframe' is a mapping")
+        section["params"] = {**section.get("params", {}), ".".join(parts[2:]): value}
+        return
     node = data
     for k, part in enumerate(parts[:-1]):
         child = node.get(part) if isinstance(node, dict) else None

@@ -179,10 +179,36 @@ def audit_stats(scenario, hist: dict) -> dict:
                                    for j, i in enumerate(ids)}
     if "alpha" in hist and "thrust_achieved" in hist:
         # the share of the weight carried by thrust tilted off the velocity (zero in the paper's model)
-        weight = scenario.airframe.mass_kg * scenario.airframe.g_mps2
+        constants = scenario.airframe.constants()
+        weight = constants.mass_kg * constants.g_mps2
         share = np.nanmax(np.abs(hist["thrust_achieved"] * np.sin(hist["alpha"])), axis=0) / weight
         out["angles"]["thrust_lift_share_max"] = {i: float(share[j]) for j, i in enumerate(ids)}
     return out
+
+
+def _params_text(af) -> str:
+    return "" if not af.params else " with " + ", ".join(f"{k} = {v}" for k, v in sorted(af.params.items()))
+
+
+def airframe_constants_text(sc) -> str:
+    """Which point-mass constants the guidance's inverse map uses, and how far they are from
+    the 6-DOF airframe's own (its mass and area, its polar fitted to trims over its envelope)."""
+    af = sc.airframe
+    own = af.airframe_constants()
+    used = af.constants()
+    followed = af.follows_airframe()
+    source = ("all four follow the 6-DOF airframe" if len(followed) == 4 else
+              "stated by the scenario" if not followed else
+              f"{', '.join(followed)} follow the 6-DOF airframe, the rest stated by the scenario")
+    diffs = []
+    for name, label in (("mass_kg", "m"), ("wing_area_m2", "S"), ("cd0", "C_D0")):
+        a, b = getattr(used, name), getattr(own, name)
+        diffs.append(f"{label} {100 * (a / b - 1):+.2g} %")
+    k_used, k_own = used.k_d * used.k_n**2, own.k_d
+    diffs.append(f"k {100 * (k_used / k_own - 1):+.2g} %")
+    return (f"Inverse-map constants m, S, C_D0, k_d: {source}; against the airframe's own (m = "
+            f"{own.mass_kg:.4g} kg, S = {own.wing_area_m2:.4g} m², fitted C_D0 = {own.cd0:.5g}, "
+            f"k = {own.k_d:.5g}): " + ", ".join(diffs) + ".")
 
 
 def safety_margins(scenario, metrics: dict, hist: dict) -> dict:
@@ -479,6 +505,7 @@ def _scenario_section(sc) -> str:
     obs_rows = [[str(k + 1), _vec(o.center_m), f"{o.radius_m:g}", f"{radii['collision'][k]:g}",
                  f"{radii['safety'][k]:g}", f"{radii['detection'][k]:g}"] for k, o in enumerate(sc.obstacles)]
     w, r, lim, af, g, tm = sc.weights, sc.radii, sc.limits, sc.airframe, sc.gust, sc.timing
+    pm = af.constants()
     text = [f"## Scenario\n\n{sc.description or sc.name}\n",
             md_table(["UAV", "initial position [m]", "V0 [m/s]", "γ0 [deg]", "χ0 [deg]", "offset σ [m]",
                       "neighbours", "reference access"], uav_rows)]
@@ -494,8 +521,9 @@ known to UAV {", ".join(map(str, sc.reference.access))}.
 - Radii: r = {r.uav_m:g} m, R = {r.detection_m:g} m, r_safe = {r.safe_m:g} m.
 - Limits: {lim.thrust_min_n:g} ≤ T ≤ {lim.thrust_max_n:g} N, {lim.n_g_min:g} ≤ n_g ≤ {lim.n_g_max:g}, \
 |φ| ≤ {lim.bank_max_deg:g} deg.
-- Airframe (point mass): m = {af.mass_kg:g} kg, S = {af.wing_area_m2:g} m², C_D0 = {af.cd0:g}, \
-k_d = {af.k_d:g}, k_n = {af.k_n:g}, ρ = {af.rho_kgm3:g} kg/m³.
+- Airframe (point mass): m = {pm.mass_kg:g} kg, S = {pm.wing_area_m2:g} m², C_D0 = {pm.cd0:g}, \
+k_d = {pm.k_d:g}, k_n = {pm.k_n:g}, ρ = {pm.rho_kgm3:g} kg/m³; 6-DOF airframe `{af.jsbsim}`\
+{_params_text(af)}. {airframe_constants_text(sc)}
 - Gust (67): {"on" if g.enabled else "off"}, V_m = {g.mean_wind_mps:g} m/s, σ = {g.turbulence_sigma_mps:g} m/s \
 redrawn every {g.turbulence_hold_s:g} s, toward {g.direction_deg:g} deg; JSBSim Dryden W20 = \
 {sc.turbulence.w20_kt:g} kt.

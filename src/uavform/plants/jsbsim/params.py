@@ -197,18 +197,23 @@ def load_params(path, overrides: dict | None = None) -> AirframeParams:
 
 
 def apply_overrides(data: dict, overrides: dict, source) -> dict:
-    """A copy of ``data`` with each dotted path in ``overrides`` set (the path must exist)."""
+    """A copy of ``data`` with each dotted path in ``overrides`` set (the path must exist; a
+    number indexes a list: ``mass.components.0.mass_kg``)."""
     data = copy.deepcopy(data)
     for dotted, value in overrides.items():
         node = data
         parts = str(dotted).split(".")
-        for part in parts[:-1]:
-            if not isinstance(node, dict) or not isinstance(node.get(part), dict):
+        for k, part in enumerate(parts):
+            if isinstance(node, list) and part.isdigit() and int(part) < len(node):
+                key = int(part)
+            elif isinstance(node, dict) and part in node:
+                key = part
+            else:
                 raise InputError(source, str(dotted), "a path to a field of the airframe parameter file")
-            node = node[part]
-        if not isinstance(node, dict) or parts[-1] not in node:
-            raise InputError(source, str(dotted), "a path to a field of the airframe parameter file")
-        node[parts[-1]] = value
+            if k == len(parts) - 1:
+                node[key] = value
+            else:
+                node = node[key]
     return data
 
 

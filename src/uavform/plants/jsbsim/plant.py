@@ -1,4 +1,5 @@
-"""The 6-DOF level: one JSBSim uav20 per UAV, flown by its inner-loop autopilots.
+"""The 6-DOF level: one JSBSim airframe per UAV (the scenario's ``airframe.jsbsim``, default the
+uav20), flown by its inner-loop autopilots.
 
 Common frame: every aircraft is placed relative to one origin (lat 0, lon 0) on the
 airframe's planet, a non-rotating sphere (uav20.xml), and its position is mapped back to the
@@ -81,9 +82,10 @@ class JSBSimPlant:
         self.uav_ids = [u.id for u in sc.uavs]
         self.dt = 1.0 / sc.timing.jsbsim_rate_hz
         self.aircraft: list[_Aircraft] = []
+        folder = sc.airframe.folder()
         noise = autopilot_sensor_noise(sc.sensing, sc.n_uav, seed) if sc.sensing.enabled else None
         for i, uav in enumerate(sc.uavs):
-            airframe = Airframe(dt=self.dt)
+            airframe = Airframe(dt=self.dt, airframe=folder)
             self.radius_m = airframe.get("inertial/sea-level-radius_ft") * FT_TO_M
             lat, lon = local_to_geodetic(uav.position_m, self.radius_m)
             airframe.trim(uav.speed_mps, uav.gamma_deg, 0.0, uav.position_m[2], uav.chi_deg, lat, lon)
