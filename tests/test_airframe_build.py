@@ -79,11 +79,33 @@ def test_regenerated_uav20_modes_as_the_hand_written_one(speed):
         assert abs(mode.eigenvalue - before) <= MODE_REL[mode.name] * abs(before), mode.name
 
 
+# The hand-tuned gains of the hand-written autopilot.xml: with them, the generated model must
+# fly the baseline's steps (the shipped uav20 now flies designed gains, tested in test_autopilot).
+HAND_GAINS = {"ng_ff": -0.038, "ng_model_length_m": 9.144, "ng_kp": -0.03, "ng_ki": -0.3,
+              "pitch_damp": 0.03, "bank_kp": 4.0, "roll_rate_max_rps": 2.6, "roll_kp": 0.15,
+              "bank_ki": 1.0, "bank_integ_window_rad": 0.05, "yaw_damp": 0.3, "beta_kp": -1.0,
+              "beta_ki": -4.0}
+
+
+@pytest.fixture(scope="module")
+def hand_tuned_uav20(tmp_path_factory):
+    import yaml
+
+    from uavform.config.scenario import validate_file_model
+    from uavform.plants.jsbsim.params import AirframeParams
+
+    data = yaml.safe_load((AIRCRAFT / "uav20" / PARAMETER_FILE).read_text())
+    params = validate_file_model(AirframeParams, {**data, "autopilot": HAND_GAINS}, "test", "airframe")
+    folder = tmp_path_factory.mktemp("hand") / "uav20"
+    build(AIRCRAFT / "uav20", params, out=folder)
+    return folder
+
+
 @pytest.mark.parametrize("row", BASELINE["steps"], ids=lambda s: f"{s['channel']}-{s['speed_mps']:g}")
-def test_regenerated_uav20_steps_as_the_hand_written_one(row):
+def test_regenerated_uav20_steps_as_the_hand_written_one(row, hand_tuned_uav20):
     case = Case(**{k: row[k] for k in ("channel", "speed_mps", "start", "end", "duration_s",
                                         "trim_bank_deg", "turbulence", "sensor_noise", "seed")})
-    m = step_metrics(case, fly(case))
+    m = step_metrics(case, fly(case, airframe=hand_tuned_uav20))
     assert m["rise_time_s"] == pytest.approx(row["rise_time_s"], abs=1.01 / 120)   # one FDM step
     assert m["overshoot_pct"] == pytest.approx(row["overshoot_pct"], abs=0.1)
     assert m["max_abs_beta_deg"] == pytest.approx(row["max_abs_beta_deg"], abs=0.01)
@@ -153,3 +175,19 @@ def test_parameter_overrides_generate_one_deterministic_folder():
 def test_a_bad_airframe_choice_names_the_field(airframe, field):
     with pytest.raises(InputError, match=f"field '{field}'"):
         _paper_b(**airframe)
+
+
+def test_designed_roll_loop_has_the_damping_it_was_placed_for():
+    """The design's roll-rate gain, put back on JSBSim's own linear roll model with the servo,
+    gives the damping ratio it was placed for (a check of the placement, not of old output)."""
+    import numpy as np
+
+    from uavform.plants.jsbsim.design import ZETA_ROLL, design_point, linearise
+
+    d = derive(load_params(AIRCRAFT / "uav7" / PARAMETER_FILE))
+    lin = linearise(d, 33.0, AIRCRAFT / "uav7")
+    pt = design_point(d, lin)
+    tau = d.params.surfaces.servo.tau_s
+    l_p, l_da = lin.a_lat[1, 1], lin.b_ail[1]
+    roots = np.roots([tau, 1 - l_p * tau, pt.roll_kp_rad * l_da - l_p])
+    assert all(abs(-r.real / abs(r) - ZETA_ROLL) < 1e-9 for r in roots)

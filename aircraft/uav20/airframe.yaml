@@ -108,19 +108,6 @@ notes:
 # Operating envelope the autopilot is designed over and the data sheet trims (80 m).
 envelope: {speed_min_mps: 35.0, speed_max_mps: 75.0, design_speeds_mps: [40.0, 55.0, 70.0], reference_speed_mps: 55.0, altitude_m: 80.0}
 
-# Hand-tuned inner-loop gains (the loops are Systems/autopilot.xml's). Normalised surface
-# commands per unit error at the reference dynamic pressure; scheduled by qbar_ref / qbar.
-autopilot:
-  ng_ff: -0.038
-  ng_model_length_m: 9.144
-  ng_kp: -0.03
-  ng_ki: -0.3
-  pitch_damp: 0.03
-  bank_kp: 4.0
-  roll_rate_max_rps: 2.6
-  roll_kp: 0.15
-  bank_ki: 1.0
-  bank_integ_window_rad: 0.05
-  yaw_damp: 0.3
-  beta_kp: -1.0
-  beta_ki: -4.0
+# No autopilot section: the inner-loop gains are designed from this airframe's own JSBSim
+# linearisation by `uavform airframe build` (src/uavform/plants/jsbsim/design.py,
+# docs/airframes.md). An 'autopilot:' section here would replace them with hand values.

@@ -74,21 +74,21 @@
   <!-- elevator feed-forward, normalised per g at qbar_ref (negative: nose up for more g):
        the elevator change per g of a pull-up, 0.95 deg/g at 55 m/s (trimmed turns need
        1.17 deg/g because of their larger pitch rate; the PI supplies the difference) -->
-  <property value="-0.038">ap/gain/ng-ff</property>
-  <property value="30.0">ap/gain/ng-model-length-ft</property>
-  <property value="-0.03">ap/gain/ng-kp</property>
-  <property value="-0.3">ap/gain/ng-ki</property>
-  <property value="0.03">ap/gain/pitch-damp</property>   <!-- norm per rad/s -->
+  <property value="-0.0363">ap/gain/ng-ff</property>
+  <property value="28.8">ap/gain/ng-model-length-ft</property>
+  <property value="-0.029">ap/gain/ng-kp</property>
+  <property value="-0.159">ap/gain/ng-ki</property>
+  <property value="0.0">ap/gain/pitch-damp</property>   <!-- norm per rad/s -->
   <property value="4">ap/gain/bank-kp</property>        <!-- roll-rate cmd per rad of error, 1/s -->
-  <property value="2.6">ap/gain/roll-rate-max</property>  <!-- rad/s (149 deg/s) -->
+  <property value="2.62">ap/gain/roll-rate-max</property>  <!-- rad/s (150 deg/s) -->
   <property value="26.2">ap/gain/roll-ff-length-ft</property>
-  <property value="0.15">ap/gain/roll-kp</property>       <!-- aileron norm per rad/s -->
-  <property value="1">ap/gain/bank-ki</property>        <!-- aileron norm per rad s -->
+  <property value="0.175">ap/gain/roll-kp</property>       <!-- aileron norm per rad/s -->
+  <property value="0.701">ap/gain/bank-ki</property>        <!-- aileron norm per rad s -->
   <property value="0.05">ap/gain/bank-integ-window</property>  <!-- rad -->
-  <property value="0.3">ap/gain/yaw-damp</property>       <!-- rudder norm per rad/s -->
+  <property value="0.335">ap/gain/yaw-damp</property>       <!-- rudder norm per rad/s -->
   <property value="-18.5">ap/gain/yaw-ff-length-ft</property>
-  <property value="-1">ap/gain/beta-kp</property>       <!-- rudder norm per rad -->
-  <property value="-4">ap/gain/beta-ki</property>       <!-- rudder norm per rad s -->
+  <property value="-1.97">ap/gain/beta-kp</property>       <!-- rudder norm per rad -->
+  <property value="-7.87">ap/gain/beta-ki</property>       <!-- rudder norm per rad s -->
   <property value="-0.93">ap/gain/ari</property>          <!-- rudder per aileron per C_L -->
 
   <channel name="ap-sensors">

@@ -22,7 +22,7 @@ def configure_parser(parser: argparse.ArgumentParser) -> None:
 
 def run_command(args: argparse.Namespace) -> int:
     from uavform.sim import atomic
-    from uavform.plants.jsbsim.step_response import design_speeds, figures, fmt, manoeuvre_name, markdown, passes, png, run_all
+    from uavform.plants.jsbsim.step_response import design_speeds, thrust_max, figures, fmt, manoeuvre_name, markdown, passes, png, run_all
 
     speeds = tuple(args.speed) if args.speed else design_speeds(args.airframe)
     if args.out is not None:
@@ -30,7 +30,7 @@ def run_command(args: argparse.Namespace) -> int:
     if args.report is not None and args.report.exists() and not args.force:
         raise atomic.OutputError(f"{args.report}: report exists (use --force to replace it)")
     steps, manoeuvres, histories = run_all(speeds, args.airframe)
-    pngs = {name: png(fig) for name, fig in figures(histories, speeds).items()} if (
+    pngs = {name: png(fig) for name, fig in figures(histories, speeds, thrust_max(args.airframe)).items()} if (
         args.out is not None or args.report is not None) else {}
     if args.out is not None:
         with atomic.staged_folder(args.out, args.force) as folder:

@@ -90,12 +90,18 @@ class History:
     log: dict[str, np.ndarray] = field(default_factory=dict)
 
 
-def standard_cases(speeds=SPEEDS_MPS) -> list[Case]:
+def thrust_step(thrust_max_n: float = 125.0) -> tuple[float, float]:
+    """The thrust step: 32 % -> 80 % of the motor's maximum (40 -> 100 N on the uav20)."""
+    return 0.32 * thrust_max_n, 0.8 * thrust_max_n
+
+
+def standard_cases(speeds=SPEEDS_MPS, thrust_max_n: float = 125.0) -> list[Case]:
+    t0, t1 = thrust_step(thrust_max_n)
     cases = []
     for v in speeds:
         cases += [Case("ng", v, 1.0, 1.5), Case("ng", v, 1.0, 0.5),
                   Case("bank", v, 0.0, 60.0, 3.0), Case("bank", v, 60.0, -60.0, 3.0, trim_bank_deg=60.0),
-                  Case("thrust", v, 40.0, 100.0, 3.0)]
+                  Case("thrust", v, t0, t1, 3.0)]
     return cases
 
 
@@ -231,10 +237,19 @@ def design_speeds(airframe="uav20") -> tuple[float, ...]:
     return tuple(load_params(path).envelope.design_speeds_mps) if path.is_file() else SPEEDS_MPS
 
 
+def thrust_max(airframe="uav20") -> float:
+    """The airframe's maximum thrust (its parameter file), else the uav20's 125 N."""
+    from uavform.plants.jsbsim.airframe import airframe_folder
+    from uavform.plants.jsbsim.params import PARAMETER_FILE, load_params
+
+    path = airframe_folder(airframe) / PARAMETER_FILE
+    return load_params(path).motor.thrust_max_n if path.is_file() else 125.0
+
+
 def run_all(speeds=SPEEDS_MPS, airframe="uav20") -> tuple[list[dict], list[dict], dict]:
     """All step and manoeuvre cases: (step rows, manoeuvre rows, histories by case label)."""
     steps, manoeuvres, histories = [], [], {}
-    for case in standard_cases(speeds):
+    for case in standard_cases(speeds, thrust_max(airframe)):
         h = histories[case.label] = fly(case, airframe=airframe)
         steps.append(step_metrics(case, h))
     for case in manoeuvre_cases(speeds):
@@ -329,8 +344,9 @@ def _combined_figure(histories, speeds):
     return fig
 
 
-def figures(histories, speeds) -> dict:
+def figures(histories, speeds, thrust_max_n: float = 125.0) -> dict:
     """name -> Figure."""
+    t0, t1 = thrust_step(thrust_max_n)
     return {
         "ng": _step_figure("Load-factor steps (bank 0, trimmed thrust)", "ng", "load factor [g]",
                            [("n 1 -> 1.5 g", lambda v: Case("ng", v, 1.0, 1.5)),
@@ -340,9 +356,9 @@ def figures(histories, speeds) -> dict:
                               ("bank 60 -> -60 deg", lambda v: Case("bank", v, 60.0, -60.0, 3.0,
                                                                     trim_bank_deg=60.0))],
                              histories, speeds),
-        "thrust": _step_figure("Thrust step (n 1 g, bank 0; motor lag tau = 0.3 s)", "thrust_n",
-                               "thrust [N]", [("thrust 40 -> 100 N",
-                                               lambda v: Case("thrust", v, 40.0, 100.0, 3.0))],
+        "thrust": _step_figure("Thrust step (n 1 g, bank 0; through the motor lag)", "thrust_n",
+                               "thrust [N]", [(f"thrust {t0:g} -> {t1:g} N",
+                                               lambda v: Case("thrust", v, t0, t1, 3.0))],
                                histories, speeds),
         "combined": _combined_figure(histories, speeds),
     }

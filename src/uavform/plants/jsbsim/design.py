@@ -1,0 +1,209 @@
+"""Inner-loop gains designed from the airframe's own JSBSim linearisation (docs/airframes.md).
+
+At the reference speed of the airframe's envelope the bare airframe (autopilot disengaged)
+is trimmed level and linearised with ``jsbsim.FGLinearization``; reduced models are taken
+from the system matrix and each loop's gains placed on its model with the servo lag
+(first order, tau_s) appended:
+
+* roll rate: ``p' = L_p p + L_da da``; the aileron loop ``da = K (p_cmd - p)`` through the
+  servo gives ``tau s^2 + (1 - L_p tau) s + (K L_da - L_p) = 0``: K is placed for a damping
+  ratio ``ZETA_ROLL``; the bank loop (roll-rate command per rad of bank error) is a fifth of
+  that closed roll-rate loop's natural frequency (time-scale separation), capped so that a
+  60 deg step is not flown on the rate limit alone.
+* pitch: the short-period model (alpha, q) with the elevator servo; the pitch damper (q to
+  elevator) is the smallest gain that brings the short-period damping to ``ZETA_PITCH``
+  (scanned on the linear model), the elevator feed-forward per g the steady pull-up's
+  elevator change (from the same linear model), the PI a fraction of it with its integral
+  time tied to the closed short period, and the reference model's time constant that
+  period's rise.
+* yaw: the Dutch-roll model (beta, p, r) with the rudder servo; the yaw damper (r to rudder)
+  is the gain bringing the Dutch-roll damping to ``ZETA_DUTCH``; the sideslip PI adds half
+  the weathercock stiffness N_beta through the rudder power N_dr, integrating at 4 /s.
+
+The gains are normalised at the reference dynamic pressure and scheduled in the autopilot
+by ``qbar_ref / qbar`` (surface moments scale with qbar). ``uavform airframe build`` writes
+them into ``Systems/autopilot.xml``; :func:`design_report` gives their per-speed values.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from uavform.plants.jsbsim.params import Derived, Gains
+
+ZETA_ROLL = 0.7       # closed roll-rate loop with the servo
+ZETA_PITCH = 0.75     # short period with the pitch damper
+ZETA_DUTCH = 0.5      # Dutch roll with the yaw damper
+ROLL_SEPARATION = 5.0  # roll-rate loop bandwidth / bank loop bandwidth
+BANK_KP_MAX = 4.0     # 1/s: bank loop bandwidth cap (a 60 deg step then rises in ~0.6 s)
+ROLL_RATE_MAX_RPS = math.radians(150.0)
+NG_PI_FRACTION = 0.8  # PI proportional gain / feed-forward gain
+NG_INTEGRAL_SEPARATION = 3.0  # closed short-period frequency / PI integral corner
+
+
+@dataclass(frozen=True)
+class Linear:
+    """Reduced models at one trim: dimensional derivatives (per rad, rad/s, s)."""
+
+    speed_mps: float
+    qbar_pa: float
+    a_lon: np.ndarray       # (alpha, q)
+    b_lon: np.ndarray       # per rad of elevator
+    a_lat: np.ndarray       # (beta, p, r)
+    b_ail: np.ndarray       # per rad of aileron
+    b_rud: np.ndarray       # per rad of rudder
+
+
+def linearise(d: Derived, speed_mps: float, airframe) -> Linear:
+    """Trim the bare airframe level at ``speed_mps`` and take JSBSim's linearisation. The
+    surface inputs are the servo-position commands, so the models are the airframe's own."""
+    import jsbsim
+
+    from uavform.plants.jsbsim.airframe import Airframe
+
+    model = Airframe(airframe=airframe)
+    r = model.trim(speed_mps, altitude_m=d.params.envelope.altitude_m)
+    lin = jsbsim.FGLinearization(model.fdm)
+    a, b = np.asarray(lin.system_matrix), np.asarray(lin.input_matrix)
+    x, u = list(lin.x_names), list(lin.u_names)
+
+    def sub(rows, cols, m):
+        return m[np.ix_([x.index(i) for i in rows], cols)]
+
+    lon, lat = ("Alpha", "Q"), ("Beta", "P", "R")
+    ix = [x.index(i) for i in lon]
+    il = [x.index(i) for i in lat]
+    # FGLinearization perturbs the normalised surface commands (DeCmd, DaCmd, DrCmd) with the
+    # actuators bypassed: per rad of surface is per norm over the deflection limit
+    s = d.params.surfaces
+    col = {name: u.index(name) for name in u}
+    de = b[:, col[_input(u, "decmd")]] / math.radians(s.elevator.max_deg)
+    da = b[:, col[_input(u, "dacmd")]] / math.radians(s.aileron.max_deg)
+    dr = b[:, col[_input(u, "drcmd")]] / math.radians(s.rudder.max_deg)
+    return Linear(speed_mps, 0.5 * r.rho_kgm3 * speed_mps**2,
+                  a[np.ix_(ix, ix)], de[ix], a[np.ix_(il, il)], da[il], dr[il])
+
+
+def _input(names, word):
+    for name in names:
+        if word in name.lower():
+            return name
+    raise KeyError(f"no {word} input in JSBSim's linearisation: {names}")
+
+
+def _with_servo(a, b, k_feedback, tau):
+    """Closed loop of ``x' = a x + b u``, servo ``u' = (u_c - u)/tau``, ``u_c = -k . x``."""
+    n = a.shape[0]
+    m = np.zeros((n + 1, n + 1))
+    m[:n, :n] = a
+    m[:n, n] = b
+    m[n, :n] = -np.asarray(k_feedback) / tau
+    m[n, n] = -1.0 / tau
+    return np.linalg.eigvals(m)
+
+
+def _damping_of(eigs, near):
+    """Damping ratio of the complex pair closest to ``near`` (1 if that pair went real)."""
+    pairs = [e for e in eigs if e.imag > 1e-6]
+    if not pairs:
+        return 1.0
+    e = min(pairs, key=lambda z: abs(z - near))
+    return -e.real / abs(e)
+
+
+def _scan(gains, damping):
+    """The smallest gain whose damping reaches the target (the last one otherwise)."""
+    for g in gains:
+        if damping(g):
+            return g
+    return gains[-1]
+
+
+@dataclass(frozen=True)
+class PointDesign:
+    """The gains designed at one speed, in physical units (rad of surface per unit)."""
+
+    speed_mps: float
+    roll_kp_rad: float      # aileron rad per rad/s of roll-rate error
+    roll_wn: float
+    bank_kp: float
+    pitch_damp_rad: float   # elevator rad per rad/s
+    short_period_wn: float
+    short_period_zeta: float
+    elevator_per_g_rad: float
+    yaw_damp_rad: float     # rudder rad per rad/s
+    dutch_zeta: float
+    beta_kp_rad: float      # rudder rad per rad of beta
+
+
+def design_point(d: Derived, lin: Linear) -> PointDesign:
+    p = d.params
+    tau = p.surfaces.servo.tau_s
+    # roll: p' = L_p p + L_da da
+    l_p, l_da = lin.a_lat[1, 1], lin.b_ail[1]
+    wn = (1 - l_p * tau) / (2 * ZETA_ROLL * tau)
+    k_roll = (tau * wn**2 + l_p) / l_da
+    bank_kp = min(wn / ROLL_SEPARATION, BANK_KP_MAX)
+    # pitch: short period + servo; elevator positive = nose down, so q feedback is +K q
+    a_sp, b_sp = lin.a_lon, lin.b_lon
+    sp0 = [e for e in np.linalg.eigvals(a_sp) if e.imag > 0]
+    near = sp0[0] if sp0 else complex(-5, 5)
+    gains = np.linspace(0.0, 0.5, 501)
+    k_q = _scan(gains, lambda g: _damping_of(_with_servo(a_sp, b_sp, [0.0, -g], tau), near) >= ZETA_PITCH)
+    closed = [e for e in _with_servo(a_sp, b_sp, [0.0, -k_q], tau) if e.imag > 1e-6]
+    sp = min(closed, key=lambda z: abs(z - near)) if closed else near
+    # steady pull-up: alpha' = 0, q' = 0 with q = g dn / V, solved for the elevator per g
+    g = p.planet.g_mps2
+    q_per_g = g / lin.speed_mps
+    # [a_sp | b_sp] [alpha, de] = -a_sp[:, 1] q
+    m = np.column_stack([a_sp[:, 0], b_sp])
+    alpha_de = np.linalg.solve(m, -a_sp[:, 1] * q_per_g)
+    de_per_g = float(alpha_de[1])
+    # yaw: Dutch roll + rudder servo; rudder positive = nose left, so r feedback is +K r
+    a_dr, b_dr = lin.a_lat, lin.b_rud
+    dr0 = [e for e in np.linalg.eigvals(a_dr) if e.imag > 0]
+    near_dr = dr0[0] if dr0 else complex(-1, 5)
+    k_r = _scan(gains, lambda k: _damping_of(_with_servo(a_dr, b_dr, [0.0, 0.0, -k], tau), near_dr) >= ZETA_DUTCH)
+    zeta_dr = _damping_of(_with_servo(a_dr, b_dr, [0.0, 0.0, -k_r], tau), near_dr)
+    # sideslip: rudder per rad of beta adding half the weathercock stiffness N_beta through the
+    # rudder power N_dr (N_beta > 0 restores; N_dr < 0 for the nose-left positive rudder)
+    n_beta, n_dr = a_dr[2, 0], b_dr[2]
+    beta_kp = 0.5 * n_beta / n_dr
+    return PointDesign(lin.speed_mps, k_roll, wn, bank_kp, k_q, abs(sp), -sp.real / abs(sp),
+                       de_per_g, k_r, zeta_dr, beta_kp)
+
+
+def design_gains(d: Derived, airframe=None) -> Gains:
+    """The autopilot's gains for the airframe ``d`` (its folder: ``airframe``, default the
+    shipped one of its name), designed at the envelope's reference speed and normalised."""
+    from uavform.plants.jsbsim.airframe import airframe_folder
+
+    p = d.params
+    folder = airframe if airframe is not None else airframe_folder(p.name)
+    v_ref = p.envelope.reference_speed_mps
+    pt = design_point(d, linearise(d, v_ref, folder))
+    s = p.surfaces
+    de, da, dr = (math.radians(x.max_deg) for x in (s.elevator, s.aileron, s.rudder))
+    ng_ff = pt.elevator_per_g_rad / de
+    t_rise = 1.8 / pt.short_period_wn + p.surfaces.servo.tau_s
+    return Gains(
+        ng_ff=ng_ff, ng_model_length_m=t_rise * v_ref,
+        ng_kp=NG_PI_FRACTION * ng_ff, ng_ki=NG_PI_FRACTION * ng_ff * pt.short_period_wn / NG_INTEGRAL_SEPARATION,
+        pitch_damp=pt.pitch_damp_rad / de,
+        bank_kp=pt.bank_kp, roll_rate_max_rps=ROLL_RATE_MAX_RPS, roll_kp=pt.roll_kp_rad / da,
+        bank_ki=pt.bank_kp * pt.roll_kp_rad / da,
+        bank_integ_window_rad=0.05,
+        yaw_damp=pt.yaw_damp_rad / dr, beta_kp=pt.beta_kp_rad / dr,
+        beta_ki=4.0 * pt.beta_kp_rad / dr)
+
+
+def design_report(d: Derived, airframe=None) -> list[PointDesign]:
+    """The design repeated at every design speed: how far the qbar schedule is from the gain
+    each speed would get on its own."""
+    from uavform.plants.jsbsim.airframe import airframe_folder
+
+    folder = airframe if airframe is not None else airframe_folder(d.params.name)
+    return [design_point(d, linearise(d, v, folder)) for v in d.params.envelope.design_speeds_mps]
