@@ -195,8 +195,13 @@ def write_report(out_dir: Path, airframe="uav20") -> Path:
     rows, tot = mass_buildup(airframe)
     e = p.envelope
     points = envelope(d)
-    trims = [((sp, g, b), trim_condition(sp, gamma_deg=g, bank_deg=b, altitude_m=e.altitude_m, airframe=airframe))
-             for sp, g, b in points]
+    trims, untrimmable = [], []
+    for sp, g, b in points:
+        try:
+            trims.append(((sp, g, b), trim_condition(sp, gamma_deg=g, bank_deg=b, altitude_m=e.altitude_m,
+                                                     airframe=airframe)))
+        except TrimError as exc:   # outside this airframe's envelope: listed, not hidden
+            untrimmable.append(f"V = {sp:g} m/s, γ = {g:g}°, φ = {b:g}°: {exc}")
     _drag_plot(out_dir / png_name, trims, base, name, (e.speed_min_mps - 5, e.speed_max_mps + 5))
     v_min = _speed_limit(e.speed_min_mps - 5, 0.3 * e.speed_min_mps, airframe)
     v_max = _speed_limit(e.speed_max_mps + 5, 1.4 * e.speed_max_mps, airframe)
@@ -273,6 +278,8 @@ def write_report(out_dir: Path, airframe="uav20") -> Path:
                       f"{r.drag_n / _drag66(r, base) - 1:.1e}", f"{r.load_factor:.4f}",
                       f"{cmd.n_g[0]:.4f}", fixed(math.degrees(cmd.phi_rad[0]), 2), f"{cmd.thrust_n[0]:.2f}"]
                      for (sp, g, b), r in trims for cmd in [map_prediction(r, base)]]), "",
+          *([f"Not trimmable ({len(untrimmable)} of {len(points)} points): " + "; ".join(untrimmable), ""]
+            if untrimmable else []),
           "Angles in degrees. Largest differences over this table: "
           + _largest_differences(trims, base) + ".", "",
           f"![trimmed drag against (66)]({png_name})", "",

@@ -29,7 +29,7 @@ TRIM_FULL = 1   # straight flight: longitudinal + lateral (phi, aileron, rudder,
 TRIM_TURN = 5   # steady turn at ic/phi-deg (climbing turn with ic/gamma-deg)
 # What JSBSim's "<axis> doesn't appear to be trimmable" means for this airframe.
 _TRIM_HINTS = {
-    "udot": "thrust cannot balance drag and weight: needs more than 125 N or less than idle",
+    "udot": "thrust cannot balance drag and weight: needs more than the motor's maximum or less than idle",
     "wdot": "lift cannot balance weight: the lift coefficient needed is beyond C_Lmax (stall)",
     "qdot": "the elevator cannot balance the pitching moment",
     "pdot": "the ailerons cannot balance the rolling moment",
