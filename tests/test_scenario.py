@@ -77,6 +77,15 @@ def _weakly_connected_laplacian(data):
     data["graph"] = {"laplacian": [[eps, -eps, 0, 0], [-eps, 1 + eps, -1, 0], [0, -1, 2, -1], [0, 0, -1, 1]]}
 
 
+def _long_run(turbulence_hold_s=None, **timing):
+    """A 10 h run (the longest plausible) with the given timing and gust hold."""
+    def mutate(data):
+        data["timing"].update(duration_s=36000.0, **timing)
+        if turbulence_hold_s is not None:
+            data["gust"]["turbulence_hold_s"] = turbulence_hold_s
+    return mutate
+
+
 CASES = {
     "unknown top-level key": (_set(["colour"], "red"), "colour"),
     "unknown nested key": (_set(["uavs", 0, "colour"], "red"), "uavs[0].colour"),
@@ -132,9 +141,10 @@ CASES = {
     "detection radius inside the UAV": (_set(["radii", "detection_m"], 1.0), "radii.detection_m"),
     "integration step above the guidance period": (_set(["timing", "integration_step_s"], 0.1),
                                                    "timing.integration_step_s"),
-    "too many integration steps": (_set(["timing", "integration_step_s"], 1e-300), "timing.integration_step_s"),
-    "too many guidance ticks": (_set(["timing", "duration_s"], 1e7), "timing"),
-    "too many turbulence samples": (_set(["gust", "turbulence_hold_s"], 1e-300), "gust.turbulence_hold_s"),
+    # the run-size guards, with every value inside its plausible range
+    "too many integration steps": (_long_run(integration_step_s=1e-4), "timing.integration_step_s"),
+    "too many guidance ticks": (_long_run(guidance_rate_hz=200.0, integration_step_s=0.005), "timing"),
+    "too many turbulence samples": (_long_run(turbulence_hold_s=0.001), "gust.turbulence_hold_s"),
 }
 
 

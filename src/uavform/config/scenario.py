@@ -23,19 +23,24 @@ import numpy as np
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
+from uavform.config.ranges import (AirDensity, AirPosition, AirspeedSigma, AngleSigma, BankLimit,
+                                   DetectionRadius, DrydenW20, Duration, FormationOffset, GnssRate, Gravity,
+                                   GuidanceRate, Heading, FlightPathAngle, InducedDrag, IntegrationStep,
+                                   JsbsimRate, Latency, LinkRate, LoadFactorEffect, LoadFactorMax,
+                                   LoadFactorMin, LoadFactorSigma, Mass, MeanWind, ObjectSigma,
+                                   ObjectSigmaPerM, ObstaclePosition, ObstacleRadius, PositionSigma,
+                                   Probability, ProbabilityNonzero, RateSigma, SafeRadius, Speed, ThrustMax,
+                                   ThrustMin, TurbulenceHold, TurbulenceSigma, UavRadius, Velocity,
+                                   VelocitySigma, WingArea, ZeroLiftDrag)
 from uavform.errors import InputError
 from uavform.guidance.inverse_map import AirframeConstants, ControlLimits
 
-# Positions, velocities, speeds, radii and Laplacian entries are bounded far beyond any
-# flat-earth scenario (10,000 km, 10 km/s) so that their squares and sums stay finite floats
-# in the checks and the law (1e308 passed as finite, then overflowed to inf with warnings).
+# Every physical quantity has its plausible range in config/ranges.py (documented in
+# docs/scenario.md). Laplacian entries are not physical: they are bounded only so that their
+# squares and sums stay finite floats (1e308 passed as finite, then overflowed to inf).
 MAX_MAGNITUDE = 1e7
-Finite = Annotated[float, Field(allow_inf_nan=False)]
 Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
-NonNegative = Annotated[float, Field(ge=0, allow_inf_nan=False)]
 Bounded = Annotated[float, Field(ge=-MAX_MAGNITUDE, le=MAX_MAGNITUDE, allow_inf_nan=False)]
-Length = Annotated[float, Field(gt=0, le=MAX_MAGNITUDE, allow_inf_nan=False)]
-Vec3 = Annotated[list[Bounded], Field(min_length=3, max_length=3)]
 
 
 class Strict(BaseModel):
@@ -44,11 +49,10 @@ class Strict(BaseModel):
 
 class UAV(Strict):
     id: Annotated[int, Field(ge=0)]
-    position_m: Vec3
-    speed_mps: Length
-    # open interval: at |gamma| = 90 deg the heading is undefined and (4) divides by cos(gamma)
-    gamma_deg: Annotated[float, Field(gt=-90, lt=90, allow_inf_nan=False)] = 0.0
-    chi_deg: Annotated[float, Field(ge=-360, le=360, allow_inf_nan=False)] = 0.0
+    position_m: AirPosition
+    speed_mps: Speed
+    gamma_deg: FlightPathAngle = 0.0
+    chi_deg: Heading = 0.0
 
 
 class Graph(Strict):
@@ -59,14 +63,14 @@ class Graph(Strict):
 
 
 class Reference(Strict):
-    start_m: Vec3
-    velocity_mps: Vec3
+    start_m: AirPosition
+    velocity_mps: Velocity
     access: Annotated[list[int], Field(min_length=1)]
 
 
 class Obstacle(Strict):
-    center_m: Vec3
-    radius_m: Length
+    center_m: ObstaclePosition
+    radius_m: ObstacleRadius
 
 
 class Weights(Strict):
@@ -78,17 +82,17 @@ class Weights(Strict):
 
 
 class Radii(Strict):
-    uav_m: Length  # r
-    detection_m: Length  # R
-    safe_m: Length  # r_safe
+    uav_m: UavRadius  # r
+    detection_m: DetectionRadius  # R
+    safe_m: SafeRadius  # r_safe
 
 
 class Limits(Strict):
-    thrust_max_n: Positive = 125.0
-    thrust_min_n: NonNegative = 0.0
-    n_g_min: Finite = -1.5
-    n_g_max: Finite = 2.0
-    bank_max_deg: Annotated[float, Field(gt=0, le=90, allow_inf_nan=False)] = 80.0
+    thrust_max_n: ThrustMax = 125.0
+    thrust_min_n: ThrustMin = 0.0
+    n_g_min: LoadFactorMin = -1.5
+    n_g_max: LoadFactorMax = 2.0
+    bank_max_deg: BankLimit = 80.0
 
     def to_control_limits(self) -> ControlLimits:
         return ControlLimits(thrust_max_n=self.thrust_max_n, thrust_min_n=self.thrust_min_n,
@@ -109,13 +113,13 @@ class Airframe(Strict):
 
     jsbsim: Annotated[str, Field(min_length=1)] = "uav20"
     params: dict[str, bool | int | float | str] = {}
-    mass_kg: Positive | None = None
-    wing_area_m2: Positive | None = None
-    cd0: Positive | None = None
-    k_d: Positive | None = None
-    k_n: Positive = _PAPER_AIRFRAME.k_n
-    rho_kgm3: Positive = _PAPER_AIRFRAME.rho_kgm3
-    g_mps2: Positive = _PAPER_AIRFRAME.g_mps2
+    mass_kg: Mass | None = None
+    wing_area_m2: WingArea | None = None
+    cd0: ZeroLiftDrag | None = None
+    k_d: InducedDrag | None = None
+    k_n: LoadFactorEffect = _PAPER_AIRFRAME.k_n
+    rho_kgm3: AirDensity = _PAPER_AIRFRAME.rho_kgm3
+    g_mps2: Gravity = _PAPER_AIRFRAME.g_mps2
 
     FOLLOWED: ClassVar[tuple[str, ...]] = ("mass_kg", "wing_area_m2", "cd0", "k_d")
 
@@ -156,16 +160,16 @@ class Gust(Strict):
     the same direction, redrawn every ``turbulence_hold_s``."""
 
     enabled: bool = True
-    mean_wind_mps: NonNegative = 4.0  # V_m
-    turbulence_sigma_mps: NonNegative = 0.36  # 0.09 V_m
-    turbulence_hold_s: Positive = 0.1
-    direction_deg: Annotated[float, Field(ge=-360, le=360, allow_inf_nan=False)] = 0.0
+    mean_wind_mps: MeanWind = 4.0  # V_m
+    turbulence_sigma_mps: TurbulenceSigma = 0.36  # 0.09 V_m
+    turbulence_hold_s: TurbulenceHold = 0.1
+    direction_deg: Heading = 0.0
 
 
 class Turbulence(Strict):
     """JSBSim Dryden turbulence (MIL-F-8785C) for the 6-DOF level only, seeded per UAV."""
 
-    w20_kt: NonNegative = 0.0  # wind speed at 20 ft AGL; 0 switches it off
+    w20_kt: DrydenW20 = 0.0  # wind speed at 20 ft AGL; 0 switches it off
 
 
 class Loss(Strict):
@@ -174,19 +178,19 @@ class Loss(Strict):
     when bad)."""
 
     model: Literal["none", "bernoulli", "gilbert_elliott"] = "none"
-    probability: Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)] = 0.0
-    burst_enter_probability: Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)] = 0.0
-    burst_exit_probability: Annotated[float, Field(gt=0, le=1, allow_inf_nan=False)] = 1.0
-    loss_in_burst: Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)] = 1.0
+    probability: Probability = 0.0
+    burst_enter_probability: Probability = 0.0
+    burst_exit_probability: ProbabilityNonzero = 1.0
+    loss_in_burst: Probability = 1.0
 
 
 class Communication(Strict):
     """Neighbour information over the graph's links (see comm.py); off: the paper's perfect links."""
 
     enabled: bool = False
-    update_rate_hz: Positive = 20.0
-    latency_s: NonNegative = 0.0
-    latency_jitter_s: NonNegative = 0.0
+    update_rate_hz: LinkRate = 20.0
+    latency_s: Latency = 0.0
+    latency_jitter_s: Latency = 0.0
     loss: Loss = Loss()
     hold: Literal["last", "extrapolate"] = "last"
     reference_link: bool = True
@@ -197,19 +201,19 @@ class Sensing(Strict):
     6-DOF level, the errors of what the inner-loop autopilots measure (sensing.py)."""
 
     enabled: bool = False
-    gnss_rate_hz: Positive = 5.0
-    position_sigma_m: NonNegative = 1.5
-    vertical_sigma_m: NonNegative = 3.0
-    velocity_sigma_mps: NonNegative = 0.1
-    object_sigma_m: NonNegative = 0.5
-    object_sigma_per_m: NonNegative = 0.01
+    gnss_rate_hz: GnssRate = 5.0
+    position_sigma_m: PositionSigma = 1.5
+    vertical_sigma_m: PositionSigma = 3.0
+    velocity_sigma_mps: VelocitySigma = 0.1
+    object_sigma_m: ObjectSigma = 0.5
+    object_sigma_per_m: ObjectSigmaPerM = 0.01
     # the autopilots' sensors; the sigmas are white noise per JSBSim sample
-    attitude_sigma_deg: NonNegative = 0.1
-    attitude_bias_sigma_deg: NonNegative = 0.5
-    rate_sigma_dps: NonNegative = 0.1
-    airdata_angle_sigma_deg: NonNegative = 0.5
-    airspeed_sigma_mps: NonNegative = 0.5
-    load_factor_sigma_g: NonNegative = 0.01
+    attitude_sigma_deg: AngleSigma = 0.1
+    attitude_bias_sigma_deg: AngleSigma = 0.5
+    rate_sigma_dps: RateSigma = 0.1
+    airdata_angle_sigma_deg: AngleSigma = 0.5
+    airspeed_sigma_mps: AirspeedSigma = 0.5
+    load_factor_sigma_g: LoadFactorSigma = 0.01
 
 
 class Readings(Strict):
@@ -227,10 +231,10 @@ class Readings(Strict):
 
 
 class Timing(Strict):
-    duration_s: Positive
-    guidance_rate_hz: Positive = 20.0
-    integration_step_s: Positive = 0.01  # RK4 step of the idealized plants
-    jsbsim_rate_hz: Positive = 120.0
+    duration_s: Duration
+    guidance_rate_hz: GuidanceRate = 20.0
+    integration_step_s: IntegrationStep = 0.01  # RK4 step of the idealized plants
+    jsbsim_rate_hz: JsbsimRate = 120.0
 
 
 class Scenario(Strict):
@@ -240,7 +244,7 @@ class Scenario(Strict):
     timing: Timing
     uavs: Annotated[list[UAV], Field(min_length=1)]
     graph: Graph
-    formation_offsets_m: list[Vec3]
+    formation_offsets_m: list[FormationOffset]
     reference: Reference
     obstacles: list[Obstacle] = []
     weights: Weights
@@ -443,10 +447,7 @@ def _check(sc: Scenario, source) -> None:
         raise InputError(source, "radii.detection_m",
                          f"greater than radii.uav_m = {sc.radii.uav_m} (got {sc.radii.detection_m})")
     r = sc.radii.uav_m
-    pos = sc.initial_positions()
-    for k, p in enumerate(pos):
-        if p[2] <= 0:
-            raise InputError(source, f"uavs[{k}].position_m", f"an altitude above the ground h > 0 (got {p[2]})")
+    pos = sc.initial_positions()  # above the ground: the schema's altitude range
     # the collision regions as the law reads them: balls, or vertical cylinders for the
     # horizontal reading (the law is undefined inside either)
     horizontal = sc.readings.avoidance_distance == "horizontal"
