@@ -228,6 +228,7 @@ class Readings(Strict):
     bank_branch: Literal["atan", "atan2"] = "atan"
     drag_airspeed: Literal["true", "still_air"] = "true"
     saturation: Literal["independent", "lift_first"] = "independent"
+    thrust_drag_load: Literal["raw", "saturated"] = "raw"
 
 
 class Timing(Strict):

@@ -17,6 +17,11 @@ Choices where the paper is silent (each recorded in every run's ``readings``):
 * ``saturation``: ``"independent"`` clips n, phi and T each to its own limits (the paper's
   limits read literally); ``"lift_first"`` keeps the vertical lift n cos(phi) when n
   saturates and gives up bank instead, so a saturated turn does not also sink.
+* ``thrust_drag_load``: the drag in T is that of the load factor the map computes, before the
+  limits (``"raw"``, the paper's (6) as printed), or of that n clipped to [n_min, n_max]
+  (``"saturated"``, the drag the plant will fly with). They differ only when n saturates,
+  and then by a lot: n = -142 g clipped to -1.5 g puts about 26 kN of induced drag that never
+  exists into T before T is clipped to its own limits.
 * Thrust has the paper's upper bound T_max and a lower bound ``thrust_min_n`` (default 0 N:
   a propeller does not pull backwards; the paper states none).
 * V -> 0: chi and gamma are undefined. Below ``MIN_SPEED_FOR_ANGLES`` the map uses chi = 0,
@@ -34,6 +39,7 @@ MIN_SPEED_FOR_ANGLES = 1e-3  # m/s
 BANK_BRANCHES = ("atan", "atan2")
 DRAG_AIRSPEEDS = ("true", "still_air")
 SATURATIONS = ("independent", "lift_first")
+THRUST_DRAG_LOADS = ("raw", "saturated")
 
 
 @dataclass(frozen=True)
@@ -105,11 +111,14 @@ def drag(airspeed, n_g, params: AirframeConstants):
 
 
 def inverse_map(accel, velocity, params: AirframeConstants, wind_along=0.0,
-                bank_branch: str = "atan", drag_airspeed: str = "true", angles=None) -> ControlCommand:
+                bank_branch: str = "atan", drag_airspeed: str = "true", angles=None,
+                thrust_drag_load: str = "raw", n_g_limits: tuple[float, float] | None = None) -> ControlCommand:
     """Inverse map (6): accelerations (n,3) at velocities (n,3) -> unsaturated (n, phi, T).
 
     ``wind_along`` is the wind component along the track V_w (m/s, scalar or per UAV);
-    ``angles`` may pass ``flight_angles(velocity)`` when the caller has them already.
+    ``angles`` may pass ``flight_angles(velocity)`` when the caller has them already;
+    ``thrust_drag_load="saturated"`` takes the drag in T at n clipped to ``n_g_limits``
+    (n_min, n_max) instead of at n itself.
     """
     accel = np.asarray(accel, dtype=float)
     speed, chi, gamma = flight_angles(np.asarray(velocity, dtype=float)) if angles is None else angles
@@ -134,7 +143,15 @@ def inverse_map(accel, velocity, params: AirframeConstants, wind_along=0.0,
         airspeed = speed
     else:
         raise ValueError(f"drag_airspeed must be one of {DRAG_AIRSPEEDS}, got {drag_airspeed!r}")
-    thrust = (sg * (ah + g) + cg * along_horizontal) * params.mass_kg + drag(airspeed, n_g, params)
+    if thrust_drag_load == "raw":
+        drag_load = n_g
+    elif thrust_drag_load == "saturated":
+        if n_g_limits is None:
+            raise ValueError("thrust_drag_load 'saturated' needs the n_g_limits (n_min, n_max)")
+        drag_load = np.minimum(np.maximum(n_g, n_g_limits[0]), n_g_limits[1])  # as saturate() clips n
+    else:
+        raise ValueError(f"thrust_drag_load must be one of {THRUST_DRAG_LOADS}, got {thrust_drag_load!r}")
+    thrust = (sg * (ah + g) + cg * along_horizontal) * params.mass_kg + drag(airspeed, drag_load, params)
     return ControlCommand(n_g=n_g, phi_rad=phi, thrust_n=thrust)
 
 

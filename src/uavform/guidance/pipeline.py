@@ -61,7 +61,9 @@ class Guidance:
         unit_v = v_known / np.maximum(angles[0], 1e-9)[:, None]
         wind_along = wind.along_track(t, p[:, 2], unit_v)
         raw = inverse_map(out.accel, v_known, self.params, wind_along, self.readings.bank_branch,
-                          self.readings.drag_airspeed, angles=angles)
+                          self.readings.drag_airspeed, angles=angles,
+                          thrust_drag_load=self.readings.thrust_drag_load,
+                          n_g_limits=(self.limits.n_g_min, self.limits.n_g_max))
         cmd = saturate(raw, self.limits, self.readings.saturation)
         return GuidanceOutput(out, raw, cmd, wind_along, nav_error)
 
