@@ -231,6 +231,15 @@ class Readings(Strict):
     thrust_drag_load: Literal["raw", "saturated"] = "raw"
 
 
+class Faults(Strict):
+    """What a run does on a fault it can survive: ``on_collision: stop`` ends the run when a
+    UAV enters a collision region (the paper's law is undefined inside); ``continue`` flies
+    on, records every collision (sim/collisions.py) and holds the avoidance coefficient
+    inside a region (laws/wang_xin_2013.py)."""
+
+    on_collision: Literal["stop", "continue"] = "stop"
+
+
 class Timing(Strict):
     duration_s: Duration
     guidance_rate_hz: GuidanceRate = 20.0
@@ -257,6 +266,7 @@ class Scenario(Strict):
     communication: Communication = Communication()
     sensing: Sensing = Sensing()
     readings: Readings = Readings()
+    faults: Faults = Faults()
 
     # --- arrays for the numerical code, in UAV order -------------------------------------
     @property

@@ -13,8 +13,12 @@ Avoidance (39)-(42), for UAV i and each object k (every obstacle, every other UA
         v_ak = e e^T v_i^xy, e the horizontal unit tangent from the UAV to the safety circle
         of radius rk + r_safe around the object,
         dg_ik/dv_i^xy = 2 coef (v_i^xy - v_ak),  dg_ik/dv_h = 0.
-    safety region d > R + rk: 0.  Collision region d <= r + rk: the law is undefined; the
-    simulation ends a run that enters it, so the coefficient is only evaluated outside it.
+    safety region d > R + rk: 0.  Collision region d <= r + rk: the law is undefined. Under
+    ``faults.on_collision: stop`` (default) the run ends there and the pair does not act at
+    the last logged tick; under ``continue`` the coefficient inside is held at its value at
+    d = (r + rk)(1 + COLLISION_HOLD_GAP), the tangent construction unchanged (inside the
+    safety circle it is perpendicular to the line of sight), so the term keeps steering the
+    UAV along the region's edge instead of vanishing; outside the region nothing changes.
 
 Interpretations (each a field of ``Readings``, recorded in every run's output):
 
@@ -44,6 +48,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from uavform.config.scenario import Scenario
+
+COLLISION_HOLD_GAP = 0.01  # inside a collision region (on_collision: continue), as a fraction of r + rk
 
 
 @dataclass
@@ -86,6 +92,9 @@ class FormationLaw:
         if sc.readings.avoid_uavs == "neighbours":
             acts[:, : self.n] &= self.laplacian < 0
         self.acts = acts
+        # where the coefficient is held inside a collision region (None: the pair does not act)
+        self.hold_distance = (self.collision_radius * (1.0 + COLLISION_HOLD_GAP)
+                              if sc.faults.on_collision == "continue" else None)
 
     def reference(self, t: float):
         return self.ref_start + self.ref_velocity * t, self.ref_velocity
@@ -113,7 +122,7 @@ class FormationLaw:
         d3 = np.hypot(d_xy, rel[..., 2])
         d = np.where(self.acts, d3 if self.readings.avoidance_distance == "3d" else d_xy, np.inf)
         in_detection = d <= self.detection_radius
-        active = in_detection & (d > self.collision_radius)
+        active = in_detection if self.hold_distance is not None else in_detection & (d > self.collision_radius)
         if self.readings.objects_behind == "ignore":
             ahead = rel[..., 0] * v[:, None, 0] + rel[..., 1] * v[:, None, 1] > 0
             active &= ahead
@@ -156,6 +165,8 @@ class FormationLaw:
         if len(uav) == 0:
             return penalty, grad, in_detection, d, d3
         d_act = d[uav, obj]
+        if self.hold_distance is not None:
+            d_act = np.where(d_act > self.collision_radius[obj], d_act, self.hold_distance[obj])
         coef = (np.square(self.detection_radius[obj] ** 2 - d_act**2)
                 / np.square(d_act**2 - self.collision_radius[obj] ** 2))
         ex, ey = self._tangents(rel[uav, obj], d_xy[uav, obj], self.safe_radius[obj], v, uav)

@@ -92,6 +92,9 @@ def flatten_metrics(metrics: dict) -> dict:
                 for field, x in o.items():
                     if field != "obstacle":
                         out[f"{key}[{o['obstacle']}].{field}"] = x
+        elif key == "collisions":
+            for k, c in enumerate(value, 1):
+                out.update({f"{key}[{k}].{field}": x for field, x in c.items()})
         elif key == "min_separation_pair":
             out[key] = None if value is None else "-".join(str(x) for x in value)
         else:
@@ -233,7 +236,8 @@ def safety_margins(scenario, metrics: dict, hist: dict) -> dict:
         k = o["obstacle"] - 1
         r_k = scenario.obstacles[k].radius_m
         obstacles.append({**o, "collision_distance_m": r + r_k,
-                          "safety_gap_m": o["min_distance_m"] - r_k - scenario.radii.safe_m,
+                          "safety_gap_m": None if o["min_distance_m"] is None
+                          else o["min_distance_m"] - r_k - scenario.radii.safe_m,
                           "entered_collision_region": entered(n + k)})
     out["obstacles"] = obstacles
     return out
@@ -575,6 +579,13 @@ def _key_rows(sc, runs) -> list[list]:
             return value
         return get
 
+    def final(get):  # a final value of a run that ended early says when it was taken
+        def at(x):
+            value = get(x)
+            return f"{fmt(value)} at t = {x['final_time_s']:.2f} s" if value is not None and x.get("ended_early") \
+                else value
+        return at
+
     rows = [row("status", lambda x: x["status"] + (f" ({x['status_reason']})" if x.get("status_reason") else "")),
             row("end time [s]", sub("end_time_s")),
             row("min separation [m]", sub("min_separation_m")),
@@ -583,20 +594,18 @@ def _key_rows(sc, runs) -> list[list]:
             row("min separation time [s]", sub("min_separation_time_s")),
             row("min obstacle distance [m]", sub("min_obstacle_distance_m"))]
     for k in range(len(sc.obstacles)):
-        def clearance(x, k=k):
-            o = [d for d in x.get("obstacle_distances_m", []) if d["obstacle"] == k + 1]
-            return f"{o[0]['clearance_m']:.2f} (UAV {o[0]['uav']}, t = {o[0]['time_s']:.2f} s)" if o else None
-        rows.append(row(f"obstacle {k + 1} clearance d − r − r_k [m]", clearance))
+        rows.append(row(f"obstacle {k + 1} clearance d − r − r_k [m]", lambda x, k=k: clearance_text(x, k + 1)))
     rows += [row("collision (metrics flag)", sub("collision")),
-             row("formation error final [m]", sub("formation_error_final_m")),
-             row("formation velocity spread final [m/s]", sub("formation_velocity_spread_final_mps")),
+             row("collisions: entry, deepest penetration r + r_k − d", collisions_text),
+             row("formation error final [m]", final(sub("formation_error_final_m"))),
+             row("formation velocity spread final [m/s]", final(sub("formation_velocity_spread_final_mps"))),
              row("formation settle time [s]", sub("formation_settle_time_s")),
-             row("tracking error final [m]", sub("tracking_error_final_m")),
-             row("tracking velocity error final [m/s]", sub("tracking_velocity_error_final_mps"))]
-    rows += [row(f"final altitude UAV {i} [m]", sub("final_altitude_m", i)) for i in ids]
+             row("tracking error final [m]", final(sub("tracking_error_final_m"))),
+             row("tracking velocity error final [m/s]", final(sub("tracking_velocity_error_final_mps")))]
+    rows += [row(f"final altitude UAV {i} [m]", final(sub("final_altitude_m", i))) for i in ids]
     rows += [row(f"final velocity UAV {i} [m/s]",
-                 lambda x, i=i: _vec([round(c, 2) for c in x["final_velocity_mps"][i]])
-                 if "final_velocity_mps" in x else None) for i in ids]
+                 final(lambda x, i=i: _vec([round(c, 2) for c in x["final_velocity_mps"][i]])
+                       if "final_velocity_mps" in x else None)) for i in ids]
     rows += [row(f"min speed UAV {i} [m/s]", sub("min_speed_mps", i)) for i in ids]
     rows += [row(f"saturated n_g / φ / T UAV {i} [% of ticks]",
                  lambda x, i=i: " / ".join(f"{100 * x['saturation_fraction'][i][c]:.1f}"
@@ -606,13 +615,44 @@ def _key_rows(sc, runs) -> list[list]:
     return rows
 
 
+def clearance_text(metrics: dict, obstacle: int) -> str | None:
+    """An obstacle's clearance as measured: the deepest point of a collision with it (or the
+    point where the run stopped inside it), 'not reached' for a run that ended before any UAV
+    came near it, else the closest approach."""
+    o = next((d for d in metrics.get("obstacle_distances_m", []) if d["obstacle"] == obstacle), None)
+    if o is None:
+        return None
+    if o["clearance_m"] is None:
+        return o.get("not_measured", "not measured")
+    hits = [c for c in metrics.get("collisions", []) if c["object"] == f"obstacle {obstacle}"]
+    if hits:
+        first = min(hits, key=lambda c: c["entry_time_s"])
+        inside = any(not c["penetration_complete"] for c in hits)
+        return (f"{o['clearance_m']:.2f} {'when the run ended inside, not the deepest' if inside else 'deepest'} "
+                f"(UAV {o['uav']}, t = {o['time_s']:.2f} s; first entry t = {first['entry_time_s']:.2f} s)")
+    text = f"{o['clearance_m']:.2f} (UAV {o['uav']}, t = {o['time_s']:.2f} s)"
+    return text if o.get("reached", True) else text + ", never within its detection range"
+
+
+def collisions_text(metrics: dict) -> str | None:
+    """Every collision: who, what, entry time, deepest penetration, exit (or still inside)."""
+    if "collisions" not in metrics:
+        return None
+    parts = [f"UAV {c['uav']} / {c['object']}: in at {c['entry_time_s']:.2f} s, "
+             + (f"{c['penetration_m']:.2f} m deepest, out at {c['exit_time_s']:.2f} s" if c["exit_time_s"] is not None
+                else f"{c['penetration_m']:.2f} m deep when the run ended inside (not the deepest)")
+             for c in metrics["collisions"]]
+    return "; ".join(parts) or f"none (on_collision: {metrics.get('on_collision', 'stop')})"
+
+
 def _margins_section(sc, runs, margins) -> str:
     rows = []
     for lv, mg in margins.items():
         rows.append([lv, "UAV-UAV", mg["min_separation_m"], mg["collision_distance_m"], mg["separation_margin_m"],
                      mg["separation_safety_gap_m"], fmt(mg["entered_collision_region"])])
         for o in mg["obstacles"]:
-            rows.append([lv, f"obstacle {o['obstacle']} (UAV {o['uav']}, t = {o['time_s']:.2f} s)",
+            where = "not reached" if o["time_s"] is None else f"UAV {o['uav']}, t = {o['time_s']:.2f} s"
+            rows.append([lv, f"obstacle {o['obstacle']} ({where})",
                          o["min_distance_m"], o["collision_distance_m"], o["clearance_m"], o["safety_gap_m"],
                          fmt(o["entered_collision_region"])])
     return ("## Safety margins\n\nCentre distances are 3-D. Margin = min distance − collision distance "
@@ -674,13 +714,17 @@ def _closing_numbers(sc, runs, margins, dev_stats, audit) -> str:
     lines = ["## Numbers for the closing note\n"]
     for lv, (_, m) in runs.items():
         mg = margins[lv]
-        obs = "; ".join(f"obstacle {o['obstacle']}: {o['min_distance_m']:.2f} m (clearance {o['clearance_m']:.2f} m, "
-                        f"safety gap {o['safety_gap_m']:.2f} m)" for o in mg["obstacles"])
+        obs = "; ".join(f"obstacle {o['obstacle']}: " + (o.get("not_measured", "") if o["min_distance_m"] is None else
+                        f"{o['min_distance_m']:.2f} m (clearance {clearance_text(m, o['obstacle'])}, "
+                        f"safety gap {o['safety_gap_m']:.2f} m)") for o in mg["obstacles"])
         end = "" if m["status"] == "ok" else f" at t = {m['end_time_s']:.2f} s ({m['status_reason']})"
+        at = f" at t = {m['final_time_s']:.2f} s" if m.get("ended_early") else ""
+        hits = collisions_text(m)
         lines.append(f"- **{lv}**: {m['status']}{end}; min separation {fmt(m.get('min_separation_m'))} m "
                      f"(margin {fmt(mg['separation_margin_m'])} m over 2r); {obs or 'no obstacles'}; "
-                     f"formation error final {fmt(m.get('formation_error_final_m'))} m, settle "
-                     f"{fmt(m.get('formation_settle_time_s'))} s; tracking error final "
+                     + (f"collisions {hits}; " if hits else "")
+                     + f"formation error final{at} {fmt(m.get('formation_error_final_m'))} m, settle "
+                     f"{fmt(m.get('formation_settle_time_s'))} s; tracking error final{at} "
                      f"{fmt(m.get('tracking_error_final_m'))} m / "
                      f"{fmt(m.get('tracking_velocity_error_final_mps'))} m/s; "
                      f"wall {fmt(m.get('wall_time_s'))} s.")
@@ -745,7 +789,8 @@ def write_comparison(scenario, runs: dict, folder) -> dict:
     summary = {"scenario": sc.name, "levels": list(runs), "readings": sc.readings.model_dump(),
                "key_metrics": {lv: {k: m.get(k) for k in (
                    "status", "status_reason", "end_time_s", "min_separation_m", "min_separation_pair",
-                   "min_separation_time_s", "min_obstacle_distance_m", "formation_error_final_m",
+                   "min_separation_time_s", "min_obstacle_distance_m", "final_time_s", "ended_early",
+                   "collisions", "formation_error_final_m",
                    "formation_settle_time_s", "tracking_error_final_m", "tracking_velocity_error_final_mps",
                    "collision", "wall_time_s")} for lv, m in metrics.items()},
                "safety_margins": margins,

@@ -88,6 +88,7 @@ class Run:
     reason: str
     end_time_s: float
     values: dict = field(default_factory=dict)  # metric key -> float (nan when absent)
+    final_time_s: float = math.nan  # when the "final" values were taken (before the duration if it ended early)
 
     def pair_key(self):
         return self.seed, tuple(sorted(self.params.items()))
@@ -133,7 +134,7 @@ def load_runs(folder: Path) -> list[Run]:
                   params={c[len("param."):]: row[c] for c in columns if c.startswith("param.")},
                   inputs={c[len("input."):]: _float(row[c]) for c in columns if c.startswith("input.")},
                   status=row["status"], reason=row.get("status_reason", ""),
-                  end_time_s=_float(row.get("end_time_s", "")))
+                  end_time_s=_float(row.get("end_time_s", "")), final_time_s=_float(row.get("final_time_s", "")))
         run.values = {m.key: _metric_value(m, row, columns) for m in METRICS}
         runs.append(run)
     return runs
@@ -517,7 +518,10 @@ def _status_section(runs, levels) -> list[str]:
 def _distribution_section(runs, levels, staging, local, folder, name) -> list[str]:
     out = ["## Key metrics per level\n",
            "Over every run of the level (n: runs with a value; a formation that never settled has "
-           "no settle time). Faulted runs count with their values up to the fault.\n"]
+           "no settle time). Faulted runs count with their values up to the fault: their final "
+           "formation and tracking errors are taken at their end"
+           + (f" ({sum(r.status != 'ok' for r in runs)} of {len(runs)} runs ended early; the worst-run tables "
+              "give each value's time)" if any(r.status != "ok" for r in runs) else "") + ".\n"]
     rows = []
     for m in METRICS:
         for lv in levels:
@@ -609,7 +613,8 @@ def _worst_section(runs, gaps, n, plotted, manifest, staging, local, folder) -> 
         links[run.run_id] = ", ".join(parts)
     for title, items in lists:
         out.append(f"**{title}**\n")
-        rows = [[str(rank + 1), value, run.level, run.describe(), run.status, run.end_time_s,
+        rows = [[str(rank + 1), _at(value, run) if "final" in title and run.status != "ok" else value,
+                 run.level, run.describe(), run.status, run.end_time_s,
                  f"`{run.run_id}`", links.get(run.run_id, "")] for rank, (run, value) in enumerate(items)]
         out.append(_md_table(["#", "value", "level", "run", "status", "end [s]", "run id", "figures"], rows))
     kept = ("The figures are `uavform.reporting.figures.plot_run`'s, from the batch's `histories/<run id>.npz`. "
@@ -620,6 +625,11 @@ def _worst_section(runs, gaps, n, plotted, manifest, staging, local, folder) -> 
                f"batch folder) flies the run alone and writes all its figures to "
                f"`runs/<scenario>-<level>-seed<seed>/`.\n")
     return out
+
+
+def _at(value: float, run: Run) -> str:
+    """A final value of a run that ended early, with the time it was taken."""
+    return f"{value:.4g} at t = {run.final_time_s:.2f} s" if math.isfinite(run.final_time_s) else f"{value:.4g}"
 
 
 def _write_scenario(staging: Path, run: Run, scenario: dict) -> Path:

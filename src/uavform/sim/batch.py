@@ -64,6 +64,10 @@ def flatten_metrics(metrics: dict) -> dict:
                 row[f"obstacle_clearance_m[{o['obstacle']}]"] = o["clearance_m"]
         elif key == "detection_events":
             row["n_detection_events"] = len(value)
+        elif key == "collisions":  # every episode is in the run's metrics.json; the table keeps a summary
+            row["n_collisions"] = len(value)
+            row["first_collision_entry_s"] = min((c["entry_time_s"] for c in value), default=None)
+            row["max_collision_penetration_m"] = max((c["penetration_m"] for c in value), default=None)
         elif key == "min_separation_pair":
             row[key] = "" if value is None else f"{value[0]}-{value[1]}"
         elif isinstance(value, dict):

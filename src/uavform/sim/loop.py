@@ -3,9 +3,9 @@
 Guidance runs at ``timing.guidance_rate_hz`` with zero-order hold; the plant integrates in
 between at its own rate. Every tick is logged into preallocated arrays. The run ends early,
 keeping the history so far, on a plant fault (ground contact, non-finite state, stall, ...)
-or when a UAV enters a collision region; collisions are detected on the straight segment
-between two ticks (closest approach of the linearly interpolated relative position), so a
-fast crossing between ticks is not missed.
+or, under ``faults.on_collision: stop`` (the default), when a UAV enters a collision region;
+collisions are detected on the straight segment between two ticks (sim/collisions.py), so a
+fast crossing between ticks is not missed, and every one is recorded in ``collisions``.
 """
 
 from __future__ import annotations
@@ -15,13 +15,13 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from uavform.laws.wang_xin_2013 import FormationLaw
 from uavform.guidance.pipeline import Guidance
 from uavform.guidance.inverse_map import flight_angles
 from uavform.plants import make_plant
 from uavform.plants.base import Command, Fault
 from uavform.config.scenario import Scenario
 from uavform.guidance.wind import GustField
+from uavform.sim.collisions import Collision, CollisionTracker
 
 
 @dataclass
@@ -37,6 +37,7 @@ class RunResult:
     wall_time_s: float = 0.0
     extra_names: tuple[str, ...] = field(default_factory=tuple)
     info: dict = field(default_factory=dict)  # run-level facts of the guidance (e.g. link delivery)
+    collisions: list[Collision] = field(default_factory=list)  # every stay inside a collision region
 
 
 def object_labels(scenario: Scenario) -> list[str]:
@@ -62,34 +63,6 @@ def _allocate(n_ticks: int, n: int, n_obj: int, extra_names) -> dict[str, np.nda
     return hist
 
 
-def _segment_min_distance(p0, p1, c0, c1, horizontal=False):
-    """Closest approach (n, m) of each UAV i to each object k while both move linearly
-    (in the horizontal plane only when ``horizontal``)."""
-    r0 = c0[None, :, :] - p0[:, None, :]
-    dr = (c1[None, :, :] - p1[:, None, :]) - r0
-    if horizontal:
-        r0, dr = r0[..., :2], dr[..., :2]
-    dr2 = np.sum(dr * dr, axis=-1)
-    s = np.clip(np.divide(-np.sum(r0 * dr, axis=-1), dr2, out=np.zeros_like(dr2), where=dr2 > 0), 0.0, 1.0)
-    closest = r0 + s[..., None] * dr
-    return np.linalg.norm(closest, axis=-1), s
-
-
-def _collision(p0, p1, law: FormationLaw, near, t, dt, uav_ids, labels) -> Fault | None:
-    """The collision region is the set the law's distance reading defines: a sphere of radius
-    r + r_k, or under ``avoidance_distance: horizontal`` the vertical cylinder the law is
-    undefined in."""
-    horizontal = law.readings.avoidance_distance == "horizontal"
-    d_min, s = _segment_min_distance(p0, p1, law.object_centers(p0), law.object_centers(p1), horizontal)
-    hit = (d_min <= law.collision_radius) & near
-    if not hit.any():
-        return None
-    i, j = map(int, np.argwhere(hit)[0])
-    return Fault("collision", f"UAV {uav_ids[i]} entered the collision region of {labels[j]} "
-                 f"(closest approach {d_min[i, j]:.2f} m <= {law.collision_radius[j]:.2f} m)",
-                 t + float(s[i, j]) * dt, i)
-
-
 def simulate(scenario: Scenario, level: str, seed: int | None = None, plant=None) -> RunResult:
     """Fly ``scenario`` at fidelity ``level``; ``seed`` overrides the scenario's."""
     sc = scenario
@@ -104,6 +77,7 @@ def simulate(scenario: Scenario, level: str, seed: int | None = None, plant=None
     labels = object_labels(sc)
     not_self = ~np.eye(sc.n_uav, len(labels), dtype=bool)  # every UAV-object pair but (i, i)
     horizontal = sc.readings.avoidance_distance == "horizontal"  # the 3-D prefilter does not apply
+    collisions = CollisionTracker(law, uav_ids, labels, sc.faults.on_collision)
 
     try:
         plant = plant or make_plant(level, sc, wind, seed)
@@ -152,14 +126,14 @@ def simulate(scenario: Scenario, level: str, seed: int | None = None, plant=None
         reach = law.collision_radius + (speed.max() + np.linalg.norm(new_state.v, axis=1).max()) * dt
         near = not_self if horizontal else (out.centre_distance <= reach) & not_self
         if near.any():
-            collision = _collision(p, new_state.p, law, near, t, dt, uav_ids, labels)
+            collision = collisions.update(p, new_state.p, near, t, dt)
             if collision and (fault is None or collision.time_s < fault.time_s):
                 fault = collision
         state = new_state
 
     for key in hist:
         hist[key] = hist[key][: k + 1]
-    result = RunResult(sc, level, seed, hist, extra_names=logged, info=guidance.info(),
+    result = RunResult(sc, level, seed, hist, extra_names=logged, info=guidance.info(), collisions=collisions.episodes,
                        end_time_s=float(hist["t"][-1]), wall_time_s=time.perf_counter() - wall0)
     if fault is not None:
         result.status, result.status_reason, result.fault_uav = fault.status, fault.reason, fault.uav

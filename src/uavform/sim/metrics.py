@@ -1,4 +1,23 @@
-"""Metrics of one run, computed from its history (``metrics.json``)."""
+"""Metrics of one run, computed from its history (``metrics.json``).
+
+They say only what the run measured:
+
+* "Final" values (``*_final_*``, ``final_*``) are those of the last logged tick, at
+  ``final_time_s``; ``ended_early`` says when that is before ``duration_s`` (a fault ended
+  the run), so a table can say "at t" rather than compare them with a full run's.
+* An obstacle is ``reached`` when, at some logged tick, a UAV was within its detection
+  range (R + r_k, in the law's distance reading): the avoidance term could act on it. A run
+  that ended early before any UAV reached an obstacle has measured no approach to it: its
+  ``min_distance_m`` and ``clearance_m`` are null, with ``not_measured`` saying why (the
+  closest distance then was only the distance still to fly). A full run keeps its values
+  for every obstacle, flagged ``reached: false`` for one never approached.
+* ``collisions`` lists every stay inside a collision region (sim/collisions.py): UAV,
+  object, entry time, deepest penetration (r + r_k - d, on the segments between ticks) and
+  its time, exit time (null: still inside when the run ended). Under ``on_collision: stop``
+  the run ends at the entry, so the penetration is only the one reached by the stop (it
+  moves with the guidance rate); ``penetration_complete`` is true for an episode flown to
+  its exit.
+"""
 
 from __future__ import annotations
 
@@ -30,6 +49,51 @@ def _per_uav(ids, values):
     return {str(i): (None if v is None else float(v)) for i, v in zip(ids, values)}
 
 
+def _deepest_points(result: RunResult, collision_radius) -> dict[int, tuple[float, int, float]]:
+    """Object column -> (centre distance, UAV index, time) of the deepest collision point.
+
+    Between ticks a collision's closest approach lies on the segment, deeper than the ticks
+    show; in the 3-D reading it is a centre distance like the logged ones (in the horizontal
+    reading a horizontal one, which the 3-D minima below cannot take)."""
+    if result.scenario.readings.avoidance_distance != "3d":
+        return {}
+    deepest = {}
+    for c in result.collisions:
+        d = float(collision_radius[c.obj] - c.penetration_m)
+        if c.obj not in deepest or d < deepest[c.obj][0]:
+            deepest[c.obj] = (d, c.uav, c.deepest_time_s)
+    return deepest
+
+
+def _obstacle_approaches(sc, hist, ids, ended_early: bool, deepest: dict, inside_at_end: set) -> list[dict]:
+    """Per obstacle: closest approach, clearance and whether any UAV reached its detection range."""
+    n, t = sc.n_uav, hist["t"]
+    obs_d = hist["distance"][:, :, n:]  # 3-D centre distances
+    if sc.readings.avoidance_distance == "horizontal":  # the law's reading decides "in range"
+        reach_d = np.linalg.norm(hist["p"][:, :, None, :2] - sc.obstacle_centers()[None, None, :, :2], axis=-1)
+    else:
+        reach_d = obs_d
+    per_obs = []
+    for m in range(obs_d.shape[2]):
+        r_obs = sc.obstacles[m].radius_m
+        detection = sc.radii.detection_m + r_obs
+        reached = bool(np.any(reach_d[:, :, m] <= detection))
+        kk, ii = np.unravel_index(np.argmin(obs_d[:, :, m]), obs_d[:, :, m].shape)
+        d_min, uav, when = float(obs_d[kk, ii, m]), int(ii), float(t[kk])
+        if n + m in deepest and deepest[n + m][0] < d_min:
+            d_min, uav, when = deepest[n + m]
+        entry = {"obstacle": m + 1, "reached": reached, "min_distance_m": d_min, "uav": ids[uav],
+                 "time_s": when, "clearance_m": d_min - r_obs - sc.radii.uav_m,
+                 "inside_at_end": n + m in inside_at_end}
+        if ended_early and not reached:
+            entry.update(min_distance_m=None, uav=None, time_s=None, clearance_m=None,
+                         not_measured=f"not reached: the run ended at {t[-1]:.2f} s before any UAV came within "
+                                      f"its detection range R + r_k = {detection:g} m "
+                                      f"(nearest then {float(reach_d[-1, :, m].min()):.0f} m)")
+        per_obs.append(entry)
+    return per_obs
+
+
 def compute_metrics(result: RunResult) -> dict:
     sc, hist = result.scenario, result.history
     ids = [u.id for u in sc.uavs]
@@ -54,33 +118,35 @@ def compute_metrics(result: RunResult) -> dict:
     }
     if len(t) == 0:
         return out
+    out["final_time_s"] = float(t[-1])  # the time of every "final" value below
+    out["ended_early"] = bool(t[-1] < sc.timing.duration_s - 0.5 / sc.timing.guidance_rate_hz)
     dist = hist["distance"]
+    collision_radius = np.concatenate([np.full(n, 2 * sc.radii.uav_m), sc.radii.uav_m + sc.obstacle_radii()])
+    deepest = _deepest_points(result, collision_radius)
+    inside_at_end = {c.obj for c in result.collisions if c.exit_time_s is None}
     uav_d = dist[:, :, :n].copy()
     uav_d[:, np.arange(n), np.arange(n)] = np.inf
     flat = uav_d.reshape(len(t), -1)
     k, idx = np.unravel_index(np.argmin(flat), flat.shape)
     i, j = divmod(int(idx), n)
-    out["min_separation_m"] = float(flat[k, idx]) if n > 1 else None
+    sep, sep_time = float(flat[k, idx]), float(t[k])
+    for obj, (d, uav, when) in deepest.items():
+        if obj < n and d < sep:  # a UAV pair's collision, deeper between the ticks
+            sep, sep_time, i, j = d, when, uav, obj
+    out["min_separation_m"] = sep if n > 1 else None
     out["min_separation_pair"] = sorted([ids[i], ids[j]]) if n > 1 else None
-    out["min_separation_time_s"] = float(t[k]) if n > 1 else None
-    obs_d = dist[:, :, n:]
-    if obs_d.shape[2]:
-        per_obs = []
-        for m in range(obs_d.shape[2]):
-            kk, ii = np.unravel_index(np.argmin(obs_d[:, :, m]), obs_d[:, :, m].shape)
-            r_obs = sc.obstacles[m].radius_m
-            per_obs.append({"obstacle": m + 1, "min_distance_m": float(obs_d[kk, ii, m]), "uav": ids[ii],
-                            "time_s": float(t[kk]),
-                            "clearance_m": float(obs_d[kk, ii, m] - r_obs - sc.radii.uav_m)})
-        out["obstacle_distances_m"] = per_obs
-        out["min_obstacle_distance_m"] = min(o["min_distance_m"] for o in per_obs)
-    else:
-        out["obstacle_distances_m"] = []
-        out["min_obstacle_distance_m"] = None
-    collision_radius = np.concatenate([np.full(n, 2 * sc.radii.uav_m), sc.radii.uav_m + sc.obstacle_radii()])
+    out["min_separation_time_s"] = sep_time if n > 1 else None
+    per_obs = _obstacle_approaches(sc, hist, ids, out["ended_early"], deepest, inside_at_end)
+    out["obstacle_distances_m"] = per_obs
+    measured = [o["min_distance_m"] for o in per_obs if o["min_distance_m"] is not None]
+    out["min_obstacle_distance_m"] = min(measured) if measured else None
     others = dist.copy()
     others[:, np.arange(n), np.arange(n)] = np.inf  # a UAV is not its own collision object
-    out["collision"] = bool(result.status == "collision" or np.any(others <= collision_radius[None, None, :]))
+    out["collision"] = bool(result.status == "collision" or result.collisions
+                            or np.any(others <= collision_radius[None, None, :]))
+    out["on_collision"] = sc.faults.on_collision
+    out["collisions"] = [{**c.as_dict(ids, labels), "penetration_complete": c.exit_time_s is not None}
+                         for c in result.collisions]
 
     pos_err, vel_spread = formation_errors(hist, sc.offsets())
     out["formation_error_final_m"] = float(pos_err[-1])
