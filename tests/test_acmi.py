@@ -2,29 +2,29 @@
 
 from __future__ import annotations
 
-import json
 
 import numpy as np
 import pytest
-import yaml
 
+from conftest import PAPER_FILES
+from uavform.config.scenario import load_scenario
 from uavform.reporting import acmi
+from uavform.sim.record import Run, load_run
 from uavform.reporting.acmi import export_acmi, lonlat_to_local, parse_acmi, write_compare_replay
 from uavform.cli import main
 
 ANGLE_TOL_DEG = 1e-6  # the file prints angles to 1e-6 deg, so the error is at most 5e-7
 POS_TOL_M = 0.01
+PAPER_A = PAPER_FILES["paper_a"]
 
 
 @pytest.fixture(scope="module")
 def pm_run(tmp_path_factory, paper_a):
     """The point-mass level on paper_a, 10 s."""
-    from uavform.sim.record import write_run
-    from uavform.sim.loop import simulate
+    import uavform
     sc = paper_a.with_changes(timing={"duration_s": 10.0})
     folder = tmp_path_factory.mktemp("pm") / "point-mass"
-    write_run(simulate(sc, "point-mass"), folder, plots=False)
-    return folder
+    return uavform.simulate(sc, "point-mass").save(folder, plots=False)
 
 
 def synthetic_run(folder, status="ok", reason=""):
@@ -41,16 +41,17 @@ def synthetic_run(folder, status="ok", reason=""):
     theta = np.radians(-20.0 + 40.0 * s + 3.0 * np.arange(n))
     hist = {"t": t, "p": p, "v": np.zeros((k, n, 3)), "V": np.full((k, n), 50.0),
             "gamma": theta * 0.5, "chi": chi, "phi": euler_phi * 0.9, "euler_phi": euler_phi, "theta": theta,
-            "alpha": np.full((k, n), 0.05), "beta": np.full((k, n), -0.01), "airspeed_mps": np.full((k, n), 48.0),
-            "uav_ids": np.array([1, 2, 3]), "level": np.array("jsbsim")}
+            "alpha": np.full((k, n), 0.05), "beta": np.full((k, n), -0.01), "airspeed_mps": np.full((k, n), 48.0)}
     hist["p"][-1, 1] = np.nan
-    folder.mkdir(parents=True)
-    np.savez_compressed(folder / "history.npz", **hist)
-    (folder / "metrics.json").write_text(json.dumps({"status": status, "status_reason": reason, "seed": 3,
-                                                     "end_time_s": float(t[-1])}))
     obstacles = [{"center_m": [1500.0, -2000.0, 84.0], "radius_m": 15.0},
                  {"center_m": [-300.0, 250.0, 80.0], "radius_m": 7.5}]
-    (folder / "scenario.yaml").write_text(yaml.safe_dump({"name": "synthetic", "obstacles": obstacles}))
+    uavs = [{"id": i + 1, "position_m": [float(x) for x in p[0, i]], "speed_mps": 50.0} for i in range(n)]
+    scenario = load_scenario(PAPER_A).with_changes(
+        name="synthetic", uavs=uavs, graph={"edges": [[1, 2], [2, 3]]}, formation_offsets_m=[[0.0, 0.0, 0.0]] * n,
+        obstacles=obstacles, reference={"start_m": uavs[0]["position_m"], "velocity_mps": [50.0, 0.0, 0.0],
+                                        "access": [1]})
+    metrics = {"status": status, "status_reason": reason, "seed": 3, "end_time_s": float(t[-1])}
+    Run(scenario, "jsbsim", 3, hist, metrics).save(folder, plots=False)
     return folder, hist, obstacles
 
 
@@ -86,8 +87,7 @@ def test_header_and_global_object(pm_run):
 
 
 def test_point_mass_run_round_trip(pm_run, paper_a):
-    from uavform.sim.record import load_history
-    hist = load_history(pm_run)
+    hist = load_run(pm_run).history
     text = export_acmi(pm_run)
     parsed = parse_acmi(text)
     for i, uav in enumerate(paper_a.uavs):
@@ -142,8 +142,7 @@ def test_ghosts_distinct_and_ids_unique(tmp_path, pm_run):
         assert props["Name"] == f"UAV {u} (point-mass)"
         assert props["Color"] != objects[run_ids[0]]["props"]["Color"]
         assert props["Type"] == "Air+FixedWing"
-    from uavform.sim.record import load_history
-    ghost_hist = load_history(pm_run)
+    ghost_hist = load_run(pm_run).history
     check_uav_track(parsed, ghost_ids[2], ghost_hist, 2, roll_key="phi", pitch_key="gamma")
     # frames are in time order and each time appears once
     times = [float(line[1:]) for line in text.splitlines() if line.startswith("#")]
@@ -151,8 +150,7 @@ def test_ghosts_distinct_and_ids_unique(tmp_path, pm_run):
 
 
 def test_stride_keeps_the_last_tick(pm_run):
-    from uavform.sim.record import load_history
-    hist = load_history(pm_run)
+    hist = load_run(pm_run).history
     parsed = parse_acmi(export_acmi(pm_run, stride=7))
     ticks = np.array(sorted(set(range(0, len(hist["t"]), 7)) | {len(hist["t"]) - 1}))
     check_uav_track(parsed, "1001", hist, 0, roll_key="phi", pitch_key="gamma", ticks=ticks)
@@ -179,14 +177,17 @@ def test_parser_reads_partial_transforms_removals_and_continuations():
 
 
 def test_compare_replay_prefers_jsbsim_with_point_mass_ghosts(tmp_path, pm_run):
-    import shutil
     synthetic_run(tmp_path / "jsbsim")
-    shutil.copytree(pm_run, tmp_path / "point-mass")
-    objects = parse_acmi(write_compare_replay(tmp_path).read_text())["objects"]
+    runs = {"point-mass": load_run(pm_run), "jsbsim": load_run(tmp_path / "jsbsim")}
+    objects = parse_acmi(write_compare_replay(tmp_path, runs).read_text())["objects"]
     assert "1003" in objects and "2004" in objects  # 3 synthetic jsbsim UAVs, 4 point-mass ghosts
-    shutil.rmtree(tmp_path / "jsbsim")
-    objects = parse_acmi(write_compare_replay(tmp_path).read_text())["objects"]
+    del runs["jsbsim"]
+    objects = parse_acmi(write_compare_replay(tmp_path, runs).read_text())["objects"]
     assert "1004" in objects and not any(oid.startswith("2") for oid in objects)
+
+
+def test_a_run_in_memory_exports_as_its_folder_does(pm_run):
+    assert export_acmi(load_run(pm_run), ghost_dir=load_run(pm_run)) == export_acmi(pm_run, ghost_dir=pm_run)
 
 
 def test_cli_writes_and_refuses_an_existing_file(tmp_path, pm_run, capsys):

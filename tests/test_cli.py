@@ -204,10 +204,14 @@ def test_an_oserror_while_writing_is_one_line(files, tmp_path, monkeypatch, caps
     """A full disk while the run is written: one line naming the file, no half-written output."""
     import uavform.sim.atomic as atomic
 
-    def full(path, arrays):
-        raise OSError(errno.ENOSPC, "No space left on device", str(path))
+    real = atomic.write_bytes
 
-    monkeypatch.setattr(atomic, "write_npz", full)
+    def full(path, data):
+        if path.name == "history.npz":
+            raise OSError(errno.ENOSPC, "No space left on device", str(path))
+        real(path, data)
+
+    monkeypatch.setattr(atomic, "write_bytes", full)
     out = tmp_path / "out"
     code = cli.main(["run", str(files / "tiny.yaml"), "--model", "double-integrator", "--no-plots", "--out", str(out)])
     assert code == 2

@@ -17,7 +17,7 @@ import pytest
 
 from conftest import paper_dict, write_yaml
 from uavform.sim.metrics import compute_metrics
-from uavform.sim.record import load_history, load_metrics
+from uavform.sim.record import load_run
 from uavform.config.scenario import load_scenario
 from uavform.sim.loop import simulate
 
@@ -65,9 +65,10 @@ def test_cli_runs_in_fresh_processes_match_this_one(scenario_file, tmp_path):
         _, err = proc.communicate(timeout=300)
         assert proc.returncode == 0, err
         here = simulate(sc, level, seed=3)
-        hist = load_history(tmp_path / level)
-        assert_same({k: v for k, v in hist.items() if k not in ("uav_ids", "object_labels", "level")}, here.history)
-        metrics = load_metrics(tmp_path / level)
+        written = load_run(tmp_path / level)
+        assert_same(written.history, here.history)
+        assert (written.level, written.seed) == (level, 3)
+        metrics = written.metrics
         del metrics["wall_time_s"]
         expected = json.loads(json.dumps(compute_metrics(here)))
         del expected["wall_time_s"]

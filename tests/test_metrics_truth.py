@@ -166,14 +166,14 @@ def test_stop_ends_the_run_at_the_first_entry_with_the_fault():
 
 
 def test_a_batch_row_summarises_the_collisions_and_keeps_the_final_time(flown):
-    from uavform.sim.batch import flatten_metrics
+    from uavform.sim.record import flatten_metrics
     _, m = flown[20.0, "continue"]
     (c,) = m["collisions"]
     row = flatten_metrics(m)
-    assert "collisions" not in row  # a list of episodes is no table cell
-    assert (row["n_collisions"], row["first_collision_entry_s"], row["max_collision_penetration_m"]) == (
+    assert not any(k.startswith("collisions[") for k in row)  # a list of episodes is no table cell
+    assert (row["collisions.count"], row["collisions.first_entry_time_s"], row["collisions.max_penetration_m"]) == (
         1, c["entry_time_s"], c["penetration_m"])
     _, stopped = flown[20.0, "stop"]
     row = flatten_metrics(stopped)
     assert row["final_time_s"] == stopped["final_time_s"] and row["ended_early"] is True
-    assert row["obstacle_clearance_m[2]"] is None  # obstacle 2, never approached
+    assert row["obstacle_distances_m[2].clearance_m"] is None  # obstacle 2, never approached

@@ -2,7 +2,7 @@
 
 Writes DIR/<level>/ (one run folder per level, as ``uavform run`` writes it) and, beside
 them, the comparison: overlays of the paper's figures, ``comparison.csv``, ``report.md`` and
-the Tacview replay ``replay.acmi``.
+the Tacview replay ``replay.acmi`` (see ``uavform.sim.record.Comparison.save``).
 """
 
 from __future__ import annotations
@@ -22,24 +22,18 @@ def configure_parser(p: argparse.ArgumentParser) -> None:
 
 
 def run_command(args) -> int:
-    from uavform.reporting.acmi import write_compare_replay
-    from uavform.sim.atomic import staged_folder
-    from uavform.reporting.comparison import write_comparison
-    from uavform.sim.record import write_run_files
-    from uavform.sim.loop import simulate
+    from uavform.api import simulate
+    from uavform.sim.atomic import prepare_output
+    from uavform.sim.record import Comparison
 
     sc, seed = scenario_and_seed(args)
     out = args.out or Path("runs") / f"{sc.name}-compare"
-    runs = {}
-    with staged_folder(out, args.force) as staging:
-        for level in args.levels:
-            result = simulate(sc, level, seed)
-            (staging / level).mkdir()
-            metrics = write_run_files(result, staging / level, plots=not args.no_plots)
-            runs[level] = (result.history, metrics)
-            reason = f" ({metrics['status_reason']})" if metrics["status_reason"] else ""
-            print(f"{sc.name} / {level}: {metrics['status']}{reason}; wall {metrics['wall_time_s']:.2f} s")
-        write_comparison(sc, runs, staging)
-        write_compare_replay(staging)  # replay.acmi: jsbsim with point-mass ghosts
+    prepare_output(out, args.force)  # refuse before flying, not after
+    comparison = Comparison(sc, seed)
+    for level in args.levels:
+        run = comparison.runs[level] = simulate(sc, level, seed)
+        reason = f" ({run.status_reason})" if run.status_reason else ""
+        print(f"{sc.name} / {level}: {run.status}{reason}; wall {run.metrics['wall_time_s']:.2f} s")
+    comparison.save(out, plots=not args.no_plots, force=args.force)
     print(f"report: {out / 'report.md'}")
     return 0

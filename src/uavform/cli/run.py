@@ -16,16 +16,16 @@ def configure_parser(p: argparse.ArgumentParser) -> None:
 
 
 def run_command(args) -> int:
+    from uavform.api import simulate
     from uavform.sim.atomic import prepare_output
-    from uavform.sim.record import write_run
-    from uavform.sim.loop import simulate
 
     sc, seed = scenario_and_seed(args)
     out = args.out or Path("runs") / f"{sc.name}-{args.model}-seed{seed}"
-    prepare_output(out, args.force)
-    result = simulate(sc, args.model, seed)
-    metrics = write_run(result, out, plots=not args.no_plots, force=args.force)
-    status = metrics["status"] + (f" ({metrics['status_reason']})" if metrics["status_reason"] else "")
-    print(f"{sc.name} / {args.model} / seed {seed}: {status}; end {metrics['end_time_s']:.2f} s; "
-          f"wall {metrics['wall_time_s']:.2f} s -> {out}")
+    prepare_output(out, args.force)  # refuse before flying, not after
+    run = simulate(sc, args.model, seed)
+    run.save(out, plots=not args.no_plots, force=args.force)
+    m = run.metrics
+    status = run.status + (f" ({run.status_reason})" if run.status_reason else "")
+    print(f"{sc.name} / {args.model} / seed {seed}: {status}; end {m['end_time_s']:.2f} s; "
+          f"wall {m['wall_time_s']:.2f} s -> {out}")
     return 0

@@ -558,4 +558,5 @@ def load_yaml(path) -> object:
 
 
 def load_scenario(path) -> Scenario:
+    """Load and validate a scenario file."""
     return scenario_from_dict(load_yaml(path), Path(path))

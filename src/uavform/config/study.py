@@ -99,6 +99,8 @@ class RunSpec:
 
 @dataclass
 class Study:
+    """An expanded study: its name, its file and its runs (in run order)."""
+
     name: str
     path: Path
     runs: list[RunSpec]
@@ -170,6 +172,8 @@ def _disperse(data: dict, samples: Samples, k: int) -> tuple[dict, dict]:
 
 
 def load_study(path) -> Study:
+    """Read, validate and expand a study file into its runs; bad input is an InputError
+    naming the file (the study's or its base scenario's) and the field."""
     path = Path(path)
     spec = validate_file_model(StudyFile, load_yaml(path), path, "study")
     try:

@@ -1,4 +1,5 @@
-"""Replay export: a run folder as a Tacview ACMI 2.2 text recording, and a small parser.
+"""Replay export: a run (a run folder, or a run record in memory) as a Tacview ACMI 2.2 text
+recording, and a small parser.
 
 Frame mapping. The local frame (x north, y east, h up, metres) is laid on the airframe's
 planet, a sphere of radius R = 6378137 m (uav20.xml), around the reference point
@@ -30,11 +31,10 @@ import re
 from pathlib import Path
 
 import numpy as np
-import yaml
 
 from uavform.sim import atomic
 from uavform.errors import InputError
-from uavform.sim.record import load_history, load_metrics
+from uavform.sim.record import Run, load_run
 
 EARTH_RADIUS_M = 6378137.0  # uav20.xml's planet: 20925646.32546 ft
 REFERENCE_TIME = "2013-09-01T00:00:00Z"  # fixed, so the same run exports byte for byte the same
@@ -71,22 +71,21 @@ def _escape(text: str) -> str:
 
 
 class _Run:
-    """What the export needs from a run folder."""
+    """What the export needs from a run: its record (a :class:`~uavform.sim.record.Run`, or
+    read from a run folder) and the UAV ids checked against the ACMI id blocks."""
 
-    def __init__(self, folder):
-        folder = Path(folder)
-        try:
-            self.hist = load_history(folder)
-            self.metrics = load_metrics(folder)
-            self.scenario = yaml.safe_load((folder / "scenario.yaml").read_text())
-            self.level = str(self.hist["level"])
-            self.uav_ids = [int(i) for i in self.hist["uav_ids"]]
-        except (OSError, ValueError, KeyError, yaml.YAMLError) as exc:
-            raise InputError(folder, "<folder>", f"a run folder with history.npz, metrics.json and scenario.yaml "
-                                                 f"({exc.__class__.__name__})") from None
+    def __init__(self, run):
+        source = f"scenario {run.scenario.name!r} ({run.level})" if isinstance(run, Run) else run
+        if not isinstance(run, Run):
+            run = load_run(run)
+        self.hist = run.history
+        self.metrics = run.metrics
+        self.scenario = run.scenario
+        self.level = run.level
+        self.uav_ids = run.uav_ids
         too_big = [i for i in self.uav_ids if i >= GHOST_ID_BASE - RUN_ID_BASE]
         if too_big:
-            raise InputError(folder, "uavs", f"UAV ids below {GHOST_ID_BASE - RUN_ID_BASE} for the ACMI ids "
+            raise InputError(source, "uavs", f"UAV ids below {GHOST_ID_BASE - RUN_ID_BASE} for the ACMI ids "
                                              f"(got {too_big[0]})")
 
     def attitude_deg(self):
@@ -147,15 +146,16 @@ def _end_event(run: _Run, label: str) -> tuple[float, str] | None:
 
 
 def export_acmi(run_dir, ghost_dir=None, stride: int = 1, ref_lat_deg: float = 0.0, ref_lon_deg: float = 0.0) -> str:
-    """The ACMI text of run folder ``run_dir``, with ``ghost_dir``'s UAVs as ghosts."""
+    """The ACMI text of run ``run_dir`` (a run folder or a :class:`~uavform.sim.record.Run`),
+    with ``ghost_dir``'s UAVs (the same) as ghosts."""
     if stride < 1:
         raise ValueError(f"stride must be a positive number of ticks (got {stride})")
     run = _Run(run_dir)
     ghost = _Run(ghost_dir) if ghost_dir is not None else None
     ref = (ref_lat_deg, ref_lon_deg)
-    name = run.scenario.get("name", Path(run_dir).name)
+    name = run.scenario.name
     comments = (f"scenario {name}; level {run.level}; seed {run.metrics.get('seed')}; status {run.metrics.get('status')}"
-                + (f"; ghosts: the {ghost.level} run of scenario {ghost.scenario.get('name')} "
+                + (f"; ghosts: the {ghost.level} run of scenario {ghost.scenario.name} "
                    f"(status {ghost.metrics.get('status')})" if ghost else ""))
     lines = ["FileType=text/acmi/tacview", "FileVersion=2.2",
              f"0,ReferenceTime={REFERENCE_TIME}",
@@ -176,11 +176,11 @@ def export_acmi(run_dir, ghost_dir=None, stride: int = 1, ref_lat_deg: float = 0
     if ghost:
         defs += [f"{GHOST_ID_BASE + u:x},Type=Air+FixedWing,Name={_escape(f'UAV {u} ({ghost.level})')},"
                  f"Pilot={_escape(ghost.level + ' ghost')},Group=ghost,Color={GHOST_COLOR}" for u in ghost.uav_ids]
-    for k, obs in enumerate(run.scenario.get("obstacles") or [], start=1):
-        lon, lat, alt = local_to_lonlat(obs["center_m"], *ref)
+    for k, obs in enumerate(run.scenario.obstacles, start=1):
+        lon, lat, alt = local_to_lonlat(obs.center_m, *ref)
         defs.append(f"{OBSTACLE_ID_BASE + k:x},T={_num(float(lon) - ref_lon_deg, LONLAT_PLACES)}|"
                     f"{_num(float(lat) - ref_lat_deg, LONLAT_PLACES)}|{_num(float(alt), ALT_PLACES)},"
-                    f"Type=Ground+Static+Building,Name=obstacle {k},Radius={_num(float(obs['radius_m']), ALT_PLACES)},"
+                    f"Type=Ground+Static+Building,Name=obstacle {k},Radius={_num(float(obs.radius_m), ALT_PLACES)},"
                     f"Color={OBSTACLE_COLOR}")
     first[:0] = defs
     ended = [_end_event(run, run.level)] + ([_end_event(ghost, f"{ghost.level} ghost")] if ghost else [])
@@ -205,16 +205,16 @@ def write_acmi(out, run_dir, ghost_dir=None, stride: int = 1, force: bool = Fals
     return out
 
 
-def write_compare_replay(folder) -> Path | None:
-    """``replay.acmi`` of a compare folder: the jsbsim run with the point-mass run as
-    ghosts when both flew, else the point-mass run, else the double integrator's."""
-    folder = Path(folder)
+def write_compare_replay(folder, runs: dict) -> Path | None:
+    """``folder/replay.acmi`` of a comparison (``runs``: level -> Run): the jsbsim run with
+    the point-mass run as ghosts when both flew, else the point-mass run, else the double
+    integrator's."""
     flown = [lvl for lvl in ("jsbsim", "point-mass", "double-integrator")
-             if (folder / lvl / "history.npz").exists() and len(load_history(folder / lvl)["t"])]
+             if lvl in runs and len(runs[lvl].history["t"])]
     if not flown:
         return None
-    ghost = folder / "point-mass" if flown[0] == "jsbsim" and "point-mass" in flown else None
-    return write_acmi(folder / "replay.acmi", folder / flown[0], ghost, force=True)
+    ghost = runs["point-mass"] if flown[0] == "jsbsim" and "point-mass" in flown else None
+    return write_acmi(Path(folder) / "replay.acmi", runs[flown[0]], ghost, force=True)
 
 
 _UNESCAPED_COMMA = re.compile(r"(?<!\\),")

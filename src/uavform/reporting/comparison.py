@@ -25,6 +25,7 @@ from matplotlib.lines import Line2D
 
 from uavform.levels import LEVEL_COLORS, LEVEL_WIDTHS
 from uavform.sim import atomic
+from uavform.sim.record import csv_cell, flatten_metrics  # the one naming of every metrics table
 from uavform.reporting.figures import (AXIS_LABELS, AXIS_NAMES, MAX_UAVS_FOR_PAIRS, control_channels, control_ylim, draw_obstacles_3d,
                     finish_top_view, limit_handle, limit_lines, log_distance_axis, nearest_uav_distance, new_figure,
                     obstacle_radii, pair_thresholds, reference_label, reference_track, save, style_3d,
@@ -68,49 +69,6 @@ def comparison_title(fig, what: str, scenario, metrics_by_level: dict) -> None:
 
 
 # --- numbers ----------------------------------------------------------------------------
-
-def flatten_metrics(metrics: dict) -> dict:
-    """Scalar metrics; per-UAV dicts as ``name[id]``, named sub-fields as ``name.field``."""
-    out = {}
-
-    def walk(prefix, value):
-        if isinstance(value, dict):
-            for key, sub in value.items():
-                walk(f"{prefix}[{key}]" if str(key).isdigit() else f"{prefix}.{key}", sub)
-        elif isinstance(value, list) and len(value) == 3 and all(isinstance(x, float) for x in value):
-            for axis, x in zip(AXIS_NAMES, value):
-                out[f"{prefix}.{axis}"] = x
-        else:
-            out[prefix] = value
-
-    for key, value in metrics.items():
-        if key == "detection_events":
-            out["detection_events.count"] = len(value)
-            out["detection_events.first_time_s"] = value[0]["time_s"] if value else None
-        elif key == "obstacle_distances_m":
-            for o in value:
-                for field, x in o.items():
-                    if field != "obstacle":
-                        out[f"{key}[{o['obstacle']}].{field}"] = x
-        elif key == "collisions":
-            for k, c in enumerate(value, 1):
-                out.update({f"{key}[{k}].{field}": x for field, x in c.items()})
-        elif key == "min_separation_pair":
-            out[key] = None if value is None else "-".join(str(x) for x in value)
-        else:
-            walk(key, value)
-    return out
-
-
-def csv_cell(value) -> str:
-    if value is None:
-        return ""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    if isinstance(value, float):
-        return repr(value)  # round-trips exactly
-    return str(value)
-
 
 def comparison_csv(runs: dict) -> str:
     flat = {lv: flatten_metrics(m) for lv, (_, m) in runs.items()}

@@ -36,6 +36,7 @@ from uavform.errors import UavformError
 from uavform.levels import GAP_PAIRS, LEVEL_COLORS, LEVELS as LEVEL_ORDER
 from uavform.reporting.figures import new_figure, save
 from uavform.reporting.format import difference, number
+from uavform.sim.record import Run as Record, indexed_values, load_run
 
 GAP_COLORS = {pair: LEVEL_COLORS[pair[0]] for pair in GAP_PAIRS}  # a gap in its more faithful level's colour
 MAX_DISCRETE_VALUES = 12  # an axis with more distinct values is plotted as a scatter
@@ -51,8 +52,8 @@ class Metric:
     unit: str
     worse: str  # "low" or "high": which end of the distribution is the bad one
     column: str = ""  # a single results column, or
-    prefix: str = ""  # every column 'prefix[uav]suffix', reduced over the UAVs
-    suffix: str = ""
+    per_uav: str = ""  # a per-UAV metric (its field), reduced over the UAVs
+    field: str | None = None
 
     def axis_label(self) -> str:
         return f"{self.label} [{self.unit}]"
@@ -64,13 +65,13 @@ METRICS = (
     Metric("formation_error_final_m", "final formation error", "m", "high", column="formation_error_final_m"),
     Metric("tracking_error_final_m", "final tracking error", "m", "high", column="tracking_error_final_m"),
     Metric("formation_settle_time_s", "formation settle time", "s", "high", column="formation_settle_time_s"),
-    Metric("min_speed_mps", "min speed, slowest UAV", "m/s", "low", prefix="min_speed_mps["),
+    Metric("min_speed_mps", "min speed, slowest UAV", "m/s", "low", per_uav="min_speed_mps"),
     Metric("saturation_n_g", "n_g saturated, worst UAV", "fraction of ticks", "high",
-           prefix="saturation_fraction[", suffix=".n_g"),
+           per_uav="saturation_fraction", field="n_g"),
     Metric("saturation_phi", "bank saturated, worst UAV", "fraction of ticks", "high",
-           prefix="saturation_fraction[", suffix=".phi"),
+           per_uav="saturation_fraction", field="phi"),
     Metric("saturation_thrust", "thrust saturated, worst UAV", "fraction of ticks", "high",
-           prefix="saturation_fraction[", suffix=".thrust"),
+           per_uav="saturation_fraction", field="thrust"),
 )
 AXIS_METRICS = METRICS[:4]  # the ones plotted along every axis
 BY_KEY = {m.key: m for m in METRICS}
@@ -105,12 +106,10 @@ def _float(text: str) -> float:
         return math.nan
 
 
-def _metric_value(metric: Metric, row: dict, columns: list[str]) -> float:
+def _metric_value(metric: Metric, row: dict) -> float:
     if metric.column:
         return _float(row.get(metric.column, ""))
-    cols = [c for c in columns if c.startswith(metric.prefix) and c.endswith(metric.suffix)
-            and "]" in c and c.index("]") + 1 == len(c) - len(metric.suffix)]
-    vals = np.array([_float(row[c]) for c in cols])
+    vals = np.array([_float(v) for v in indexed_values(row, metric.per_uav, metric.field).values()])
     vals = vals[np.isfinite(vals)]
     if not len(vals):
         return math.nan
@@ -135,7 +134,7 @@ def load_runs(folder: Path) -> list[Run]:
                   inputs={c[len("input."):]: _float(row[c]) for c in columns if c.startswith("input.")},
                   status=row["status"], reason=row.get("status_reason", ""),
                   end_time_s=_float(row.get("end_time_s", "")), final_time_s=_float(row.get("final_time_s", "")))
-        run.values = {m.key: _metric_value(m, row, columns) for m in METRICS}
+        run.values = {m.key: _metric_value(m, row) for m in METRICS}
         runs.append(run)
     return runs
 
@@ -385,13 +384,6 @@ def worst_lists(runs: list[Run], gaps: dict, n: int) -> list[tuple[str, list[tup
     return out
 
 
-def _history_scenario(npz: dict):
-    from uavform.config.scenario import scenario_from_dict
-    if "scenario_json" not in npz:
-        return None
-    return scenario_from_dict(json.loads(str(npz["scenario_json"])), "history")
-
-
 def _study_scenarios(manifest: dict) -> dict:
     """run id -> the run's scenario dict, re-expanded from the study file (empty if it is gone)."""
     from uavform.config.study import load_study
@@ -402,28 +394,21 @@ def _study_scenarios(manifest: dict) -> dict:
     return {r.run_id: r.scenario for r in study.runs}
 
 
-def _load_history(folder: Path, run: Run) -> dict | None:
-    path = folder / "histories" / f"{run.run_id}.npz"
-    if not path.is_file():
-        return None
-    with np.load(path) as data:
-        return {k: data[k] for k in data.files}
+def _kept_record(folder: Path, run: Run) -> Record | None:
+    """The run's record when the batch kept it (``histories/<run id>/``)."""
+    path = folder / "histories" / run.run_id
+    return load_run(path) if (path / "metrics.json").is_file() else None
 
 
-def run_plots(history: dict, run: Run, staging: Path) -> list[Path]:
-    """The key figures of one run from its kept history, into staging/runs/<id>/; only these
+def run_plots(record: Record, run: Run, staging: Path) -> list[Path]:
+    """The key figures of one run from its kept record, into staging/runs/<id>/; only these
     few are kept so a committed report stays small."""
     from uavform.reporting.figures import plot_run
-    scenario = _history_scenario(history)
-    if scenario is None:
-        return []
-    metrics = {"status": run.status, "status_reason": run.reason, "end_time_s": run.end_time_s,
-               "model": run.level}
     target = staging / "runs" / run.run_id
     target.mkdir(parents=True, exist_ok=True)
     kept = []
     with tempfile.TemporaryDirectory(dir=staging) as tmp:
-        made = {p.name: p for p in plot_run(scenario, history, metrics, tmp)}
+        made = {p.name: p for p in plot_run(record.scenario, record.history, record.metrics, tmp)}
         for name in RUN_FIGURES:
             if name in made:
                 os.replace(made[name], target / name)
@@ -598,10 +583,10 @@ def _worst_section(runs, gaps, n, plotted, manifest, staging, local, folder) -> 
     links: dict[str, str] = {}
     any_history = False
     for run in chosen.values():
-        history = _load_history(folder, run)
-        any_history |= history is not None
-        figures = run_plots(history, run, staging) if history is not None else []
-        scenario = json.loads(str(history["scenario_json"])) if history and "scenario_json" in history else None
+        record = _kept_record(folder, run)
+        any_history |= record is not None
+        figures = run_plots(record, run, staging) if record is not None else []
+        scenario = record.scenario.to_dict() if record is not None else None
         if scenario is None:
             if study_scenarios is None:
                 study_scenarios = _study_scenarios(manifest)
@@ -617,7 +602,8 @@ def _worst_section(runs, gaps, n, plotted, manifest, staging, local, folder) -> 
                  run.level, run.describe(), run.status, run.end_time_s,
                  f"`{run.run_id}`", links.get(run.run_id, "")] for rank, (run, value) in enumerate(items)]
         out.append(_md_table(["#", "value", "level", "run", "status", "end [s]", "run id", "figures"], rows))
-    kept = ("The figures are `uavform.reporting.figures.plot_run`'s, from the batch's `histories/<run id>.npz`. "
+    kept = ("The figures are `uavform.reporting.figures.plot_run`'s, from the batch's run folders "
+            "`histories/<run id>/`. "
             if any_history else "The batch kept no histories (set `keep_history: true` in the study for "
             "figures here). ")
     out.append(f"{kept}For the first {len(chosen)} distinct runs (every list's worst first) the run's "

@@ -4,11 +4,13 @@ Output folder:
 
     DIR/study.json         the expanded study (run ids, levels, seeds, parameters)
     DIR/runs/<id>.json     one file per finished run: its results-table row (atomic)
-    DIR/histories/<id>.npz each run's history, when the study keeps them (with the run's
-                           scenario as JSON in ``scenario_json``)
+    DIR/histories/<id>/    each run's run folder (scenario.yaml, history.npz, metrics.json, as
+                           ``uavform.sim.record`` writes and ``load_run`` reads it), when the
+                           study keeps histories
     DIR/results.csv        one row per run, in run order: parameters (``param.*``, with the
                            sizes of a sample's offsets as ``input.*``), seed, level, status,
-                           reason and every metric (rebuilt from runs/ at the end)
+                           reason and every metric, named by ``record.flatten_metrics`` as in
+                           comparison.csv (rebuilt from runs/ at the end)
     DIR/timings.csv        wall time per run (kept apart so results.csv is reproducible)
 
 Results are CSV rather than Parquet: pandas reads it directly (``pd.read_csv``), it needs
@@ -30,7 +32,6 @@ import csv
 import io
 import json
 import logging
-import math
 import os
 import shutil
 import sys
@@ -43,50 +44,17 @@ from pathlib import Path
 from uavform.sim import atomic
 from uavform.errors import InputError, UavformError
 from uavform.config.study import RunSpec, Study
+from uavform.sim.record import Run, csv_cell, flatten_metrics, write_files
 
 FIRST_COLUMNS = ["index", "run_id", "level", "seed"]
 RESULT_COLUMNS = ["status", "status_reason", "end_time_s"]
-NOT_IN_TABLE = {"wall_time_s", "scenario", "model", "seed", "status", "status_reason", "end_time_s",
-                "duration_s", "timing"}
-
-
-def flatten_metrics(metrics: dict) -> dict:
-    """The scalar columns of one run's metrics (per-UAV and per-obstacle values indexed)."""
-    row = {}
-    for key, value in metrics.items():
-        if key in NOT_IN_TABLE:
-            continue
-        if key == "readings":
-            row.update({f"reading.{k}": v for k, v in value.items()})
-        elif key == "obstacle_distances_m":
-            for o in value:
-                row[f"obstacle_min_distance_m[{o['obstacle']}]"] = o["min_distance_m"]
-                row[f"obstacle_clearance_m[{o['obstacle']}]"] = o["clearance_m"]
-        elif key == "detection_events":
-            row["n_detection_events"] = len(value)
-        elif key == "collisions":  # every episode is in the run's metrics.json; the table keeps a summary
-            row["n_collisions"] = len(value)
-            row["first_collision_entry_s"] = min((c["entry_time_s"] for c in value), default=None)
-            row["max_collision_penetration_m"] = max((c["penetration_m"] for c in value), default=None)
-        elif key == "min_separation_pair":
-            row[key] = "" if value is None else f"{value[0]}-{value[1]}"
-        elif isinstance(value, dict):
-            for uav, v in value.items():
-                if isinstance(v, dict):
-                    row.update({f"{key}[{uav}].{k}": x for k, x in v.items()})
-                elif isinstance(v, list):
-                    row.update({f"{key}[{uav}].{'xyz'[c]}": x for c, x in enumerate(v)})
-                else:
-                    row[f"{key}[{uav}]"] = v
-        else:
-            row[key] = value
-    return row
+# the run's identity has its own columns; the wall time goes to timings.csv, so that
+# results.csv is the same on every machine
+NOT_IN_TABLE = ("model", "seed", "wall_time_s")
 
 
 def run_spec(spec: RunSpec) -> dict:
     """Worker: fly one run; never raises (a failure is a row with its reason)."""
-    from uavform.sim.metrics import compute_metrics
-    from uavform.sim.record import history_arrays
     from uavform.config.scenario import scenario_from_dict
     from uavform.sim.loop import simulate
 
@@ -94,14 +62,10 @@ def run_spec(spec: RunSpec) -> dict:
     history = None
     try:
         scenario = scenario_from_dict(spec.scenario, spec.source)
-        result = simulate(scenario, spec.level, spec.seed)
-        metrics = compute_metrics(result)
+        run = Run.from_result(simulate(scenario, spec.level, spec.seed))
+        metrics = run.metrics
         if spec.keep_history:
-            import numpy as np
-            buf = io.BytesIO()
-            # the scenario travels with the history so a report can plot the run on its own
-            np.savez_compressed(buf, **history_arrays(result), scenario_json=np.array(json.dumps(spec.scenario)))
-            history = buf.getvalue()
+            history = run.files()  # plain bytes: the driver writes the run folder
     except InputError as exc:
         metrics = {"status": "invalid_input", "status_reason": str(exc), "end_time_s": 0.0}
     except Exception as exc:  # recorded, never lost: the batch goes on
@@ -112,16 +76,8 @@ def run_spec(spec: RunSpec) -> dict:
     row.update({f"param.{k}": v for k, v in spec.params.items()})
     row.update({f"input.{k}": v for k, v in spec.inputs.items()})
     row.update({k: metrics.get(k) for k in RESULT_COLUMNS})
-    row.update(flatten_metrics(metrics))
+    row.update(flatten_metrics(metrics, omit=NOT_IN_TABLE))
     return {"row": row, "wall_time_s": time.perf_counter() - t0, "history": history}
-
-
-def _format(value) -> str:
-    if value is None:
-        return ""
-    if isinstance(value, float):
-        return repr(value) if math.isfinite(value) else str(value)
-    return str(value)
 
 
 def table_text(rows: list[dict]) -> str:
@@ -139,7 +95,7 @@ def table_text(rows: list[dict]) -> str:
     writer = csv.writer(buf, lineterminator="\n")
     writer.writerow(columns)
     for row in rows:
-        writer.writerow([_format(row.get(c)) for c in columns])
+        writer.writerow([csv_cell(row.get(c)) for c in columns])
     return buf.getvalue()
 
 
@@ -177,7 +133,7 @@ def _prepare_folder(study: Study, out: Path, force: bool) -> None:
 
 def _commit(out: Path, spec: RunSpec, result: dict) -> None:
     if result["history"] is not None:
-        atomic.write_bytes(out / "histories" / f"{spec.run_id}.npz", result["history"])
+        write_files(out / "histories" / spec.run_id, result["history"])
     record = {"row": result["row"], "wall_time_s": result["wall_time_s"]}
     atomic.write_json(out / "runs" / f"{spec.run_id}.json", record)  # the run is done from here
 

@@ -1,56 +1,450 @@
-"""A run's output folder: the resolved scenario, the time history, the metrics and plots.
+"""The run record: one run's scenario, history and metrics, in memory (:class:`Run`) and on
+disk (a run folder); one scenario flown at several levels (:class:`Comparison`); and the one
+flattened naming of the metrics that every table uses (:func:`flatten_metrics`).
 
-    DIR/scenario.yaml   the scenario as resolved (every default filled in, readings included)
-    DIR/history.npz     the time history at the guidance rate (arrays named as in simulation)
-    DIR/metrics.json    the metrics, status and readings (see metrics.compute_metrics)
-    DIR/plots/*.png     the paper's figures for this run
+A run folder::
+
+    DIR/scenario.yaml   the scenario as flown: every default filled in, ``base:`` resolved and
+                        a ``formation:`` section expanded into its UAVs, graph and offsets
+    DIR/history.npz     the time history at the guidance rate (schema below)
+    DIR/metrics.json    the metrics, status and readings (uavform.sim.metrics.compute_metrics)
+    DIR/plots/*.png     the paper's figures for this run (not written with plots=False)
+
+``uavform run`` writes one, ``uavform compare`` one per level, ``uavform batch`` one per run
+under ``histories/`` when the study keeps histories. :func:`load_run` reads any of them back as
+the :class:`Run` that ``uavform.simulate`` returns.
+
+history.npz schema. K guidance ticks, n UAVs in the scenario's order, m = n + n_obstacles
+objects (the UAVs, then the obstacles). Angles are radians in the file, the simulation's own
+unit; :meth:`Run.to_xarray` gives them in degrees, the unit of the scenario, the metrics and
+the figures. ``axis`` is (x north, y east, h up); ``control`` is (n_g, phi, thrust).
+
+    t               (K,)        s      time of the tick; a plant fault's tick holds the fault time
+    p               (K, n, 3)   m      position in the local frame
+    v               (K, n, 3)   m/s    inertial velocity
+    V               (K, n)      m/s    inertial speed |v|
+    gamma           (K, n)      rad    flight-path angle of v, positive climbing
+    chi             (K, n)      rad    course angle of v, clockwise from north
+    accel_cmd       (K, n, 3)   m/s^2  the law's acceleration command U (43)
+    accel_avoid     (K, n, 3)   m/s^2  its collision/obstacle avoidance part
+    n_g_raw         (K, n)      1      load factor of the inverse map (6), before saturation
+    phi_raw         (K, n)      rad    bank angle of (6), before saturation
+    thrust_raw      (K, n)      N      thrust of (6), before saturation
+    n_g             (K, n)      1      commanded load factor, saturated
+    phi             (K, n)      rad    commanded bank angle, saturated
+    thrust          (K, n)      N      commanded thrust, saturated
+    saturated       (K, n, 3)   bool   whether n_g, phi, thrust were clipped
+    wind_along      (K, n)      m/s    wind along the velocity, as the inverse map used it
+    distance        (K, n, m)   m      3-D centre distance UAV -> object as the law saw it (from
+                                       navigated positions when sensing is on; 0 on the self-pairs)
+    in_detection    (K, n, m)   bool   UAV inside the object's detection region
+    nav_error_m     (K, n)      m      |navigated - true position| (sensing enabled only)
+    airspeed_mps    (K, n)      m/s    airspeed (point mass, 6-DOF)
+    wind_along_mps  (K, n)      m/s    wind along the velocity the point mass flew
+    n_g_achieved    (K, n)      1      achieved load factor (6-DOF)
+    phi_achieved    (K, n)      rad    achieved bank about the air-relative velocity (6-DOF)
+    thrust_achieved (K, n)      N      achieved thrust (6-DOF)
+    alpha, beta     (K, n)      rad    angle of attack, sideslip (6-DOF)
+    theta           (K, n)      rad    Euler pitch angle (6-DOF)
+    euler_phi       (K, n)      rad    Euler roll angle (6-DOF)
+    uav_ids         (n,)        -      UAV ids, in the order of the uav axis
+    object_labels   (m,)        -      "UAV <id>" then "obstacle <k>", in the order of the object axis
+    level           ()          -      the fidelity level flown
 """
 
 from __future__ import annotations
 
+import io
 import json
+import math
+import re
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
 import yaml
 
+from uavform.errors import InputError, UavformError
 from uavform.sim import atomic
-from uavform.sim.metrics import compute_metrics
-from uavform.sim.loop import RunResult, object_labels
+
+AXES = ("x", "y", "h")
+CONTROLS = ("n_g", "phi", "thrust")
+METADATA_KEYS = ("uav_ids", "object_labels", "level")
+RUN_FILES = ("scenario.yaml", "history.npz", "metrics.json")
 
 
-def history_arrays(result: RunResult) -> dict:
-    sc = result.scenario
-    arrays = dict(result.history)
-    arrays["uav_ids"] = np.array([u.id for u in sc.uavs])
-    arrays["object_labels"] = np.array(object_labels(sc))
-    arrays["level"] = np.array(result.level)
-    return arrays
+@dataclass(frozen=True)
+class Variable:
+    """One history array: its dimensions after ``time``, unit in the file, description."""
+
+    dims: tuple[str, ...]
+    units: str
+    long_name: str
+
+    @property
+    def is_angle(self) -> bool:
+        return self.units == "rad"
 
 
-def write_run_files(result: RunResult, folder: Path, plots: bool = True) -> dict:
-    """Write a run into an existing (staging) folder; returns the metrics."""
+_PER_UAV = ("uav",)
+_VECTOR = ("uav", "axis")
+# every array the loop or a plant logs; to_xarray refuses a name missing here, so a new
+# channel cannot reach a Dataset without its unit
+HISTORY_SCHEMA: dict[str, Variable] = {
+    "p": Variable(_VECTOR, "m", "position (x north, y east, h up)"),
+    "v": Variable(_VECTOR, "m/s", "inertial velocity"),
+    "V": Variable(_PER_UAV, "m/s", "inertial speed"),
+    "gamma": Variable(_PER_UAV, "rad", "flight-path angle, positive climbing"),
+    "chi": Variable(_PER_UAV, "rad", "course angle, clockwise from north"),
+    "accel_cmd": Variable(_VECTOR, "m/s^2", "acceleration command U of the law (43)"),
+    "accel_avoid": Variable(_VECTOR, "m/s^2", "avoidance part of the acceleration command"),
+    "n_g_raw": Variable(_PER_UAV, "1", "load factor of the inverse map (6) before saturation"),
+    "phi_raw": Variable(_PER_UAV, "rad", "bank angle of the inverse map (6) before saturation"),
+    "thrust_raw": Variable(_PER_UAV, "N", "thrust of the inverse map (6) before saturation"),
+    "n_g": Variable(_PER_UAV, "1", "commanded load factor (saturated)"),
+    "phi": Variable(_PER_UAV, "rad", "commanded bank angle (saturated)"),
+    "thrust": Variable(_PER_UAV, "N", "commanded thrust (saturated)"),
+    "saturated": Variable(("uav", "control"), "1", "control clipped by its limit (n_g, phi, thrust)"),
+    "wind_along": Variable(_PER_UAV, "m/s", "wind along the velocity, as the inverse map used it"),
+    "distance": Variable(("uav", "object"), "m", "3-D centre distance from the UAV to the object, as the law "
+                                                 "saw it (from navigated positions when sensing is on)"),
+    "in_detection": Variable(("uav", "object"), "1", "UAV inside the object's detection region"),
+    "nav_error_m": Variable(_PER_UAV, "m", "navigation error |navigated - true position|"),
+    "airspeed_mps": Variable(_PER_UAV, "m/s", "airspeed"),
+    "wind_along_mps": Variable(_PER_UAV, "m/s", "wind along the velocity, as the point mass flew it"),
+    "n_g_achieved": Variable(_PER_UAV, "1", "achieved load factor"),
+    "phi_achieved": Variable(_PER_UAV, "rad", "achieved bank angle about the air-relative velocity"),
+    "thrust_achieved": Variable(_PER_UAV, "N", "achieved thrust"),
+    "alpha": Variable(_PER_UAV, "rad", "angle of attack"),
+    "beta": Variable(_PER_UAV, "rad", "sideslip angle"),
+    "theta": Variable(_PER_UAV, "rad", "Euler pitch angle"),
+    "euler_phi": Variable(_PER_UAV, "rad", "Euler roll angle"),
+}
+
+
+# --- the one flattened naming of the metrics ----------------------------------------------
+
+def flatten_metrics(metrics: dict, omit=()) -> dict:
+    """One run's metrics as flat ``name -> scalar`` (the names of comparison.csv and
+    results.csv alike), leaving out the top-level keys in ``omit``:
+
+    * a scalar keeps its key: ``min_separation_m``, ``status``
+    * a section's fields: ``readings.tangent_side``, ``timing.duration_s``
+    * per-UAV values (keyed by UAV id): ``min_speed_mps[2]``, ``saturation_fraction[2].n_g``
+    * a vector by axis: ``final_velocity_mps[1].x``, ``.y``, ``.h``
+    * per obstacle (1-based): ``obstacle_distances_m[1].clearance_m``
+    * ``detection_events.count``, ``detection_events.first_time_s``
+    * ``collisions.count``, ``collisions.first_entry_time_s``, ``collisions.max_penetration_m``
+      (every episode stays in metrics.json: a list of episodes is no table cell)
+    * ``min_separation_pair`` as ``"2-3"``
+    """
+    out = {}
+
+    def walk(prefix, value):
+        if isinstance(value, dict):
+            for key, sub in value.items():
+                walk(f"{prefix}[{key}]" if str(key).isdigit() else f"{prefix}.{key}", sub)
+        elif isinstance(value, list) and len(value) == len(AXES) and all(isinstance(x, float) for x in value):
+            for axis, x in zip(AXES, value):
+                out[f"{prefix}.{axis}"] = x
+        else:
+            out[prefix] = value
+
+    for key, value in metrics.items():
+        if key in omit:
+            continue
+        if key == "detection_events":
+            out["detection_events.count"] = len(value)
+            out["detection_events.first_time_s"] = value[0]["time_s"] if value else None
+        elif key == "collisions":
+            out["collisions.count"] = len(value)
+            out["collisions.first_entry_time_s"] = min((c["entry_time_s"] for c in value), default=None)
+            out["collisions.max_penetration_m"] = max((c["penetration_m"] for c in value), default=None)
+        elif key == "obstacle_distances_m":
+            for o in value:
+                for name, x in o.items():
+                    if name != "obstacle":
+                        out[f"{key}[{o['obstacle']}].{name}"] = x
+        elif key == "min_separation_pair":
+            out[key] = None if value is None else "-".join(str(x) for x in value)
+        else:
+            walk(key, value)
+    return out
+
+
+_INDEXED = re.compile(r"^(?P<metric>[^\[\]]+)\[(?P<key>[^\]]+)\](?:\.(?P<field>.+))?$")
+
+
+def indexed_values(row: dict, metric: str, field_name: str | None = None) -> dict[str, object]:
+    """The per-UAV (or per-obstacle) values of ``metric`` in a flat row: id -> value of the
+    columns ``metric[id]`` (``field_name`` None) or ``metric[id].field_name``."""
+    out = {}
+    for name, value in row.items():
+        m = _INDEXED.match(name)
+        if m and m["metric"] == metric and m["field"] == field_name:
+            out[m["key"]] = value
+    return out
+
+
+def csv_cell(value) -> str:
+    """A table cell: floats as ``repr`` (they read back as the same double), booleans as
+    true/false, lists (a study axis's vector) as JSON, None as empty."""
+    if value is None:
+        return ""
+    if isinstance(value, (list, tuple)):
+        return json.dumps(value)
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return repr(value) if math.isfinite(value) else str(value)
+    return str(value)
+
+
+# --- one run ---------------------------------------------------------------------------------
+
+@dataclass
+class Run:
+    """One run: the scenario flown, the fidelity level, the seed, the time history (arrays
+    named as in the npz schema of :mod:`uavform.sim.record`) and the metrics. ``uavform.simulate``
+    returns one; :func:`load_run` reads one back from a run folder."""
+
+    scenario: object  # uavform.config.scenario.Scenario
+    level: str
+    seed: int
+    history: dict[str, np.ndarray]
+    metrics: dict
+
+    @classmethod
+    def from_result(cls, result) -> "Run":
+        """The record of a :class:`uavform.sim.loop.RunResult`, with its metrics computed."""
+        from uavform.sim.metrics import compute_metrics
+        return cls(result.scenario, result.level, result.seed, result.history, compute_metrics(result))
+
+    @property
+    def status(self) -> str:
+        """``ok``, or what ended the run early (``collision``, ``stall``, ...)."""
+        return self.metrics.get("status", "ok")
+
+    @property
+    def status_reason(self) -> str:
+        """One line saying why the run ended early; empty when it ran to its duration."""
+        return self.metrics.get("status_reason", "")
+
+    @property
+    def end_time_s(self) -> float:
+        """Time at which the run ended, s."""
+        return float(self.metrics.get("end_time_s", self.history["t"][-1] if len(self.history["t"]) else 0.0))
+
+    @property
+    def uav_ids(self) -> list[int]:
+        """UAV ids in the order of the history's UAV axis."""
+        return [u.id for u in self.scenario.uavs]
+
+    @property
+    def object_labels(self) -> list[str]:
+        """Labels of the history's object axis: the UAVs, then the obstacles."""
+        return ([f"UAV {i}" for i in self.uav_ids]
+                + [f"obstacle {k + 1}" for k in range(len(self.scenario.obstacles))])
+
+    def __repr__(self) -> str:
+        ticks = len(self.history.get("t", ()))
+        reason = f" ({self.status_reason})" if self.status_reason else ""
+        return (f"Run({self.scenario.name!r}, level={self.level!r}, seed={self.seed}, "
+                f"{ticks} ticks to {self.end_time_s:g} s, status={self.status!r}{reason})")
+
+    # --- on disk -------------------------------------------------------------------------
+    def npz_arrays(self) -> dict[str, np.ndarray]:
+        """The arrays of history.npz: the history plus the metadata of the schema."""
+        arrays = dict(self.history)
+        arrays["uav_ids"] = np.array(self.uav_ids)
+        arrays["object_labels"] = np.array(self.object_labels)
+        arrays["level"] = np.array(self.level)
+        return arrays
+
+    def files(self) -> dict[str, bytes]:
+        """The run folder's files (without figures) as bytes: what a batch worker hands back."""
+        buf = io.BytesIO()
+        np.savez_compressed(buf, **self.npz_arrays())
+        return {"scenario.yaml": yaml.safe_dump(self.scenario.to_dict(), sort_keys=False).encode(),
+                "history.npz": buf.getvalue(),
+                "metrics.json": (json.dumps(self.metrics, indent=2, allow_nan=True) + "\n").encode()}
+
+    def write_into(self, folder, plots: bool = True) -> None:
+        """Write the run into an existing folder (e.g. a staging folder); metrics.json last,
+        so a folder with it is complete."""
+        folder = Path(folder)
+        files = self.files()
+        atomic.write_bytes(folder / "scenario.yaml", files["scenario.yaml"])
+        atomic.write_bytes(folder / "history.npz", files["history.npz"])
+        if plots and len(self.history["t"]) > 1:
+            from uavform.reporting.figures import plot_run
+            (folder / "plots").mkdir(exist_ok=True)
+            plot_run(self.scenario, self.history, self.metrics, folder / "plots")
+        atomic.write_bytes(folder / "metrics.json", files["metrics.json"])
+
+    def save(self, folder, plots: bool = True, force: bool = False) -> Path:
+        """Write the run folder ``folder`` atomically (built aside, renamed into place); an
+        existing folder is refused unless ``force``. Returns the folder."""
+        with atomic.staged_folder(folder, force) as staging:
+            self.write_into(staging, plots)
+        return Path(folder)
+
+    # --- labelled arrays -----------------------------------------------------------------
+    def to_xarray(self):
+        """The history as an ``xarray.Dataset``: dimensions ``time``, ``uav``, ``axis``,
+        ``object``, ``control``; coordinates the times (s), the UAV ids, the axis names
+        (x, y, h), the object labels and the control names; a ``units`` and a ``long_name``
+        attribute on every variable. Angles are in degrees (``units: deg``); ``distance`` has
+        NaN on the self-pairs (a UAV is no object to itself). The run's scenario name, level,
+        seed and status are the Dataset's attributes. Needs ``pip install 'uavform[data]'``."""
+        xr = _require("xarray")
+        h = self.history
+        coords = {
+            "time": ("time", np.asarray(h["t"], dtype=float), {"units": "s", "long_name": "time since the start"}),
+            "uav": ("uav", np.array(self.uav_ids), {"units": "1", "long_name": "UAV id"}),
+            "axis": ("axis", np.array(AXES), {"units": "1", "long_name": "x north, y east, h up"}),
+            "object": ("object", np.array(self.object_labels), {"units": "1", "long_name": "the UAVs, then the obstacles"}),
+            "control": ("control", np.array(CONTROLS), {"units": "1", "long_name": "load factor, bank, thrust"}),
+        }
+        data_vars = {}
+        for name, values in h.items():
+            if name in ("t", *METADATA_KEYS):
+                continue
+            var = HISTORY_SCHEMA.get(name)
+            if var is None:
+                raise UavformError(f"history array {name!r} has no entry in uavform.sim.record.HISTORY_SCHEMA "
+                                   f"(its dimensions and unit)")
+            values = np.asarray(values)
+            attrs = {"units": var.units, "long_name": var.long_name}
+            if var.is_angle:
+                values = np.degrees(values)
+                attrs["units"] = "deg"
+            if name == "distance":
+                values = values.copy()
+                n = len(self.uav_ids)
+                values[:, np.arange(n), np.arange(n)] = np.nan
+                attrs["comment"] = "NaN on the self-pairs"
+            data_vars[name] = (("time", *var.dims), values, attrs)
+        attrs = {"scenario": self.scenario.name, "level": self.level, "seed": int(self.seed),
+                 "status": self.status, "status_reason": self.status_reason,
+                 "end_time_s": self.end_time_s, "angles": "degrees (radians in history.npz)"}
+        return xr.Dataset(data_vars, coords=coords, attrs=attrs)
+
+    def to_dataframe(self):
+        """The history as a ``pandas.DataFrame``, one row per (time, uav): per-UAV channels
+        as columns, vectors as ``p.x``, ``p.y``, ``p.h``, the clipping flags as
+        ``saturated.n_g`` ..., distances as ``distance.UAV 2``, ``distance.obstacle 1``.
+        Units as in :meth:`to_xarray` (angles in degrees), listed in ``df.attrs["units"]``."""
+        pd = _require("pandas")
+        ds = self.to_xarray()
+        n_t, n = ds.sizes["time"], ds.sizes["uav"]
+        columns, units = {}, {}
+        for name, var in ds.data_vars.items():
+            values = var.values
+            if var.dims == ("time", "uav"):
+                columns[name] = values.reshape(n_t * n)
+                units[name] = var.attrs["units"]
+                continue
+            inner = var.dims[2]
+            for k, label in enumerate(ds[inner].values):
+                col = f"{name}.{label}"
+                columns[col] = values[:, :, k].reshape(n_t * n)
+                units[col] = var.attrs["units"]
+        index = pd.MultiIndex.from_product([ds["time"].values, ds["uav"].values], names=["time", "uav"])
+        df = pd.DataFrame(columns, index=index)
+        df.attrs["units"] = units
+        df.attrs.update({k: v for k, v in ds.attrs.items()})
+        return df
+
+
+def _require(module: str):
+    import importlib
+    try:
+        return importlib.import_module(module)
+    except ImportError:
+        raise UavformError(f"labelled histories need {module}: pip install 'uavform[data]'") from None
+
+
+def load_run(folder) -> Run:
+    """Read a run folder (``uavform run``'s, a level of ``uavform compare``, or a batch's
+    ``histories/<run id>/``) back into a :class:`Run`; an incomplete or foreign folder is an
+    InputError naming it."""
+    from uavform.config.scenario import load_scenario
     folder = Path(folder)
-    metrics = compute_metrics(result)
-    atomic.write_text(folder / "scenario.yaml", yaml.safe_dump(result.scenario.to_dict(), sort_keys=False))
-    atomic.write_npz(folder / "history.npz", history_arrays(result))
-    if plots and len(result.history["t"]) > 1:
-        from uavform.reporting.figures import plot_run
-        (folder / "plots").mkdir(exist_ok=True)
-        plot_run(result.scenario, result.history, metrics, folder / "plots")
-    atomic.write_json(folder / "metrics.json", metrics)
-    return metrics
+    missing = [name for name in RUN_FILES if not (folder / name).is_file()]
+    if missing:
+        raise InputError(folder, "<folder>", f"a run folder with {', '.join(RUN_FILES)} (no {missing[0]})")
+    scenario = load_scenario(folder / "scenario.yaml")
+    try:
+        metrics = json.loads((folder / "metrics.json").read_text())
+        with np.load(folder / "history.npz") as data:
+            arrays = {k: data[k] for k in data.files}
+    except (OSError, ValueError, UnicodeDecodeError) as exc:
+        raise InputError(folder, "<folder>", f"a readable run folder ({exc.__class__.__name__}: {str(exc)[:80]})") from None
+    if not isinstance(metrics, dict) or "t" not in arrays:
+        raise InputError(folder, "<folder>", "a run folder whose metrics.json is a mapping and history.npz has 't'")
+    level = str(arrays["level"]) if "level" in arrays else str(metrics.get("model", ""))
+    ids = [int(i) for i in arrays["uav_ids"]] if "uav_ids" in arrays else None
+    if ids is not None and ids != [u.id for u in scenario.uavs]:
+        raise InputError(folder, "<folder>", f"history.npz of the scenario's UAVs {[u.id for u in scenario.uavs]} "
+                                             f"(got {ids})")
+    history = {k: v for k, v in arrays.items() if k not in METADATA_KEYS}
+    return Run(scenario, level, int(metrics.get("seed", scenario.seed)), history, metrics)
 
 
-def write_run(result: RunResult, out_dir, plots: bool = True, force: bool = False) -> dict:
-    with atomic.staged_folder(out_dir, force) as staging:
-        return write_run_files(result, staging, plots)
+def write_files(folder, files: dict[str, bytes]) -> None:
+    """Write a run folder from :meth:`Run.files` atomically (replacing a previous one)."""
+    with atomic.staged_folder(folder, force=True) as staging:
+        for name in RUN_FILES:  # metrics.json last
+            atomic.write_bytes(staging / name, files[name])
 
 
-def load_history(run_dir) -> dict[str, np.ndarray]:
-    with np.load(Path(run_dir) / "history.npz") as data:
-        return {k: data[k] for k in data.files}
+# --- one scenario at several levels ----------------------------------------------------------
 
+@dataclass
+class Comparison:
+    """One scenario flown at several fidelity levels with one seed: ``runs`` maps each level
+    to its :class:`Run`, in the order flown. ``save`` writes what ``uavform compare``
+    writes."""
 
-def load_metrics(run_dir) -> dict:
-    return json.loads((Path(run_dir) / "metrics.json").read_text())
+    scenario: object
+    seed: int
+    runs: dict[str, Run] = field(default_factory=dict)
+
+    def __getitem__(self, level: str) -> Run:
+        return self.runs[level]
+
+    def __iter__(self):
+        return iter(self.runs.values())
+
+    def __repr__(self) -> str:
+        runs = ", ".join(f"{lv}: {r.status}" for lv, r in self.runs.items())
+        return f"Comparison({self.scenario.name!r}, seed={self.seed}, {runs})"
+
+    def metrics_table(self) -> dict[str, dict[str, object]]:
+        """Flattened metric name -> {level: value}: the rows of comparison.csv."""
+        flat = {lv: flatten_metrics(r.metrics) for lv, r in self.runs.items()}
+        names = dict.fromkeys(k for f in flat.values() for k in f)
+        return {k: {lv: flat[lv].get(k) for lv in self.runs} for k in names}
+
+    def to_dataframe(self):
+        """The metrics side by side as a ``pandas.DataFrame``: one row per flattened metric
+        (the names of comparison.csv), one column per level."""
+        pd = _require("pandas")
+        table = self.metrics_table()
+        return pd.DataFrame.from_dict(table, orient="index", columns=list(self.runs))
+
+    def save(self, folder, plots: bool = True, force: bool = False) -> Path:
+        """Write ``folder`` atomically: one run folder per level (``folder/<level>/``, figures
+        unless ``plots`` is False) and the comparison beside them (report.md, comparison.csv,
+        summary.json, the overlay figures, replay.acmi). Returns the folder."""
+        from uavform.reporting.acmi import write_compare_replay
+        from uavform.reporting.comparison import write_comparison
+        with atomic.staged_folder(folder, force) as staging:
+            for level, run in self.runs.items():
+                (staging / level).mkdir()
+                run.write_into(staging / level, plots)
+            write_comparison(self.scenario, {lv: (r.history, r.metrics) for lv, r in self.runs.items()}, staging)
+            write_compare_replay(staging, self.runs)
+        return Path(folder)
+
