@@ -1,50 +1,7 @@
 # Variant of paper_b (not the paper's scenario): the same values, with the reading that
-# objects behind a UAV do not act on it (docs/model.md, 'objects_behind'). Under the printed
+# objects behind a UAV do not act on it (ambiguity 9 of EQUATIONS.md). Under the printed
 # reading ("act") every level but the double integrator hits obstacle 1; see reports/.
+base: paper_b.yaml
 name: paper_b_ignore_behind
 description: "paper_b with the objects-behind reading: objects behind a UAV (line of sight more than 90 deg off its velocity) do not act"
-seed: 1
-timing:
-  duration_s: 140.0
-  guidance_rate_hz: 20.0
-  integration_step_s: 0.05  # one RK4 step per guidance tick; against 0.01 s: reports/findings.md, 'Numerics'
-  jsbsim_rate_hz: 120.0
-uavs:
-  - {id: 1, position_m: [0.0, -200.0, 70.0], speed_mps: 40.0, gamma_deg: 0.0, chi_deg: 0.0}
-  - {id: 2, position_m: [0.0, -60.0, 80.0], speed_mps: 50.0, gamma_deg: 0.0, chi_deg: 0.0}
-  - {id: 3, position_m: [0.0, 60.0, 90.0], speed_mps: 60.0, gamma_deg: 0.0, chi_deg: 0.0}
-  - {id: 4, position_m: [0.0, 200.0, 95.0], speed_mps: 70.0, gamma_deg: 0.0, chi_deg: 0.0}
-graph:
-  edges: [[1, 2], [2, 3], [3, 4]]  # Laplacian (68): path 1-2-3-4
-formation_offsets_m:  # (69): rhombus
-  - [0.0, -100.0, 1.0]
-  - [100.0, 0.0, 1.0]
-  - [-100.0, 0.0, 1.0]
-  - [0.0, 100.0, 1.0]
-reference:
-  start_m: [0.0, -100.0, 80.0]
-  velocity_mps: [60.0, 0.0, 0.0]
-  access: [1]
-obstacles:
-  - {center_m: [1546.0, 23.0, 84.0], radius_m: 15.0}   # on UAV 3's path
-  - {center_m: [5519.0, -105.0, 80.0], radius_m: 10.0}  # on UAV 1's path
-weights: {w_p: 0.08, w_v: 2.0, w_c: 2.0, w_tp: 0.04, w_tv: 1.0}
-radii: {uav_m: 1.5, detection_m: 100.0, safe_m: 30.0}
-limits: {thrust_max_n: 125.0, thrust_min_n: 0.0, n_g_min: -1.5, n_g_max: 2.0, bank_max_deg: 80.0}
-airframe: {mass_kg: 20.0, wing_area_m2: 1.37, cd0: 0.02, k_d: 0.1, k_n: 1.0, rho_kgm3: 1.225, g_mps2: 9.81}
-gust:
-  enabled: true
-  mean_wind_mps: 4.0          # V_m
-  turbulence_sigma_mps: 0.36  # 0.09 V_m
-  turbulence_hold_s: 0.1
-  direction_deg: 0.0          # air moving toward +x (north): a tailwind along the track
-turbulence: {w20_kt: 0.0}
-readings:
-  tangent_side: literal
-  tangent_reference: x_axis
-  avoidance_distance: 3d
-  avoid_uavs: all_in_range
-  objects_behind: ignore  # the one change from paper_b
-  bank_branch: atan
-  drag_airspeed: "true"
-  saturation: independent
+readings: {objects_behind: ignore}

@@ -204,11 +204,11 @@ def folder(tmp_path_factory):
 def parse_base_once(folder):
     """The good base file does not change between examples: parse it once (the pure-Python
     YAML parser takes most of a study's loading time); every other base goes the real way."""
-    real = uavform.config.study.load_scenario
+    real = uavform.config.study.load_scenario_data
     good = (folder / "base.yaml").resolve()
     cached = functools.lru_cache(maxsize=1)(lambda: real(good))
-    with mock.patch.object(uavform.config.study, "load_scenario",
-                           side_effect=lambda p: cached() if Path(p) == good else real(p)):
+    with mock.patch.object(uavform.config.study, "load_scenario_data",
+                           side_effect=lambda p: copy.deepcopy(cached()) if Path(p) == good else real(p)):
         yield
 
 
@@ -225,9 +225,14 @@ def _under(field: str, names) -> bool:
     return any(field == n or field.startswith((f"{n}.", f"{n}[")) for n in names)
 
 
+# how pydantic names union members and validators in an error's location: never in a message
+VALIDATOR_INTERNALS = re.compile(r"(list|dict|tuple|set|literal|constrained|function)[\[-]|\.(bool|int|float|str)\b")
+
+
 def _check_error(err: InputError, study: Path, text: str):
     assert str(err) == f"{err.file}: field '{err.field}': {err.expected}"
     assert err.field and err.expected
+    assert not VALIDATOR_INTERNALS.search(err.field), err
     try:
         parsed = yaml.safe_load(text)
     except Exception:  # noqa: BLE001 - a text the reference parser rejects: only <file> fits

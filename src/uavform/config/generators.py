@@ -91,23 +91,33 @@ def graph_edges(kind: str, n: int, k: int = 2, offsets: np.ndarray | None = None
     return edges
 
 
+def generated_structure(reference: dict, n: int, shape: str = "grid", graph: str = "k_nearest",
+                        spacing: float = 100.0, altitude_offset: float = 1.0, start_jitter_m: float = 20.0,
+                        seed: int = 0, k: int = 2, extra_edge_probability: float = 0.2) -> dict:
+    """The ``uavs``, ``graph`` and ``formation_offsets_m`` sections of n UAVs in ``shape``
+    around ``reference`` (a scenario's reference section): they start near their slots
+    (seeded jitter, a fifth of it vertical) at the reference's speed and heading, UAV 1's slot
+    at the reference start; UAV 1 keeps the reference (``reference.access: [1]``)."""
+    offsets = formation_offsets(shape, n, spacing, altitude_offset=altitude_offset)
+    rng = streams.generator("formation_start", seed, n)
+    centre = np.array(reference["start_m"], dtype=float) - offsets[0]
+    starts = centre + offsets + rng.normal(0.0, start_jitter_m, (n, 3)) * [1.0, 1.0, 0.2]
+    speed = float(np.linalg.norm(reference["velocity_mps"]))
+    heading = math.degrees(math.atan2(reference["velocity_mps"][1], reference["velocity_mps"][0]))
+    return {"uavs": [{"id": i + 1, "position_m": [float(c) for c in starts[i]], "speed_mps": speed,
+                      "gamma_deg": 0.0, "chi_deg": heading} for i in range(n)],
+            "graph": {"edges": graph_edges(graph, n, k=k, offsets=offsets, seed=seed,
+                                           extra_edge_probability=extra_edge_probability)},
+            "formation_offsets_m": [[float(c) for c in o] for o in offsets],
+            "reference": {**reference, "access": [1]}}
+
+
 def scaled_scenario(base: dict, n: int, shape: str = "grid", graph: str = "k_nearest",
                     spacing: float = 100.0, start_jitter_m: float = 20.0, seed: int = 0) -> dict:
-    """A copy of scenario dict ``base`` with n UAVs in ``shape``: they start near their slots
-    (behind the reference start, seeded jitter) at the reference speed; UAV 1 keeps the
-    reference, whose start moves to UAV 1's slot."""
-    offsets = formation_offsets(shape, n, spacing, altitude_offset=1.0)
-    rng = streams.generator("formation_start", seed, n)
-    ref = base["reference"]
-    centre = np.array(ref["start_m"], dtype=float) - offsets[0]
-    starts = centre + offsets + rng.normal(0.0, start_jitter_m, (n, 3)) * [1.0, 1.0, 0.2]
-    speed = float(np.linalg.norm(ref["velocity_mps"]))
-    heading = math.degrees(math.atan2(ref["velocity_mps"][1], ref["velocity_mps"][0]))
+    """A copy of scenario dict ``base`` with n UAVs in ``shape`` (see generated_structure),
+    named ``<base name>_<shape><n>``. A scenario file says the same with a ``formation:``
+    section."""
     out = dict(base)
     out["name"] = f"{base['name']}_{shape}{n}"
-    out["uavs"] = [{"id": i + 1, "position_m": [float(c) for c in starts[i]], "speed_mps": speed,
-                    "gamma_deg": 0.0, "chi_deg": heading} for i in range(n)]
-    out["graph"] = {"edges": graph_edges(graph, n, offsets=offsets, seed=seed)}
-    out["formation_offsets_m"] = [[float(c) for c in o] for o in offsets]
-    out["reference"] = {**ref, "access": [1]}
+    out.update(generated_structure(base["reference"], n, shape, graph, spacing, 1.0, start_jitter_m, seed))
     return out

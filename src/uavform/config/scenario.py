@@ -11,11 +11,21 @@ ids that exist), offsets per UAV, the paper's weight condition (21), that nobody
 inside a collision region (as the law's distance reading defines it), and that a run's size
 stays bounded. Repeated YAML keys are rejected rather than silently overwritten. Every failure is an :class:`~uavform.errors.InputError` naming
 the file, the field and what was expected.
+
+A scenario file may name a ``base:`` scenario file (relative to itself; a complete scenario,
+checked on its own) and give only what differs: its sections are laid over the base's key by
+key. A ``formation:`` section (``n``, ``shape``, ``graph``, ``spacing_m``, ...; see
+:class:`Formation`) generates the UAVs, the graph and the offsets at load time
+(config/generators.py); the scenario a run records is the expanded one. See docs/studies.md.
 """
 
 from __future__ import annotations
 
+import copy
 import math
+import re
+import types
+import typing
 from pathlib import Path
 from typing import Annotated, ClassVar, Literal
 
@@ -23,7 +33,8 @@ import numpy as np
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
-from uavform.config.ranges import (AirDensity, AirPosition, AirspeedSigma, AngleSigma, BankLimit,
+from uavform.config.generators import GRAPHS, SHAPES, generated_structure
+from uavform.config.ranges import (FORMATION_OFFSET, Range, AirDensity, AirPosition, AirspeedSigma, AngleSigma, BankLimit,
                                    DetectionRadius, DrydenW20, Duration, FormationOffset, GnssRate, Gravity,
                                    GuidanceRate, Heading, FlightPathAngle, InducedDrag, IntegrationStep,
                                    JsbsimRate, Latency, LinkRate, LoadFactorEffect, LoadFactorMax,
@@ -41,6 +52,7 @@ from uavform.guidance.inverse_map import AirframeConstants, ControlLimits
 MAX_MAGNITUDE = 1e7
 Positive = Annotated[float, Field(gt=0, allow_inf_nan=False)]
 Bounded = Annotated[float, Field(ge=-MAX_MAGNITUDE, le=MAX_MAGNITUDE, allow_inf_nan=False)]
+MAX_GENERATED_UAVS = 1000  # a formation section's n: beyond it the n x n law would not finish
 
 
 class Strict(BaseModel):
@@ -247,6 +259,35 @@ class Timing(Strict):
     jsbsim_rate_hz: JsbsimRate = 120.0
 
 
+_SLOT_SPACING = Range(0.0, FORMATION_OFFSET.high, "m", "neighbouring slots apart by at most the offset bound",
+                      low_open=True)
+_START_JITTER = Range(0.0, FORMATION_OFFSET.high, "m", "the starts' scatter about their slots, within the offset bound")
+
+
+class Formation(Strict):
+    """A generated formation (config/generators.py): ``n`` UAVs in ``shape`` with a ``graph``;
+    at load time it becomes the scenario's ``uavs``, ``graph``, ``formation_offsets_m`` and
+    ``reference.access`` (UAV 1 holds the reference; starts near the slots, seeded jitter)."""
+
+    n: Annotated[int, Field(ge=1, le=MAX_GENERATED_UAVS)]
+    shape: Literal[SHAPES]
+    graph: Literal[GRAPHS] = "k_nearest"
+    spacing_m: _SLOT_SPACING.type() = 100.0
+    altitude_offset_m: FORMATION_OFFSET.type() = 1.0
+    start_jitter_m: _START_JITTER.type() = 20.0
+    seed: Annotated[int, Field(ge=0)] = 0
+    k: Annotated[int, Field(ge=1)] = 2  # neighbours per UAV of the k_nearest graph
+    extra_edge_probability: Annotated[float, Field(ge=0, le=1, allow_inf_nan=False)] = 0.2  # random graph
+
+
+class _GeneratorInput(BaseModel):
+    """What the formation generator reads from a scenario (the rest is validated after)."""
+
+    model_config = ConfigDict(strict=True, extra="ignore", allow_inf_nan=False, frozen=True)
+    formation: Formation
+    reference: Reference
+
+
 class Scenario(Strict):
     name: Annotated[str, Field(min_length=1)]
     description: str = ""
@@ -336,9 +377,64 @@ def _field_path(loc) -> str:
     return path or "<top level>"
 
 
-def _first_error(exc: ValidationError, source) -> InputError:
-    err = exc.errors()[0]
-    loc = [p for p in err["loc"] if not (isinstance(p, str) and p.startswith("function-"))]
+def _bare(annotation):
+    while typing.get_origin(annotation) is typing.Annotated:
+        annotation = typing.get_args(annotation)[0]
+    return annotation
+
+
+def _member_tag(member, part) -> bool:
+    """Whether loc part ``part`` is pydantic's tag of union member ``member`` (its class
+    name, or its container's: 'SeedRange', 'list[constrained-int]')."""
+    name = getattr(typing.get_origin(member) or member, "__name__", "")
+    return isinstance(part, str) and bool(name) and (part == name or part.split("[")[0] == name)
+
+
+def _clean_loc(model, loc) -> tuple[list, int | None]:
+    """An error location as the file's field path, without pydantic's union-member tags and
+    validator names (they say how the schema is built, not where the file is wrong); and
+    the length of the path where a union member's tag was dropped (None if none was)."""
+    out, node, union_at = [], model, None
+    for part in loc:
+        if isinstance(part, str) and part.startswith("function-"):
+            continue
+        node = _bare(node)
+        if typing.get_origin(node) in (typing.Union, types.UnionType):
+            members = [_bare(m) for m in typing.get_args(node) if m is not type(None)]
+            tagged = next((m for m in members if _member_tag(m, part)), None)
+            if tagged is not None:
+                node = tagged
+                union_at = len(out) if union_at is None else union_at
+                continue
+            node = members[0] if len(members) == 1 else None
+        out.append(part)
+        if isinstance(node, type) and issubclass(node, BaseModel):
+            field = node.model_fields.get(part)
+            node = field.annotation if field is not None else None
+        elif typing.get_origin(node) in (list, dict):
+            node = typing.get_args(node)[-1] if typing.get_args(node) else None
+        else:
+            node = None
+    return out, union_at
+
+
+def _first_error(exc: ValidationError, source, model=None) -> InputError:
+    errors = exc.errors()
+    cleaned = [_clean_loc(model, e["loc"]) for e in errors]
+    locs = [loc for loc, _ in cleaned]
+    union_at = cleaned[0][1]
+    best, candidates = 0, [0]
+    if union_at is not None:
+        # a value that fits no member of a union gets one error per member: report the member
+        # it came closest to (the deepest location), with the alternatives at that location
+        root = locs[0][:union_at]
+        candidates = [k for k, loc in enumerate(locs) if loc[:union_at] == root]
+        best = max(candidates, key=lambda k: len(locs[k]))
+    err, loc = errors[best], locs[best]
+    same = [errors[k]["msg"] for k in candidates if locs[k] == loc and errors[k]["msg"] != err["msg"]]
+    msg = " or ".join([err["msg"]] + [m.removeprefix("Input should be ") for m in same])
+    msg = re.sub(r" or instance of \w+", "", msg)
+    err = {**err, "msg": msg}
     got = err.get("input")
     got_text = "" if err["type"] == "missing" else f" (got {got!r})"
     if len(got_text) > 80:
@@ -511,11 +607,52 @@ def validate_file_model(model, data, source, what: str):
     try:
         return model.model_validate(data)
     except ValidationError as exc:
-        raise _first_error(exc, source) from None
+        raise _first_error(exc, source, model) from None
+
+
+GENERATED_SECTIONS = ("uavs", "graph", "formation_offsets_m")  # what a formation section writes
+
+
+def expand_formation(data, source="<scenario>"):
+    """Scenario data with its ``formation:`` section expanded through the generators into
+    ``uavs``, ``graph``, ``formation_offsets_m`` and ``reference.access``; data without one
+    is returned as it is."""
+    if not isinstance(data, dict) or "formation" not in data:
+        return data
+    given = [k for k in GENERATED_SECTIONS if k in data]
+    if given:
+        raise InputError(source, "formation", f"either a formation section or {', '.join(GENERATED_SECTIONS)} "
+                                              f"(got formation and {given[0]})")
+    spec = validate_file_model(_GeneratorInput, data, source, "scenario")
+    f = spec.formation
+    out = {k: v for k, v in data.items() if k != "formation"}
+    out.update(generated_structure(spec.reference.model_dump(), f.n, f.shape, f.graph, f.spacing_m,
+                                   f.altitude_offset_m, f.start_jitter_m, f.seed, f.k, f.extra_edge_probability))
+    return out
+
+
+def _deep_merge(base: dict, over: dict) -> dict:
+    out = copy.deepcopy(base)
+    for key, value in over.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = _deep_merge(out[key], value)
+        else:
+            out[key] = copy.deepcopy(value)
+    return out
+
+
+def merge_scenario(base: dict, over: dict) -> dict:
+    """``over`` laid on scenario data ``base`` (sections merged key by key, lists and values
+    replaced); a formation section and explicit UAVs replace each other, the layer on top
+    winning."""
+    dropped = (GENERATED_SECTIONS if "formation" in over
+               else ("formation",) if any(k in over for k in GENERATED_SECTIONS) else ())
+    return _deep_merge({k: v for k, v in base.items() if k not in dropped}, over)
 
 
 def scenario_from_dict(data, source="<scenario>") -> Scenario:
-    sc = validate_file_model(Scenario, data, source, "scenario")
+    """Validate scenario data (a ``formation:`` section is expanded first)."""
+    sc = validate_file_model(Scenario, expand_formation(data, source), source, "scenario")
     _check(sc, source)
     return sc
 
@@ -557,6 +694,37 @@ def load_yaml(path) -> object:
         raise InputError(path, "<file>", f"valid YAML ({exc.__class__.__name__}: {str(exc)[:80]})") from None
 
 
+def resolve_path(path, name, field: str) -> Path:
+    """File ``name`` as a file's field gives it: relative to that file's folder."""
+    try:
+        target = (Path(path).parent / name).resolve()
+        found = target.is_file()
+    except (OSError, ValueError):  # e.g. a NUL byte in the name
+        target, found = name, False
+    if not found:
+        raise InputError(path, field, f"an existing scenario file (no file {target})")
+    return target
+
+
+def load_scenario_data(path, _chain=()) -> object:
+    """A scenario file's data with its ``base:`` resolved (the base file, itself a complete
+    scenario, with this file's sections laid on it), the formation section not yet expanded."""
+    path = Path(path)
+    data = load_yaml(path)
+    if not isinstance(data, dict) or "base" not in data:
+        return data
+    if not isinstance(data["base"], str) or not data["base"]:
+        raise InputError(path, "base", f"the path of a scenario file, relative to this one (got {data['base']!r})")
+    base_path = resolve_path(path, data["base"], "base")
+    chain = (*_chain, path.resolve())
+    if base_path in chain:
+        cycle = " -> ".join(p.name for p in chain[chain.index(base_path):] + (base_path,))
+        raise InputError(path, "base", f"a chain of bases without a cycle (got {cycle})")
+    base = load_scenario_data(base_path, chain)
+    scenario_from_dict(base, base_path)  # a broken base is reported against its own file
+    return merge_scenario(base, {k: v for k, v in data.items() if k != "base"})
+
+
 def load_scenario(path) -> Scenario:
-    """Load and validate a scenario file."""
-    return scenario_from_dict(load_yaml(path), Path(path))
+    """Load and validate a scenario file (``base:`` resolved, ``formation:`` expanded)."""
+    return scenario_from_dict(load_scenario_data(path), Path(path))

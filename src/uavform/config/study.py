@@ -1,4 +1,5 @@
-"""Study files: a base scenario and the axes to vary, expanded into a list of runs.
+"""Study files: a base scenario and the axes to vary, expanded into a list of runs
+(the format, with an example of every kind of axis: docs/studies.md).
 
     name: gust_sweep_b
     base: ../paper_b.yaml            # relative to the study file
@@ -7,7 +8,8 @@
     overrides: {timing: {duration_s: 60.0}}   # applied to every run
     grid:                            # explicit grid: the Cartesian product of these
       gust.mean_wind_mps: [0.0, 4.0, 8.0]
-      turbulence.w20_kt: [0.0, 15.0, 30.0]
+      obstacles.0.center_m: [[1546, 0, 84], [1546, 40, 84]]
+      formation.n: [4, 8]            # when the scenario (or the overrides) has a formation
     samples:                         # seeded random dispersions of the initial state
       count: 20
       seed: 7
@@ -19,11 +21,15 @@ Runs = levels x seeds x grid points x samples (one "sample" when there is no ``s
 A sample's offsets depend only on ``samples.seed`` and its index, so sample k starts the same
 at every level, seed and grid point; their sizes go to the table as ``input.*`` columns.
 Each run gets a stable id from its parameters, so a resumed batch finds its finished runs.
-A grid path names a scenario field with dots; ``uavs.speed_mps`` style paths apply to every
-UAV; ``airframe.params.mass.ixx_factor`` names a field of the 6-DOF airframe's parameter file
-(the run's XML is generated from it, see ``uavform.plants.jsbsim.polar.materialize``). Every expanded scenario is validated before the batch starts, except dispersed initial
-states, which are validated per run: a sample that starts inside a collision region is a
-failed run with its reason, not a broken study.
+A grid path names a scenario field with dots; a number indexes a list (``uavs.2.speed_mps``,
+from 0), and a list of UAVs or obstacles without an index is every element
+(``uavs.speed_mps``); ``airframe.params.mass.ixx_factor`` names a field of the 6-DOF
+airframe's parameter file (the run's XML is generated from it, see
+``uavform.plants.jsbsim.polar.materialize``). Values are numbers, strings, booleans or lists of them. The fields of
+a ``formation:`` section are set before it expands into UAVs, the other axes after. Every
+expanded scenario is validated before the batch starts, except dispersed initial states,
+which are validated per run: a sample that starts inside a collision region is a failed
+run with its reason, not a broken study.
 """
 
 from __future__ import annotations
@@ -32,10 +38,11 @@ import copy
 import hashlib
 import itertools
 import json
+import math
 import re
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Annotated, Literal
+from typing import Annotated
 
 import numpy as np
 from pydantic import BaseModel, ConfigDict, Field
@@ -43,9 +50,8 @@ from pydantic import BaseModel, ConfigDict, Field
 from uavform import streams
 from uavform.errors import InputError
 from uavform.levels import Level
-from uavform.config.scenario import load_scenario, load_yaml, scenario_from_dict, validate_file_model
-
-GridValue = bool | int | float | str
+from uavform.config.scenario import (GENERATED_SECTIONS, expand_formation, load_scenario_data, load_yaml,
+                                     merge_scenario, resolve_path, scenario_from_dict, validate_file_model)
 
 
 class _Strict(BaseModel):
@@ -71,7 +77,9 @@ class StudyFile(_Strict):
     levels: Annotated[list[Level], Field(min_length=1)]
     seeds: Annotated[list[Annotated[int, Field(ge=0)]], Field(min_length=1)] | SeedRange | None = None
     overrides: dict = {}
-    grid: dict[str, Annotated[list[GridValue], Field(min_length=1)]] = {}
+    # values are checked by _check_grid_values: a union type here would put the validator's
+    # member names in the error's field path
+    grid: dict[str, Annotated[list, Field(min_length=1)]] = {}
     samples: Samples | None = None
     keep_history: bool = False
 
@@ -106,38 +114,61 @@ class Study:
     runs: list[RunSpec]
 
 
+def _dotted(path: str) -> str:
+    """``uavs[2].speed_mps`` -> ``uavs.2.speed_mps``: both spellings name one field."""
+    return re.sub(r"\[(\d+)\]", r".\1", path)
+
+
 def _set_path(data: dict, path: str, value, source, field: str) -> None:
-    parts = path.split(".")
+    """Set the scenario field ``path`` (dots; a number indexes a list; a list of UAVs or
+    obstacles without an index is every element) to a copy of ``value``."""
+    parts = _dotted(path).split(".")
     if parts[:2] == ["airframe", "params"] and len(parts) > 2:
         # a field of the airframe's parameter file: the rest of the path is its key
         section = data.setdefault("airframe", {})
         if not isinstance(section, dict):
             raise InputError(source, field, "a scenario whose 'airframe' is a mapping")
-        section["params"] = {**section.get("params", {}), ".".join(parts[2:]): value}
+        section["params"] = {**section.get("params", {}), ".".join(parts[2:]): copy.deepcopy(value)}
         return
-    node = data
-    for k, part in enumerate(parts[:-1]):
-        child = node.get(part) if isinstance(node, dict) else None
-        if isinstance(child, list) and child and all(isinstance(item, dict) for item in child):
-            # a list of UAVs / obstacles: apply to every element
-            rest = ".".join(parts[k + 1:])
-            for item in child:
-                _set_path(item, rest, value, source, field)
-            return
-        if not isinstance(child, dict):
-            raise InputError(source, field, f"a path to a scenario field (no section '{part}' in '{path}')")
-        node = child
-    node[parts[-1]] = value  # an unknown field name is caught when the scenario is validated
-
-
-def _merge(base: dict, over: dict) -> dict:
-    out = copy.deepcopy(base)
-    for key, value in over.items():
-        if isinstance(value, dict) and isinstance(out.get(key), dict):
-            out[key] = _merge(out[key], value)
+    node, name = data, None
+    for k, part in enumerate(parts):
+        last = k == len(parts) - 1
+        if isinstance(node, list):
+            if not part.isdigit():
+                if node and all(isinstance(item, dict) for item in node):  # every UAV / obstacle
+                    for item in node:
+                        _set_path(item, ".".join(parts[k:]), value, source, field)
+                    return
+                raise InputError(source, field, f"a path to a scenario field (no section '{name}' in '{path}')")
+            index = int(part)
+            if index >= len(node):
+                raise InputError(source, field, f"a path to a scenario field ('{name}' has {len(node)} "
+                                                f"elements, no element {index}, in '{path}')")
+        elif last or isinstance(node.get(part), (dict, list)):
+            index = part
         else:
-            out[key] = copy.deepcopy(value)
-    return out
+            raise InputError(source, field, f"a path to a scenario field (no section '{part}' in '{path}')")
+        if last:
+            node[index] = copy.deepcopy(value)  # an unknown field name is caught when the scenario is validated
+            return
+        node, name = node[index], part
+
+
+def _check_grid_values(grid: dict, source) -> None:
+    """Grid values are numbers, strings, booleans, or lists of them (a vector, a list of vectors)."""
+    def plain(value) -> bool:
+        if isinstance(value, list):
+            return all(plain(v) for v in value)
+        if isinstance(value, float):
+            return math.isfinite(value)
+        return isinstance(value, (bool, int, str))
+
+    for axis, values in grid.items():
+        for k, value in enumerate(values):
+            if not plain(value):
+                got = repr(value)
+                raise InputError(source, f"grid.{axis}", f"values that are finite numbers, strings, booleans or "
+                                                         f"lists of them (got {got[:60]} at position {k})")
 
 
 def _run_id(level: str, seed: int, params: dict) -> str:
@@ -146,11 +177,18 @@ def _run_id(level: str, seed: int, params: dict) -> str:
 
 
 def _blamed_axis(axes: list[str], field: str) -> str:
-    """The grid axis a scenario error points at ('uavs[2].speed_mps' -> 'uavs.speed_mps'),
-    or the whole grid when the error is about a combination of fields."""
-    plain = re.sub(r"\[\d+\]", "", field)
-    hits = [a for a in axes if plain == a or plain.startswith(a + ".")]
+    """The grid axis a scenario error points at ('uavs[2].speed_mps' -> 'uavs.speed_mps' or
+    'uavs.2.speed_mps'), or the whole grid when the error is about a combination of fields."""
+    dotted = _dotted(field)
+    plain = re.sub(r"\.\d+(?=\.|$)", "", dotted)
+    hits = [a for a in axes
+            if any(f == _dotted(a) or f.startswith(_dotted(a) + ".") for f in (dotted, plain))]
     return hits[0] if len(hits) == 1 else "<point>"
+
+
+def _point_error(path, axes: list[str], values: dict, exc: InputError) -> InputError:
+    return InputError(path, f"grid.{_blamed_axis(axes, exc.field)}",
+                      f"{exc.expected} [scenario field '{exc.field}' at grid point {values}]")
 
 
 def _disperse(data: dict, samples: Samples, k: int) -> tuple[dict, dict]:
@@ -176,14 +214,12 @@ def load_study(path) -> Study:
     naming the file (the study's or its base scenario's) and the field."""
     path = Path(path)
     spec = validate_file_model(StudyFile, load_yaml(path), path, "study")
-    try:
-        base_path = (path.parent / spec.base).resolve()
-        found = base_path.is_file()
-    except (OSError, ValueError):  # e.g. a NUL byte in the name
-        base_path, found = spec.base, False
-    if not found:
-        raise InputError(path, "base", f"an existing scenario file (no file {base_path})")
-    base = _merge(load_scenario(base_path).to_dict(), spec.overrides)
+    base_path = resolve_path(path, spec.base, "base")
+    raw = load_scenario_data(base_path)
+    base = scenario_from_dict(raw, base_path).to_dict()  # validated, every default filled in
+    if "formation" in raw:  # kept unexpanded, so that its fields can be study axes
+        base = {k: v for k, v in base.items() if k not in GENERATED_SECTIONS} | {"formation": raw["formation"]}
+    base = merge_scenario(base, spec.overrides)
     source = f"{path} (base {base_path.name})"
     scenario_from_dict(base, f"{path}: overrides")
 
@@ -199,6 +235,7 @@ def load_study(path) -> Study:
         raise InputError(path, "grid.seed", "a scenario field other than seed (vary it with 'seeds')")
     if len(set(seeds)) != len(seeds):
         raise InputError(path, "seeds", f"distinct seeds (got {seeds})")
+    _check_grid_values(spec.grid, path)
     axes = list(spec.grid)
     for axis in axes:  # a repeated value would give two runs one id
         values = [json.dumps(v) for v in spec.grid[axis]]
@@ -209,17 +246,25 @@ def load_study(path) -> Study:
         raise InputError(path, "grid", "at most 1,000,000 runs in one study")
 
     grid_scenarios = []
+    # a formation's fields are set before it expands into UAVs, the other axes after
+    generator_axes = [a for a in axes if _dotted(a).split(".")[0] == "formation"]
     for point in points:
         data = copy.deepcopy(base)
-        for axis, value in zip(axes, point):
-            _set_path(data, axis, value, path, f"grid.{axis}")
+        values = dict(zip(axes, point))
+        for axis in generator_axes:
+            _set_path(data, axis, values[axis], path, f"grid.{axis}")
+        try:
+            data = expand_formation(data, path)
+        except InputError as exc:
+            raise _point_error(path, axes, values, exc) from None
+        for axis in axes:
+            if axis not in generator_axes:
+                _set_path(data, axis, values[axis], path, f"grid.{axis}")
         try:
             scenario_from_dict(data, path)
         except InputError as exc:
-            raise InputError(path, f"grid.{_blamed_axis(axes, exc.field)}",
-                             f"{exc.expected} [scenario field '{exc.field}' at grid point "
-                             f"{dict(zip(axes, point))}]") from None
-        grid_scenarios.append((dict(zip(axes, point)), data))
+            raise _point_error(path, axes, values, exc) from None
+        grid_scenarios.append((values, data))
 
     runs = []
     sample_ids = range(spec.samples.count) if spec.samples else [None]
