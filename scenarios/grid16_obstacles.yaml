@@ -8,6 +8,8 @@
 # on each other's detection circles and the avoidance term (39) drove a UAV into the
 # ground within 12 s. The 2-nearest-slot graph (plus the path 1-2-...-16) has e_2 = 0.59,
 # so condition (21) w_v^2 e > 2 w_p w_c (4 e > 0.32) holds.
+# The UAVs, graph and offsets can now be written as a section, the starts unrounded:
+# formation: {n: 16, shape: grid, graph: k_nearest, spacing_m: 150.0} (docs/studies.md).
 name: grid16_obstacles
 description: "16 UAVs in a 4 x 4 grid (paper_b constants), obstacles on the paths of three columns"
 seed: 1

@@ -253,3 +253,18 @@ def test_every_example_in_the_study_documentation_loads(tmp_path):
     for axis in ("gust.mean_wind_mps", "uavs.speed_mps", "uavs.2.speed_mps", "obstacles.0.center_m",
                  "formation.n", "formation.shape"):
         assert axis in kinds
+
+
+def test_a_formation_section_says_what_the_grid16_file_spells_out(tmp_path):
+    """scenarios/grid16_obstacles.yaml was generated once and rounded to 0.1 m; its header's
+    formation section gives the same UAVs, graph and offsets."""
+    spelled = load_scenario(SCENARIOS / "grid16_obstacles.yaml")
+    f = write(tmp_path / "grid16.yaml", f"""\
+        base: {SCENARIOS / 'paper_b.yaml'}
+        formation: {{n: 16, shape: grid, graph: k_nearest, spacing_m: 150.0}}
+        """)
+    generated = load_scenario(f)
+    np.testing.assert_allclose(generated.initial_positions(), spelled.initial_positions(), rtol=0, atol=0.05)
+    assert sorted(map(sorted, generated.graph.edges)) == sorted(map(sorted, spelled.graph.edges))
+    np.testing.assert_array_equal(generated.offsets(), spelled.offsets())
+    assert generated.reference == spelled.reference

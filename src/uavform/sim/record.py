@@ -83,6 +83,7 @@ class Variable:
 
     @property
     def is_angle(self) -> bool:
+        """Radians in the file, degrees in a Dataset."""
         return self.units == "rad"
 
 
