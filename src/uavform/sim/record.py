@@ -270,11 +270,11 @@ class Run:
                 "history.npz": buf.getvalue(),
                 "metrics.json": (json.dumps(self.metrics, indent=2, allow_nan=True) + "\n").encode()}
 
-    def write_into(self, folder, plots: bool = True) -> None:
-        """Write the run into an existing folder (e.g. a staging folder); metrics.json last,
-        so a folder with it is complete."""
+    def write_into(self, folder, plots: bool = True, files: dict[str, bytes] | None = None) -> None:
+        """Write the run into an existing folder (e.g. a staging folder), from ``files`` when
+        they are encoded already; metrics.json last, so a folder with it is complete."""
         folder = Path(folder)
-        files = self.files()
+        files = files or self.files()
         atomic.write_bytes(folder / "scenario.yaml", files["scenario.yaml"])
         atomic.write_bytes(folder / "history.npz", files["history.npz"])
         if plots and len(self.history["t"]) > 1:
@@ -286,8 +286,9 @@ class Run:
     def save(self, folder, plots: bool = True, force: bool = False) -> Path:
         """Write the run folder ``folder`` atomically (built aside, renamed into place); an
         existing folder is refused unless ``force``. Returns the folder."""
+        files = self.files()  # encoded before the staging folder exists: it lives only while writing
         with atomic.staged_folder(folder, force) as staging:
-            self.write_into(staging, plots)
+            self.write_into(staging, plots, files)
         return Path(folder)
 
     # --- labelled arrays -----------------------------------------------------------------
@@ -441,10 +442,11 @@ class Comparison:
         summary.json, the overlay figures, replay.acmi). Returns the folder."""
         from uavform.reporting.acmi import write_compare_replay
         from uavform.reporting.comparison import write_comparison
+        encoded = {level: run.files() for level, run in self.runs.items()}
         with atomic.staged_folder(folder, force) as staging:
             for level, run in self.runs.items():
                 (staging / level).mkdir()
-                run.write_into(staging / level, plots)
+                run.write_into(staging / level, plots, encoded[level])
             write_comparison(self.scenario, {lv: (r.history, r.metrics) for lv, r in self.runs.items()}, staging)
             write_compare_replay(staging, self.runs)
         return Path(folder)
