@@ -1,5 +1,5 @@
 # Variant of paper_b (not the paper's scenario): the same values, with the reading that
-# objects behind a UAV do not act on it (ambiguity 9 of EQUATIONS.md). Under the printed
+# objects behind a UAV do not act on it (docs/model.md, 'objects_behind'). Under the printed
 # reading ("act") every level but the double integrator hits obstacle 1; see reports/.
 base: paper_b.yaml
 name: paper_b_ignore_behind

@@ -1,7 +1,7 @@
 """Numerical and physical faults at every fidelity level end the run with a status and a
 reason that reach ``metrics.json``, and the history up to the fault reaches ``history.npz``.
 
-Each run is written with ``runio.write_run`` and read back. Faults: a non-finite state
+Each run is written as a run folder (``uavform.sim.record``) and read back. Faults: a non-finite state
 injected mid-run into the plant's own state (NaN and inf), two UAVs flown into each other
 with an avoidance too short-sighted to act, a UAV following its reference into the ground,
 a 6-DOF stall, and the 6-DOF setup failures (trim, load, a missing aircraft folder) that
@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 import uavform.sim.loop as simulation
-from uavform.sim.record import load_history, load_metrics, write_run
+from uavform.sim.record import Run, load_run
 from uavform.config.scenario import load_scenario
 
 LEVELS = ("double-integrator", "point-mass", "jsbsim")
@@ -29,11 +29,12 @@ def paper_a():
 
 def written(result, folder, plots=False):
     """Write the run, read it back, and check that the files say what the run said."""
-    write_run(result, folder, plots=plots)
-    metrics, hist = load_metrics(folder), load_history(folder)
+    Run.from_result(result).save(folder, plots=plots)
+    back = load_run(folder)
+    metrics, hist = back.metrics, back.history
     assert metrics["status"] == result.status and metrics["status_reason"] == result.status_reason
     assert metrics["end_time_s"] == result.end_time_s
-    assert str(hist["level"]) == result.level
+    assert back.level == result.level and back.status == result.status
     for key, value in result.history.items():
         np.testing.assert_array_equal(hist[key], value, err_msg=key)
     return metrics, hist
