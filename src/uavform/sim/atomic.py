@@ -156,6 +156,9 @@ def staged_folder(path, force: bool):
         staging, lock = _locked_folder(parent, path.name)
     except OSError as exc:
         raise OutputError(f"{path}: cannot write the output folder ({exc.strerror})") from None
+    except BaseException:  # Ctrl-C inside mkdtemp: a folder whose name never reached us
+        remove_stale_staging(path)
+        raise
     try:
         yield staging
         if path.exists():
