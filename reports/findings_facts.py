@@ -22,7 +22,6 @@ import numpy as np
 from uavform import load_scenario, simulate
 from uavform.guidance.inverse_map import drag
 from uavform.guidance.sensing import autopilot_sensor_noise
-from uavform.sim.metrics import compute_metrics
 
 ROOT = Path(__file__).resolve().parents[1]
 READINGS = [(side, behind) for side in ("literal", "mirrored") for behind in ("act", "ignore")]
@@ -149,7 +148,7 @@ def dive_grid16() -> None:
     print(f"PM: UAV 2 flies n = {sc.limits.n_g_min} g for {pushed.sum() / sc.timing.guidance_rate_hz:.2f} s "
           f"({t[first(pushed)]:.2f} to {t[np.flatnonzero(pushed)[-1]]:.2f} s); steepest gamma "
           f"{np.degrees(g.min()):.1f} deg at {t[np.argmin(g)]:.2f} s; {run.status} at {run.end_time_s:.2f} s; "
-          f"obstacle 1 clearance {compute_metrics(run)['obstacle_distances_m'][0]['clearance_m']:.2f} m")
+          f"obstacle 1 clearance {run.metrics['obstacle_distances_m'][0]['clearance_m']:.2f} m")
 
 
 def _flat(value, prefix=""):
@@ -165,7 +164,7 @@ def _flat(value, prefix=""):
 def rk4_step() -> None:
     """The point mass's RK4 step 0.05 s (the shipped scenarios) against 0.01 s."""
     for name in ("paper_a", "paper_b", "paper_b_ignore_behind"):
-        metrics = [_flat(compute_metrics(simulate(scenario(name, timing={"integration_step_s": step}), "point-mass")))
+        metrics = [_flat(simulate(scenario(name, timing={"integration_step_s": step}), "point-mass").metrics)
                    for step in (0.05, 0.01)]
         diffs = {k: abs(metrics[0][k] - metrics[1][k]) for k in metrics[0]
                  if k in metrics[1] and not k.startswith(("wall", "timing", "seed", "duration"))}
@@ -191,7 +190,7 @@ def drag_rho() -> None:
 def no_gust_a() -> None:
     """paper_a's tracking error with the gust switched off."""
     for level in ("point-mass", "jsbsim"):
-        m = compute_metrics(simulate(scenario("paper_a", gust={"enabled": False}), level))
+        m = simulate(scenario("paper_a", gust={"enabled": False}), level).metrics
         print(f"{SHORT[level]} paper_a without gust: tracking error at 100 s {m['tracking_error_final_m']:.2f} m")
 
 

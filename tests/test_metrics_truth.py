@@ -14,7 +14,6 @@ from conftest import SCENARIOS
 from uavform import load_scenario, simulate
 from uavform.reporting.comparison import _key_rows, clearance_text, collisions_text, comparison_csv
 from uavform.sim.collisions import CollisionTracker
-from uavform.sim.metrics import compute_metrics
 
 PAPER_B = load_scenario(SCENARIOS / "paper_b.yaml")
 
@@ -32,8 +31,8 @@ def flown():
     runs = {}
     for rate in (10.0, 20.0, 40.0):
         for mode in ("stop", "continue"):
-            result = simulate(_paper_b(rate, mode), "point-mass")
-            runs[rate, mode] = (result, compute_metrics(result))
+            run = simulate(_paper_b(rate, mode), "point-mass")  # the public API: a Run with its metrics
+            runs[rate, mode] = (run, run.metrics)
     return runs
 
 
@@ -60,7 +59,7 @@ def test_a_truncated_run_reports_no_clearance_for_an_obstacle_it_never_approache
 
 def test_a_full_run_keeps_the_distance_to_an_obstacle_never_approached_and_flags_it():
     sc = load_scenario(SCENARIOS / "paper_a.yaml").with_changes(timing={"duration_s": 5.0})
-    m = compute_metrics(simulate(sc, "double-integrator"))
+    m = simulate(sc, "double-integrator").metrics
     (behind,) = m["obstacle_distances_m"]  # 1 km behind the start, flown away from
     assert not m["ended_early"] and m["final_time_s"] == 5.0
     assert behind["reached"] is False and behind["time_s"] == 0.0

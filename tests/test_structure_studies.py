@@ -133,7 +133,7 @@ def test_a_formation_and_explicit_uavs_replace_each_other_layer_by_layer(tmp_pat
     ({"n": 0, "shape": "ring"}, "formation.n", "greater than or equal to 1"),
     ({"n": 4, "shape": "hexagon"}, "formation.shape", "'rhombus', 'line_abreast'"),
     ({"n": 4, "shape": "ring", "graph": "star"}, "formation.graph", "'path', 'ring'"),
-    ({"n": 4, "shape": "ring", "spacing_m": -5.0}, "formation.spacing_m", "greater than 0"),
+    ({"n": 4, "shape": "ring", "spacing_m": -5.0}, "formation.spacing_m", "plausible range (0, 10000] m"),
     ({"n": 4, "shape": "ring", "colour": "red"}, "formation.colour", "Extra inputs"),
     ({"shape": "ring"}, "formation.n", "Field required"),
 ])
@@ -180,7 +180,7 @@ INTERNALS = re.compile(r"(list|dict|literal|constrained|function)[\[-]|\.(bool|i
      "finite numbers, strings, booleans or lists of them"),
     ({"grid": {"obstacles.2.radius_m": [5.0]}}, "grid.obstacles.2.radius_m", "'obstacles' has 2 elements, no element 2"),
     ({"grid": {"uavs.7.speed_mps": [5.0]}}, "grid.uavs.7.speed_mps", "'uavs' has 4 elements"),
-    ({"grid": {"uavs.1.speed_mps": [50.0, -1.0]}}, "grid.uavs.1.speed_mps", "greater than 0"),
+    ({"grid": {"uavs.1.speed_mps": [50.0, -1.0]}}, "grid.uavs.1.speed_mps", "plausible range [5, 100] m/s"),
     ({"grid": {"formation.n": [3]}}, "grid.formation.n", "no section 'formation'"),
     ({"seeds": {"count": 0}}, "seeds.count", "greater than or equal to 1"),
     ({"seeds": "x"}, "seeds", "a valid list or a valid dictionary"),

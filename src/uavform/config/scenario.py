@@ -34,13 +34,13 @@ import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
 from uavform.config.generators import GRAPHS, SHAPES, generated_structure
-from uavform.config.ranges import (FORMATION_OFFSET, Range, AirDensity, AirPosition, AirspeedSigma, AngleSigma, BankLimit,
-                                   DetectionRadius, DrydenW20, Duration, FormationOffset, GnssRate, Gravity,
+from uavform.config.ranges import (FORMATION_OFFSET, AirDensity, AirPosition, AirspeedSigma, AngleSigma,
+                                   BankLimit, DetectionRadius, DrydenW20, Duration, FormationOffset, GnssRate, Gravity,
                                    GuidanceRate, Heading, FlightPathAngle, InducedDrag, IntegrationStep,
                                    JsbsimRate, Latency, LinkRate, LoadFactorEffect, LoadFactorMax,
                                    LoadFactorMin, LoadFactorSigma, Mass, MeanWind, ObjectSigma,
                                    ObjectSigmaPerM, ObstaclePosition, ObstacleRadius, PositionSigma,
-                                   Probability, ProbabilityNonzero, RateSigma, SafeRadius, Speed, ThrustMax,
+                                   Probability, ProbabilityNonzero, Range, RateSigma, SafeRadius, Speed, ThrustMax,
                                    ThrustMin, TurbulenceHold, TurbulenceSigma, UavRadius, Velocity,
                                    VelocitySigma, WingArea, ZeroLiftDrag)
 from uavform.errors import InputError
