@@ -106,7 +106,10 @@ notes:
     beyond; negative stall at -13 deg.
 
 # Operating envelope the autopilot is designed over and the data sheet trims (80 m).
-envelope: {speed_min_mps: 35.0, speed_max_mps: 75.0, design_speeds_mps: [40.0, 55.0, 70.0], reference_speed_mps: 55.0, altitude_m: 80.0}
+# roll_rate_max_dps: the declared roll capability, half the full-aileron steady roll rate at
+# 40 m/s (288 deg/s, from the linearisation: -L_da da_max / L_p).
+envelope: {speed_min_mps: 35.0, speed_max_mps: 75.0, design_speeds_mps: [40.0, 55.0, 70.0], reference_speed_mps: 55.0, altitude_m: 80.0,
+           roll_rate_max_dps: 150.0}
 
 # No autopilot section: the inner-loop gains are designed from this airframe's own JSBSim
 # linearisation by `uavform airframe build` (src/uavform/plants/jsbsim/design.py,

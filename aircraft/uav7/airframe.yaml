@@ -64,7 +64,11 @@ motor:
   spool_tau_s: 0.2
   x_m: 0.0
 
-envelope: {speed_min_mps: 20.0, speed_max_mps: 45.0, design_speeds_mps: [24.0, 33.0, 42.0], reference_speed_mps: 33.0, altitude_m: 80.0}
+# roll_rate_max_dps: the declared roll capability (digital servos, a stiff 1.8 m wing, a
+# 500 deg/s gyro range); 3/4 of the full-aileron steady roll rate at 24 m/s (319 deg/s, from
+# the linearisation: -L_da da_max / L_p), so the rate loop keeps aileron in hand.
+envelope: {speed_min_mps: 20.0, speed_max_mps: 45.0, design_speeds_mps: [24.0, 33.0, 42.0], reference_speed_mps: 33.0, altitude_m: 80.0,
+           roll_rate_max_dps: 240.0}
 
 # No autopilot section: the inner-loop gains are designed from this airframe's own JSBSim
 # linearisation by `uavform airframe build` (src/uavform/plants/jsbsim/design.py,

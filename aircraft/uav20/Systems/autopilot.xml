@@ -55,8 +55,11 @@
 
      Gains are scheduled on dynamic pressure: the surface moments scale with qbar, so each
      surface gain is multiplied by ap/qbar-ratio = qbar_ref / qbar (qbar_ref = 38.4 psf,
-     55 m/s at 80 m) and the loop gains stay the same across the envelope. The gains are
-     properties (ap/gain/*) so they can be retuned without editing this file.
+     55 m/s at 80 m; floored at 3.89 psf, a quarter of the qbar at the
+     envelope's lowest speed, so it never binds in flight). On top of that scaling the designed
+     gains are tables over qbar (channel ap-gain-schedule, one row per design speed), which
+     carry what the scaling alone misses. Hand gains (an autopilot: section of the parameter
+     file) are constant properties that can be retuned without editing this file.
 -->
 <system name="uav20-autopilot">
   <property value="0">ap/engage</property>
@@ -71,24 +74,13 @@
   <property value="0">ap/sensor/airspeed-sigma-fps</property>
   <property value="0">ap/sensor/ng-sigma</property>
 
-  <!-- elevator feed-forward, normalised per g at qbar_ref (negative: nose up for more g):
-       the elevator change per g of a pull-up, 0.95 deg/g at 55 m/s (trimmed turns need
-       1.17 deg/g because of their larger pitch rate; the PI supplies the difference) -->
-  <property value="-0.0363">ap/gain/ng-ff</property>
-  <property value="28.8">ap/gain/ng-model-length-ft</property>
-  <property value="-0.029">ap/gain/ng-kp</property>
-  <property value="-0.159">ap/gain/ng-ki</property>
-  <property value="0.0">ap/gain/pitch-damp</property>   <!-- norm per rad/s -->
-  <property value="4">ap/gain/bank-kp</property>        <!-- roll-rate cmd per rad of error, 1/s -->
-  <property value="2.62">ap/gain/roll-rate-max</property>  <!-- rad/s (150 deg/s) -->
+  <!-- elevator feed-forward (ap/gain/ng-ff, negative: nose up for more g): the elevator
+       change per g of a steady pull-up; trimmed turns need more because of their larger
+       pitch rate, and the PI supplies the difference -->
+
   <property value="26.2">ap/gain/roll-ff-length-ft</property>
-  <property value="0.175">ap/gain/roll-kp</property>       <!-- aileron norm per rad/s -->
-  <property value="0.701">ap/gain/bank-ki</property>        <!-- aileron norm per rad s -->
   <property value="0.05">ap/gain/bank-integ-window</property>  <!-- rad -->
-  <property value="0.335">ap/gain/yaw-damp</property>       <!-- rudder norm per rad/s -->
   <property value="-18.5">ap/gain/yaw-ff-length-ft</property>
-  <property value="-1.97">ap/gain/beta-kp</property>       <!-- rudder norm per rad -->
-  <property value="-7.87">ap/gain/beta-ki</property>       <!-- rudder norm per rad s -->
   <property value="-0.93">ap/gain/ari</property>          <!-- rudder per aileron per C_L -->
 
   <channel name="ap-sensors">
@@ -116,6 +108,155 @@
       </function>
     </fcs_function>
   </channel>
+  <!-- Gain schedule: designed at each design speed (40 m/s = 20.31 psf, 55 m/s = 38.40 psf, 70 m/s = 62.20 psf) on that trim's
+       linearisation (design.py); the surface gains are normalised at qbar_ref, so
+       table x ap/qbar-ratio is the gain designed at that point. -->
+  <channel name="ap-gain-schedule">
+    <fcs_function name="ap/gain/ng-ff">  <!-- elevator norm per g -->
+      <function>
+        <table>
+          <independentVar>ap/sensed/qbar-psf</independentVar>
+          <tableData>
+            20.311 -0.03626
+            38.401 -0.03626
+            62.203 -0.03627
+          </tableData>
+        </table>
+      </function>
+    </fcs_function>
+    <fcs_function name="ap/gain/ng-model-length-ft">  <!-- ft: reference-model time constant x V -->
+      <function>
+        <table>
+          <independentVar>ap/sensed/qbar-psf</independentVar>
+          <tableData>
+            20.311 26.33
+            38.401 28.8
+            62.203 31.26
+          </tableData>
+        </table>
+      </function>
+    </fcs_function>
+    <fcs_function name="ap/gain/ng-kp">  <!-- elevator norm per g -->
+      <function>
+        <table>
+          <independentVar>ap/sensed/qbar-psf</independentVar>
+          <tableData>
+            20.311 -0.02901
+            38.401 -0.02901
+            62.203 -0.02901
+          </tableData>
+        </table>
+      </function>
+    </fcs_function>
+    <fcs_function name="ap/gain/ng-ki">  <!-- elevator norm per g s -->
+      <function>
+        <table>
+          <independentVar>ap/sensed/qbar-psf</independentVar>
+          <tableData>
+            20.311 -0.1155
+            38.401 -0.1588
+            62.203 -0.2022
+          </tableData>
+        </table>
+      </function>
+    </fcs_function>
+    <fcs_function name="ap/gain/pitch-damp">  <!-- elevator norm per rad/s -->
+      <function>
+        <table>
+          <independentVar>ap/sensed/qbar-psf</independentVar>
+          <tableData>
+            20.311 0.0
+            38.401 0.0
+            62.203 0.0
+          </tableData>
+        </table>
+      </function>
+    </fcs_function>
+    <fcs_function name="ap/gain/bank-kp">  <!-- roll-rate cmd per rad of bank error, 1/s -->
+      <function>
+        <table>
+          <independentVar>ap/sensed/qbar-psf</independentVar>
+          <tableData>
+            20.311 4
+            38.401 4
+            62.203 4
+          </tableData>
+        </table>
+      </function>
+    </fcs_function>
+    <fcs_function name="ap/gain/roll-rate-max">  <!-- rad/s: min(envelope.roll_rate_max_dps, what the rudder coordinates) -->
+      <function>
+        <table>
+          <independentVar>ap/sensed/qbar-psf</independentVar>
+          <tableData>
+            20.311 2.618
+            38.401 2.618
+            62.203 2.618
+          </tableData>
+        </table>
+      </function>
+    </fcs_function>
+    <fcs_function name="ap/gain/roll-kp">  <!-- aileron norm per rad/s -->
+      <function>
+        <table>
+          <independentVar>ap/sensed/qbar-psf</independentVar>
+          <tableData>
+            20.311 0.1128
+            38.401 0.1752
+            62.203 0.2569
+          </tableData>
+        </table>
+      </function>
+    </fcs_function>
+    <fcs_function name="ap/gain/bank-ki">  <!-- aileron norm per rad s -->
+      <function>
+        <table>
+          <independentVar>ap/sensed/qbar-psf</independentVar>
+          <tableData>
+            20.311 0.4512
+            38.401 0.7007
+            62.203 1.028
+          </tableData>
+        </table>
+      </function>
+    </fcs_function>
+    <fcs_function name="ap/gain/yaw-damp">  <!-- rudder norm per rad/s -->
+      <function>
+        <table>
+          <independentVar>ap/sensed/qbar-psf</independentVar>
+          <tableData>
+            20.311 0.1855
+            38.401 0.3346
+            62.203 1.856
+          </tableData>
+        </table>
+      </function>
+    </fcs_function>
+    <fcs_function name="ap/gain/beta-kp">  <!-- rudder norm per rad -->
+      <function>
+        <table>
+          <independentVar>ap/sensed/qbar-psf</independentVar>
+          <tableData>
+            20.311 -1.04
+            38.401 -1.967
+            62.203 -3.186
+          </tableData>
+        </table>
+      </function>
+    </fcs_function>
+    <fcs_function name="ap/gain/beta-ki">  <!-- rudder norm per rad s -->
+      <function>
+        <table>
+          <independentVar>ap/sensed/qbar-psf</independentVar>
+          <tableData>
+            20.311 -4.161
+            38.401 -7.866
+            62.203 -12.74
+          </tableData>
+        </table>
+      </function>
+    </fcs_function>
+  </channel>
 
   <channel name="ap-air-data">
     <!-- 1 when engaged. The PID inputs are multiplied by it: JSBSim's PID integrates with
@@ -128,7 +269,7 @@
       <function>
         <quotient>
           <value>38.4</value>
-          <max><property>ap/sensed/qbar-psf</property><value>8.0</value></max>
+          <max><property>ap/sensed/qbar-psf</property><value>3.89</value></max>
         </quotient>
       </function>
     </fcs_function>

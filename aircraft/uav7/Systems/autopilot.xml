@@ -55,8 +55,11 @@
 
      Gains are scheduled on dynamic pressure: the surface moments scale with qbar, so each
      surface gain is multiplied by ap/qbar-ratio = qbar_ref / qbar (qbar_ref = 13.8 psf,
-     33 m/s at 80 m) and the loop gains stay the same across the envelope. The gains are
-     properties (ap/gain/*) so they can be retuned without editing this file.
+     33 m/s at 80 m; floored at 1.27 psf, a quarter of the qbar at the
+     envelope's lowest speed, so it never binds in flight). On top of that scaling the designed
+     gains are tables over qbar (channel ap-gain-schedule, one row per design speed), which
+     carry what the scaling alone misses. Hand gains (an autopilot: section of the parameter
+     file) are constant properties that can be retuned without editing this file.
 -->
 <system name="uav7-autopilot">
   <property value="0">ap/engage</property>
@@ -71,24 +74,13 @@
   <property value="0">ap/sensor/airspeed-sigma-fps</property>
   <property value="0">ap/sensor/ng-sigma</property>
 
-  <!-- elevator feed-forward, normalised per g at qbar_ref (negative: nose up for more g):
-       the elevator change per g of a pull-up, 0.95 deg/g at 55 m/s (trimmed turns need
-       1.17 deg/g because of their larger pitch rate; the PI supplies the difference) -->
-  <property value="-0.0767">ap/gain/ng-ff</property>
-  <property value="18.9">ap/gain/ng-model-length-ft</property>
-  <property value="-0.0614">ap/gain/ng-kp</property>
-  <property value="-0.255">ap/gain/ng-ki</property>
-  <property value="0.0">ap/gain/pitch-damp</property>   <!-- norm per rad/s -->
-  <property value="4">ap/gain/bank-kp</property>        <!-- roll-rate cmd per rad of error, 1/s -->
-  <property value="2.62">ap/gain/roll-rate-max</property>  <!-- rad/s (150 deg/s) -->
+  <!-- elevator feed-forward (ap/gain/ng-ff, negative: nose up for more g): the elevator
+       change per g of a steady pull-up; trimmed turns need more because of their larger
+       pitch rate, and the PI supplies the difference -->
+
   <property value="14.2">ap/gain/roll-ff-length-ft</property>
-  <property value="0.136">ap/gain/roll-kp</property>       <!-- aileron norm per rad/s -->
-  <property value="0.545">ap/gain/bank-ki</property>        <!-- aileron norm per rad s -->
   <property value="0.05">ap/gain/bank-integ-window</property>  <!-- rad -->
-  <property value="0.296">ap/gain/yaw-damp</property>       <!-- rudder norm per rad/s -->
   <property value="-11.6">ap/gain/yaw-ff-length-ft</property>
-  <property value="-2.05">ap/gain/beta-kp</property>       <!-- rudder norm per rad -->
-  <property value="-8.2">ap/gain/beta-ki</property>       <!-- rudder norm per rad s -->
   <property value="-1.38">ap/gain/ari</property>          <!-- rudder per aileron per C_L -->
 
   <channel name="ap-sensors">
@@ -116,6 +108,155 @@
       </function>
     </fcs_function>
   </channel>
+  <!-- Gain schedule: designed at each design speed (24 m/s = 7.31 psf, 33 m/s = 13.82 psf, 42 m/s = 22.39 psf) on that trim's
+       linearisation (design.py); the surface gains are normalised at qbar_ref, so
+       table x ap/qbar-ratio is the gain designed at that point. -->
+  <channel name="ap-gain-schedule">
+    <fcs_function name="ap/gain/ng-ff">  <!-- elevator norm per g -->
+      <function>
+        <table>
+          <independentVar>ap/sensed/qbar-psf</independentVar>
+          <tableData>
+            7.312 -0.07679
+            13.824 -0.07685
+            22.393 -0.07687
+          </tableData>
+        </table>
+      </function>
+    </fcs_function>
+    <fcs_function name="ap/gain/ng-model-length-ft">  <!-- ft: reference-model time constant x V -->
+      <function>
+        <table>
+          <independentVar>ap/sensed/qbar-psf</independentVar>
+          <tableData>
+            7.312 17.97
+            13.824 18.86
+            22.393 19.74
+          </tableData>
+        </table>
+      </function>
+    </fcs_function>
+    <fcs_function name="ap/gain/ng-kp">  <!-- elevator norm per g -->
+      <function>
+        <table>
+          <independentVar>ap/sensed/qbar-psf</independentVar>
+          <tableData>
+            7.312 -0.06143
+            13.824 -0.06148
+            22.393 -0.06149
+          </tableData>
+        </table>
+      </function>
+    </fcs_function>
+    <fcs_function name="ap/gain/ng-ki">  <!-- elevator norm per g s -->
+      <function>
+        <table>
+          <independentVar>ap/sensed/qbar-psf</independentVar>
+          <tableData>
+            7.312 -0.186
+            13.824 -0.2559
+            22.393 -0.3257
+          </tableData>
+        </table>
+      </function>
+    </fcs_function>
+    <fcs_function name="ap/gain/pitch-damp">  <!-- elevator norm per rad/s -->
+      <function>
+        <table>
+          <independentVar>ap/sensed/qbar-psf</independentVar>
+          <tableData>
+            7.312 0.0
+            13.824 0.0
+            22.393 0.0
+          </tableData>
+        </table>
+      </function>
+    </fcs_function>
+    <fcs_function name="ap/gain/bank-kp">  <!-- roll-rate cmd per rad of bank error, 1/s -->
+      <function>
+        <table>
+          <independentVar>ap/sensed/qbar-psf</independentVar>
+          <tableData>
+            7.312 4.318
+            13.824 6.4
+            22.393 6.4
+          </tableData>
+        </table>
+      </function>
+    </fcs_function>
+    <fcs_function name="ap/gain/roll-rate-max">  <!-- rad/s: min(envelope.roll_rate_max_dps, what the rudder coordinates) -->
+      <function>
+        <table>
+          <independentVar>ap/sensed/qbar-psf</independentVar>
+          <tableData>
+            7.312 2.826
+            13.824 4.189
+            22.393 4.189
+          </tableData>
+        </table>
+      </function>
+    </fcs_function>
+    <fcs_function name="ap/gain/roll-kp">  <!-- aileron norm per rad/s -->
+      <function>
+        <table>
+          <independentVar>ap/sensed/qbar-psf</independentVar>
+          <tableData>
+            7.312 0.1052
+            13.824 0.1366
+            22.393 0.1775
+          </tableData>
+        </table>
+      </function>
+    </fcs_function>
+    <fcs_function name="ap/gain/bank-ki">  <!-- aileron norm per rad s -->
+      <function>
+        <table>
+          <independentVar>ap/sensed/qbar-psf</independentVar>
+          <tableData>
+            7.312 0.4543
+            13.824 0.8742
+            22.393 1.136
+          </tableData>
+        </table>
+      </function>
+    </fcs_function>
+    <fcs_function name="ap/gain/yaw-damp">  <!-- rudder norm per rad/s -->
+      <function>
+        <table>
+          <independentVar>ap/sensed/qbar-psf</independentVar>
+          <tableData>
+            7.312 0.2101
+            13.824 0.2962
+            22.393 0.3905
+          </tableData>
+        </table>
+      </function>
+    </fcs_function>
+    <fcs_function name="ap/gain/beta-kp">  <!-- rudder norm per rad -->
+      <function>
+        <table>
+          <independentVar>ap/sensed/qbar-psf</independentVar>
+          <tableData>
+            7.312 -1.086
+            13.824 -2.054
+            22.393 -3.327
+          </tableData>
+        </table>
+      </function>
+    </fcs_function>
+    <fcs_function name="ap/gain/beta-ki">  <!-- rudder norm per rad s -->
+      <function>
+        <table>
+          <independentVar>ap/sensed/qbar-psf</independentVar>
+          <tableData>
+            7.312 -4.345
+            13.824 -8.215
+            22.393 -13.31
+          </tableData>
+        </table>
+      </function>
+    </fcs_function>
+  </channel>
 
   <channel name="ap-air-data">
     <!-- 1 when engaged. The PID inputs are multiplied by it: JSBSim's PID integrates with
@@ -128,7 +269,7 @@
       <function>
         <quotient>
           <value>13.8</value>
-          <max><property>ap/sensed/qbar-psf</property><value>8.0</value></max>
+          <max><property>ap/sensed/qbar-psf</property><value>1.27</value></max>
         </quotient>
       </function>
     </fcs_function>

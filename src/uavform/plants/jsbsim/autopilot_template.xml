@@ -55,8 +55,11 @@
 
      Gains are scheduled on dynamic pressure: the surface moments scale with qbar, so each
      surface gain is multiplied by ap/qbar-ratio = qbar_ref / qbar (qbar_ref = ${qbar_ref_psf} psf,
-     ${v_ref} m/s at ${altitude} m) and the loop gains stay the same across the envelope. The gains are
-     properties (ap/gain/*) so they can be retuned without editing this file.
+     ${v_ref} m/s at ${altitude} m; floored at ${qbar_floor_psf} psf, a quarter of the qbar at the
+     envelope's lowest speed, so it never binds in flight). On top of that scaling the designed
+     gains are tables over qbar (channel ap-gain-schedule, one row per design speed), which
+     carry what the scaling alone misses. Hand gains (an autopilot: section of the parameter
+     file) are constant properties that can be retuned without editing this file.
 -->
 <system name="${name}-autopilot">
   <property value="0">ap/engage</property>
@@ -71,24 +74,13 @@
   <property value="0">ap/sensor/airspeed-sigma-fps</property>
   <property value="0">ap/sensor/ng-sigma</property>
 
-  <!-- elevator feed-forward, normalised per g at qbar_ref (negative: nose up for more g):
-       the elevator change per g of a pull-up, 0.95 deg/g at 55 m/s (trimmed turns need
-       1.17 deg/g because of their larger pitch rate; the PI supplies the difference) -->
-  <property value="${ng_ff}">ap/gain/ng-ff</property>
-  <property value="${ng_model_length_ft}">ap/gain/ng-model-length-ft</property>
-  <property value="${ng_kp}">ap/gain/ng-kp</property>
-  <property value="${ng_ki}">ap/gain/ng-ki</property>
-  <property value="${pitch_damp}">ap/gain/pitch-damp</property>   <!-- norm per rad/s -->
-  <property value="${bank_kp}">ap/gain/bank-kp</property>        <!-- roll-rate cmd per rad of error, 1/s -->
-  <property value="${roll_rate_max}">ap/gain/roll-rate-max</property>  <!-- rad/s (${roll_rate_max_dps} deg/s) -->
+  <!-- elevator feed-forward (ap/gain/ng-ff, negative: nose up for more g): the elevator
+       change per g of a steady pull-up; trimmed turns need more because of their larger
+       pitch rate, and the PI supplies the difference -->
+${gain_properties}
   <property value="${roll_ff_length_ft}">ap/gain/roll-ff-length-ft</property>
-  <property value="${roll_kp}">ap/gain/roll-kp</property>       <!-- aileron norm per rad/s -->
-  <property value="${bank_ki}">ap/gain/bank-ki</property>        <!-- aileron norm per rad s -->
   <property value="${bank_integ_window}">ap/gain/bank-integ-window</property>  <!-- rad -->
-  <property value="${yaw_damp}">ap/gain/yaw-damp</property>       <!-- rudder norm per rad/s -->
   <property value="${yaw_ff_length_ft}">ap/gain/yaw-ff-length-ft</property>
-  <property value="${beta_kp}">ap/gain/beta-kp</property>       <!-- rudder norm per rad -->
-  <property value="${beta_ki}">ap/gain/beta-ki</property>       <!-- rudder norm per rad s -->
   <property value="${ari}">ap/gain/ari</property>          <!-- rudder per aileron per C_L -->
 
   <channel name="ap-sensors">
@@ -116,7 +108,7 @@
       </function>
     </fcs_function>
   </channel>
-
+${gain_schedule}
   <channel name="ap-air-data">
     <!-- 1 when engaged. The PID inputs are multiplied by it: JSBSim's PID integrates with
          Adams-Bashforth (1.5 x_k - 0.5 x_k-1), so a non-zero input left over from the
@@ -128,7 +120,7 @@
       <function>
         <quotient>
           <value>${qbar_ref_psf}</value>
-          <max><property>ap/sensed/qbar-psf</property><value>8.0</value></max>
+          <max><property>ap/sensed/qbar-psf</property><value>${qbar_floor_psf}</value></max>
         </quotient>
       </function>
     </fcs_function>

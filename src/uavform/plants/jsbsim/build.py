@@ -631,17 +631,76 @@ DIRECT_XML = """<?xml version="1.0"?>
 """
 
 
-def autopilot_constants(d: Derived) -> dict[str, str]:
-    """The template's placeholders: the airframe's constants and the loop gains."""
+# The scheduled gains: (template name, Gains field, unit note, scaled by qbar_ref / qbar)
+SCHEDULED = (
+    ("ng-ff", "ng_ff", "elevator norm per g", True),
+    ("ng-model-length-ft", "ng_model_length_m", "ft: reference-model time constant x V", False),
+    ("ng-kp", "ng_kp", "elevator norm per g", True),
+    ("ng-ki", "ng_ki", "elevator norm per g s", True),
+    ("pitch-damp", "pitch_damp", "elevator norm per rad/s", True),
+    ("bank-kp", "bank_kp", "roll-rate cmd per rad of bank error, 1/s", False),
+    ("roll-rate-max", "roll_rate_max_rps", "rad/s: min(envelope.roll_rate_max_dps, what the rudder coordinates)", False),
+    ("roll-kp", "roll_kp", "aileron norm per rad/s", True),
+    ("bank-ki", "bank_ki", "aileron norm per rad s", True),
+    ("yaw-damp", "yaw_damp", "rudder norm per rad/s", True),
+    ("beta-kp", "beta_kp", "rudder norm per rad", True),
+    ("beta-ki", "beta_ki", "rudder norm per rad s", True),
+)
+
+
+def _gain_value(gains, field: str) -> float:
+    value = getattr(gains, field)
+    return value / FT_TO_M if field == "ng_model_length_m" else value
+
+
+def gain_xml(speeds, qbar_psf, gains) -> tuple[str, str]:
+    """The scheduled gains as XML: constant ``<property>`` lines for one design point (hand
+    gains), else an FCS channel of tables over the sensed qbar (JSBSim holds a table's end
+    values outside its range)."""
+    if len(gains) == 1:
+        lines = [f'  <property value="{_g(_gain_value(gains[0], f), 3)}">ap/gain/{n}</property>  <!-- {u} -->'
+                 for n, f, u, _ in SCHEDULED]
+        return "\n".join(lines), ""
+    points = ", ".join(f"{v:g} m/s = {q:.2f} psf" for v, q in zip(speeds, qbar_psf))
+    out = [f'  <!-- Gain schedule: designed at each design speed ({points}) on that trim\'s',
+           '       linearisation (design.py); the surface gains are normalised at qbar_ref, so',
+           '       table x ap/qbar-ratio is the gain designed at that point. -->',
+           '  <channel name="ap-gain-schedule">']
+    for n, f, u, _ in SCHEDULED:
+        rows = "\n".join(f"            {q:.3f} {_g(_gain_value(g, f), 4)}" for q, g in zip(qbar_psf, gains))
+        out += [f'    <fcs_function name="ap/gain/{n}">  <!-- {u} -->',
+                '      <function>',
+                '        <table>',
+                '          <independentVar>ap/sensed/qbar-psf</independentVar>',
+                '          <tableData>',
+                rows,
+                '          </tableData>',
+                '        </table>',
+                '      </function>',
+                '    </fcs_function>']
+    out.append('  </channel>')
+    return "", "\n".join(out) + "\n"
+
+
+def autopilot_constants(d: Derived, design_folder=None) -> dict[str, str]:
+    """The template's placeholders: the airframe's constants and the loop gains (designed on
+    the model in ``design_folder`` unless the parameter file gives hand gains)."""
     p = d.params
     v = d.values
     s = p.surfaces
-    g = p.autopilot
-    if g is None:
-        from uavform.plants.jsbsim.design import design_gains  # noqa: PLC0415 (needs JSBSim)
-        g = design_gains(d)
     v_ref = p.envelope.reference_speed_mps
-    qbar_ref_psf = 0.5 * air_density(p.envelope.altitude_m) * v_ref**2 * PA_TO_PSF
+    qbar_ref_psf = round(0.5 * air_density(p.envelope.altitude_m) * v_ref**2 * PA_TO_PSF, 1)
+    if p.autopilot is not None:
+        speeds, qbars, gains = (v_ref,), (qbar_ref_psf,), (p.autopilot,)
+    else:
+        from uavform.plants.jsbsim.design import design_schedule  # noqa: PLC0415 (needs JSBSim)
+        sched = design_schedule(d, qbar_ref_psf, design_folder)
+        speeds, qbars, gains = sched.speeds_mps, sched.qbar_psf, sched.gains
+    properties, schedule = gain_xml(speeds, qbars, gains)
+    g = gains[0]
+    # the schedule's floor: a quarter of the lowest envelope speed's qbar (half that speed),
+    # only to keep qbar_ref / qbar finite on the ground; it must not bind in flight
+    qbar_floor_psf = 0.5 * air_density(p.envelope.altitude_m) * (0.5 * p.envelope.speed_min_mps) ** 2 * PA_TO_PSF
     da, dr = math.radians(s.aileron.max_deg), math.radians(s.rudder.max_deg)
     half_span_ft = v["b"] / 2 / FT_TO_M
     roll_ff_ft = (-v["Cl_p"] / v["Cl_da"]) * half_span_ft / da
@@ -650,27 +709,17 @@ def autopilot_constants(d: Derived) -> dict[str, str]:
     return {
         "name": p.name,
         "qbar_ref_psf": f"{qbar_ref_psf:.1f}",
+        "qbar_floor_psf": f"{qbar_floor_psf:.2f}",
         "v_ref": f"{v_ref:g}",
         "altitude": f"{p.envelope.altitude_m:g}",
         "thrust_max_n": f"{p.motor.thrust_max_n:g}",
         "throttle_per_n": _g(1.0 / p.motor.thrust_max_n),
         "spool_tau_s": f"{p.motor.spool_tau_s:g}",
-        "ng_ff": _g(g.ng_ff, 3),
-        "ng_model_length_ft": f"{g.ng_model_length_m / FT_TO_M:.1f}",
-        "ng_kp": _g(g.ng_kp, 3),
-        "ng_ki": _g(g.ng_ki, 3),
-        "pitch_damp": _g(g.pitch_damp, 3),
-        "bank_kp": _g(g.bank_kp, 3),
-        "roll_rate_max": _g(g.roll_rate_max_rps, 3),
-        "roll_rate_max_dps": f"{math.degrees(g.roll_rate_max_rps):.0f}",
+        "gain_properties": properties,
+        "gain_schedule": schedule,
         "roll_ff_length_ft": f"{roll_ff_ft:.1f}",
-        "roll_kp": _g(g.roll_kp, 3),
-        "bank_ki": _g(g.bank_ki, 3),
         "bank_integ_window": _g(g.bank_integ_window_rad, 3),
-        "yaw_damp": _g(g.yaw_damp, 3),
         "yaw_ff_length_ft": f"{yaw_ff_ft:.1f}",
-        "beta_kp": _g(g.beta_kp, 3),
-        "beta_ki": _g(g.beta_ki, 3),
         "ari": f"{ari:.2f}",
         "cl_p": _g(v["Cl_p"], 3), "cl_da": _g(v["Cl_da"], 3),
         "cn_r": _g(v["Cn_r"], 3), "cn_dr": _g(v["Cn_dr"], 3), "cn_da": _g(v["Cn_da_per_CL"], 3),
@@ -678,16 +727,31 @@ def autopilot_constants(d: Derived) -> dict[str, str]:
     }
 
 
-def autopilot_xml(d: Derived) -> str:
+def autopilot_xml(d: Derived, design_folder=None) -> str:
     """``Systems/autopilot.xml``: the shared loop template with this airframe's numbers."""
-    return Template(TEMPLATE.read_text()).substitute(autopilot_constants(d))
+    return Template(TEMPLATE.read_text()).substitute(autopilot_constants(d, design_folder))
 
 
 def generate(params: AirframeParams) -> dict[str, str]:
-    """Relative path -> file text, for every file the parameter file generates."""
+    """Relative path -> file text, for every file the parameter file generates. The designed
+    gains come from the linearisation of the model generated here (written with placeholder
+    gains into a temporary folder: the autopilot is disengaged while the design trims), so
+    a parameter override is designed on its own model, not on the shipped one."""
     d = derive(params)
-    return {f"{params.name}.xml": model_xml(d), "Engines/motor.xml": motor_xml(d),
-            "Engines/direct.xml": DIRECT_XML, "Systems/autopilot.xml": autopilot_xml(d)}
+    files = {f"{params.name}.xml": model_xml(d), "Engines/motor.xml": motor_xml(d),
+             "Engines/direct.xml": DIRECT_XML}
+    if params.autopilot is not None:
+        return {**files, "Systems/autopilot.xml": autopilot_xml(d)}
+    import tempfile  # noqa: PLC0415
+
+    from uavform.plants.jsbsim.design import placeholder_gains  # noqa: PLC0415
+    with tempfile.TemporaryDirectory(prefix="uavform-design-") as tmp:
+        folder = Path(tmp) / params.name
+        placeholder = derive(params.model_copy(update={"autopilot": placeholder_gains(params)}))
+        for rel, text in {**files, "Systems/autopilot.xml": autopilot_xml(placeholder)}.items():
+            (folder / rel).parent.mkdir(parents=True, exist_ok=True)
+            (folder / rel).write_text(text)
+        return {**files, "Systems/autopilot.xml": autopilot_xml(d, folder)}
 
 
 def build(folder, params: AirframeParams | None = None, out=None) -> list[Path]:

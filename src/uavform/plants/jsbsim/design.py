@@ -20,9 +20,18 @@ from the system matrix and each loop's gains placed on its model with the servo 
   is the gain bringing the Dutch-roll damping to ``ZETA_DUTCH``; the sideslip PI adds half
   the weathercock stiffness N_beta through the rudder power N_dr, integrating at 4 /s.
 
-The gains are normalised at the reference dynamic pressure and scheduled in the autopilot
-by ``qbar_ref / qbar`` (surface moments scale with qbar). ``uavform airframe build`` writes
-them into ``Systems/autopilot.xml``; :func:`design_report` gives their per-speed values.
+The design is repeated at every design speed of the envelope (:func:`design_schedule`): each
+surface gain is written normalised at the reference dynamic pressure, as a table over the
+design points' qbar; the autopilot multiplies it by ``qbar_ref / qbar``, so at a design point
+the loop flies exactly the gain designed there, and between points the table interpolates
+what the qbar scaling alone leaves (alpha-dependent derivatives, the servo lag's share of a
+slower roll, the short period's frequency). ``uavform airframe build`` writes the tables into
+``Systems/autopilot.xml``.
+
+The roll-rate limit is the airframe's declared capability (``envelope.roll_rate_max_dps``),
+and the bank loop's bandwidth cap follows from it: the roll-rate command saturates for bank
+errors above ``BANK_RATE_SATURATION_DEG``, so a large bank step is flown at the declared rate
+and the last part of it on the linear loop.
 """
 
 from __future__ import annotations
@@ -32,14 +41,19 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from uavform.errors import InputError
 from uavform.plants.jsbsim.params import Derived, Gains
+from uavform.plants.jsbsim.units import PA_TO_PSF
 
 ZETA_ROLL = 0.7       # closed roll-rate loop with the servo
 ZETA_PITCH = 0.75     # short period with the pitch damper
 ZETA_DUTCH = 0.5      # Dutch roll with the yaw damper
 ROLL_SEPARATION = 5.0  # roll-rate loop bandwidth / bank loop bandwidth
-BANK_KP_MAX = 4.0     # 1/s: bank loop bandwidth cap (a 60 deg step then rises in ~0.6 s)
-ROLL_RATE_MAX_RPS = math.radians(150.0)
+# bank error [deg] above which the roll-rate command sits on the declared limit: the bank
+# loop's cap is limit / this (4 /s at 150 deg/s: a 60 deg step then rises in ~0.6 s)
+BANK_RATE_SATURATION_DEG = 37.5
+N_COORDINATION = 2.0   # g: the turn the roll must stay coordinated in (the paper's n limit)
+RUDDER_SHARE = 0.5     # of the rudder's travel the interconnect may take (the rest: damper, beta PI)
 NG_PI_FRACTION = 0.8  # PI proportional gain / feed-forward gain
 NG_INTEGRAL_SEPARATION = 3.0  # closed short-period frequency / PI integral corner
 
@@ -137,16 +151,44 @@ class PointDesign:
     yaw_damp_rad: float     # rudder rad per rad/s
     dutch_zeta: float
     beta_kp_rad: float      # rudder rad per rad of beta
+    roll_rate_max_rps: float
+
+
+def full_aileron_roll_rate_dps(d: Derived, lin: Linear) -> float:
+    """The steady roll rate at full aileron on the roll-rate model: -L_da da_max / L_p."""
+    l_p, l_da = lin.a_lat[1, 1], lin.b_ail[1]
+    return math.degrees(-l_da * math.radians(d.params.surfaces.aileron.max_deg) / l_p)
+
+
+def coordinated_roll_rate_dps(d: Derived, lin: Linear) -> float:
+    """The roll rate whose steady aileron the rudder can still coordinate at this speed: the
+    aileron-rudder interconnect asks ``ari C_L`` of rudder per aileron, so at the turn's
+    C_L (load factor ``N_COORDINATION``) the aileron is kept to the fraction of its travel
+    whose interconnect rudder is ``RUDDER_SHARE`` of the rudder's."""
+    v = d.values
+    s = d.params.surfaces
+    ari = abs(v["Cn_da_per_CL"] / v["Cn_dr"]) * s.aileron.max_deg / s.rudder.max_deg
+    cl_turn = N_COORDINATION * d["mass"] * d.params.planet.g_mps2 / (lin.qbar_pa * d["S"])
+    aileron_share = min(1.0, RUDDER_SHARE / (ari * cl_turn))
+    return aileron_share * full_aileron_roll_rate_dps(d, lin)
+
+
+def roll_rate_limit_dps(d: Derived, lin: Linear) -> float:
+    """The roll-rate command limit at this speed: the declared capability, or less where the
+    rudder could not coordinate it (low speed, high C_L)."""
+    return min(d.params.envelope.roll_rate_max_dps, coordinated_roll_rate_dps(d, lin))
 
 
 def design_point(d: Derived, lin: Linear) -> PointDesign:
+    """Every loop's gains placed on the reduced models of one trim (physical units)."""
     p = d.params
     tau = p.surfaces.servo.tau_s
     # roll: p' = L_p p + L_da da
     l_p, l_da = lin.a_lat[1, 1], lin.b_ail[1]
     wn = (1 - l_p * tau) / (2 * ZETA_ROLL * tau)
     k_roll = (tau * wn**2 + l_p) / l_da
-    bank_kp = min(wn / ROLL_SEPARATION, BANK_KP_MAX)
+    rate_limit = math.radians(roll_rate_limit_dps(d, lin))
+    bank_kp = min(wn / ROLL_SEPARATION, rate_limit / math.radians(BANK_RATE_SATURATION_DEG))
     # pitch: short period + servo; elevator positive = nose down, so q feedback is +K q
     a_sp, b_sp = lin.a_lon, lin.b_lon
     sp0 = [e for e in np.linalg.eigvals(a_sp) if e.imag > 0]
@@ -173,37 +215,74 @@ def design_point(d: Derived, lin: Linear) -> PointDesign:
     n_beta, n_dr = a_dr[2, 0], b_dr[2]
     beta_kp = 0.5 * n_beta / n_dr
     return PointDesign(lin.speed_mps, k_roll, wn, bank_kp, k_q, abs(sp), -sp.real / abs(sp),
-                       de_per_g, k_r, zeta_dr, beta_kp)
+                       de_per_g, k_r, zeta_dr, beta_kp, rate_limit)
 
 
-def design_gains(d: Derived, airframe=None) -> Gains:
-    """The autopilot's gains for the airframe ``d`` (its folder: ``airframe``, default the
-    shipped one of its name), designed at the envelope's reference speed and normalised."""
+@dataclass(frozen=True)
+class GainSchedule:
+    """The autopilot's gains at each design point: ``gains[i]`` normalised at the reference
+    qbar (the autopilot multiplies by qbar_ref / qbar), tabulated over ``qbar_psf[i]``."""
+
+    speeds_mps: tuple[float, ...]
+    qbar_psf: tuple[float, ...]
+    gains: tuple[Gains, ...]
+
+
+def point_gains(d: Derived, pt: PointDesign, qbar_pa: float, qbar_ref_pa: float) -> Gains:
+    """The normalised surface gains of one design point: the physical gains designed at
+    ``qbar_pa`` times qbar / qbar_ref, so that the autopilot's qbar_ref / qbar scaling gives
+    them back exactly at that point."""
+    p = d.params
+    s = p.surfaces
+    de, da, dr = (math.radians(x.max_deg) for x in (s.elevator, s.aileron, s.rudder))
+    at_ref = qbar_pa / qbar_ref_pa
+    ng_ff = pt.elevator_per_g_rad / de * at_ref
+    t_rise = 1.8 / pt.short_period_wn + s.servo.tau_s
+    roll_kp = pt.roll_kp_rad / da * at_ref
+    return Gains(
+        ng_ff=ng_ff, ng_model_length_m=t_rise * pt.speed_mps,
+        ng_kp=NG_PI_FRACTION * ng_ff, ng_ki=NG_PI_FRACTION * ng_ff * pt.short_period_wn / NG_INTEGRAL_SEPARATION,
+        pitch_damp=pt.pitch_damp_rad / de * at_ref,
+        bank_kp=pt.bank_kp, roll_rate_max_rps=pt.roll_rate_max_rps, roll_kp=roll_kp,
+        bank_ki=pt.bank_kp * roll_kp,
+        bank_integ_window_rad=0.05,
+        yaw_damp=pt.yaw_damp_rad / dr * at_ref, beta_kp=pt.beta_kp_rad / dr * at_ref,
+        beta_ki=4.0 * pt.beta_kp_rad / dr * at_ref)
+
+
+def design_schedule(d: Derived, qbar_ref_psf: float, airframe=None) -> GainSchedule:
+    """The autopilot's gain tables for the airframe ``d``: designed at every design speed of
+    its envelope on the linearisation of the model in ``airframe`` (a folder; default the
+    shipped one of its name), ordered by dynamic pressure, normalised at ``qbar_ref_psf``
+    (the value the autopilot divides by)."""
     from uavform.plants.jsbsim.airframe import airframe_folder
 
     p = d.params
     folder = airframe if airframe is not None else airframe_folder(p.name)
-    v_ref = p.envelope.reference_speed_mps
-    pt = design_point(d, linearise(d, v_ref, folder))
-    s = p.surfaces
-    de, da, dr = (math.radians(x.max_deg) for x in (s.elevator, s.aileron, s.rudder))
-    ng_ff = pt.elevator_per_g_rad / de
-    t_rise = 1.8 / pt.short_period_wn + p.surfaces.servo.tau_s
-    return Gains(
-        ng_ff=ng_ff, ng_model_length_m=t_rise * v_ref,
-        ng_kp=NG_PI_FRACTION * ng_ff, ng_ki=NG_PI_FRACTION * ng_ff * pt.short_period_wn / NG_INTEGRAL_SEPARATION,
-        pitch_damp=pt.pitch_damp_rad / de,
-        bank_kp=pt.bank_kp, roll_rate_max_rps=ROLL_RATE_MAX_RPS, roll_kp=pt.roll_kp_rad / da,
-        bank_ki=pt.bank_kp * pt.roll_kp_rad / da,
-        bank_integ_window_rad=0.05,
-        yaw_damp=pt.yaw_damp_rad / dr, beta_kp=pt.beta_kp_rad / dr,
-        beta_ki=4.0 * pt.beta_kp_rad / dr)
+    lins = [linearise(d, v, folder) for v in sorted(p.envelope.design_speeds_mps)]
+    full_aileron = full_aileron_roll_rate_dps(d, lins[0])
+    if p.envelope.roll_rate_max_dps > full_aileron:
+        raise InputError(folder / "airframe.yaml", "envelope.roll_rate_max_dps",
+                         f"at most the full-aileron steady roll rate at {lins[0].speed_mps:g} m/s, "
+                         f"{full_aileron:.0f} deg/s (got {p.envelope.roll_rate_max_dps:g})")
+    qbar_ref = qbar_ref_psf / PA_TO_PSF
+    gains = tuple(point_gains(d, design_point(d, lin), lin.qbar_pa, qbar_ref) for lin in lins)
+    return GainSchedule(tuple(lin.speed_mps for lin in lins),
+                        tuple(lin.qbar_pa * PA_TO_PSF for lin in lins), gains)
 
 
 def design_report(d: Derived, airframe=None) -> list[PointDesign]:
-    """The design repeated at every design speed: how far the qbar schedule is from the gain
-    each speed would get on its own."""
+    """The design at every design speed, in physical units (what the tables hold)."""
     from uavform.plants.jsbsim.airframe import airframe_folder
 
     folder = airframe if airframe is not None else airframe_folder(d.params.name)
     return [design_point(d, linearise(d, v, folder)) for v in d.params.envelope.design_speeds_mps]
+
+
+def placeholder_gains(params) -> Gains:
+    """Gains that only make the autopilot file loadable while the design linearises the bare
+    airframe (disengaged: every surface command is 0 whatever the gains)."""
+    return Gains(ng_ff=0.0, ng_model_length_m=10.0, ng_kp=0.0, ng_ki=0.0, pitch_damp=0.0,
+                 bank_kp=1.0, roll_rate_max_rps=math.radians(params.envelope.roll_rate_max_dps),
+                 roll_kp=0.0, bank_ki=0.0, bank_integ_window_rad=0.05, yaw_damp=0.0,
+                 beta_kp=0.0, beta_ki=0.0)

@@ -144,6 +144,9 @@ class Envelope(Strict):
     design_speeds_mps: Annotated[list[Positive], Field(min_length=1)]
     reference_speed_mps: Positive
     altitude_m: Positive = 80.0
+    # declared manoeuvre capability: the stability-axis roll rate the autopilot may command
+    # (structure, gyro range, payload); the bank loop's bandwidth cap follows from it
+    roll_rate_max_dps: Positive = 150.0
 
 
 class Gains(Strict):
