@@ -375,8 +375,22 @@ def fmt(value: float, digits: int) -> str:
     return "n/a" if value is None or (isinstance(value, float) and math.isnan(value)) else f"{value:.{digits}f}"
 
 
+def _motor(airframe) -> tuple[float, float]:
+    """The airframe's (maximum thrust [N], spool time constant [s]); the uav20's without a file."""
+    from uavform.plants.jsbsim.airframe import airframe_folder
+    from uavform.plants.jsbsim.params import PARAMETER_FILE, load_params
+
+    path = airframe_folder(airframe) / PARAMETER_FILE
+    if not path.is_file():
+        return 125.0, 0.3
+    motor = load_params(path).motor
+    return motor.thrust_max_n, motor.spool_tau_s
+
+
 def markdown(steps: list[dict], manoeuvres: list[dict], image_prefix: str | None, airframe: str = "uav20") -> str:
     name = Path(str(airframe)).name
+    thrust_n, spool_s = _motor(airframe)
+    spool_t90 = spool_s * math.log(10.0)
     option = "" if name == "uav20" else f" --airframe {name}"
     lines = [
         f"# {name} inner-loop autopilots: step responses",
@@ -390,8 +404,8 @@ def markdown(steps: list[dict], manoeuvres: list[dict], image_prefix: str | None
         "to the velocity (the n of the paper's (4));",
         "* bank tracked: the wind-axis bank mu about the air-relative velocity (the phi of (4));",
         "* during bank steps the load factor follows `1 / cos(mu achieved)` (limited to 2 g);",
-        "* thrust: throttle = T / 125 N through the motor's linear map; the 0.3 s spool lag is left in "
-        "(its own t90 is 0.69 s).",
+        f"* thrust: throttle = T / {thrust_n:g} N through the motor's linear map; the {spool_s:g} s spool "
+        f"lag is left in (its own t90 is {spool_t90:.2f} s).",
         "",
         "Rise: step to 90 % of the change. Overshoot: % of the change. Settling: to stay within 5 % "
         "of the change. Steady error: |mean error| over the last 0.5 s (units of the channel). "
@@ -444,11 +458,11 @@ def markdown(steps: list[dict], manoeuvres: list[dict], image_prefix: str | None
         "",
         "Notes:",
         "",
-        "* Thrust rise is the motor's: first-order spool lag tau = 0.3 s (t90 = 0.69 s), deliberately "
-        "not compensated; the steady error is the map's (throttle = T / 125 N is exact).",
+        f"* Thrust rise is the motor's: first-order spool lag tau = {spool_s:g} s (t90 = {spool_t90:.2f} s), "
+        f"deliberately not compensated; the steady error is the map's (throttle = T / {thrust_n:g} N is exact).",
         "* Turbulence: a vertical gust w changes alpha by w / V and the lift by qbar S C_L_alpha w / V, "
-        "so the open-loop load-factor disturbance grows with V (estimated 1.5 g RMS at 55 m/s for this "
-        "20 kg, 1.37 m2 airframe); the elevator loop removes the slow part, but the Dryden spectrum "
+        "so the open-loop load-factor disturbance grows with V (estimated 1.5 g RMS at 55 m/s for the "
+        "20 kg, 1.37 m2 uav20); the elevator loop removes the slow part, but the Dryden spectrum "
         "has energy above the short-period bandwidth (a few rad/s), which stays in the RMS error. "
         "That is a fidelity effect of the 6-DOF level, not a tuning fault: the point-mass model (4) "
         "realises n instantly.",
