@@ -263,11 +263,12 @@ def passes(row: dict) -> bool:
 
 
 # -- figures ---------------------------------------------------------------------------------
-SPEED_COLORS = {40.0: "tab:blue", 55.0: "tab:orange", 70.0: "tab:green"}
+SPEED_COLORS = ("tab:blue", "tab:orange", "tab:green", "tab:red", "tab:purple", "tab:brown")
 
 
-def _color(speed: float) -> str:
-    return SPEED_COLORS.get(speed, "tab:purple")
+def _color(speed: float, speeds) -> str:
+    """One colour per design speed, slowest first (any airframe's envelope)."""
+    return SPEED_COLORS[sorted(speeds).index(speed) % len(SPEED_COLORS)]
 
 
 def _figure(rows: int, cols: int):
@@ -277,7 +278,7 @@ def _figure(rows: int, cols: int):
 
 def _legend(fig, speeds) -> None:
     from matplotlib.lines import Line2D
-    handles = [Line2D([], [], color=_color(v), label=f"{v:g} m/s") for v in speeds]
+    handles = [Line2D([], [], color=_color(v, speeds), label=f"{v:g} m/s") for v in speeds]
     handles += [Line2D([], [], color="k", ls="--", lw=1, label="commanded"),
                 Line2D([], [], color="k", label="achieved / alpha / elevator"),
                 Line2D([], [], color="k", ls=":", label="beta / aileron"),
@@ -292,7 +293,7 @@ def _step_figure(title: str, signal: str, ylabel: str, columns, histories, speed
     for j, (col_title, case_of) in enumerate(columns):
         for v in speeds:
             h = histories[case_of(v).label]
-            c = _color(v)
+            c = _color(v, speeds)
             axes[0, j].plot(h.t, h.cmd[signal], color=c, ls="--", lw=1)
             axes[0, j].plot(h.t, h.achieved[signal], color=c)
             axes[1, j].plot(h.t, h.log["alpha_deg"], color=c)
@@ -322,7 +323,7 @@ def _combined_figure(histories, speeds):
         lw = 0.8 if variant else 1.5
         for v in speeds:
             h = histories[Case("combined", v, 0.0, 60.0, 6.0, **variant).label]
-            c = _color(v)
+            c = _color(v, speeds)
             axes[0, j].plot(h.t, h.cmd["ng"], color=c, ls="--", lw=1)
             axes[0, j].plot(h.t, h.achieved["ng"], color=c, lw=lw)
             axes[1, j].plot(h.t, h.cmd["bank_deg"], color=c, ls="--", lw=1)
