@@ -12,5 +12,5 @@ levels: [point-mass]
 seeds: [1, 2, 3]
 grid:
   limits.n_g_max: [2.0, 3.0, 4.0, 6.0]
-  airframe.cd0: [0.02, 0.08, 0.32]
+  airframe.cd0: [0.02, 0.05, 0.08]
 keep_history: false

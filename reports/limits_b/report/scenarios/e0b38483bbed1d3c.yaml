@@ -1,8 +1,8 @@
-# run cc3d0646117a2f8f: point-mass, seed 1, airframe.cd0=0.32, limits.n_g_max=3.0
+# run e0b38483bbed1d3c: point-mass, seed 2, airframe.cd0=0.02, limits.n_g_max=2.0
 name: paper_b
 description: 'Section V.B: rhombus formation, two obstacles on the paths of UAV 3
   and UAV 1'
-seed: 1
+seed: 2
 timing:
   duration_s: 140.0
   guidance_rate_hz: 20.0
@@ -99,14 +99,14 @@ limits:
   thrust_max_n: 125.0
   thrust_min_n: 0.0
   n_g_min: -1.5
-  n_g_max: 3.0
+  n_g_max: 2.0
   bank_max_deg: 80.0
 airframe:
   jsbsim: uav20
   params: {}
   mass_kg: 20.0
   wing_area_m2: 1.37
-  cd0: 0.32
+  cd0: 0.02
   k_d: 0.1
   k_n: 1.0
   rho_kgm3: 1.225
@@ -155,3 +155,6 @@ readings:
   bank_branch: atan
   drag_airspeed: 'true'
   saturation: independent
+  thrust_drag_load: raw
+faults:
+  on_collision: stop

@@ -1,4 +1,4 @@
-# run 37b73966dc407f02: point-mass, seed 3, airframe.cd0=0.32, limits.n_g_max=2.0
+# run 7cf38ac1d4e0771f: point-mass, seed 3, airframe.cd0=0.08, limits.n_g_max=4.0
 name: paper_b
 description: 'Section V.B: rhombus formation, two obstacles on the paths of UAV 3
   and UAV 1'
@@ -99,14 +99,14 @@ limits:
   thrust_max_n: 125.0
   thrust_min_n: 0.0
   n_g_min: -1.5
-  n_g_max: 2.0
+  n_g_max: 4.0
   bank_max_deg: 80.0
 airframe:
   jsbsim: uav20
   params: {}
   mass_kg: 20.0
   wing_area_m2: 1.37
-  cd0: 0.32
+  cd0: 0.08
   k_d: 0.1
   k_n: 1.0
   rho_kgm3: 1.225
@@ -155,3 +155,6 @@ readings:
   bank_branch: atan
   drag_airspeed: 'true'
   saturation: independent
+  thrust_drag_load: raw
+faults:
+  on_collision: stop
