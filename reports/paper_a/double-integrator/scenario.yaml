@@ -149,3 +149,6 @@ readings:
   bank_branch: atan
   drag_airspeed: 'true'
   saturation: independent
+  thrust_drag_load: raw
+faults:
+  on_collision: stop
