@@ -10,6 +10,7 @@ from uavform.errors import UavformError
 
 
 def configure_parser(parser: argparse.ArgumentParser) -> None:
+    """The options of ``uavform airframe``."""
     parser.add_argument("action", choices=["build"], help="build: write the generated XML files")
     parser.add_argument("airframe", nargs="+", help="airframe name(s) (aircraft/NAME) or folder path(s)")
     parser.add_argument("--check", action="store_true",
@@ -17,6 +18,7 @@ def configure_parser(parser: argparse.ArgumentParser) -> None:
 
 
 def run_command(args: argparse.Namespace) -> int:
+    """Generate (or with ``--check`` compare) the airframe's JSBSim files; the exit code."""
     from uavform.plants.jsbsim.airframe import airframe_folder
     from uavform.plants.jsbsim.build import build, stale_files
     from uavform.plants.jsbsim.params import PARAMETER_FILE

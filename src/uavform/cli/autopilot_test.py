@@ -9,6 +9,7 @@ from pathlib import Path
 
 
 def configure_parser(parser: argparse.ArgumentParser) -> None:
+    """The options of ``uavform autopilot-test``."""
     parser.add_argument("--airframe", default="uav20", help="airframe name (aircraft/NAME) or folder (default uav20)")
     parser.add_argument("--speed", type=float, action="append", metavar="V",
                         help="airspeed of the cases, m/s (repeatable; default the airframe's design speeds)")
@@ -21,6 +22,7 @@ def configure_parser(parser: argparse.ArgumentParser) -> None:
 
 
 def run_command(args: argparse.Namespace) -> int:
+    """Fly the step responses, then print the table or write the report and figures; the exit code."""
     from uavform.sim import atomic
     from uavform.plants.jsbsim.step_response import design_speeds, thrust_max, figures, fmt, manoeuvre_name, markdown, passes, png, run_all
 

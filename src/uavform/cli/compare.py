@@ -15,6 +15,7 @@ from uavform.cli.common import add_flight_options, scenario_and_seed
 
 
 def configure_parser(p: argparse.ArgumentParser) -> None:
+    """The options of ``uavform compare``."""
     p.add_argument("scenario", type=Path, help="scenario YAML file")
     p.add_argument("--levels", nargs="+", choices=LEVELS, default=list(LEVELS),
                    help="fidelity levels to fly (default: all three)")
@@ -22,6 +23,7 @@ def configure_parser(p: argparse.ArgumentParser) -> None:
 
 
 def run_command(args) -> int:
+    """Fly every chosen level, then write the run folders, the report and the replay; the exit code."""
     from uavform.api import simulate
     from uavform.sim.atomic import prepare_output
     from uavform.sim.record import Comparison

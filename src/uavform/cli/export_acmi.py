@@ -15,6 +15,7 @@ def _positive_int(text: str) -> int:
 
 
 def configure_parser(p: argparse.ArgumentParser) -> None:
+    """The options of ``uavform export-acmi``."""
     p.add_argument("run_dir", type=Path, help="run folder (as `uavform run` writes it, or a level of `compare`)")
     p.add_argument("--ghost", type=Path, default=None,
                    help="a second run folder shown as ghost UAVs, e.g. the point-mass run of the same scenario")
@@ -25,6 +26,7 @@ def configure_parser(p: argparse.ArgumentParser) -> None:
 
 
 def run_command(args) -> int:
+    """Write the run folder's replay (with an optional ghost run); the exit code."""
     from uavform.reporting.acmi import write_acmi
 
     out = write_acmi(args.out or args.run_dir / "replay.acmi", args.run_dir, args.ghost, args.stride, args.force)

@@ -9,6 +9,7 @@ from uavform.errors import UavformError
 
 
 def configure_parser(p: argparse.ArgumentParser) -> None:
+    """The options of ``uavform report``."""
     p.add_argument("folder", type=Path, metavar="DIR", help="a batch output folder (holds results.csv)")
     p.add_argument("--worst", type=int, default=5, help="runs listed per worst-run criterion (default 5)")
     p.add_argument("--plotted", type=int, default=8,
@@ -17,6 +18,7 @@ def configure_parser(p: argparse.ArgumentParser) -> None:
 
 
 def run_command(args) -> int:
+    """Write the study report of a finished batch folder; the exit code."""
     if args.worst < 1 or args.plotted < 0:
         raise UavformError("--worst must be at least 1 and --plotted at least 0")
     from uavform.reporting.study import write_report

@@ -10,12 +10,14 @@ from uavform.cli.common import add_flight_options, scenario_and_seed
 
 
 def configure_parser(p: argparse.ArgumentParser) -> None:
+    """The options of ``uavform run``."""
     p.add_argument("scenario", type=Path, help="scenario YAML file")
     p.add_argument("--model", choices=LEVELS, default="point-mass", help="fidelity level (default point-mass)")
     add_flight_options(p, "runs/NAME-MODEL-seedN", "skip the figures")
 
 
 def run_command(args) -> int:
+    """Fly the scenario at the chosen level and write its run folder; the exit code."""
     from uavform.api import simulate
     from uavform.sim.atomic import prepare_output
 

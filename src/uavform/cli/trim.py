@@ -14,6 +14,7 @@ from uavform.reporting.format import number, vector
 
 
 def configure_parser(parser: argparse.ArgumentParser) -> None:
+    """The options of ``uavform trim``."""
     parser.add_argument("--airframe", default="uav20", help="airframe name (aircraft/NAME) or folder (default uav20)")
     parser.add_argument("--speed", type=float, required=True, help="true airspeed, m/s")
     parser.add_argument("--gamma", type=float, default=0.0, help="flight-path angle, deg (+ climb)")
@@ -34,6 +35,7 @@ def _check(args: argparse.Namespace) -> None:
 
 
 def run_command(args: argparse.Namespace) -> int:
+    """Trim the airframe and print (or write as JSON) the trim beside the map's prediction; the exit code."""
     from uavform.plants.jsbsim.airframe import airframe_folder, trim_condition
     from uavform.plants.jsbsim.polar import fit_polar
     from uavform.plants.jsbsim.trim import map_prediction

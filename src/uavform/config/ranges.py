@@ -41,6 +41,7 @@ class Range:
         return f"{'(' if self.low_open else '['}{self.low:g}, {self.high:g}]{unit}"
 
     def contains(self, value: float) -> bool:
+        """Whether ``value`` lies in the range (the low end open where ``low_open``)."""
         above = value > self.low if self.low_open else value >= self.low
         return above and value <= self.high
 
@@ -64,6 +65,7 @@ class ComponentRange:
     range: Range
 
     def check(self, vector: list[float]) -> list[float]:
+        """The pydantic after-validator: ``vector`` unchanged, or a one-line refusal naming the component."""
         if not self.range.contains(vector[self.index]):
             raise PydanticCustomError("implausible", "a vector whose {name} (component {index}) is in the plausible range {range}",
                                       {"name": self.name, "index": self.index, "range": str(self.range)})

@@ -59,11 +59,13 @@ class _Strict(BaseModel):
 
 
 class SeedRange(_Strict):
+    """``seeds: {count, start}``: the consecutive seeds start, start + 1, ..."""
     count: Annotated[int, Field(ge=1, le=100000)]
     start: Annotated[int, Field(ge=0)] = 0
 
 
 class Samples(_Strict):
+    """``samples:``: seeded random dispersions of every UAV's initial position and speed."""
     count: Annotated[int, Field(ge=1, le=100000)]
     seed: Annotated[int, Field(ge=0)] = 0
     position_sigma_m: Annotated[float, Field(ge=0, allow_inf_nan=False)] = 0.0
@@ -71,6 +73,7 @@ class Samples(_Strict):
 
 
 class StudyFile(_Strict):
+    """The schema of a study file (see docs/studies.md)."""
     name: Annotated[str, Field(min_length=1, pattern=r"^[A-Za-z0-9_.-]+$")]
     description: str = ""
     base: Annotated[str, Field(min_length=1)]

@@ -49,15 +49,19 @@ LATERAL = ("Beta", "Phi", "P", "R")
 
 @dataclass(frozen=True)
 class Mode:
+    """One eigenmode of the linearised airframe (an eigenvalue and its name)."""
+
     name: str
     eigenvalue: complex
 
     @property
     def frequency_rps(self) -> float:
+        """Natural frequency |lambda| [rad/s] of an oscillatory mode (NaN for a real root)."""
         return abs(self.eigenvalue) if self.eigenvalue.imag else float("nan")
 
     @property
     def damping(self) -> float:
+        """Damping ratio -Re(lambda)/|lambda| of an oscillatory mode (NaN for a real root)."""
         return -self.eigenvalue.real / abs(self.eigenvalue) if self.eigenvalue.imag else float("nan")
 
     @property
@@ -357,6 +361,7 @@ def _mil_spec_text(modes, n_alpha) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """``python -m uavform.reporting.airframe_sheet [--airframe NAME]``: write the data sheet."""
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     repo_reports = aircraft_root() / "reports"
     parser.add_argument("--out", type=Path,

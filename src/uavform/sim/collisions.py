@@ -40,6 +40,7 @@ class Collision:
     exit_time_s: float | None = None
 
     def as_dict(self, uav_ids, labels) -> dict:
+        """The collision as metrics.json records it (plain floats and ids)."""
         return {"uav": uav_ids[self.uav], "object": labels[self.obj], "entry_time_s": self.entry_time_s,
                 "deepest_time_s": self.deepest_time_s, "penetration_m": self.penetration_m,
                 "exit_time_s": self.exit_time_s}

@@ -28,6 +28,7 @@ AlphaPoint = Annotated[list[Finite], Field(min_length=2, max_length=2)]
 
 
 class Reference(Strict):
+    """A source the parameter file cites (id, author, title, date)."""
     id: str
     author: str
     title: str
@@ -43,6 +44,7 @@ class Planet(Strict):
 
 
 class Wing(Strict):
+    """The wing's span, position and section properties; area and chord come from the reference."""
     area_m2: Positive
     span_m: Positive
     x_le_m: Finite
@@ -52,6 +54,7 @@ class Wing(Strict):
 
 
 class HorizontalTail(Strict):
+    """The horizontal tail, sized by its volume coefficient and arm."""
     volume: Positive
     arm_m: Positive
     aspect_ratio: Positive
@@ -59,6 +62,7 @@ class HorizontalTail(Strict):
 
 
 class VerticalTail(Strict):
+    """The fin, sized by its volume coefficient and arm."""
     volume: Positive
     arm_m: Positive
     aspect_ratio: Positive
@@ -67,6 +71,7 @@ class VerticalTail(Strict):
 
 
 class Fuselage(Strict):
+    """The fuselage's size, for its destabilising pitch moment and its inertia."""
     length_m: Positive
     diameter_m: Positive
     volume_fraction: Fraction = 0.8
@@ -74,6 +79,7 @@ class Fuselage(Strict):
 
 
 class Geometry(Strict):
+    """The lifting surfaces and the fuselage."""
     wing: Wing
     horizontal_tail: HorizontalTail
     vertical_tail: VerticalTail
@@ -92,11 +98,13 @@ class Component(Strict):
 
 
 class Mass(Strict):
+    """The mass build-up: point or box components (one may be placed by ``balance`` for the static margin)."""
     components: Annotated[list[Component], Field(min_length=1)]
     ixx_factor: Positive = 1.0
 
 
 class Aerodynamics(Strict):
+    """The polar, the lift curve with its stall, the static margin and the damping and control derivatives' inputs."""
     cd0: Positive
     k: Positive
     cl0: Finite
@@ -116,16 +124,19 @@ class Aerodynamics(Strict):
 
 
 class Surface(Strict):
+    """One control surface: its deflection limit and effectiveness."""
     max_deg: Annotated[float, Field(gt=0, le=45, allow_inf_nan=False)]
     effectiveness: Fraction = 1.0
 
 
 class Servo(Strict):
+    """The surface servos' first-order lag and rate limit."""
     tau_s: Positive
     rate_dps: Positive
 
 
 class Surfaces(Strict):
+    """Elevator, aileron and rudder with their common servo."""
     elevator: Surface
     aileron: Surface
     rudder: Surface
@@ -133,12 +144,14 @@ class Surfaces(Strict):
 
 
 class Motor(Strict):
+    """The motor's maximum thrust, spool lag and position."""
     thrust_max_n: Positive
     spool_tau_s: Positive
     x_m: Finite = 0.0
 
 
 class Envelope(Strict):
+    """The speeds the airframe is designed and declared for, and its declared capabilities."""
     speed_min_mps: Positive
     speed_max_mps: Positive
     design_speeds_mps: Annotated[list[Positive], Field(min_length=1)]
