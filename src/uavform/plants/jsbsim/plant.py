@@ -104,37 +104,48 @@ class JSBSimPlant:
         self.alpha_min = self.aircraft[0].airframe.get("aero/alpha-min-rad")
         self.alpha_max = self.aircraft[0].airframe.get("aero/alpha-max-rad")
         self._steps_done = 0
+        self._altitude_m = None
         self._set_wind(0.0)
 
-    def _positions(self) -> np.ndarray:
-        r, r_lon = self.radius_m, self.radius_m * math.cos(ORIGIN_LAT_RAD)
-        return np.array([[(a.lat.get_double_value() - ORIGIN_LAT_RAD) * r, a.lon.get_double_value() * r_lon,
-                          a.h.get_double_value() * FT_TO_M] for a in self.aircraft])
-
-    def _velocities(self) -> np.ndarray:
-        return np.array([[a.v_n.get_double_value(), a.v_e.get_double_value(), -a.v_d.get_double_value()]
-                         for a in self.aircraft]) * FT_TO_M
+    def _read(self) -> np.ndarray:
+        """Every value the loop reads of every aircraft, (n, 13), in one pass over the nodes:
+        lat, lon, h, v_n, v_e, v_d, alpha, beta, theta, phi, vt, n achieved, T achieved."""
+        return np.array([(a.lat.get_double_value(), a.lon.get_double_value(), a.h.get_double_value(),
+                          a.v_n.get_double_value(), a.v_e.get_double_value(), a.v_d.get_double_value(),
+                          a.alpha.get_double_value(), a.beta.get_double_value(), a.theta.get_double_value(),
+                          a.phi.get_double_value(), a.vt.get_double_value(), a.ng.get_double_value(),
+                          a.thrust.get_double_value()) for a in self.aircraft])
 
     def state(self) -> PlantState:
-        achieved = np.array([(a.ng.get_double_value(), a.thrust.get_double_value()) for a in self.aircraft])
-        angles = np.array([[a.alpha.get_double_value(), a.beta.get_double_value(), a.theta.get_double_value(),
-                            a.phi.get_double_value(), a.vt.get_double_value() * FT_TO_M] for a in self.aircraft])
-        bank = wind_axis_bank(angles[:, 0], angles[:, 1], angles[:, 2], angles[:, 3])
-        extras = {"n_g_achieved": achieved[:, 0], "phi_achieved": bank, "thrust_achieved": achieved[:, 1],
-                  "alpha": angles[:, 0], "beta": angles[:, 1], "theta": angles[:, 2], "euler_phi": angles[:, 3],
-                  "airspeed_mps": angles[:, 4]}
-        return PlantState(p=self._positions(), v=self._velocities(), extras=extras)
+        raw = self._read()
+        # each an elementwise product or difference, the same floats as value-by-value
+        r, r_lon = self.radius_m, self.radius_m * math.cos(ORIGIN_LAT_RAD)
+        p = np.empty((len(raw), 3))
+        p[:, 0] = (raw[:, 0] - ORIGIN_LAT_RAD) * r
+        p[:, 1] = raw[:, 1] * r_lon
+        p[:, 2] = raw[:, 2] * FT_TO_M
+        v = raw[:, 3:6] * FT_TO_M
+        v[:, 2] = -v[:, 2]
+        self._altitude_m = p[:, 2].copy()  # the wind at the next advance is set at these altitudes
+        alpha, beta, theta, phi = raw[:, 6], raw[:, 7], raw[:, 8], raw[:, 9]
+        extras = {"n_g_achieved": raw[:, 11], "phi_achieved": wind_axis_bank(alpha, beta, theta, phi),
+                  "thrust_achieved": raw[:, 12], "alpha": alpha, "beta": beta, "theta": theta,
+                  "euler_phi": phi, "airspeed_mps": raw[:, 10] * FT_TO_M}
+        return PlantState(p=p, v=v, extras=extras)
 
     def _set_wind(self, t: float) -> None:
-        altitude = np.array([a.h.get_double_value() for a in self.aircraft]) * FT_TO_M
+        altitude = self._altitude_m
+        if altitude is None:  # stepped since the last state(): read the altitudes afresh
+            altitude = np.array([a.h.get_double_value() for a in self.aircraft]) * FT_TO_M
         w = self.wind.vector(t, altitude) * M_TO_FT  # [north, east, up]
-        for a, (wn, we, wu) in zip(self.aircraft, w):
+        for a, (wn, we, wu) in zip(self.aircraft, w.tolist()):
             a.wind_n.set_double_value(wn)
             a.wind_e.set_double_value(we)
             a.wind_d.set_double_value(-wu)
 
     def advance(self, command: Command, t: float, dt: float) -> Fault | None:
         self._set_wind(t)
+        self._altitude_m = None
         target = int(round((t + dt) / self.dt))
         n_steps = target - self._steps_done
         alpha_min, alpha_max = self.alpha_min, self.alpha_max
