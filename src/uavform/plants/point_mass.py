@@ -37,6 +37,7 @@ class PointMass:
         self.speed = np.array([u.speed_mps for u in scenario.uavs], dtype=float)
         self.gamma = np.radians([u.gamma_deg for u in scenario.uavs])
         self.chi = np.radians([u.chi_deg for u in scenario.uavs])
+        self._unit = None  # the unit velocities of the current state, once advanced
         self._wind_along = self._wind_along_track(0.0, self.p[:, 2], self.gamma, self.chi)
 
     def velocity(self, speed=None, gamma=None, chi=None) -> np.ndarray:
@@ -50,23 +51,35 @@ class PointMass:
         unit = np.stack([np.cos(gamma) * np.cos(chi), np.cos(gamma) * np.sin(chi), np.sin(gamma)], axis=1)
         return self.wind.along_track(t, h, unit)
 
-    def _derivatives(self, y, cmd: Command, wind_along, out):
-        speed, gamma, chi = y[3], y[4], y[5]
-        p = self.params
-        cg, sg = np.cos(gamma), np.sin(gamma)
+    @staticmethod
+    def _unit_velocity(cos_angles, sin_angles):
+        """Unit velocities (n,3) from cos and sin of the (gamma, chi) rows (2,n)."""
+        cg, cc = cos_angles
+        sg, sc = sin_angles
+        return np.stack([cg * cc, cg * sc, sg], axis=1)
+
+    def _derivatives(self, y, wind_along, out, cos_angles=None, sin_angles=None):
+        """dy/dt of (4) into ``out`` with the tick's held controls (set by advance); cos and
+        sin of y's (gamma, chi) rows may be passed when the caller has them."""
+        # gamma and chi are adjacent rows of y: one cos and one sin call for both (the same
+        # floats as one call each)
+        cg, cc = np.cos(y[4:6]) if cos_angles is None else cos_angles
+        sg, sc = np.sin(y[4:6]) if sin_angles is None else sin_angles
+        speed = y[3]
         va2 = np.square(speed - wind_along)
-        d = self._drag_c0 * va2 + self._drag_c1 * self._n_g2 / va2  # (66)
+        d = self._drag_c0 * va2 + self._c1_n_g2 / va2  # (66)
         v_horizontal = speed * cg
-        out[0] = v_horizontal * np.cos(chi)
-        out[1] = v_horizontal * np.sin(chi)
-        out[2] = speed * sg
-        out[3] = (cmd.thrust_n - d) / p.mass_kg - p.g_mps2 * sg
-        out[4] = p.g_mps2 / speed * (cmd.n_g * self._cos_phi - cg)
-        out[5] = self._lateral / v_horizontal
+        np.multiply(v_horizontal, cc, out=out[0])
+        np.multiply(v_horizontal, sc, out=out[1])
+        np.multiply(speed, sg, out=out[2])
+        out[3] = (self._thrust - d) / self._mass - self._g * sg
+        out[4] = self._g / speed * (self._n_cos_phi - cg)
+        np.divide(self._lateral, v_horizontal, out=out[5])
         return out
 
     def state(self) -> PlantState:
-        return PlantState(p=self.p.copy(), v=self.velocity(),
+        velocity = self.speed[:, None] * self._unit if self._unit is not None else self.velocity()
+        return PlantState(p=self.p.copy(), v=velocity,
                           extras={"airspeed_mps": self.speed - self._wind_along,
                                   "wind_along_mps": self._wind_along.copy()})
 
@@ -74,27 +87,36 @@ class PointMass:
         y = np.vstack([self.p.T, self.speed, self.gamma, self.chi])
         n_steps = max(1, math.ceil(dt / self.step - 1e-9))
         h_step = dt / n_steps
-        self._cos_phi = np.cos(command.phi_rad)
-        self._lateral = self.params.g_mps2 * command.n_g * np.sin(command.phi_rad)
-        self._n_g2 = np.square(command.n_g)
+        # the controls are held over the tick: their products are formed once, in the same
+        # order as inside (4) and (66), so the floats are those of forming them per stage
+        params = self.params
+        self._mass, self._g, self._thrust = params.mass_kg, params.g_mps2, command.thrust_n
+        self._n_cos_phi = command.n_g * np.cos(command.phi_rad)
+        self._lateral = params.g_mps2 * command.n_g * np.sin(command.phi_rad)
+        self._c1_n_g2 = self._drag_c1 * np.square(command.n_g)
         k1, k2, k3, k4 = (np.empty_like(y) for _ in range(4))
+        half, sixth = h_step / 2, h_step / 6
+        along_track = self.wind.along_track
         tk = t
         fault = None
         for _ in range(n_steps):
             # The wind is sampled once per integration step and held over its RK stages: the
             # turbulence is piecewise constant anyway and the shear varies over metres.
-            wind_along = self._wind_along_track(tk, y[2], y[4], y[5])
-            self._derivatives(y, command, wind_along, k1)
-            self._derivatives(y + h_step / 2 * k1, command, wind_along, k2)
-            self._derivatives(y + h_step / 2 * k2, command, wind_along, k3)
-            self._derivatives(y + h_step * k3, command, wind_along, k4)
-            y = y + h_step / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+            cos_angles, sin_angles = np.cos(y[4:6]), np.sin(y[4:6])
+            wind_along = along_track(tk, y[2], self._unit_velocity(cos_angles, sin_angles))
+            self._derivatives(y, wind_along, k1, cos_angles, sin_angles)
+            self._derivatives(y + half * k1, wind_along, k2)
+            self._derivatives(y + half * k2, wind_along, k3)
+            self._derivatives(y + h_step * k3, wind_along, k4)
+            y = y + sixth * (k1 + 2 * k2 + 2 * k3 + k4)
             tk += h_step
             fault = self._fault(y, tk)
             if fault:
                 break
         self.p, self.speed, self.gamma, self.chi = y[:3].T.copy(), y[3], y[4], y[5]
-        self._wind_along = self._wind_along_track(tk, self.p[:, 2], self.gamma, self.chi)
+        # the unit velocity at the new state serves the wind here and the velocity in state()
+        self._unit = self._unit_velocity(np.cos(y[4:6]), np.sin(y[4:6]))
+        self._wind_along = along_track(tk, self.p[:, 2], self._unit)
         return fault
 
     def _fault(self, y, t) -> Fault | None:
