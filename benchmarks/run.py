@@ -1,21 +1,26 @@
-"""Speed and memory benchmarks; writes ``reports/benchmarks.md``.
+"""Speed and memory benchmarks of issue 18, a checkout against a baseline commit side by side;
+writes ``reports/benchmarks.md``.
 
-    python benchmarks/run.py [--repeat 5] [--out reports/benchmarks.md]
+    git worktree add /tmp/before 52d4294
+    python benchmarks/run.py --before /tmp/before [--repeat 5] [--out reports/benchmarks.md]
 
-Measured on this machine, medians of ``--repeat`` repetitions:
+Every figure is measured in fresh child processes (``benchmarks/probe.py`` with
+``PYTHONPATH=<tree>/src``), the two trees interleaved repeat by repeat, so that both see
+the same load of a shared machine. CPU time (user + system of the child, from ``wait4``),
+not wall time, except where parallelism is the point (the batch figures). Medians, with the
+spread (min-max) of the repeats:
 
-* 6-DOF overhead ratio: whole-process wall time of ``uavform run scenarios/paper_b.yaml
-  --model jsbsim --no-plots`` over that of ``benchmarks/bare_jsbsim.py`` (the same airframes,
-  autopilot system, count, JSBSim step and duration — the time the run flew, as paper_b ends
-  at a collision — stepped with nothing around ``run()``). Both processes include
-  interpreter start-up, imports, loading and trimming.
-* real-time factor of each level on paper_b (in-process, the run alone);
-* the guidance law + inverse map per tick for n = 4, 16, 64 UAVs (grid formation at 150 m,
-  k-nearest graph, paper_b's two obstacles), and the whole 6-DOF run's cost per UAV per
-  simulated second (10 s, no obstacles);
-* peak memory (max RSS) of a 6-DOF paper_b run and of a batch worker;
-* batch throughput with 1 and 2 workers and the parallel efficiency (16 runs of paper_a,
-  60 s each, at the 6-DOF level; whole-process wall time of ``uavform batch``).
+1. marginal 6-DOF cost per simulated second: (CPU of a 100 s minus a 10 s paper_a flight) /
+   90 s, against the same difference of ``benchmarks/bare_jsbsim.py`` (the same airframe
+   folder and autopilot system, nothing around ``run()``);
+2. the guidance pipeline per tick at n = 4 and 64 (paper_b scaled: grid at 150 m,
+   k-nearest graph, its two obstacles);
+3. the in-process real-time factor of the idealised levels on paper_a (simulated s / CPU s);
+5. batch efficiency: the speed-up of ``uavform batch --workers 2`` over ``--workers 1``
+   (8 runs of paper_a, 60 s, 6-DOF), divided by the speed-up of two bare-JSBSim processes
+   run together over the same two one after the other (wall time: parallelism);
+6. peak RSS of a 6-DOF paper_a run and of a batch (the largest of its processes), and the
+   marginal cost (140 s minus 10 s) of a 64-UAV 6-DOF flight over 16 x that of 4 UAVs.
 """
 
 from __future__ import annotations
@@ -24,197 +29,217 @@ import argparse
 import json
 import os
 import platform
-import resource
 import statistics
 import subprocess
 import sys
 import tempfile
 import time
-import timeit
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
-PAPER_B = ROOT / "scenarios" / "paper_b.yaml"
-UAVFORM = [sys.executable, "-m", "uavform.cli"]  # this checkout's package (PYTHONPATH=src)
+PROBE = ROOT / "benchmarks" / "probe.py"
+BARE = ROOT / "benchmarks" / "bare_jsbsim.py"
 
 
-def wall(cmd: list[str]) -> float:
-    return timed(cmd)[0]
+class Tree:
+    """A checkout of the package: its source folder and scenarios."""
+
+    def __init__(self, root: Path, label: str):
+        self.root, self.label = Path(root).resolve(), label
+        self.env = dict(os.environ, PYTHONPATH=str(self.root / "src"))
+
+    def scenario(self, name: str) -> str:
+        return str(self.root / "scenarios" / f"{name}.yaml")
 
 
-def timed(cmd: list[str]) -> tuple[float, float]:
-    """(wall, CPU) seconds of a child process; CPU (user + sys) is steadier on a shared machine."""
-    before = resource.getrusage(resource.RUSAGE_CHILDREN)
-    t0 = time.perf_counter()
-    subprocess.run(cmd, check=True, cwd=ROOT, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-    elapsed = time.perf_counter() - t0
-    after = resource.getrusage(resource.RUSAGE_CHILDREN)
-    return elapsed, (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+def run_child(cmd: list[str], tree: Tree) -> tuple[float, float, float, str]:
+    """(CPU s, wall s, peak RSS MB, stdout) of one child and its waited descendants (``wait4``)."""
+    with tempfile.TemporaryFile() as out, tempfile.TemporaryFile() as err:
+        t0 = time.perf_counter()
+        proc = subprocess.Popen(cmd, cwd=tree.root, env=tree.env, stdout=out, stderr=err)
+        _, status, usage = os.wait4(proc.pid, 0)
+        proc.returncode = os.waitstatus_to_exitcode(status)
+        wall = time.perf_counter() - t0
+        out.seek(0), err.seek(0)
+        if proc.returncode != 0:
+            raise RuntimeError(f"{' '.join(cmd)} failed:\n{err.read().decode()[-2000:]}")
+        return usage.ru_utime + usage.ru_stime, wall, usage.ru_maxrss / 1024.0, out.read().decode()
 
 
-def peak_rss_mb(code: str) -> float:
-    """Max RSS of a fresh interpreter running ``code``."""
-    out = subprocess.run([sys.executable, "-c", code + "\nimport resource;"
-                          "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)"],
-                         check=True, cwd=ROOT, capture_output=True, text=True)
-    return int(out.stdout.strip().splitlines()[-1]) / 1024.0
+def probe(tree: Tree, *args) -> tuple[float, float, float, str]:
+    return run_child([sys.executable, str(PROBE), *map(str, args)], tree)
 
 
-def overhead_ratio(repeat: int) -> dict:
+def stats(values) -> dict:
+    values = list(values)
+    return {"median": statistics.median(values), "min": min(values), "max": max(values)}
+
+
+def marginal(trees: list[Tree], repeat: int) -> dict:
+    """Target 1 (and the peak RSS of the long 6-DOF run, target 6)."""
+    cost = {t.label: [] for t in trees}
+    rss = {t.label: [] for t in trees}
+    bare = []
+    ref = trees[-1]
+    for _ in range(repeat):
+        for tree in trees:
+            long = probe(tree, "fly", "jsbsim", tree.scenario("paper_a"), 100.0)
+            short = probe(tree, "fly", "jsbsim", tree.scenario("paper_a"), 10.0)
+            cost[tree.label].append((long[0] - short[0]) / 90.0 * 1e3)
+            rss[tree.label].append(long[2])
+        b_long = run_child([sys.executable, str(BARE), ref.scenario("paper_a"), "100"], ref)
+        b_short = run_child([sys.executable, str(BARE), ref.scenario("paper_a"), "10"], ref)
+        bare.append((b_long[0] - b_short[0]) / 90.0 * 1e3)
+    out = {"bare_ms": stats(bare)}
+    for label, c in cost.items():
+        out[label] = {"ms": stats(c), "ratio": stats(a / b for a, b in zip(c, bare)), "rss_mb": max(rss[label])}
+    return out
+
+
+def guidance(trees: list[Tree], repeat: int) -> dict:
+    out = {t.label: {} for t in trees}
+    for n in (4, 64):
+        for tree in trees:
+            res = json.loads(probe(tree, "guidance", tree.scenario("paper_b"), n, repeat)[3])
+            out[tree.label][n] = min(res["us_per_tick"])  # timeit's convention: the least-disturbed repeat
+    return out
+
+
+def real_time(trees: list[Tree], repeat: int) -> dict:
+    out = {t.label: {} for t in trees}
+    for level in ("double-integrator", "point-mass"):
+        for tree in trees:
+            res = json.loads(probe(tree, "rtf", level, tree.scenario("paper_a"), repeat)[3])
+            out[tree.label][level] = {**stats(res["rtf"]), "status": res["status"], "simulated_s": res["simulated_s"]}
+    return out
+
+
+def batch(trees: list[Tree], repeat: int, runs: int = 8) -> dict:
+    """Target 5 and the batch's peak RSS; the bare pair steps as many UAV-seconds as the batch."""
+    out = {}
     with tempfile.TemporaryDirectory() as tmp:
-        out = Path(tmp) / "run"
-        run_cmd = UAVFORM + ["run", str(PAPER_B), "--model", "jsbsim", "--no-plots", "--force", "--out", str(out)]
-        wall(run_cmd)  # warm-up (file caches, bytecode); also tells how long the run flies
-        flown = json.loads((out / "metrics.json").read_text())["end_time_s"]
-        bare_cmd = [sys.executable, str(ROOT / "benchmarks" / "bare_jsbsim.py"), str(PAPER_B), repr(flown)]
-        wall(bare_cmd)
-        pairs = [(timed(run_cmd), timed(bare_cmd)) for _ in range(repeat)]
-    ratios = [a[0] / b[0] for a, b in pairs]
-    cpu_ratios = [a[1] / b[1] for a, b in pairs]
-    return {"uavform_run_s": statistics.median(a[0] for a, _ in pairs),
-            "bare_jsbsim_s": statistics.median(b[0] for _, b in pairs), "flown_s": flown,
-            "ratio": statistics.median(ratios), "ratio_min": min(ratios), "ratio_max": max(ratios),
-            "cpu_ratio": statistics.median(cpu_ratios), "cpu_ratio_min": min(cpu_ratios),
-            "cpu_ratio_max": max(cpu_ratios)}
-
-
-def real_time_factors(repeat: int) -> dict:
-    from uavform.config.scenario import load_scenario
-    from uavform.sim.loop import simulate
-    sc = load_scenario(PAPER_B)
-    out = {}
-    for level in ("double-integrator", "point-mass", "jsbsim"):
-        rtf, ends = [], []
+        for tree in trees:
+            study = Path(tmp) / f"{tree.label}.yaml"
+            study.write_text(json.dumps({  # paper_a flies its whole duration at every seed
+                "name": "bench", "base": tree.scenario("paper_a"), "levels": ["jsbsim"],
+                "seeds": {"count": runs, "start": 1}, "overrides": {"timing": {"duration_s": 60.0}}}))
+        speedup = {t.label: [] for t in trees}
+        rss = {t.label: 0.0 for t in trees}
+        bare_speedup = []
+        ref = trees[-1]
+        bare_cmd = [sys.executable, str(BARE), ref.scenario("paper_a"), str(60.0 * runs / 2)]
         for _ in range(repeat):
-            r = simulate(sc, level)
-            rtf.append(r.end_time_s / r.wall_time_s)
-            ends.append(r.end_time_s)
-        out[level] = {"rtf": statistics.median(rtf), "simulated_s": ends[0], "status": r.status}
+            for tree in trees:
+                walls = {}
+                for workers in (1, 2):
+                    cmd = [sys.executable, "-m", "uavform.cli", "batch", str(Path(tmp) / f"{tree.label}.yaml"),
+                           "--out", str(Path(tmp) / f"{tree.label}{workers}"), "--workers", str(workers), "--force"]
+                    _, walls[workers], peak, _ = run_child(cmd, tree)
+                    rss[tree.label] = max(rss[tree.label], peak)
+                speedup[tree.label].append(walls[1] / walls[2])
+            t0 = time.perf_counter()
+            for _ in range(2):
+                run_child(bare_cmd, ref)
+            one_after_other = time.perf_counter() - t0
+            t0 = time.perf_counter()
+            procs = [subprocess.Popen(bare_cmd, cwd=ref.root, env=ref.env, stdout=subprocess.DEVNULL) for _ in range(2)]
+            for p in procs:
+                p.wait()
+            together = time.perf_counter() - t0
+            bare_speedup.append(one_after_other / together)
+    out["bare_speedup"] = stats(bare_speedup)
+    for label, s in speedup.items():
+        out[label] = {"speedup": stats(s), "efficiency": stats(a / b for a, b in zip(s, bare_speedup)),
+                      "rss_mb": rss[label]}
     return out
 
 
-def scaled(n: int):
-    from uavform.config.generators import scaled_scenario
-    from uavform.config.scenario import load_scenario, scenario_from_dict
-    base = load_scenario(PAPER_B).to_dict()
-    # 150 m spacing: neighbours outside each other's 100 m detection radius, as in grid16_obstacles
-    return scenario_from_dict(scaled_scenario(base, n, "grid", "k_nearest", spacing=150.0), f"grid{n}")
-
-
-def guidance_cost(sizes, repeat: int) -> dict:
-    from uavform.laws.wang_xin_2013 import FormationLaw
-    from uavform.guidance.inverse_map import flight_angles, inverse_map, saturate
+def scaling(trees: list[Tree]) -> dict:
+    """Target 6: marginal CPU of 140 s minus 10 s of 6-DOF flight at n = 64 over 16 x n = 4."""
     out = {}
-    for n in sizes:
-        sc = scaled(n)
-        law, params = FormationLaw(sc), sc.airframe.constants()
-        limits = sc.limits.to_control_limits()
-        p, v = sc.initial_positions(), sc.initial_velocities()
-
-        def tick():
-            u = law(p, v, 1.0)
-            angles = flight_angles(v)
-            saturate(inverse_map(u.accel, v, params, 2.8, angles=angles), limits)
-
-        number = max(50, 20000 // n)
-        per = [t / number for t in timeit.repeat(tick, number=number, repeat=repeat)]
-        out[n] = {"us_per_tick": min(per) * 1e6}  # timeit convention: the least-disturbed repeat
+    for tree in trees:
+        cost = {}
+        for n in (4, 64):
+            long = probe(tree, "fly", "jsbsim", tree.scenario("paper_b"), 140.0, n)[0]
+            short = probe(tree, "fly", "jsbsim", tree.scenario("paper_b"), 10.0, n)[0]
+            cost[n] = long - short
+        out[tree.label] = {"cpu_s": cost, "ratio": cost[64] / (16 * cost[4])}
     return out
 
 
-def sixdof_scaling(sizes, duration_s: float) -> dict:
-    from uavform.sim.loop import simulate
-    out = {}
-    for n in sizes:
-        sc = scaled(n).with_changes(timing={"duration_s": duration_s}, obstacles=[])
-        r = simulate(sc, "jsbsim")
-        out[n] = {"status": r.status, "simulated_s": r.end_time_s, "wall_s": r.wall_time_s,
-                  "ms_per_uav_per_sim_s": r.wall_time_s / (n * max(r.end_time_s, 1e-9)) * 1e3}
-    return out
+def fmt(s: dict, spec: str = ".2f") -> str:
+    return f"{s['median']:{spec}} ({s['min']:{spec}}-{s['max']:{spec}})"
 
 
-def memory() -> dict:
-    run = ("from uavform.config.scenario import load_scenario; from uavform.sim.loop import simulate;"
-           f"simulate(load_scenario({str(PAPER_B)!r}), 'jsbsim')")
-    worker = ("from uavform.sim.batch import run_spec; from uavform.config.study import RunSpec;"
-              "from uavform.config.scenario import load_scenario;"
-              f"sc = load_scenario({str(PAPER_B)!r}).to_dict();"
-              "run_spec(RunSpec(0, 'x', 'jsbsim', 1, {}, sc, 'bench', True))")
-    return {"sixdof_run_mb": peak_rss_mb(run), "batch_worker_mb": peak_rss_mb(worker)}
-
-
-def batch_throughput(runs: int, repeat: int) -> dict:
-    """1 and 2 workers in turn, ``repeat`` pairs; the median speed-up of the pairs."""
-    walls = {1: [], 2: []}
-    with tempfile.TemporaryDirectory() as tmp:
-        study = Path(tmp) / "bench.yaml"
-        study.write_text(json.dumps({  # paper_a flies its whole duration at every seed
-            "name": "bench", "base": str(ROOT / "scenarios" / "paper_a.yaml"), "levels": ["jsbsim"],
-            "seeds": {"count": runs, "start": 1}, "overrides": {"timing": {"duration_s": 60.0}}}))
-        for _ in range(repeat):
-            for workers in (1, 2):
-                walls[workers].append(wall(UAVFORM + ["batch", str(study), "--out", str(Path(tmp) / f"w{workers}"),
-                                                      "--workers", str(workers), "--force"]))
-    speedups = [a / b for a, b in zip(walls[1], walls[2])]
-    out = {w: {"wall_s": statistics.median(t), "runs_per_min": runs / statistics.median(t) * 60.0}
-           for w, t in walls.items()}
-    out["speedup"] = statistics.median(speedups)
-    out["speedup_min"], out["speedup_max"] = min(speedups), max(speedups)
-    out["efficiency"] = out["speedup"] / 2.0
-    return out
-
-
-def markdown(res: dict) -> str:
+def markdown(res: dict, labels: list[str], commits: dict) -> str:
     import jsbsim
     import numpy
-    o, rtf, g, s, m, b = (res[k] for k in ("overhead", "rtf", "guidance", "scaling", "memory", "batch"))
+    m, g, r, b, s = (res[k] for k in ("marginal", "guidance", "rtf", "batch", "scaling"))
+    before, after = labels
+    head = f"| figure | before ({commits[before]}) | after ({commits[after]}) | target |"
     lines = [
         "# Benchmarks", "",
-        f"Generated by `python benchmarks/run.py` on {res['date']}: {platform.processor() or platform.machine()}, "
-        f"{os.cpu_count()} cores, Python {platform.python_version()}, numpy {numpy.__version__}, "
-        f"JSBSim {jsbsim.__version__}. Medians of {res['repeat']} repetitions; the machine is shared, "
-        "so read ratios rather than absolute times.", "",
-        "| figure | value | target |", "|---|---|---|",
-        f"| 6-DOF overhead ratio, wall time (paper_b as flown, {o['flown_s']:.1f} s; whole process incl. "
-        f"start-up, load, trim) | {o['ratio']:.2f} (min {o['ratio_min']:.2f}, max {o['ratio_max']:.2f}; "
-        f"run {o['uavform_run_s']:.2f} s, bare JSBSim {o['bare_jsbsim_s']:.2f} s) | <= 1.5 |",
-        f"| 6-DOF overhead ratio, CPU time (the same pairs) | {o['cpu_ratio']:.2f} "
-        f"(min {o['cpu_ratio_min']:.2f}, max {o['cpu_ratio_max']:.2f}) | <= 1.5 |",
+        f"Generated by `python benchmarks/run.py --before /tmp/before --repeat {res['repeat']}` "
+        f"(after `git worktree add /tmp/before 52d4294`) on {res['date']}: "
+        f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores shared with other users, "
+        f"Python {platform.python_version()}, numpy {numpy.__version__}, JSBSim {jsbsim.__version__}. "
+        "Both checkouts are measured in the same run, interleaved repeat by repeat, in fresh child "
+        "processes; CPU time of the children (user + system), not wall time, except for the batch "
+        "speed-ups. Medians, the spread (min-max) of the repeats in brackets.", "",
+        head, "|---|---|---|---|",
+        f"| 1. marginal 6-DOF cost per simulated second, paper_a, 4 UAVs ((100 s - 10 s flight) / 90 s); "
+        f"bare JSBSim {fmt(m['bare_ms'])} ms | {fmt(m[before]['ms'])} ms | {fmt(m[after]['ms'])} ms | |",
+        f"| 1. the same over bare JSBSim (pair by pair) | {fmt(m[before]['ratio'])} | {fmt(m[after]['ratio'])} | <= 1.3 |",
     ]
-    for level, v in rtf.items():
-        lines.append(f"| real-time factor, {level} (paper_b, {v['simulated_s']:.1f} s simulated, {v['status']}) | "
-                     f"{v['rtf']:.0f}x | point mass and DI >= 6-DOF |")
-    for n, v in g.items():
-        lines.append(f"| guidance law + inverse map per tick, n = {n} | {v['us_per_tick']:.0f} us | |")
-    base = s[min(s)]["ms_per_uav_per_sim_s"]
-    for n, v in s.items():
-        lines.append(f"| 6-DOF cost per UAV per simulated second, n = {n} ({v['status']}) | "
-                     f"{v['ms_per_uav_per_sim_s']:.2f} ms ({v['ms_per_uav_per_sim_s'] / base:.2f}x n = {min(s)}) | "
-                     f"within 1.5x of n = 4 |")
+    for n, target in ((4, 25), (64, 250)):
+        lines.append(f"| 2. guidance pipeline per tick (law, angles, wind, inverse map, saturation), n = {n} "
+                     f"(least-disturbed of {res['repeat']}) | {g[before][n]:.0f} us | {g[after][n]:.0f} us | <= {target} us |")
+    for level in ("double-integrator", "point-mass"):
+        lines.append(f"| 3. real-time factor in-process, {level}, paper_a ({r[after][level]['simulated_s']:.0f} s, "
+                     f"{r[after][level]['status']}; simulated s per CPU s) | {fmt(r[before][level], '.0f')}x | "
+                     f"{fmt(r[after][level], '.0f')}x | >= 2000x |")
     lines += [
-        f"| peak memory, 6-DOF paper_b run | {m['sixdof_run_mb']:.0f} MB | |",
-        f"| peak memory, batch worker (6-DOF paper_b, history kept) | {m['batch_worker_mb']:.0f} MB | |",
-        f"| batch throughput, 1 worker | {b[1]['runs_per_min']:.1f} runs/min | |",
-        f"| batch throughput, 2 workers | {b[2]['runs_per_min']:.1f} runs/min | |",
-        f"| batch parallel efficiency, 2 workers | {b['efficiency']:.2f} (speed-up {b['speedup']:.2f}, "
-        f"min {b['speedup_min']:.2f}, max {b['speedup_max']:.2f}) | >= 0.85 |",
+        "| 4. `compare` on paper_b with every figure over `run --model jsbsim --no-plots` | not measured here: "
+        "the figure work is on branch `reporting`, not merged into this branch | | <= 6x |",
+        f"| 5. batch speed-up, 2 workers over 1 (8 x paper_a 60 s, 6-DOF; wall); two bare-JSBSim processes "
+        f"together over one after the other: {fmt(b['bare_speedup'])} | {fmt(b[before]['speedup'])} | "
+        f"{fmt(b[after]['speedup'])} | |",
+        f"| 5. batch efficiency: that speed-up over the bare processes' | {fmt(b[before]['efficiency'])} | "
+        f"{fmt(b[after]['efficiency'])} | >= 0.9 |",
+        f"| 6. peak RSS, 6-DOF paper_a run (100 s) | {m[before]['rss_mb']:.0f} MB | {m[after]['rss_mb']:.0f} MB | <= 150 MB |",
+        f"| 6. peak RSS, batch (largest of the parent and its workers) | {b[before]['rss_mb']:.0f} MB | "
+        f"{b[after]['rss_mb']:.0f} MB | <= 150 MB |",
+        f"| 6. 64-UAV 6-DOF cost over 16 x the 4-UAV cost (paper_b scaled, no obstacles, CPU of 140 s - 10 s; "
+        f"one pair) | {s[before]['ratio']:.2f} ({s[before]['cpu_s'][64]:.1f} s vs 16 x {s[before]['cpu_s'][4]:.2f} s) | "
+        f"{s[after]['ratio']:.2f} ({s[after]['cpu_s'][64]:.1f} s vs 16 x {s[after]['cpu_s'][4]:.2f} s) | <= 2 |",
         "",
     ]
     return "\n".join(lines)
 
 
+def commit_of(tree: Tree) -> str:
+    return subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=tree.root, capture_output=True,
+                          text=True).stdout.strip() or tree.label
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--before", type=Path, required=True, help="checkout of the baseline commit")
     ap.add_argument("--repeat", type=int, default=5)
     ap.add_argument("--out", type=Path, default=ROOT / "reports" / "benchmarks.md")
     ap.add_argument("--json", type=Path, default=None, help="also write the raw numbers here")
     args = ap.parse_args()
-    sizes = (4, 16, 64)
-    res = {"date": time.strftime("%Y-%m-%d"), "repeat": args.repeat,
-           "overhead": overhead_ratio(2 * args.repeat), "rtf": real_time_factors(max(1, args.repeat // 2)),
-           "guidance": guidance_cost(sizes, args.repeat), "scaling": sixdof_scaling(sizes, 10.0),
-           "memory": memory(), "batch": batch_throughput(16, max(1, args.repeat // 2))}
-    text = markdown(res)
+    trees = [Tree(args.before, "before"), Tree(ROOT, "after")]
+    res = {"date": time.strftime("%Y-%m-%d"), "repeat": args.repeat}
+    for name, fn in (("marginal", lambda: marginal(trees, args.repeat)),
+                     ("guidance", lambda: guidance(trees, args.repeat)),
+                     ("rtf", lambda: real_time(trees, max(3, args.repeat // 2))),
+                     ("batch", lambda: batch(trees, max(2, args.repeat // 2))),
+                     ("scaling", lambda: scaling(trees))):
+        res[name] = fn()
+        print(name, json.dumps(res[name]), flush=True)
+    text = markdown(res, ["before", "after"], {t.label: commit_of(t) for t in trees})
+    sys.path.insert(0, str(ROOT / "src"))
     from uavform.sim.atomic import write_json, write_text
     write_text(args.out, text)
     if args.json:
