@@ -31,6 +31,7 @@ Choices where the paper is silent (each recorded in every run's ``readings``):
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -84,7 +85,8 @@ class SaturatedCommand(ControlCommand):
 
 def flight_angles(velocity: np.ndarray):
     """Speed V, heading chi and flight-path angle gamma of inertial velocities (n,3), as (7)."""
-    speed = np.linalg.norm(velocity, axis=-1)
+    # np.linalg.norm's own sum for real vectors along one axis, without its dispatch cost
+    speed = np.sqrt(np.add.reduce(velocity * velocity, axis=-1))
     moving = speed >= MIN_SPEED_FOR_ANGLES
     chi = np.where(moving, np.arctan2(velocity[..., 1], velocity[..., 0]), 0.0)
     sin_gamma = np.divide(velocity[..., 2], speed, out=np.zeros_like(speed), where=moving)
@@ -92,6 +94,7 @@ def flight_angles(velocity: np.ndarray):
     return speed, chi, gamma
 
 
+@lru_cache(maxsize=16)  # the constants are frozen; formed once rather than every tick
 def drag_coefficients(params: AirframeConstants) -> tuple[float, float]:
     """(c0, c1) with D = c0 Va^2 + c1 n^2 / Va^2, the form of (66) below."""
     half_rho_s = 0.5 * params.rho_kgm3 * params.wing_area_m2
@@ -106,6 +109,8 @@ def drag(airspeed, n_g, params: AirframeConstants):
     """
     c0, c1 = drag_coefficients(params)
     va2 = np.square(airspeed)
+    if np.all(va2 > 0):  # the common case: the plain quotient, the same floats as the masked one
+        return c0 * va2 + c1 * np.square(n_g) / va2
     induced = np.divide(c1 * np.square(n_g), va2, out=np.full_like(va2, np.inf), where=va2 > 0)
     return c0 * va2 + induced
 
@@ -172,7 +177,10 @@ def saturate(cmd: ControlCommand, limits: ControlLimits, rule: str = "independen
     n_out = np.minimum(np.maximum(n_g, limits.n_g_min), limits.n_g_max)
     phi_out = np.minimum(np.maximum(phi, -limits.bank_max_rad), limits.bank_max_rad)
     t_out = np.minimum(np.maximum(cmd.thrust_n, limits.thrust_min_n), limits.thrust_max_n)
-    saturated = np.stack([n_out != cmd.n_g, phi_out != cmd.phi_rad, t_out != cmd.thrust_n], axis=-1)
+    saturated = np.empty(np.shape(n_out) + (3,), dtype=bool)  # filled in place: no np.stack
+    np.not_equal(n_out, cmd.n_g, out=saturated[..., 0])
+    np.not_equal(phi_out, cmd.phi_rad, out=saturated[..., 1])
+    np.not_equal(t_out, cmd.thrust_n, out=saturated[..., 2])
     return SaturatedCommand(n_g=n_out, phi_rad=phi_out, thrust_n=t_out, saturated=saturated)
 
 
