@@ -109,7 +109,7 @@ def drag(airspeed, n_g, params: AirframeConstants):
     """
     c0, c1 = drag_coefficients(params)
     va2 = np.square(airspeed)
-    if np.all(va2 > 0):  # the common case: the plain quotient, the same floats as the masked one
+    if (va2 > 0).all():  # the common case: the plain quotient, the same floats as the masked one
         return c0 * va2 + c1 * np.square(n_g) / va2
     induced = np.divide(c1 * np.square(n_g), va2, out=np.full_like(va2, np.inf), where=va2 > 0)
     return c0 * va2 + induced

@@ -1,0 +1,93 @@
+"""The hot paths' shortcuts give the reference path's floats, bit for bit.
+
+Each shortcut of the per-tick code (benchmarks/run.py measures them) is checked against
+the longer computation it replaces, at states a run reaches, with exact equality: the
+paper's law must keep its histories to the bit (test_reference_histories.py)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+
+from uavform.config.scenario import load_scenario
+from uavform.guidance.inverse_map import AirframeConstants, ControlCommand, drag, drag_coefficients, flight_angles, saturate
+from uavform.guidance.wind import GustField
+from uavform.plants.base import Command
+from uavform.plants.point_mass import PointMass
+
+SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
+finite = st.floats(-80.0, 80.0, allow_nan=False)
+LIMITS = load_scenario(SCENARIOS / "paper_a.yaml").limits.to_control_limits()
+
+
+@pytest.fixture(scope="module")
+def paper_b():
+    return load_scenario(SCENARIOS / "paper_b.yaml")  # gusts on: the wind terms are not zero
+
+
+@settings(max_examples=50, deadline=None)
+@given(arrays(float, (5, 3), elements=finite))
+def test_flight_angle_speed_is_numpys_norm(v):
+    assert np.array_equal(flight_angles(v)[0], np.linalg.norm(v, axis=-1))
+
+
+@settings(max_examples=50, deadline=None)
+@given(arrays(float, 6, elements=st.floats(0.0, 90.0)), arrays(float, 6, elements=st.floats(-2.0, 3.0)))
+def test_drag_plain_quotient_is_the_masked_one(airspeed, n_g):
+    params = AirframeConstants()
+    c0, c1 = drag_coefficients(params)
+    va2 = np.square(airspeed)
+    masked = c0 * va2 + np.divide(c1 * np.square(n_g), va2, out=np.full_like(va2, np.inf), where=va2 > 0)
+    got = drag(airspeed, n_g, params)
+    assert np.array_equal(got, masked)
+    assert np.isinf(got[airspeed == 0]).all()
+
+
+@settings(max_examples=50, deadline=None)
+@given(arrays(float, (3, 7), elements=st.floats(-400.0, 400.0)))
+def test_saturation_flags_are_the_stacked_comparisons(values):
+    limits = LIMITS
+    cmd = saturate(ControlCommand(values[0] / 100, values[1] / 100, values[2]), limits)
+    assert np.array_equal(cmd.saturated, np.stack([cmd.n_g != values[0] / 100, cmd.phi_rad != values[1] / 100,
+                                                   cmd.thrust_n != values[2]], axis=-1))
+
+
+def test_point_mass_shortcuts_are_its_equations(paper_b):
+    """state()'s velocity from the cached unit vectors is velocity() itself, and a stage of
+    the derivatives with the trigonometry passed in is the one that computes it."""
+    plant = PointMass(paper_b, GustField(paper_b.gust, paper_b.n_uav, 1))
+    n = paper_b.n_uav
+    cmd = Command(np.zeros((n, 3)), np.full(n, 1.3), np.full(n, 0.4), np.full(n, 60.0))
+    for k in range(5):
+        assert plant.advance(cmd, 0.05 * k, 0.05) is None
+    assert np.array_equal(plant.state().v, plant.velocity())
+    y = np.vstack([plant.p.T, plant.speed, plant.gamma, plant.chi])
+    wind_along = plant.state().extras["wind_along_mps"]
+    passed = plant._derivatives(y, wind_along, np.empty_like(y), np.cos(y[4:6]), np.sin(y[4:6]))
+    assert np.array_equal(passed, plant._derivatives(y, wind_along, np.empty_like(y)))
+    assert np.isfinite(passed).all() and np.any(passed[3] != 0.0)
+
+
+def test_jsbsim_wind_at_the_read_altitudes_is_the_wind_at_fresh_reads(paper_b):
+    from uavform.plants.jsbsim.plant import JSBSimPlant
+    sc = paper_b
+    plant = JSBSimPlant(sc, GustField(sc.gust, sc.n_uav, 1), 1)
+    n = sc.n_uav
+    cmd = Command(np.zeros((n, 3)), np.ones(n), np.zeros(n), np.full(n, 30.0))
+    assert plant.advance(cmd, 0.0, 0.05) is None
+    plant.state()  # caches the altitudes
+
+    def wind_set(t):
+        plant._set_wind(t)
+        return [(a.wind_n.get_double_value(), a.wind_e.get_double_value(), a.wind_d.get_double_value())
+                for a in plant.aircraft]
+
+    cached = wind_set(3.0)
+    plant._altitude_m = None  # the reference path: read every altitude afresh
+    assert wind_set(3.0) == cached
+    assert any(w != 0.0 for row in cached for w in row)
