@@ -1,0 +1,62 @@
+"""Where a tick's CPU time goes: guidance, the plant's advance and state reads, and the rest
+(the loop, logging, the collision prefilter), per level on one scenario; prints one JSON line.
+
+    PYTHONPATH=<tree>/src python benchmarks/profile_tick.py SCENARIO [REPEAT]
+
+The three parts are timed in-process with ``time.process_time`` around the methods (the
+rest is the run's CPU time minus them), the least-disturbed of REPEAT runs per level.
+"""
+
+from __future__ import annotations
+
+import json
+import sys
+import time
+
+
+def profile(path: str, repeat: int = 3) -> dict:
+    from uavform.config.scenario import load_scenario
+    from uavform.guidance.pipeline import Guidance
+    from uavform.plants import double_integrator, point_mass
+    from uavform.plants.jsbsim.plant import JSBSimPlant
+    from uavform.sim.loop import simulate
+
+    spent: dict[str, float] = {}
+
+    def timed(cls, method: str, part: str) -> None:
+        inner = getattr(cls, method)
+
+        def wrapper(*args, **kwargs):
+            c0 = time.process_time()
+            try:
+                return inner(*args, **kwargs)
+            finally:
+                spent[part] = spent.get(part, 0.0) + time.process_time() - c0
+        setattr(cls, method, wrapper)
+
+    timed(Guidance, "__call__", "guidance")
+    for cls in (double_integrator.DoubleIntegrator, point_mass.PointMass, JSBSimPlant):
+        timed(cls, "advance", "plant advance")
+        timed(cls, "state", "plant state")
+    sc = load_scenario(path)
+    out = {}
+    for level in ("double-integrator", "point-mass", "jsbsim"):
+        simulate(sc.with_changes(timing={"duration_s": 2.0}), level)  # imports and caches
+        best = None
+        for _ in range(repeat):
+            spent.clear()
+            c0 = time.process_time()
+            r = simulate(sc, level)
+            total = time.process_time() - c0
+            ticks = len(r.history["t"])
+            parts = {k: v / ticks * 1e6 for k, v in spent.items()}
+            parts["loop, logging, collisions"] = total / ticks * 1e6 - sum(parts.values())
+            parts["total"] = total / ticks * 1e6
+            if best is None or parts["total"] < best["total"]:
+                best = parts
+        out[level] = best
+    return out
+
+
+if __name__ == "__main__":
+    print(json.dumps(profile(sys.argv[1], int(sys.argv[2]) if len(sys.argv) > 2 else 3)))
