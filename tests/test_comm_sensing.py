@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
 from uavform.guidance.communication import Network
-from uavform.laws.wang_xin_2013 import FormationLaw
+from uavform.laws import LawInput, WangXin2013
 from uavform.config.scenario import Communication, Sensing, load_scenario
 from uavform.guidance.sensing import Navigation
 from uavform.sim.loop import simulate
@@ -100,12 +102,14 @@ def test_reference_reaches_access_uavs_over_the_link():
 
 def test_perfect_views_reproduce_the_paper_law():
     sc = load_scenario("scenarios/paper_b.yaml")
-    law = FormationLaw(sc)
+    law = WangXin2013(sc)
     rng = np.random.default_rng(1)
     p = sc.initial_positions() + rng.normal(0, 30, (4, 3))
     v = sc.initial_velocities()
-    views = (np.broadcast_to(p, (4, 4, 3)).copy(), np.broadcast_to(v, (4, 4, 3)).copy())
-    np.testing.assert_allclose(law(p, v, 2.0, neighbours=views).accel, law(p, v, 2.0).accel, atol=1e-12)
+    exact = LawInput.exact(sc, p, v, 2.0)
+    assert np.isnan(exact.neighbour_p[0, 2]).all()  # UAV 1 is no neighbour of UAV 3: unknown
+    over_links = replace(exact, exact_links=False)  # the same views, read the way the links' are
+    np.testing.assert_allclose(law(over_links).accel, law(exact).accel, atol=1e-12)
 
 
 def test_navigation_noise_statistics_and_rate():

@@ -1,6 +1,6 @@
 """Law (43), tracking (38) and avoidance (39)-(42) against references written from the paper.
 
-References here are independent of ``formation.py``: the Laplacian (68) as printed, (43)
+References here are independent of ``laws/wang_xin_2013.py``: the Laplacian (68) as printed, (43)
 with explicit Kronecker products, finite differences of the penalties, and the tangent
 from a rotation of the line of sight checked for tangency to the safety circle.
 """
@@ -14,8 +14,14 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from conftest import paper_dict
-from uavform.laws.wang_xin_2013 import FormationLaw
 from uavform.config.scenario import scenario_from_dict
+from uavform.guidance.pipeline import PerfectInformation
+from uavform.laws import LawInput, WangXin2013 as FormationLaw
+
+
+def evaluate(law, p, v, t=0.0):
+    """The law's output with the paper's perfect information at (p, v)."""
+    return law(LawInput.exact(law.scenario, p, v, t))
 
 LAPLACIAN_68 = np.array([[1, -1, 0, 0], [-1, 2, -1, 0], [0, -1, 2, -1], [0, 0, -1, 1]], dtype=float)
 READINGS = list(itertools.product(["literal", "mirrored"], ["3d", "horizontal"]))
@@ -60,7 +66,7 @@ def test_law_equals_43_with_kronecker_products(paper_a):
         expected = (-(w.w_p / w.w_c) * big_l @ (p - sc.offsets()).ravel()
                     - (w.w_v / w.w_c) * big_l @ v.ravel()
                     - 1 / (2 * w.w_c**2) * _tracking_grad_38(p, v, t, sc).ravel()).reshape(4, 3)
-        out = law(p, v, t)
+        out = evaluate(law, p, v, t)
         np.testing.assert_array_equal(out.avoidance_accel, 0.0)
         np.testing.assert_allclose(out.accel, expected, rtol=1e-12, atol=1e-12)
 
@@ -85,11 +91,12 @@ def test_law_on_the_double_integrator_reaches_formation_and_reference():
     v_i a common velocity, and UAV 1 (reference access) the reference (Definition 4.1)."""
     sc = _three_uav_scenario()
     law = FormationLaw(sc)
+    information = PerfectInformation(sc)
     avoidance_seen = []
 
     def rhs(t, y):
         p, v = y[:9].reshape(3, 3), y[9:].reshape(3, 3)
-        out = law(p, v, t)
+        out = law(information(p, v, t))
         avoidance_seen.append(np.abs(out.avoidance_accel).max())
         return np.concatenate([v.ravel(), out.accel.ravel()])
 
@@ -256,7 +263,7 @@ def test_avoidance_uses_3d_or_horizontal_distance_as_read():
 
 # --- tangent geometry (Fig. 4) -----------------------------------------------------------
 def _avoidance_accel(law, p, v):
-    return law(p[None], v[None], 0.0).avoidance_accel[0]
+    return evaluate(law, p[None], v[None]).avoidance_accel[0]
 
 
 @pytest.mark.parametrize("tangent_side,side_y,expected_sign", [

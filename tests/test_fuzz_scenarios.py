@@ -33,7 +33,7 @@ from hypothesis import strategies as st
 
 from conftest import paper_dict
 from uavform.errors import InputError
-from uavform.laws.wang_xin_2013 import FormationLaw
+from uavform.laws import LawInput, WangXin2013
 from uavform.config.scenario import Communication, Readings, Scenario, Sensing, load_scenario
 from nested import YAML_NOISE, node_at, tree_paths
 
@@ -295,7 +295,7 @@ def _check_invariants(sc: Scenario):
     assert lim.n_g_min < lim.n_g_max and 0 <= lim.thrust_min_n < lim.thrust_max_n and 0 < lim.bank_max_deg <= 90
     assert all(-90 < u.gamma_deg < 90 for u in sc.uavs)
     with np.errstate(all="ignore"):  # absurd but valid magnitudes may overflow: not a crash
-        FormationLaw(sc)(p, v, 0.0)
+        WangXin2013(sc)(LawInput.exact(sc, p, v))
 
 
 SCHEMA_ROOTS = set(Scenario.model_fields) | {"<file>", "<top level>"}

@@ -97,6 +97,16 @@ class Radii(Strict):
     uav_m: UavRadius  # r
     detection_m: DetectionRadius  # R
     safe_m: SafeRadius  # r_safe
+    # how far from an object's surface a UAV sees it; none: R, the paper's detection region
+    sensor_range_m: Length | None = None
+
+
+class LawSection(Strict):
+    """The formation law: a built-in law's short name or ``"package.module:Class"``, and
+    its params (validated by the law, see uavform.laws)."""
+
+    name: Annotated[str, Field(min_length=1)] = "wang_xin_2013"
+    params: dict = {}
 
 
 class Limits(Strict):
@@ -308,6 +318,7 @@ class Scenario(Strict):
     sensing: Sensing = Sensing()
     readings: Readings = Readings()
     faults: Faults = Faults()
+    law: LawSection = LawSection()
 
     # --- arrays for the numerical code, in UAV order -------------------------------------
     @property
@@ -352,6 +363,11 @@ class Scenario(Strict):
 
     def obstacle_radii(self) -> np.ndarray:
         return np.array([o.radius_m for o in self.obstacles], dtype=float)
+
+    def sensor_range_m(self) -> float:
+        """How far from an object's surface a UAV sees it (``radii.sensor_range_m``, else R)."""
+        r = self.radii
+        return r.detection_m if r.sensor_range_m is None else r.sensor_range_m
 
     def to_dict(self) -> dict:
         return self.model_dump(mode="python")
@@ -553,6 +569,11 @@ def _check(sc: Scenario, source) -> None:
     if sc.radii.detection_m <= sc.radii.uav_m:
         raise InputError(source, "radii.detection_m",
                          f"greater than radii.uav_m = {sc.radii.uav_m} (got {sc.radii.detection_m})")
+    if sc.radii.sensor_range_m is not None and sc.radii.sensor_range_m < sc.radii.detection_m:
+        raise InputError(source, "radii.sensor_range_m", f"at least radii.detection_m = {sc.radii.detection_m}: "
+                         f"a sensor range longer than the detection region, or none (got {sc.radii.sensor_range_m})")
+    from uavform.laws import resolve  # here, not at the top: the laws import the scenario model
+    resolve(sc, source)  # the law exists and accepts its params
     r = sc.radii.uav_m
     pos = sc.initial_positions()  # above the ground: the schema's altitude range
     # the collision regions as the law reads them: balls, or vertical cylinders for the

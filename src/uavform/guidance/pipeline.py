@@ -1,10 +1,19 @@
-"""The guidance layer of every UAV: what it knows, law (43), inverse map (6), saturation.
+"""The guidance layer of every UAV: what it knows, the law, inverse map (6), saturation.
 
 Each tick, from the true states: the UAV's own navigated state (``sensing``, or exact),
 its neighbours' states over the graph's links (``communication``, or exact and instant),
-the reference (likewise), the objects it sees (``sensing``, or exact); then the law's
-accelerations, the inverse map to (n, phi, T) with chi and gamma from the velocity the
-UAV knows, and the saturation to the limits. The paper's assumptions are the defaults.
+the reference (likewise), the objects it sees (``sensing``, or exact) within its sensor
+range; then the scenario's law (``law:``, the paper's (43) by default), the inverse map to
+(n, phi, T) with chi and gamma from the velocity the UAV knows, and the saturation to the
+limits. The paper's assumptions are the defaults.
+
+The simulation, not the law, measures the geometry: the true centre distances it logs, the
+detection it logs and masks the law's input with, the collision regions (:class:`ObjectGeometry`).
+A law sees an object only when it is within the sensor range of the object's surface
+(``radii.detection_m``, the paper's detection region R + r_k, unless the scenario sets a longer
+``radii.sensor_range_m``), measured with the distance of the ``avoidance_distance`` reading:
+the detection region, like the collision region, is a ball or, read horizontally, a vertical
+cylinder.
 """
 
 from __future__ import annotations
@@ -13,59 +22,142 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uavform.guidance.communication import Network
-from uavform.laws.wang_xin_2013 import FormationLaw, LawOutput
-from uavform.guidance.inverse_map import ControlCommand, SaturatedCommand, flight_angles, inverse_map, saturate
 from uavform.config.scenario import Scenario
+from uavform.guidance.communication import Network
+from uavform.guidance.inverse_map import ControlCommand, SaturatedCommand, flight_angles, inverse_map, saturate
 from uavform.guidance.sensing import Navigation
+from uavform.laws.base import LawInput, LawOutput, build_law
+
+
+class ObjectGeometry:
+    """The objects of a scenario as the simulation sees them: the UAVs (columns 0..n-1), then
+    the obstacles; their radii, collision radii r + r_k and sensor radii (range + r_k)."""
+
+    def __init__(self, scenario: Scenario):
+        sc = scenario
+        self.n = sc.n_uav
+        self.obstacle_centers = sc.obstacle_centers()
+        r = sc.radii.uav_m
+        self.radius = np.concatenate([np.full(self.n, r), sc.obstacle_radii()])  # r_k, (m,)
+        self.collision_radius = r + self.radius
+        self.sensor_range_m = sc.sensor_range_m()
+        self.sensor_radius = self.sensor_range_m + self.radius
+        self.horizontal = sc.readings.avoidance_distance == "horizontal"
+        self.readings = sc.readings  # the distance reading the collision tracker applies
+        self.not_self = ~np.eye(self.n, len(self.radius), dtype=bool)
+
+    @property
+    def m(self) -> int:
+        return len(self.radius)
+
+    def centers(self, p: np.ndarray) -> np.ndarray:
+        """Object centres (m,3) with the UAVs at ``p``."""
+        return np.concatenate([p, self.obstacle_centers], axis=0)
+
+    object_centers = centers  # the name sim/collisions.py asks a geometry for
+
+    def measure(self, p: np.ndarray):
+        """True 3-D centre distances (n,m) of every UAV to every object (0 to itself), and
+        which objects each UAV's sensor reaches (n,m)."""
+        rel = self.centers(p)[None, :, :] - p[:, None, :]
+        d_xy = np.hypot(rel[..., 0], rel[..., 1])
+        d3 = np.hypot(d_xy, rel[..., 2])
+        visible = ((d_xy if self.horizontal else d3) <= self.sensor_radius) & self.not_self
+        return d3, visible
 
 
 @dataclass
 class GuidanceOutput:
+    """One guidance tick: the law's output, the command before and after the limits, and the
+    geometry the simulation measured."""
+
     law: LawOutput
     raw: ControlCommand  # the inverse map before the limits
     command: SaturatedCommand
     wind_along: np.ndarray  # (n,) the V_w the inverse map used
     nav_error_m: np.ndarray | None  # (n,) |navigated - true position| when sensing is on
+    centre_distance: np.ndarray  # (n,m) true 3-D centre distances (0 on the diagonal)
+    visible: np.ndarray  # (n,m) bool: objects within each UAV's sensor range
 
 
 class Guidance:
+    """The guidance of every UAV in one run (its state: links, navigation, the law's own)."""
+
     def __init__(self, scenario: Scenario, seed: int):
         sc = scenario
-        self.law = FormationLaw(sc)
+        self.scenario = sc
+        self.law = build_law(sc)
+        self.objects = ObjectGeometry(sc)
         self.params = sc.airframe.constants()
         self.limits = sc.limits.to_control_limits()
         self.readings = sc.readings
+        self.dt = 1.0 / sc.timing.guidance_rate_hz
+        self.laplacian = sc.laplacian()
+        self.offsets = sc.offsets()
+        self.reference_access = sc.reference_mask()
+        self.ref_start = np.array(sc.reference.start_m, dtype=float)
+        self.ref_velocity = np.array(sc.reference.velocity_mps, dtype=float)
+        n = sc.n_uav
+        # a UAV knows itself and its neighbours; masks shaped to broadcast over the xyz axis
+        self._linked3 = ((self.laplacian < 0) | np.eye(n, dtype=bool))[:, :, None]
+        self._access2 = self.reference_access[:, None]
+        self._obstacle_velocities = np.zeros_like(self.objects.obstacle_centers)
         self.network = None
         if sc.communication.enabled:
-            p_ref0, v_ref = self.law.reference(0.0)
-            self.network = Network(sc.communication, self.law.laplacian, sc.reference_mask(),
-                                   sc.initial_positions(), sc.initial_velocities(), p_ref0, v_ref, seed)
-        self.navigation = Navigation(sc.sensing, sc.n_uav, seed) if sc.sensing.enabled else None
+            self.network = Network(sc.communication, self.laplacian, self.reference_access,
+                                   sc.initial_positions(), sc.initial_velocities(), *self.reference(0.0), seed)
+        self.navigation = Navigation(sc.sensing, n, seed) if sc.sensing.enabled else None
+
+    def reference(self, t: float):
+        """The exact reference (p_ref(t), v_ref)."""
+        return self.ref_start + self.ref_velocity * t, self.ref_velocity
+
+    def law_input(self, t, p, v, p_known, v_known, airspeed, visible, seen) -> LawInput:
+        """What each UAV knows, from the true (p, v) and its own navigated state."""
+        nan = np.nan
+        linked = self._linked3
+        if self.network is not None:
+            view_p, view_v = self.network.neighbour_views(t, p_known, v_known)
+            ref_p, ref_v = self.network.reference_views(t, *self.reference(t))
+        else:  # the paper's perfect links: every neighbour's (navigated) state, exactly
+            view_p, view_v = p_known[None], v_known[None]
+            ref_p, ref_v = self.reference(t)
+        centers = self.objects.centers(p)[None] if seen is None else seen
+        velocities = np.concatenate([v, self._obstacle_velocities], axis=0)[None]
+        seen3 = visible[:, :, None]
+        access = self._access2
+        sc = self.scenario
+        return LawInput(
+            t=t, dt=self.dt, p=p_known, v=v_known, airspeed=airspeed,
+            neighbour_p=np.where(linked, view_p, nan), neighbour_v=np.where(linked, view_v, nan),
+            exact_links=self.network is None,
+            reference_p=np.where(access, ref_p, nan), reference_v=np.where(access, ref_v, nan),
+            object_p=np.where(seen3, centers, nan), object_v=np.where(seen3, velocities, nan),
+            visible=visible, object_radius=self.objects.radius, laplacian=self.laplacian,
+            offsets=self.offsets, reference_access=self.reference_access, radii=sc.radii,
+            sensor_range_m=self.objects.sensor_range_m, limits=self.limits, airframe=self.params)
 
     def __call__(self, t: float, p: np.ndarray, v: np.ndarray, wind, angles=None) -> GuidanceOutput:
         """``angles``: flight_angles(v) of the true velocity, when the caller has them."""
         nav_error = None
         p_known, v_known, seen = p, v, None
+        centre_distance, visible = self.objects.measure(p)
         if self.navigation is not None:
             p_known, v_known = self.navigation.own_state(t, p, v)
-            seen = self.navigation.seen_objects(p, self.law.object_centers(p))
+            seen = self.navigation.seen_objects(p, self.objects.centers(p))
             nav_error = np.linalg.norm(p_known - p, axis=1)
-        neighbours = reference = None
-        if self.network is not None:
-            neighbours = self.network.neighbour_views(t, p_known, v_known)
-            reference = self.network.reference_views(t, *self.law.reference(t))
-        out = self.law(p_known, v_known, t, neighbours, reference, seen)
         if angles is None or self.navigation is not None:
             angles = flight_angles(v_known)
         unit_v = v_known / np.maximum(angles[0], 1e-9)[:, None]
         wind_along = wind.along_track(t, p[:, 2], unit_v)
+        airspeed = angles[0] - wind_along
+        out = self.law(self.law_input(t, p, v, p_known, v_known, airspeed, visible, seen))
         raw = inverse_map(out.accel, v_known, self.params, wind_along, self.readings.bank_branch,
                           self.readings.drag_airspeed, angles=angles,
                           thrust_drag_load=self.readings.thrust_drag_load,
                           n_g_limits=(self.limits.n_g_min, self.limits.n_g_max))
         cmd = saturate(raw, self.limits, self.readings.saturation)
-        return GuidanceOutput(out, raw, cmd, wind_along, nav_error)
+        return GuidanceOutput(out, raw, cmd, wind_along, nav_error, centre_distance, visible)
 
     def info(self) -> dict:
         """Run-level facts of the information model, for metrics.json."""
@@ -73,3 +165,23 @@ class Guidance:
         if self.network is not None:
             info["link_delivery_ratio"] = self.network.delivery_ratio()
         return info
+
+
+class PerfectInformation:
+    """Builds the :class:`LawInput` of the paper's perfect information for one scenario at any
+    true states: exact links, reference and objects (those within the sensor range), still air.
+    For tests and for calling a law outside a run."""
+
+    def __init__(self, scenario: Scenario):
+        self._guidance = Guidance(scenario, 0)
+        self._guidance.network = self._guidance.navigation = None  # exact links and navigation
+
+    def __call__(self, p: np.ndarray, v: np.ndarray, t: float = 0.0) -> LawInput:
+        p, v = np.asarray(p, dtype=float), np.asarray(v, dtype=float)
+        _, visible = self._guidance.objects.measure(p)
+        return self._guidance.law_input(t, p, v, p, v, np.linalg.norm(v, axis=1), visible, None)
+
+
+def perfect_information(scenario: Scenario, p: np.ndarray, v: np.ndarray, t: float = 0.0) -> LawInput:
+    """:class:`PerfectInformation` of ``scenario`` at one state."""
+    return PerfectInformation(scenario)(p, v, t)

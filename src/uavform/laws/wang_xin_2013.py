@@ -43,30 +43,23 @@ Interpretations (each a field of ``Readings``, recorded in every run's output):
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from uavform.config.scenario import Scenario
+from uavform.laws.base import Law, LawInput, LawOutput, NoParams, register
 
 COLLISION_HOLD_GAP = 0.01  # inside a collision region (on_collision: continue), as a fraction of r + rk
 
 
-@dataclass
-class LawOutput:
-    """One evaluation of the law for all UAVs."""
+@register("wang_xin_2013")
+class WangXin2013(Law):
+    """Law (43) for one scenario; columns of the object arrays are the UAVs, then obstacles.
+    It takes no params: its interpretations are the scenario's ``readings``."""
 
-    accel: np.ndarray  # (n, 3) commanded acceleration U
-    avoidance_accel: np.ndarray  # (n, 3) the avoidance part of U
-    in_detection: np.ndarray  # (n, n + n_obs) bool: object k inside UAV i's detection region
-    distance: np.ndarray  # (n, n + n_obs) centre distances used by the law (inf where none acts)
-    centre_distance: np.ndarray  # (n, n + n_obs) 3-D centre distances, every pair (0 on the diagonal)
+    Params = NoParams
 
-
-class FormationLaw:
-    """Law (43) for one scenario; columns of the object arrays are the UAVs, then obstacles."""
-
-    def __init__(self, scenario: Scenario):
+    def __init__(self, scenario: Scenario, params=None):
+        super().__init__(scenario, NoParams() if params is None else params)
         sc = scenario
         self.n = sc.n_uav
         self.laplacian = sc.laplacian()
@@ -97,30 +90,38 @@ class FormationLaw:
                               if sc.faults.on_collision == "continue" else None)
 
     def reference(self, t: float):
+        """The exact reference (p_ref(t), v_ref)."""
         return self.ref_start + self.ref_velocity * t, self.ref_velocity
 
     def object_centers(self, p: np.ndarray) -> np.ndarray:
+        """Exact object centres (m,3) with the UAVs at ``p``."""
         return np.concatenate([p, self.obstacle_centers], axis=0)
 
     # --- the two penalties and their velocity gradients ---------------------------------
     def tracking_gradient(self, p, v, t, reference=None):
         """dg_tr/dv (38) per UAV (zero for UAVs without reference access); ``reference`` may
         give the (p_ref, v_ref) each UAV knows, (n,3) each, instead of the exact one."""
-        p_ref, v_ref = self.reference(t) if reference is None else reference
+        if reference is None:
+            p_ref, v_ref = self.reference(t)
+            grad = 2 * self.w_tp * self.w_tv * (p - p_ref) + 2 * self.w_tv**2 * (v - v_ref)
+            return grad * self.reference_mask[:, None]
+        p_ref, v_ref = reference  # NaN rows for the UAVs without access: they have no reference
         grad = 2 * self.w_tp * self.w_tv * (p - p_ref) + 2 * self.w_tv**2 * (v - v_ref)
-        return grad * self.reference_mask[:, None]
+        return np.where(self.reference_mask[:, None], grad, 0.0)
 
     def tracking_penalty(self, p, v, t):
+        """g_tr (37) per UAV (zero without reference access), with the exact reference."""
         p_ref, v_ref = self.reference(t)
         e = self.w_tp * (p - p_ref) + self.w_tv * (v - v_ref)  # the quadratic form is a square
         return np.sum(e * e, axis=1) * self.reference_mask
 
-    def _geometry(self, p, v, seen=None):
+    def _geometry(self, p, v, seen=None, visible=None):
         centers = self.object_centers(p)[None, :, :] if seen is None else seen
-        rel = centers - p[:, None, :]  # line of sight, UAV -> object
+        rel = centers - p[:, None, :]  # line of sight, UAV -> object (NaN for objects not seen)
         d_xy = np.hypot(rel[..., 0], rel[..., 1])
         d3 = np.hypot(d_xy, rel[..., 2])
-        d = np.where(self.acts, d3 if self.readings.avoidance_distance == "3d" else d_xy, np.inf)
+        acts = self.acts if visible is None else self.acts & visible
+        d = np.where(acts, d3 if self.readings.avoidance_distance == "3d" else d_xy, np.inf)
         in_detection = d <= self.detection_radius
         active = in_detection if self.hold_distance is not None else in_detection & (d > self.collision_radius)
         if self.readings.objects_behind == "ignore":
@@ -158,8 +159,8 @@ class FormationLaw:
         penalty, grad, in_detection, d, _ = self._avoidance(p, v)
         return penalty, grad, in_detection, d
 
-    def _avoidance(self, p, v, seen=None):
-        rel, d, d_xy, d3, in_detection, active = self._geometry(p, v, seen)
+    def _avoidance(self, p, v, seen=None, visible=None):
+        rel, d, d_xy, d3, in_detection, active = self._geometry(p, v, seen, visible)
         penalty, grad = np.zeros(self.n), np.zeros_like(v)
         uav, obj = np.nonzero(active)  # few pairs are ever in a reaction region: work on those only
         if len(uav) == 0:
@@ -186,20 +187,23 @@ class FormationLaw:
         view_p, view_v = neighbours
         adj = -self.laplacian * ~np.eye(self.n, dtype=bool)
         deg = adj.sum(axis=1)[:, None]
-        rel_p = deg * (p - self.offsets) - np.einsum("ij,ijk->ik", adj, view_p - self.offsets[None])
-        rel_v = deg * v - np.einsum("ij,ijk->ik", adj, view_v)
+        linked = (adj != 0)[:, :, None]  # the views of non-neighbours are NaN: unknown, and unused
+        rel_p = deg * (p - self.offsets) - np.einsum("ij,ijk->ik", adj,
+                                                     np.where(linked, view_p - self.offsets[None], 0.0))
+        rel_v = deg * v - np.einsum("ij,ijk->ik", adj, np.where(linked, view_v, 0.0))
         return -self.k_p * rel_p - self.k_v * rel_v
 
-    def __call__(self, p: np.ndarray, v: np.ndarray, t: float, neighbours=None, reference=None,
-                 seen=None) -> LawOutput:
-        """U for every UAV from its own (p, v); by default with the paper's perfect information.
-        ``neighbours``/``reference`` as in consensus/tracking_gradient; ``seen`` (n, m, 3) the
-        object centres as each UAV sees them (the distances logged stay the true ones)."""
-        _, grad_a, in_detection, d, d3 = self._avoidance(p, v, seen)
-        if seen is not None:
-            d3 = np.linalg.norm(self.object_centers(p)[None, :, :] - p[:, None, :], axis=-1)
+    def __call__(self, inp: LawInput) -> LawOutput:
+        """U (43) for every UAV from what it knows: its own navigated (p, v), its neighbours
+        over the links, the reference if it has access, the objects it sees."""
+        p, v = inp.p, inp.v
+        grad_a = self._avoidance(p, v, inp.object_p, inp.visible)[1]
         avoidance = -self.k_g * grad_a
-        accel = (self.consensus(p, v, neighbours) - self.k_g * self.tracking_gradient(p, v, t, reference)
+        neighbours = None if inp.exact_links else (inp.neighbour_p, inp.neighbour_v)
+        accel = (self.consensus(p, v, neighbours)
+                 - self.k_g * self.tracking_gradient(p, v, inp.t, (inp.reference_p, inp.reference_v))
                  + avoidance)
-        return LawOutput(accel=accel, avoidance_accel=avoidance, in_detection=in_detection, distance=d,
-                         centre_distance=d3)
+        return LawOutput(accel=accel, avoidance_accel=avoidance)
+
+
+FormationLaw = WangXin2013  # the name the paper's law had before laws were pluggable

@@ -1,4 +1,4 @@
-"""The simulation loop: scenario -> guidance (law 43) -> inverse map (6) -> plant -> history.
+"""The simulation loop: scenario -> guidance (the scenario's law) -> inverse map (6) -> plant -> history.
 
 Guidance runs at ``timing.guidance_rate_hz`` with zero-order hold; the plant integrates in
 between at its own rate. Every tick is logged into preallocated arrays. The run ends early,
@@ -41,7 +41,7 @@ class RunResult:
 
 
 def object_labels(scenario: Scenario) -> list[str]:
-    """Names of the law's object columns: the UAVs, then the obstacles."""
+    """Names of the object columns (distances, detection, the law's objects): the UAVs, then the obstacles."""
     return [f"UAV {u.id}" for u in scenario.uavs] + [f"obstacle {k + 1}" for k in range(len(scenario.obstacles))]
 
 
@@ -70,14 +70,14 @@ def simulate(scenario: Scenario, level: str, seed: int | None = None, plant=None
     wall0 = time.perf_counter()
     wind = GustField(sc.gust, sc.n_uav, seed)
     guidance = Guidance(sc, seed)
-    law = guidance.law
+    objects = guidance.objects
     dt = 1.0 / sc.timing.guidance_rate_hz
     n_ticks = int(round(sc.timing.duration_s * sc.timing.guidance_rate_hz)) + 1
     uav_ids = [u.id for u in sc.uavs]
     labels = object_labels(sc)
     not_self = ~np.eye(sc.n_uav, len(labels), dtype=bool)  # every UAV-object pair but (i, i)
     horizontal = sc.readings.avoidance_distance == "horizontal"  # the 3-D prefilter does not apply
-    collisions = CollisionTracker(law, uav_ids, labels, sc.faults.on_collision)
+    collisions = CollisionTracker(objects, uav_ids, labels, sc.faults.on_collision)
 
     try:
         plant = plant or make_plant(level, sc, wind, seed)
@@ -106,15 +106,21 @@ def simulate(scenario: Scenario, level: str, seed: int | None = None, plant=None
         hist["t"][k] = t
         hist["p"][k], hist["v"][k] = p, v
         hist["V"][k], hist["gamma"][k], hist["chi"][k] = speed, gamma, chi
-        hist["accel_cmd"][k], hist["accel_avoid"][k] = out.accel, out.avoidance_accel
+        hist["accel_cmd"][k] = out.accel
+        if out.avoidance_accel is not None:  # optional: NaN when the law does not split it out
+            hist["accel_avoid"][k] = out.avoidance_accel
+        if out.active is not None:
+            if "law_active" not in hist:  # allocated on the first tick: only laws that report it
+                hist["law_active"] = np.zeros(hist["in_detection"].shape, dtype=bool)
+            hist["law_active"][k] = out.active
         hist["n_g_raw"][k], hist["phi_raw"][k], hist["thrust_raw"][k] = raw.n_g, raw.phi_rad, raw.thrust_n
         hist["n_g"][k], hist["phi"][k], hist["thrust"][k] = cmd.n_g, cmd.phi_rad, cmd.thrust_n
         hist["saturated"][k] = cmd.saturated
         hist["wind_along"][k] = g.wind_along
         if g.nav_error_m is not None:
             hist["nav_error_m"][k] = g.nav_error_m
-        hist["distance"][k] = out.centre_distance
-        hist["in_detection"][k] = out.in_detection
+        hist["distance"][k] = g.centre_distance
+        hist["in_detection"][k] = g.visible
         for name in plant.extra_names:
             hist[name][k] = state.extras[name]
         if fault is not None or k == last:
@@ -123,8 +129,8 @@ def simulate(scenario: Scenario, level: str, seed: int | None = None, plant=None
         fault = plant.advance(Command(out.accel, cmd.n_g, cmd.phi_rad, cmd.thrust_n), t, dt)
         new_state = plant.state()
         # Only pairs that can close to the collision radius within the tick need the segment test.
-        reach = law.collision_radius + (speed.max() + np.linalg.norm(new_state.v, axis=1).max()) * dt
-        near = not_self if horizontal else (out.centre_distance <= reach) & not_self
+        reach = objects.collision_radius + (speed.max() + np.linalg.norm(new_state.v, axis=1).max()) * dt
+        near = not_self if horizontal else (g.centre_distance <= reach) & not_self
         if near.any():
             collision = collisions.update(p, new_state.p, near, t, dt)
             if collision and (fault is None or collision.time_s < fault.time_s):

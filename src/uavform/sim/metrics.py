@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from uavform.laws import law_record
 from uavform.sim.loop import RunResult, object_labels
 
 FORMATION_SETTLE_POSITION_M = 5.0
@@ -109,7 +110,9 @@ def compute_metrics(result: RunResult) -> dict:
         "end_time_s": result.end_time_s,
         "fault_uav": None if result.fault_uav is None else ids[result.fault_uav],
         "duration_s": sc.timing.duration_s,
+        "law": law_record(sc),
         "readings": sc.readings.model_dump(),
+        "sensor_range_m": sc.sensor_range_m(),
         "timing": sc.timing.model_dump(),
         "wall_time_s": result.wall_time_s,
         "communication": "perfect" if not sc.communication.enabled else "modelled",

@@ -1,0 +1,216 @@
+"""The law interface: what a formation law is given each guidance tick, what it returns, and
+how a scenario names one.
+
+A law is a class constructed once per run as ``Class(scenario, params)`` and called every
+guidance tick as ``law(inp)`` with a :class:`LawInput`; it returns a :class:`LawOutput`. The
+simulation owns everything around it: the information model (links, navigation, sensing,
+the sensor range), the distances and detection it logs, the inverse map to (n, phi, T), the
+saturation, the plants and the metrics. So every law flies through the same pipeline and
+the same three levels, and no law can react to an object its UAV cannot see: the entries of
+objects outside the sensor range are NaN in the input.
+
+A scenario names its law in the ``law:`` section, ``{name, params}``: a built-in law by its
+short name (:func:`law_names`), or any class by import path ``"package.module:Class"``
+(importable from the Python path). A law class may declare a pydantic model ``Params``; the
+scenario's ``params`` are validated against it when the scenario is loaded (one-line errors
+at ``law.params.<field>``) and the law receives the validated model. A class without
+``Params`` receives the params as a plain dict.
+"""
+
+from __future__ import annotations
+
+import importlib
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Protocol, runtime_checkable
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, ValidationError
+
+from uavform.errors import InputError
+
+if TYPE_CHECKING:
+    from uavform.config.scenario import Radii, Scenario
+    from uavform.guidance.inverse_map import AirframeConstants, ControlLimits
+
+DEFAULT_LAW = "wang_xin_2013"
+
+
+@dataclass(frozen=True)
+class LawInput:
+    """What each UAV knows at one guidance tick (arrays over UAVs; SI units, the common frame
+    x north, y east, h up). Row i of every per-UAV array is UAV i's own knowledge.
+
+    Objects are the columns ``0..n-1`` (the UAVs, in scenario order) then the obstacles. An
+    object is ``visible`` to UAV i when it is within the sensor range of UAV i measured from
+    the object's surface (``radii.detection_m``, or ``radii.sensor_range_m`` when the scenario
+    sets a longer one), as the simulation measures it from the true states; a UAV never sees
+    itself. Entries a UAV does not have are NaN: objects out of range, non-neighbours in the
+    link views, the reference for UAVs without access.
+    """
+
+    t: float  # time [s]
+    dt: float  # guidance period [s]: the command is held this long
+    p: np.ndarray  # (n,3) own positions as navigated
+    v: np.ndarray  # (n,3) own inertial velocities as navigated
+    airspeed: np.ndarray  # (n,) own airspeed V - V_w, the one the inverse map uses
+    neighbour_p: np.ndarray  # (n,n,3) [i, j]: what UAV i knows of graph neighbour j's position (own on the diagonal)
+    neighbour_v: np.ndarray  # (n,n,3) likewise for the velocity
+    exact_links: bool  # the paper's perfect links: neighbour_p[i, j] == p[j] for every neighbour j
+    reference_p: np.ndarray  # (n,3) the reference position as each UAV with access knows it
+    reference_v: np.ndarray  # (n,3) the reference velocity likewise
+    object_p: np.ndarray  # (n,m,3) object centres as UAV i sees them
+    object_v: np.ndarray  # (n,m,3) object velocities as UAV i sees them (obstacles: 0)
+    visible: np.ndarray  # (n,m) bool: object k within UAV i's sensor range
+    # --- the scenario's constants (the same objects every tick) -------------------------
+    object_radius: np.ndarray  # (m,) r for the UAV columns, r_k for the obstacles
+    laplacian: np.ndarray  # (n,n) of the communication graph
+    offsets: np.ndarray  # (n,3) formation offsets sigma_i
+    reference_access: np.ndarray  # (n,) bool
+    radii: "Radii"  # r, R, r_safe of the scenario
+    sensor_range_m: float  # how far from an object's surface it is seen
+    limits: "ControlLimits"  # T, n, phi limits the saturation applies
+    airframe: "AirframeConstants"  # the point-mass constants of the inverse map
+
+    @property
+    def n(self) -> int:
+        """Number of UAVs."""
+        return len(self.p)
+
+    @classmethod
+    def exact(cls, scenario: "Scenario", p: np.ndarray, v: np.ndarray, t: float = 0.0) -> "LawInput":
+        """The paper's perfect information at true states (p, v): exact links, reference and
+        objects, still limited to the sensor range; still air for the airspeed. For tests and
+        for calling a law outside a run."""
+        from uavform.guidance.pipeline import perfect_information  # the pipeline builds inputs
+
+        return perfect_information(scenario, p, v, t)
+
+
+@dataclass
+class LawOutput:
+    """One evaluation of a law for all UAVs. Only ``accel`` is required."""
+
+    accel: np.ndarray  # (n,3) commanded inertial acceleration, handed to the inverse map
+    avoidance_accel: np.ndarray | None = None  # (n,3) the part of accel due to avoidance (logged)
+    active: np.ndarray | None = None  # (n,m) bool: objects the law is reacting to (logged)
+    diagnostics: dict = field(default_factory=dict)  # anything else, for callers; not logged
+
+
+@runtime_checkable
+class LawClass(Protocol):
+    """What the simulation needs of a law class: construction and a call per tick."""
+
+    def __init__(self, scenario: "Scenario", params) -> None: ...
+
+    def __call__(self, inp: LawInput) -> LawOutput: ...
+
+
+class NoParams(BaseModel):
+    """The params of a law that takes none: any key is an error."""
+
+    model_config = ConfigDict(strict=True, extra="forbid", allow_inf_nan=False, frozen=True)
+
+
+class Law:
+    """Convenience base class of the built-in laws: keeps the scenario and the validated
+    params, and declares ``Params`` (subclasses override it with their own pydantic model)."""
+
+    Params: type[BaseModel] = NoParams
+
+    def __init__(self, scenario: "Scenario", params):
+        self.scenario = scenario
+        self.params = params
+
+    def __call__(self, inp: LawInput) -> LawOutput:
+        raise NotImplementedError
+
+
+_REGISTRY: dict[str, type] = {}
+
+
+def register(name: str):
+    """Class decorator: make a law available under the short ``name``."""
+    def add(cls):
+        if name in _REGISTRY and _REGISTRY[name] is not cls:
+            raise ValueError(f"a law named {name!r} is registered already ({_REGISTRY[name].__qualname__})")
+        _REGISTRY[name] = cls
+        return cls
+    return add
+
+
+def law_names() -> list[str]:
+    """The short names of the registered laws."""
+    return sorted(_REGISTRY)
+
+
+def _is_law_class(obj) -> bool:
+    # every class is callable (its constructor); a law's instances must be callable too
+    return isinstance(obj, type) and any("__call__" in vars(k) for k in obj.__mro__[:-1])
+
+
+def get_law(name: str, source="<law>") -> type:
+    """The law class called ``name``: a registered short name or ``"package.module:Class"``.
+    Raises InputError (field ``law.name``) naming what could not be found."""
+    if name in _REGISTRY:
+        return _REGISTRY[name]
+    expected = f"a built-in law ({', '.join(law_names())}) or an importable 'package.module:Class'"
+    if ":" not in name:
+        raise InputError(source, "law.name", f"{expected} (got {name!r})")
+    module_name, _, attr = name.partition(":")
+    try:
+        module = importlib.import_module(module_name)
+    except ImportError as exc:
+        raise InputError(source, "law.name", f"{expected} (cannot import module {module_name!r} of {name!r}: "
+                         f"{exc}; is its folder on the Python path, e.g. PYTHONPATH?)") from None
+    except Exception as exc:  # the module itself fails to run: say so, in one line
+        raise InputError(source, "law.name", f"{expected} (importing {module_name!r} raised "
+                         f"{type(exc).__name__}: {exc})") from None
+    obj = module
+    for part in attr.split("."):
+        obj = getattr(obj, part, None)
+        if obj is None:
+            raise InputError(source, "law.name", f"{expected} (module {module_name!r} has no {attr!r})")
+    if not _is_law_class(obj):
+        raise InputError(source, "law.name", f"{expected} ({name!r} is not a law class: a class whose "
+                         f"instances are called as law(inp))")
+    return obj
+
+
+def validate_params(cls: type, params: dict, source="<law>"):
+    """``params`` validated by the law's ``Params`` model (one-line InputError at
+    ``law.params.<field>``); a plain dict for a class without one."""
+    model = getattr(cls, "Params", None)
+    if not (isinstance(model, type) and issubclass(model, BaseModel)):
+        return dict(params)
+    try:
+        return model.model_validate(params)
+    except ValidationError as exc:
+        err = exc.errors()[0]
+        loc = ".".join(str(p) for p in err["loc"])
+        got = "" if err["type"] == "missing" else f" (got {err.get('input')!r})"
+        raise InputError(source, f"law.params.{loc}" if loc else "law.params", f"{err['msg']}{got[:80]}") from None
+
+
+def params_record(params) -> dict:
+    """The params as plain data, every default filled (for metrics.json and reports)."""
+    if isinstance(params, BaseModel):
+        return params.model_dump(mode="json")
+    return dict(params)
+
+
+def resolve(scenario: "Scenario", source="<scenario>"):
+    """(law class, validated params) of a scenario's ``law`` section."""
+    cls = get_law(scenario.law.name, source)
+    return cls, validate_params(cls, scenario.law.params, source)
+
+
+def build_law(scenario: "Scenario"):
+    """The law instance of a scenario, ready to be called each tick."""
+    cls, params = resolve(scenario)
+    return cls(scenario, params)
+
+
+def law_record(scenario: "Scenario") -> dict:
+    """The law's name and resolved params, as every run records them."""
+    _, params = resolve(scenario)
+    return {"name": scenario.law.name, "params": params_record(params)}
