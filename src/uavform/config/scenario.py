@@ -33,6 +33,7 @@ import numpy as np
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError
 
+from uavform.config.faults import Faults, check_fault_events
 from uavform.config.generators import GRAPHS, SHAPES, generated_structure
 from uavform.config.ranges import (FORMATION_OFFSET, AirDensity, AirPosition, AirspeedSigma, AngleSigma,
                                    BankLimit, DetectionRadius, DrydenW20, Duration, FormationOffset, GnssRate, Gravity,
@@ -98,7 +99,7 @@ class Radii(Strict):
     detection_m: DetectionRadius  # R
     safe_m: SafeRadius  # r_safe
     # how far from an object's surface a UAV sees it; none: R, the paper's detection region
-    sensor_range_m: Length | None = None
+    sensor_range_m: Annotated[float, Field(gt=0, le=MAX_MAGNITUDE, allow_inf_nan=False)] | None = None
 
 
 class LawSection(Strict):
@@ -253,15 +254,6 @@ class Readings(Strict):
     thrust_drag_load: Literal["raw", "saturated"] = "raw"
 
 
-class Faults(Strict):
-    """What a run does on a fault it can survive: ``on_collision: stop`` ends the run when a
-    UAV enters a collision region (the paper's law is undefined inside); ``continue`` flies
-    on, records every collision (sim/collisions.py) and holds the avoidance coefficient
-    inside a region (laws/wang_xin_2013.py)."""
-
-    on_collision: Literal["stop", "continue"] = "stop"
-
-
 class Timing(Strict):
     duration_s: Duration
     guidance_rate_hz: GuidanceRate = 20.0
@@ -317,8 +309,8 @@ class Scenario(Strict):
     communication: Communication = Communication()
     sensing: Sensing = Sensing()
     readings: Readings = Readings()
-    faults: Faults = Faults()
     law: LawSection = LawSection()
+    faults: Faults = Faults()  # on a collision, and scripted faults in flight (config/faults.py)
 
     # --- arrays for the numerical code, in UAV order -------------------------------------
     @property
@@ -566,6 +558,7 @@ def _check(sc: Scenario, source) -> None:
     if sc.gust.enabled and t.duration_s / sc.gust.turbulence_hold_s > MAX_TURBULENCE_SAMPLES:
         raise InputError(source, "gust.turbulence_hold_s",
                          f"at most {MAX_TURBULENCE_SAMPLES:.0e} turbulence samples per UAV (duration_s / turbulence_hold_s)")
+    check_fault_events(sc.faults, ids, t.duration_s, source)
     if sc.radii.detection_m <= sc.radii.uav_m:
         raise InputError(source, "radii.detection_m",
                          f"greater than radii.uav_m = {sc.radii.uav_m} (got {sc.radii.detection_m})")
