@@ -13,7 +13,14 @@ initial state (the formation is briefed before take-off).
 The reference reaches the UAVs with access over the same kind of link (``reference_link``),
 as if broadcast by a ground station; otherwise it is known exactly.
 
-All draws come from one generator seeded by the run's seed: runs are deterministic.
+Faults (sim/faults.py) silence links: a lost UAV sends nothing from then on, and during a
+link blackout nothing is sent or delivered on the links to and from the blacked-out UAV
+(every link and the reference's under a blackout of all). A message in flight when its link
+goes silent is lost. The receiver is not told: it holds (or extrapolates) what it last
+received, and only the message's age (``ages``) shows the silence.
+
+All draws come from one generator seeded by the run's seed: runs are deterministic (the
+draws are made for silenced links too, so a fault changes nothing else on the other links).
 """
 
 from __future__ import annotations
@@ -66,17 +73,24 @@ class LinkSet:
         p_loss = np.where(self.bad, cfg.loss_in_burst, cfg.probability)
         return self.rng.random(n_links) < p_loss
 
-    def update(self, t: float, p_send: np.ndarray, v_send: np.ndarray) -> None:
-        """Broadcast if a send is due at ``t`` (p_send/v_send per link), then deliver."""
+    def update(self, t: float, p_send: np.ndarray, v_send: np.ndarray, silent: np.ndarray | None = None) -> None:
+        """Broadcast if a send is due at ``t`` (p_send/v_send per link), then deliver;
+        ``silent`` (per link) marks links on which nothing is sent or delivered now."""
         cfg = self.cfg
         if t + 1e-9 >= self.next_send:
             self.next_send = (np.floor((t + 1e-9) / self.period) + 1) * self.period
             lost = self._lost()
             delay = cfg.latency_s + cfg.latency_jitter_s * self.rng.random(len(self.src))
+            if silent is not None:
+                lost = lost | silent
+                self.sent += int((~silent).sum())
+            else:
+                self.sent += len(self.src)
             self.pending.append(_Batch(t, np.where(lost, np.inf, t + delay), p_send.copy(), v_send.copy()))
-            self.sent += len(self.src)
         keep = []
         for batch in self.pending:
+            if silent is not None:  # in flight when the link fell silent: lost
+                batch.deliver_time = np.where(silent, np.inf, batch.deliver_time)
             arrived = (batch.deliver_time <= t + 1e-9) & (batch.send_time > self.stamp - 1e-12)
             arrived &= np.isfinite(batch.deliver_time)
             if arrived.any():
@@ -113,11 +127,13 @@ class Network:
             self.ref_link = LinkSet(cfg, np.zeros(k, int), self.ref_targets,
                                     np.tile(ref_p0, (k, 1)), np.tile(ref_v, (k, 1)), rng)
 
-    def neighbour_views(self, t: float, p: np.ndarray, v: np.ndarray):
+    def neighbour_views(self, t: float, p: np.ndarray, v: np.ndarray, silent: np.ndarray | None = None):
         """(n, n, 3) arrays: row i holds what UAV i knows of each UAV (its own true row for j = i;
-        non-neighbours' entries are unused by the law)."""
+        non-neighbours' entries are unused by the law). ``silent`` (n,) marks the UAVs whose
+        radio is silent now (lost or blacked out): nothing to or from them."""
         links = self.links
-        links.update(t, p[links.src], v[links.src])
+        on_silent = None if silent is None or not silent.any() else silent[links.src] | silent[links.dst]
+        links.update(t, p[links.src], v[links.src], on_silent)
         kp, kv = links.known(t)
         view_p = np.broadcast_to(p, (self.n, self.n, 3)).copy()
         view_v = np.broadcast_to(v, (self.n, self.n, 3)).copy()
@@ -125,16 +141,26 @@ class Network:
         view_v[links.dst, links.src] = kv
         return view_p, view_v
 
-    def reference_views(self, t: float, ref_p: np.ndarray, ref_v: np.ndarray):
-        """(n,3) reference position and velocity as each UAV with access knows them."""
+    def reference_views(self, t: float, ref_p: np.ndarray, ref_v: np.ndarray, silent: np.ndarray | None = None):
+        """(n,3) reference position and velocity as each UAV with access knows them (the
+        receivers in ``silent`` (n,) hear nothing now)."""
         p = np.tile(ref_p, (self.n, 1))
         v = np.tile(ref_v, (self.n, 1))
         if self.ref_link is not None:
             k = len(self.ref_targets)
-            self.ref_link.update(t, np.tile(ref_p, (k, 1)), np.tile(ref_v, (k, 1)))
+            on_silent = None if silent is None or not silent.any() else silent[self.ref_targets]
+            self.ref_link.update(t, np.tile(ref_p, (k, 1)), np.tile(ref_v, (k, 1)), on_silent)
             kp, kv = self.ref_link.known(t)
             p[self.ref_targets], v[self.ref_targets] = kp, kv
         return p, v
+
+    def ages(self, t: float) -> np.ndarray:
+        """(n, n): how old UAV i's latest message from neighbour j is, s (0 on the diagonal,
+        NaN for non-neighbours)."""
+        age = np.full((self.n, self.n), np.nan)
+        np.fill_diagonal(age, 0.0)
+        age[self.links.dst, self.links.src] = t - self.links.stamp
+        return age
 
     def delivery_ratio(self) -> float:
         return self.links.delivered / self.links.sent if self.links.sent else 1.0

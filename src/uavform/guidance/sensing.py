@@ -59,24 +59,39 @@ def autopilot_sensor_noise(cfg: Sensing, n: int, seed: int) -> list[SensorNoise]
 
 
 class Navigation:
+    """Each UAV's navigated own state: GNSS fixes with errors, dead reckoning between them.
+
+    During a navigation outage (a fault, sim/faults.py) a UAV takes no new fix and keeps
+    dead-reckoning on its last one with the velocity of that fix: its position error then
+    grows as the true velocity departs from the held one."""
+
     def __init__(self, cfg: Sensing, n: int, seed: int):
         self.cfg = cfg
         self.rng = streams.generator("navigation", seed)
         self.period = 1.0 / cfg.gnss_rate_hz
         self.next_fix = 0.0
-        self.fix_time = 0.0
+        self.fix_time = np.zeros(n)  # per UAV: an outage holds one UAV's fix while the others update
         self.p = np.zeros((n, 3))
         self.v = np.zeros((n, 3))
         self.sigma_p = np.array([cfg.position_sigma_m, cfg.position_sigma_m, cfg.vertical_sigma_m])
 
-    def own_state(self, t: float, p: np.ndarray, v: np.ndarray):
-        """The navigated (p, v) of every UAV at ``t``, from the true (p, v)."""
+    def own_state(self, t: float, p: np.ndarray, v: np.ndarray, outage: np.ndarray | None = None):
+        """The navigated (p, v) of every UAV at ``t``, from the true (p, v); UAVs where
+        ``outage`` (n,) is set keep their last fix."""
         if t + 1e-9 >= self.next_fix:
             self.next_fix = (np.floor((t + 1e-9) / self.period) + 1) * self.period
-            self.fix_time = t
-            self.p = p + self.rng.normal(0.0, 1.0, p.shape) * self.sigma_p
-            self.v = v + self.rng.normal(0.0, self.cfg.velocity_sigma_mps, v.shape)
-        return self.p + self.v * (t - self.fix_time), self.v
+            # the draws are made for every UAV, outage or not, so an outage leaves the
+            # others' errors as they would have been
+            fix_p = p + self.rng.normal(0.0, 1.0, p.shape) * self.sigma_p
+            fix_v = v + self.rng.normal(0.0, self.cfg.velocity_sigma_mps, v.shape)
+            if outage is None or not outage.any():
+                self.p, self.v = fix_p, fix_v
+                self.fix_time = np.full(len(p), t)
+            else:
+                fresh = ~outage
+                self.p[fresh], self.v[fresh] = fix_p[fresh], fix_v[fresh]
+                self.fix_time[fresh] = t
+        return self.p + self.v * (t - self.fix_time)[:, None], self.v
 
     def seen_objects(self, p_true: np.ndarray, centers: np.ndarray) -> np.ndarray:
         """(n, m, 3): the object centres as each UAV sees them from its true position."""
