@@ -2,9 +2,17 @@
 
 Accelerations in, no limits, no wind (the paper's design model has neither). The command
 is constant over a tick, so the integration is exact: p += v dt + U dt^2/2, v += U dt.
+
+Faults (sim/faults.py): the design model has no motor, no drag and no surfaces, so a motor
+failure and a stuck surface are not representable here and are flown without effect (the
+run record says so). Mapping a motor failure to an acceleration bound was considered and
+left: the bound would need the drag and weight this model leaves out, so it would be the
+point mass's physics at a level defined by its absence.
 """
 
 from __future__ import annotations
+
+import numpy as np
 
 from uavform.plants.base import Command, Fault, PlantState, kinematic_fault
 
@@ -17,12 +25,36 @@ class DoubleIntegrator:
         self.p = scenario.initial_positions()
         self.v = scenario.initial_velocities()
         self.uav_ids = [u.id for u in scenario.uavs]
+        n = len(self.uav_ids)
+        self.expendable = np.zeros(n, dtype=bool)
+        self.frozen = np.zeros(n, dtype=bool)
+        self.retired: list[Fault] = []
+
+    def apply_fault(self, event, i: int) -> tuple[bool, str]:
+        """The double integrator represents no physical fault: (False, why)."""
+        if event.kind == "motor_failure":
+            return False, ("not representable at this level: the double integrator has no thrust or drag "
+                           "(the law's design model); flown without the fault")
+        if event.kind == "surface_stuck":
+            return False, "not representable at this level: the double integrator has no control surfaces"
+        raise ValueError(f"not a physical fault of the double integrator: {event.kind}")
 
     def state(self) -> PlantState:
         return PlantState(p=self.p.copy(), v=self.v.copy())
 
     def advance(self, command: Command, t: float, dt: float) -> Fault | None:
         a = command.accel
+        if self.frozen.any():
+            a = np.where(self.frozen[:, None], 0.0, a)
         self.p = self.p + self.v * dt + 0.5 * a * dt * dt
         self.v = self.v + a * dt
-        return kinematic_fault(self.p, self.v, t + dt, self.uav_ids)
+        fault = kinematic_fault(self.p, self.v, t + dt, self.uav_ids)
+        while fault is not None and fault.uav is not None and self.expendable[fault.uav] and not self.frozen[fault.uav]:
+            self.frozen[fault.uav] = True  # a failed UAV down: expected, the others fly on
+            self.v[fault.uav] = 0.0
+            self.retired.append(fault)
+            live = ~self.frozen
+            fault = kinematic_fault(self.p[live], self.v[live], t + dt, [u for u, k in zip(self.uav_ids, live) if k])
+            if fault is not None:
+                fault.uav = int(np.flatnonzero(live)[fault.uav])
+        return fault

@@ -8,16 +8,25 @@ coordinated flight and instant controls: the paper's idealisations, kept as prin
 
 The equations divide by V and cos(gamma): a run ends (``speed_collapse``) if V falls below
 ``MIN_SPEED_MPS`` or |gamma| reaches ``MAX_ABS_GAMMA_RAD``, before they become singular.
+
+Faults (sim/faults.py): a motor failure scales the thrust the UAV gets to ``thrust_fraction``
+of its command (instantly: the paper's controls have no lag); a stuck surface has no meaning
+here (no surfaces, coordinated flight by construction). A UAV the loop has declared
+expendable (failed) does not end the run when it reaches the ground or the singular
+envelope: it is retired, frozen where it came down, and the fault is kept in ``retired``.
 """
 
 from __future__ import annotations
 
+import contextlib
 import math
 
 import numpy as np
 
 from uavform.guidance.inverse_map import drag_coefficients
 from uavform.plants.base import Command, Fault, PlantState, kinematic_fault
+
+_NO_CONTEXT = contextlib.nullcontext()
 
 MIN_SPEED_MPS = 1.0
 MAX_ABS_GAMMA_RAD = math.radians(89.0)
@@ -39,6 +48,20 @@ class PointMass:
         self.chi = np.radians([u.chi_deg for u in scenario.uavs])
         self._unit = None  # the unit velocities of the current state, once advanced
         self._wind_along = self._wind_along_track(0.0, self.p[:, 2], self.gamma, self.chi)
+        self.thrust_fraction = np.ones(len(self.uav_ids))
+        self.expendable = np.zeros(len(self.uav_ids), dtype=bool)
+        self.frozen = np.zeros(len(self.uav_ids), dtype=bool)
+        self._any_frozen = False
+        self.retired: list[Fault] = []
+
+    def apply_fault(self, event, i: int) -> tuple[bool, str]:
+        """Apply a physical fault to UAV ``i``: (representable here, its effect in words)."""
+        if event.kind == "motor_failure":
+            self.thrust_fraction[i] = event.thrust_fraction
+            return True, f"thrust = {event.thrust_fraction:g} x command from {event.at_s:g} s (no lag: instant controls)"
+        if event.kind == "surface_stuck":
+            return False, "not representable at this level: the point mass has no control surfaces"
+        raise ValueError(f"not a physical fault of the point mass: {event.kind}")
 
     def velocity(self, speed=None, gamma=None, chi=None) -> np.ndarray:
         speed = self.speed if speed is None else speed
@@ -75,6 +98,8 @@ class PointMass:
         out[3] = (self._thrust - d) / self._mass - self._g * sg
         out[4] = self._g / speed * (self._n_cos_phi - cg)
         np.divide(self._lateral, v_horizontal, out=out[5])
+        if self._any_frozen:
+            out[:, self.frozen] = 0.0  # retired on the ground: it stays where it came down
         return out
 
     def state(self) -> PlantState:
@@ -91,6 +116,9 @@ class PointMass:
         # order as inside (4) and (66), so the floats are those of forming them per stage
         params = self.params
         self._mass, self._g, self._thrust = params.mass_kg, params.g_mps2, command.thrust_n
+        if (self.thrust_fraction < 1).any():  # a failed motor
+            self._thrust = command.thrust_n * self.thrust_fraction
+        self._any_frozen = bool(self.frozen.any())
         self._n_cos_phi = command.n_g * np.cos(command.phi_rad)
         self._lateral = params.g_mps2 * command.n_g * np.sin(command.phi_rad)
         self._c1_n_g2 = self._drag_c1 * np.square(command.n_g)
@@ -99,6 +127,9 @@ class PointMass:
         along_track = self.wind.along_track
         tk = t
         fault = None
+        # a retired UAV may sit at V ~ 0 or |gamma| ~ 90 deg: its derivatives are overwritten by 0
+        quiet = np.errstate(divide="ignore", invalid="ignore") if self._any_frozen else _NO_CONTEXT
+        quiet.__enter__()
         for _ in range(n_steps):
             # The wind is sampled once per integration step and held over its RK stages: the
             # turbulence is piecewise constant anyway and the shear varies over metres.
@@ -113,6 +144,7 @@ class PointMass:
             fault = self._fault(y, tk)
             if fault:
                 break
+        quiet.__exit__(None, None, None)
         self.p, self.speed, self.gamma, self.chi = y[:3].T.copy(), y[3], y[4], y[5]
         # the unit velocity at the new state serves the wind here and the velocity in state()
         self._unit = self._unit_velocity(np.cos(y[4:6]), np.sin(y[4:6]))
@@ -120,6 +152,26 @@ class PointMass:
         return fault
 
     def _fault(self, y, t) -> Fault | None:
+        fault = self._envelope_fault(y, t)
+        while fault is not None and self.expendable[fault.uav] and not self.frozen[fault.uav]:
+            self.frozen[fault.uav] = True  # expected: retire it and look at the others
+            self._any_frozen = True
+            self.retired.append(fault)
+            fault = self._envelope_fault(y, t)
+        return fault
+
+    def _envelope_fault(self, y, t) -> Fault | None:
+        """The first UAV (not retired) outside the envelope, if any."""
+        if not self._any_frozen:
+            return self._fault_of(y, t)
+        live = ~self.frozen
+        if not (np.isfinite(y[:, live]).all() and (y[2, live] > 0).all() and (y[3, live] >= MIN_SPEED_MPS).all()
+                and (np.abs(y[4, live]) < MAX_ABS_GAMMA_RAD).all()):
+            y = np.where(live, y, np.array([[0.0], [0.0], [1.0], [MIN_SPEED_MPS], [0.0], [0.0]]))
+            return self._fault_of(y, t)
+        return None
+
+    def _fault_of(self, y, t) -> Fault | None:
         if not (np.isfinite(y).all() and (y[2] > 0).all() and (y[3] >= MIN_SPEED_MPS).all()
                 and (np.abs(y[4]) < MAX_ABS_GAMMA_RAD).all()):
             fault = kinematic_fault(y[:3].T, self.velocity(y[3], y[4], y[5]), t, self.uav_ids)

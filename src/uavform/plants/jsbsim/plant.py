@@ -18,6 +18,15 @@ commands (n, phi, T), and steps every aircraft at ``timing.jsbsim_rate_hz``. Opt
 Dryden turbulence (MIL-F-8785C, JSBSim's own) is seeded per UAV from the run's seed, and so
 is the autopilots' sensor noise when ``sensing`` is enabled (sensing.py).
 
+Faults (sim/faults.py): a motor failure scales the thrust command the autopilot hands the
+motor to ``thrust_fraction`` of guidance's, so the achieved thrust decays through the motor's
+0.3 s spool lag; a stuck surface sets the servo's JSBSim malfunction ``fcs/<surface>-servo/
+malfunction/fail_stuck``, which holds its output; at a given ``deflection_deg`` the servo is
+first driven there (the pilot input offsets the trim and autopilot commands for
+``STUCK_DRIVE_S``, ten servo time constants) and then stuck. A UAV the loop has declared
+expendable (failed) does not end the run when a monitor trips: it is retired (no longer
+stepped, frozen where it came down) and the fault is kept in ``retired``.
+
 Envelope monitoring at every JSBSim step: ground contact, stall (alpha beyond the lift
 peak of the airframe's C_L table), overspeed, a non-finite state, loss of control (|phi|
 or |theta| far beyond anything guidance commands). A tripped monitor ends the run.
@@ -42,6 +51,15 @@ WGS84_E2 = 6.69437999014e-3  # JSBSim's default ellipsoid, used in its geodetic 
 OVERSPEED_MPS = 90.0  # 1.2 x the top of the 35-75 m/s design envelope
 LOSS_OF_CONTROL_PHI_RAD = math.radians(110.0)  # 30 deg past the 80 deg bank limit
 LOSS_OF_CONTROL_THETA_RAD = math.radians(60.0)
+
+# the surfaces' servos and full-scale deflections (uav20.xml, flight_control)
+SURFACES = {"aileron": ("fcs/aileron-servo", "fcs/left-aileron-pos-rad", "fcs/aileron-cmd-norm",
+                        ("fcs/roll-trim-cmd-norm", "ap/aileron-cmd-norm"), math.radians(20.0)),
+            "elevator": ("fcs/elevator-servo", "fcs/elevator-pos-rad", "fcs/elevator-cmd-norm",
+                         ("fcs/pitch-trim-cmd-norm", "ap/elevator-cmd-norm"), math.radians(25.0)),
+            "rudder": ("fcs/rudder-servo", "fcs/rudder-pos-rad", "fcs/rudder-cmd-norm",
+                       ("fcs/yaw-trim-cmd-norm", "ap/rudder-cmd-norm"), math.radians(25.0))}
+STUCK_DRIVE_S = 0.5  # 10 servo time constants (0.05 s): within 5e-5 of the target
 
 
 def local_to_geodetic(p, radius_m: float) -> tuple[float, float]:
@@ -104,8 +122,56 @@ class JSBSimPlant:
         self.alpha_min = self.aircraft[0].airframe.get("aero/alpha-min-rad")
         self.alpha_max = self.aircraft[0].airframe.get("aero/alpha-max-rad")
         self._steps_done = 0
+        n = sc.n_uav
+        self.thrust_fraction = np.ones(n)
+        self.expendable = np.zeros(n, dtype=bool)
+        self.frozen = np.zeros(n, dtype=bool)
+        self.retired: list[Fault] = []
+        self._driving: dict[int, tuple] = {}  # UAV -> (surface, target norm, steps left)
+        self._frozen_state: dict[int, tuple] = {}
         self._altitude_m = None
         self._set_wind(0.0)
+
+    def apply_fault(self, event, i: int) -> tuple[bool, str]:
+        """Apply a physical fault to UAV ``i``: (representable here, its effect in words)."""
+        a = self.aircraft[i].airframe
+        if event.kind == "motor_failure":
+            self.thrust_fraction[i] = event.thrust_fraction
+            return True, (f"motor delivers {event.thrust_fraction:g} x the commanded thrust from {event.at_s:g} s, "
+                          f"through the 0.3 s spool lag")
+        if event.kind == "surface_stuck":
+            servo, position, pilot, others, full_scale = SURFACES[event.surface]
+            if event.deflection_deg is None:
+                a.set(f"{servo}/malfunction/fail_stuck", 1.0)
+                return True, f"{event.surface} stuck at its current {math.degrees(a.get(position)):.2f} deg"
+            target = math.radians(event.deflection_deg)
+            if abs(target) > full_scale:
+                return False, (f"not representable: {event.deflection_deg:g} deg is beyond the {event.surface}'s "
+                               f"{math.degrees(full_scale):g} deg travel; flown without the fault")
+            self._driving[i] = (event.surface, target / full_scale, int(round(STUCK_DRIVE_S / self.dt)))
+            return True, (f"{event.surface} driven to {event.deflection_deg:g} deg over {STUCK_DRIVE_S:g} s, "
+                          f"then stuck there")
+        raise ValueError(f"not a physical fault of the 6-DOF plant: {event.kind}")
+
+    def _drive_surface(self, i: int) -> None:
+        """One JSBSim step of driving a surface to its stuck deflection: the pilot input
+        cancels the trim and autopilot commands so the servo's input is the target."""
+        surface, target_norm, left = self._driving[i]
+        a = self.aircraft[i].airframe
+        servo, position, pilot, others, _ = SURFACES[surface]
+        if left > 0:
+            a.set(pilot, target_norm - sum(a.get(name) for name in others))
+            self._driving[i] = (surface, target_norm, left - 1)
+            return
+        a.set(f"{servo}/malfunction/fail_stuck", 1.0)
+        a.set(pilot, 0.0)
+        del self._driving[i]
+
+    def _retire(self, fault: Fault) -> None:
+        """A failed UAV came down (or left the envelope): stop stepping it, keep its state."""
+        i = fault.uav
+        self.frozen[i] = True
+        self.retired.append(fault)
 
     def _read(self) -> np.ndarray:
         """Every value the loop reads of every aircraft, (n, 13), in one pass over the nodes:
@@ -126,6 +192,8 @@ class JSBSimPlant:
         p[:, 2] = raw[:, 2] * FT_TO_M
         v = raw[:, 3:6] * FT_TO_M
         v[:, 2] = -v[:, 2]
+        if self.frozen.any():  # a retired aircraft is no longer stepped: it is down
+            v[self.frozen] = 0.0
         self._altitude_m = p[:, 2].copy()  # the wind at the next advance is set at these altitudes
         alpha, beta, theta, phi = raw[:, 6], raw[:, 7], raw[:, 8], raw[:, 9]
         extras = {"n_g_achieved": raw[:, 11], "phi_achieved": wind_axis_bank(alpha, beta, theta, phi),
@@ -149,17 +217,26 @@ class JSBSimPlant:
         target = int(round((t + dt) / self.dt))
         n_steps = target - self._steps_done
         alpha_min, alpha_max = self.alpha_min, self.alpha_max
-        commands = zip(command.n_g.tolist(), command.phi_rad.tolist(), command.thrust_n.tolist())
+        thrust_cmd = command.thrust_n * self.thrust_fraction if (self.thrust_fraction < 1).any() else command.thrust_n
+        commands = zip(command.n_g.tolist(), command.phi_rad.tolist(), thrust_cmd.tolist())
         for i, (a, (n_g, phi, thrust)) in enumerate(zip(self.aircraft, commands)):
+            if self.frozen[i]:
+                continue
             a.autopilot.command(n_g, phi, thrust)
             run, h, alpha = a.run, a.h.get_double_value, a.alpha.get_double_value
+            fault = None
             for k in range(n_steps):  # the per-step monitors: ground contact and stall
+                if i in self._driving:
+                    self._drive_surface(i)
                 run()
                 if h() <= 0.0 or not alpha_min <= alpha() <= alpha_max:
-                    return self._step_fault(i, t + (k + 1) * self.dt)
-            fault = self._attitude_fault(i, t + dt)
+                    fault = self._step_fault(i, t + (k + 1) * self.dt)
+                    break
+            fault = fault or self._attitude_fault(i, t + dt)
             if fault:
-                return fault
+                if not self.expendable[i]:
+                    return fault
+                self._retire(fault)  # expected of a failed UAV: the others fly on
         self._steps_done = target
         return None
 
