@@ -22,7 +22,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uavform.config.scenario import Scenario
+from uavform.config.scenario import Communication, Scenario, Sensing
 from uavform.guidance.communication import Network
 from uavform.guidance.inverse_map import ControlCommand, SaturatedCommand, flight_angles, inverse_map, saturate
 from uavform.guidance.sensing import Navigation
@@ -83,10 +83,14 @@ class GuidanceOutput:
 class Guidance:
     """The guidance of every UAV in one run (its state: links, navigation, the law's own)."""
 
-    def __init__(self, scenario: Scenario, seed: int):
+    def __init__(self, scenario: Scenario, seed: int, faults=None):
+        """``faults``: the run's :class:`~uavform.sim.faults.FaultSchedule`, if it has events."""
         sc = scenario
         self.scenario = sc
+        self.faults = faults if faults is not None and faults.any else None
         self.law = build_law(sc)
+        # a law that drops a neighbour it has not heard from for this long (None: never)
+        self.drop_silent_after_s = getattr(self.law, "drop_silent_after_s", None)
         self.objects = ObjectGeometry(sc)
         self.params = sc.airframe.constants()
         self.limits = sc.limits.to_control_limits()
@@ -103,10 +107,20 @@ class Guidance:
         self._access2 = self.reference_access[:, None]
         self._obstacle_velocities = np.zeros_like(self.objects.obstacle_centers)
         self.network = None
-        if sc.communication.enabled:
-            self.network = Network(sc.communication, self.laplacian, self.reference_access,
+        links = sc.communication
+        if not links.enabled and self.faults is not None and self.faults.needs_links():
+            # the paper's perfect links as messages (every tick, no latency or loss), so that a
+            # fault can silence them
+            links = Communication(enabled=True, update_rate_hz=sc.timing.guidance_rate_hz)
+        if links.enabled:
+            self.network = Network(links, self.laplacian, self.reference_access,
                                    sc.initial_positions(), sc.initial_velocities(), *self.reference(0.0), seed)
-        self.navigation = Navigation(sc.sensing, n, seed) if sc.sensing.enabled else None
+        nav = sc.sensing
+        if not nav.enabled and self.faults is not None and self.faults.needs_navigation():
+            # exact navigation as fixes every guidance tick, so that an outage can freeze them
+            nav = Sensing(enabled=True, gnss_rate_hz=sc.timing.guidance_rate_hz, position_sigma_m=0.0,
+                          vertical_sigma_m=0.0, velocity_sigma_mps=0.0, object_sigma_m=0.0, object_sigma_per_m=0.0)
+        self.navigation = Navigation(nav, n, seed) if nav.enabled else None
 
     def reference(self, t: float):
         """The exact reference (p_ref(t), v_ref)."""
@@ -116,9 +130,15 @@ class Guidance:
         """What each UAV knows, from the true (p, v) and its own navigated state."""
         nan = np.nan
         linked = self._linked3
+        ages = None
         if self.network is not None:
-            view_p, view_v = self.network.neighbour_views(t, p_known, v_known)
-            ref_p, ref_v = self.network.reference_views(t, *self.reference(t))
+            silent = None if self.faults is None else self.faults.silent(t)
+            view_p, view_v = self.network.neighbour_views(t, p_known, v_known, silent)
+            ref_p, ref_v = self.network.reference_views(t, *self.reference(t), silent)
+            ages = self.network.ages(t)
+            if self.drop_silent_after_s is not None:  # the law's own choice: unheard = unknown
+                stale = (ages > self.drop_silent_after_s)[:, :, None]
+                view_p, view_v = np.where(stale, np.nan, view_p), np.where(stale, np.nan, view_v)
         else:  # the paper's perfect links: every neighbour's (navigated) state, exactly
             view_p, view_v = p_known[None], v_known[None]
             ref_p, ref_v = self.reference(t)
@@ -135,15 +155,22 @@ class Guidance:
             object_p=np.where(seen3, centers, nan), object_v=np.where(seen3, velocities, nan),
             visible=visible, object_radius=self.objects.radius, laplacian=self.laplacian,
             offsets=self.offsets, reference_access=self.reference_access, radii=sc.radii,
-            sensor_range_m=self.objects.sensor_range_m, limits=self.limits, airframe=self.params)
+            sensor_range_m=self.objects.sensor_range_m, limits=self.limits, airframe=self.params,
+            neighbour_age_s=ages)
 
     def __call__(self, t: float, p: np.ndarray, v: np.ndarray, wind, angles=None) -> GuidanceOutput:
         """``angles``: flight_angles(v) of the true velocity, when the caller has them."""
         nav_error = None
         p_known, v_known, seen = p, v, None
         centre_distance, visible = self.objects.measure(p)
+        outage = None
+        if self.faults is not None:
+            outage = self.faults.outage(t)
+            hidden = self.faults.hidden(p)
+            if hidden is not None:  # retired UAVs, and lost ones the others no longer avoid
+                visible[:, : self.objects.n] &= ~hidden[None, :]
         if self.navigation is not None:
-            p_known, v_known = self.navigation.own_state(t, p, v)
+            p_known, v_known = self.navigation.own_state(t, p, v, outage)
             seen = self.navigation.seen_objects(p, self.objects.centers(p))
             nav_error = np.linalg.norm(p_known - p, axis=1)
         if angles is None or self.navigation is not None:

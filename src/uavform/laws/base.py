@@ -70,6 +70,10 @@ class LawInput:
     sensor_range_m: float  # how far from an object's surface it is seen
     limits: "ControlLimits"  # T, n, phi limits the saturation applies
     airframe: "AirframeConstants"  # the point-mass constants of the inverse map
+    # (n,n) age of UAV i's latest message from neighbour j, s (0 own, NaN non-neighbours); None
+    # with the paper's perfect links. A law may declare ``drop_silent_after_s``: the simulation
+    # then hands it NaN for a neighbour it has not heard from for longer (sim/faults.py).
+    neighbour_age_s: np.ndarray | None = None
 
     @property
     def n(self) -> int:
@@ -116,6 +120,9 @@ class Law:
     params, and declares ``Params`` (subclasses override it with their own pydantic model)."""
 
     Params: type[BaseModel] = NoParams
+    # how long a neighbour may stay unheard before the law wants it as unknown (NaN in the
+    # link views); None: the law holds what it last heard, however old (the paper's reading)
+    drop_silent_after_s: float | None = None
 
     def __init__(self, scenario: "Scenario", params):
         self.scenario = scenario

@@ -43,7 +43,10 @@ Interpretations (each a field of ``Readings``, recorded in every run's output):
 
 from __future__ import annotations
 
+from typing import Annotated
+
 import numpy as np
+from pydantic import Field
 
 from uavform.config.scenario import Scenario
 from uavform.laws.base import Law, LawInput, LawOutput, NoParams, register
@@ -51,15 +54,26 @@ from uavform.laws.base import Law, LawInput, LawOutput, NoParams, register
 COLLISION_HOLD_GAP = 0.01  # inside a collision region (on_collision: continue), as a fraction of r + rk
 
 
+class WangXin2013Params(NoParams):
+    """The paper's law takes one optional param, not in the paper: ``drop_silent_after_s``,
+    after which a neighbour whose link has been silent is left out of the consensus (as if
+    its edge were gone). None, the default, is the law as printed: it holds what it last
+    heard, however old."""
+
+    drop_silent_after_s: Annotated[float, Field(gt=0, allow_inf_nan=False)] | None = None
+
+
 @register("wang_xin_2013")
 class WangXin2013(Law):
     """Law (43) for one scenario; columns of the object arrays are the UAVs, then obstacles.
-    It takes no params: its interpretations are the scenario's ``readings``."""
+    Its interpretations are the scenario's ``readings``; its one param is about link
+    silence (:class:`WangXin2013Params`)."""
 
-    Params = NoParams
+    Params = WangXin2013Params
 
     def __init__(self, scenario: Scenario, params=None):
-        super().__init__(scenario, NoParams() if params is None else params)
+        super().__init__(scenario, WangXin2013Params() if params is None else params)
+        self.drop_silent_after_s = self.params.drop_silent_after_s
         sc = scenario
         self.n = sc.n_uav
         self.laplacian = sc.laplacian()
@@ -186,6 +200,11 @@ class WangXin2013(Law):
             return -self.k_p * (self.laplacian @ (p - self.offsets)) - self.k_v * (self.laplacian @ v)
         view_p, view_v = neighbours
         adj = -self.laplacian * ~np.eye(self.n, dtype=bool)
+        unknown = np.isnan(view_p).any(axis=-1) | np.isnan(view_v).any(axis=-1)
+        if (unknown & (adj != 0)).any():
+            # a neighbour the UAV has no view of (a law that drops silent links): left out of
+            # the consensus, as if the edge were not there (the paper's law never sees one)
+            adj = np.where(unknown, 0.0, adj)
         deg = adj.sum(axis=1)[:, None]
         linked = (adj != 0)[:, :, None]  # the views of non-neighbours are NaN: unknown, and unused
         rel_p = deg * (p - self.offsets) - np.einsum("ij,ijk->ik", adj,

@@ -6,6 +6,11 @@ keeping the history so far, on a plant fault (ground contact, non-finite state, 
 or, under ``faults.on_collision: stop`` (the default), when a UAV enters a collision region;
 collisions are detected on the straight segment between two ticks (sim/collisions.py), so a
 fast crossing between ticks is not missed, and every one is recorded in ``collisions``.
+
+Scripted faults (``faults.events``, sim/faults.py) are applied at the first tick at or after
+their time; a failed UAV's ground contact retires it instead of ending the run, and a
+retired UAV is out of the collision test. The run record (``info["faults"]``) lists every
+event as applied and how each failed UAV ended.
 """
 
 from __future__ import annotations
@@ -20,6 +25,7 @@ from uavform.guidance.inverse_map import flight_angles
 from uavform.plants import make_plant
 from uavform.plants.base import Command, Fault
 from uavform.config.scenario import Scenario
+from uavform.sim.faults import FaultSchedule
 from uavform.guidance.wind import GustField
 from uavform.sim.collisions import Collision, CollisionTracker
 
@@ -69,7 +75,8 @@ def simulate(scenario: Scenario, level: str, seed: int | None = None, plant=None
     seed = sc.seed if seed is None else seed
     wall0 = time.perf_counter()
     wind = GustField(sc.gust, sc.n_uav, seed)
-    guidance = Guidance(sc, seed)
+    faults = FaultSchedule(sc, level)
+    guidance = Guidance(sc, seed, faults)
     objects = guidance.objects
     dt = 1.0 / sc.timing.guidance_rate_hz
     n_ticks = int(round(sc.timing.duration_s * sc.timing.guidance_rate_hz)) + 1
@@ -94,19 +101,28 @@ def simulate(scenario: Scenario, level: str, seed: int | None = None, plant=None
     fault: Fault | None = None
     last = n_ticks - 1
     state = plant.state()
+    failed_ends: list[dict] = []
     k = 0
     for k in range(n_ticks):
         # a plant stops where it faulted; a collision is flagged within a tick that ran to its end
         t = fault.time_s if fault is not None and fault.status != "collision" else k * dt
         p, v = state.p, state.v
         speed, chi, gamma = flight_angles(v)
-        g = guidance(t, p, v, wind, angles=(speed, chi, gamma))
-        out, raw, cmd = g.law, g.raw, g.command
+        if faults.any:
+            faults.apply_due(t, plant)
+            with np.errstate(divide="ignore", invalid="ignore"):  # a retired UAV may be at V = 0
+                g = guidance(t, p, v, wind, angles=(speed, chi, gamma))
+            out, raw, cmd = g.law, g.raw, g.command
+            accel, n_g, phi, thrust = faults.override(out.accel, cmd.n_g, cmd.phi_rad, cmd.thrust_n, speed - g.wind_along, gamma)
+        else:
+            g = guidance(t, p, v, wind, angles=(speed, chi, gamma))
+            out, raw, cmd = g.law, g.raw, g.command
+            accel, n_g, phi, thrust = out.accel, cmd.n_g, cmd.phi_rad, cmd.thrust_n
 
         hist["t"][k] = t
         hist["p"][k], hist["v"][k] = p, v
         hist["V"][k], hist["gamma"][k], hist["chi"][k] = speed, gamma, chi
-        hist["accel_cmd"][k] = out.accel
+        hist["accel_cmd"][k] = accel
         if out.avoidance_accel is not None:  # optional: NaN when the law does not split it out
             hist["accel_avoid"][k] = out.avoidance_accel
         if out.active is not None:
@@ -114,7 +130,7 @@ def simulate(scenario: Scenario, level: str, seed: int | None = None, plant=None
                 hist["law_active"] = np.zeros(hist["in_detection"].shape, dtype=bool)
             hist["law_active"][k] = out.active
         hist["n_g_raw"][k], hist["phi_raw"][k], hist["thrust_raw"][k] = raw.n_g, raw.phi_rad, raw.thrust_n
-        hist["n_g"][k], hist["phi"][k], hist["thrust"][k] = cmd.n_g, cmd.phi_rad, cmd.thrust_n
+        hist["n_g"][k], hist["phi"][k], hist["thrust"][k] = n_g, phi, thrust
         hist["saturated"][k] = cmd.saturated
         hist["wind_along"][k] = g.wind_along
         if g.nav_error_m is not None:
@@ -126,11 +142,18 @@ def simulate(scenario: Scenario, level: str, seed: int | None = None, plant=None
         if fault is not None or k == last:
             break
 
-        fault = plant.advance(Command(out.accel, cmd.n_g, cmd.phi_rad, cmd.thrust_n), t, dt)
+        fault = plant.advance(Command(accel, n_g, phi, thrust), t, dt)
         new_state = plant.state()
         # Only pairs that can close to the collision radius within the tick need the segment test.
         reach = objects.collision_radius + (speed.max() + np.linalg.norm(new_state.v, axis=1).max()) * dt
         near = not_self if horizontal else (g.centre_distance <= reach) & not_self
+        if faults.any:
+            for end in faults.collect_retired(plant):  # expected: a failed UAV came down
+                failed_ends.append({"uav": uav_ids[end.uav], "status": end.status, "reason": end.reason,
+                                    "time_s": float(end.time_s), "expected": True})
+            if faults.retired.any():  # out of the flight: nothing left to collide with
+                near = near & ~faults.retired[:, None]
+                near[:, : sc.n_uav] &= ~faults.retired[None, :]
         if near.any():
             collision = collisions.update(p, new_state.p, near, t, dt)
             if collision and (fault is None or collision.time_s < fault.time_s):
@@ -139,7 +162,10 @@ def simulate(scenario: Scenario, level: str, seed: int | None = None, plant=None
 
     for key in hist:
         hist[key] = hist[key][: k + 1]
-    result = RunResult(sc, level, seed, hist, extra_names=logged, info=guidance.info(), collisions=collisions.episodes,
+    info = guidance.info()
+    if faults.any:
+        info["faults"] = {"lost_uav": sc.faults.lost_uav, "events": faults.records, "failed_uav_ends": failed_ends}
+    result = RunResult(sc, level, seed, hist, extra_names=logged, info=info, collisions=collisions.episodes,
                        end_time_s=float(hist["t"][-1]), wall_time_s=time.perf_counter() - wall0)
     if fault is not None:
         result.status, result.status_reason, result.fault_uav = fault.status, fault.reason, fault.uav
