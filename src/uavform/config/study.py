@@ -10,6 +10,9 @@
       gust.mean_wind_mps: [0.0, 4.0, 8.0]
       obstacles.0.center_m: [[1546, 0, 84], [1546, 40, 84]]
       formation.n: [4, 8]            # when the scenario (or the overrides) has a formation
+    cases:                           # named overrides: one more axis, "case"
+      nominal: {}
+      motor_2: {faults: {events: [{at_s: 30.0, uav: 2, kind: motor_failure}]}}
     samples:                         # seeded random dispersions of the initial state
       count: 20
       seed: 7
@@ -17,7 +20,7 @@
       speed_sigma_mps: 2.0
     keep_history: false
 
-Runs = levels x seeds x grid points x samples (one "sample" when there is no ``samples``).
+Runs = levels x seeds x grid points x cases x samples (one "sample" when there is no ``samples``).
 A sample's offsets depend only on ``samples.seed`` and its index, so sample k starts the same
 at every level, seed and grid point; their sizes go to the table as ``input.*`` columns.
 Each run gets a stable id from its parameters, so a resumed batch finds its finished runs.
@@ -83,6 +86,9 @@ class StudyFile(_Strict):
     # values are checked by _check_grid_values: a union type here would put the validator's
     # member names in the error's field path
     grid: dict[str, Annotated[list, Field(min_length=1)]] = {}
+    # named sets of overrides (merged onto each grid point): one more axis, "case", whose
+    # values are names (a list of fault events reads badly as a table cell)
+    cases: dict[Annotated[str, Field(min_length=1)], dict] = {}
     samples: Samples | None = None
     keep_history: bool = False
 
@@ -245,29 +251,40 @@ def load_study(path) -> Study:
         if len(set(values)) != len(values):
             raise InputError(path, f"grid.{axis}", f"distinct values (got {spec.grid[axis]})")
     points = list(itertools.product(*(spec.grid[a] for a in axes)))
-    if len(spec.levels) * len(seeds) * len(points) * (spec.samples.count if spec.samples else 1) > 1_000_000:
+    if (len(spec.levels) * len(seeds) * len(points) * max(1, len(spec.cases))
+            * (spec.samples.count if spec.samples else 1) > 1_000_000):
         raise InputError(path, "grid", "at most 1,000,000 runs in one study")
 
+    if "case" in spec.grid:
+        raise InputError(path, "grid.case", "a scenario field (the name 'case' is the axis of 'cases')")
     grid_scenarios = []
-    # a formation's fields are set before it expands into UAVs, the other axes after
+    # a formation's fields are set before it expands into UAVs, the other axes after; a case's
+    # overrides last
     generator_axes = [a for a in axes if _dotted(a).split(".")[0] == "formation"]
+    cases = list(spec.cases.items()) or [(None, {})]
     for point in points:
-        data = copy.deepcopy(base)
-        values = dict(zip(axes, point))
-        for axis in generator_axes:
-            _set_path(data, axis, values[axis], path, f"grid.{axis}")
-        try:
-            data = expand_formation(data, path)
-        except InputError as exc:
-            raise _point_error(path, axes, values, exc) from None
-        for axis in axes:
-            if axis not in generator_axes:
+        for case, case_overrides in cases:
+            data = copy.deepcopy(base)
+            values = dict(zip(axes, point))
+            where = values if case is None else {**values, "case": case}
+            for axis in generator_axes:
                 _set_path(data, axis, values[axis], path, f"grid.{axis}")
-        try:
-            scenario_from_dict(data, path)
-        except InputError as exc:
-            raise _point_error(path, axes, values, exc) from None
-        grid_scenarios.append((values, data))
+            try:
+                data = expand_formation(data, path)
+            except InputError as exc:
+                raise _point_error(path, axes, where, exc) from None
+            for axis in axes:
+                if axis not in generator_axes:
+                    _set_path(data, axis, values[axis], path, f"grid.{axis}")
+            data = merge_scenario(data, case_overrides)
+            try:
+                scenario_from_dict(data, path)
+            except InputError as exc:
+                if case is not None and _blamed_axis(axes, exc.field) == "<point>":
+                    raise InputError(path, f"cases.{case}", f"{exc.expected} [scenario field '{exc.field}' "
+                                     f"at grid point {where}]") from None
+                raise _point_error(path, axes, where, exc) from None
+            grid_scenarios.append((where, data))
 
     runs = []
     sample_ids = range(spec.samples.count) if spec.samples else [None]

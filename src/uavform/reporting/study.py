@@ -90,6 +90,7 @@ class Run:
     end_time_s: float
     values: dict = field(default_factory=dict)  # metric key -> float (nan when absent)
     final_time_s: float = math.nan  # when the "final" values were taken (before the duration if it ended early)
+    faults: dict = field(default_factory=dict)  # "fault[k].<name>" -> CSV text (runs with fault events)
 
     def pair_key(self):
         return self.seed, tuple(sorted(self.params.items()))
@@ -135,6 +136,7 @@ def load_runs(folder: Path) -> list[Run]:
                   status=row["status"], reason=row.get("status_reason", ""),
                   end_time_s=_float(row.get("end_time_s", "")), final_time_s=_float(row.get("final_time_s", "")))
         run.values = {m.key: _metric_value(m, row) for m in METRICS}
+        run.faults = {c: row[c] for c in row if c.startswith("fault[") and row[c] != ""}
         runs.append(run)
     return runs
 
@@ -475,6 +477,7 @@ def write_report(folder, worst: int = 5, plotted: int = 8) -> Path:
             md += _status_section(runs, levels)
             md += _distribution_section(runs, levels, staging, local, folder, name)
             md += _gap_section(gaps, staging, local, folder, name)
+            md += _faults_section(runs, levels)
             md += _axes_section(axes, runs, levels, gaps, staging, local, folder, name)
             md += _worst_section(runs, gaps, worst, plotted, manifest, staging, local, folder)
     report = folder / "report.md"
@@ -497,6 +500,51 @@ def _status_section(runs, levels) -> list[str]:
         out.append("Reasons (numbers replaced by #):\n")
         out.append(_md_table(["level", "status", "reason", "runs"],
                              [[lv, s, f"`{why}`", str(c)] for (lv, s, why), c in sorted(reasons.items())]))
+    return out
+
+
+FAULT_COLUMNS = [("recovered", "recovered"), ("time_to_recover_s", "to recover [s]"),
+                 ("formation_error_before_m", "form. err. at fault [m]"),
+                 ("formation_error_final_m", "form. err. final [m]"),
+                 ("tracking_error_final_m", "track. err. final [m]"),
+                 ("closest_survivors_after_m", "closest survivors after [m]"),
+                 ("closest_obstacle_clearance_after_m", "obstacle clearance after [m]"),
+                 ("failed_uav_end", "failed UAV's end"), ("healthy_uav_end", "healthy UAV's end")]
+
+
+def _fault_cell(name: str, text: str) -> str:
+    if name == "recovered":
+        return {"True": "yes", "False": "**no**"}.get(text, text)
+    if text == "":
+        return "-"
+    value = _float(text)
+    return text if math.isnan(value) else _fmt(value)
+
+
+def _faults_section(runs, levels) -> list[str]:
+    """Resilience per fault event (sim/metrics.py ``resilience``): one row per run and event."""
+    faulted = [r for r in runs if r.faults]
+    if not faulted:
+        return []
+    out = ["## Faults: resilience per run\n",
+           "Per fault event, over the survivors (the UAVs neither lost nor with a failed motor): "
+           "settled means formation error < 5 m and velocity spread < 1 m/s to the end of the run; "
+           "'to recover' is the time from the fault until it holds for good (not recovered: it does not "
+           "hold at the end, or a healthy UAV ended the run). Closest approaches are centre distances "
+           "after the fault; obstacle clearance is distance minus r + r_k. 'not representable' rows "
+           "flew without the fault (the level has no such part).\n"]
+    header = ["run", "level", "fault", "at [s]"] + [label for _, label in FAULT_COLUMNS] + ["status"]
+    rows = []
+    for r in sorted(faulted, key=lambda r: (r.describe(), levels.index(r.level) if r.level in levels else 0)):
+        events = sorted({c[: c.index("]") + 1] for c in r.faults})
+        for ev in events:
+            f = {c[len(ev) + 1:]: v for c, v in r.faults.items() if c.startswith(ev + ".")}
+            kind = f.get("kind", "?") + ("" if f.get("uav", "") == "" else f" UAV {f['uav']}")
+            if f.get("representable") == "False":
+                kind += " (not representable)"
+            rows.append([r.describe(), r.level, kind, _fault_cell("at_s", f.get("at_s", ""))]
+                        + [_fault_cell(name, f.get(name, "")) for name, _ in FAULT_COLUMNS] + [r.status])
+    out.append(_md_table(header, rows))
     return out
 
 

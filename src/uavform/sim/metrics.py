@@ -178,4 +178,114 @@ def compute_metrics(result: RunResult) -> dict:
     if "nav_error_m" in hist:
         out["nav_error_rms_m"] = float(np.sqrt(np.nanmean(np.square(hist["nav_error_m"]))))
     out["detection_events"] = sorted(events, key=lambda e: (e["time_s"], e["uav"]))
+    if "faults" in result.info:
+        out["resilience"] = resilience(result)
+    return out
+
+
+def _connected(laplacian: np.ndarray, members: np.ndarray) -> bool:
+    """Whether the graph restricted to ``members`` (bool, n) is connected (True for 0 or 1)."""
+    idx = np.flatnonzero(members)
+    if len(idx) <= 1:
+        return True
+    sub = laplacian[np.ix_(idx, idx)]
+    seen, frontier = {0}, [0]
+    while frontier:
+        i = frontier.pop()
+        for j in np.flatnonzero(sub[i] != 0):
+            if int(j) not in seen:
+                seen.add(int(j))
+                frontier.append(int(j))
+    return len(seen) == len(idx)
+
+
+def survivor_errors(hist, offsets, survivors, reference_point):
+    """Per tick, over the ``survivors`` only: the formation position error and velocity
+    spread (as :func:`formation_errors`), and the tracking error of their formation: the
+    distance of their mean slot-corrected position mean_j(p_j - s_j) from where the reference
+    puts it, ``reference_point`` (T,3) = p_ref(t) - s_a for a UAV a with access. It is
+    |p_a - p_ref| once the formation has converged, and defined when a has left."""
+    sub = {"p": hist["p"][:, survivors], "v": hist["v"][:, survivors]}
+    pos_err, vel_spread = formation_errors(sub, offsets[survivors])
+    centre = (sub["p"] - offsets[survivors][None]).mean(axis=1)
+    return pos_err, vel_spread, np.linalg.norm(centre - reference_point, axis=-1)
+
+
+def resilience(result: RunResult) -> list[dict]:
+    """Per fault event: the survivors' formation and tracking errors before (at the fault)
+    and after (peak, final), the time to recover within the settle thresholds (None: not
+    recovered by the end), the closest approaches after it (survivors to each other and to
+    the obstacles, clearance = distance - collision radius), how the failed UAV ended
+    (ground contact expected) against a healthy UAV's end (a failure of the formation), and
+    whether the graph stayed connected among the survivors."""
+    record = result.info.get("faults")
+    if not record:
+        return []
+    sc, hist = result.scenario, result.history
+    t = hist["t"]
+    if len(t) == 0:
+        return []
+    ids = [u.id for u in sc.uavs]
+    index = sc.uav_index()
+    n = sc.n_uav
+    offsets = sc.offsets()
+    access = int(np.flatnonzero(sc.reference_mask())[0])
+    p_ref = np.array(sc.reference.start_m)[None] + np.array(sc.reference.velocity_mps)[None] * t[:, None]
+    reference_point = p_ref - offsets[access][None]
+    failed = np.zeros(n, dtype=bool)
+    for rec in record["events"]:
+        if rec["kind"] == "uav_lost" or (rec["kind"] == "motor_failure" and rec["representable"]):
+            failed[index[rec["uav"]]] = True
+    ended = {e["uav"]: e for e in record["failed_uav_ends"]}
+    healthy_end = None
+    if result.status not in ("ok", "collision") and result.fault_uav is not None and not failed[result.fault_uav]:
+        healthy_end = {"uav": ids[result.fault_uav], "status": result.status, "reason": result.status_reason,
+                       "time_s": result.end_time_s}
+    laplacian = sc.laplacian()
+    out = []
+    for rec in record["events"]:
+        after = t >= rec["applied_at_s"] - 1e-9
+        k0 = int(np.argmax(after))
+        survivors = ~failed
+        if not survivors.any():
+            survivors = np.ones(n, dtype=bool)
+        pos_err, vel_spread, track = survivor_errors(hist, offsets, survivors, reference_point)
+        settled = (pos_err < FORMATION_SETTLE_POSITION_M) & (vel_spread < FORMATION_SETTLE_VELOCITY_MPS)
+        recovered_at = settle_time(t[after], settled[after]) if result.status == "ok" else None
+        entry = {"event": rec["event"], "kind": rec["kind"], "uav": rec["uav"], "at_s": rec["applied_at_s"],
+                 "representable": rec["representable"], "effect": rec["effect"],
+                 "survivors": [ids[i] for i in np.flatnonzero(survivors)],
+                 "formation_error_before_m": float(pos_err[k0]),
+                 "formation_error_peak_after_m": float(np.nanmax(pos_err[after])),
+                 "formation_error_final_m": float(pos_err[-1]),
+                 "tracking_error_before_m": float(track[k0]),
+                 "tracking_error_peak_after_m": float(np.nanmax(track[after])),
+                 "tracking_error_final_m": float(track[-1]),
+                 "recovered": recovered_at is not None,
+                 "time_to_recover_s": None if recovered_at is None else float(recovered_at - rec["applied_at_s"])}
+        dist = hist["distance"][after]
+        surv = np.flatnonzero(survivors)
+        if len(surv) > 1:
+            pair = dist[:, surv][:, :, surv].copy()
+            pair[:, np.arange(len(surv)), np.arange(len(surv))] = np.inf
+            entry["closest_survivors_after_m"] = float(pair.min())
+            entry["closest_survivors_clearance_m"] = float(pair.min() - 2 * sc.radii.uav_m)
+        else:
+            entry["closest_survivors_after_m"] = entry["closest_survivors_clearance_m"] = None
+        if sc.obstacles:
+            obs = dist[:, surv][:, :, n:]
+            clearance = obs - (sc.radii.uav_m + sc.obstacle_radii())[None, None, :]
+            entry["closest_obstacle_clearance_after_m"] = float(clearance.min())
+        else:
+            entry["closest_obstacle_clearance_after_m"] = None
+        if rec["uav"] is not None and failed[index[rec["uav"]]]:
+            entry["failed_uav_end"] = ended.get(rec["uav"])  # None: still in the air at the end
+        entry["healthy_uav_end"] = healthy_end
+        members = survivors.copy()
+        entry["graph_connected_among_survivors"] = _connected(laplacian, members)
+        if rec["kind"] == "link_blackout":
+            # the blacked-out UAV is cut off for the duration; are the others still one graph?
+            others = members if rec["uav"] is None else members & (np.arange(n) != index[rec["uav"]])
+            entry["others_connected_during_blackout"] = rec["uav"] is not None and _connected(laplacian, others)
+        out.append(entry)
     return out

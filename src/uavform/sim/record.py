@@ -138,6 +138,8 @@ def flatten_metrics(metrics: dict, omit=()) -> dict:
     * ``collisions.count``, ``collisions.first_entry_time_s``, ``collisions.max_penetration_m``
       (every episode stays in metrics.json: a list of episodes is no table cell)
     * ``min_separation_pair`` as ``"2-3"``
+    * fault events (sim/faults.py): ``faults.events.count``, and per event k its resilience
+      ``fault[k].recovered``, ``fault[k].time_to_recover_s``, ... (a UAV's end as text)
     """
     out = {}
 
@@ -168,6 +170,17 @@ def flatten_metrics(metrics: dict, omit=()) -> dict:
                         out[f"{key}[{o['obstacle']}].{name}"] = x
         elif key == "min_separation_pair":
             out[key] = None if value is None else "-".join(str(x) for x in value)
+        elif key == "faults":  # the events as applied stay in metrics.json
+            out["faults.events.count"] = len(value["events"])
+            out["faults.failed_uav_ends.count"] = len(value["failed_uav_ends"])
+        elif key == "resilience":  # one column group per fault event
+            for entry in value:
+                for name, x in entry.items():
+                    if name in ("failed_uav_end", "healthy_uav_end"):
+                        x = None if x is None else f"UAV {x['uav']} {x['status']} at {x['time_s']:.2f} s"
+                    elif name == "survivors":
+                        x = " ".join(str(u) for u in x)
+                    out[f"fault[{entry['event']}].{name}"] = x
         else:
             walk(key, value)
     return out
