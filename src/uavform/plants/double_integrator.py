@@ -48,13 +48,15 @@ class DoubleIntegrator:
             a = np.where(self.frozen[:, None], 0.0, a)
         self.p = self.p + self.v * dt + 0.5 * a * dt * dt
         self.v = self.v + a * dt
-        fault = kinematic_fault(self.p, self.v, t + dt, self.uav_ids)
-        while fault is not None and fault.uav is not None and self.expendable[fault.uav] and not self.frozen[fault.uav]:
+        while True:
+            live = np.flatnonzero(~self.frozen)  # a retired UAV stays where it came down
+            fault = kinematic_fault(self.p[live], self.v[live], t + dt, [self.uav_ids[i] for i in live])
+            if fault is None or fault.uav is None:
+                break
+            fault.uav = int(live[fault.uav])
+            if not self.expendable[fault.uav]:
+                break
             self.frozen[fault.uav] = True  # a failed UAV down: expected, the others fly on
             self.v[fault.uav] = 0.0
             self.retired.append(fault)
-            live = ~self.frozen
-            fault = kinematic_fault(self.p[live], self.v[live], t + dt, [u for u, k in zip(self.uav_ids, live) if k])
-            if fault is not None:
-                fault.uav = int(np.flatnonzero(live)[fault.uav])
         return fault

@@ -127,7 +127,7 @@ class JSBSimPlant:
         self.expendable = np.zeros(n, dtype=bool)
         self.frozen = np.zeros(n, dtype=bool)
         self.retired: list[Fault] = []
-        self._driving: dict[int, tuple] = {}  # UAV -> (surface, target norm, steps left)
+        self._driving: dict[int, tuple] = {}  # UAV -> (surface, target norm, steps left, last command)
         self._frozen_state: dict[int, tuple] = {}
         self._altitude_m = None
         self._set_wind(0.0)
@@ -148,7 +148,7 @@ class JSBSimPlant:
             if abs(target) > full_scale:
                 return False, (f"not representable: {event.deflection_deg:g} deg is beyond the {event.surface}'s "
                                f"{math.degrees(full_scale):g} deg travel; flown without the fault")
-            self._driving[i] = (event.surface, target / full_scale, int(round(STUCK_DRIVE_S / self.dt)))
+            self._driving[i] = (event.surface, target / full_scale, int(round(STUCK_DRIVE_S / self.dt)), None)
             return True, (f"{event.surface} driven to {event.deflection_deg:g} deg over {STUCK_DRIVE_S:g} s, "
                           f"then stuck there")
         raise ValueError(f"not a physical fault of the 6-DOF plant: {event.kind}")
@@ -156,12 +156,16 @@ class JSBSimPlant:
     def _drive_surface(self, i: int) -> None:
         """One JSBSim step of driving a surface to its stuck deflection: the pilot input
         cancels the trim and autopilot commands so the servo's input is the target."""
-        surface, target_norm, left = self._driving[i]
+        surface, target_norm, left, last = self._driving[i]
         a = self.aircraft[i].airframe
         servo, position, pilot, others, _ = SURFACES[surface]
         if left > 0:
-            a.set(pilot, target_norm - sum(a.get(name) for name in others))
-            self._driving[i] = (surface, target_norm, left - 1)
+            # the autopilot's command moves within the step (its integrator fights the drive):
+            # cancel its linear extrapolation rather than its last value
+            now = sum(a.get(name) for name in others)
+            predicted = now if last is None else 2.0 * now - last
+            a.set(pilot, target_norm - predicted)
+            self._driving[i] = (surface, target_norm, left - 1, now)
             return
         a.set(f"{servo}/malfunction/fail_stuck", 1.0)
         a.set(pilot, 0.0)
