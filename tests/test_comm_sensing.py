@@ -125,7 +125,7 @@ def test_navigation_noise_statistics_and_rate():
         if k % 4 == 0:
             errors.append(p_nav.copy())
             vel_errors.append(v_nav.copy())
-        fixes.add(nav.fix_time)
+        fixes.add(float(nav.fix_time[0]))  # per UAV; all fix together without an outage
     assert len(fixes) == 25
     err = np.concatenate(errors)
     np.testing.assert_allclose(err.std(axis=0), [2.0, 2.0, 4.0], rtol=0.05)
