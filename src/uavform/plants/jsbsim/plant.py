@@ -52,13 +52,31 @@ OVERSPEED_MPS = 90.0  # 1.2 x the top of the 35-75 m/s design envelope
 LOSS_OF_CONTROL_PHI_RAD = math.radians(110.0)  # 30 deg past the 80 deg bank limit
 LOSS_OF_CONTROL_THETA_RAD = math.radians(60.0)
 
-# the surfaces' servos and full-scale deflections (uav20.xml, flight_control)
+# each surface's servo, position, pilot input, the other inputs of its summer, and the gain
+# that scales the summed command to radians (its full-scale deflection, read from the XML)
 SURFACES = {"aileron": ("fcs/aileron-servo", "fcs/left-aileron-pos-rad", "fcs/aileron-cmd-norm",
-                        ("fcs/roll-trim-cmd-norm", "ap/aileron-cmd-norm"), math.radians(20.0)),
+                        ("fcs/roll-trim-cmd-norm", "ap/aileron-cmd-norm"), "fcs/aileron-cmd-rad"),
             "elevator": ("fcs/elevator-servo", "fcs/elevator-pos-rad", "fcs/elevator-cmd-norm",
-                         ("fcs/pitch-trim-cmd-norm", "ap/elevator-cmd-norm"), math.radians(25.0)),
+                         ("fcs/pitch-trim-cmd-norm", "ap/elevator-cmd-norm"), "fcs/elevator-cmd-rad"),
             "rudder": ("fcs/rudder-servo", "fcs/rudder-pos-rad", "fcs/rudder-cmd-norm",
-                       ("fcs/yaw-trim-cmd-norm", "ap/rudder-cmd-norm"), math.radians(25.0))}
+                       ("fcs/yaw-trim-cmd-norm", "ap/rudder-cmd-norm"), "fcs/rudder-cmd-rad")}
+
+
+def surface_full_scale(folder) -> dict[str, float]:
+    """Each surface's full-scale deflection (rad): the gain of its ``fcs/<surface>-cmd-rad``
+    in the airframe's XML (uav20: aileron 20 deg, elevator and rudder 25 deg)."""
+    import xml.etree.ElementTree as ET  # noqa: PLC0415 (only for a stuck surface)
+    from pathlib import Path  # noqa: PLC0415
+
+    folder = Path(folder)
+    xml = folder / f"{folder.name}.xml"
+    if not xml.is_file():  # a materialised variant may sit in a folder of another name
+        xml = next(p for p in sorted(folder.glob("*.xml")) if ET.parse(p).getroot().tag == "fdm_config")
+    root = ET.parse(xml).getroot()
+    gains = {g.get("name"): float(g.findtext("gain")) for g in root.iter("pure_gain")}
+    return {surface: abs(gains[spec[4]]) for surface, spec in SURFACES.items()}
+
+
 STUCK_DRIVE_S = 0.5  # 10 servo time constants (0.05 s): within 5e-5 of the target
 
 
@@ -101,6 +119,7 @@ class JSBSimPlant:
         self.dt = 1.0 / sc.timing.jsbsim_rate_hz
         self.aircraft: list[_Aircraft] = []
         folder = sc.airframe.folder()
+        self.folder = folder
         noise = autopilot_sensor_noise(sc.sensing, sc.n_uav, seed) if sc.sensing.enabled else None
         for i, uav in enumerate(sc.uavs):
             airframe = Airframe(dt=self.dt, airframe=folder)
@@ -140,7 +159,8 @@ class JSBSimPlant:
             return True, (f"motor delivers {event.thrust_fraction:g} x the commanded thrust from {event.at_s:g} s, "
                           f"through the 0.3 s spool lag")
         if event.kind == "surface_stuck":
-            servo, position, pilot, others, full_scale = SURFACES[event.surface]
+            servo, position, pilot, others, _ = SURFACES[event.surface]
+            full_scale = surface_full_scale(self.folder)[event.surface]
             if event.deflection_deg is None:
                 a.set(f"{servo}/malfunction/fail_stuck", 1.0)
                 return True, f"{event.surface} stuck at its current {math.degrees(a.get(position)):.2f} deg"
