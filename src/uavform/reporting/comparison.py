@@ -621,6 +621,35 @@ def _margins_section(sc, runs, margins) -> str:
                         "safety gap [m]", "entered collision region"], rows))
 
 
+def _faults_section(sc, metrics: dict) -> str:
+    """The scripted faults as each level applied them, and their resilience metrics (none: "")."""
+    if not sc.faults.events:
+        return ""
+    text = ["## Faults in flight\n",
+            f"Scripted events (docs/faults.md); a lost UAV is treated as `{sc.faults.lost_uav}`. "
+            "Errors and recovery over the survivors (neither lost nor with a failed motor); settled = "
+            "formation error < 5 m and velocity spread < 1 m/s to the end.\n"]
+    rows = []
+    for level, m in metrics.items():
+        applied = {e["event"]: e for e in m.get("faults", {}).get("events", [])}
+        for entry in m.get("resilience", []):
+            end = entry.get("failed_uav_end")
+            healthy = entry.get("healthy_uav_end")
+            rows.append([level, f"{entry['kind']}" + ("" if entry["uav"] is None else f" UAV {entry['uav']}"),
+                         fmt(entry["at_s"]), applied[entry["event"]]["effect"],
+                         "yes" if entry["recovered"] else "**no**", fmt(entry["time_to_recover_s"]),
+                         fmt(entry["formation_error_final_m"]), fmt(entry["tracking_error_final_m"]),
+                         fmt(entry["closest_survivors_after_m"]),
+                         "-" if end is None else f"{end['status']} at {fmt(end['time_s'])} s",
+                         "-" if healthy is None else f"UAV {healthy['uav']} {healthy['status']} at {fmt(healthy['time_s'])} s"])
+        if not m.get("resilience"):
+            rows.append([level, "(not reached: the run ended before)", "", "", "", "", "", "", "", "", ""])
+    text.append(md_table(["level", "fault", "at [s]", "effect at the level", "recovered", "to recover [s]",
+                          "form. err. final [m]", "track. err. final [m]", "closest survivors after [m]",
+                          "failed UAV's end", "healthy UAV's end"], rows))
+    return "\n".join(text)
+
+
 def _deviation_section(sc, dev_stats) -> str:
     if not dev_stats:
         return ""
@@ -768,6 +797,7 @@ def write_comparison(scenario, runs: dict, folder) -> dict:
           "## Metrics side by side\n\n" + md_table(["metric", *levels], _key_rows(sc, runs))
           + "\nEvery metric: [comparison.csv](comparison.csv).\n",
           _margins_section(sc, runs, margins),
+          _faults_section(sc, metrics),
           "## Figures\n\nOne colour per level"
           + (", per-run figures: " + ", ".join(per_run) if per_run else "") + ". The double integrator flies "
           "the law's acceleration directly: its controls are what the inverse map (6) would command, not "
