@@ -224,8 +224,62 @@ def bias_sum() -> None:
                   f"predicted offset {offset:.0f} m (stiffness {stiffness:.3f} 1/s2)")
 
 
+def _faulted(events, law_params=None, **changes):
+    sc = scenario("paper_a", **changes)
+    data = sc.to_dict()
+    data["faults"] = {"events": events}
+    if law_params:
+        data["law"] = {"name": "wang_xin_2013", "params": law_params}
+    from uavform.config.scenario import scenario_from_dict
+    return scenario_from_dict(data, "paper_a with faults")
+
+
+def glide_a() -> None:
+    """The glide of UAV 1 lost at 30 s on paper_a (still air) against the polar's best glide."""
+    from uavform.sim.faults import best_glide
+    sc = _faulted([{"at_s": 30.0, "uav": 1, "kind": "uav_lost"}], {"drop_silent_after_s": 1.0},
+                  gust={"enabled": False})
+    glide = best_glide(sc)
+    print(f"polar: (L/D)max = {glide['lift_to_drag']:.2f} at C_L = {glide['cl']:.3f}, "
+          f"V = {glide['speed_mps']:.2f} m/s, sink {glide['sink_mps']:.3f} m/s, "
+          f"glide angle {glide['glide_angle_deg']:.2f} deg")
+    for level in ("point-mass", "jsbsim"):
+        r = simulate(sc, level)
+        t, h, v = r.history["t"], r.history["p"][:, 0, 2], r.history["V"][:, 0]
+        window = (t >= 60.0) & (t <= 80.0) & (h > 1.0)
+        sink = -np.polyfit(t[window], h[window], 1)[0]
+        speed = v[window].mean()
+        # the speed still being traded for height: its energy as an equivalent sink rate
+        total = sink - speed * np.polyfit(t[window], v[window], 1)[0] / sc.airframe.g_mps2
+        ends = r.info["faults"]["failed_uav_ends"]
+        end = f"{ends[0]['status']} at {ends[0]['time_s']:.2f} s" if ends else "in the air at the end"
+        print(f"{SHORT[level]}: 60-80 s mean speed {speed:.2f} m/s, sink {sink:.3f} m/s (energy sink "
+              f"{total:.3f} m/s), glide ratio {np.sqrt(max(speed**2 - sink**2, 0.0)) / sink:.2f} "
+              f"(energy {speed / total:.2f}); UAV 1 {end}; run {r.status}")
+
+
+def motor_a() -> None:
+    """Motor failure of UAV 2 at 30 s on paper_a: the failed UAV's deceleration and the others'."""
+    from uavform.guidance.inverse_map import drag as drag_n
+    sc = _faulted([{"at_s": 30.0, "uav": 2, "kind": "motor_failure"}])
+    for level in ("point-mass", "jsbsim"):
+        r = simulate(sc, level)
+        t, speed, h = r.history["t"], r.history["V"], r.history["p"][:, :, 2]
+        k30, k40 = first(t >= 30.0), first(t >= 40.0)
+        decel = (speed[k30, 1] - speed[k40, 1]) / (t[k40] - t[k30])
+        # what drag alone gives at the mean speed of the window, level flight at 1 g
+        v_mid = 0.5 * (speed[k30, 1] + speed[k40, 1])
+        d_mid = float(drag_n(np.array([v_mid]), np.array([1.0]), sc.airframe.constants())[0])
+        climb = (h[k40, 1] - h[k30, 1]) / (t[k40] - t[k30])
+        print(f"{SHORT[level]}: UAV 2 30-40 s: {speed[k30, 1]:.1f} -> {speed[k40, 1]:.1f} m/s "
+              f"({decel:.2f} m/s2; drag alone at {v_mid:.1f} m/s, 1 g: {d_mid / sc.airframe.mass_kg:.2f} m/s2; "
+              f"climb {climb:+.2f} m/s); the others at 40 s: "
+              + ", ".join(f"{x:.1f}" for x in speed[k40, [0, 2, 3]]) + " m/s; "
+              f"run {r.status} at {r.end_time_s:.2f} s ({r.status_reason})")
+
+
 FACTS = {f.__name__: f for f in (thrust_a, drag_rho, no_gust_a, side_b, braking_b, warning_b, sink_b, dive_grid16,
-                                 rk4_step, bias_sum)}
+                                 rk4_step, bias_sum, glide_a, motor_a)}
 
 
 def main(names: list[str]) -> int:

@@ -323,7 +323,11 @@ def _along(ax, axis: Axis, xs: list, items: list[tuple[object, float]], color: s
         med = [np.median(_finite(y for x, y in items if x == v)) if len(_finite(y for x, y in items if x == v))
                else np.nan for v in xs]
         ax.plot(np.arange(len(xs)) + shift, med, "-o", color=color, ms=5, lw=1.6, label=f"{label} (median)")
-        ax.set_xticks(np.arange(len(xs)), [_fmt(v) if not isinstance(v, str) else v for v in xs])
+        labels = [_fmt(v) if not isinstance(v, str) else v for v in xs]
+        # long names (cases) would run into each other: slant them
+        slant = sum(len(x) for x in labels) > 40
+        ax.set_xticks(np.arange(len(xs)), labels, rotation=40 if slant else 0, ha="right" if slant else "center",
+                      fontsize=8 if slant else None)
     else:
         ax.plot([x for x, _ in items], [y for _, y in items], ".", color=color, ms=5, alpha=0.7, label=label)
 

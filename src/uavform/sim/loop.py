@@ -135,7 +135,11 @@ def simulate(scenario: Scenario, level: str, seed: int | None = None, plant=None
         hist["wind_along"][k] = g.wind_along
         if g.nav_error_m is not None:
             hist["nav_error_m"][k] = g.nav_error_m
-        hist["distance"][k] = g.centre_distance
+        if faults.any and faults.retired.any():  # out of the flight: no longer anyone's neighbour
+            hist["distance"][k] = np.where(faults.retired[:, None], np.inf, g.centre_distance)
+            hist["distance"][k][:, : sc.n_uav][:, faults.retired] = np.inf
+        else:
+            hist["distance"][k] = g.centre_distance
         hist["in_detection"][k] = g.visible
         for name in plant.extra_names:
             hist[name][k] = state.extras[name]
