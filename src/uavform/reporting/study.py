@@ -323,11 +323,7 @@ def _along(ax, axis: Axis, xs: list, items: list[tuple[object, float]], color: s
         med = [np.median(_finite(y for x, y in items if x == v)) if len(_finite(y for x, y in items if x == v))
                else np.nan for v in xs]
         ax.plot(np.arange(len(xs)) + shift, med, "-o", color=color, ms=5, lw=1.6, label=f"{label} (median)")
-        labels = [_fmt(v) if not isinstance(v, str) else v for v in xs]
-        # long names (cases) would run into each other: slant them
-        slant = sum(len(x) for x in labels) > 40
-        ax.set_xticks(np.arange(len(xs)), labels, rotation=40 if slant else 0, ha="right" if slant else "center",
-                      fontsize=8 if slant else None)
+        ax.set_xticks(np.arange(len(xs)), [_fmt(v) if not isinstance(v, str) else v for v in xs])
     else:
         ax.plot([x for x, _ in items], [y for _, y in items], ".", color=color, ms=5, alpha=0.7, label=label)
 
@@ -365,6 +361,10 @@ def fig_axis(axis: Axis, runs: list[Run], levels: list[str], gaps: dict, path: P
             _plain_y(ax)
             if c == 0:
                 ax.legend(fontsize=7)
+    if any(isinstance(x, str) for x in xs) and sum(len(str(x)) for x in xs) > 40:
+        for ax in axs.flat:  # long names (cases) would run into each other: slant them
+            for tick in ax.get_xticklabels():
+                tick.set(rotation=40, ha="right", fontsize=8)
     others = "the other axes and the seeds" if axis.discrete else "everything else"
     fig.suptitle(f"{study}: metrics and paired gaps against {axis.name} (points: runs over {others})",
                  fontsize=11)
