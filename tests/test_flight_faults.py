@@ -157,10 +157,10 @@ def test_an_outage_holds_the_fix_and_dead_reckons_on_it():
 
 
 def _diving(paper_a, kind):
-    """UAV 1 dives at 60 deg from 10 m at 40 m/s (v_h = -34.6 m/s): down in 0.3 s, before
+    """UAV 1 dives at 45 deg from 10 m at 40 m/s (v_h = -28.3 m/s): down in 0.4 s, before
     the law can pull it out."""
     data = paper_a.to_dict()
-    data["uavs"][0]["gamma_deg"] = -60.0
+    data["uavs"][0]["gamma_deg"] = -45.0
     data["uavs"][0]["position_m"][2] = 10.0
     # UAV 2 would follow the dive it last heard of (the law as printed holds a silent neighbour)
     data["law"] = {"name": "wang_xin_2013", "params": {"drop_silent_after_s": 0.1}}
