@@ -151,11 +151,13 @@ readings:
   bank_branch: atan
   drag_airspeed: 'true'
   saturation: independent
+  thrust_drag_load: raw
 law:
   name: wang_xin_2013
   params:
     drop_silent_after_s: 1.0
 faults:
+  on_collision: stop
   lost_uav: ignored_below
   events:
   - at_s: 30.0

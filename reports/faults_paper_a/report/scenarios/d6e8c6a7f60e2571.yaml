@@ -151,9 +151,11 @@ readings:
   bank_branch: atan
   drag_airspeed: 'true'
   saturation: independent
+  thrust_drag_load: raw
 law:
   name: wang_xin_2013
   params: {}
 faults:
+  on_collision: stop
   lost_uav: ignored_below
   events: []
