@@ -125,6 +125,8 @@ DETECTION_RADIUS = Range(0.1, 1e4, "m",
                          "R: from a contact sensor's range to 10 km (a long-range radar or ADS-B); it must also "
                          "exceed r")
 SAFE_RADIUS = Range(0.1, 1e3, "m", "r_safe: the margin the tangent aims for, from 0.1 m to 1 km")
+SENSOR_RANGE = Range(0.1, 1e4, "m", "how far from an object's surface a UAV sees it: as R, and at least R "
+                     "(none: R, the paper's detection region)")
 OBSTACLE_RADIUS = Range(0.1, 1e4, "m", "r_k: from a pole (0.1 m) to a 10 km no-fly zone")
 # --- control limits ------------------------------------------------------------------------
 THRUST_MAX = Range(0.0, 5000.0, "N",
@@ -191,6 +193,7 @@ Heading = HEADING.type()
 UavRadius = UAV_RADIUS.type()
 DetectionRadius = DETECTION_RADIUS.type()
 SafeRadius = SAFE_RADIUS.type()
+SensorRange = SENSOR_RANGE.type()
 ObstacleRadius = OBSTACLE_RADIUS.type()
 ThrustMax = THRUST_MAX.type()
 ThrustMin = THRUST_MIN.type()

@@ -41,7 +41,8 @@ from uavform.config.ranges import (FORMATION_OFFSET, AirDensity, AirPosition, Ai
                                    JsbsimRate, Latency, LinkRate, LoadFactorEffect, LoadFactorMax,
                                    LoadFactorMin, LoadFactorSigma, Mass, MeanWind, ObjectSigma,
                                    ObjectSigmaPerM, ObstaclePosition, ObstacleRadius, PositionSigma,
-                                   Probability, ProbabilityNonzero, Range, RateSigma, SafeRadius, Speed, ThrustMax,
+                                   Probability, ProbabilityNonzero, Range, RateSigma, SafeRadius, SensorRange, Speed,
+                                   ThrustMax,
                                    ThrustMin, TurbulenceHold, TurbulenceSigma, UavRadius, Velocity,
                                    VelocitySigma, WingArea, ZeroLiftDrag)
 from uavform.errors import InputError
@@ -99,7 +100,7 @@ class Radii(Strict):
     detection_m: DetectionRadius  # R
     safe_m: SafeRadius  # r_safe
     # how far from an object's surface a UAV sees it; none: R, the paper's detection region
-    sensor_range_m: Annotated[float, Field(gt=0, le=MAX_MAGNITUDE, allow_inf_nan=False)] | None = None
+    sensor_range_m: SensorRange | None = None
 
 
 class LawSection(Strict):
