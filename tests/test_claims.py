@@ -34,6 +34,7 @@ LEVELS = (DI, PM, SIX)
 A, B, RHO, G16 = "paper_a", "paper_b", "paper_a_rho80", "grid16_obstacles"
 RA, RB, COMM, SENS = "readings_paper_a", "readings_paper_b", "comm_sweep_paper_b", "sensing_sweep_paper_a"
 CONV_A, CONV_B = "convergence_paper_a", "convergence_paper_b"
+FAULTS = "faults_paper_a"
 SEP, FORM, TRACK, END = "min_separation_m", "formation_error_final_m", "tracking_error_final_m", "end_time_s"
 SETTLE, CLEAR1, CLEAR2 = "formation_settle_time_s", "obstacle_clearance_m[1]", "obstacle_clearance_m[2]"
 UAVS = range(1, 5)
@@ -190,6 +191,48 @@ def conv_b_row(side, rate):
             [conv_b(side, rate, END), conv_b(side, rate, CLEAR1), conv_b(side, rate, FORM)])
 
 
+def fault_rows() -> list[tuple[str, str, list]]:
+    """The rows of the faults table in findings.md: every number read from the kept study; the
+    words (recovered, how a UAV ended) are the row's, so a changed outcome is a missing row."""
+    short = {DI: "DI", PM: "PM", SIX: "6-DOF"}
+    claims = []
+    rows = results(FAULTS)
+    for row in rows:
+        case, level = row["param.case"], row["level"]
+        if case == "nominal":
+            continue
+        f = lambda name: row.get(f"fault[0].{name}", "")  # noqa: E731
+        where = {"case": case, "level": level}
+        getters = []
+        recovered = "yes" if f("recovered") == "True" else "**no**"
+        if f("representable") == "False":
+            recovered += " (not representable)"
+        if f("time_to_recover_s"):
+            ttr = "{} ({})"
+            getters += [res(FAULTS, "fault[0].time_to_recover_s", **where),
+                        res(FAULTS, SETTLE, case="nominal", level=level)]
+        else:
+            ttr = "– ({})"
+            getters.append(res(FAULTS, SETTLE, case="nominal", level=level))
+        getters += [res(FAULTS, "fault[0].formation_error_final_m", **where),
+                    res(FAULTS, "fault[0].tracking_error_final_m", **where),
+                    res(FAULTS, "fault[0].closest_survivors_after_m", **where)]
+        end = f("failed_uav_end")
+        if end:
+            end = re.sub(r"at [\d.]+ s", "at {} s", end)
+            getters.append(lambda end_text=f("failed_uav_end"): float(end_text.split(" at ")[1].split(" s")[0]))
+        else:
+            end = "–"
+        if row["status"] == "ok":
+            run = "ok"
+        else:
+            run = f"{row['status']} UAV {row['fault_uav']} at {{}} s"
+            getters.append(res(FAULTS, END, **where))
+        claims.append((FINDINGS, f"| {case} | {short[level]} | {recovered} | {ttr} | {{}} / {{}} | {{}} | {end} | {run} |",
+                       getters))
+    return claims
+
+
 # --- the claims -----------------------------------------------------------------------------
 
 FINDINGS, README = "reports/findings.md", "README.md"
@@ -312,6 +355,7 @@ CLAIMS: list[tuple[str, str, list]] = [
       res(COMM, FORM, min, level=SIX, status="ok"), res(COMM, FORM, max, level=SIX, status="ok")]),
     (README, "up to {} m at a 3° bias sigma on the 6-DOF airframe", [sens(SIX, max, attitude_bias_sigma_deg=3.0)]),
 ]
+CLAIMS += fault_rows()
 
 
 def _pattern(passage: str) -> re.Pattern:
@@ -353,7 +397,7 @@ def test_quoted_numbers_are_the_kept_data(document, passage, getters):
 
 def test_every_kept_study_quoted_is_complete():
     """The studies the claims read hold every run their study files expand to, none failed."""
-    for study, runs in ((RA, 12), (RB, 12), (COMM, 24), (SENS, 54), (CONV_A, 12), (CONV_B, 6)):
+    for study, runs in ((RA, 12), (RB, 12), (COMM, 24), (SENS, 54), (CONV_A, 12), (CONV_B, 6), (FAULTS, 42)):
         assert len(results(study)) == runs, study
         assert all(r["status"] != "failed" for r in results(study)), study
 
