@@ -251,7 +251,7 @@ def glide_a() -> None:
         speed = v[window].mean()
         # the speed still being traded for height: its energy as an equivalent sink rate
         total = sink - speed * np.polyfit(t[window], v[window], 1)[0] / sc.airframe.g_mps2
-        ends = r.info["faults"]["failed_uav_ends"]
+        ends = r.metrics["faults"]["failed_uav_ends"]
         end = f"{ends[0]['status']} at {ends[0]['time_s']:.2f} s" if ends else "in the air at the end"
         print(f"{SHORT[level]}: 60-80 s mean speed {speed:.2f} m/s, sink {sink:.3f} m/s (energy sink "
               f"{total:.3f} m/s), glide ratio {np.sqrt(max(speed**2 - sink**2, 0.0)) / sink:.2f} "
@@ -275,7 +275,7 @@ def motor_a() -> None:
               f"({decel:.2f} m/s2; drag alone at {v_mid:.1f} m/s, 1 g: {d_mid / sc.airframe.mass_kg:.2f} m/s2; "
               f"climb {climb:+.2f} m/s); the others at 40 s: "
               + ", ".join(f"{x:.1f}" for x in speed[k40, [0, 2, 3]]) + " m/s; "
-              f"run {r.status} at {r.end_time_s:.2f} s ({r.status_reason})")
+              f"run {r.status} at {r.metrics['end_time_s']:.2f} s ({r.status_reason})")
 
 
 FACTS = {f.__name__: f for f in (thrust_a, drag_rho, no_gust_a, side_b, braking_b, warning_b, sink_b, dive_grid16,
