@@ -204,8 +204,8 @@ def fault_rows() -> list[tuple[str, str, list]]:
         f = lambda name: row.get(f"fault[0].{name}", "")  # noqa: E731
         where = {"case": case, "level": level}
         getters = []
-        recovered = "yes" if f("recovered") == "True" else "**no**"
-        if f("representable") == "False":
+        recovered = "yes" if f("recovered").lower() == "true" else "**no**"
+        if f("representable").lower() == "false":
             recovered += " (not representable)"
         if f("time_to_recover_s"):
             ttr = "{} ({})"

@@ -518,7 +518,7 @@ FAULT_COLUMNS = [("recovered", "recovered"), ("time_to_recover_s", "to recover [
 
 def _fault_cell(name: str, text: str) -> str:
     if name == "recovered":
-        return {"True": "yes", "False": "**no**"}.get(text, text)
+        return {"true": "yes", "false": "**no**"}.get(text.lower(), text)
     if text == "":
         return "-"
     value = _float(text)
@@ -544,7 +544,7 @@ def _faults_section(runs, levels) -> list[str]:
         for ev in events:
             f = {c[len(ev) + 1:]: v for c, v in r.faults.items() if c.startswith(ev + ".")}
             kind = f.get("kind", "?") + ("" if f.get("uav", "") == "" else f" UAV {f['uav']}")
-            if f.get("representable") == "False":
+            if f.get("representable", "").lower() == "false":
                 kind += " (not representable)"
             rows.append([r.describe(), r.level, kind, _fault_cell("at_s", f.get("at_s", ""))]
                         + [_fault_cell(name, f.get(name, "")) for name, _ in FAULT_COLUMNS] + [r.status])
