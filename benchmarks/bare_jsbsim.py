@@ -14,11 +14,11 @@ from __future__ import annotations
 import sys
 import time
 
+from uavform.config.scenario import load_scenario
+from uavform.plants.jsbsim import properties as props
 from uavform.plants.jsbsim.airframe import Airframe
 from uavform.plants.jsbsim.autopilot import Autopilot
 from uavform.plants.jsbsim.plant import local_to_geodetic
-from uavform.config.scenario import load_scenario
-from uavform.plants.jsbsim.units import FT_TO_M
 
 
 def main(path: str, duration_s: float | None = None) -> None:
@@ -28,7 +28,7 @@ def main(path: str, duration_s: float | None = None) -> None:
     runs = []
     for uav in sc.uavs:
         airframe = Airframe(dt=1.0 / sc.timing.jsbsim_rate_hz)
-        radius = airframe.get("inertial/sea-level-radius_ft") * FT_TO_M
+        radius = airframe.get(props.SEA_LEVEL_RADIUS)
         lat, lon = local_to_geodetic(uav.position_m, radius)
         airframe.trim(uav.speed_mps, uav.gamma_deg, 0.0, uav.position_m[2], uav.chi_deg, lat, lon)
         Autopilot(airframe).engage()

@@ -52,7 +52,7 @@ gust:
   turbulence_sigma_mps: 0.216
   turbulence_hold_s: 0.06
   direction_deg: 0
-turbulence: {w20_kt: 0}
+turbulence: {wind_at_20ft_mps: 0}
 readings:
   tangent_side: literal
   tangent_reference: x_axis

@@ -38,7 +38,7 @@ gust:
   turbulence_sigma_mps: 0.36  # 0.09 V_m
   turbulence_hold_s: 0.1
   direction_deg: 0.0          # air moving toward +x (north): a tailwind along the track
-turbulence: {w20_kt: 0.0}
+turbulence: {wind_at_20ft_mps: 0.0}
 readings:
   tangent_side: literal
   tangent_reference: x_axis

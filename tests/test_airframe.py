@@ -14,10 +14,10 @@ import numpy as np
 import pytest
 import yaml
 
+from uavform.errors import AircraftLoadError
+from uavform.plants.jsbsim import properties as props
 from uavform.plants.jsbsim.airframe import Airframe, aircraft_root
 from uavform.reporting.airframe_sheet import dynamic_modes, load, mass_buildup
-from uavform.errors import AircraftLoadError
-from uavform.plants.jsbsim.units import LBF_TO_N
 
 REPO = Path(__file__).resolve().parents[1]
 MODEL = aircraft_root() / "aircraft" / "uav20"
@@ -75,11 +75,11 @@ def test_constants_match_scenario():
     assert float(induced.find("value").text) == pytest.approx(airframe["k_d"] * airframe["k_n"] ** 2)
     # thrust [lbf] = power [W] * throttle / 745.7 * 550 with the direct thruster
     power = float(ET.parse(MODEL / "Engines" / "motor.xml").getroot().find("power").text)
-    assert power / 745.7 * 550 * LBF_TO_N == pytest.approx(limits["thrust_max_n"], rel=1e-4)
+    assert props.THRUST.si(power / 745.7 * 550) == pytest.approx(limits["thrust_max_n"], rel=1e-4)
 
 
 def test_full_throttle_gives_max_thrust(trimmed):
-    trimmed.set("fcs/throttle-cmd-norm", 1.0)
+    trimmed.set(props.THROTTLE_CMD, 1.0)
     for _ in range(int(3.0 / trimmed.dt)):
         trimmed.step()
     assert trimmed.thrust_n() == pytest.approx(125.0, rel=1e-3)
@@ -95,7 +95,7 @@ def test_mass_properties_are_the_buildup(trimmed):
     for key in ("ixx", "iyy", "izz", "ixz"):
         assert _si(f"mass_balance/{key}") == pytest.approx(total[key], rel=2e-3), key
         assert read[key] == pytest.approx(total[key], rel=2e-3), key
-    assert trimmed.get("inertia/mass-slugs") * 14.59390293720636 == pytest.approx(20.0)
+    assert trimmed.get(props.MASS) == pytest.approx(20.0)
 
 
 def test_reference_points_and_static_margin():
@@ -115,49 +115,49 @@ def test_reference_points_and_static_margin():
 
 def test_trim_is_steady_and_bumpless(trimmed):
     start = trimmed.state()
-    elevator = trimmed.get("fcs/elevator-pos-rad")
+    elevator = trimmed.get(props.ELEVATOR)
     for _ in range(int(2.0 / trimmed.dt)):
         trimmed.step()
     end = trimmed.state()
     assert abs(end.altitude_m - start.altitude_m) < 0.2
     assert abs(end.airspeed_mps - start.airspeed_mps) < 0.05
     assert abs(math.degrees(end.phi_rad)) < 0.1
-    assert trimmed.get("fcs/elevator-pos-rad") == pytest.approx(elevator, abs=1e-4)
+    assert trimmed.get(props.ELEVATOR) == pytest.approx(elevator, abs=1e-4)
 
 
 @pytest.mark.parametrize("dt", [1 / 120, 1 / 480])
 def test_servo_lag_and_rate_limit(dt):
     airframe = Airframe(dt=dt)
     airframe.trim(55.0)
-    start = airframe.get("fcs/elevator-pos-rad")
+    start = airframe.get(props.ELEVATOR)
     small = 0.02                                              # 0.5 deg: linear, no rate limit
-    airframe.set("fcs/elevator-cmd-norm", small)
+    airframe.set(props.ELEVATOR_CMD, small)
     steps = round(0.05 / dt)                                  # one time constant
     for _ in range(steps):
         airframe.step()
-    moved = (airframe.get("fcs/elevator-pos-rad") - start) / (small * math.radians(25))
+    moved = (airframe.get(props.ELEVATOR) - start) / (small * math.radians(25))
     assert moved == pytest.approx(1 - math.exp(-1), abs=0.05)
     # a full-travel step is rate limited at 450 deg/s
-    airframe.set("fcs/elevator-cmd-norm", -1.0)
+    airframe.set(props.ELEVATOR_CMD, -1.0)
     rates = []
     for _ in range(round(0.1 / dt)):
-        before = airframe.get("fcs/elevator-pos-rad")
+        before = airframe.get(props.ELEVATOR)
         airframe.step()
-        rates.append(abs(airframe.get("fcs/elevator-pos-rad") - before) / dt)
+        rates.append(abs(airframe.get(props.ELEVATOR) - before) / dt)
     # the discrete lag's first steps stay just under the limit at coarse dt
     assert math.radians(450) * 0.9 <= max(rates) <= math.radians(450) * (1 + 1e-4)
 
 
 def test_motor_spool_lag(trimmed):
     start = trimmed.thrust_n()
-    trimmed.set("fcs/throttle-cmd-norm", trimmed.get("fcs/throttle-cmd-norm") + 0.2)
+    trimmed.set(props.THROTTLE_CMD, trimmed.get(props.THROTTLE_CMD) + 0.2)
     for _ in range(round(0.3 / trimmed.dt)):
         trimmed.step()
     assert (trimmed.thrust_n() - start) / 25.0 == pytest.approx(1 - math.exp(-1), abs=0.03)
 
 
-AP_INTERFACE = ("ap/engage", "ap/elevator-cmd-norm", "ap/aileron-cmd-norm", "ap/rudder-cmd-norm",
-                "ap/throttle-cmd-norm")
+AP_INTERFACE = (props.AP_ENGAGE, props.AP_ELEVATOR_CMD, props.AP_AILERON_CMD, props.AP_RUDDER_CMD,
+                props.AP_THROTTLE_CMD)
 
 
 @pytest.fixture
@@ -165,38 +165,38 @@ def bare_fcs(tmp_path):
     """The airframe with an autopilot that only declares the interface, so Python's writes to
     ap/* reach the FCS unchanged (the real autopilot computes them)."""
     shutil.copytree(MODEL, tmp_path / "aircraft" / "uav20")
-    props = "".join(f'<property value="0">{name}</property>' for name in AP_INTERFACE)
+    declared = "".join(f'<property value="0">{prop.name}</property>' for prop in AP_INTERFACE)
     (tmp_path / "aircraft" / "uav20" / "Systems" / "autopilot.xml").write_text(
-        f'<?xml version="1.0"?><system name="interface-only">{props}</system>')
+        f'<?xml version="1.0"?><system name="interface-only">{declared}</system>')
     airframe = Airframe(aircraft_dir=tmp_path)
     airframe.trim(55.0)
     return airframe
 
 
 def test_autopilot_declares_the_interface(trimmed):
-    for name in AP_INTERFACE:
-        trimmed.get(name)
+    for prop in AP_INTERFACE:
+        trimmed.get(prop)
 
 
 def test_fcs_sums_autopilot_commands(bare_fcs):
     trimmed = bare_fcs
-    pitch_trim = trimmed.get("fcs/pitch-trim-cmd-norm")
-    trimmed.set("ap/elevator-cmd-norm", 0.04)
-    trimmed.set("ap/throttle-cmd-norm", 0.8)                 # ignored while disengaged
-    throttle = trimmed.get("fcs/throttle-pos-norm")
+    pitch_trim = trimmed.get(props.PITCH_TRIM_CMD)
+    trimmed.set(props.AP_ELEVATOR_CMD, 0.04)
+    trimmed.set(props.AP_THROTTLE_CMD, 0.8)                 # ignored while disengaged
+    throttle = trimmed.get(props.THROTTLE)
     for _ in range(round(0.5 / trimmed.dt)):
         trimmed.step()
-    assert trimmed.get("fcs/elevator-pos-rad") == pytest.approx((pitch_trim + 0.04) * math.radians(25), rel=1e-3)
-    assert trimmed.get("fcs/throttle-pos-norm") == pytest.approx(throttle, abs=1e-9)
-    trimmed.set("ap/engage", 1.0)                            # throttle handed to the autopilot
+    assert trimmed.get(props.ELEVATOR) == pytest.approx((pitch_trim + 0.04) * math.radians(25), rel=1e-3)
+    assert trimmed.get(props.THROTTLE) == pytest.approx(throttle, abs=1e-9)
+    trimmed.set(props.AP_ENGAGE, 1.0)                            # throttle handed to the autopilot
     for _ in range(round(3.0 / trimmed.dt)):
         trimmed.step()
-    assert trimmed.get("fcs/throttle-pos-norm") == pytest.approx(0.8, abs=1e-3)
+    assert trimmed.get(props.THROTTLE) == pytest.approx(0.8, abs=1e-3)
 
 
 def test_unknown_property_is_refused(trimmed):
     with pytest.raises(KeyError):
-        trimmed.get("ap/elevator-cmd-nrom")
+        trimmed.get(props.Property("ap/elevator-cmd-nrom", "1", "a typo"))
 
 
 @pytest.mark.parametrize("speed", [40.0, 55.0, 70.0])

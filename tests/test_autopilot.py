@@ -11,6 +11,7 @@ import pytest
 
 from uavform.plants.jsbsim import step_response as apt
 from uavform.cli import autopilot_test as apt_command
+from uavform.plants.jsbsim import properties as props
 from uavform.plants.jsbsim.airframe import Airframe
 from uavform.plants.jsbsim.autopilot import Autopilot
 
@@ -99,7 +100,7 @@ def test_engagement_in_a_trimmed_turn_is_bumpless():
     airframe = Airframe()
     airframe.trim(55.0, bank_deg=60.0)
     ap = Autopilot(airframe)
-    surfaces = ("fcs/elevator-pos-rad", "fcs/left-aileron-pos-rad", "fcs/rudder-pos-rad")
+    surfaces = (props.ELEVATOR, props.AILERON, props.RUDDER)
     before = [airframe.get(s) for s in surfaces]
     n0, phi0, thrust0 = ap.engage()
     assert ap.engaged
@@ -118,12 +119,12 @@ def test_engagement_in_a_trimmed_turn_is_bumpless():
 def test_disengaged_autopilot_leaves_the_surfaces_alone():
     airframe = Airframe()
     airframe.trim(55.0)
-    airframe.set("ap/ng-cmd", 2.0)
-    airframe.set("ap/bank-cmd-rad", 1.0)
+    airframe.set(props.AP_NG_CMD, 2.0)
+    airframe.set(props.AP_BANK_CMD, 1.0)
     for _ in range(60):
         airframe.step()
-    for channel in ("elevator", "aileron", "rudder"):
-        assert airframe.get(f"ap/{channel}-cmd-norm") == 0.0
+    for increment in (props.AP_ELEVATOR_CMD, props.AP_AILERON_CMD, props.AP_RUDDER_CMD):
+        assert airframe.get(increment) == 0.0
 
 
 def test_commands_are_clipped_to_the_paper_limits():
@@ -133,14 +134,14 @@ def test_commands_are_clipped_to_the_paper_limits():
     ap.engage()
     ap.command(5.0, math.radians(120.0), 300.0)
     airframe.step()
-    assert airframe.get("ap/ng-cmd-lim") == pytest.approx(2.0)
-    assert math.degrees(airframe.get("ap/bank-cmd-lim")) == pytest.approx(80.0, abs=1e-3)
-    assert airframe.get("ap/thrust-cmd-lim") == pytest.approx(125.0)
+    assert airframe.get(props.AP_NG_CMD_LIM) == pytest.approx(2.0)
+    assert math.degrees(airframe.get(props.AP_BANK_CMD_LIM)) == pytest.approx(80.0, abs=1e-3)
+    assert airframe.get(props.AP_THRUST_CMD_LIM) == pytest.approx(125.0)
     ap.command(-5.0, math.radians(-120.0), -10.0)
     airframe.step()
-    assert airframe.get("ap/ng-cmd-lim") == pytest.approx(-1.5)
-    assert math.degrees(airframe.get("ap/bank-cmd-lim")) == pytest.approx(-80.0, abs=1e-3)
-    assert airframe.get("ap/throttle-cmd-norm") == 0.0
+    assert airframe.get(props.AP_NG_CMD_LIM) == pytest.approx(-1.5)
+    assert math.degrees(airframe.get(props.AP_BANK_CMD_LIM)) == pytest.approx(-80.0, abs=1e-3)
+    assert airframe.get(props.AP_THROTTLE_CMD) == 0.0
 
 
 def test_achieved_load_factor_includes_thrust_normal_to_velocity():

@@ -9,6 +9,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from uavform.plants.jsbsim import properties as props
 from uavform.plants.jsbsim.airframe import Airframe
 from uavform.plants.jsbsim.autopilot import Autopilot, wind_axis_bank
 from uavform.config.scenario import Sensing
@@ -19,17 +20,17 @@ N_SAMPLES = 4000
 NOISE = SensorNoise(seed=12345, attitude_sigma_rad=math.radians(0.5), phi_bias_rad=math.radians(1.5),
                     theta_bias_rad=math.radians(-0.8), rate_sigma_rps=math.radians(1.0),
                     airdata_sigma_rad=math.radians(0.7), airspeed_sigma_mps=0.8, load_factor_sigma_g=0.03)
-# sensed property, true property, expected bias, expected sigma, scale to SI
+# sensed property, true property, expected bias, expected sigma (both read in SI)
 CHANNELS = {
-    "phi": ("ap/sensed/phi-rad", "attitude/phi-rad", NOISE.phi_bias_rad, NOISE.attitude_sigma_rad, 1.0),
-    "theta": ("ap/sensed/theta-rad", "attitude/theta-rad", NOISE.theta_bias_rad, NOISE.attitude_sigma_rad, 1.0),
-    "p": ("ap/sensed/p-rad_sec", "velocities/p-rad_sec", 0.0, NOISE.rate_sigma_rps, 1.0),
-    "q": ("ap/sensed/q-rad_sec", "velocities/q-rad_sec", 0.0, NOISE.rate_sigma_rps, 1.0),
-    "r": ("ap/sensed/r-rad_sec", "velocities/r-rad_sec", 0.0, NOISE.rate_sigma_rps, 1.0),
-    "alpha": ("ap/sensed/alpha-rad", "aero/alpha-rad", 0.0, NOISE.airdata_sigma_rad, 1.0),
-    "beta": ("ap/sensed/beta-rad", "aero/beta-rad", 0.0, NOISE.airdata_sigma_rad, 1.0),
-    "airspeed": ("ap/sensed/vt-fps", "velocities/vt-fps", 0.0, NOISE.airspeed_sigma_mps, 0.3048),
-    "load_factor": ("ap/ng-measured", "ap/ng-achieved", 0.0, NOISE.load_factor_sigma_g, 1.0),
+    "phi": (props.AP_SENSED_PHI, props.PHI, NOISE.phi_bias_rad, NOISE.attitude_sigma_rad),
+    "theta": (props.AP_SENSED_THETA, props.THETA, NOISE.theta_bias_rad, NOISE.attitude_sigma_rad),
+    "p": (props.AP_SENSED_P, props.ROLL_RATE, 0.0, NOISE.rate_sigma_rps),
+    "q": (props.AP_SENSED_Q, props.PITCH_RATE, 0.0, NOISE.rate_sigma_rps),
+    "r": (props.AP_SENSED_R, props.YAW_RATE, 0.0, NOISE.rate_sigma_rps),
+    "alpha": (props.AP_SENSED_ALPHA, props.ALPHA, 0.0, NOISE.airdata_sigma_rad),
+    "beta": (props.AP_SENSED_BETA, props.BETA, 0.0, NOISE.airdata_sigma_rad),
+    "airspeed": (props.AP_SENSED_AIRSPEED, props.AIRSPEED, 0.0, NOISE.airspeed_sigma_mps),
+    "load_factor": (props.AP_NG_MEASURED, props.AP_NG_ACHIEVED, 0.0, NOISE.load_factor_sigma_g),
 }
 # Within a JSBSim step the integration comes first, then the FCS (the autopilot), then the
 # air data and the forces: the sensors see this step's attitude and rates but the previous
@@ -46,10 +47,10 @@ def sensor_errors(noise: SensorNoise, samples: int = N_SAMPLES) -> dict[str, np.
     before = [name in READ_BEFORE_THE_STEP for name in CHANNELS]
     errors = np.empty((samples, len(CHANNELS)))
     for k in range(samples):
-        true_before = [airframe.get(true) for _, true, _, _, _ in CHANNELS.values()]
+        true_before = [airframe.get(true) for _, true, _, _ in CHANNELS.values()]
         airframe.step()
-        errors[k] = [(airframe.get(sensed) - (t0 if b else airframe.get(true))) * scale
-                     for (sensed, true, _, _, scale), t0, b in zip(CHANNELS.values(), true_before, before)]
+        errors[k] = [airframe.get(sensed) - (t0 if b else airframe.get(true))
+                     for (sensed, true, _, _), t0, b in zip(CHANNELS.values(), true_before, before)]
     return {name: errors[:, j] for j, name in enumerate(CHANNELS)}
 
 
@@ -60,7 +61,7 @@ def errors():
 
 @pytest.mark.parametrize("channel", CHANNELS)
 def test_noise_mean_and_sigma_match_the_settings(errors, channel):
-    _, _, bias, sigma, _ = CHANNELS[channel]
+    _, _, bias, sigma = CHANNELS[channel]
     e = errors[channel]
     # 4-sigma bounds of the sample mean and the sample standard deviation
     assert abs(e.mean() - bias) < 4 * sigma / math.sqrt(e.size)
@@ -107,8 +108,7 @@ def fly_turn(noise: SensorNoise | None, seconds: float = 12.0):
         airframe.step()
         true.append(ap.achieved()[1])
         measured.append(ap.measured()[1])
-        surfaces.append([airframe.get(s) for s in ("fcs/elevator-pos-rad", "fcs/left-aileron-pos-rad",
-                                                   "fcs/rudder-pos-rad")])
+        surfaces.append([airframe.get(s) for s in (props.ELEVATOR, props.AILERON, props.RUDDER)])
     return np.degrees(true), np.degrees(measured), np.array(surfaces)
 
 

@@ -28,7 +28,7 @@ LEVELS = ("double-integrator", "point-mass", "jsbsim")
 def scenario_file(tmp_path_factory):
     data = paper_dict("paper_a")
     data["timing"]["duration_s"] = 5.0
-    data["turbulence"] = {"w20_kt": 15.0}
+    data["turbulence"] = {"wind_at_20ft_mps": 7.7}
     return write_yaml(tmp_path_factory.mktemp("determinism") / "paper_a_turbulent.yaml", data)
 
 

@@ -74,6 +74,7 @@ def test_point_mass_shortcuts_are_its_equations(paper_b):
 
 
 def test_jsbsim_wind_at_the_read_altitudes_is_the_wind_at_fresh_reads(paper_b):
+    from uavform.plants.jsbsim import properties as props
     from uavform.plants.jsbsim.plant import JSBSimPlant
     sc = paper_b
     plant = JSBSimPlant(sc, GustField(sc.gust, sc.n_uav, 1), 1)
@@ -84,7 +85,7 @@ def test_jsbsim_wind_at_the_read_altitudes_is_the_wind_at_fresh_reads(paper_b):
 
     def wind_set(t):
         plant._set_wind(t)
-        return [(a.wind_n.get_double_value(), a.wind_e.get_double_value(), a.wind_d.get_double_value())
+        return [tuple(a.airframe.get(p) for p in (props.WIND_NORTH, props.WIND_EAST, props.WIND_DOWN))
                 for a in plant.aircraft]
 
     cached = wind_set(3.0)

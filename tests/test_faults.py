@@ -18,6 +18,7 @@ import pytest
 import uavform.sim.loop as simulation
 from uavform.sim.record import Run, load_run
 from uavform.config.scenario import load_scenario
+from uavform.plants.jsbsim import properties as props
 
 LEVELS = ("double-integrator", "point-mass", "jsbsim")
 
@@ -82,7 +83,7 @@ def _set_pm(plant, value):
 
 
 def _set_jsbsim(plant, value):
-    plant.aircraft[1].airframe.set("position/h-sl-ft", value)
+    plant.aircraft[1].airframe.set(props.ALTITUDE, value)
 
 
 CORRUPT = {"double-integrator": _set_di, "point-mass": _set_pm, "jsbsim": _set_jsbsim}
@@ -156,7 +157,7 @@ def test_jsbsim_stall_ends_the_run(paper_a, tmp_path):
     assert 1.0 < metrics["end_time_s"] < 15.0
     assert hist["t"][-1] == metrics["end_time_s"]
     from uavform.plants.jsbsim.airframe import Airframe
-    peak = Airframe().get("aero/alpha-max-rad")  # the airframe's <alphalimits>, as the monitor reads them
+    peak = Airframe().get(props.ALPHA_MAX)  # the airframe's <alphalimits>, as the monitor reads them
     assert hist["alpha"][-1, 0] > peak > hist["alpha"][:-1, 0].max()
 
 

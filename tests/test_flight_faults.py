@@ -20,6 +20,7 @@ from uavform.guidance.communication import Network
 from uavform.guidance.sensing import Navigation
 from uavform.guidance.wind import GustField
 from uavform.plants.base import Command
+from uavform.plants.jsbsim import properties as props
 from uavform.plants.point_mass import PointMass
 from uavform.sim.faults import best_glide
 from uavform.sim.loop import RunResult, simulate
@@ -87,9 +88,9 @@ def test_motor_failure_and_stuck_surfaces_at_the_6dof_level(paper_a):
     assert thrust[-1] < 0.005 * thrust[k0]  # 6.3 time constants later: gone
     records = {r["uav"]: r for r in result.info["faults"]["events"]}
     stuck_at = float(records[3]["effect"].split("current ")[1].split(" deg")[0])
-    aileron = plant.aircraft[2].airframe.get("fcs/left-aileron-pos-rad")
+    aileron = plant.aircraft[2].airframe.get(props.AILERON)
     assert math.degrees(aileron) == pytest.approx(stuck_at, abs=0.005)  # the record rounds to 0.01 deg
-    elevator = plant.aircraft[3].airframe.get("fcs/elevator-pos-rad")
+    elevator = plant.aircraft[3].airframe.get(props.ELEVATOR)
     assert math.degrees(elevator) == pytest.approx(-1.0, abs=1e-3)
 
 

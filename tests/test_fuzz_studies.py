@@ -63,7 +63,7 @@ LEVEL_NAMES = ["double-integrator", "point-mass", "jsbsim", "six-dof", "Point-Ma
                " jsbsim", "JSBSIM", None, 3]
 # grid paths: fields that exist, fields that do not, sections that are not sections, odd syntax
 GRID_PATHS = ["gust.mean_wind_mps", "uavs.speed_mps", "timing.duration_s", "radii.uav_m", "readings.bank_branch",
-              "turbulence.w20_kt", "obstacles.radius_m", "uavs.gamma_deg", "gust.enabled",
+              "turbulence.wind_at_20ft_mps", "obstacles.radius_m", "uavs.gamma_deg", "gust.enabled",
               "gust.nonexistent", "nosuch.field", "uavs.nosuch", "uavs", "timing", "", ".", "gust..mean_wind_mps",
               "gust.mean_wind_mps.", "name.x", "uavs.0", "UAVS.speed_mps", "limits.n_g_min", "weights.w_p",
               "reference.access", "uavs.id", "graph.edges", "uavs.position_m.x", "obstacles.center_m.0", "seed"]

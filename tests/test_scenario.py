@@ -107,6 +107,7 @@ CASES = {
     "zero UAV radius": (_set(["radii", "uav_m"], 0.0), "radii.uav_m"),
     "negative obstacle radius": (_set(["obstacles", 0, "radius_m"], -15.0), "obstacles[0].radius_m"),
     "bank beyond 90 deg": (_set(["limits", "bank_max_deg"], 95.0), "limits.bank_max_deg"),
+    "turbulence in knots (renamed)": (_set(["turbulence"], {"w20_kt": 15.0}), "turbulence"),
     "vertical flight path": (_set(["uavs", 0, "gamma_deg"], 90.0), "uavs[0].gamma_deg"),
     "negative seed": (_set(["seed"], -1), "seed"),
     "no UAVs": (_set(["uavs"], []), "uavs"),

@@ -11,5 +11,6 @@ levels: [double-integrator, point-mass, jsbsim]
 seeds: [1, 2, 3]
 grid:
   gust.mean_wind_mps: [0.0, 4.0, 8.0]   # V_m of (67); turbulence sigma stays the paper's 0.36 m/s
-  turbulence.w20_kt: [0.0, 15.0, 30.0]  # Dryden "light" ~15 kt, "moderate" ~30 kt at 20 ft
+  # Dryden W20 [m/s]: MIL-F-8785C "light" and "moderate" (15 and 30 knots, to the last digit)
+  turbulence.wind_at_20ft_mps: [0.0, 7.716666666666667, 15.433333333333334]
 keep_history: true  # ~2 MB per run; lets the report plot its worst runs

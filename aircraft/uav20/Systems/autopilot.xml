@@ -11,6 +11,9 @@
        ap/ng-cmd          [g]      load factor normal to the velocity, clipped to -1.5 .. 2
        ap/bank-cmd-rad    [rad]    bank about the (air-relative) velocity, clipped to +-80 deg
        ap/thrust-cmd-n    [N]      thrust, clipped to 0 .. 125 N
+     Reference values of the loops (the airframe's, not the scenario's):
+       ap/ref/qbar-psf       [psf]  dynamic pressure the surface gains are tuned at
+       ap/ref/throttle-per-n [1/N]  the motor's map, 1 / its full-throttle thrust
      Computed (read from Python):
        ap/ng-achieved        (L + T sin(alpha)) / (m g): every non-gravitational force
                              normal to the velocity in the symmetric plane (aero + thrust),
@@ -23,7 +26,9 @@
                              measured attitude and air data. The Euler roll angle differs
                              from it when gamma != 0 or beta != 0. (The true mu is computed
                              in Python, autopilot.py, from the same formula.)
-       ap/thrust-achieved-n  engine thrust after the spool lag (along the body x axis).
+       ap/thrust-achieved-lbf engine thrust after the spool lag (along the body x axis), as
+                             the FCS sees it (the previous step's, like every force above);
+                             Python reads it in N through its property catalog.
 
      Sensors (set from Python, autopilot.py): every quantity the loops feed back is read
      through ap/sensed/* = true value + bias + sigma x N(0, 1), a fresh Gaussian draw at every
@@ -54,18 +59,23 @@
      steady-turn rates, so a trimmed turn also engages without a jump.
 
      Gains are scheduled on dynamic pressure: the surface moments scale with qbar, so each
-     surface gain is multiplied by ap/qbar-ratio = qbar_ref / qbar (qbar_ref = 38.4 psf,
-     55 m/s at 80 m; floored at 3.89 psf, a quarter of the qbar at the
-     envelope's lowest speed, so it never binds in flight). On top of that scaling the designed
-     gains are tables over qbar (channel ap-gain-schedule, one row per design speed), which
-     carry what the scaling alone misses. Hand gains (an autopilot: section of the parameter
-     file) are constant properties that can be retuned without editing this file.
+     surface gain is multiplied by ap/qbar-ratio = qbar_ref / qbar (ap/ref/qbar-psf =
+     38.4 psf, 55 m/s at 80 m; floored at 3.89 psf, a quarter of
+     the qbar at the envelope's lowest speed, so it never binds in flight). On top of that
+     scaling the designed gains are tables over qbar (channel ap-gain-schedule, one row per
+     design speed), which carry what the scaling alone misses. Hand gains (an autopilot: section
+     of the parameter file) are constant properties that can be retuned without editing this
+     file. Lengths in the gains are in ft and dynamic pressures in psf because JSBSim's airspeed
+     and qbar are.
 -->
 <system name="uav20-autopilot">
   <property value="0">ap/engage</property>
   <property value="1">ap/ng-cmd</property>
   <property value="0">ap/bank-cmd-rad</property>
   <property value="0">ap/thrust-cmd-n</property>
+  <!-- reference values: qbar of the gain schedule; the motor's map (motor.xml) -->
+  <property value="38.4">ap/ref/qbar-psf</property>
+  <property value="0.008">ap/ref/throttle-per-n</property>  <!-- 1/125 N -->
   <property value="0">ap/sensor/attitude-sigma-rad</property>
   <property value="0">ap/sensor/phi-bias-rad</property>
   <property value="0">ap/sensor/theta-bias-rad</property>
@@ -268,7 +278,7 @@
     <fcs_function name="ap/qbar-ratio">
       <function>
         <quotient>
-          <value>38.4</value>
+          <property>ap/ref/qbar-psf</property>
           <max><property>ap/sensed/qbar-psf</property><value>3.89</value></max>
         </quotient>
       </function>
@@ -359,9 +369,9 @@
       </function>
     </fcs_function>
 
-    <pure_gain name="ap/thrust-achieved-n">
+    <pure_gain name="ap/thrust-achieved-lbf">
       <input>propulsion/engine/thrust-lbs</input>
-      <gain>4.4482216152605</gain>
+      <gain>1</gain>
     </pure_gain>
 
     <!-- Stability-axis roll rate: rolling about the velocity rather than the body x axis. -->
@@ -758,7 +768,7 @@
   <channel name="ap-throttle">
     <pure_gain name="ap/throttle-from-thrust">
       <input>ap/thrust-cmd-lim</input>
-      <gain>0.008</gain> <!-- 1/125 N -->
+      <gain>ap/ref/throttle-per-n</gain>
       <clipto><min>0</min><max>1</max></clipto>
       <output>ap/throttle-cmd-norm</output>
     </pure_gain>

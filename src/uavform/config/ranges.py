@@ -149,8 +149,9 @@ TURBULENCE_SIGMA = Range(0.0, 10.0, "m/s", "MIL-F-8785C severe turbulence has si
 TURBULENCE_HOLD = Range(0.001, 60.0, "s",
                         "from one JSBSim step (1 ms at 1 kHz) to a minute; beyond it the 'turbulence' is a "
                         "steady wind")
-DRYDEN_W20 = Range(0.0, 60.0, "kt",
-                   "MIL-F-8785C wind at 20 ft: light 15 kt, moderate 30 kt, severe 45 kt; 60 kt beyond severe")
+DRYDEN_W20 = Range(0.0, 30.0, "m/s",
+                   "MIL-F-8785C's W20, the wind 20 ft (6.1 m) above the ground: light 7.7, moderate 15.4, "
+                   "severe 23.2 m/s; 30 m/s is beyond severe (and the mean-wind bound)")
 # --- links and sensors ---------------------------------------------------------------------
 PROBABILITY = Range(0.0, 1.0, "", "a probability")
 PROBABILITY_NONZERO = Range(0.0, 1.0, "", "a probability; 0 would leave a burst that never ends", low_open=True)

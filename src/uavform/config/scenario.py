@@ -31,7 +31,7 @@ from typing import Annotated, ClassVar, Literal
 
 import numpy as np
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from uavform.config.faults import Faults, check_fault_events
 from uavform.config.generators import GRAPHS, SHAPES, generated_structure
@@ -191,9 +191,20 @@ class Gust(Strict):
 
 
 class Turbulence(Strict):
-    """JSBSim Dryden turbulence (MIL-F-8785C) for the 6-DOF level only, seeded per UAV."""
+    """JSBSim Dryden turbulence (MIL-F-8785C) for the 6-DOF level only, seeded per UAV.
 
-    w20_kt: DrydenW20 = 0.0  # wind speed at 20 ft AGL; 0 switches it off
+    ``wind_at_20ft_mps`` is the milspec's W20, the wind speed 20 ft (6.1 m) above the ground
+    that sets the turbulence intensity at low altitude: light 7.7, moderate 15.4, severe
+    23.2 m/s (the milspec's 15, 30 and 45 knots); 0 switches the turbulence off."""
+
+    wind_at_20ft_mps: DrydenW20 = 0.0
+
+    @model_validator(mode="before")
+    @classmethod
+    def _renamed(cls, data):
+        if isinstance(data, dict) and "w20_kt" in data:
+            raise ValueError("'w20_kt' (knots) is now 'wind_at_20ft_mps', in m/s")
+        return data
 
 
 class Loss(Strict):

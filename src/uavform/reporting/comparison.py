@@ -488,7 +488,7 @@ k_d = {pm.k_d:g}, k_n = {pm.k_n:g}, ρ = {pm.rho_kgm3:g} kg/m³; 6-DOF airframe 
 {_params_text(af)}. {airframe_constants_text(sc)}
 - Gust (67): {"on" if g.enabled else "off"}, V_m = {g.mean_wind_mps:g} m/s, σ = {g.turbulence_sigma_mps:g} m/s \
 redrawn every {g.turbulence_hold_s:g} s, toward {g.direction_deg:g} deg; JSBSim Dryden W20 = \
-{sc.turbulence.w20_kt:g} kt.
+{sc.turbulence.wind_at_20ft_mps:.4g} m/s.
 - Timing: {tm.duration_s:g} s, guidance {tm.guidance_rate_hz:g} Hz, idealized plants RK4 \
 {tm.integration_step_s:g} s, JSBSim {tm.jsbsim_rate_hz:g} Hz; seed {sc.seed}.
 - Communication: {_communication_text(sc.communication)}

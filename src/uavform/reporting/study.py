@@ -213,8 +213,8 @@ class Axis:
         return _float(text_or_float) if self.numeric else text_or_float
 
     def label(self) -> str:
-        unit = re.search(r"_(m|mps|kt|s|deg|n|kg)$", self.name.split(".")[-1])
-        names = {"m": "m", "mps": "m/s", "kt": "kt", "s": "s", "deg": "deg", "n": "N", "kg": "kg"}
+        unit = re.search(r"_(m|mps|s|deg|n|kg)$", self.name.split(".")[-1])
+        names = {"m": "m", "mps": "m/s", "s": "s", "deg": "deg", "n": "N", "kg": "kg"}
         return f"{self.name} [{names[unit.group(1)]}]" if unit else self.name
 
 

@@ -1,7 +1,8 @@
-"""A JSBSim 6-DOF airframe (``aircraft/<name>``, default ``uav20``): loading, initial conditions, trim, stepping
-and an SI state readout. This module is the one boundary where JSBSim's English units are
-converted (with the constants of :mod:`uavform.plants.jsbsim.units`); everything it returns is SI, angles
-in degrees where the field name says ``_deg``, radians otherwise.
+"""A JSBSim 6-DOF airframe (``aircraft/<name>``, default ``uav20``): loading, initial conditions,
+trim, stepping, turbulence and an SI state readout. Every property it touches comes from the
+catalog :mod:`uavform.plants.jsbsim.properties`, the one boundary where JSBSim's names and
+English units are converted; everything here is SI, angles in degrees where the field name
+says ``_deg``, radians otherwise.
 
 Frames: local NED for velocities and forces, JSBSim Euler angles (ZYX from NED). The load
 factor reported is aerodynamic lift / weight (``L / (m g)``), the n of the paper's drag (66);
@@ -18,13 +19,13 @@ from pathlib import Path
 import numpy as np
 
 from uavform.errors import AircraftLoadError, TrimError, UavformError
-from uavform.plants.jsbsim.units import FT_TO_M, LBF_TO_N, M_TO_FT, SLUG_TO_KG, SLUGFT2_TO_KGM2, SLUGFT3_TO_KGM3
+from uavform.plants.jsbsim import properties as props
+from uavform.plants.jsbsim.properties import AIRCRAFT, Property, PropertyNodes, aircraft_root
 
 # The banner is printed by the first FGFDMExec; this must be set before jsbsim creates one.
 os.environ.setdefault("JSBSIM_DEBUG", "0")
 import jsbsim  # noqa: E402
 
-AIRCRAFT = "uav20"   # the default airframe, the paper's constants
 TRIM_FULL = 1   # straight flight: longitudinal + lateral (phi, aileron, rudder, beta)
 TRIM_TURN = 5   # steady turn at ic/phi-deg (climbing turn with ic/gamma-deg)
 # What JSBSim's "<axis> doesn't appear to be trimmable" means for this airframe.
@@ -37,12 +38,9 @@ _TRIM_HINTS = {
 }
 
 
-def aircraft_root() -> Path:
-    """The folder that contains ``aircraft/``: the package itself in a wheel, else the repo."""
-    package = Path(__file__).resolve().parents[2]
-    if (package / "aircraft" / AIRCRAFT).is_dir():
-        return package
-    return package.parents[1]
+# MIL-F-8785C's reference intensities (JSBSim's FGWinds notes): W20 of light, moderate and
+# severe turbulence and the probability-of-exceedance curve ("severity") paired with each.
+_TURBULENCE_SEVERITIES = ((7.62, 3), (15.24, 4), (22.86, 6))  # (W20 m/s, severity)
 
 
 def airframe_folder(airframe: str | os.PathLike = AIRCRAFT) -> Path:
@@ -193,44 +191,38 @@ class Airframe:
         if not loaded:
             raise AircraftLoadError(f"cannot load {model_file}: {self._log.take() or 'JSBSim gave no reason'}")
         self._log.take()
-        self._nodes: dict[str, jsbsim.FGPropertyNode] = {}
-        self._pm = self.fdm.get_property_manager()
+        self.properties = PropertyNodes(self.fdm)
 
-    # -- property access -------------------------------------------------------------
-    def node(self, name: str):
-        """The cached property node ``name``; raises KeyError if the model has no such property
-        (a typo would otherwise silently create a new one)."""
-        node = self._nodes.get(name)
-        if node is None:
-            node = self._pm.get_node(name)
-            if node is None:
-                raise KeyError(f"JSBSim property {name!r} does not exist")
-            self._nodes[name] = node
-        return node
+    # -- property access (SI, through the catalog) ------------------------------------
+    def node(self, prop: Property):
+        """The cached property node of ``prop``; KeyError if the model has no such property."""
+        return self.properties.node(prop)
 
-    def get(self, name: str) -> float:
-        return self.node(name).get_double_value()
+    def get(self, prop: Property) -> float:
+        """``prop`` in SI."""
+        return self.properties.get(prop)
 
-    def set(self, name: str, value: float) -> None:
-        self.node(name).set_double_value(float(value))
+    def set(self, prop: Property, value: float) -> None:
+        """Write ``value`` (SI) to ``prop``."""
+        self.properties.set(prop, value)
 
     # -- initial conditions and trim ----------------------------------------------------
     def set_initial_conditions(self, altitude_m: float, speed_mps: float, gamma_deg: float = 0.0,
                                chi_deg: float = 0.0, bank_deg: float = 0.0,
                                lat_deg: float = 0.0, lon_deg: float = 0.0) -> None:
         """Still-air IC (heading = track) and ``run_ic``; engines started."""
-        fdm = self.fdm
-        fdm["ic/lat-geod-deg"] = lat_deg
-        fdm["ic/long-gc-deg"] = lon_deg
-        fdm["ic/h-sl-ft"] = altitude_m * M_TO_FT
-        fdm["ic/vt-fps"] = speed_mps * M_TO_FT
-        fdm["ic/gamma-deg"] = gamma_deg
-        fdm["ic/psi-true-deg"] = chi_deg
-        fdm["ic/phi-deg"] = bank_deg
-        fdm["ic/beta-deg"] = 0.0
-        if not fdm.run_ic():
+        set_ = self.set
+        set_(props.IC_LATITUDE, lat_deg)
+        set_(props.IC_LONGITUDE, lon_deg)
+        set_(props.IC_ALTITUDE, altitude_m)
+        set_(props.IC_AIRSPEED, speed_mps)
+        set_(props.IC_GAMMA, gamma_deg)
+        set_(props.IC_HEADING, chi_deg)
+        set_(props.IC_BANK, bank_deg)
+        set_(props.IC_SIDESLIP, 0.0)
+        if not self.fdm.run_ic():
             raise UavformError(f"JSBSim rejected the initial condition: {self._log.take()}")
-        fdm["propulsion/set-running"] = -1
+        set_(props.ENGINES_RUNNING, -1)
 
     def trim(self, speed_mps: float, gamma_deg: float = 0.0, bank_deg: float = 0.0,
              altitude_m: float = 80.0, chi_deg: float = 0.0,
@@ -243,7 +235,8 @@ class Airframe:
         self._log.take()
         mode = TRIM_TURN if bank_deg != 0.0 else TRIM_FULL
         try:
-            self.fdm["simulation/do_simple_trim"] = mode
+            # through the executive, which turns JSBSim's trim failure into TrimFailureError
+            self.fdm[props.DO_SIMPLE_TRIM.name] = mode
         except jsbsim.TrimFailureError as exc:
             log = self._log.take().splitlines()
             # Keep JSBSim's verdicts ("Sorry, udot doesn't appear to be trimmable"), not the
@@ -255,10 +248,10 @@ class Airframe:
         self._log.take()
         result = self.trim_result()
         # JSBSim's trim clips controls silently; a pinned control means no real trim.
-        pinned = [name for name, value in (("throttle", self.get("fcs/throttle-cmd-norm")),
-                                           ("pitch trim", self.get("fcs/pitch-cmd-sum")),
-                                           ("roll trim", self.get("fcs/roll-cmd-sum")),
-                                           ("yaw trim", self.get("fcs/yaw-cmd-sum")))
+        pinned = [name for name, value in (("throttle", self.get(props.THROTTLE_CMD)),
+                                           ("pitch trim", self.get(props.PITCH_CMD_SUM)),
+                                           ("roll trim", self.get(props.ROLL_CMD_SUM)),
+                                           ("yaw trim", self.get(props.YAW_CMD_SUM)))
                   if abs(value) >= 1.0 - 1e-6]
         if pinned:
             raise TrimError(f"cannot trim {condition}: {', '.join(pinned)} at its limit")
@@ -266,31 +259,32 @@ class Airframe:
 
     def trim_result(self) -> TrimResult:
         """The current state as a TrimResult (meaningful right after a trim)."""
-        g = self.get("accelerations/gravity-ft_sec2") * FT_TO_M
-        mass = self.get("inertia/mass-slugs") * SLUG_TO_KG
-        lift = self.get("forces/fwz-aero-lbs") * LBF_TO_N
+        get = self.get
+        g = get(props.GRAVITY)
+        mass = get(props.MASS)
+        lift = get(props.LIFT)
         return TrimResult(
-            speed_mps=self.get("velocities/vt-fps") * FT_TO_M,
-            gamma_deg=self.get("flight-path/gamma-deg"),
-            altitude_m=self.get("position/h-sl-ft") * FT_TO_M,
-            alpha_deg=self.get("aero/alpha-deg"),
-            beta_deg=self.get("aero/beta-deg"),
-            theta_deg=self.get("attitude/theta-deg"),
-            phi_deg=self.get("attitude/phi-deg"),
-            psi_deg=(self.get("attitude/psi-deg") + 180.0) % 360.0 - 180.0,
-            turn_rate_dps=math.degrees(self.get("velocities/psidot-rad_sec")),
-            elevator_deg=math.degrees(self.get("fcs/elevator-pos-rad")),
-            aileron_deg=math.degrees(self.get("fcs/left-aileron-pos-rad")),
-            rudder_deg=math.degrees(self.get("fcs/rudder-pos-rad")),
-            throttle=self.get("fcs/throttle-pos-norm"),
+            speed_mps=get(props.AIRSPEED),
+            gamma_deg=get(props.GAMMA_DEG),
+            altitude_m=get(props.ALTITUDE),
+            alpha_deg=get(props.ALPHA_DEG),
+            beta_deg=get(props.BETA_DEG),
+            theta_deg=get(props.THETA_DEG),
+            phi_deg=get(props.PHI_DEG),
+            psi_deg=(get(props.PSI_DEG) + 180.0) % 360.0 - 180.0,
+            turn_rate_dps=math.degrees(get(props.PSI_DOT)),
+            elevator_deg=math.degrees(get(props.ELEVATOR)),
+            aileron_deg=math.degrees(get(props.AILERON)),
+            rudder_deg=math.degrees(get(props.RUDDER)),
+            throttle=get(props.THROTTLE),
             thrust_n=self.thrust_n(),
-            drag_n=self.get("forces/fwx-aero-lbs") * LBF_TO_N,
+            drag_n=get(props.DRAG),
             lift_n=lift,
-            side_force_n=self.get("forces/fwy-aero-lbs") * LBF_TO_N,
+            side_force_n=get(props.SIDE_FORCE),
             load_factor=lift / (mass * g),
             weight_n=mass * g,
             mass_kg=mass,
-            rho_kgm3=self.get("atmosphere/rho-slugs_ft3") * SLUGFT3_TO_KGM3,
+            rho_kgm3=get(props.RHO),
             g_mps2=g,
             velocity_ned_mps=tuple(map(float, self.velocity_ned())),
             force_ned_n=tuple(map(float, self.force_ned())),
@@ -302,17 +296,32 @@ class Airframe:
         if not self.fdm.run():
             raise UavformError("JSBSim stopped the simulation")
 
+    def set_turbulence(self, wind_at_20ft_mps: float, seed: int) -> None:
+        """Switch on JSBSim's Dryden turbulence (MIL-F-8785C, ``turb-type`` 3) of intensity
+        W20 = ``wind_at_20ft_mps``, drawn from ``seed``.
+
+        Below 1000 ft (305 m) above ground the milspec model takes its intensities from W20
+        alone; above 2000 ft from the probability-of-exceedance curve ("severity"), and in
+        between it blends the two. The severity is the one the milspec pairs with the nearest
+        of its reference W20 (light 7.6, moderate 15.2, severe 22.9 m/s), so both describe
+        the same turbulence at any altitude."""
+        severity = min(_TURBULENCE_SEVERITIES, key=lambda ref: abs(ref[0] - wind_at_20ft_mps))[1]
+        self.set(props.TURBULENCE_SEED, seed)
+        self.set(props.TURBULENCE_TYPE, 3)
+        self.set(props.TURBULENCE_W20, wind_at_20ft_mps)
+        self.set(props.TURBULENCE_SEVERITY, severity)
+
     def thrust_n(self) -> float:
-        return self.get("propulsion/engine/thrust-lbs") * LBF_TO_N
+        """Engine thrust [N] after the motor's spool lag."""
+        return self.get(props.THRUST)
 
     def velocity_ned(self) -> np.ndarray:
-        return np.array([self.get("velocities/v-north-fps"), self.get("velocities/v-east-fps"),
-                         self.get("velocities/v-down-fps")]) * FT_TO_M
+        """Inertial velocity in local NED [m/s]."""
+        return np.array([self.get(props.V_NORTH), self.get(props.V_EAST), self.get(props.V_DOWN)])
 
     def body_to_ned(self) -> np.ndarray:
         """Rotation matrix from body to local NED axes (ZYX Euler angles)."""
-        phi, theta, psi = (self.get("attitude/phi-rad"), self.get("attitude/theta-rad"),
-                           self.get("attitude/psi-rad"))
+        phi, theta, psi = self.get(props.PHI), self.get(props.THETA), self.get(props.PSI)
         cf, sf, ct, st, cp, sp = (math.cos(phi), math.sin(phi), math.cos(theta), math.sin(theta),
                                   math.cos(psi), math.sin(psi))
         return np.array([
@@ -323,39 +332,41 @@ class Airframe:
 
     def force_ned(self) -> np.ndarray:
         """Aerodynamic + propulsive force (everything but gravity) in NED, newtons."""
-        body = np.array([self.get("forces/fbx-total-lbs"), self.get("forces/fby-total-lbs"),
-                         self.get("forces/fbz-total-lbs")]) * LBF_TO_N
+        body = np.array([self.get(props.FORCE_BODY_X), self.get(props.FORCE_BODY_Y),
+                         self.get(props.FORCE_BODY_Z)])
         return self.body_to_ned() @ body
 
     def state(self) -> AirframeState:
-        mass = self.get("inertia/mass-slugs") * SLUG_TO_KG
-        g = self.get("accelerations/gravity-ft_sec2") * FT_TO_M
+        """The current state in SI."""
+        get = self.get
+        mass = get(props.MASS)
+        g = get(props.GRAVITY)
         return AirframeState(
-            time_s=self.get("simulation/sim-time-sec"),
-            altitude_m=self.get("position/h-sl-ft") * FT_TO_M,
-            latitude_deg=self.get("position/lat-geod-deg"),
-            longitude_deg=self.get("position/long-gc-deg"),
+            time_s=get(props.SIM_TIME),
+            altitude_m=get(props.ALTITUDE),
+            latitude_deg=get(props.LATITUDE_GEODETIC),
+            longitude_deg=get(props.LONGITUDE),
             velocity_ned_mps=tuple(map(float, self.velocity_ned())),
-            airspeed_mps=self.get("velocities/vt-fps") * FT_TO_M,
-            phi_rad=self.get("attitude/phi-rad"),
-            theta_rad=self.get("attitude/theta-rad"),
-            psi_rad=self.get("attitude/psi-rad"),
-            alpha_rad=self.get("aero/alpha-rad"),
-            beta_rad=self.get("aero/beta-rad"),
-            gamma_rad=self.get("flight-path/gamma-rad"),
-            p_rps=self.get("velocities/p-rad_sec"),
-            q_rps=self.get("velocities/q-rad_sec"),
-            r_rps=self.get("velocities/r-rad_sec"),
-            load_factor=self.get("forces/fwz-aero-lbs") * LBF_TO_N / (mass * g),
-            nz_body=self.get("accelerations/Nz"),
+            airspeed_mps=get(props.AIRSPEED),
+            phi_rad=get(props.PHI),
+            theta_rad=get(props.THETA),
+            psi_rad=get(props.PSI),
+            alpha_rad=get(props.ALPHA),
+            beta_rad=get(props.BETA),
+            gamma_rad=get(props.GAMMA),
+            p_rps=get(props.ROLL_RATE),
+            q_rps=get(props.PITCH_RATE),
+            r_rps=get(props.YAW_RATE),
+            load_factor=get(props.LIFT) / (mass * g),
+            nz_body=get(props.NZ_BODY),
             thrust_n=self.thrust_n(),
-            throttle=self.get("fcs/throttle-pos-norm"),
+            throttle=get(props.THROTTLE),
         )
 
     def inertia_kgm2(self) -> dict[str, float]:
         """Ixx, Iyy, Izz, Ixz about the CG (JSBSim's positive-integral Ixz)."""
-        return {k: self.get(f"inertia/{k}-slugs_ft2") * SLUGFT2_TO_KGM2
-                for k in ("ixx", "iyy", "izz", "ixz")}
+        return {"ixx": self.get(props.IXX), "iyy": self.get(props.IYY),
+                "izz": self.get(props.IZZ), "ixz": self.get(props.IXZ)}
 
 
 def trim_condition(speed_mps: float, gamma_deg: float = 0.0, bank_deg: float = 0.0,

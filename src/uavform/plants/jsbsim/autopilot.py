@@ -27,17 +27,11 @@ is always the truth; :meth:`Autopilot.measured` is what the loops saw.
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
-from uavform.plants.jsbsim.airframe import Airframe
 from uavform.guidance.sensing import SensorNoise
-from uavform.plants.jsbsim.units import M_TO_FT
-
-NG_LIMITS = (-1.5, 2.0)                 # the paper's Section V limits; also clipped in the XML
-BANK_LIMIT_RAD = math.radians(80.0)
-THRUST_MAX_N = 125.0
+from uavform.plants.jsbsim import properties as props
+from uavform.plants.jsbsim.airframe import Airframe
 
 
 def wind_axis_bank(alpha, beta, theta, phi):
@@ -61,23 +55,24 @@ class Autopilot:
 
     def __init__(self, airframe: Airframe):
         self.airframe = airframe
-        node = airframe.node
-        self._engage = node("ap/engage")
-        self._ng_cmd = node("ap/ng-cmd")
-        self._bank_cmd = node("ap/bank-cmd-rad")
-        self._thrust_cmd = node("ap/thrust-cmd-n")
-        self._ng = node("ap/ng-achieved")
-        self._thrust = node("ap/thrust-achieved-n")
-        self._angles = [node(name) for name in ("aero/alpha-rad", "aero/beta-rad",
-                                                 "attitude/theta-rad", "attitude/phi-rad")]
-        self._ng_measured = node("ap/ng-measured")
-        self._bank_measured = node("ap/bank-measured-rad")
-        self._integrators = [node(f"{name}/initial-integrator-value")
-                             for name in ("ap/ng-pi", "ap/bank-i", "ap/beta-pi")]
+        nodes = airframe.properties
+        self._engage = nodes.setter(props.AP_ENGAGE)
+        self._engaged = nodes.getter(props.AP_ENGAGE)
+        # called every guidance tick for every aircraft: bound setters and getters
+        self._set_ng = nodes.setter(props.AP_NG_CMD)
+        self._set_bank = nodes.setter(props.AP_BANK_CMD)
+        self._set_thrust = nodes.setter(props.AP_THRUST_CMD)
+        self._ng = nodes.getter(props.AP_NG_ACHIEVED)
+        self._thrust = nodes.getter(props.AP_THRUST_ACHIEVED)
+        self._angles = [nodes.getter(p) for p in (props.ALPHA, props.BETA, props.THETA, props.PHI)]
+        self._ng_measured = nodes.getter(props.AP_NG_MEASURED)
+        self._bank_measured = nodes.getter(props.AP_BANK_MEASURED)
+        self._integrators = [nodes.setter(p) for p in props.AP_INTEGRATORS]
 
     @property
     def engaged(self) -> bool:
-        return self._engage.get_double_value() >= 0.5
+        """True while the autopilot flies the airframe."""
+        return self._engaged() >= 0.5
 
     def engage(self) -> tuple[float, float, float]:
         """Hand the airframe to the autopilot without a bump: commands = the current (trimmed)
@@ -87,40 +82,40 @@ class Autopilot:
         Returns the commands it engaged with."""
         n_g, phi, thrust = self.achieved()
         self.command(n_g, phi, thrust)
-        for integrator in self._integrators:
-            integrator.set_double_value(0.0)
-        self._engage.set_double_value(1.0)
+        for reset in self._integrators:
+            reset(0.0)
+        self._engage(1.0)
         return n_g, phi, thrust
 
     def disengage(self) -> None:
         """Surfaces back to the pilot/trim commands; integrators reset."""
-        self._engage.set_double_value(0.0)
+        self._engage(0.0)
 
     def command(self, n_g: float, phi_rad: float, thrust_n: float) -> None:
         """Set the commands (load factor [g], bank about the velocity [rad], thrust [N]).
         Out-of-range values are clipped to the paper's limits inside JSBSim."""
-        self._ng_cmd.set_double_value(n_g)
-        self._bank_cmd.set_double_value(phi_rad)
-        self._thrust_cmd.set_double_value(thrust_n)
+        self._set_ng(n_g)
+        self._set_bank(phi_rad)
+        self._set_thrust(thrust_n)
 
     def set_sensor_noise(self, noise: SensorNoise) -> None:
         """Measure through ``noise`` from now on (the noise draws restart from its seed)."""
         set_ = self.airframe.set
-        set_("simulation/randomseed", float(noise.seed))
-        set_("ap/sensor/attitude-sigma-rad", noise.attitude_sigma_rad)
-        set_("ap/sensor/phi-bias-rad", noise.phi_bias_rad)
-        set_("ap/sensor/theta-bias-rad", noise.theta_bias_rad)
-        set_("ap/sensor/rate-sigma-rps", noise.rate_sigma_rps)
-        set_("ap/sensor/airdata-sigma-rad", noise.airdata_sigma_rad)
-        set_("ap/sensor/airspeed-sigma-fps", noise.airspeed_sigma_mps * M_TO_FT)
-        set_("ap/sensor/ng-sigma", noise.load_factor_sigma_g)
+        set_(props.FCS_RANDOM_SEED, float(noise.seed))
+        set_(props.AP_SENSOR_ATTITUDE_SIGMA, noise.attitude_sigma_rad)
+        set_(props.AP_SENSOR_PHI_BIAS, noise.phi_bias_rad)
+        set_(props.AP_SENSOR_THETA_BIAS, noise.theta_bias_rad)
+        set_(props.AP_SENSOR_RATE_SIGMA, noise.rate_sigma_rps)
+        set_(props.AP_SENSOR_AIRDATA_SIGMA, noise.airdata_sigma_rad)
+        set_(props.AP_SENSOR_AIRSPEED_SIGMA, noise.airspeed_sigma_mps)
+        set_(props.AP_SENSOR_NG_SIGMA, noise.load_factor_sigma_g)
 
     def achieved(self) -> tuple[float, float, float]:
         """(n_g, phi_rad, thrust_n) as defined in the module docstring, from the last step:
         the true values, whatever the sensors."""
-        bank = float(wind_axis_bank(*(a.get_double_value() for a in self._angles)))
-        return self._ng.get_double_value(), bank, self._thrust.get_double_value()
+        bank = float(wind_axis_bank(*(read() for read in self._angles)))
+        return self._ng(), bank, self._thrust()
 
     def measured(self) -> tuple[float, float]:
         """(n_g, phi_rad) as the loops measured them at the last step."""
-        return self._ng_measured.get_double_value(), self._bank_measured.get_double_value()
+        return self._ng_measured(), self._bank_measured()

@@ -15,7 +15,9 @@ from pathlib import Path
 from string import Template
 
 from uavform.plants.jsbsim.params import PARAMETER_FILE, AirframeParams, Derived, derive, load_params
-from uavform.plants.jsbsim.units import FT_TO_M, LBF_TO_N, PA_TO_PSF
+from uavform.plants.jsbsim.properties import M_PER_FT as FT_TO_M
+from uavform.plants.jsbsim.properties import N_PER_LBF as LBF_TO_N
+from uavform.plants.jsbsim.properties import PSF_PER_PA as PA_TO_PSF
 
 TEMPLATE = Path(__file__).with_name("autopilot_template.xml")
 WATT_PER_HP, FTLBF_S_PER_HP = 745.7, 550.0   # JSBSim's direct thruster: lbf = W throttle / 745.7 * 550

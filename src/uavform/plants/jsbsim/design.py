@@ -43,7 +43,7 @@ import numpy as np
 
 from uavform.errors import InputError
 from uavform.plants.jsbsim.params import Derived, Gains
-from uavform.plants.jsbsim.units import PA_TO_PSF
+from uavform.plants.jsbsim.properties import PSF_PER_PA as PA_TO_PSF
 
 ZETA_ROLL = 0.7       # closed roll-rate loop with the servo
 ZETA_PITCH = 0.75     # short period with the pitch damper

@@ -39,11 +39,11 @@ import math
 import numpy as np
 
 from uavform import streams
+from uavform.guidance.sensing import autopilot_sensor_noise
+from uavform.plants.base import Command, Fault, PlantState
+from uavform.plants.jsbsim import properties as props
 from uavform.plants.jsbsim.airframe import Airframe
 from uavform.plants.jsbsim.autopilot import Autopilot, wind_axis_bank
-from uavform.guidance.sensing import autopilot_sensor_noise
-from uavform.plants.jsbsim.units import FT_TO_M, KT_TO_MPS, M_TO_FT
-from uavform.plants.base import Command, Fault, PlantState
 
 ORIGIN_LAT_RAD = 0.0
 WGS84_E2 = 6.69437999014e-3  # JSBSim's default ellipsoid, used in its geodetic latitude
@@ -52,14 +52,9 @@ OVERSPEED_MPS = 90.0  # 1.2 x the top of the 35-75 m/s design envelope
 LOSS_OF_CONTROL_PHI_RAD = math.radians(110.0)  # 30 deg past the 80 deg bank limit
 LOSS_OF_CONTROL_THETA_RAD = math.radians(60.0)
 
-# each surface's servo, position, pilot input, the other inputs of its summer, and the gain
-# that scales the summed command to radians (its full-scale deflection, read from the XML)
-SURFACES = {"aileron": ("fcs/aileron-servo", "fcs/left-aileron-pos-rad", "fcs/aileron-cmd-norm",
-                        ("fcs/roll-trim-cmd-norm", "ap/aileron-cmd-norm"), "fcs/aileron-cmd-rad"),
-            "elevator": ("fcs/elevator-servo", "fcs/elevator-pos-rad", "fcs/elevator-cmd-norm",
-                         ("fcs/pitch-trim-cmd-norm", "ap/elevator-cmd-norm"), "fcs/elevator-cmd-rad"),
-            "rudder": ("fcs/rudder-servo", "fcs/rudder-pos-rad", "fcs/rudder-cmd-norm",
-                       ("fcs/yaw-trim-cmd-norm", "ap/rudder-cmd-norm"), "fcs/rudder-cmd-rad")}
+# each surface's servo malfunction, position, pilot input, the other inputs of its summer, and
+# the gain that scales the summed command to radians (its full-scale deflection, in the XML)
+SURFACES = props.SURFACES
 
 
 def surface_full_scale(folder) -> dict[str, float]:
@@ -74,7 +69,7 @@ def surface_full_scale(folder) -> dict[str, float]:
         xml = next(p for p in sorted(folder.glob("*.xml")) if ET.parse(p).getroot().tag == "fdm_config")
     root = ET.parse(xml).getroot()
     gains = {g.get("name"): float(g.findtext("gain")) for g in root.iter("pure_gain")}
-    return {surface: abs(gains[spec[4]]) for surface, spec in SURFACES.items()}
+    return {surface: abs(gains[spec.command_rad.name]) for surface, spec in SURFACES.items()}
 
 
 STUCK_DRIVE_S = 0.5  # 10 servo time constants (0.05 s): within 5e-5 of the target
@@ -88,23 +83,27 @@ def local_to_geodetic(p, radius_m: float) -> tuple[float, float]:
 
 
 class _Aircraft:
-    """One UAV: its Airframe, Autopilot and the cached property nodes the plant reads."""
+    """One UAV: its Airframe, Autopilot and the bound node readers and writers the plant uses.
+
+    They read and write JSBSim's own units: the plant reads every value of every aircraft in
+    one pass and converts with its catalog properties' factors, taken once as plain floats, so
+    a guidance tick pays no Python call per converted value."""
 
     def __init__(self, airframe: Airframe, autopilot: Autopilot):
         self.airframe = airframe
         self.autopilot = autopilot
-        node = airframe.node
+        nodes = airframe.properties
+        raw = nodes.raw_getter
         self.run = airframe.fdm.run
-        self.lat, self.lon = node("position/lat-gc-rad"), node("position/long-gc-rad")
-        self.h = node("position/h-sl-ft")
-        self.v_n, self.v_e, self.v_d = (node("velocities/v-north-fps"), node("velocities/v-east-fps"),
-                                        node("velocities/v-down-fps"))
-        self.alpha, self.beta = node("aero/alpha-rad"), node("aero/beta-rad")
-        self.phi, self.theta = node("attitude/phi-rad"), node("attitude/theta-rad")
-        self.vt = node("velocities/vt-fps")
-        self.ng, self.thrust = node("ap/ng-achieved"), node("ap/thrust-achieved-n")
-        self.wind_n, self.wind_e, self.wind_d = (node("atmosphere/wind-north-fps"), node("atmosphere/wind-east-fps"),
-                                                 node("atmosphere/wind-down-fps"))
+        self.lat, self.lon, self.h = raw(props.LATITUDE_GC), raw(props.LONGITUDE_RAD), raw(props.ALTITUDE)
+        self.v_n, self.v_e, self.v_d = raw(props.V_NORTH), raw(props.V_EAST), raw(props.V_DOWN)
+        self.alpha, self.beta = raw(props.ALPHA), raw(props.BETA)
+        self.phi, self.theta = raw(props.PHI), raw(props.THETA)
+        self.vt = raw(props.AIRSPEED)
+        self.ng, self.thrust = raw(props.AP_NG_ACHIEVED), raw(props.AP_THRUST_ACHIEVED)
+        self.wind_n, self.wind_e, self.wind_d = (nodes.node(props.WIND_NORTH).set_double_value,
+                                                 nodes.node(props.WIND_EAST).set_double_value,
+                                                 nodes.node(props.WIND_DOWN).set_double_value)
 
 
 class JSBSimPlant:
@@ -123,23 +122,29 @@ class JSBSimPlant:
         noise = autopilot_sensor_noise(sc.sensing, sc.n_uav, seed) if sc.sensing.enabled else None
         for i, uav in enumerate(sc.uavs):
             airframe = Airframe(dt=self.dt, airframe=folder)
-            self.radius_m = airframe.get("inertial/sea-level-radius_ft") * FT_TO_M
+            self.radius_m = airframe.get(props.SEA_LEVEL_RADIUS)
             lat, lon = local_to_geodetic(uav.position_m, self.radius_m)
             airframe.trim(uav.speed_mps, uav.gamma_deg, 0.0, uav.position_m[2], uav.chi_deg, lat, lon)
             autopilot = Autopilot(airframe)
             autopilot.engage()
             if noise:  # after the engagement, which latches the true trimmed values
                 autopilot.set_sensor_noise(noise[i])
-            if sc.turbulence.w20_kt > 0:
-                airframe.set("atmosphere/randomseed", float(streams.seed_sequence("dryden", seed, i).generate_state(1)[0] % 2**31))
-                airframe.set("atmosphere/turb-type", 3)
-                airframe.set("atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps",
-                             sc.turbulence.w20_kt * KT_TO_MPS * M_TO_FT)
-                airframe.set("atmosphere/turbulence/milspec/severity", 3)
+            w20 = sc.turbulence.wind_at_20ft_mps
+            if w20 > 0:
+                airframe.set_turbulence(w20, int(streams.seed_sequence("dryden", seed, i).generate_state(1)[0] % 2**31))
             self.aircraft.append(_Aircraft(airframe, autopilot))
         # the stall monitor's limits: the airframe's <alphalimits>, the trough and peak of C_L(alpha)
-        self.alpha_min = self.aircraft[0].airframe.get("aero/alpha-min-rad")
-        self.alpha_max = self.aircraft[0].airframe.get("aero/alpha-max-rad")
+        self.alpha_min = self.aircraft[0].airframe.get(props.ALPHA_MIN)
+        self.alpha_max = self.aircraft[0].airframe.get(props.ALPHA_MAX)
+        # the per-step monitor compares JSBSim's altitude with the ground converted once
+        self.ground_raw = props.ALTITUDE.to_jsbsim(0.0)
+        # the catalog's conversions as plain floats for the per-tick readout and wind
+        self._h_si, self._vt_si, self._thrust_si = (props.ALTITUDE.to_si, props.AIRSPEED.to_si,
+                                                    props.AP_THRUST_ACHIEVED.to_si)
+        self._v_si = np.array([props.V_NORTH.to_si, props.V_EAST.to_si, props.V_DOWN.to_si])
+        # [north, east, up] in SI -> [north, east, down] in JSBSim's unit
+        self._wind_to_jsbsim = np.array([props.WIND_NORTH.from_si, props.WIND_EAST.from_si,
+                                         -props.WIND_DOWN.from_si])
         self._steps_done = 0
         n = sc.n_uav
         self.thrust_fraction = np.ones(n)
@@ -159,11 +164,11 @@ class JSBSimPlant:
             return True, (f"motor delivers {event.thrust_fraction:g} x the commanded thrust from {event.at_s:g} s, "
                           f"through the 0.3 s spool lag")
         if event.kind == "surface_stuck":
-            servo, position, pilot, others, _ = SURFACES[event.surface]
+            spec = SURFACES[event.surface]
             full_scale = surface_full_scale(self.folder)[event.surface]
             if event.deflection_deg is None:
-                a.set(f"{servo}/malfunction/fail_stuck", 1.0)
-                return True, f"{event.surface} stuck at its current {math.degrees(a.get(position)):.2f} deg"
+                a.set(spec.stuck, 1.0)
+                return True, f"{event.surface} stuck at its current {math.degrees(a.get(spec.position)):.2f} deg"
             target = math.radians(event.deflection_deg)
             if abs(target) > full_scale:
                 return False, (f"not representable: {event.deflection_deg:g} deg is beyond the {event.surface}'s "
@@ -178,17 +183,17 @@ class JSBSimPlant:
         cancels the trim and autopilot commands so the servo's input is the target."""
         surface, target_norm, left, last = self._driving[i]
         a = self.aircraft[i].airframe
-        servo, position, pilot, others, _ = SURFACES[surface]
+        spec = SURFACES[surface]
         if left > 0:
             # the autopilot's command moves within the step (its integrator fights the drive):
             # cancel its linear extrapolation rather than its last value
-            now = sum(a.get(name) for name in others)
+            now = sum(a.get(prop) for prop in spec.others)
             predicted = now if last is None else 2.0 * now - last
-            a.set(pilot, target_norm - predicted)
+            a.set(spec.pilot, target_norm - predicted)
             self._driving[i] = (surface, target_norm, left - 1, now)
             return
-        a.set(f"{servo}/malfunction/fail_stuck", 1.0)
-        a.set(pilot, 0.0)
+        a.set(spec.stuck, 1.0)
+        a.set(spec.pilot, 0.0)
         del self._driving[i]
 
     def _retire(self, fault: Fault) -> None:
@@ -198,13 +203,11 @@ class JSBSimPlant:
         self.retired.append(fault)
 
     def _read(self) -> np.ndarray:
-        """Every value the loop reads of every aircraft, (n, 13), in one pass over the nodes:
-        lat, lon, h, v_n, v_e, v_d, alpha, beta, theta, phi, vt, n achieved, T achieved."""
-        return np.array([(a.lat.get_double_value(), a.lon.get_double_value(), a.h.get_double_value(),
-                          a.v_n.get_double_value(), a.v_e.get_double_value(), a.v_d.get_double_value(),
-                          a.alpha.get_double_value(), a.beta.get_double_value(), a.theta.get_double_value(),
-                          a.phi.get_double_value(), a.vt.get_double_value(), a.ng.get_double_value(),
-                          a.thrust.get_double_value()) for a in self.aircraft])
+        """Every value the loop reads of every aircraft, (n, 13), in one pass over the nodes, in
+        JSBSim's units: lat, lon, h, v_n, v_e, v_d, alpha, beta, theta, phi, vt, n achieved,
+        T achieved."""
+        return np.array([(a.lat(), a.lon(), a.h(), a.v_n(), a.v_e(), a.v_d(), a.alpha(), a.beta(),
+                          a.theta(), a.phi(), a.vt(), a.ng(), a.thrust()) for a in self.aircraft])
 
     def state(self) -> PlantState:
         raw = self._read()
@@ -213,47 +216,47 @@ class JSBSimPlant:
         p = np.empty((len(raw), 3))
         p[:, 0] = (raw[:, 0] - ORIGIN_LAT_RAD) * r
         p[:, 1] = raw[:, 1] * r_lon
-        p[:, 2] = raw[:, 2] * FT_TO_M
-        v = raw[:, 3:6] * FT_TO_M
+        p[:, 2] = raw[:, 2] * self._h_si
+        v = raw[:, 3:6] * self._v_si
         v[:, 2] = -v[:, 2]
         if self.frozen.any():  # a retired aircraft is no longer stepped: it is down
             v[self.frozen] = 0.0
         self._altitude_m = p[:, 2].copy()  # the wind at the next advance is set at these altitudes
         alpha, beta, theta, phi = raw[:, 6], raw[:, 7], raw[:, 8], raw[:, 9]
         extras = {"n_g_achieved": raw[:, 11], "phi_achieved": wind_axis_bank(alpha, beta, theta, phi),
-                  "thrust_achieved": raw[:, 12], "alpha": alpha, "beta": beta, "theta": theta,
-                  "euler_phi": phi, "airspeed_mps": raw[:, 10] * FT_TO_M}
+                  "thrust_achieved": raw[:, 12] * self._thrust_si, "alpha": alpha, "beta": beta,
+                  "theta": theta, "euler_phi": phi, "airspeed_mps": raw[:, 10] * self._vt_si}
         return PlantState(p=p, v=v, extras=extras)
 
     def _set_wind(self, t: float) -> None:
         altitude = self._altitude_m
         if altitude is None:  # stepped since the last state(): read the altitudes afresh
-            altitude = np.array([a.h.get_double_value() for a in self.aircraft]) * FT_TO_M
-        w = self.wind.vector(t, altitude) * M_TO_FT  # [north, east, up]
-        for a, (wn, we, wu) in zip(self.aircraft, w.tolist()):
-            a.wind_n.set_double_value(wn)
-            a.wind_e.set_double_value(we)
-            a.wind_d.set_double_value(-wu)
+            altitude = np.array([a.h() for a in self.aircraft]) * self._h_si
+        w = self.wind.vector(t, altitude) * self._wind_to_jsbsim  # [north, east, up] -> NED, JSBSim's unit
+        for a, (wn, we, wd) in zip(self.aircraft, w.tolist()):
+            a.wind_n(wn)
+            a.wind_e(we)
+            a.wind_d(wd)
 
     def advance(self, command: Command, t: float, dt: float) -> Fault | None:
         self._set_wind(t)
         self._altitude_m = None
         target = int(round((t + dt) / self.dt))
         n_steps = target - self._steps_done
-        alpha_min, alpha_max = self.alpha_min, self.alpha_max
+        alpha_min, alpha_max, ground = self.alpha_min, self.alpha_max, self.ground_raw
         thrust_cmd = command.thrust_n * self.thrust_fraction if (self.thrust_fraction < 1).any() else command.thrust_n
         commands = zip(command.n_g.tolist(), command.phi_rad.tolist(), thrust_cmd.tolist())
         for i, (a, (n_g, phi, thrust)) in enumerate(zip(self.aircraft, commands)):
             if self.frozen[i]:
                 continue
             a.autopilot.command(n_g, phi, thrust)
-            run, h, alpha = a.run, a.h.get_double_value, a.alpha.get_double_value
+            run, h, alpha = a.run, a.h, a.alpha
             fault = None
             for k in range(n_steps):  # the per-step monitors: ground contact and stall
                 if i in self._driving:
                     self._drive_surface(i)
                 run()
-                if h() <= 0.0 or not alpha_min <= alpha() <= alpha_max:
+                if h() <= ground or not alpha_min <= alpha() <= alpha_max:
                     fault = self._step_fault(i, t + (k + 1) * self.dt)
                     break
             fault = fault or self._attitude_fault(i, t + dt)
@@ -267,8 +270,8 @@ class JSBSimPlant:
     def _step_fault(self, i: int, t: float) -> Fault:
         a = self.aircraft[i]
         uav = self.uav_ids[i]
-        h = a.h.get_double_value() * FT_TO_M
-        alpha = a.alpha.get_double_value()
+        h = a.h() * self._h_si
+        alpha = a.alpha()
         if not math.isfinite(h) or not math.isfinite(alpha):
             return Fault("non_finite", f"UAV {uav}: JSBSim state is not finite", t, i)
         if h <= 0.0:
@@ -279,8 +282,8 @@ class JSBSimPlant:
     def _attitude_fault(self, i: int, t: float) -> Fault | None:
         a = self.aircraft[i]
         uav = self.uav_ids[i]
-        phi, theta = a.phi.get_double_value(), a.theta.get_double_value()
-        vt = a.vt.get_double_value() * FT_TO_M
+        phi, theta = a.phi(), a.theta()
+        vt = a.vt() * self._vt_si
         if not (math.isfinite(phi) and math.isfinite(theta) and math.isfinite(vt)):
             return Fault("non_finite", f"UAV {uav}: JSBSim state is not finite", t, i)
         if abs(phi) > LOSS_OF_CONTROL_PHI_RAD or abs(theta) > LOSS_OF_CONTROL_THETA_RAD:

@@ -21,7 +21,7 @@ from pathlib import Path
 
 import numpy as np
 
-from uavform.plants.jsbsim.units import SQFT_TO_M2
+from uavform.plants.jsbsim import properties as props
 
 FIT_SPEEDS = 9   # level trims spread evenly over the envelope
 
@@ -90,7 +90,7 @@ def _fit(folder: str, _content_key: str) -> FittedPolar:
         model = Airframe(airframe=path)
         r = model.trim(v, altitude_m=altitude)
         q = 0.5 * r.rho_kgm3 * r.speed_mps**2
-        area = model.get("metrics/Sw-sqft") * SQFT_TO_M2
+        area = model.get(props.WING_AREA)
         mass = r.mass_kg
         cl.append(r.lift_n / (q * area))
         cd.append(r.drag_n / (q * area))

@@ -11,7 +11,7 @@ engages bumplessly, holds the trimmed commands for ``T_STEP`` seconds, then step
 * ``thrust``: 40 -> 100 N (40 N held from engagement), load factor 1 g, bank 0. The rise is
   the motor's first-order spool lag (tau = 0.3 s: t90 = 0.69 s), not compensated.
 * ``combined``: bank 60 deg with n = 2 g together, in still air, in moderate Dryden
-  turbulence (MIL-F-8785C, W20 = 30 kt) and with the scenario's default autopilot sensor
+  turbulence (MIL-F-8785C, W20 = 15.4 m/s) and with the scenario's default autopilot sensor
   noise (sensing.py; white noise only, the attitude bias left out); RMS tracking errors of
   the true values after the step.
 * ``steady``: trimmed flight, engaged, nothing commanded: RMS of the surface motion
@@ -31,11 +31,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from uavform.plants.jsbsim.airframe import Airframe
-from uavform.plants.jsbsim.autopilot import Autopilot
 from uavform.config.scenario import Sensing
 from uavform.guidance.sensing import autopilot_sensor_noise
-from uavform.plants.jsbsim.units import KT_TO_MPS, M_TO_FT
+from uavform.plants.jsbsim import properties as props
+from uavform.plants.jsbsim.airframe import Airframe
+from uavform.plants.jsbsim.autopilot import Autopilot
 from uavform.reporting.format import number
 
 ALTITUDE_M = 80.0
@@ -43,21 +43,21 @@ SPEEDS_MPS = (40.0, 55.0, 70.0)
 T_STEP = 0.5            # s of trimmed, engaged flight before the step
 SETTLE_BAND = 0.05      # settling band, fraction of the step size
 STEADY_WINDOW = 0.5     # s at the end over which the steady error is averaged
-TURBULENCE_W20_KT = 30.0   # "moderate" (MIL-F-8785C: 15 light, 30 moderate, 45 severe)
-TURBULENCE_SEVERITY = 4
+# MIL-F-8785C's "moderate" W20 (light 7.7, moderate 15.4, severe 23.2 m/s: 15, 30, 45 knots)
+TURBULENCE_W20_MPS = 15.433333333333334
 CHANNELS = ("ng", "bank", "thrust")
 SENSED = Sensing(enabled=True, attitude_bias_sigma_deg=0.0)  # the defaults' white noise, no bias
 
-# Logged every step: name -> (property, scale to the unit in the name).
+# Logged every step: name -> (property, scale from its SI unit to the unit in the name).
 LOG = {
-    "alpha_deg": ("aero/alpha-deg", 1.0),
-    "beta_deg": ("aero/beta-deg", 1.0),
-    "elevator_deg": ("fcs/elevator-pos-rad", math.degrees(1.0)),
-    "aileron_deg": ("fcs/left-aileron-pos-rad", math.degrees(1.0)),
-    "rudder_deg": ("fcs/rudder-pos-rad", math.degrees(1.0)),
-    "throttle": ("fcs/throttle-pos-norm", 1.0),
-    "airspeed_mps": ("velocities/vt-fps", 0.3048),
-    "altitude_m": ("position/h-sl-ft", 0.3048),
+    "alpha_deg": (props.ALPHA_DEG, 1.0),
+    "beta_deg": (props.BETA_DEG, 1.0),
+    "elevator_deg": (props.ELEVATOR, math.degrees(1.0)),
+    "aileron_deg": (props.AILERON, math.degrees(1.0)),
+    "rudder_deg": (props.RUDDER, math.degrees(1.0)),
+    "throttle": (props.THROTTLE, 1.0),
+    "airspeed_mps": (props.AIRSPEED, 1.0),
+    "altitude_m": (props.ALTITUDE, 1.0),
 }
 
 
@@ -119,14 +119,6 @@ def manoeuvre_name(row: dict) -> str:
         " + sensor noise" if row["sensor_noise"] else "")
 
 
-def _turbulence_on(airframe: Airframe, seed: int) -> None:
-    airframe.set("atmosphere/randomseed", seed)
-    airframe.set("atmosphere/turb-type", 3)  # Dryden, MIL-F-8785C ("milspec")
-    airframe.set("atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps",
-                 TURBULENCE_W20_KT * KT_TO_MPS * M_TO_FT)
-    airframe.set("atmosphere/turbulence/milspec/severity", TURBULENCE_SEVERITY)
-
-
 def fly(case: Case, dt: float = 1.0 / 120.0, airframe="uav20") -> History:
     """Trim, engage, hold, step, and log every FDM step (``airframe``: a name or a folder)."""
     airframe = Airframe(dt, airframe=airframe)
@@ -134,15 +126,15 @@ def fly(case: Case, dt: float = 1.0 / 120.0, airframe="uav20") -> History:
     ap = Autopilot(airframe)
     n0, phi0, thrust0 = ap.engage()
     if case.turbulence:
-        _turbulence_on(airframe, case.seed)
+        airframe.set_turbulence(TURBULENCE_W20_MPS, case.seed)
     if case.sensor_noise:
         ap.set_sensor_noise(autopilot_sensor_noise(SENSED, 1, case.seed)[0])
-    nodes = {k: (airframe.node(p), s) for k, (p, s) in LOG.items()}
+    readers = {k: (airframe.properties.getter(p), s) for k, (p, s) in LOG.items()}
     steps = int(round((T_STEP + case.duration_s) / dt))
     t = np.arange(1, steps + 1) * dt - T_STEP   # time of the state after each step, step at 0
     cmd = np.empty((steps, 3))
     ach = np.empty((steps, 3))
-    log = np.empty((steps, len(nodes)))
+    log = np.empty((steps, len(readers)))
     ng_cmd, bank_cmd, thrust_cmd = n0, phi0, thrust0
     if case.channel == "bank":
         bank_cmd = math.radians(case.start)
@@ -166,11 +158,11 @@ def fly(case: Case, dt: float = 1.0 / 120.0, airframe="uav20") -> History:
         cmd[i] = ng_cmd, math.degrees(bank_cmd), thrust_cmd
         n, phi, thrust = ap.achieved()
         ach[i] = n, math.degrees(phi), thrust
-        log[i] = [node.get_double_value() * s for node, s in nodes.values()]
+        log[i] = [read() * s for read, s in readers.values()]
     names = ("ng", "bank_deg", "thrust_n")
     return History(t, {k: cmd[:, j] for j, k in enumerate(names)},
                    {k: ach[:, j] for j, k in enumerate(names)},
-                   {k: log[:, j] for j, k in enumerate(nodes)})
+                   {k: log[:, j] for j, k in enumerate(readers)})
 
 
 _SIGNAL = {"ng": "ng", "bank": "bank_deg", "thrust": "thrust_n"}
@@ -315,7 +307,7 @@ def _step_figure(title: str, signal: str, ylabel: str, columns, histories, speed
 
 def _combined_figure(histories, speeds):
     variants = [("still air", {}),
-                (f"Dryden turbulence, W20 = {TURBULENCE_W20_KT:g} kt", {"turbulence": True}),
+                (f"Dryden turbulence, W20 = {TURBULENCE_W20_MPS:.1f} m/s", {"turbulence": True}),
                 ("still air, sensor noise", {"sensor_noise": True})]
     fig = _figure(4, len(variants))
     axes = fig.subplots(4, len(variants), sharex=True, sharey="row", squeeze=False)
@@ -435,7 +427,7 @@ def markdown(steps: list[dict], manoeuvres: list[dict], image_prefix: str | None
         "",
         "Combined: bank 0 → 60 deg with n 1 → 2 g at once, held 6 s; RMS errors from 1 s after "
         f"the step. Turbulence: JSBSim Dryden (MIL-F-8785C, `turb-type` 3), W20 = "
-        f"{TURBULENCE_W20_KT:g} kt, severity {TURBULENCE_SEVERITY}. Steady: trimmed level flight, "
+        f"{TURBULENCE_W20_MPS:.1f} m/s (the milspec's \"moderate\"). Steady: trimmed level flight, "
         "engaged, 10 s; surface RMS about the mean (a limit cycle would show here). Sensor noise: the "
         "scenario's default autopilot sensor errors (`sensing`, white per JSBSim sample: "
         f"attitude {SENSED.attitude_sigma_deg:g} deg, rates {SENSED.rate_sigma_dps:g} deg/s, alpha/beta "
