@@ -1,6 +1,6 @@
 """Bare JSBSim stepping of a scenario's airframes: the floor the 6-DOF level is measured against.
 
-The same aircraft (uav20, with its autopilot system), count, JSBSim step and duration as
+The same aircraft (the scenario's airframe, with its autopilot system), count, JSBSim step and duration as
 ``uavform run SCENARIO --model jsbsim``, loaded and trimmed the same way, then stepped with
 the trimmed commands held: no guidance, no logging, no Python per step beyond ``run()``.
 
@@ -27,11 +27,13 @@ def main(path: str, duration_s: float | None = None) -> None:
     t0 = time.perf_counter()
     runs = []
     for uav in sc.uavs:
-        airframe = Airframe(dt=1.0 / sc.timing.jsbsim_rate_hz)
+        airframe = Airframe(dt=1.0 / sc.timing.jsbsim_rate_hz, airframe=sc.airframe.folder())
         radius = airframe.get(props.SEA_LEVEL_RADIUS)
         lat, lon = local_to_geodetic(uav.position_m, radius)
+        autopilot = Autopilot(airframe)
+        autopilot.set_limits(sc.limits.to_control_limits())
         airframe.trim(uav.speed_mps, uav.gamma_deg, 0.0, uav.position_m[2], uav.chi_deg, lat, lon)
-        Autopilot(airframe).engage()
+        autopilot.engage()
         runs.append(airframe.fdm.run)
     t1 = time.perf_counter()
     steps = round(duration_s * sc.timing.jsbsim_rate_hz)

@@ -134,13 +134,13 @@ def test_commands_are_clipped_to_the_paper_limits():
     ap.engage()
     ap.command(5.0, math.radians(120.0), 300.0)
     airframe.step()
-    assert airframe.get(props.AP_NG_CMD_LIM) == pytest.approx(2.0)
-    assert math.degrees(airframe.get(props.AP_BANK_CMD_LIM)) == pytest.approx(80.0, abs=1e-3)
-    assert airframe.get(props.AP_THRUST_CMD_LIM) == pytest.approx(125.0)
+    assert airframe.get(props.AP_NG_CMD_LIM) == 2.0
+    assert airframe.get(props.AP_BANK_CMD_LIM) == math.radians(80.0)
+    assert airframe.get(props.AP_THRUST_CMD_LIM) == 125.0
     ap.command(-5.0, math.radians(-120.0), -10.0)
     airframe.step()
-    assert airframe.get(props.AP_NG_CMD_LIM) == pytest.approx(-1.5)
-    assert math.degrees(airframe.get(props.AP_BANK_CMD_LIM)) == pytest.approx(-80.0, abs=1e-3)
+    assert airframe.get(props.AP_NG_CMD_LIM) == -1.5
+    assert airframe.get(props.AP_BANK_CMD_LIM) == -math.radians(80.0)
     assert airframe.get(props.AP_THROTTLE_CMD) == 0.0
 
 

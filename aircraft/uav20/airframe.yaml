@@ -111,6 +111,14 @@ notes:
 envelope: {speed_min_mps: 35.0, speed_max_mps: 75.0, design_speeds_mps: [40.0, 55.0, 70.0], reference_speed_mps: 55.0, altitude_m: 80.0,
            roll_rate_max_dps: 150.0}
 
+# What the airframe can take: a scenario whose limits ask more is refused when it is loaded.
+# Limit load factors of the structure as 14 CFR 23.337 sets them for a normal-category
+# aeroplane: n+ = 2.1 + 24000 / (W + 10000) with W in lb, but not above 3.8
+# (20 kg: 44.1 lb, n+ = 4.49), and n- = -0.4 n+. The bank is the largest the autopilot is shown
+# to hold: steps to it at the design speeds, pulling up to n_g_max, rise within 1.5 s, stay
+# within 5 % of it and slip no more than 3 deg or the 60 deg step (tests/test_limits.py).
+limits: {n_g_max: 3.8, n_g_min: -1.52, bank_max_deg: 85.0}
+
 # No autopilot section: the inner-loop gains are designed from this airframe's own JSBSim
 # linearisation by `uavform airframe build` (src/uavform/plants/jsbsim/design.py,
 # docs/airframes.md). An 'autopilot:' section here would replace them with hand values.

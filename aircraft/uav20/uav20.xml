@@ -156,6 +156,23 @@
   <system file="autopilot"/>
 
   <!--
+    ENVELOPE: what this airframe can take, from the limits and motor sections of airframe.yaml.
+    uavform reads these properties from this file when it loads a scenario and refuses limits
+    beyond them (limits.n_g_max, n_g_min, bank_max_deg, thrust_max_n); within them the
+    autopilot flies the scenario's limits (ap/limit/*, Systems/autopilot.xml). Stall is not
+    declared: it is the C_L(alpha) table below, watched in flight.
+      envelope/ng-max, ng-min [g]   limit load factors of the structure
+      envelope/bank-max-deg [deg]   the largest wind-axis bank the autopilot is shown to hold
+      envelope/thrust-max-n [N]     the motor's full-throttle thrust
+  -->
+  <system name="uav20-envelope">
+    <property value="3.8">envelope/ng-max</property>
+    <property value="-1.52">envelope/ng-min</property>
+    <property value="85">envelope/bank-max-deg</property>
+    <property value="125">envelope/thrust-max-n</property>
+  </system>
+
+  <!--
     FLIGHT CONTROL. Each surface: pilot + JSBSim trim + autopilot commands (normalised,
     summed and clipped to [-1, 1]), scaled to radians, then a servo: first-order lag with
     time constant 0.05 s (lag = 1/tau = 20 /s) and a 450 deg/s rate limit (a standard 0.13 s/60 deg hobby servo),

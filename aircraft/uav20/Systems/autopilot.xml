@@ -8,9 +8,16 @@
      Interface (set from Python):
        ap/engage          0 or 1   1 = autopilot flies (surfaces and throttle); 0 = surface
                                    commands held at 0 and integrators reset (trim with 0)
-       ap/ng-cmd          [g]      load factor normal to the velocity, clipped to -1.5 .. 2
-       ap/bank-cmd-rad    [rad]    bank about the (air-relative) velocity, clipped to +-80 deg
-       ap/thrust-cmd-n    [N]      thrust, clipped to 0 .. 125 N
+       ap/ng-cmd          [g]      load factor normal to the velocity, clipped to
+                                   ap/limit/ng-min .. ap/limit/ng-max
+       ap/bank-cmd-rad    [rad]    bank about the (air-relative) velocity, clipped to
+                                   +-ap/limit/bank-max-rad
+       ap/thrust-cmd-n    [N]      thrust, clipped to ap/limit/thrust-min-n .. thrust-max-n
+     Limits (set from Python before the trim, from the scenario's limits; the defaults are
+     the paper's Section V limits, the thrust capped at this motor's, for JSBSim used alone):
+       ap/limit/ng-min, ap/limit/ng-max  [g]    -1.5, 2
+       ap/limit/bank-max-rad             [rad]  80 deg
+       ap/limit/thrust-min-n, -max-n     [N]    0, 125
      Reference values of the loops (the airframe's, not the scenario's):
        ap/ref/qbar-psf       [psf]  dynamic pressure the surface gains are tuned at
        ap/ref/throttle-per-n [1/N]  the motor's map, 1 / its full-throttle thrust
@@ -73,6 +80,12 @@
   <property value="1">ap/ng-cmd</property>
   <property value="0">ap/bank-cmd-rad</property>
   <property value="0">ap/thrust-cmd-n</property>
+  <!-- the paper's limits (Section V); uavform writes the scenario's before every trim -->
+  <property value="-1.5">ap/limit/ng-min</property>
+  <property value="2.0">ap/limit/ng-max</property>
+  <property value="1.3962634015954636">ap/limit/bank-max-rad</property>  <!-- 80 deg -->
+  <property value="0">ap/limit/thrust-min-n</property>
+  <property value="125">ap/limit/thrust-max-n</property>
   <!-- reference values: qbar of the gain schedule; the motor's map (motor.xml) -->
   <property value="38.4">ap/ref/qbar-psf</property>
   <property value="0.008">ap/ref/throttle-per-n</property>  <!-- 1/125 N -->
@@ -390,21 +403,21 @@
       </function>
     </fcs_function>
 
-    <!-- The paper's control limits (Section V). -->
+    <!-- The control limits: the scenario's, written to ap/limit/* (default: the paper's). -->
     <pure_gain name="ap/ng-cmd-lim">
       <input>ap/ng-cmd</input>
       <gain>1</gain>
-      <clipto><min>-1.5</min><max>2.0</max></clipto>
+      <clipto><min>ap/limit/ng-min</min><max>ap/limit/ng-max</max></clipto>
     </pure_gain>
     <pure_gain name="ap/bank-cmd-lim">
       <input>ap/bank-cmd-rad</input>
       <gain>1</gain>
-      <clipto><min>-1.39626</min><max>1.39626</max></clipto>
+      <clipto><min>-ap/limit/bank-max-rad</min><max>ap/limit/bank-max-rad</max></clipto>
     </pure_gain>
     <pure_gain name="ap/thrust-cmd-lim">
       <input>ap/thrust-cmd-n</input>
       <gain>1</gain>
-      <clipto><min>0</min><max>125</max></clipto>
+      <clipto><min>ap/limit/thrust-min-n</min><max>ap/limit/thrust-max-n</max></clipto>
     </pure_gain>
   </channel>
 

@@ -45,8 +45,9 @@ from uavform.config.ranges import (FORMATION_OFFSET, AirDensity, AirPosition, Ai
                                    ThrustMax,
                                    ThrustMin, TurbulenceHold, TurbulenceSigma, UavRadius, Velocity,
                                    VelocitySigma, WingArea, ZeroLiftDrag)
-from uavform.errors import InputError
+from uavform.errors import AircraftLoadError, InputError
 from uavform.guidance.inverse_map import AirframeConstants, ControlLimits
+from uavform.plants.jsbsim.properties import declared_envelope
 
 # Every physical quantity has its plausible range in config/ranges.py (documented in
 # docs/scenario.md). Laplacian entries are not physical: they are bounded only so that their
@@ -112,6 +113,9 @@ class LawSection(Strict):
 
 
 class Limits(Strict):
+    """The control limits, at every level the only ones flown; no wider than the 6-DOF
+    airframe declares it can take (its ENVELOPE, from its ``airframe.yaml``), checked at load."""
+
     thrust_max_n: ThrustMax = 125.0
     thrust_min_n: ThrustMin = 0.0
     n_g_min: LoadFactorMin = -1.5
@@ -555,6 +559,7 @@ def _check(sc: Scenario, source) -> None:
                                  f"condition (21) w_v^2 e^2 - 2 w_p w_c e > 0 for every nonzero Laplacian "
                                  f"eigenvalue e (fails at e = {e:.4g}: need w_v^2 > {2 * w.w_p * w.w_c / e:.4g})")
     _check_airframe(sc, source)
+    _check_envelope(sc, source)
     t = sc.timing
     if t.integration_step_s > 1.0 / t.guidance_rate_hz + 1e-12:
         raise InputError(source, "timing.integration_step_s",
@@ -624,6 +629,35 @@ def _check_airframe(sc: Scenario, source) -> None:
         if not (folder / PARAMETER_FILE).is_file():
             raise InputError(source, "airframe.params", f"an airframe with a parameter file ({folder / PARAMETER_FILE})")
         load_params(folder / PARAMETER_FILE, af.params)
+
+
+def _check_envelope(sc: Scenario, source) -> None:
+    """Refuse limits the 6-DOF airframe cannot honour (beyond what it declares it can take)."""
+    af = sc.airframe
+    try:
+        if af.jsbsim == "uav20" and not af.params:
+            env = declared_envelope()   # the shipped default, read from its XML without JSBSim
+        else:
+            from uavform.plants.jsbsim.airframe import airframe_folder  # noqa: PLC0415
+            from uavform.plants.jsbsim.build import envelope  # noqa: PLC0415
+            from uavform.plants.jsbsim.params import PARAMETER_FILE, load_params  # noqa: PLC0415
+
+            folder = airframe_folder(af.jsbsim)
+            env = (envelope(load_params(folder / PARAMETER_FILE, af.params), str(folder / PARAMETER_FILE))
+                   if af.params else declared_envelope(folder))
+    except AircraftLoadError as exc:
+        raise InputError(source, "airframe.jsbsim", f"an airframe that declares its envelope ({exc})") from None
+    lim = sc.limits
+    declared = f"{af.jsbsim}'s envelope, {Path(env.source).name}"
+    for field, value, within, bound in (
+            ("n_g_max", lim.n_g_max, lim.n_g_max <= env.n_g_max, f"at most {env.n_g_max:g} g, the airframe's positive limit load factor"),
+            ("n_g_min", lim.n_g_min, lim.n_g_min >= env.n_g_min, f"at least {env.n_g_min:g} g, the airframe's negative limit load factor"),
+            ("bank_max_deg", lim.bank_max_deg, lim.bank_max_deg <= env.bank_max_deg,
+             f"at most {env.bank_max_deg:g} deg, the largest bank the airframe's autopilot holds"),
+            ("thrust_max_n", lim.thrust_max_n, lim.thrust_max_n <= env.thrust_max_n,
+             f"at most {env.thrust_max_n:g} N, the airframe's full-throttle thrust")):
+        if not within:
+            raise InputError(source, f"limits.{field}", f"{bound} ({declared}) (got {value})")
 
 
 def validate_file_model(model, data, source, what: str):

@@ -23,12 +23,17 @@ rates, air data and load factor plus the errors :meth:`Autopilot.set_sensor_nois
 Gaussian noise drawn at every JSBSim step from the FDM's own generator, seeded through
 ``simulation/randomseed``; a constant roll/pitch bias per aircraft). :meth:`Autopilot.achieved`
 is always the truth; :meth:`Autopilot.measured` is what the loops saw.
+
+Limits: the loops clip their commands to ``ap/limit/*``, which :meth:`Autopilot.set_limits`
+sets from the scenario's ``limits`` before the trim (the XML's defaults are the paper's, for
+JSBSim used on its own). There is no other copy of the limits at the 6-DOF level.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
+from uavform.guidance.inverse_map import ControlLimits
 from uavform.guidance.sensing import SensorNoise
 from uavform.plants.jsbsim import properties as props
 from uavform.plants.jsbsim.airframe import Airframe
@@ -74,6 +79,23 @@ class Autopilot:
         """True while the autopilot flies the airframe."""
         return self._engaged() >= 0.5
 
+    def set_limits(self, limits: ControlLimits) -> None:
+        """Clip the commands to ``limits`` from now on (set them before the trim: the loops
+        are disengaged then, so nothing is clipped while JSBSim trims)."""
+        set_ = self.airframe.set
+        set_(props.AP_LIMIT_NG_MIN, limits.n_g_min)
+        set_(props.AP_LIMIT_NG_MAX, limits.n_g_max)
+        set_(props.AP_LIMIT_BANK_MAX, limits.bank_max_rad)
+        set_(props.AP_LIMIT_THRUST_MIN, limits.thrust_min_n)
+        set_(props.AP_LIMIT_THRUST_MAX, limits.thrust_max_n)
+
+    def limits(self) -> ControlLimits:
+        """The limits the loops clip to now."""
+        get = self.airframe.get
+        return ControlLimits(thrust_max_n=get(props.AP_LIMIT_THRUST_MAX), thrust_min_n=get(props.AP_LIMIT_THRUST_MIN),
+                             n_g_min=get(props.AP_LIMIT_NG_MIN), n_g_max=get(props.AP_LIMIT_NG_MAX),
+                             bank_max_rad=get(props.AP_LIMIT_BANK_MAX))
+
     def engage(self) -> tuple[float, float, float]:
         """Hand the airframe to the autopilot without a bump: commands = the current (trimmed)
         load factor, bank and thrust, integrators at zero (the trim commands already hold the
@@ -93,7 +115,7 @@ class Autopilot:
 
     def command(self, n_g: float, phi_rad: float, thrust_n: float) -> None:
         """Set the commands (load factor [g], bank about the velocity [rad], thrust [N]).
-        Out-of-range values are clipped to the paper's limits inside JSBSim."""
+        Out-of-range values are clipped inside JSBSim to the limits of :meth:`set_limits`."""
         self._set_ng(n_g)
         self._set_bank(phi_rad)
         self._set_thrust(thrust_n)

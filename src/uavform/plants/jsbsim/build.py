@@ -14,6 +14,7 @@ import math
 from pathlib import Path
 from string import Template
 
+from uavform.plants.jsbsim import properties as props
 from uavform.plants.jsbsim.params import PARAMETER_FILE, AirframeParams, Derived, derive, load_params
 from uavform.plants.jsbsim.properties import M_PER_FT as FT_TO_M
 from uavform.plants.jsbsim.properties import N_PER_LBF as LBF_TO_N
@@ -214,6 +215,8 @@ def model_xml(d: Derived) -> str:
 
   <!-- Inner-loop autopilots; the contract (ap/* properties) is documented in that file. -->
   <system file="autopilot"/>
+
+{envelope_xml(p)}
 
   <!--
     FLIGHT CONTROL. Each surface: pilot + JSBSim trim + autopilot commands (normalised,
@@ -604,6 +607,34 @@ def _wrap(text: str, indent: int, width: int = 92) -> str:
             line = f"{line} {word}" if line else word
     lines.append(line)
     return ("\n" + " " * indent).join(lines)
+
+
+def envelope(p: AirframeParams, source: str = "") -> props.Envelope:
+    """What the airframe declares it can take: its ``limits`` and its motor's thrust."""
+    return props.Envelope(n_g_max=p.limits.n_g_max, n_g_min=p.limits.n_g_min,
+                          bank_max_deg=p.limits.bank_max_deg, thrust_max_n=p.motor.thrust_max_n,
+                          source=source or f"{p.name} {PARAMETER_FILE}")
+
+
+def envelope_xml(p: AirframeParams) -> str:
+    """The ENVELOPE block of ``<name>.xml``: the declarations uavform checks scenarios against."""
+    e = envelope(p)
+    values = dict(zip(props.ENVELOPE_PROPERTIES, (e.n_g_max, e.n_g_min, e.bank_max_deg, e.thrust_max_n)))
+    lines = "\n".join(f'    <property value="{prop.to_jsbsim(value):g}">{prop.name}</property>'
+                      for prop, value in values.items())
+    return f"""  <!--
+    ENVELOPE: what this airframe can take, from the limits and motor sections of airframe.yaml.
+    uavform reads these properties from this file when it loads a scenario and refuses limits
+    beyond them (limits.n_g_max, n_g_min, bank_max_deg, thrust_max_n); within them the
+    autopilot flies the scenario's limits (ap/limit/*, Systems/autopilot.xml). Stall is not
+    declared: it is the C_L(alpha) table below, watched in flight.
+      envelope/ng-max, ng-min [g]   limit load factors of the structure
+      envelope/bank-max-deg [deg]   the largest wind-axis bank the autopilot is shown to hold
+      envelope/thrust-max-n [N]     the motor's full-throttle thrust
+  -->
+  <system name="{p.name}-envelope">
+{lines}
+  </system>"""
 
 
 def motor_xml(d: Derived) -> str:

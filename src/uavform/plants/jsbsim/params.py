@@ -162,6 +162,16 @@ class Envelope(Strict):
     roll_rate_max_dps: Positive = 150.0
 
 
+class Limits(Strict):
+    """What the airframe can take: the most a scenario's ``limits`` may ask of it (a scenario
+    asking more is refused at load). The thrust limit is the motor's ``thrust_max_n``; stall
+    is the lift curve, watched in flight."""
+
+    n_g_max: Positive                                                  # positive limit load factor [g]
+    n_g_min: Annotated[float, Field(lt=0, allow_inf_nan=False)]       # negative limit load factor [g]
+    bank_max_deg: Annotated[float, Field(gt=0, le=90, allow_inf_nan=False)]   # the autopilot holds
+
+
 class Gains(Strict):
     """Inner-loop gains, normalised surface command per unit error at the reference qbar."""
 
@@ -193,6 +203,7 @@ class AirframeParams(Strict):
     surfaces: Surfaces
     motor: Motor
     envelope: Envelope
+    limits: Limits
     autopilot: Gains | None = None
     notes: dict[str, str] = {}   # free text quoted in the XML comments (wing, horizontal_tail, servo, lift)
 

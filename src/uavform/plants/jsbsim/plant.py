@@ -10,7 +10,8 @@ stretch x by 0.7 %, so it is used only to hand JSBSim its initial latitude.) Ove
 paper's 10 km the map's error is below (h/R) x 10 km ~ 0.1 m; the velocity is JSBSim's own
 NED inertial velocity with h up.
 
-Each UAV starts at its scenario state (speed, gamma, heading chi) trimmed in still air,
+Each UAV's autopilot is given the scenario's control limits (the only limits it flies),
+then the UAV starts at its scenario state (speed, gamma, heading chi) trimmed in still air,
 then the autopilots are engaged bumplessly and the wind is switched on (JSBSim resets the
 wind in every trim iteration). Each guidance tick the plant sets the wind at each aircraft
 (the full gust vector of ``wind.py``, at the aircraft's altitude) and the autopilot
@@ -49,7 +50,7 @@ ORIGIN_LAT_RAD = 0.0
 WGS84_E2 = 6.69437999014e-3  # JSBSim's default ellipsoid, used in its geodetic latitude
 
 OVERSPEED_MPS = 90.0  # 1.2 x the top of the 35-75 m/s design envelope
-LOSS_OF_CONTROL_PHI_RAD = math.radians(110.0)  # 30 deg past the 80 deg bank limit
+LOSS_OF_CONTROL_PHI_RAD = math.radians(110.0)  # 25 deg past the largest bank an airframe takes (85)
 LOSS_OF_CONTROL_THETA_RAD = math.radians(60.0)
 
 # each surface's servo malfunction, position, pilot input, the other inputs of its summer, and
@@ -120,12 +121,14 @@ class JSBSimPlant:
         folder = sc.airframe.folder()
         self.folder = folder
         noise = autopilot_sensor_noise(sc.sensing, sc.n_uav, seed) if sc.sensing.enabled else None
+        limits = sc.limits.to_control_limits()
         for i, uav in enumerate(sc.uavs):
             airframe = Airframe(dt=self.dt, airframe=folder)
             self.radius_m = airframe.get(props.SEA_LEVEL_RADIUS)
             lat, lon = local_to_geodetic(uav.position_m, self.radius_m)
-            airframe.trim(uav.speed_mps, uav.gamma_deg, 0.0, uav.position_m[2], uav.chi_deg, lat, lon)
             autopilot = Autopilot(airframe)
+            autopilot.set_limits(limits)
+            airframe.trim(uav.speed_mps, uav.gamma_deg, 0.0, uav.position_m[2], uav.chi_deg, lat, lon)
             autopilot.engage()
             if noise:  # after the engagement, which latches the true trimmed values
                 autopilot.set_sensor_noise(noise[i])

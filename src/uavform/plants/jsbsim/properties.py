@@ -18,14 +18,22 @@ value with a threshold at every JSBSim step use :meth:`PropertyNodes.raw_getter`
 threshold converted once by :meth:`Property.to_jsbsim`, so they pay no multiplication per step.
 
 The catalog follows the idea of a typed property table (name, unit, description,
-conversion), grouped by what the properties are for.
+conversion), grouped by what the properties are for. The envelope an airframe declares
+(``envelope/*`` in its ``<name>.xml``, generated from the ``envelope`` section of its
+``airframe.yaml``) is read here too, from the XML file and without JSBSim, so that a
+scenario can be checked against it when it is loaded.
 """
 
 from __future__ import annotations
 
+import functools
+import math
+import xml.etree.ElementTree as ET
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+
+from uavform.errors import AircraftLoadError
 
 # JSBSim's units in SI (exact by definition, except the slug, which is lbf s^2 / ft).
 M_PER_FT = 0.3048
@@ -173,6 +181,12 @@ AP_RUDDER_CMD = Property("ap/rudder-cmd-norm", "1", "autopilot rudder increment,
 AP_THROTTLE_CMD = Property("ap/throttle-cmd-norm", "1", "autopilot throttle, 0..1")
 AP_INTEGRATORS = tuple(Property(f"{pid}/initial-integrator-value", "1", f"integrator of {pid}")
                        for pid in ("ap/ng-pi", "ap/bank-i", "ap/beta-pi"))
+# the control limits, set from the scenario's limits before the trim (the XML holds the paper's)
+AP_LIMIT_NG_MIN = Property("ap/limit/ng-min", "g", "lowest load-factor command flown")
+AP_LIMIT_NG_MAX = Property("ap/limit/ng-max", "g", "highest load-factor command flown")
+AP_LIMIT_BANK_MAX = Property("ap/limit/bank-max-rad", "rad", "largest |bank| command flown")
+AP_LIMIT_THRUST_MIN = Property("ap/limit/thrust-min-n", "N", "lowest thrust command flown")
+AP_LIMIT_THRUST_MAX = Property("ap/limit/thrust-max-n", "N", "highest thrust command flown")
 # reference values of the loops, the airframe's: read here for reports, tuned in the XML
 AP_QBAR_REF = Property("ap/ref/qbar-psf", "Pa", "dynamic pressure the gains are tuned at", _PA_PER_PSF)
 AP_THROTTLE_PER_THRUST = Property("ap/ref/throttle-per-n", "1/N", "throttle per newton of thrust (1 / full thrust)")
@@ -193,6 +207,12 @@ AP_SENSED_ALPHA = Property("ap/sensed/alpha-rad", "rad", "sensed angle of attack
 AP_SENSED_BETA = Property("ap/sensed/beta-rad", "rad", "sensed sideslip")
 AP_SENSED_AIRSPEED = Property("ap/sensed/vt-fps", "m/s", "sensed true airspeed", _M_PER_FT)
 
+# -- the airframe's declared envelope (<name>.xml, "ENVELOPE", from airframe.yaml) -------------
+ENVELOPE_NG_MAX = Property("envelope/ng-max", "g", "positive limit load factor (structure)")
+ENVELOPE_NG_MIN = Property("envelope/ng-min", "g", "negative limit load factor (structure)")
+ENVELOPE_BANK_MAX = Property("envelope/bank-max-deg", "deg", "largest bank the autopilot is shown to hold")
+ENVELOPE_THRUST_MAX = Property("envelope/thrust-max-n", "N", "the motor's full-throttle thrust")
+ENVELOPE_PROPERTIES = (ENVELOPE_NG_MAX, ENVELOPE_NG_MIN, ENVELOPE_BANK_MAX, ENVELOPE_THRUST_MAX)
 
 
 @dataclass(frozen=True)
@@ -280,3 +300,47 @@ def aircraft_root() -> Path:
     if (package / "aircraft" / AIRCRAFT).is_dir():
         return package
     return package.parents[1]
+
+
+# -- the declared envelope, read from the airframe file --------------------------------------
+@dataclass(frozen=True)
+class Envelope:
+    """What an airframe can take, as it declares it (SI, bank in degrees)."""
+
+    n_g_max: float
+    n_g_min: float
+    bank_max_deg: float
+    thrust_max_n: float
+    source: str  # the file that declares it
+
+
+def declared_envelope(folder: str | Path | None = None) -> Envelope:
+    """The envelope the airframe in ``folder`` (default: the shipped uav20) declares in its
+    ``<name>.xml`` (``envelope/*`` properties), read from the file without JSBSim. Raises
+    AircraftLoadError if the file cannot be read or a declaration is missing or not finite."""
+    folder = Path(folder) if folder is not None else aircraft_root() / "aircraft" / AIRCRAFT
+    path = folder / f"{folder.name}.xml"
+    try:
+        stat = path.stat()
+    except OSError as exc:
+        raise AircraftLoadError(f"cannot read the envelope of {path}: {exc}") from exc
+    return _read_envelope(str(path), stat.st_mtime_ns, stat.st_size)
+
+
+@functools.lru_cache(maxsize=32)
+def _read_envelope(path: str, _mtime_ns: int, _size: int) -> Envelope:
+    try:
+        elements = list(ET.parse(path).getroot().iter("property"))
+    except (OSError, ET.ParseError) as exc:
+        raise AircraftLoadError(f"cannot read the envelope of {path}: {exc}") from exc
+    declared = {e.text.strip(): e.get("value") for e in elements if e.text and e.text.strip().startswith("envelope/")}
+    values = []
+    for prop in ENVELOPE_PROPERTIES:
+        try:
+            value = float(declared[prop.name]) * prop.to_si
+        except (KeyError, TypeError, ValueError):
+            value = math.nan
+        if not math.isfinite(value):
+            raise AircraftLoadError(f"{path}: no finite value declared for {prop.name} (got {declared.get(prop.name)!r})")
+        values.append(value)
+    return Envelope(*values, source=path)
