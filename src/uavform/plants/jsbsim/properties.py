@@ -6,7 +6,8 @@ factor that converts it (``SI value = JSBSim value x to_si``). Angles stay in ra
 degrees where JSBSim's own name says ``-deg``; dimensionless values have unit ``"1"``.
 :class:`PropertyNodes` reads and writes them in SI through cached property nodes: JSBSim
 silently creates a property on a mistyped write, so every node is looked up once and must
-exist. Outside this module no code names a JSBSim property or converts a JSBSim unit.
+exist. Outside this module (and the model writer below) no code names a JSBSim property or
+converts a JSBSim unit.
 
 The unit constants are public for the model writer only (:mod:`uavform.plants.jsbsim.build`
 and the gain tables of :mod:`uavform.plants.jsbsim.design`), which writes JSBSim's own XML
@@ -19,8 +20,8 @@ threshold converted once by :meth:`Property.to_jsbsim`, so they pay no multiplic
 
 The catalog follows the idea of a typed property table (name, unit, description,
 conversion), grouped by what the properties are for. The envelope an airframe declares
-(``envelope/*`` in its ``<name>.xml``, generated from the ``envelope`` section of its
-``airframe.yaml``) is read here too, from the XML file and without JSBSim, so that a
+(``envelope/*`` in its ``<name>.xml``, generated from the ``limits`` and ``motor`` sections
+of its ``airframe.yaml``) is read here too, from the XML file and without JSBSim, so that a
 scenario can be checked against it when it is loaded.
 """
 
@@ -40,11 +41,10 @@ M_PER_FT = 0.3048
 N_PER_LBF = 4.4482216152605
 PA_PER_PSF = N_PER_LBF / M_PER_FT**2
 PSF_PER_PA = 1.0 / PA_PER_PSF
-_M_PER_FT, _N_PER_LBF, _PA_PER_PSF = M_PER_FT, N_PER_LBF, PA_PER_PSF
 _M2_PER_FT2 = M_PER_FT**2
 _KG_PER_SLUG = 14.59390293720636
-_KGM2_PER_SLUGFT2 = _KG_PER_SLUG * _M_PER_FT**2
-_KGM3_PER_SLUGFT3 = _KG_PER_SLUG / _M_PER_FT**3
+_KGM2_PER_SLUGFT2 = _KG_PER_SLUG * M_PER_FT**2
+_KGM3_PER_SLUGFT3 = _KG_PER_SLUG / M_PER_FT**3
 
 AIRCRAFT = "uav20"   # the default airframe, the paper's constants
 
@@ -76,8 +76,8 @@ class Property:
 # -- initial conditions and commands to the executive ----------------------------------------
 IC_LATITUDE = Property("ic/lat-geod-deg", "deg", "initial geodetic latitude")
 IC_LONGITUDE = Property("ic/long-gc-deg", "deg", "initial longitude")
-IC_ALTITUDE = Property("ic/h-sl-ft", "m", "initial altitude above sea level", _M_PER_FT)
-IC_AIRSPEED = Property("ic/vt-fps", "m/s", "initial true airspeed", _M_PER_FT)
+IC_ALTITUDE = Property("ic/h-sl-ft", "m", "initial altitude above sea level", M_PER_FT)
+IC_AIRSPEED = Property("ic/vt-fps", "m/s", "initial true airspeed", M_PER_FT)
 IC_GAMMA = Property("ic/gamma-deg", "deg", "initial flight-path angle")
 IC_HEADING = Property("ic/psi-true-deg", "deg", "initial true heading")
 IC_BANK = Property("ic/phi-deg", "deg", "initial Euler roll angle (the bank of a turn trim)")
@@ -104,17 +104,17 @@ RUDDER = Property("fcs/rudder-pos-rad", "rad", "rudder deflection, + trailing ed
 THROTTLE = Property("fcs/throttle-pos-norm", "1", "throttle after the motor's spool lag, 0..1")
 
 # -- position, velocity, attitude ------------------------------------------------------------
-ALTITUDE = Property("position/h-sl-ft", "m", "altitude above sea level (= above the ground)", _M_PER_FT)
+ALTITUDE = Property("position/h-sl-ft", "m", "altitude above sea level (= above the ground)", M_PER_FT)
 LATITUDE_GEODETIC = Property("position/lat-geod-deg", "deg", "geodetic latitude")
 LONGITUDE = Property("position/long-gc-deg", "deg", "longitude")
 LATITUDE_GC = Property("position/lat-gc-rad", "rad", "geocentric latitude")
 LONGITUDE_RAD = Property("position/long-gc-rad", "rad", "longitude")
 WING_AREA = Property("metrics/Sw-sqft", "m2", "wing reference area", _M2_PER_FT2)
-SEA_LEVEL_RADIUS = Property("inertial/sea-level-radius_ft", "m", "the planet's radius at sea level", _M_PER_FT)
-V_NORTH = Property("velocities/v-north-fps", "m/s", "inertial velocity, north", _M_PER_FT)
-V_EAST = Property("velocities/v-east-fps", "m/s", "inertial velocity, east", _M_PER_FT)
-V_DOWN = Property("velocities/v-down-fps", "m/s", "inertial velocity, down", _M_PER_FT)
-AIRSPEED = Property("velocities/vt-fps", "m/s", "true airspeed", _M_PER_FT)
+SEA_LEVEL_RADIUS = Property("inertial/sea-level-radius_ft", "m", "the planet's radius at sea level", M_PER_FT)
+V_NORTH = Property("velocities/v-north-fps", "m/s", "inertial velocity, north", M_PER_FT)
+V_EAST = Property("velocities/v-east-fps", "m/s", "inertial velocity, east", M_PER_FT)
+V_DOWN = Property("velocities/v-down-fps", "m/s", "inertial velocity, down", M_PER_FT)
+AIRSPEED = Property("velocities/vt-fps", "m/s", "true airspeed", M_PER_FT)
 ROLL_RATE = Property("velocities/p-rad_sec", "rad/s", "body roll rate p")
 PITCH_RATE = Property("velocities/q-rad_sec", "rad/s", "body pitch rate q")
 YAW_RATE = Property("velocities/r-rad_sec", "rad/s", "body yaw rate r")
@@ -135,7 +135,7 @@ GAMMA = Property("flight-path/gamma-rad", "rad", "flight-path angle")
 GAMMA_DEG = Property("flight-path/gamma-deg", "deg", "flight-path angle")
 
 # -- forces, mass, air -------------------------------------------------------------------------
-GRAVITY = Property("accelerations/gravity-ft_sec2", "m/s2", "gravitational acceleration", _M_PER_FT)
+GRAVITY = Property("accelerations/gravity-ft_sec2", "m/s2", "gravitational acceleration", M_PER_FT)
 NZ_BODY = Property("accelerations/Nz", "1", "body-axis normal specific force / g (+1 level)")
 MASS = Property("inertia/mass-slugs", "kg", "mass", _KG_PER_SLUG)
 IXX = Property("inertia/ixx-slugs_ft2", "kg m2", "roll inertia about the CG", _KGM2_PER_SLUGFT2)
@@ -143,23 +143,23 @@ IYY = Property("inertia/iyy-slugs_ft2", "kg m2", "pitch inertia about the CG", _
 IZZ = Property("inertia/izz-slugs_ft2", "kg m2", "yaw inertia about the CG", _KGM2_PER_SLUGFT2)
 IXZ = Property("inertia/ixz-slugs_ft2", "kg m2", "product of inertia (positive-integral sign)", _KGM2_PER_SLUGFT2)
 RHO = Property("atmosphere/rho-slugs_ft3", "kg/m3", "air density", _KGM3_PER_SLUGFT3)
-QBAR = Property("aero/qbar-psf", "Pa", "dynamic pressure", _PA_PER_PSF)
-DRAG = Property("forces/fwx-aero-lbs", "N", "aerodynamic drag (wind x, + backwards)", _N_PER_LBF)
-SIDE_FORCE = Property("forces/fwy-aero-lbs", "N", "aerodynamic side force (wind y)", _N_PER_LBF)
-LIFT = Property("forces/fwz-aero-lbs", "N", "aerodynamic lift (wind z, + up)", _N_PER_LBF)
-FORCE_BODY_X = Property("forces/fbx-total-lbs", "N", "total non-gravitational force, body x", _N_PER_LBF)
-FORCE_BODY_Y = Property("forces/fby-total-lbs", "N", "total non-gravitational force, body y", _N_PER_LBF)
-FORCE_BODY_Z = Property("forces/fbz-total-lbs", "N", "total non-gravitational force, body z", _N_PER_LBF)
-THRUST = Property("propulsion/engine/thrust-lbs", "N", "engine thrust, along the body x axis", _N_PER_LBF)
+QBAR = Property("aero/qbar-psf", "Pa", "dynamic pressure", PA_PER_PSF)
+DRAG = Property("forces/fwx-aero-lbs", "N", "aerodynamic drag (wind x, + backwards)", N_PER_LBF)
+SIDE_FORCE = Property("forces/fwy-aero-lbs", "N", "aerodynamic side force (wind y)", N_PER_LBF)
+LIFT = Property("forces/fwz-aero-lbs", "N", "aerodynamic lift (wind z, + up)", N_PER_LBF)
+FORCE_BODY_X = Property("forces/fbx-total-lbs", "N", "total non-gravitational force, body x", N_PER_LBF)
+FORCE_BODY_Y = Property("forces/fby-total-lbs", "N", "total non-gravitational force, body y", N_PER_LBF)
+FORCE_BODY_Z = Property("forces/fbz-total-lbs", "N", "total non-gravitational force, body z", N_PER_LBF)
+THRUST = Property("propulsion/engine/thrust-lbs", "N", "engine thrust, along the body x axis", N_PER_LBF)
 
 # -- wind and turbulence -----------------------------------------------------------------------
-WIND_NORTH = Property("atmosphere/wind-north-fps", "m/s", "wind toward north", _M_PER_FT)
-WIND_EAST = Property("atmosphere/wind-east-fps", "m/s", "wind toward east", _M_PER_FT)
-WIND_DOWN = Property("atmosphere/wind-down-fps", "m/s", "wind toward the ground", _M_PER_FT)
+WIND_NORTH = Property("atmosphere/wind-north-fps", "m/s", "wind toward north", M_PER_FT)
+WIND_EAST = Property("atmosphere/wind-east-fps", "m/s", "wind toward east", M_PER_FT)
+WIND_DOWN = Property("atmosphere/wind-down-fps", "m/s", "wind toward the ground", M_PER_FT)
 TURBULENCE_TYPE = Property("atmosphere/turb-type", "1", "turbulence model; 3 = Dryden, MIL-F-8785C")
 TURBULENCE_SEED = Property("atmosphere/randomseed", "1", "seed of the turbulence draws")
 TURBULENCE_W20 = Property("atmosphere/turbulence/milspec/windspeed_at_20ft_AGL-fps", "m/s",
-                          "MIL-F-8785C's W20: wind speed 20 ft (6.1 m) above ground", _M_PER_FT)
+                          "MIL-F-8785C's W20: wind speed 20 ft (6.1 m) above ground", M_PER_FT)
 TURBULENCE_SEVERITY = Property("atmosphere/turbulence/milspec/severity", "1",
                                "MIL-F-8785C probability-of-exceedance curve, 0 (off) .. 7")
 
@@ -174,7 +174,7 @@ AP_THRUST_CMD_LIM = Property("ap/thrust-cmd-lim", "N", "the thrust command after
 AP_NG_ACHIEVED = Property("ap/ng-achieved", "g", "(L + T sin alpha) / (m g), true value")
 AP_NG_MEASURED = Property("ap/ng-measured", "g", "the load factor as the loops measure it")
 AP_BANK_MEASURED = Property("ap/bank-measured-rad", "rad", "the wind-axis bank as the loops measure it")
-AP_THRUST_ACHIEVED = Property("ap/thrust-achieved-lbf", "N", "engine thrust at the last FCS frame", _N_PER_LBF)
+AP_THRUST_ACHIEVED = Property("ap/thrust-achieved-lbf", "N", "engine thrust at the last FCS frame", N_PER_LBF)
 AP_ELEVATOR_CMD = Property("ap/elevator-cmd-norm", "1", "autopilot elevator increment, -1..1")
 AP_AILERON_CMD = Property("ap/aileron-cmd-norm", "1", "autopilot aileron increment, -1..1")
 AP_RUDDER_CMD = Property("ap/rudder-cmd-norm", "1", "autopilot rudder increment, -1..1")
@@ -188,7 +188,7 @@ AP_LIMIT_BANK_MAX = Property("ap/limit/bank-max-rad", "rad", "largest |bank| com
 AP_LIMIT_THRUST_MIN = Property("ap/limit/thrust-min-n", "N", "lowest thrust command flown")
 AP_LIMIT_THRUST_MAX = Property("ap/limit/thrust-max-n", "N", "highest thrust command flown")
 # reference values of the loops, the airframe's: read here for reports, tuned in the XML
-AP_QBAR_REF = Property("ap/ref/qbar-psf", "Pa", "dynamic pressure the gains are tuned at", _PA_PER_PSF)
+AP_QBAR_REF = Property("ap/ref/qbar-psf", "Pa", "dynamic pressure the gains are tuned at", PA_PER_PSF)
 AP_THROTTLE_PER_THRUST = Property("ap/ref/throttle-per-n", "1/N", "throttle per newton of thrust (1 / full thrust)")
 # sensors: errors set from the scenario (sensing), sensed values read by tests
 AP_SENSOR_ATTITUDE_SIGMA = Property("ap/sensor/attitude-sigma-rad", "rad", "roll/pitch white noise")
@@ -196,7 +196,7 @@ AP_SENSOR_PHI_BIAS = Property("ap/sensor/phi-bias-rad", "rad", "roll bias")
 AP_SENSOR_THETA_BIAS = Property("ap/sensor/theta-bias-rad", "rad", "pitch bias")
 AP_SENSOR_RATE_SIGMA = Property("ap/sensor/rate-sigma-rps", "rad/s", "body-rate white noise")
 AP_SENSOR_AIRDATA_SIGMA = Property("ap/sensor/airdata-sigma-rad", "rad", "alpha/beta white noise")
-AP_SENSOR_AIRSPEED_SIGMA = Property("ap/sensor/airspeed-sigma-fps", "m/s", "airspeed white noise", _M_PER_FT)
+AP_SENSOR_AIRSPEED_SIGMA = Property("ap/sensor/airspeed-sigma-fps", "m/s", "airspeed white noise", M_PER_FT)
 AP_SENSOR_NG_SIGMA = Property("ap/sensor/ng-sigma", "g", "load-factor white noise")
 AP_SENSED_PHI = Property("ap/sensed/phi-rad", "rad", "sensed roll")
 AP_SENSED_THETA = Property("ap/sensed/theta-rad", "rad", "sensed pitch")
@@ -205,7 +205,7 @@ AP_SENSED_Q = Property("ap/sensed/q-rad_sec", "rad/s", "sensed pitch rate")
 AP_SENSED_R = Property("ap/sensed/r-rad_sec", "rad/s", "sensed yaw rate")
 AP_SENSED_ALPHA = Property("ap/sensed/alpha-rad", "rad", "sensed angle of attack")
 AP_SENSED_BETA = Property("ap/sensed/beta-rad", "rad", "sensed sideslip")
-AP_SENSED_AIRSPEED = Property("ap/sensed/vt-fps", "m/s", "sensed true airspeed", _M_PER_FT)
+AP_SENSED_AIRSPEED = Property("ap/sensed/vt-fps", "m/s", "sensed true airspeed", M_PER_FT)
 
 # -- the airframe's declared envelope (<name>.xml, "ENVELOPE", from airframe.yaml) -------------
 ENVELOPE_NG_MAX = Property("envelope/ng-max", "g", "positive limit load factor (structure)")
