@@ -11,7 +11,8 @@ flat Earth. A value outside is a slip (units, a decimal point) or a different ve
 run of it would fly to a misleading "fault" or, worse, to an "ok". Each bound carries its
 reason here, once; ``docs/scenario.md`` lists them all (``python -m uavform.config.ranges``
 prints its table, and a test keeps the two equal). The 6-DOF airframe's own envelope (stall,
-structure) is narrower and is the airframe's to check, not the schema's.
+structure) is narrower and is the airframe's to declare, not the schema's (its ENVELOPE,
+checked against ``limits`` at load in :mod:`uavform.config.scenario`).
 
 Interval notation: ``[a, b]`` includes both ends, ``(a, b]`` excludes a.
 """
