@@ -275,7 +275,9 @@ def _legend(fig, speeds) -> None:
                 Line2D([], [], color="k", label="achieved / alpha / elevator"),
                 Line2D([], [], color="k", ls=":", label="beta / aileron"),
                 Line2D([], [], color="k", ls="-.", label="rudder")]
-    fig.legend(handles=handles, loc="outside lower center", ncols=len(handles), fontsize=8)
+    # one row where the figure is wide enough (two or more columns of panels), else three entries a row
+    ncols = len(handles) if fig.get_size_inches()[0] >= 10 else 3
+    fig.legend(handles=handles, loc="outside lower center", ncols=ncols, fontsize=8)
 
 
 def _step_figure(title: str, signal: str, ylabel: str, columns, histories, speeds):
