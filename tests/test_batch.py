@@ -244,14 +244,14 @@ def test_the_report_names_its_folders_relative_to_the_working_directory(tmp_path
 
 
 def test_flat_metrics_are_drawn_around_their_value_without_an_offset():
-    from uavform.reporting.figures import new_figure
-    from uavform.reporting.study import _plain_y
-    fig = new_figure(figsize=(3, 2))
+    from uavform.reporting.canvas import free_figure
+    from uavform.reporting.study.figures import plain_y
+    fig = free_figure(3, 2)
     flat, spread = fig.subplots(1, 2)
     flat.plot([0, 1, 2], [40.0, 40.0 + 1e-11, 40.0 - 1e-11])
     spread.plot([0, 1], [90.0, 93.0])
-    _plain_y(flat)
-    _plain_y(spread)
+    plain_y(flat)
+    plain_y(spread)
     fig.canvas.draw()
     assert flat.get_ylim() == pytest.approx((39.6, 40.4))
     assert flat.yaxis.get_offset_text().get_text() == ""

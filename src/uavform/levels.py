@@ -12,8 +12,10 @@ LEVELS: tuple[str, ...] = ("double-integrator", "point-mass", "jsbsim")
 LEVEL_TITLES = {"double-integrator": "double integrator", "point-mass": "point mass", "jsbsim": "JSBSim 6-DOF"}
 # Dark2's first three: distinguishable in colour-blind palettes and in grey print
 LEVEL_COLORS = {"double-integrator": "#1b9e77", "point-mass": "#d95f02", "jsbsim": "#7570b3"}
-# the idealized levels drawn wider, so that a more faithful level on top leaves them visible
-LEVEL_WIDTHS = {"double-integrator": 2.2, "point-mass": 1.5, "jsbsim": 1.0}
+# the idealized levels drawn wider, so that a more faithful level on top leaves them visible:
+# where two levels coincide the wider one shows as a border of its own colour (at widths
+# closer than this the antialiased edges mix into a grey that no legend explains)
+LEVEL_WIDTHS = {"double-integrator": 2.8, "point-mass": 1.7, "jsbsim": 0.8}
 # each gap is (more faithful, less faithful)
 GAP_PAIRS = (("jsbsim", "point-mass"), ("point-mass", "double-integrator"))
 

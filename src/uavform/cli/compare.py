@@ -19,7 +19,9 @@ def configure_parser(p: argparse.ArgumentParser) -> None:
     p.add_argument("scenario", type=Path, help="scenario YAML file")
     p.add_argument("--levels", nargs="+", choices=LEVELS, default=list(LEVELS),
                    help="fidelity levels to fly (default: all three)")
-    add_flight_options(p, "runs/NAME-compare", "skip the per-run figures (the report keeps its own)")
+    add_flight_options(p, "runs/NAME-compare", "skip every figure (the report keeps its numbers and tables)")
+    p.add_argument("--no-run-plots", action="store_true",
+                   help="skip the per-level run figures (the comparison's own figures are drawn)")
 
 
 def run_command(args) -> int:
@@ -36,6 +38,6 @@ def run_command(args) -> int:
         run = comparison.runs[level] = simulate(sc, level, seed)
         reason = f" ({run.status_reason})" if run.status_reason else ""
         print(f"{sc.name} / {level}: {run.status}{reason}; wall {run.metrics['wall_time_s']:.2f} s")
-    comparison.save(out, plots=not args.no_plots, force=args.force)
+    comparison.save(out, plots=not args.no_plots, force=args.force, run_plots=not args.no_run_plots)
     print(f"report: {out / 'report.md'}")
     return 0

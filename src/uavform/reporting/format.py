@@ -1,23 +1,29 @@
-"""Numbers for people to read: tables, reports and command-line text.
+"""Text for people to read: numbers in tables, sentences and command-line text, missing
+values that say why, Markdown tables. Every report formats through here.
 
 Floating-point arithmetic leaves residues where the true value is zero (a trimmed flight-path
 angle of -1.8e-15 deg, a gap of 5.7e-14 m/s between two runs that started at the same speed)
 and signs on values that round to zero ("-0.000"). Printed as they come, they read as
 findings. Everything here rounds them away; data files (JSON, CSV, NPZ) keep full precision
-and never go through this module.
+(their cells are ``uavform.sim.record.csv_cell``'s).
 
 A value counts as float noise when it is smaller than ``NOISE`` times the scale of the
 quantities it was computed from: 1 by default (the SI and degree quantities printed by the
 project are of order one or larger, and nothing it measures is meaningful at 1e-9), or the
 largest component of the vector it belongs to.
+
+A value a report cannot give is never a bare dash: it is a :class:`Missing` carrying the
+reason ("never settled", "run ended at 27.55 s", "no obstacles"), printed as ``— (reason)``.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Iterable
+from dataclasses import dataclass
 
 NOISE = 1e-9
+DASH = "—"
 
 
 def is_noise(value: float, scale: float = 1.0) -> bool:
@@ -66,3 +72,60 @@ def difference(a: float, b: float) -> float:
     same quantity computed along two paths: 40 m/s and 39.99999999999994 m/s)."""
     d = a - b
     return 0.0 if math.isfinite(d) and is_noise(d, max(abs(a), abs(b))) else d
+
+
+# --- report cells ------------------------------------------------------------------------
+
+@dataclass(frozen=True)
+class Missing:
+    """A value that does not exist, with the reason a reader needs (printed as ``— (why)``)."""
+
+    why: str
+
+    def __str__(self) -> str:
+        return f"{DASH} ({self.why})" if self.why else DASH
+
+
+def cell(value, digits: int = 2) -> str:
+    """A table or sentence cell: floats with ``digits`` decimals (scientific beyond 1e6, float
+    noise as 0), booleans as yes/no, :class:`Missing` as ``— (why)``, ``None`` as a bare dash
+    (callers that can say why pass a :class:`Missing` instead)."""
+    if value is None:
+        return DASH
+    if isinstance(value, Missing):
+        return str(value)
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, float):
+        if not math.isfinite(value):
+            return str(value)
+        return fixed(value, digits) if abs(value) < 1e6 else f"{value:.3e}"
+    return str(value)
+
+
+def significant(value, digits: int = 4) -> str:
+    """A statistic to ``digits`` significant digits (float noise as 0); strings pass through;
+    NaN and ``None`` (an empty sample) print as a dash, a :class:`Missing` with its reason."""
+    if isinstance(value, str):
+        return value
+    if isinstance(value, Missing):
+        return str(value)
+    if value is None or not math.isfinite(value):
+        return DASH
+    return number(value, digits)
+
+
+def coordinates(values) -> str:
+    """``(a, b, c)`` with each component in ``%g``: a position or velocity in a sentence."""
+    return "(" + ", ".join(f"{x:g}" for x in values) + ")"
+
+
+def md_table(header: list, rows: list[list], cell=cell) -> str:
+    """A Markdown table; non-string cells go through ``cell`` (:func:`cell` by default), and a
+    '|' inside a cell (as in |x|) is escaped so that it does not split the cell."""
+    def text(c) -> str:
+        return (c if isinstance(c, str) else cell(c)).replace("|", "\\|")
+
+    lines = ["| " + " | ".join(map(text, header)) + " |", "|" + "---|" * len(header)]
+    lines += ["| " + " | ".join(map(text, row)) + " |" for row in rows]
+    return "\n".join(lines) + "\n"

@@ -449,18 +449,26 @@ class Comparison:
         table = self.metrics_table()
         return pd.DataFrame.from_dict(table, orient="index", columns=list(self.runs))
 
-    def save(self, folder, plots: bool = True, force: bool = False) -> Path:
+    def save(self, folder, plots: bool = True, force: bool = False, run_plots: bool = True) -> Path:
         """Write ``folder`` atomically: one run folder per level (``folder/<level>/``, figures
-        unless ``plots`` is False) and the comparison beside them (report.md, comparison.csv,
-        summary.json, the overlay figures, replay.acmi). Returns the folder."""
+        unless ``plots`` or ``run_plots`` is False) and the comparison beside them (report.md,
+        comparison.csv, summary.json, the overlay figures unless ``plots`` is False,
+        replay.acmi). Returns the folder. Every figure is drawn in parallel
+        (:mod:`uavform.reporting.figure_jobs`), the replay and the text written meanwhile."""
         from uavform.reporting.acmi import write_compare_replay
         from uavform.reporting.comparison import write_comparison
+        from uavform.reporting.figure_jobs import FigurePool
+        from uavform.reporting.figures import plot_run
         encoded = {level: run.files() for level, run in self.runs.items()}
-        with atomic.staged_folder(folder, force) as staging:
+        # the pool is closed (every figure written) before the staging folder is renamed
+        with atomic.staged_folder(folder, force) as staging, FigurePool() as pool:
             for level, run in self.runs.items():
                 (staging / level).mkdir()
-                run.write_into(staging / level, plots, encoded[level])
-            write_comparison(self.scenario, {lv: (r.history, r.metrics) for lv, r in self.runs.items()}, staging)
+                run.write_into(staging / level, False, encoded[level])
+                if plots and run_plots:
+                    plot_run(run.scenario, run.history, run.metrics, staging / level / "plots", pool=pool)
             write_compare_replay(staging, self.runs)
+            write_comparison(self.scenario, {lv: (r.history, r.metrics) for lv, r in self.runs.items()}, staging,
+                             plots=plots, pool=pool)
         return Path(folder)
 

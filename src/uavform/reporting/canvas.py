@@ -1,0 +1,168 @@
+"""Figures on a fixed layout, and the one way they are saved.
+
+Constrained layout re-measures every tick label of every panel on every draw, and a figure
+with a layout engine is drawn twice when saved: in the project's reports that was more than
+half of the drawing time. Here a figure is laid out once, in inches: fixed margins for tick
+labels, axis labels, row titles and the title, panels of a given size, and a legend measured
+once (its own text only) and given exactly the room it needs at the right or below. Margins
+are sized for the project's labels (tick values up to six characters, two-line titles).
+
+:func:`save_png` draws the figure once on an Agg canvas and writes an adaptive-palette PNG
+(128 colours: a third of the size of a full-colour one for line figures, and faster to
+encode), atomically, so a reader never sees half a file.
+"""
+
+from __future__ import annotations
+
+import io
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
+
+from uavform.sim import atomic
+
+DPI = 100
+PNG_COLOURS = 128
+LEGEND_FONTSIZE = 8
+TITLE_FONTSIZE = 11
+
+
+@dataclass(frozen=True)
+class Margins:
+    """Room around and between the panels, in inches."""
+
+    left: float = 0.85  # y tick labels and the y label
+    right: float = 0.12
+    top: float = 0.8  # a two-line title and the first row's titles
+    bottom: float = 0.55  # x tick labels and the x label
+    wspace: float = 0.85  # between columns: the next column's y tick labels and label
+    hspace: float = 0.42  # between rows: the row titles
+    annotate: float = 0.0  # right of every panel: values written in the margin (thresholds)
+    legend_gap: float = 0.15
+
+
+class Sheet:
+    """A figure of ``n_rows`` x ``n_cols`` panels of ``panel`` inches on a fixed layout.
+
+    ``axes`` is the 2-D array of panels. Call :meth:`legend` (once, or not at all) and
+    :meth:`title`, then :func:`save_png`.
+    """
+
+    def __init__(self, n_rows: int, n_cols: int, panel=(3.2, 1.8), margins: Margins = Margins(),
+                 sharex: bool | str = True, sharey: bool | str = False, projection: str | None = None):
+        self.n_rows, self.n_cols, self.panel, self.margins = n_rows, n_cols, panel, margins
+        self.legend_width = self.legend_height = 0.0
+        self.fig = Figure(figsize=self._size(), dpi=DPI)
+        FigureCanvasAgg(self.fig)
+        kw = {"subplot_kw": {"projection": projection}} if projection else {}
+        self.axes = np.asarray(self.fig.subplots(n_rows, n_cols, sharex=sharex, sharey=sharey, squeeze=False, **kw))
+        if projection is None:
+            for ax in self.axes.ravel():
+                fixed_label_positions(ax, panel)
+        self._place()
+
+    def _panels_width(self) -> float:
+        m, (w, _) = self.margins, self.panel
+        return self.n_cols * (w + m.annotate) + (self.n_cols - 1) * m.wspace
+
+    def _size(self) -> tuple[float, float]:
+        m, (_, h) = self.margins, self.panel
+        legend = m.legend_gap + self.legend_width if self.legend_width else 0.0
+        width = m.left + self._panels_width() + legend + m.right
+        height = m.top + self.n_rows * h + (self.n_rows - 1) * m.hspace + m.bottom + self.legend_height
+        return width, height
+
+    def _place(self) -> None:
+        m, (w, h) = self.margins, self.panel
+        width, height = self._size()
+        self.fig.set_size_inches(width, height)
+        right = m.left + self._panels_width() - m.annotate
+        self.fig.subplots_adjust(left=m.left / width, right=right / width,
+                                 bottom=(m.bottom + self.legend_height) / height, top=1 - m.top / height,
+                                 wspace=(m.wspace + m.annotate) / w if self.n_cols > 1 else 0.2,
+                                 hspace=m.hspace / h if self.n_rows > 1 else 0.2)
+
+    def legend(self, handles: list, where: str = "right", ncols: int = 1, **kw):
+        """The figure's one legend, at the right of the panels (centred) or below them; the
+        figure grows by the legend's measured size, so nothing is squeezed or clipped."""
+        if not handles:
+            return None
+        renderer = self.fig.canvas.get_renderer()
+        if where == "right":
+            leg = self.fig.legend(handles=handles, loc="center left", fontsize=LEGEND_FONTSIZE, ncols=ncols, **kw)
+            box = leg.get_window_extent(renderer)
+            self.legend_width = box.width / DPI
+            # a legend taller than the panels makes the figure taller (the panels keep their size)
+            extra = box.height / DPI - (self._size()[1] - self.margins.top - self.margins.bottom)
+            if extra > 0:
+                self.margins = Margins(**{**self.margins.__dict__, "bottom": self.margins.bottom + extra / 2,
+                                          "top": self.margins.top + extra / 2})
+            self._place()
+            width, _ = self._size()
+            m = self.margins
+            x = (m.left + self._panels_width() + m.legend_gap) / width
+            bottom, top = self.fig.subplotpars.bottom, self.fig.subplotpars.top
+            leg.set_bbox_to_anchor((x, 0.5 * (bottom + top)), transform=self.fig.transFigure)
+        else:
+            leg = self.fig.legend(handles=handles, loc="lower center", fontsize=LEGEND_FONTSIZE, ncols=ncols, **kw)
+            self.legend_height = leg.get_window_extent(renderer).height / DPI + 0.1
+            self._place()
+            leg.set_bbox_to_anchor((0.5, 0.05 / self._size()[1]), transform=self.fig.transFigure)
+        return leg
+
+    def title(self, text: str) -> None:
+        """The figure title, centred over the panels."""
+        title(self.fig, text)
+
+
+Y_LABEL_OFFSET = 0.6  # inches left of the axes: room for tick labels of up to five characters
+X_LABEL_OFFSET = 0.32  # inches below the axes
+
+
+def fixed_label_positions(ax, panel) -> None:
+    """Axis labels at fixed offsets from the axes: matplotlib otherwise places them after
+    measuring every tick label of the axes and of its shared siblings, on every draw. A small
+    panel also gets fewer y ticks (every tick is a handful of artists to draw)."""
+    ax.yaxis.set_label_coords(-Y_LABEL_OFFSET / panel[0], 0.5)
+    ax.xaxis.set_label_coords(0.5, -X_LABEL_OFFSET / panel[1])
+    ax.yaxis.set_major_locator(MaxNLocator(nbins=4 if panel[1] < 2.2 else 6, steps=[1, 2, 2.5, 5, 10]))
+
+
+def panel_title(ax, text: str, **kw) -> None:
+    """An axes title at a fixed height: matplotlib otherwise measures the axes' decorations to
+    keep an automatic title clear of them."""
+    ax.set_title(text, y=1.0, **kw)
+
+
+def title(fig: Figure, text: str) -> None:
+    """A title at the top of ``fig`` (its first line the subject, the next ones the context)."""
+    fig.suptitle(text, fontsize=TITLE_FONTSIZE, y=1 - 0.08 / fig.get_figheight(), va="top")
+
+
+def free_figure(width: float, height: float) -> Figure:
+    """A figure whose axes the caller places itself (``fig.add_axes`` in figure fractions)."""
+    fig = Figure(figsize=(width, height), dpi=DPI)
+    FigureCanvasAgg(fig)
+    return fig
+
+
+def png_bytes(fig: Figure) -> bytes:
+    """``fig`` drawn once at its own dpi and encoded as an adaptive-palette PNG."""
+    from PIL import Image
+
+    canvas = fig.canvas if isinstance(fig.canvas, FigureCanvasAgg) else FigureCanvasAgg(fig)
+    canvas.draw()
+    image = Image.fromarray(np.asarray(canvas.buffer_rgba())[..., :3])
+    buf = io.BytesIO()
+    image.quantize(colors=PNG_COLOURS, method=Image.Quantize.FASTOCTREE).save(buf, format="PNG", compress_level=6)
+    return buf.getvalue()
+
+
+def save_png(fig: Figure, path) -> Path:
+    """Write ``fig`` to ``path`` as a compact PNG, atomically; returns the path."""
+    atomic.write_bytes(path, png_bytes(fig))
+    return Path(path)
