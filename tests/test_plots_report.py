@@ -174,3 +174,180 @@ def test_audit_with_a_jsbsim_like_run_that_ended_early(short_b, runs, tmp_path):
         assert (tmp_path / link).exists(), link
     table = read_csv(tmp_path / "comparison.csv")
     assert table["status"]["jsbsim"] == "loss_of_control"
+
+
+# --- reports that cannot mislead -----------------------------------------------------------
+
+def faulted_three(short_b, runs):
+    """The two idealized runs and a jsbsim-like run that a fault ended half way."""
+    history, metrics = runs["point-mass"]
+    cut = len(history["t"]) // 2
+    fake = {k: v[:cut] for k, v in jsbsim_like(history, 3.0).items()}
+    fake_metrics = {**metrics, "model": "jsbsim", "status": "loss_of_control", "status_reason": "synthetic fault",
+                    "end_time_s": float(fake["t"][-1]), "formation_settle_time_s": None}
+    return {**runs, "jsbsim": (fake, fake_metrics)}
+
+
+def table_cells(text: str) -> list[str]:
+    return [c.strip() for line in text.splitlines() if line.startswith("|") for c in re.split(r"(?<!\\)\|", line)]
+
+
+def test_the_report_opens_with_each_runs_status_and_where_to_look(short_b, runs, tmp_path):
+    three = faulted_three(short_b, runs)
+    write_comparison(short_b, three, tmp_path)
+    text = (tmp_path / "report.md").read_text()
+    banner = text[:text.index("## Scenario")]
+    rows = {line.split("|")[1].strip(): line for line in banner.splitlines() if line.startswith("| ")}
+    end = three["jsbsim"][1]["end_time_s"]
+    assert "loss_of_control" in rows["jsbsim"] and "synthetic fault" in rows["jsbsim"]
+    assert f"| {end:.2f} |" in rows["jsbsim"]
+    # a loss of control points at the flight angles, the controls and the audit, all drawn
+    for link in re.findall(r"\]\(([^)]+)\)", rows["jsbsim"]):
+        assert (tmp_path / link).is_file(), link
+    assert "compare_flight_angles.png" in rows["jsbsim"] and "audit_controls.png" in rows["jsbsim"]
+    assert "flew its whole duration (12 s)" in rows["point-mass"]
+
+
+def test_every_dash_in_a_table_says_why(short_b, runs, tmp_path):
+    three = faulted_three(short_b, runs)
+    write_comparison(short_b, three, tmp_path)
+    cells = table_cells((tmp_path / "report.md").read_text())
+    dashes = [c for c in cells if "—" in c]
+    assert dashes, "the short runs never settle: their settle time is missing"
+    for cell in dashes:
+        assert re.fullmatch(r"— \(.+\)", cell), cell
+    assert "— (not settled when the run ended at" in " ".join(dashes)  # the faulted jsbsim run
+
+
+def test_missing_values_name_their_reason():
+    from uavform.reporting.comparison.data import why_missing
+    from uavform.reporting.format import Missing, fixed, md_table
+    ok = {"status": "ok", "end_time_s": 140.0, "formation_error_final_m": 29.04,
+          "formation_velocity_spread_final_mps": 1.05}
+    faulted = {"status": "collision", "end_time_s": 27.55}
+    assert "never settled" in str(why_missing("formation_settle_time_s", ok))
+    assert "29.0 m" in str(why_missing("formation_settle_time_s", ok))
+    assert str(why_missing("formation_settle_time_s", faulted)) == "— (not settled when the run ended at 27.55 s)"
+    assert str(why_missing("min_separation_m", ok)) == "— (a single UAV)"
+    assert "did not fly" in str(why_missing("end_time_s", {"status": "setup_failure"}))
+    assert fixed(Missing("no obstacles")) == "— (no obstacles)"
+    assert "| — (a \\| b) |" in md_table(["x"], [[Missing("a | b")]])  # a '|' cannot split the cell
+
+
+def srgb_to_lab(color) -> np.ndarray:
+    from matplotlib.colors import to_rgb
+    rgb = np.array(to_rgb(color))
+    lin = np.where(rgb <= 0.04045, rgb / 12.92, ((rgb + 0.055) / 1.055) ** 2.4)
+    xyz = np.array([[0.4124, 0.3576, 0.1805], [0.2126, 0.7152, 0.0722], [0.0193, 0.1192, 0.9505]]) @ lin
+    xyz /= np.array([0.95047, 1.0, 1.08883])
+    f = np.where(xyz > (6 / 29) ** 3, np.cbrt(xyz), xyz / (3 * (6 / 29) ** 2) + 4 / 29)
+    return np.array([116 * f[1] - 16, 500 * (f[0] - f[1]), 200 * (f[1] - f[2])])
+
+
+def test_uav_colours_are_far_from_every_level_colour():
+    from uavform.levels import LEVEL_COLORS
+    from uavform.reporting.style import UAV_COLORS
+    for uav in UAV_COLORS:
+        for level, colour in LEVEL_COLORS.items():
+            delta_e = np.linalg.norm(srgb_to_lab(uav) - srgb_to_lab(colour))
+            assert delta_e > 20, (uav, level, delta_e)  # CIE76: 20 is clearly another colour
+
+
+def captured_figures(monkeypatch, module) -> list:
+    figs = []
+
+    def keep(fig, path):
+        figs.append(fig)
+        return Path(path)
+
+    monkeypatch.setattr(module, "save_png", keep)
+    return figs
+
+
+def artist_colours(fig) -> tuple[set, set]:
+    """(line and marker colours, text colours) of every artist in the figure's axes."""
+    from matplotlib.colors import to_hex
+    lines, texts = set(), set()
+    for ax in fig.axes:
+        for line in ax.get_lines():
+            lines.add(to_hex(line.get_color()))
+            lines.add(to_hex(line.get_markerfacecolor()))
+        for text in ax.texts:
+            texts.add(to_hex(text.get_color()))
+    return lines, texts
+
+
+def test_comparison_figures_keep_uavs_out_of_the_level_palette(short_b, runs, monkeypatch):
+    from matplotlib.colors import to_hex
+    from uavform.levels import LEVEL_COLORS
+    from uavform.reporting.comparison import figures as overlay
+    from uavform.reporting.style import UAV_COLORS
+    figs = captured_figures(monkeypatch, overlay)
+    metrics = {lv: m for lv, (_, m) in runs.items()}
+    overlay.top_view(short_b, runs, metrics, Path("top.png"))
+    overlay.position_velocity(short_b, runs, metrics, 0, Path("x.png"))
+    levels = {to_hex(c) for c in LEVEL_COLORS.values()}
+    uavs = {to_hex(c) for c in UAV_COLORS}
+    for fig in figs:
+        lines, texts = artist_colours(fig)
+        assert levels & lines  # the levels are drawn by their colours...
+        assert not (uavs & lines) and not (uavs & texts)  # ...and no UAV by a colour
+        assert not (levels & texts)  # the UAV labels are black, not a level's colour
+        legend = {to_hex(h.get_color()) for h in fig.legends[0].legend_handles if hasattr(h, "get_color")}
+        assert lines - {"#000000", "#ffffff"} <= legend | {"#000000", "#ffffff"}, "a colour the legend does not explain"
+
+
+def test_run_figures_draw_uavs_in_their_own_palette(short_b, runs, monkeypatch):
+    from matplotlib.colors import to_hex
+    from uavform.levels import LEVEL_COLORS
+    from uavform.reporting import figures
+    figs = captured_figures(monkeypatch, figures)
+    history, metrics = runs["point-mass"]
+    figures.axis_history(short_b, history, metrics, 0, Path("x.png"))
+    figures.distances_uav(short_b, history, metrics, Path("d.png"))
+    levels = {to_hex(c) for c in LEVEL_COLORS.values()}
+    for fig in figs:
+        lines, texts = artist_colours(fig)
+        assert not (levels & (lines | texts)), fig
+
+
+def test_a_short_run_keeps_most_of_the_time_axis():
+    from uavform.reporting.time_axis import TimeAxis
+    axis = TimeAxis({"double-integrator": {"status": "ok", "end_time_s": 140.0},
+                     "point-mass": {"status": "collision", "end_time_s": 27.6}})
+    assert axis.compressed and axis.t_break == pytest.approx(1.04 * 27.6)
+    share = float(axis._forward(axis.t_break) / axis._forward(140.0))
+    assert share == pytest.approx(0.72)  # the shorter run gets 72 % of the width, not 20 %
+    t = np.linspace(0, 140, 50)
+    np.testing.assert_allclose(axis._inverse(axis._forward(t)), t)
+    assert [levels for _, levels in axis.end_groups()] == [["point-mass"]]
+    same = TimeAxis({"a": {"status": "ok", "end_time_s": 100.0}, "b": {"status": "ok", "end_time_s": 100.0}})
+    assert not same.compressed and same.end_groups() == []
+
+
+def test_figures_are_the_same_bytes_in_parallel_and_in_series(short_b, runs, tmp_path):
+    from uavform.reporting.figure_jobs import draw_all
+    from uavform.reporting.figures import run_figure_jobs
+    history, metrics = runs["point-mass"]
+    only = {"controls.png", "flight_angles.png"}
+    (tmp_path / "serial").mkdir()
+    (tmp_path / "parallel").mkdir()
+    serial = draw_all(run_figure_jobs(short_b, history, metrics, tmp_path / "serial", only), workers=1)
+    parallel = draw_all(run_figure_jobs(short_b, history, metrics, tmp_path / "parallel", only), workers=2)
+    assert [p.name for p in serial] == [p.name for p in parallel]
+    for a, b in zip(serial, parallel):
+        assert a.read_bytes() == b.read_bytes()
+
+
+def test_compare_without_plots_draws_no_figure(short_b, tmp_path):
+    import yaml
+    from uavform.cli import main
+    scenario = tmp_path / "short_b.yaml"
+    scenario.write_text(yaml.safe_dump(short_b.to_dict(), sort_keys=False))
+    out = tmp_path / "out"
+    assert main(["compare", str(scenario), "--levels", "double-integrator", "point-mass", "--no-plots",
+                 "--out", str(out)]) == 0
+    assert not list(out.rglob("*.png"))
+    text = (out / "report.md").read_text()
+    assert "Not drawn (`--no-plots`)" in text and "](compare_" not in text
+    assert "— (figures not drawn (--no-plots))" in text
