@@ -7,8 +7,9 @@ For ``uavform run`` (point-mass, 10 s of flight, with figures) and ``uavform com
 each trial starts the command (``--force``, so a trial also replaces the previous trial's
 output) and kills it after a seeded random delay of 0.2 s up to most of the command's
 duration on this machine (5 s, 8 s); then the command runs to the end, and the output each
-trial left must equal that one. The ``run`` trials start over a finished output, so they also check that
---force keeps the old output whole until a finished one replaces it. Five trials for
+trial left must equal that one (for ``compare``, which draws no figure with --no-plots, the
+delays go up to most of the duration of one complete run measured first). The ``run`` trials
+start over a finished output, so they also check that --force keeps the old output whole until a finished one replaces it. Five trials for
 ``run`` and two for ``compare`` (a slower command) by default, N of each with
 ``UAVFORM_INTERRUPT_TRIALS=N``. (``uavform batch`` is killed and resumed in test_batch.py.)
 A staging folder that a running command holds is never taken for a stale one, and Ctrl-C
@@ -89,6 +90,11 @@ def kill_trials(tmp_path: Path, command: list, required: list[str], max_delay_s:
     out = tmp_path / "out"
     if complete_first:
         run_to_end([*command, "--out", out])
+    if max_delay_s is None:  # most of the command's own duration, observed on this machine
+        started = time.perf_counter()
+        run_to_end([*command, "--out", tmp_path / "timed"])
+        max_delay_s = 0.9 * (time.perf_counter() - started)
+        shutil.rmtree(tmp_path / "timed")
     rng = random.Random(seed)
     outcomes, snapshots = [], []
     for k in range(int(TRIALS or default_trials)):
@@ -136,7 +142,7 @@ def test_killed_compare_leaves_a_complete_comparison_or_none(scenario, tmp_path)
     levels = ["double-integrator", "point-mass"]
     required = [f"{lvl}/{f}" for lvl in levels for f in RUN_FILES] + ["report.md", "comparison.csv"]
     kill_trials(tmp_path, ["compare", scenario, "--levels", *levels, "--no-plots"], required,
-                max_delay_s=8.0, default_trials=2, seed=2, complete_first=False)
+                max_delay_s=None, default_trials=2, seed=2, complete_first=False)
 
 
 def test_staging_of_a_live_command_is_kept(tmp_path):
