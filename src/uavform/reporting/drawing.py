@@ -54,10 +54,11 @@ def pair_thresholds(scenario, r_bar: float) -> dict[str, float]:
 def log_distance_axis(ax) -> None:
     """Log scale for distances: thresholds of 3 m and 100 m and a separation of kilometres
     stay readable on one axis. Minor ticks at 2 and 5 only, unlabelled (they crowd short
-    ranges, and each one is artists to draw)."""
+    ranges, and each one is a handful of artists to draw)."""
     ax.set_yscale("log")
     ax.yaxis.set_minor_locator(LogLocator(subs=(2.0, 5.0)))
     ax.yaxis.set_minor_formatter(NullFormatter())
+    ax.yaxis.set_major_locator(LogLocator(numticks=5))
 
 
 def threshold_lines(ax, thresholds: dict[str, float]) -> list:

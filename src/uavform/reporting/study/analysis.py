@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from uavform.levels import GAP_PAIRS, ordered
-from uavform.reporting.format import difference
+from uavform.reporting.format import Missing, difference
 from uavform.reporting.study.runs import BY_KEY, Run, as_float
 
 MAX_DISCRETE_VALUES = 12  # an axis with more distinct values is plotted as a scatter
@@ -126,3 +126,14 @@ def worst_lists(runs: list[Run], gaps: dict, n: int) -> list[tuple[str, list[tup
             out.append((f"largest |Δ {BY_KEY[key].label}|, {pair_name(pn)} [m] (the {pn[0]} run)", items[:n]))
     return out
 
+
+
+def no_value(key: str) -> Missing:
+    """Why a statistic over the runs has no value."""
+    if key == "formation_settle_time_s":
+        return Missing("no run settled")
+    if key == "min_obstacle_distance_m":
+        return Missing("no obstacles")
+    if key == "min_separation_m":
+        return Missing("a single UAV")
+    return Missing("no run has a value")

@@ -17,7 +17,7 @@ from matplotlib.lines import Line2D
 from uavform.levels import GAP_PAIRS
 from uavform.reporting.canvas import Margins, Sheet, panel_title, save_png
 from uavform.reporting.format import significant
-from uavform.reporting.study.analysis import Axis, axis_values, finite, gap, pair_name
+from uavform.reporting.study.analysis import Axis, axis_values, finite, gap, no_value, pair_name
 from uavform.reporting.study.runs import AXIS_METRICS, METRICS, Run
 from uavform.reporting.style import level_color
 
@@ -29,15 +29,17 @@ RUN_FIGURES = {"top_view.png": "top view", "distances_uav.png": "UAV distances",
 GRID_MARGINS = Margins(top=0.75, hspace=0.6, wspace=0.8, bottom=0.45)
 
 
-def _box(ax, groups: list[np.ndarray], labels: list[str], colors: list[str]) -> None:
+def _box(ax, groups: list[np.ndarray], labels: list[str], colors: list[str], empty: str = "no values") -> None:
     keep = [(g, lab, c) for g, lab, c in zip(groups, labels, colors) if len(g)]
     if not keep:
-        ax.text(0.5, 0.5, "no values", ha="center", va="center", transform=ax.transAxes, color="gray")
+        ax.text(0.5, 0.5, empty, ha="center", va="center", transform=ax.transAxes, color="0.3",
+                bbox={"fc": "white", "ec": "none"})
         ax.set_xticks([])
         return
     pos = np.arange(len(keep))
+    # medians black: matplotlib's default orange would read as the point-mass level
     bp = ax.boxplot([g for g, _, _ in keep], positions=pos, widths=0.6, patch_artist=True,
-                    flierprops={"markersize": 3})
+                    flierprops={"markersize": 3}, medianprops={"color": "black"})
     for patch, (_, _, c) in zip(bp["boxes"], keep):
         patch.set_facecolor(c)
         patch.set_alpha(0.45)
@@ -75,12 +77,12 @@ def distributions(runs: list[Run], levels: list[str], path: Path, study: str) ->
     sheet, axs = _grid(len(METRICS))
     for ax, m in zip(axs, METRICS):
         groups = [finite(r.values[m.key] for r in runs if r.level == lv) for lv in levels]
-        _box(ax, groups, levels, [level_color(lv) for lv in levels])
+        _box(ax, groups, levels, [level_color(lv) for lv in levels], no_value(m.key).why)
         panel_title(ax, m.label, fontsize=10)
         ax.set_ylabel(f"[{m.unit}]")
         ax.grid(True, axis="y", alpha=0.3)
         plain_y(ax)
-    sheet.title(f"{study}: key metrics per fidelity level\n(box: quartiles and 1.5 IQR whiskers; dots: every run; "
+    sheet.title(f"{study}: key metrics per fidelity level\n(box: quartiles, black median, 1.5 IQR whiskers, circles beyond; dots: every run; "
                 f"a faulted run counts with its values up to the fault)")
     return save_png(sheet.fig, path)
 
@@ -91,14 +93,15 @@ def gaps_figure(gaps: dict, path: Path, study: str) -> Path:
     names = list(gaps)
     for ax, m in zip(axs, METRICS):
         groups = [finite(gap(p, m.key) for p in gaps[pn]) for pn in names]
-        _box(ax, groups, [pair_name(pn) for pn in names], [GAP_COLORS.get(pn, "gray") for pn in names])
+        _box(ax, groups, [pair_name(pn) for pn in names], [GAP_COLORS.get(pn, "gray") for pn in names],
+             no_value(m.key).why)
         ax.axhline(0.0, color="black", lw=0.8)
         panel_title(ax, f"Δ {m.label}", fontsize=10)
         ax.set_ylabel(f"Δ [{m.unit}]")
         ax.grid(True, axis="y", alpha=0.3)
         plain_y(ax)
     sheet.title(f"{study}: paired gap per run (same seed and parameters), level − baseline\n"
-                f"(box: quartiles and 1.5 IQR whiskers; dots: every pair; black line: no gap)")
+                f"(box: quartiles, black median, 1.5 IQR whiskers, circles beyond; dots: every pair; black line: no gap)")
     return save_png(sheet.fig, path)
 
 

@@ -17,24 +17,13 @@ import yaml
 
 from uavform.reporting.format import Missing, md_table, significant
 from uavform.reporting.study import figures as study_figures
-from uavform.reporting.study.analysis import axis_values, finite, gap, pair_name, stats, worst_lists
+from uavform.reporting.study.analysis import axis_values, finite, gap, no_value, pair_name, stats, worst_lists
 from uavform.reporting.study.runs import BY_KEY, METRICS, Run, as_float, kept_record, run_scenario
 from uavform.sim import atomic
 
 
 def _md_table(header: list[str], rows: list[list]) -> str:
     return md_table(header, rows, cell=significant)
-
-
-def no_value(key: str) -> Missing:
-    """Why a statistic over the runs has no value."""
-    if key == "formation_settle_time_s":
-        return Missing("no run settled")
-    if key == "min_obstacle_distance_m":
-        return Missing("no obstacles")
-    if key == "min_separation_m":
-        return Missing("a single UAV")
-    return Missing("no run has a value")
 
 
 def stat_cells(values, key: str) -> list:
