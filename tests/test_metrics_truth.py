@@ -12,7 +12,8 @@ import pytest
 
 from conftest import SCENARIOS
 from uavform import load_scenario, simulate
-from uavform.reporting.comparison import _key_rows, clearance_text, collisions_text, comparison_csv
+from uavform.reporting.comparison.data import comparison_csv
+from uavform.reporting.comparison.text import clearance_text, collisions_text, key_rows as _key_rows
 from uavform.sim.collisions import CollisionTracker
 
 PAPER_B = load_scenario(SCENARIOS / "paper_b.yaml")

@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# Regenerate every kept report in reports/ on the current code, from the repository root:
+#
+#     scripts/regenerate_reports.sh [--benchmarks]
+#
+# The comparisons are flown again (seed 1, the scenarios' own); the study reports are rebuilt
+# from their kept results.csv, except gust_sweep_b, whose report plots its worst runs from
+# histories and is flown again (82 runs, about 1.5 min on 2 cores). The data sheets follow;
+# the benchmarks (machine-dependent timings) only with --benchmarks. Then what the kept
+# reports do not show is removed: histories, Tacview replays, batch bookkeeping. Steps run one
+# after the other (the machine may be shared). See reports/README.md.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+uavform() { python -m uavform.cli "$@"; }
+
+for scenario in paper_a paper_b paper_b_ignore_behind paper_a_rho80 grid16_obstacles; do
+    uavform compare "scenarios/$scenario.yaml" --out "reports/$scenario" --force --no-run-plots
+    rm -f "reports/$scenario/replay.acmi" reports/"$scenario"/*/history.npz
+done
+
+for study in readings_paper_a readings_paper_b convergence_paper_a comm_sweep_paper_b \
+             sensing_sweep_paper_a dispersion_mc_a; do
+    uavform report "reports/$study"
+done
+uavform batch scenarios/studies/gust_sweep_b.yaml --out reports/gust_sweep_b --force
+uavform report reports/gust_sweep_b
+rm -rf reports/gust_sweep_b/histories reports/gust_sweep_b/runs
+
+python -m uavform.reporting.airframe_sheet
+python -m uavform.reporting.airframe_sheet --airframe uav7
+uavform autopilot-test --report reports/autopilot.md --force
+uavform autopilot-test --airframe uav7 --report reports/autopilot_uav7.md --force
+if [[ "${1:-}" == "--benchmarks" ]]; then
+    python benchmarks/run.py
+fi
+du -sh reports
