@@ -221,7 +221,7 @@ def test_every_dash_in_a_table_says_why(short_b, runs, tmp_path):
 
 def test_missing_values_name_their_reason():
     from uavform.reporting.comparison.data import why_missing
-    from uavform.reporting.format import Missing, fixed, md_table
+    from uavform.reporting.format import Missing, cell, md_table
     ok = {"status": "ok", "end_time_s": 140.0, "formation_error_final_m": 29.04,
           "formation_velocity_spread_final_mps": 1.05}
     faulted = {"status": "collision", "end_time_s": 27.55}
@@ -230,7 +230,7 @@ def test_missing_values_name_their_reason():
     assert str(why_missing("formation_settle_time_s", faulted)) == "— (not settled when the run ended at 27.55 s)"
     assert str(why_missing("min_separation_m", ok)) == "— (a single UAV)"
     assert "did not fly" in str(why_missing("end_time_s", {"status": "setup_failure"}))
-    assert fixed(Missing("no obstacles")) == "— (no obstacles)"
+    assert cell(Missing("no obstacles")) == "— (no obstacles)"
     assert "| — (a \\| b) |" in md_table(["x"], [[Missing("a | b")]])  # a '|' cannot split the cell
 
 
