@@ -59,33 +59,34 @@ def write_comparison(scenario, runs: dict, folder, plots: bool = True, pool: Fig
     margins = {lv: safety_margins(sc, m, runs[lv][0]) for lv, m in metrics.items()}
 
     figures = []  # (caption, file name) of the overlays, in report order
-    drawn: list = []  # every figure's path
+    jobs = []  # every figure as a (draw, *args, path) job
     if plots and flown:
-        with (FigurePool() if pool is None else _borrowed(pool)) as figure_pool:
-            jobs = overlay.overlay_jobs(sc, flown, flown_metrics, folder)
-            for caption, job in jobs:
-                figure_pool.submit(*job)
-                figures.append((caption, job[-1].name))
-            submit = figure_pool.submit
-            if devs:
-                submit(overlay.deviation, sc, devs, metrics, folder / "deviation.png")
-            if audit is not None:
-                hist = flown["jsbsim"][0]
-                if any(ach in hist for _, ach, _, _ in AUDIT_CHANNELS):
-                    submit(overlay.audit_controls, sc, hist, metrics["jsbsim"], folder / "audit_controls.png")
-                if "alpha" in hist or "beta" in hist:
-                    submit(overlay.audit_angles, sc, hist, metrics["jsbsim"], folder / "audit_alpha_beta.png")
-            drawn = figure_pool.results()
-    drawn = {Path(p).name for p in drawn if Path(p).parent == folder}  # not the per-run figures of a shared pool
+        for caption, job in overlay.overlay_jobs(sc, flown, flown_metrics, folder):
+            jobs.append(job)
+            figures.append((caption, job[-1].name))
+        if devs:
+            jobs.append((overlay.deviation, sc, devs, metrics, folder / "deviation.png"))
+        if audit is not None:
+            hist = flown["jsbsim"][0]
+            if any(ach in hist for _, ach, _, _ in AUDIT_CHANNELS):
+                jobs.append((overlay.audit_controls, sc, hist, metrics["jsbsim"], folder / "audit_controls.png"))
+            if "alpha" in hist or "beta" in hist:
+                jobs.append((overlay.audit_angles, sc, hist, metrics["jsbsim"], folder / "audit_alpha_beta.png"))
+    drawn = {job[-1].name for job in jobs}
 
-    summary = {"scenario": sc.name, "levels": list(runs), "readings": sc.readings.model_dump(),
-               "key_metrics": {lv: {k: m.get(k) for k in KEY_METRICS} for lv, m in metrics.items()},
-               "safety_margins": margins,
-               "deviation": {f"{lv} vs {base}": st for (lv, base), st in dev_stats.items()},
-               "audit": audit}
-    atomic.write_text(folder / "comparison.csv", comparison_csv(runs))
-    atomic.write_json(folder / "summary.json", summary)
-    atomic.write_text(folder / "report.md", _report(sc, runs, margins, dev_stats, audit, figures, drawn, folder))
+    with (FigurePool() if pool is None else _borrowed(pool)) as figure_pool:
+        for job in jobs:
+            figure_pool.submit(*job)
+        # the numbers and the text are written while the figures are drawn
+        summary = {"scenario": sc.name, "levels": list(runs), "readings": sc.readings.model_dump(),
+                   "key_metrics": {lv: {k: m.get(k) for k in KEY_METRICS} for lv, m in metrics.items()},
+                   "safety_margins": margins,
+                   "deviation": {f"{lv} vs {base}": st for (lv, base), st in dev_stats.items()},
+                   "audit": audit}
+        atomic.write_text(folder / "comparison.csv", comparison_csv(runs))
+        atomic.write_json(folder / "summary.json", summary)
+        atomic.write_text(folder / "report.md", _report(sc, runs, margins, dev_stats, audit, figures, drawn, folder))
+        figure_pool.results()  # every figure written (a failed one raises) before this returns
     return summary
 
 

@@ -205,7 +205,8 @@ def distances_obstacles(scenario, flown, metrics, path):
 
 def deviation(scenario, deviations: dict, metrics, path):
     """|p(level) − p(baseline)| per UAV over the time both runs exist, a panel per pair."""
-    sheet = Sheet(len(deviations), 1, (7.2, 2.3), sharex=False)
+    # each panel its own time axis (the pairs end at different times): room for its x label
+    sheet = Sheet(len(deviations), 1, (7.2, 2.3), Margins(hspace=0.8), sharex=False)
     for ax, ((level, base), (t, dev)) in zip(sheet.axes[:, 0], deviations.items()):
         for i in range(scenario.n_uav):
             ax.plot(t, dev[:, i], lw=1.3, **uav_style(i))
