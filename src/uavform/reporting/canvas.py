@@ -130,6 +130,7 @@ def fixed_label_positions(ax, panel) -> None:
     ax.yaxis.set_label_coords(-Y_LABEL_OFFSET / panel[0], 0.5)
     ax.xaxis.set_label_coords(0.5, -X_LABEL_OFFSET / panel[1])
     ax.yaxis.set_major_locator(MaxNLocator(nbins=4 if panel[1] < 2.2 else 6, steps=[1, 2, 2.5, 5, 10]))
+    ax.xaxis.set_major_locator(MaxNLocator(nbins=5 if panel[0] < 4.0 else 7, steps=[1, 2, 2.5, 5, 10]))
 
 
 def panel_title(ax, text: str, **kw) -> None:
