@@ -42,6 +42,7 @@ class _Done:
         self._value = value
 
     def result(self):
+        """The job's return value (the path it wrote)."""
         return self._value
 
 
