@@ -19,18 +19,23 @@ for scenario in paper_a paper_b paper_b_ignore_behind paper_a_rho80 grid16_obsta
 done
 
 for study in readings_paper_a readings_paper_b convergence_paper_a comm_sweep_paper_b \
-             sensing_sweep_paper_a dispersion_mc_a; do
+             sensing_sweep_paper_a dispersion_mc_a faults_paper_a airframe_gap_a airframe_gap_a_uav7 \
+             airframe_gap_b airframe_gap_b_uav7 limits_b; do
     uavform report "reports/$study"
 done
 uavform batch scenarios/studies/gust_sweep_b.yaml --out reports/gust_sweep_b --force
 uavform report reports/gust_sweep_b
 rm -rf reports/gust_sweep_b/histories reports/gust_sweep_b/runs
 
+python -m uavform.reporting.roll_agility --airframe uav20 --factor 1 3 10 30 \
+    --out reports/airframe_gap_b/roll_agility.md
+python -m uavform.reporting.roll_agility --airframe uav7 --factor 1 3 10 \
+    --out reports/airframe_gap_b_uav7/roll_agility.md
 python -m uavform.reporting.airframe_sheet
 python -m uavform.reporting.airframe_sheet --airframe uav7
 uavform autopilot-test --report reports/autopilot.md --force
 uavform autopilot-test --airframe uav7 --report reports/autopilot_uav7.md --force
 if [[ "${1:-}" == "--benchmarks" ]]; then
-    python benchmarks/run.py
+    git worktree add /tmp/before 52d4294 && python benchmarks/run.py --before /tmp/before
 fi
 du -sh reports
