@@ -98,7 +98,8 @@ def study_axes(runs: list[Run]) -> list[Axis]:
         if len(values) < 2:
             continue
         numeric = all(math.isfinite(as_float(v)) for v in values)
-        axes.append(Axis(name, "param", discrete=len(values) <= MAX_DISCRETE_VALUES, numeric=numeric))
+        # names (cases) have no order to scatter along: always one position per value
+        axes.append(Axis(name, "param", discrete=len(values) <= MAX_DISCRETE_VALUES or not numeric, numeric=numeric))
     for name in (runs[0].inputs if runs else {}):
         axes.append(Axis(name, "input", discrete=False, numeric=True))
     return axes

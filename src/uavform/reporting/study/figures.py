@@ -116,7 +116,9 @@ def _along(ax, axis: Axis, xs: list, items: list[tuple[object, float]], color: s
         ax.plot(px, py, ".", color=color, ms=4, alpha=0.5)
         med = [np.median(finite(y for x, y in items if x == v)) if len(finite(y for x, y in items if x == v))
                else np.nan for v in xs]
-        ax.plot(np.arange(len(xs)) + shift, med, color=color, ms=5, lw=1.6, **style)
+        # names (cases) have no order: their medians are not joined by a line
+        ax.plot(np.arange(len(xs)) + shift, med, color=color, ms=5, lw=1.6, **(style if axis.numeric else
+                                                                             {**style, "ls": "none"}))
         ax.set_xticks(np.arange(len(xs)), [significant(v) if not isinstance(v, str) else v for v in xs])
     else:
         ax.plot([x for x, _ in items], [y for _, y in items], ls="", color=color, ms=4, alpha=0.7,
@@ -127,9 +129,14 @@ def along_axis(axis: Axis, runs: list[Run], levels: list[str], gaps: dict, path:
     """The key metrics (top row) and their paired gaps (bottom row) against one study axis."""
     ncols = len(AXIS_METRICS)
     nrows = 2 if gaps else 1
-    sheet = Sheet(nrows, ncols, (3.5, 2.6), GRID_MARGINS, sharex=True)
-    axs = sheet.axes
     xs = axis_values(axis, runs)
+    # long names (cases) would run into each other: slanted, below a taller bottom margin
+    slant = any(isinstance(x, str) for x in xs) and sum(len(str(x)) for x in xs) > 40
+    longest = max((len(str(x)) for x in xs), default=0)
+    drop = 0.05 * longest if slant else 0.0  # inches the slanted labels reach below the axes
+    margins = Margins(**{**GRID_MARGINS.__dict__, "bottom": GRID_MARGINS.bottom + drop})
+    sheet = Sheet(nrows, ncols, (3.5, 2.6), margins, sharex=True)
+    axs = sheet.axes
     for c, m in enumerate(AXIS_METRICS):
         ax = axs[0, c]
         for k, lv in enumerate(levels):
@@ -153,8 +160,10 @@ def along_axis(axis: Axis, runs: list[Run], levels: list[str], gaps: dict, path:
             plain_y(ax)
     for ax in axs[-1]:
         ax.set_xlabel(axis.label())
-    if any(isinstance(x, str) for x in xs) and sum(len(str(x)) for x in xs) > 40:
-        for ax in axs.flat:  # long names (cases) would run into each other: slant them
+        if slant:
+            ax.xaxis.set_label_coords(0.5, -(drop + 0.32) / 2.6)
+    if slant:
+        for ax in axs.flat:
             for tick in ax.get_xticklabels():
                 tick.set(rotation=40, ha="right", fontsize=8)
     median = " (median per value)" if axis.discrete else ""
