@@ -95,6 +95,7 @@ radii:
   uav_m: 1.5
   detection_m: 100.0
   safe_m: 30.0
+  sensor_range_m: null
 limits:
   thrust_max_n: 125.0
   thrust_min_n: 0.0
@@ -155,3 +156,11 @@ readings:
   bank_branch: atan
   drag_airspeed: 'true'
   saturation: independent
+  thrust_drag_load: raw
+law:
+  name: wang_xin_2013
+  params: {}
+faults:
+  on_collision: stop
+  lost_uav: ignored_below
+  events: []

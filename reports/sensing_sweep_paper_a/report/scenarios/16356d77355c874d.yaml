@@ -90,6 +90,7 @@ radii:
   uav_m: 1.5
   detection_m: 100.0
   safe_m: 30.0
+  sensor_range_m: null
 limits:
   thrust_max_n: 125.0
   thrust_min_n: 0.0
@@ -97,6 +98,8 @@ limits:
   n_g_max: 2.0
   bank_max_deg: 80.0
 airframe:
+  jsbsim: uav20
+  params: {}
   mass_kg: 20.0
   wing_area_m2: 1.37
   cd0: 0.02
@@ -148,3 +151,11 @@ readings:
   bank_branch: atan
   drag_airspeed: 'true'
   saturation: independent
+  thrust_drag_load: raw
+law:
+  name: wang_xin_2013
+  params: {}
+faults:
+  on_collision: stop
+  lost_uav: ignored_below
+  events: []
