@@ -1,0 +1,230 @@
+"""The escape bound: the largest miss distance any law could achieve against an object first
+seen at a given range, from the aircraft's limits alone.
+
+Geometry (the object's frame, planar): the UAV at the origin flies along +x at speed V; the
+object's centre is at lateral offset d0 from its path and at centre distance D_s when the
+UAV first sees it (D_s = sensor range + r_k, the paper's R + r_k), so X0 = sqrt(D_s^2 - d0^2)
+ahead. Whatever a law commands, the aircraft can do no more than the extremal escape:
+
+* turn at the largest lateral acceleration a level turn allows, a_max = g sqrt(n_e^2 - 1)
+  with n_e = min(n_max, 1 / cos(phi_max)) (n cos(phi) = 1 holds the altitude);
+* build that acceleration up over the roll-in time t_r at a constant rate (the airframe
+  rolls and loads up in finite time; t_r = 0 is the paper's point mass, whose controls act
+  at once);
+* slow down as fast as it may, thrust at its minimum against the drag (66) of the turn
+  (airspeed V - V_w), down to a speed floor: a slower aircraft turns on a tighter circle,
+  radius V^2 / a.
+
+The miss distance is the distance at the first instant the object is abeam (the line of
+sight perpendicular to the velocity): the distance falls while the object is ahead, and
+from abeam on the aircraft may fly straight and only open it. Both turn directions are
+tried; the bound is the better one (away from the object's side, except for d0 = 0 where
+they tie).
+
+At constant speed the path is a clothoid (Fresnel integrals) joined to a circle of radius
+V^2 / a_max: :func:`constant_speed_miss` is that closed form. :func:`escape_bound` integrates
+the same manoeuvre with the speed loss (the point mass (3)-(4) in the horizontal plane).
+
+What it does not cover: escapes through altitude (a push-over at n = -1.5 g accelerates the
+aircraft at 2.5 g toward the ground, more than the 1.73 g of a level turn at n = 2, and
+spends the height the formation flies at); a moving object (it holds for another UAV only
+in the frame where that UAV keeps its course); an object seen late by a sensor slower than
+the guidance tick. It bounds what the plant allows, it is not a law: a law that is to reach
+it must start the escape the instant the object is seen, in the right direction.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
+from scipy.special import fresnel
+
+from uavform.guidance.inverse_map import AirframeConstants, ControlLimits, drag
+
+# The uav20 airframe at the 6-DOF level, fitted: the linear build-up of the lateral
+# acceleration that moves the aircraft sideways as far as its bank and load-factor loops do
+# after a step command at 57 m/s (docs/laws.md, "Roll-in time"; tests/test_escape.py).
+UAV20_ROLL_IN_S = 0.6
+
+
+def level_turn_accel(limits: ControlLimits, g: float = 9.81) -> float:
+    """The largest horizontal lateral acceleration [m/s^2] of a level turn within the limits."""
+    n_eff = min(limits.n_g_max, 1.0 / math.cos(limits.bank_max_rad))
+    return g * math.sqrt(max(n_eff * n_eff - 1.0, 0.0))
+
+
+def turn_radius(speed: float, limits: ControlLimits, g: float = 9.81) -> float:
+    """The tightest level-turn radius V^2 / a_max [m] at ``speed``."""
+    return speed * speed / level_turn_accel(limits, g)
+
+
+def _clothoid(speed, accel, roll_in_s, t):
+    """(x, y, heading) at times t <= t_r of the constant-speed ramp turning toward -y."""
+    k = accel / (2.0 * speed * roll_in_s)  # heading lost: k t^2
+    scale = math.sqrt(math.pi / (2.0 * k))
+    s_f, c_f = fresnel(np.asarray(t, dtype=float) / scale)
+    return speed * scale * c_f, -speed * scale * s_f, -k * np.square(t)
+
+
+def turn_path(speed: float, lateral_accel: float, roll_in_s: float, t) -> np.ndarray:
+    """Positions (len(t), 2) of the constant-speed escape from the origin along +x, turning
+    toward -y: the lateral acceleration ramps from 0 to ``lateral_accel`` over ``roll_in_s``
+    (a clothoid), then holds (a circle of radius V^2 / a)."""
+    t = np.atleast_1d(np.asarray(t, dtype=float))
+    v, a, tr = float(speed), float(lateral_accel), float(roll_in_s)
+    out = np.empty((len(t), 2))
+    ramp = t < tr
+    if tr > 0:
+        x, y, _ = _clothoid(v, a, tr, t[ramp])
+        out[ramp, 0], out[ramp, 1] = x, y
+        x1, y1, psi1 = (float(c) for c in _clothoid(v, a, tr, tr))
+    else:
+        x1, y1, psi1 = 0.0, 0.0, 0.0
+    rho = v * v / a
+    # centre on the right of the velocity (cos psi, sin psi); the angle turned is rate V / rho
+    cx, cy = x1 + rho * math.sin(psi1), y1 - rho * math.cos(psi1)
+    psi = psi1 - (t[~ramp] - tr) * v / rho
+    out[~ramp, 0] = cx - rho * np.sin(psi)
+    out[~ramp, 1] = cy + rho * np.cos(psi)
+    return out
+
+
+def _object_ahead(offset_m: float, start_distance_m: float) -> tuple[float, float]:
+    return math.sqrt(max(start_distance_m**2 - offset_m**2, 0.0)), offset_m
+
+
+def constant_speed_miss(speed: float, offset_m: float, start_distance_m: float, lateral_accel: float,
+                        roll_in_s: float = 0.0) -> float:
+    """Closed form: the miss distance [m] of the constant-speed escape (turn toward -y) from
+    an object at lateral offset ``offset_m`` (+y positive) first seen at centre distance
+    ``start_distance_m``. With ``roll_in_s = 0`` and the object dead ahead this is
+    sqrt(X0^2 + rho^2) - rho, rho = V^2 / a."""
+    if abs(offset_m) >= start_distance_m:
+        return abs(offset_m)  # never seen: the straight path's closest approach
+    ox, oy = _object_ahead(offset_m, start_distance_m)
+    v, a, tr = float(speed), float(lateral_accel), float(roll_in_s)
+    if tr > 0:
+        def along(t):  # line of sight . velocity: > 0 while the object is ahead
+            x, y, psi = _clothoid(v, a, tr, np.array([t]))
+            return float((ox - x[0]) * math.cos(psi[0]) + (oy - y[0]) * math.sin(psi[0]))
+        if along(tr) <= 0.0:  # abeam during the roll-in
+            t_abeam = brentq(along, 0.0, tr, xtol=1e-12)
+            x, y, _ = _clothoid(v, a, tr, np.array([t_abeam]))
+            return float(math.hypot(ox - x[0], oy - y[0]))
+        x1, y1, psi1 = (float(c) for c in _clothoid(v, a, tr, tr))
+    else:
+        x1, y1, psi1 = 0.0, 0.0, 0.0
+    rho = v * v / a
+    cx, cy = x1 + rho * math.sin(psi1), y1 - rho * math.cos(psi1)
+    # on the circle the object is abeam where the radius points at it: the closest point
+    return abs(math.hypot(ox - cx, oy - cy) - rho)
+
+
+@dataclass(frozen=True)
+class EscapeBound:
+    """The extremal escape from one encounter."""
+
+    miss_m: float  # the largest centre distance at closest approach any law could reach
+    turn: str  # "away" (from the object's side) or "toward"; "none" when never seen
+    speed_at_abeam_mps: float
+    time_to_abeam_s: float
+
+    def clearance(self, collision_distance_m: float) -> float:
+        """Miss distance beyond the collision region r + r_k [m] (negative: no escape)."""
+        return self.miss_m - collision_distance_m
+
+    def survivable(self, collision_distance_m: float) -> bool:
+        """Whether some law could keep out of the collision region."""
+        return self.miss_m > collision_distance_m
+
+
+def _integrate(speed, ox, oy, accel, roll_in_s, limits, airframe, wind_along, speed_floor):
+    """Miss distance of the escape turning toward -y, with the speed loss, integrated."""
+    m, g = airframe.mass_kg, airframe.g_mps2
+
+    def lateral(t):
+        return accel if roll_in_s <= 0 else accel * min(1.0, t / roll_in_s)
+
+    def rhs(t, y):
+        x, yy, v, psi = y
+        a = lateral(t)
+        n_g = math.sqrt(1.0 + (a / g) ** 2)  # level turn
+        d = float(drag(np.array([v - wind_along]), np.array([n_g]), airframe)[0])
+        thrust = limits.thrust_min_n if v > speed_floor else min(max(d, limits.thrust_min_n), limits.thrust_max_n)
+        return [v * math.cos(psi), v * math.sin(psi), (thrust - d) / m, -a / v]
+
+    def abeam(t, y):
+        return (ox - y[0]) * math.cos(y[3]) + (oy - y[1]) * math.sin(y[3])
+
+    abeam.terminal, abeam.direction = True, -1
+    t_end = 4.0 * math.hypot(ox, oy) / speed + 10.0
+    sol = solve_ivp(rhs, (0.0, t_end), [0.0, 0.0, speed, 0.0], events=abeam, rtol=1e-10, atol=1e-9,
+                    max_step=max(roll_in_s / 20.0, 0.01) if roll_in_s > 0 else np.inf)
+    if not sol.t_events[0].size:
+        raise RuntimeError("the escape never brought the object abeam")
+    x, y, v, _ = sol.y_events[0][0]
+    return math.hypot(ox - x, oy - y), float(v), float(sol.t_events[0][0])
+
+
+def escape_bound(speed: float, offset_m: float, start_distance_m: float, limits: ControlLimits | None = None,
+                 airframe: AirframeConstants | None = None, roll_in_s: float = 0.0, wind_along: float = 0.0,
+                 speed_floor_mps: float = 0.0) -> EscapeBound:
+    """The largest miss distance [m] any law could achieve: the UAV at ground speed ``speed``
+    sees, at centre distance ``start_distance_m``, a fixed object whose centre is
+    ``offset_m`` off its straight path; the extremal escape (module docstring) within
+    ``limits`` and ``airframe``, building its turn up over ``roll_in_s``, braking with the
+    minimum thrust to ``speed_floor_mps``, against the along-track wind ``wind_along``."""
+    limits = limits or ControlLimits()
+    airframe = airframe or AirframeConstants()
+    if abs(offset_m) >= start_distance_m:
+        return EscapeBound(abs(offset_m), "none", speed, math.nan)
+    ox, oy = _object_ahead(abs(offset_m), start_distance_m)  # the object on the +y side
+    accel = level_turn_accel(limits, airframe.g_mps2)
+    best = None
+    for turn, side in (("away", oy), ("toward", -oy)):  # turning toward -y: away from +y
+        miss, v, t = _integrate(speed, ox, side, accel, roll_in_s, limits, airframe, wind_along, speed_floor_mps)
+        if best is None or miss > best.miss_m + 1e-9:
+            best = EscapeBound(miss, turn, v, t)
+    return best
+
+
+@dataclass(frozen=True)
+class Encounter:
+    """A UAV's first sight of an obstacle in a flown history, in the terms of the bound."""
+
+    time_s: float
+    speed_mps: float  # horizontal ground speed
+    offset_m: float  # lateral offset of the obstacle's centre from the UAV's straight path (+: left)
+    start_distance_m: float  # horizontal centre distance at first sight
+    vertical_offset_m: float  # obstacle centre height minus the UAV's
+    wind_along_mps: float
+
+
+def first_sight(history: dict, scenario, uav: int, obstacle: int) -> Encounter | None:
+    """The encounter of UAV index ``uav`` with obstacle index ``obstacle`` at the first tick
+    it saw it (``in_detection``); None if it never did."""
+    column = scenario.n_uav + obstacle
+    seen = np.flatnonzero(history["in_detection"][:, uav, column])
+    if not len(seen):
+        return None
+    k = int(seen[0])
+    p, v = history["p"][k, uav], history["v"][k, uav]
+    rel = np.asarray(scenario.obstacles[obstacle].center_m, dtype=float) - p
+    speed = float(math.hypot(v[0], v[1]))
+    u = v[:2] / speed
+    return Encounter(float(history["t"][k]), speed, float(rel[0] * -u[1] + rel[1] * u[0]),
+                     float(math.hypot(rel[0], rel[1])), float(rel[2]), float(history["wind_along"][k, uav]))
+
+
+def bound_for(encounter: Encounter, scenario, roll_in_s: float = 0.0, speed_floor_mps: float = 0.0) -> EscapeBound:
+    """:func:`escape_bound` of a flown encounter with the scenario's limits and airframe
+    (the miss distance in 3-D, the altitude held: the obstacle's vertical offset adds)."""
+    e = encounter
+    b = escape_bound(e.speed_mps, e.offset_m, e.start_distance_m, scenario.limits.to_control_limits(),
+                     scenario.airframe.constants(), roll_in_s, e.wind_along_mps, speed_floor_mps)
+    return EscapeBound(float(math.hypot(b.miss_m, e.vertical_offset_m)), b.turn, b.speed_at_abeam_mps,
+                       b.time_to_abeam_s)
