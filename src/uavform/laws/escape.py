@@ -48,7 +48,7 @@ from uavform.guidance.inverse_map import AirframeConstants, ControlLimits, drag
 # The uav20 airframe at the 6-DOF level, fitted: the linear build-up of the lateral
 # acceleration that moves the aircraft sideways as far as its bank and load-factor loops do
 # after a step command at 57 m/s (docs/laws.md, "Roll-in time"; tests/test_escape.py).
-UAV20_ROLL_IN_S = 0.6
+UAV20_ROLL_IN_S = 0.65
 
 
 def level_turn_accel(limits: ControlLimits, g: float = 9.81) -> float:
