@@ -171,3 +171,20 @@ def test_the_uav20_roll_in_time_matches_the_airframe():
     errors = [np.abs(turn_path(57.0, level_turn_accel(LIMITS), tr, t)[:, 1] - ys).max() for tr in candidates]
     best = candidates[int(np.argmin(errors))]
     assert abs(best - UAV20_ROLL_IN_S) < 0.03 and min(errors) < 0.5  # metres off over the 3 s
+
+
+def test_the_extremal_escape_flown_at_the_point_mass_reaches_the_bound():
+    """Scenario B: UAV 3 flies the bound's manoeuvre from its first sight of obstacle 1 (an
+    open-loop law, law_probes:ExtremalEscape). At the point mass, whose controls act at once,
+    the clearance it keeps is the bound computed from that first sight."""
+    from uavform.laws.escape import bound_for, first_sight
+    from uavform.sim.loop import simulate
+
+    data = paper_dict("paper_b")
+    data["timing"]["duration_s"] = 32.0
+    data["law"] = {"name": "law_probes:ExtremalEscape"}
+    sc = scenario_from_dict(data)
+    hist = simulate(sc, "point-mass").history
+    kept = (hist["distance"][:, 2, 4] - 16.5).min()
+    bound = bound_for(first_sight(hist, sc, 2, 0), sc, roll_in_s=0.0).clearance(16.5)
+    assert kept == pytest.approx(bound, abs=0.1)  # a guidance tick is 2.9 m of flight

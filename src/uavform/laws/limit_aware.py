@@ -65,7 +65,7 @@ class LimitAwareParams(BaseModel):
     vertical_load_min: Annotated[float, Field(ge=-1.5, le=1.0, allow_inf_nan=False)] = 0.2
     avoid_uavs: bool = True  # the other UAVs in sight are objects too
     horizon_s: PositiveFloat = 6.0  # objects further than this from their closest approach wait
-    return_rate_rad_s: PositiveFloat = 0.4  # how fast the detour an avoidance caused is undone
+    return_rate_rad_s: NonNegativeFloat = 0.4  # how fast the detour an avoidance caused is undone (0: never)
     return_damping: PositiveFloat = 1.0
 
     @model_validator(mode="after")

@@ -89,7 +89,7 @@ def build(study_file, offsets=DEFAULT_OFFSETS, uav_id: int = 3) -> tuple[Study, 
             params = {**spec.params, "obstacle_offset_m": float(offset)}
             scenario_from_dict(scenario, f"{study_file} (offset {offset} m)")  # fail before flying
             runs.append(replace(spec, index=len(runs), run_id=_run_id(spec.level, spec.seed, params), params=params,
-                                scenario=scenario))
+                                scenario=scenario, keep_history=True))  # each encounter's own bound needs it
     reference = {**path, "uav": uav_id, "offsets_m": [float(o) for o in offsets],
                  "collision_distance_m": first["radii"]["uav_m"] + first["obstacles"][0]["radius_m"],
                  "vertical_offset_m": first["obstacles"][0]["center_m"][2] - path["h_m"]}
@@ -131,7 +131,35 @@ def _clearances(folder: Path) -> tuple[dict, float | None]:
     return {k: sorted(v) for k, v in out.items()}, target
 
 
-def figure(reference: dict, bound: dict, clearances: dict, path: Path, title: str) -> Path:
+def encounters(folder: Path) -> dict:
+    """(law, level, offset) -> the encounter of the UAV that came closest to the obstacle in
+    that run (from its kept history): which UAV, the clearance it kept, and the escape bound
+    from its first sight of the obstacle, with the level's roll-in time."""
+    from uavform.laws.escape import bound_for, first_sight  # noqa: PLC0415
+
+    manifest = json.loads((folder / "study.json").read_text())
+    out = {}
+    for run in manifest["runs"]:
+        path = folder / "histories" / f"{run['run_id']}.npz"
+        if not path.is_file():
+            continue
+        with np.load(path) as data:
+            hist = {k: data[k] for k in data.files}
+        sc = scenario_from_dict(json.loads(str(hist["scenario_json"])), str(path))
+        n = sc.n_uav
+        to_obstacle = hist["distance"][:, :, n]
+        uav = int(np.unravel_index(np.argmin(to_obstacle), to_obstacle.shape)[1])
+        collision = sc.radii.uav_m + sc.obstacles[0].radius_m
+        row = {"uav": sc.uavs[uav].id, "kept_m": float(to_obstacle[:, uav].min() - collision), "bound_m": None}
+        seen = first_sight(hist, sc, uav, 0)
+        if seen is not None:
+            row.update(bound_m=bound_for(seen, sc, ROLL_IN_S.get(run["level"], 0.0)).clearance(collision),
+                       speed_mps=seen.speed_mps, offset_from_path_m=seen.offset_m, sight_distance_m=seen.start_distance_m)
+        out[(run["params"]["law.name"], run["level"], float(run["params"]["obstacle_offset_m"]))] = row
+    return out
+
+
+def figure(reference: dict, bound: dict, clearances: dict, path: Path, title: str, met: dict | None = None) -> Path:
     """Clearance of the obstacle against its offset, a panel per level."""
     levels = [lv for lv in LEVELS if any(k[1] == lv for k in clearances)]
     laws = sorted({k[0] for k in clearances})
@@ -156,6 +184,9 @@ def figure(reference: dict, bound: dict, clearances: dict, path: Path, title: st
             for x, y, status in pts:
                 ax.plot(x, y, marker="x" if status == "collision" else marker, ls="", ms=7 if status == "collision" else 5,
                         color=color, mfc=color if status == "ok" else "none")
+        for (law, lv, offset), e in (met or {}).items():  # each encounter's own bound, where it flew one
+            if lv == level and law == "limit_aware" and e["bound_m"] is not None:
+                ax.plot(offset, e["bound_m"], marker="_", ms=14, mew=2.0, color="black", ls="")
         ax.axhline(0.0, color="tab:red", lw=1.2)
         for goal in (5.0, 10.0):
             ax.axhline(goal, color="tab:red", lw=0.8, ls=(0, (4, 3)), alpha=0.6)
@@ -171,10 +202,12 @@ def figure(reference: dict, bound: dict, clearances: dict, path: Path, title: st
     axes[0].set_ylim(max(lo - 2.0, -25.0), hi)
     handles = ([Line2D([], [], color=LAW_STYLES.get(law, ("gray", "D"))[0], marker=LAW_STYLES.get(law, ("gray", "D"))[1],
                        label=law) for law in laws]
-               + [Line2D([], [], color="black", lw=1.8, label="escape bound of the level"),
-                  Line2D([], [], color="0.85", lw=6, label="beyond the bound: no law gets there"),
+               + [Line2D([], [], color="black", lw=1.8, label=f"escape bound of the level, UAV {reference['uav']}'s path"),
+                  Line2D([], [], color="black", marker="_", ms=14, mew=2.0, ls="",
+                         label="bound of the encounter each limit_aware run flew"),
+                  Line2D([], [], color="0.85", lw=6, label=f"beyond it: no law gets UAV {reference['uav']} there"),
                   Line2D([], [], color="black", lw=1.0, ls=":", label="bound without roll-in (6-DOF panel)"),
-                  Line2D([], [], color="0.45", lw=1.0, ls="--", label="flying straight on"),
+                  Line2D([], [], color="0.45", lw=1.0, ls="--", label=f"UAV {reference['uav']} flying straight on"),
                   Line2D([], [], color="tab:red", lw=1.2, label="collision region (clearance 0)"),
                   Line2D([], [], color="tab:red", lw=0.8, ls=(0, (4, 3)), label="5 m floor, 10 m goal"),
                   Line2D([], [], color="gray", marker="o", ls="", label="ok (filled), other fault (open)"),
@@ -184,32 +217,83 @@ def figure(reference: dict, bound: dict, clearances: dict, path: Path, title: st
     return save(fig, path)
 
 
-def _section(reference, bound, clearances, target, image: str) -> str:
+def survivable_map(reference: dict, scenario: dict, path: Path, title: str) -> Path:
+    """Which encounters any law could survive: the escape bound's clearance over the offset and
+    the sensor range, for an idealized plant and for the uav20 airframe, at the study's speed."""
+    sc = scenario_from_dict(scenario)
+    offsets = np.linspace(-60.0, 60.0, 25)
+    ranges = np.linspace(20.0, 160.0, 15)
+    radius = reference["sight_distance_m"] - sc.sensor_range_m()  # the obstacle's r_k
+    fig = new_figure((10.0, 4.4))
+    axes = fig.subplots(1, 2, sharey=True)
+    for ax, (label, roll_in) in zip(axes, (("idealized plants (no roll-in)", 0.0),
+                                           (f"uav20 6-DOF (roll-in {UAV20_ROLL_IN_S:g} s)", UAV20_ROLL_IN_S))):
+        clear = np.array([[math.hypot(escape_bound(reference["speed_at_sight_mps"], o, r + radius,
+                                                   sc.limits.to_control_limits(), sc.airframe.constants(), roll_in,
+                                                   reference["wind_along_mps"]).miss_m,
+                                      reference["vertical_offset_m"]) - reference["collision_distance_m"]
+                           for o in offsets] for r in ranges])
+        mesh = ax.contourf(offsets, ranges, clear, levels=np.arange(-20.0, 61.0, 5.0), cmap="RdYlGn", extend="both")
+        lines = ax.contour(offsets, ranges, clear, levels=[0.0, 5.0, 10.0], colors="black",
+                           linewidths=[1.8, 0.8, 0.8], linestyles=["solid", "dashed", "dotted"])
+        ax.clabel(lines, fmt={0.0: "0 m", 5.0: "5 m", 10.0: "10 m"}, fontsize=8)
+        ax.axhline(sc.sensor_range_m(), color="tab:blue", lw=1.2)
+        ax.set_title(label, fontsize=10)
+        ax.set_xlabel(f"obstacle offset from UAV {reference['uav']}'s path [m]")
+    axes[0].set_ylabel("sensor range from the obstacle's surface [m]")
+    fig.colorbar(mesh, ax=axes, label="escape bound: clearance d − r − r_k [m]", shrink=0.9)
+    fig.legend(handles=[Line2D([], [], color="black", lw=1.8, label="0 m: inside it no law keeps out of the collision region"),
+                        Line2D([], [], color="black", lw=0.8, ls="--", label="5 m"),
+                        Line2D([], [], color="black", lw=0.8, ls=":", label="10 m"),
+                        Line2D([], [], color="tab:blue", lw=1.2, label="the scenario's sensor range")],
+               loc="outside lower center", ncols=4, fontsize=8)
+    fig.suptitle(f"{title} at {reference['speed_at_sight_mps']:.0f} m/s", fontsize=11)
+    return save(fig, path)
+
+
+def _section(reference, bound, clearances, target, met, image: str) -> str:
     levels = [lv for lv in LEVELS if any(k[1] == lv for k in clearances)]
     laws = sorted({k[0] for k in clearances})
     at = {lv: dict(bound[lv]) for lv in bound}
     rows = []
     for offset in reference["offsets_m"]:
-        row = [f"{offset:g}", f"{at['point-mass'][offset]:.1f}", f"{at['jsbsim'][offset]:.1f}"]
+        own = [met.get(("limit_aware", lv, offset)) for lv in ("point-mass", "jsbsim")]
+        row = [f"{offset:g}", f"{at['point-mass'][offset]:.1f}", f"{at['jsbsim'][offset]:.1f}",
+               " / ".join("–" if e is None or e["bound_m"] is None else f"UAV {e['uav']}: {e['bound_m']:.1f}" for e in own)]
         for law in laws:
             for level in levels:
                 hit = [(c, s) for o, c, s in clearances.get((law, level), []) if o == offset]
                 row.append(f"{hit[0][0]:.1f}" + ("" if hit[0][1] == "ok" else f" ({hit[0][1]})") if hit else "–")
         rows.append(row)
-    header = ["offset [m]", "bound, idealized [m]", "bound, 6-DOF [m]"] + [f"{law}, {lv}" for law in laws for lv in levels]
-    # the claim the study checks: every offset the bound calls survivable, limit_aware survives at the point mass
-    survivable = [o for o in reference["offsets_m"] if at["point-mass"][o] > 0]
-    held = [o for o, c, s in clearances.get(("limit_aware", "point-mass"), []) if o in survivable and s == "ok" and c > 0]
-    check = (f"The bound calls {len(survivable)} of {len(reference['offsets_m'])} offsets survivable at the point mass; "
-             f"`limit_aware` survives {len(held)} of them there." if ("limit_aware", "point-mass") in clearances else "")
-    shortfall = []
-    for offset in reference["offsets_m"]:
-        hit = [c for o, c, s in clearances.get(("limit_aware", "jsbsim"), []) if o == offset]
-        if hit and target is not None:
-            shortfall.append(min(at["jsbsim"][offset], target) - hit[0])
-    gap_text = (f" At the 6-DOF level `limit_aware` (aiming at {target:g} m) keeps within {max(shortfall):.1f} m of "
-                f"the lesser of its aim and that level's bound at every offset (median shortfall "
-                f"{np.median(shortfall):.1f} m)." if shortfall else "")
+    header = (["offset [m]", f"bound, UAV {reference['uav']}'s path, idealized [m]", "… 6-DOF [m]",
+               "limit_aware's own encounter: closest UAV, bound point mass / 6-DOF [m]"]
+              + [f"{law}, {lv}" for law in laws for lv in levels])
+    # the claims the study checks, on each run's own encounter (the UAV that came closest)
+    mine = {k: e for k, e in met.items() if k[0] == "limit_aware"}
+    pm = [(k, e) for k, e in mine.items() if k[1] == "point-mass" and e["bound_m"] is not None]
+    survivable = [(k, e) for k, e in pm if e["bound_m"] > 0]
+    status = {(law, lv, o): st for (law, lv), pts in clearances.items() for o, _, st in pts}
+    held = [k for k, e in survivable if status.get(k) == "ok" and e["kept_m"] > 0]
+    check = (f"On its own encounter (the UAV that came closest to the obstacle, from its first sight), the bound calls "
+             f"{len(survivable)} of {len(pm)} point-mass runs of `limit_aware` survivable; it survives {len(held)} of "
+             f"them." if pm else "")
+    six = sorted((k[2], e) for k, e in mine.items() if k[1] == "jsbsim" and e["bound_m"] is not None)
+    gap_text = ""
+    if six and target is not None:
+        short = [min(e["bound_m"], target) - e["kept_m"] for _, e in six]
+        low = [(o, e) for o, e in six if e["bound_m"] < 5.0]
+        gap_text = (f" At the 6-DOF level it keeps within {max(short):.1f} m of the lesser of its aim ({target:g} m) "
+                    f"and its encounter's bound at every offset (median {np.median(short):.1f} m).")
+        if low:
+            gap_text += (" Where the 6-DOF bound itself is below the 5 m floor, no law could keep 5 m: "
+                         + "; ".join(f"offset {o:g} m, UAV {e['uav']} meets the obstacle {abs(e['offset_from_path_m']):.1f} m "
+                                     f"off its path at {e['speed_mps']:.1f} m/s, bound {e['bound_m']:.1f} m, kept "
+                                     f"{e['kept_m']:.1f} m" for o, e in low) + ".")
+    why = ("The 6-DOF level falls short of the idealized bound by its roll-in: the uav20 builds a 2 g, 60° turn up over "
+           f"{UAV20_ROLL_IN_S:g} s (its bank and load-factor loops, tests/test_escape_bound.py), in which a UAV at "
+           "58 m/s flies on about 19 m toward the obstacle; and every level sees the obstacle only at the first "
+           "guidance tick inside the sensor range, up to one tick (2.9 m) later than the 115 m the curves start at. "
+           "The short black marks are each run's own bound, from where its UAV first saw the obstacle.")
     return "\n".join([
         "## The escape bound against the obstacle's offset\n",
         f"UAV {reference['uav']}'s unobstructed path (point mass, the obstacle removed) crosses the obstacle's "
@@ -221,7 +305,11 @@ def _section(reference, bound, clearances, target, image: str) -> str:
         f"idealized plants, {UAV20_ROLL_IN_S:g} s for the uav20 airframe), thrust at its minimum. It is drawn from the "
         f"unobstructed path, so the levels' own paths (within a few metres of it) shift their points slightly.\n",
         check + gap_text + "\n",
+        why + "\n",
         f"![clearance against offset, with the escape bound]({image})\n",
+        "Which encounters any law could survive at this speed, against the sensor range (the blue line is the "
+        "scenario's): below the solid line no law keeps out of the collision region.\n",
+        "![survivable encounters](report/survivable.png)\n",
         _md_table(header, rows)])
 
 
@@ -230,11 +318,15 @@ def write(folder, reference: dict, scenario: dict, title: str) -> Path:
     folder = Path(folder)
     bound = bounds(reference, scenario)
     clearances, target = _clearances(folder)
-    figure(reference, bound, clearances, folder / "report" / "escape_bound.png", title)
-    atomic.write_json(folder / "offsets.json", {"reference": reference, "bound_clearance_m": bound})
+    met = encounters(folder)
+    figure(reference, bound, clearances, folder / "report" / "escape_bound.png", title, met)
+    survivable_map(reference, scenario, folder / "report" / "survivable.png", "Escape bound over offset and sensor range")
+    atomic.write_json(folder / "offsets.json", {"reference": reference, "bound_clearance_m": bound,
+                                                "encounters": [{"law": k[0], "level": k[1], "offset_m": k[2], **e}
+                                                               for k, e in sorted(met.items())]})
     report = folder / "report.md"
     text = report.read_text()
-    section = _section(reference, bound, clearances, target, "report/escape_bound.png")
+    section = _section(reference, bound, clearances, target, met, "report/escape_bound.png")
     head, sep, rest = text.partition("## Run status per level")
     atomic.write_text(report, head + section + "\n" + sep + rest if sep else text + "\n" + section)
     return report
@@ -255,7 +347,7 @@ def main(argv=None) -> int:
     study, reference = build(args.study, args.offsets, args.uav)
     summary = run_batch(study, args.out, workers=args.workers, force=args.force)
     print(json.dumps({k: summary[k] for k in ("runs", "ok", "faulted", "failed", "missing")}), file=sys.stderr)
-    write_report(args.out)
+    write_report(args.out, plotted=0)  # the figures that matter here are the escape bound's
     report = write(args.out, reference, study.runs[0].scenario,
                    f"{study.name}: obstacle clearance against its offset from UAV {args.uav}'s path")
     print(f"report: {report}")

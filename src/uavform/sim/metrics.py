@@ -164,6 +164,8 @@ def compute_metrics(result: RunResult) -> dict:
     out["final_altitude_m"] = _per_uav(ids, hist["p"][-1, :, 2])
     out["final_velocity_mps"] = {str(u): [float(x) for x in hist["v"][-1, i]] for i, u in enumerate(ids)}
     out["min_speed_mps"] = _per_uav(ids, np.nanmin(hist["V"], axis=0))
+    airspeed = hist["airspeed_mps"] if "airspeed_mps" in hist else hist["V"]  # the double integrator: still air
+    out["min_airspeed_mps"] = _per_uav(ids, np.nanmin(airspeed, axis=0))
     out["min_altitude_m"] = _per_uav(ids, np.nanmin(hist["p"][:, :, 2], axis=0))
     sat = hist["saturated"].mean(axis=0)
     out["saturation_fraction"] = {str(u): {"n_g": float(sat[i, 0]), "phi": float(sat[i, 1]), "thrust": float(sat[i, 2])}
