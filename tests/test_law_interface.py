@@ -15,7 +15,6 @@ from uavform import load_scenario, simulate
 from uavform.config.scenario import scenario_from_dict
 from uavform.errors import InputError
 from uavform.laws import ConsensusAPF, LawInput, LimitAware, WangXin2013, get_law, law_names, law_record
-from uavform.sim.metrics import compute_metrics
 from uavform.sim.record import write_run
 
 

@@ -15,7 +15,7 @@ import pytest
 from conftest import SCENARIOS, paper_dict
 from uavform import load_scenario, simulate
 from uavform.config.scenario import scenario_from_dict
-from uavform.laws import ConsensusAPF, LawInput, LimitAware, WangXin2013, escape_bound, level_turn_accel
+from uavform.laws import ConsensusAPF, LawInput, LimitAware, WangXin2013, escape_bound
 from uavform.levels import LEVELS
 from uavform.sim.metrics import compute_metrics
 

@@ -6,7 +6,7 @@ Each tick, for every UAV:
 1. Nominal acceleration: the consensus and tracking terms of law (43), unchanged.
 2. Safety filter. For every object the UAV sees, in the horizontal plane and the frame of
    the object (relative position r, relative velocity v_r, speed V_r = |v_r|, unit u along
-   v_r, n the unit normal to its left): the object is X = r.u ahead and Y = r.n to the side.
+   v_r, n = u turned by +90 deg): the object is X = r.u ahead and Y = r.n to the side.
    To pass it at the centre distance D = r + r_k + ``clearance_m`` (reduced for a vertical
    offset dz to sqrt(D^2 - dz^2)), a constant acceleration turning away from the object's
    side s must be at least
@@ -19,9 +19,11 @@ Each tick, for every UAV:
    barrier is a_max - b >= 0: the turn the aircraft can still make); the filter makes the
    smallest change to the nominal acceleration that satisfies every constraint (a sequence of
    projections onto the half-spaces). The geometry is taken one effective lag ahead,
-   ``roll_in_s`` / 2 + one guidance period / 2, since a command takes that long to act. The
-   side is chosen once, when an object first needs a turn (away from it, or toward the UAV's
-   own wish when it is dead ahead), and kept until the object is abeam.
+   ``roll_in_s`` / 2 + one guidance period / 2, with the last command held, since a command
+   takes that long to act. The side is chosen once, when an object first needs a turn (away
+   from it, or toward the UAV's own wish when the object is within D of its path and that side
+   is within the turn limit), and kept until the object is abeam. Objects more than
+   ``horizon_s`` from their closest approach wait.
 3. Limits. The filtered acceleration is split into along-track, normal (e_gamma) and lateral
    (e_chi) parts and fitted into the flight envelope: lift-axis load n cos(phi) at least
    ``vertical_load_min`` (no push-overs), n <= n_max, |phi| <= phi_max, T within its limits
@@ -30,6 +32,11 @@ Each tick, for every UAV:
    avoidance is active it has the first claim on the load factor; when even the full turn
    cannot reach D (b > a_max), the UAV also cuts thrust to turn tighter, down to the floor.
    The inverse map then returns a command the saturation leaves alone.
+4. The detour. The consensus conserves the formation's total velocity, so the sideways
+   velocity of a dodge would be shared by every UAV and removed only by the weak tracking
+   term. The law integrates how its horizontal acceleration differs from the paper's law
+   flown within the same envelope, from the first constraint on, and adds a damped spring on
+   that detour (``return_rate_rad_s``, ``return_damping``) to the nominal, until it is undone.
 """
 
 from __future__ import annotations

@@ -37,7 +37,7 @@ from uavform.config.study import Study, load_study
 from uavform.laws.escape import UAV20_ROLL_IN_S, escape_bound
 from uavform.levels import LEVEL_TITLES, LEVELS
 from uavform.reporting.figures import new_figure, save
-from uavform.reporting.study import _md_table, load_runs, write_report
+from uavform.reporting.study import _md_table, write_report
 from uavform.sim import atomic
 
 DEFAULT_OFFSETS = tuple(float(x) for x in range(-40, 41, 10))
@@ -96,12 +96,12 @@ def build(study_file, offsets=DEFAULT_OFFSETS, uav_id: int = 3) -> tuple[Study, 
     return Study(name=base.name, path=base.path, runs=runs), reference
 
 
-def bounds(reference: dict, scenario: dict) -> dict:
-    """level -> [(offset, the escape bound's clearance)] on the study's offsets and a fine
-    grid between them (the altitude held: the obstacle's vertical offset adds to the miss)."""
+def bounds(reference: dict, scenario: dict, fine: int = 81) -> dict:
+    """level -> [(offset, the escape bound's clearance)] on the study's offsets and ``fine``
+    points between them (the altitude held: the obstacle's vertical offset adds to the miss)."""
     sc = scenario_from_dict(scenario)
     grid = sorted(set(reference["offsets_m"]) | {float(x) for x in np.linspace(min(reference["offsets_m"]),
-                                                                               max(reference["offsets_m"]), 81)})
+                                                                               max(reference["offsets_m"]), fine)})
     by_roll_in = {}
     for roll_in in sorted(set(ROLL_IN_S.values())):
         values = []
@@ -217,12 +217,13 @@ def figure(reference: dict, bound: dict, clearances: dict, path: Path, title: st
     return save(fig, path)
 
 
-def survivable_map(reference: dict, scenario: dict, path: Path, title: str) -> Path:
+def survivable_map(reference: dict, scenario: dict, path: Path, title: str, grid=(25, 15)) -> Path:
     """Which encounters any law could survive: the escape bound's clearance over the offset and
-    the sensor range, for an idealized plant and for the uav20 airframe, at the study's speed."""
+    the sensor range (``grid`` points of each), for an idealized plant and for the uav20
+    airframe, at the study's speed."""
     sc = scenario_from_dict(scenario)
-    offsets = np.linspace(-60.0, 60.0, 25)
-    ranges = np.linspace(20.0, 160.0, 15)
+    offsets = np.linspace(-60.0, 60.0, grid[0])
+    ranges = np.linspace(20.0, 160.0, grid[1])
     radius = reference["sight_distance_m"] - sc.sensor_range_m()  # the obstacle's r_k
     fig = new_figure((10.0, 4.4))
     axes = fig.subplots(1, 2, sharey=True)
@@ -313,14 +314,16 @@ def _section(reference, bound, clearances, target, met, image: str) -> str:
         _md_table(header, rows)])
 
 
-def write(folder, reference: dict, scenario: dict, title: str) -> Path:
-    """The escape-bound figure and section, appended to the study report in ``folder``."""
+def write(folder, reference: dict, scenario: dict, title: str, fine: int = 81, grid=(25, 15)) -> Path:
+    """The escape-bound figures and section, added to the study report in ``folder`` (``fine``,
+    ``grid``: how finely the bound is drawn)."""
     folder = Path(folder)
-    bound = bounds(reference, scenario)
+    bound = bounds(reference, scenario, fine)
     clearances, target = _clearances(folder)
     met = encounters(folder)
     figure(reference, bound, clearances, folder / "report" / "escape_bound.png", title, met)
-    survivable_map(reference, scenario, folder / "report" / "survivable.png", "Escape bound over offset and sensor range")
+    survivable_map(reference, scenario, folder / "report" / "survivable.png", "Escape bound over offset and sensor range",
+                   grid)
     atomic.write_json(folder / "offsets.json", {"reference": reference, "bound_clearance_m": bound,
                                                 "encounters": [{"law": k[0], "level": k[1], "offset_m": k[2], **e}
                                                                for k, e in sorted(met.items())]})
