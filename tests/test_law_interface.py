@@ -15,7 +15,6 @@ from uavform import load_scenario, simulate
 from uavform.config.scenario import scenario_from_dict
 from uavform.errors import InputError
 from uavform.laws import ConsensusAPF, LawInput, LimitAware, WangXin2013, get_law, law_names, law_record
-from uavform.sim.record import write_run
 
 
 def with_law(data: dict, name: str, params: dict | None = None) -> dict:
@@ -77,10 +76,10 @@ def test_the_run_records_law_params_and_sensor_range(tmp_path):
     data["timing"]["duration_s"] = 0.5
     data["radii"]["sensor_range_m"] = 150.0
     sc = scenario_from_dict(data)
-    metrics = write_run(simulate(sc, "double-integrator"), tmp_path / "run", plots=False)
+    simulate(sc, "double-integrator").save(tmp_path / "run", plots=False)
+    metrics = json.loads((tmp_path / "run" / "metrics.json").read_text())
     assert metrics["law"] == {"name": "law_probes:Tuned", "params": {"gain": 0.5}}
     assert metrics["sensor_range_m"] == 150.0
-    assert json.loads((tmp_path / "run" / "metrics.json").read_text())["law"]["name"] == "law_probes:Tuned"
     resolved = load_scenario(tmp_path / "run" / "scenario.yaml")  # the run folder re-flies the same law
     assert resolved.law == sc.law and resolved.sensor_range_m() == 150.0
 

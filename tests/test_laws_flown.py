@@ -17,7 +17,6 @@ from uavform import load_scenario, simulate
 from uavform.config.scenario import scenario_from_dict
 from uavform.laws import ConsensusAPF, LawInput, LimitAware, WangXin2013, escape_bound
 from uavform.levels import LEVELS
-from uavform.sim.metrics import compute_metrics
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
@@ -81,9 +80,8 @@ def test_limit_aware_passes_at_its_clearance_where_the_bound_allows_it():
 def test_limit_aware_flies_scenario_b_at_every_level_within_the_limits(level):
     sc = load_scenario(SCENARIOS / "paper_b.yaml").with_changes(law={"name": "limit_aware"})
     result = simulate(sc, level)
-    hist = result.history
-    metrics = compute_metrics(result)
-    assert result.status == "ok" and not metrics["collision"]
+    hist, metrics = result.history, result.metrics
+    assert result.status == "ok" and not metrics["collisions"]
     assert _clearance(sc, hist).min() >= 5.0  # obstacles and UAVs alike
     airspeed = hist.get("airspeed_mps", hist["V"])  # the double integrator has no wind
     assert np.nanmin(airspeed) >= 30.0
@@ -96,8 +94,8 @@ def test_limit_aware_flies_scenario_b_at_every_level_within_the_limits(level):
 @pytest.mark.parametrize("level", LEVELS)
 def test_limit_aware_settles_scenario_a_no_later_than_the_papers_law(level):
     sc = load_scenario(SCENARIOS / "paper_a.yaml")
-    paper = compute_metrics(simulate(sc, level))["formation_settle_time_s"]
-    mine = compute_metrics(simulate(sc.with_changes(law={"name": "limit_aware"}), level))["formation_settle_time_s"]
+    paper = simulate(sc, level).metrics["formation_settle_time_s"]
+    mine = simulate(sc.with_changes(law={"name": "limit_aware"}), level).metrics["formation_settle_time_s"]
     assert mine <= 1.1 * paper
 
 
@@ -148,7 +146,7 @@ def test_a_law_from_outside_the_package_flies_at_every_level(monkeypatch):
     sc = scenario_from_dict(data)
     for level in LEVELS:
         result = simulate(sc, level)
-        metrics = compute_metrics(result)
+        metrics = result.metrics
         assert metrics["law"] == {"name": "my_law:SteerAway", "params": {"turn_mps2": 15.0}}
         assert result.status == "ok" and result.end_time_s == 30.0
         hist = result.history

@@ -124,7 +124,8 @@ def _clearances(folder: Path) -> tuple[dict, float | None]:
     with open(folder / "results.csv", newline="") as fh:
         for row in csv.DictReader(fh):
             key = (row["param.law.name"], row["level"])
-            clearance = float(row["obstacle_clearance_m[1]"]) if row.get("obstacle_clearance_m[1]") else math.nan
+            cell = row.get("obstacle_distances_m[1].clearance_m")
+            clearance = float(cell) if cell else math.nan
             out.setdefault(key, []).append((float(row["param.obstacle_offset_m"]), clearance, row["status"]))
             if key[0] == "limit_aware" and row.get("law.params.clearance_m"):
                 target = float(row["law.params.clearance_m"])
@@ -137,15 +138,16 @@ def encounters(folder: Path) -> dict:
     from its first sight of the obstacle, with the level's roll-in time."""
     from uavform.laws.escape import bound_for, first_sight  # noqa: PLC0415
 
+    from uavform.sim.record import load_run  # noqa: PLC0415
+
     manifest = json.loads((folder / "study.json").read_text())
     out = {}
     for run in manifest["runs"]:
-        path = folder / "histories" / f"{run['run_id']}.npz"
-        if not path.is_file():
+        path = folder / "histories" / run["run_id"]
+        if not (path / "metrics.json").is_file():
             continue
-        with np.load(path) as data:
-            hist = {k: data[k] for k in data.files}
-        sc = scenario_from_dict(json.loads(str(hist["scenario_json"])), str(path))
+        flown = load_run(path)
+        hist, sc = flown.history, flown.scenario
         n = sc.n_uav
         to_obstacle = hist["distance"][:, :, n]
         uav = int(np.unravel_index(np.argmin(to_obstacle), to_obstacle.shape)[1])

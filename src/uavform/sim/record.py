@@ -25,8 +25,8 @@ the figures. ``axis`` is (x north, y east, h up); ``control`` is (n_g, phi, thru
     V               (K, n)      m/s    inertial speed |v|
     gamma           (K, n)      rad    flight-path angle of v, positive climbing
     chi             (K, n)      rad    course angle of v, clockwise from north
-    accel_cmd       (K, n, 3)   m/s^2  the law's acceleration command U (43)
-    accel_avoid     (K, n, 3)   m/s^2  its collision/obstacle avoidance part
+    accel_cmd       (K, n, 3)   m/s^2  the law's acceleration command (U of (43) by default)
+    accel_avoid     (K, n, 3)   m/s^2  its collision/obstacle avoidance part (NaN if the law gives none)
     n_g_raw         (K, n)      1      load factor of the inverse map (6), before saturation
     phi_raw         (K, n)      rad    bank angle of (6), before saturation
     thrust_raw      (K, n)      N      thrust of (6), before saturation
@@ -35,9 +35,11 @@ the figures. ``axis`` is (x north, y east, h up); ``control`` is (n_g, phi, thru
     thrust          (K, n)      N      commanded thrust, saturated
     saturated       (K, n, 3)   bool   whether n_g, phi, thrust were clipped
     wind_along      (K, n)      m/s    wind along the velocity, as the inverse map used it
-    distance        (K, n, m)   m      3-D centre distance UAV -> object as the law saw it (from
-                                       navigated positions when sensing is on; 0 on the self-pairs)
-    in_detection    (K, n, m)   bool   UAV inside the object's detection region
+    distance        (K, n, m)   m      3-D centre distance UAV -> object, the true one (0 on the
+                                       self-pairs); the simulation's, not the law's
+    in_detection    (K, n, m)   bool   object within the UAV's sensor range (from its surface):
+                                       what the law was allowed to see
+    law_active      (K, n, m)   bool   objects the law reacted to (laws that report it only)
     nav_error_m     (K, n)      m      |navigated - true position| (sensing enabled only)
     airspeed_mps    (K, n)      m/s    airspeed (point mass, 6-DOF)
     wind_along_mps  (K, n)      m/s    wind along the velocity the point mass flew
@@ -97,8 +99,8 @@ HISTORY_SCHEMA: dict[str, Variable] = {
     "V": Variable(_PER_UAV, "m/s", "inertial speed"),
     "gamma": Variable(_PER_UAV, "rad", "flight-path angle, positive climbing"),
     "chi": Variable(_PER_UAV, "rad", "course angle, clockwise from north"),
-    "accel_cmd": Variable(_VECTOR, "m/s^2", "acceleration command U of the law (43)"),
-    "accel_avoid": Variable(_VECTOR, "m/s^2", "avoidance part of the acceleration command"),
+    "accel_cmd": Variable(_VECTOR, "m/s^2", "acceleration command of the law (U of (43) by default)"),
+    "accel_avoid": Variable(_VECTOR, "m/s^2", "avoidance part of the acceleration command (NaN if the law gives none)"),
     "n_g_raw": Variable(_PER_UAV, "1", "load factor of the inverse map (6) before saturation"),
     "phi_raw": Variable(_PER_UAV, "rad", "bank angle of the inverse map (6) before saturation"),
     "thrust_raw": Variable(_PER_UAV, "N", "thrust of the inverse map (6) before saturation"),
@@ -107,9 +109,9 @@ HISTORY_SCHEMA: dict[str, Variable] = {
     "thrust": Variable(_PER_UAV, "N", "commanded thrust (saturated)"),
     "saturated": Variable(("uav", "control"), "1", "control clipped by its limit (n_g, phi, thrust)"),
     "wind_along": Variable(_PER_UAV, "m/s", "wind along the velocity, as the inverse map used it"),
-    "distance": Variable(("uav", "object"), "m", "3-D centre distance from the UAV to the object, as the law "
-                                                 "saw it (from navigated positions when sensing is on)"),
-    "in_detection": Variable(("uav", "object"), "1", "UAV inside the object's detection region"),
+    "distance": Variable(("uav", "object"), "m", "3-D centre distance from the UAV to the object (true positions)"),
+    "in_detection": Variable(("uav", "object"), "1", "object within the UAV's sensor range, from its surface"),
+    "law_active": Variable(("uav", "object"), "1", "object the law reacted to (laws that report it)"),
     "nav_error_m": Variable(_PER_UAV, "m", "navigation error |navigated - true position|"),
     "airspeed_mps": Variable(_PER_UAV, "m/s", "airspeed"),
     "wind_along_mps": Variable(_PER_UAV, "m/s", "wind along the velocity, as the point mass flew it"),
