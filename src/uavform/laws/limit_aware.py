@@ -106,11 +106,21 @@ class LimitAware(Law):
         self.detour_v = np.zeros((self.n, 2))
 
     # --- the safety filter -------------------------------------------------------------
+    @staticmethod
+    def _geometry(rel, v_now, turn, lag):
+        """The horizontal geometry when a command given now acts: the UAV keeps its last
+        command ``turn`` for ``lag`` (unless the object is abeam by then: the geometry of now).
+        Returns the relative position and velocity then."""
+        v_rel = v_now + turn * lag
+        r_xy = rel[:2] - (v_now * lag + 0.5 * turn * lag * lag)
+        if float(r_xy @ v_rel) <= 0.0:
+            return rel[:2], v_now
+        return r_xy, v_rel
+
     def constraints(self, inp: LawInput, nominal: np.ndarray):
         """Per UAV a list of (w, b, k): the half-space w . a >= b (w a horizontal unit
         vector) that passing object k at the wanted distance requires."""
         prm = self.params
-        lag = 0.5 * prm.roll_in_s + 0.5 * inp.dt
         rows = [[] for _ in range(self.n)]
         seen = inp.visible.copy()
         if not prm.avoid_uavs:
@@ -119,49 +129,50 @@ class LimitAware(Law):
         for i, k in zip(*np.nonzero(seen)):
             rel = inp.object_p[i, k] - inp.p[i]
             v_now = (inp.v[i] - inp.object_v[i, k])[:2]
-            if float(rel[:2] @ v_now) <= 0.0:  # abeam or behind now: no longer in the way
+            speed_now = math.hypot(v_now[0], v_now[1])
+            if float(rel[:2] @ v_now) <= 0.0 or speed_now < 1e-6:  # abeam or behind now: no longer in the way
                 self.side[i, k] = 0.0
                 continue
-            # the geometry when the command acts: the UAV keeps its last command for the lag
-            # (unless the object is abeam by then: then the geometry of now)
-            turn = self.last_accel[i, :2]
-            v_rel = v_now + turn * lag
-            r_xy = rel[:2] - (v_now * lag + 0.5 * turn * lag * lag)
-            if float(r_xy @ v_rel) <= 0.0:
-                v_rel, r_xy = v_now, rel[:2]
-            speed = math.hypot(v_rel[0], v_rel[1])
-            if speed < 1e-6:
-                continue
-            u = v_rel / speed
-            normal = np.array([-u[1], u[0]])
             wanted = inp.radii.uav_m + inp.object_radius[k] + prm.clearance_m
             if not self.horizontal:  # the region is a ball: a vertical offset counts too
                 wanted = math.sqrt(max(wanted * wanted - rel[2] * rel[2], 0.0))
                 if wanted == 0.0:
                     continue
-            ahead = float(r_xy @ u)
-            if ahead > speed * prm.horizon_s:
+            if float(rel[:2] @ v_now) > speed_now * speed_now * prm.horizon_s:
                 continue  # time enough to react later (a turn needs ~V / a_max, a few seconds)
-            lateral = float(r_xy @ normal)  # > 0: the object on the +90 deg side of the relative velocity
-            d2 = float(r_xy @ r_xy)
-            if d2 <= wanted * wanted:
-                need_for = {s_: math.inf for s_ in (1.0, -1.0)}  # inside the wanted circle: all the turn there is
-            else:
-                need_for = {s_: 2.0 * speed * speed * (wanted + s_ * lateral) / (d2 - wanted * wanted)
-                            for s_ in (1.0, -1.0)}
+            turn = self.last_accel[i, :2]
+            normal_now = np.array([-v_now[1], v_now[0]]) / speed_now
+            turning = float(turn @ normal_now)  # the lateral acceleration the UAV is building or holding
+            need_for, frame = {}, {}
+            for s_ in (1.0, -1.0):
+                # the lag of a turn to side s_: half the build-up from the present lateral
+                # acceleration to the full turn (a reversal takes twice a roll-in), plus half a tick
+                lag = 0.5 * prm.roll_in_s * min(abs(s_ * self.a_max - turning) / self.a_max, 2.0) + 0.5 * inp.dt
+                r_xy, v_rel = self._geometry(rel, v_now, turn, lag)
+                speed = math.hypot(v_rel[0], v_rel[1])
+                u = v_rel / speed
+                normal = np.array([-u[1], u[0]])
+                lateral = float(r_xy @ normal)  # > 0: the object on the +90 deg side of the relative velocity
+                d2 = float(r_xy @ r_xy)
+                need_for[s_] = (math.inf if d2 <= wanted * wanted  # inside the wanted circle: all the turn there is
+                                else 2.0 * speed * speed * (wanted + s_ * lateral) / (d2 - wanted * wanted))
+                frame[s_] = (normal, lateral)
             side = self.side[i, k]
             if side == 0.0:
-                # away from the object's side; but toward the side the UAV wants to go (its
-                # consensus and tracking) when the object is within the wanted distance of the
-                # path and that side is within the turn it can make
-                side = -math.copysign(1.0, lateral) if lateral != 0.0 else 1.0
-                wish = math.copysign(1.0, float(nominal[i, :2] @ normal))
-                if abs(lateral) < wanted and wish != side and need_for[wish] <= self.a_max:
+                # the side the turn is easier to (away from the object, unless the UAV is already
+                # turning the other way); but the side the UAV wants to go (its consensus and
+                # tracking) when the object is within the wanted distance of the path and that
+                # side is within the turn it can make
+                side = min(need_for, key=need_for.get) if need_for[1.0] != need_for[-1.0] else \
+                    (-math.copysign(1.0, frame[1.0][1]) if frame[1.0][1] != 0.0 else 1.0)
+                wish = math.copysign(1.0, float(nominal[i, :2] @ normal_now))
+                if abs(frame[wish][1]) < wanted and wish != side and need_for[wish] <= self.a_max:
                     side = wish
             need = need_for[side]
             if need <= -self.a_max:
                 continue  # far from mattering: not even a full turn toward it would bring it in
             self.side[i, k] = side
+            normal = frame[side][0]
             w = np.array([side * normal[0], side * normal[1], 0.0])
             rows[i].append((w, need, k))
         return rows
