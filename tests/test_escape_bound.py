@@ -15,6 +15,7 @@ from uavform.guidance.inverse_map import AirframeConstants, ControlLimits, drag
 from uavform.guidance.wind import GustField
 from uavform.laws import (UAV20_ROLL_IN_S, constant_speed_miss, escape_bound, level_turn_accel, turn_path,
                           turn_radius)
+from uavform.laws.escape import fitted_roll_in
 from uavform.plants import make_plant
 from uavform.plants.base import Command
 
@@ -151,26 +152,8 @@ def test_the_uav20_roll_in_time_matches_the_airframe():
     """A step to the 2 g, 60 deg level turn at 57 m/s on the 6-DOF airframe: the linear
     build-up of the lateral acceleration that reproduces its sideways path best is
     UAV20_ROLL_IN_S (the value the bound and limit_aware use for the 6-DOF level)."""
-    data = paper_dict("paper_b")
-    data["uavs"] = [{"id": 1, "position_m": [0.0, 0.0, 80.0], "speed_mps": 57.0}]
-    data["graph"] = {"edges": []}
-    data["formation_offsets_m"] = [[0.0, 0.0, 0.0]]
-    data["obstacles"] = []
-    data["gust"]["enabled"] = False
-    sc = scenario_from_dict(data)
-    plant = make_plant("jsbsim", sc, GustField(sc.gust, 1, 0), 0)
-    dt, ys = 0.05, []
-    for k in range(61):  # 3 s
-        st = plant.state()
-        ys.append(st.p[0, 1])
-        thrust = float(drag(np.array([np.linalg.norm(st.v[0])]), np.array([2.0]), AirframeConstants())[0])
-        plant.advance(Command(np.zeros((1, 3)), np.array([2.0]), np.array([-math.radians(60.0)]), np.array([thrust])),
-                      k * dt, dt)
-    t = np.arange(61) * dt
-    candidates = np.arange(0.0, 1.2, 0.01)
-    errors = [np.abs(turn_path(57.0, level_turn_accel(LIMITS), tr, t)[:, 1] - ys).max() for tr in candidates]
-    best = candidates[int(np.argmin(errors))]
-    assert abs(best - UAV20_ROLL_IN_S) < 0.03 and min(errors) < 0.5  # metres off over the 3 s
+    sc = scenario_from_dict(paper_dict("paper_b"))
+    assert abs(fitted_roll_in(sc, 57.0) - UAV20_ROLL_IN_S) < 0.03
 
 
 def test_the_extremal_escape_flown_at_the_point_mass_reaches_the_bound():

@@ -228,3 +228,53 @@ def bound_for(encounter: Encounter, scenario, roll_in_s: float = 0.0, speed_floo
                      scenario.airframe.constants(), roll_in_s, e.wind_along_mps, speed_floor_mps)
     return EscapeBound(float(math.hypot(b.miss_m, e.vertical_offset_m)), b.turn, b.speed_at_abeam_mps,
                        b.time_to_abeam_s)
+
+
+def fitted_roll_in(scenario, speed: float = 57.0, seconds: float = 3.0) -> float:
+    """The roll-in time [s] of the scenario's 6-DOF airframe: it flies alone, level at ``speed``,
+    a step to the limits' level turn (thrust holding the speed), and the linear build-up whose
+    constant-speed path (:func:`turn_path`) matches its sideways path best is returned (to
+    0.01 s). For the uav20 at 57 m/s this is ``UAV20_ROLL_IN_S``."""
+    from uavform.config.scenario import scenario_from_dict  # noqa: PLC0415 (a JSBSim flight: only on demand)
+    from uavform.guidance.wind import GustField  # noqa: PLC0415
+    from uavform.plants import make_plant  # noqa: PLC0415
+    from uavform.plants.base import Command  # noqa: PLC0415
+
+    data = scenario.to_dict()
+    h = data["reference"]["start_m"][2]
+    data.update(uavs=[{"id": 1, "position_m": [0.0, 0.0, h], "speed_mps": speed}], graph={"edges": []},
+                formation_offsets_m=[[0.0, 0.0, 0.0]], obstacles=[], communication={"enabled": False},
+                sensing={"enabled": False}, reference={"start_m": [0.0, 0.0, h], "velocity_mps": [speed, 0.0, 0.0],
+                                                       "access": [1]})
+    data["gust"] = {**data["gust"], "enabled": False}
+    data["turbulence"] = {"w20_kt": 0.0}
+    data.pop("formation", None)
+    alone = scenario_from_dict(data, "<roll-in>")
+    limits, af = alone.limits.to_control_limits(), alone.airframe.constants()
+    accel = level_turn_accel(limits, af.g_mps2)
+    n_g, bank = math.hypot(1.0, accel / af.g_mps2), -math.atan(accel / af.g_mps2)
+    plant = make_plant("jsbsim", alone, GustField(alone.gust, 1, 0), 0)
+    dt = 1.0 / alone.timing.guidance_rate_hz
+    ticks = int(round(seconds / dt)) + 1
+    ys = []
+    for k in range(ticks):
+        state = plant.state()
+        ys.append(state.p[0, 1])
+        thrust = float(drag(np.array([np.linalg.norm(state.v[0])]), np.array([n_g]), af)[0])
+        plant.advance(Command(np.zeros((1, 3)), np.array([n_g]), np.array([bank]), np.array([thrust])), k * dt, dt)
+    t = np.arange(ticks) * dt
+    candidates = np.round(np.arange(0.0, 2.0, 0.01), 2)
+    errors = [np.abs(turn_path(speed, accel, tr, t)[:, 1] - np.array(ys)).max() for tr in candidates]
+    return float(candidates[int(np.argmin(errors))])
+
+
+def roll_in_for(scenario, level: str) -> float:
+    """The roll-in time of ``level`` for ``scenario``: none for the idealized plants, whose
+    controls act at once; for the 6-DOF level the uav20's, or the fitted one of another
+    airframe (:func:`fitted_roll_in`, a short JSBSim flight)."""
+    if level != "jsbsim":
+        return 0.0
+    airframe = scenario.airframe
+    if airframe.jsbsim == "uav20" and not airframe.params:
+        return UAV20_ROLL_IN_S
+    return fitted_roll_in(scenario)

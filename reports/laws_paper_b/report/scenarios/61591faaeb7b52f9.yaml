@@ -103,6 +103,8 @@ limits:
   n_g_max: 2.0
   bank_max_deg: 80.0
 airframe:
+  jsbsim: uav20
+  params: {}
   mass_kg: 20.0
   wing_area_m2: 1.37
   cd0: 0.02
@@ -154,6 +156,9 @@ readings:
   bank_branch: atan
   drag_airspeed: 'true'
   saturation: independent
+  thrust_drag_load: raw
+faults:
+  on_collision: stop
 law:
   name: limit_aware
   params: {}
