@@ -20,9 +20,11 @@ done
 
 for study in readings_paper_a readings_paper_b convergence_paper_a comm_sweep_paper_b \
              sensing_sweep_paper_a dispersion_mc_a faults_paper_a airframe_gap_a airframe_gap_a_uav7 \
-             airframe_gap_b airframe_gap_b_uav7 limits_b; do
+             airframe_gap_b airframe_gap_b_uav7 limits_b laws_paper_a laws_paper_b laws_grid16 laws_vee6; do
     uavform report "reports/$study"
 done
+python -m uavform.reporting.offset_study scenarios/studies/offset_paper_b.yaml --out reports/offset_paper_b --force
+rm -rf reports/offset_paper_b/histories reports/offset_paper_b/runs
 uavform batch scenarios/studies/gust_sweep_b.yaml --out reports/gust_sweep_b --force
 uavform report reports/gust_sweep_b
 rm -rf reports/gust_sweep_b/histories reports/gust_sweep_b/runs
