@@ -25,7 +25,7 @@ def with_law(data: dict, name: str, params: dict | None = None) -> dict:
 def test_an_absent_law_section_is_the_papers_law(paper_a):
     assert paper_a.law.name == "wang_xin_2013" and paper_a.law.params == {}
     assert get_law(paper_a.law.name) is WangXin2013
-    assert law_record(paper_a) == {"name": "wang_xin_2013", "params": {}}
+    assert law_record(paper_a) == {"name": "wang_xin_2013", "params": {"drop_silent_after_s": None}}
 
 
 def test_built_in_laws_by_short_name():

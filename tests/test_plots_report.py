@@ -107,7 +107,7 @@ def test_comparison_of_the_two_idealized_levels(short_b, runs, tmp_path):
     text = (tmp_path / "report.md").read_text()
     assert "No jsbsim run" in text and not (tmp_path / "audit_controls.png").exists()
     assert "- Communication: perfect (the paper's)" in text and "- Sensing: exact (the paper's)" in text
-    assert "Law: `wang_xin_2013` (params: none)." in text  # every report names the law it flew
+    assert "Law: `wang_xin_2013` (params: drop_silent_after_s = None)." in text  # every report names its law
 
 
 def test_the_report_states_the_link_and_sensor_settings(short_b, runs, tmp_path):
