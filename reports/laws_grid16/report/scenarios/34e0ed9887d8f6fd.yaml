@@ -342,8 +342,10 @@ readings:
   drag_airspeed: 'true'
   saturation: independent
   thrust_drag_load: raw
-faults:
-  on_collision: stop
 law:
   name: consensus_apf
   params: {}
+faults:
+  on_collision: stop
+  lost_uav: ignored_below
+  events: []

@@ -190,8 +190,10 @@ readings:
   drag_airspeed: 'true'
   saturation: independent
   thrust_drag_load: raw
-faults:
-  on_collision: stop
 law:
   name: wang_xin_2013
   params: {}
+faults:
+  on_collision: stop
+  lost_uav: ignored_below
+  events: []
