@@ -47,5 +47,5 @@ gust:
   turbulence_sigma_mps: 0.36
   turbulence_hold_s: 0.1
   direction_deg: 0.0
-turbulence: {w20_kt: 0.0}
+turbulence: {wind_at_20ft_mps: 0.0}
 law: {name: limit_aware}

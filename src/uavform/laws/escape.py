@@ -247,7 +247,7 @@ def fitted_roll_in(scenario, speed: float = 57.0, seconds: float = 3.0) -> float
                 sensing={"enabled": False}, reference={"start_m": [0.0, 0.0, h], "velocity_mps": [speed, 0.0, 0.0],
                                                        "access": [1]})
     data["gust"] = {**data["gust"], "enabled": False}
-    data["turbulence"] = {"w20_kt": 0.0}
+    data.pop("turbulence", None)  # the default: none
     data.pop("formation", None)
     alone = scenario_from_dict(data, "<roll-in>")
     limits, af = alone.limits.to_control_limits(), alone.airframe.constants()
