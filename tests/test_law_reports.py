@@ -13,7 +13,8 @@ from conftest import paper_dict, write_yaml
 from uavform.config.scenario import scenario_from_dict
 from uavform.laws.escape import bound_for, first_sight
 from uavform.reporting import offset_study
-from uavform.reporting.comparison import _escape_section, escape_rows, law_text
+from uavform.reporting.comparison.data import escape_rows
+from uavform.reporting.comparison.text import escape_section, law_text
 from uavform.reporting.study import write_report
 from uavform.sim.batch import run_batch
 from uavform.sim.loop import simulate
@@ -48,7 +49,7 @@ def test_the_comparison_report_names_the_law_and_the_escape_bound():
     row = next(r for r in rows if r["level"] == "point-mass")
     expected = bound_for(first_sight(runs["point-mass"][0], sc, 0, 0), sc, 0.0).clearance(16.5)
     assert row["bound_clearance_m"] == pytest.approx(expected) and row["bound_clearance_m"] > row["clearance_m"] > 10.0
-    assert "| point-mass | 1 | 1 |" in _escape_section(rows)
+    assert "| point-mass | 1 | 1 |" in escape_section(rows)
 
 
 def test_the_offset_study_finds_each_encounter_and_reports_it_per_law(tmp_path):

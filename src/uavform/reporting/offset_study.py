@@ -30,19 +30,30 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
 from uavform.config.scenario import scenario_from_dict
 from uavform.config.study import Study, load_study
 from uavform.laws.escape import UAV20_ROLL_IN_S, escape_bound
 from uavform.levels import LEVEL_TITLES, LEVELS
-from uavform.reporting.figures import new_figure, save
-from uavform.reporting.study import _md_table, write_report
+from uavform.reporting.canvas import DPI, save_png
+from uavform.reporting.study import write_report
+from uavform.reporting.study.text import _md_table
 from uavform.sim import atomic
 
 DEFAULT_OFFSETS = tuple(float(x) for x in range(-40, 41, 10))
 ROLL_IN_S = {"double-integrator": 0.0, "point-mass": 0.0, "jsbsim": UAV20_ROLL_IN_S}
 LAW_STYLES = {"wang_xin_2013": ("#e7298a", "o"), "limit_aware": ("#1f78b4", "s"), "consensus_apf": ("#66a61e", "^")}
+
+
+def new_figure(size) -> Figure:
+    """A figure laid out by matplotlib (a legend outside the panels, a colour bar): these two
+    figures are drawn once per study, not worth a fixed layout."""
+    fig = Figure(figsize=size, dpi=DPI, layout="constrained")
+    FigureCanvasAgg(fig)
+    return fig
 
 
 def unobstructed_path(scenario: dict, uav: int) -> dict:
@@ -216,7 +227,7 @@ def figure(reference: dict, bound: dict, clearances: dict, path: Path, title: st
                   Line2D([], [], color="gray", marker="x", ls="", label="collision")])
     fig.legend(handles=handles, loc="outside lower center", ncols=4, fontsize=8)
     fig.suptitle(title, fontsize=11)
-    return save(fig, path)
+    return save_png(fig, path)
 
 
 def survivable_map(reference: dict, scenario: dict, path: Path, title: str, grid=(25, 15)) -> Path:
@@ -251,7 +262,7 @@ def survivable_map(reference: dict, scenario: dict, path: Path, title: str, grid
                         Line2D([], [], color="tab:blue", lw=1.2, label="the scenario's sensor range")],
                loc="outside lower center", ncols=4, fontsize=8)
     fig.suptitle(f"{title} at {reference['speed_at_sight_mps']:.0f} m/s", fontsize=11)
-    return save(fig, path)
+    return save_png(fig, path)
 
 
 def _section(reference, bound, clearances, target, met, image: str) -> str:

@@ -21,11 +21,13 @@ from __future__ import annotations
 from pathlib import Path
 
 from uavform.reporting.comparison import figures as overlay
+from uavform.laws import law_record
 from uavform.reporting.comparison.data import (AUDIT_CHANNELS, audit_stats, comparison_csv, deviation_stats,
-                                               deviations as level_deviations, flatten_metrics, flew, safety_margins,
-                                               trajectory_deviation)
-from uavform.reporting.comparison.text import (audit_section, closing_numbers, deviation_section, faults_section,
-                                               key_rows, margins_section, scenario_section, status_banner)
+                                               deviations as level_deviations, escape_rows, flatten_metrics, flew,
+                                               safety_margins, trajectory_deviation)
+from uavform.reporting.comparison.text import (audit_section, closing_numbers, deviation_section, escape_section,
+                                               faults_section, key_rows, law_text, margins_section, scenario_section,
+                                               status_banner)
 from uavform.reporting.figure_jobs import FigurePool
 from uavform.reporting.format import md_table
 from uavform.sim import atomic
@@ -57,6 +59,7 @@ def write_comparison(scenario, runs: dict, folder, plots: bool = True, pool: Fig
         dev_stats, devs = {}, {}
     audit = audit_stats(sc, flown["jsbsim"][0]) if "jsbsim" in flown else None
     margins = {lv: safety_margins(sc, m, runs[lv][0]) for lv, m in metrics.items()}
+    escapes = escape_rows(sc, runs)
 
     figures = []  # (caption, file name) of the overlays, in report order
     jobs = []  # every figure as a (draw, *args, path) job
@@ -78,14 +81,16 @@ def write_comparison(scenario, runs: dict, folder, plots: bool = True, pool: Fig
         for job in jobs:
             figure_pool.submit(*job)
         # the numbers and the text are written while the figures are drawn
-        summary = {"scenario": sc.name, "levels": list(runs), "readings": sc.readings.model_dump(),
+        summary = {"scenario": sc.name, "levels": list(runs), "law": law_record(sc),
+                   "sensor_range_m": sc.sensor_range_m(), "readings": sc.readings.model_dump(),
                    "key_metrics": {lv: {k: m.get(k) for k in KEY_METRICS} for lv, m in metrics.items()},
-                   "safety_margins": margins,
+                   "safety_margins": margins, "escape_bound": escapes,
                    "deviation": {f"{lv} vs {base}": st for (lv, base), st in dev_stats.items()},
                    "audit": audit}
         atomic.write_text(folder / "comparison.csv", comparison_csv(runs))
         atomic.write_json(folder / "summary.json", summary)
-        atomic.write_text(folder / "report.md", _report(sc, runs, margins, dev_stats, audit, figures, drawn, folder))
+        atomic.write_text(folder / "report.md",
+                          _report(sc, runs, margins, dev_stats, audit, figures, drawn, folder, escapes))
         figure_pool.results()  # every figure written (a failed one raises) before this returns
     return summary
 
@@ -103,7 +108,7 @@ class _borrowed:
         return None
 
 
-def _report(sc, runs, margins, dev_stats, audit, figures, drawn: set[str], folder: Path) -> str:
+def _report(sc, runs, margins, dev_stats, audit, figures, drawn: set[str], folder: Path, escapes=()) -> str:
     levels = list(runs)
     metrics = {lv: m for lv, (_, m) in runs.items()}
     per_run = [f"[{lv}]({lv}/plots/)" for lv in levels if (folder / lv / "plots").is_dir()]
@@ -119,6 +124,7 @@ def _report(sc, runs, margins, dev_stats, audit, figures, drawn: set[str], folde
     else:
         figure_text = "## Figures\n\nNot drawn (`--no-plots`).\n"
     md = [f"# Comparison: {sc.name} at {', '.join(levels)}\n",
+          law_text(sc) + "\n",
           status_banner(sc, runs, drawn),
           scenario_section(sc),
           "## Readings in force\n\nThe named interpretations of the paper's ambiguities "
@@ -128,6 +134,7 @@ def _report(sc, runs, margins, dev_stats, audit, figures, drawn: set[str], folde
           "A dash says why the value is missing.\n\n" + md_table(["metric", *levels], key_rows(sc, runs))
           + "\nEvery metric: [comparison.csv](comparison.csv).\n",
           margins_section(sc, runs, margins),
+          escape_section(list(escapes)),
           faults_section(sc, metrics),
           figure_text,
           deviation_section(sc, dev_stats, "deviation.png" in drawn),

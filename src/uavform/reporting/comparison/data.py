@@ -218,3 +218,30 @@ def safety_margins(scenario, metrics: dict, hist: dict) -> dict:
                           "entered_collision_region": entered(n + k)})
     out["obstacles"] = obstacles
     return out
+
+
+def escape_rows(sc, runs: dict) -> list[dict]:
+    """Per level and obstacle: the UAV that came closest, what it achieved, and the escape
+    bound from its first sight of the obstacle (``uavform.laws.escape``), with the level's
+    roll-in time (none for the idealized plants; the airframe's for the 6-DOF)."""
+    from uavform.laws.escape import bound_for, first_sight, roll_in_for  # noqa: PLC0415
+
+    out = []
+    for level, (hist, m) in runs.items():
+        roll_in = roll_in_for(sc, level) if m.get("obstacle_distances_m") else 0.0
+        for o in m.get("obstacle_distances_m", []):
+            k = o["obstacle"] - 1
+            if o.get("uav") is None:  # the run ended before any UAV came near it
+                out.append({"level": level, "obstacle": o["obstacle"], "uav": None, "clearance_m": None, "seen": False})
+                continue
+            i = sc.uav_index()[o["uav"]]
+            seen = first_sight(hist, sc, i, k) if len(hist["t"]) else None
+            row = {"level": level, "obstacle": o["obstacle"], "uav": o["uav"], "clearance_m": o["clearance_m"],
+                   "seen": seen is not None}
+            if seen is not None:
+                bound = bound_for(seen, sc, roll_in)
+                row.update(first_sight_s=seen.time_s, speed_mps=seen.speed_mps, offset_m=seen.offset_m,
+                           bound_clearance_m=bound.clearance(sc.radii.uav_m + sc.obstacles[k].radius_m),
+                           roll_in_s=roll_in)
+            out.append(row)
+    return out

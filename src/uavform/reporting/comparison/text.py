@@ -370,3 +370,36 @@ def status_banner(sc, runs, figures: set[str]) -> str:
         rows.append([lv, ended, end if end is not None else did_not_fly(m), look])
     return ("**Status of each run.**\n\n"
             + md_table(["level", "what ended the run", "at t [s]", "where to look"], rows))
+
+
+def law_text(sc) -> str:
+    """The law and the sensor range of a scenario, as every report states them."""
+    from uavform.laws import law_record  # noqa: PLC0415
+
+    rec = law_record(sc)
+    params = ", ".join(f"{k} = {v}" for k, v in rec["params"].items()) or "none"
+    if sc.radii.sensor_range_m is None:
+        sensor = f"{sc.sensor_range_m():g} m from an object's surface (the detection radius R)"
+    else:
+        sensor = f"{sc.sensor_range_m():g} m from an object's surface (set in the scenario; R = {sc.radii.detection_m:g} m)"
+    return f"Law: `{rec['name']}` (params: {params}). Sensor range: {sensor}."
+
+
+def escape_section(rows: list[dict]) -> str:
+    """The obstacle encounters beside their escape bounds (``data.escape_rows``)."""
+    if not rows:
+        return ""
+    table = [[r["level"], str(r["obstacle"]), "—" if r["uav"] is None else str(r["uav"]),
+              cell(r["clearance_m"]) if r["clearance_m"] is not None else "—",
+              *([cell(r["first_sight_s"]), cell(r["speed_mps"]), cell(r["offset_m"]), cell(r["roll_in_s"]),
+                 cell(r["bound_clearance_m"]), "yes" if r["bound_clearance_m"] > 0 else "**no law could**"]
+                if r["seen"] else ["never seen"] + [""] * 5)]
+             for r in rows]
+    return ("## Obstacle encounters and the escape bound\n\nFor each obstacle, the UAV that came closest: the "
+            "clearance it kept (distance − r − r_k) against the escape bound, the largest clearance any law could "
+            "keep from the moment that UAV first saw the obstacle (its speed, the obstacle's lateral offset from its "
+            "straight path, a level turn at the limits built up over the airframe's roll-in time, braking with the "
+            "minimum thrust; `uavform.laws.escape_bound`). The double integrator has no limits: the bound does not "
+            "bind it.\n\n"
+            + md_table(["level", "obstacle", "UAV", "clearance [m]", "first seen [s]", "V [m/s]", "offset [m]",
+                        "roll-in [s]", "bound: clearance [m]", "survivable"], table))

@@ -28,8 +28,8 @@ from pathlib import Path
 from uavform.reporting.figure_jobs import FigurePool
 from uavform.reporting.study.analysis import axis_values, gap_pairs, levels_of, study_axes
 from uavform.reporting.study.runs import load_runs
-from uavform.reporting.study.text import (axes_section, distribution_section, faults_section, gap_section, shown,
-                                          status_section, worst_section)
+from uavform.reporting.study.text import (axes_section, distribution_section, faults_section, gap_section, law_section,
+                                          laws_line, shown, status_section, worst_section)
 from uavform.sim import atomic
 
 __all__ = ["write_report"]
@@ -65,6 +65,7 @@ def write_report(folder, worst: int = 5, plotted: int = 8) -> Path:
             s = json.loads(summary.read_text())
             md.append(f"Last `uavform batch` call: {s['done']} runs flown, {s['skipped']} already done, "
                       f"wall {s['wall_time_s']:.1f} s.\n")
+        md.append(laws_line(runs))
         md.append(f"Levels: {', '.join(levels) or 'none'}. Axes: "
                   + (", ".join(f"`{a.name}` ({len(axis_values(a, runs))} values)" if a.discrete
                                else f"`{a.kind}.{a.name}` (continuous)" for a in axes) or "none")
@@ -76,6 +77,7 @@ def write_report(folder, worst: int = 5, plotted: int = 8) -> Path:
             md += faults_section(runs, levels)
             md += distribution_section(runs, levels, figure, staging, local, folder, name)
             md += gap_section(gaps, figure, staging, local, folder, name)
+            md += law_section(runs, levels, gaps)
             md += axes_section(axes, runs, levels, gaps, figure, staging, local, folder, name)
             md += worst_section(runs, gaps, worst, plotted, manifest, pool, staging, local, folder)
         pool.results()  # every figure written before the folder is renamed into place

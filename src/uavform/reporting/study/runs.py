@@ -51,9 +51,15 @@ METRICS = (
            per_uav="saturation_fraction", field="thrust"),
 )
 AXIS_METRICS = METRICS[:4]  # the ones plotted along every axis
+# the per-law table's own columns (not drawn, so the figures of other studies stay as they are)
+LAW_METRICS = (
+    Metric("min_obstacle_clearance_m", "min obstacle clearance d − r − r_k", "m", "low",
+           per_uav="obstacle_distances_m", field="clearance_m"),
+    Metric("min_airspeed_mps", "min airspeed, slowest UAV", "m/s", "low", per_uav="min_airspeed_mps"),
+)
 
 
-BY_KEY = {m.key: m for m in METRICS}
+BY_KEY = {m.key: m for m in METRICS + LAW_METRICS}
 
 
 @dataclass
@@ -71,6 +77,8 @@ class Run:
     values: dict = field(default_factory=dict)  # metric key -> float (nan when absent)
     final_time_s: float = math.nan  # when the "final" values were taken (before the duration if it ended early)
     faults: dict = field(default_factory=dict)  # "fault[k].<name>" -> CSV text (runs with fault events)
+    law: str = ""  # the law the run flew
+    law_params: str = ""  # its params, "k = v, ..." (every default filled)
 
     def pair_key(self):
         """Seed and parameters: what a run shares with its partners at the other levels."""
@@ -100,6 +108,12 @@ def _metric_value(metric: Metric, row: dict) -> float:
     return float(vals.min() if metric.worse == "low" else vals.max())
 
 
+def _law_params(row: dict, columns: list[str]) -> str:
+    """The law params of a results row as text (a table from before laws were pluggable has
+    no law columns: the paper's law)."""
+    return ", ".join(f"{c[len('law.params.'):]} = {row[c]}" for c in columns if c.startswith("law.params.") and row.get(c))
+
+
 def load_runs(folder: Path) -> list[Run]:
     """Every finished run of the batch in ``folder`` (its ``results.csv``), in table order."""
     path = folder / "results.csv"
@@ -118,8 +132,9 @@ def load_runs(folder: Path) -> list[Run]:
                   params={c[len("param."):]: row[c] for c in columns if c.startswith("param.")},
                   inputs={c[len("input."):]: as_float(row[c]) for c in columns if c.startswith("input.")},
                   status=row["status"], reason=row.get("status_reason", ""),
-                  end_time_s=as_float(row.get("end_time_s", "")), final_time_s=as_float(row.get("final_time_s", "")))
-        run.values = {m.key: _metric_value(m, row) for m in METRICS}
+                  end_time_s=as_float(row.get("end_time_s", "")), final_time_s=as_float(row.get("final_time_s", "")),
+                  law=row.get("law.name") or "wang_xin_2013", law_params=_law_params(row, columns))
+        run.values = {m.key: _metric_value(m, row) for m in METRICS + LAW_METRICS}
         run.faults = {c: row[c] for c in row if c.startswith("fault[") and row[c] != ""}
         runs.append(run)
     return runs

@@ -120,6 +120,52 @@ def faults_section(runs, levels) -> list[str]:
     return out
 
 
+def laws_line(runs) -> str:
+    """The laws a study's runs flew, with their params and how many runs each."""
+    laws = sorted({(r.law, r.law_params) for r in runs})
+    return "Laws: " + ("; ".join(f"`{law}` ({sum((r.law, r.law_params) == (law, prm) for r in runs)} runs"
+                                  + (f"; params {prm}" if prm else "; no params") + ")" for law, prm in laws)
+                        or "none") + ".\n"
+
+
+LAW_GAP_METRICS = ("min_obstacle_clearance_m", "min_separation_m", "formation_error_final_m", "min_airspeed_mps")
+
+
+def law_section(runs, levels, gaps) -> list[str]:
+    """Per law: its runs' statuses per level and the fidelity gap between levels."""
+    laws = sorted({r.law for r in runs})
+    if len(laws) < 2:
+        return []
+    out = ["## Per law: status and the fidelity gap between levels\n",
+           "The paired gaps above, split by the law the runs flew (pairs are always the same law).\n"]
+    rows = []
+    for law in laws:
+        for lv in levels:
+            mine = [r for r in runs if r.law == law and r.level == lv]
+            worst = [finite(r.values[k] for r in mine) for k in ("min_obstacle_clearance_m", "min_airspeed_mps")]
+            settle = finite(r.values["formation_settle_time_s"] for r in mine)
+            rows.append([law, lv, f"{sum(r.status == 'ok' for r in mine)}/{len(mine)}",
+                         *(w.min() if len(w) else math.nan for w in worst),
+                         f"{len(settle)}/{len(mine)}", np.median(settle) if len(settle) else math.nan])
+    out.append(_md_table(["law", "level", "ok / runs", "min obstacle clearance [m] (worst run)",
+                          "min airspeed [m/s] (worst run)", "settled / runs", "median settle time [s]"], rows))
+    header = ["law", "gap", "pairs", "status differs"] + [f"median Δ {BY_KEY[k].label} [{BY_KEY[k].unit}]"
+                                                           for k in LAW_GAP_METRICS]
+    rows = []
+    for law in laws:
+        for pn, pairs in gaps.items():
+            mine = [p for p in pairs if p[0].law == law]
+            if not mine:
+                continue
+            row = [law, pair_name(pn), str(len(mine)), str(sum(a.status != b.status for a, b in mine))]
+            for k in LAW_GAP_METRICS:
+                d = finite(gap(p, k) for p in mine)
+                row.append(np.median(d) if len(d) else math.nan)
+            rows.append(row)
+    out.append(_md_table(header, rows))
+    return out
+
+
 def distribution_section(runs, levels, figure, staging, local, folder, name) -> list[str]:
     """The key metrics per level: a statistics table and the box figure."""
     out = ["## Key metrics per level\n",
