@@ -1,19 +1,19 @@
-"""Killing a command loses nothing: after a SIGKILL at a random moment its output folder is
-either complete and valid or absent, what a killed command leaves beside it is only
-``.NAME.*.partial`` staging folders, and running the same command again completes and
-removes them.
+"""Stopping a command loses nothing: after a SIGKILL its output folder is either complete and
+valid or absent, what a killed command leaves beside it is only ``.NAME.*.partial`` staging
+folders, and running the same command again completes and removes them; SIGINT and SIGTERM
+end a command with one line on stderr and exit 130 / 143, with nothing half-written left.
 
-For ``uavform run`` (point-mass, 10 s of flight, with figures) and ``uavform compare``:
-each trial starts the command (``--force``, so a trial also replaces the previous trial's
-output) and kills it after a seeded random delay of 0.2 s up to most of the command's
-duration on this machine (5 s, 8 s); then the command runs to the end, and the output each
-trial left must equal that one (for ``compare``, which draws no figure with --no-plots, the
-delays go up to most of the duration of one complete run measured first). The ``run`` trials
-start over a finished output, so they also check that --force keeps the old output whole until a finished one replaces it. Five trials for
-``run`` and two for ``compare`` (a slower command) by default, N of each with
-``UAVFORM_INTERRUPT_TRIALS=N``. (``uavform batch`` is killed and resumed in test_batch.py.)
-A staging folder that a running command holds is never taken for a stale one, and Ctrl-C
-cleans up after itself.
+Every kill and signal is sent on an observed event, never after a delay chosen in advance:
+``uavform run`` (point mass, 10 s of flight) is killed once its staging folder holds k
+finished files, and ``uavform compare`` once it has printed k of its per-level lines (k = 0:
+as soon as its staging folder appears), k drawn from a seeded generator over every possible
+moment up to the output's rename; a trial that finishes first is an outcome too. Each
+trial uses ``--force``, so it also replaces the previous trial's output; the ``run`` trials
+start over a finished output, so they also check that --force keeps the old output whole
+until a finished one replaces it. The default suite runs a few trials (``run`` 3 without
+figures, ``compare`` 2); the ``slow`` tests run many (``run`` 24 with its figures, whose
+drawing is most of the moments, ``compare`` 10), or N of each with
+``UAVFORM_INTERRUPT_TRIALS=N``. (``uavform batch`` is stopped in test_batch_signals.py.)
 """
 
 from __future__ import annotations
@@ -25,26 +25,23 @@ import shutil
 import signal
 import subprocess
 import sys
-import time
+import weakref
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from conftest import paper_dict, write_yaml
+from observe import freeze, signal_frozen, staging_folders, start, wait_until, written_files
+from uavform import cli
 
 TRIALS = os.environ.get("UAVFORM_INTERRUPT_TRIALS")
 RUN_FILES = ["history.npz", "metrics.json", "scenario.yaml"]
 
 
-def start(args) -> subprocess.Popen:
-    return subprocess.Popen([sys.executable, "-m", "uavform.cli", *map(str, args)], start_new_session=True,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
-
-
 def run_to_end(args) -> None:
     proc = start(args)
-    _, err = proc.communicate(timeout=600)
+    _, err = proc.communicate()
     assert proc.returncode == 0, err
 
 
@@ -82,31 +79,70 @@ def leftovers(out: Path) -> list[str]:
     return sorted(p.name for p in out.parent.iterdir() if p.name.startswith(f".{out.name}."))
 
 
-def kill_trials(tmp_path: Path, command: list, required: list[str], max_delay_s: float, default_trials: int,
-                seed: int, complete_first: bool) -> None:
-    """The killed trials, then the run to the end, which is the reference the output left by
-    each trial is held to (outcomes printed, see -s). With ``complete_first`` the trials
-    start over a finished output."""
+def new_staging(out: Path, before: set[str]) -> list[Path]:
+    """Staging folders of ``out`` that were not there when the trial started."""
+    return [f for f in staging_folders(out) if f.name not in before]
+
+
+def staged(out: Path, before: set[str], files: int) -> bool:
+    """The trial's command has a staging folder holding at least ``files`` finished files."""
+    return any(len(written_files(f)) >= files for f in new_staging(out, before))
+
+
+def kill_run_when_staged(out: Path, before: set[str], files: int):
+    """``uavform run``: the moment is the staging folder holding ``files`` finished files."""
+    def wait(proc):
+        wait_until(lambda: proc.poll() is not None or staged(out, before, files))
+    return wait, f"{files} file(s) staged"
+
+
+def kill_compare_after_lines(out: Path, before: set[str], lines: int):
+    """``uavform compare``: the moment is its staging folder appearing (0) or its k-th
+    per-level line on stdout (it prints one when a level's run folder is written)."""
+    def wait(proc):
+        if lines == 0:
+            wait_until(lambda: proc.poll() is not None or new_staging(out, before))
+        for _ in range(lines):
+            if not proc.stdout.readline():
+                break  # it ended
+    return wait, f"{lines} level line(s) printed" if lines else "staging appeared"
+
+
+def kill_group(proc: subprocess.Popen) -> None:
+    """SIGKILL the command's process group, unless it has ended (and been reaped: its id
+    may then belong to another group)."""
+    if proc.poll() is None:
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+    proc.communicate()
+
+
+def kill_trials(tmp_path: Path, command: list, required: list[str], moments, trials: int, seed: int,
+                complete_first: bool) -> None:
+    """Trials killed at seeded random moments, then the run to the end, the reference the
+    output left by each trial is held to (outcomes printed, see -s). ``moments(reference)``
+    lists the moments (functions of the output folder and the stale staging folders that
+    return a waiter and its description); with ``complete_first`` the trials start over a
+    finished output, which is the reference given, else None."""
     out = tmp_path / "out"
     if complete_first:
         run_to_end([*command, "--out", out])
-    if max_delay_s is None:  # most of the command's own duration, observed on this machine
-        started = time.perf_counter()
-        run_to_end([*command, "--out", tmp_path / "timed"])
-        max_delay_s = 0.9 * (time.perf_counter() - started)
-        shutil.rmtree(tmp_path / "timed")
+    choices = moments(out if complete_first else None)
     rng = random.Random(seed)
     outcomes, snapshots = [], []
-    for k in range(int(TRIALS or default_trials)):
-        proc = start([*command, "--out", out, "--force"])
-        delay = rng.uniform(0.2, max_delay_s)
+    for k in range(trials):
+        before = {f.name for f in staging_folders(out)}
+        waiter, moment = rng.choice(choices)(out, before)
+        proc = start([*command, "--out", out, "--force"], stdout=subprocess.PIPE,
+                     env={**os.environ, "PYTHONUNBUFFERED": "1"})
         try:
-            proc.wait(timeout=delay)
-            finished = True
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)
-            proc.wait()
-            finished = False
+            waiter(proc)
+        finally:
+            kill_group(proc)
+        finished = proc.returncode == 0
+        assert finished or proc.returncode == -signal.SIGKILL, (proc.returncode, proc.stderr)
         if out.exists():
             snapshots.append(shutil.copytree(out, tmp_path / f"trial{k}"))
         stray = leftovers(out)
@@ -114,7 +150,7 @@ def kill_trials(tmp_path: Path, command: list, required: list[str], max_delay_s:
         # a later command removes a killed one's staging: at most the last trial's is left (its
         # staging folder and, killed amid a --force replacement, the one holding the old output)
         assert len(stray) <= 2, stray
-        outcomes.append(f"{'finished' if finished else f'killed at {delay:.1f} s'}: "
+        outcomes.append(f"{'finished' if finished else f'killed at {moment}'}: "
                         f"{'complete' if out.exists() else 'absent'}, {len(stray)} staging folder(s)")
     run_to_end([*command, "--out", out, "--force"])
     assert leftovers(out) == []  # the stale staging folders are gone
@@ -133,16 +169,51 @@ def scenario(tmp_path_factory):
     return write_yaml(tmp_path_factory.mktemp("interrupts") / "paper_a_10s.yaml", data)
 
 
+def run_moments(reference: Path) -> list:
+    """From the staging folder's appearance (0 files) to every file of the run staged (the
+    rename is next): scenario.yaml, history.npz, the figures, metrics.json."""
+    return [lambda out, before, n=n: kill_run_when_staged(out, before, n)
+            for n in range(len(files_of(reference)) + 1)]
+
+
+COMPARE_LEVELS = ["double-integrator", "point-mass"]
+
+
+def compare_moments(_reference) -> list:
+    """The staging folder's appearance, then each level's line (after the last one the
+    comparison, its figures and the replay are being written)."""
+    return [lambda out, before, n=n: kill_compare_after_lines(out, before, n)
+            for n in range(len(COMPARE_LEVELS) + 1)]
+
+
+def _run_trials(scenario, tmp_path, trials, plots):
+    command = ["run", scenario, "--model", "point-mass", *([] if plots else ["--no-plots"])]
+    kill_trials(tmp_path, command, RUN_FILES + (["plots"] if plots else []), run_moments,
+                trials=int(TRIALS or trials), seed=1, complete_first=True)
+
+
+def _compare_trials(scenario, tmp_path, trials):
+    required = [f"{lvl}/{f}" for lvl in COMPARE_LEVELS for f in RUN_FILES] + ["report.md", "comparison.csv"]
+    kill_trials(tmp_path, ["compare", scenario, "--levels", *COMPARE_LEVELS, "--no-plots"], required,
+                compare_moments, trials=int(TRIALS or trials), seed=2, complete_first=False)
+
+
 def test_killed_run_leaves_a_complete_run_or_none(scenario, tmp_path):
-    kill_trials(tmp_path, ["run", scenario, "--model", "point-mass"], RUN_FILES + ["plots"],
-                max_delay_s=5.0, default_trials=5, seed=1, complete_first=True)
+    _run_trials(scenario, tmp_path, 3, plots=False)
 
 
 def test_killed_compare_leaves_a_complete_comparison_or_none(scenario, tmp_path):
-    levels = ["double-integrator", "point-mass"]
-    required = [f"{lvl}/{f}" for lvl in levels for f in RUN_FILES] + ["report.md", "comparison.csv"]
-    kill_trials(tmp_path, ["compare", scenario, "--levels", *levels, "--no-plots"], required,
-                max_delay_s=None, default_trials=2, seed=2, complete_first=False)
+    _compare_trials(scenario, tmp_path, 2)
+
+
+@pytest.mark.slow
+def test_many_killed_runs_leave_a_complete_run_or_none(scenario, tmp_path):
+    _run_trials(scenario, tmp_path, 24, plots=True)
+
+
+@pytest.mark.slow
+def test_many_killed_compares_leave_a_complete_comparison_or_none(scenario, tmp_path):
+    _compare_trials(scenario, tmp_path, 10)
 
 
 def test_staging_of_a_live_command_is_kept(tmp_path):
@@ -150,9 +221,9 @@ def test_staging_of_a_live_command_is_kept(tmp_path):
     from uavform.sim import atomic
 
     holder = subprocess.Popen(
-        [sys.executable, "-c", "import sys, time; from pathlib import Path; from uavform.sim import atomic; "
+        [sys.executable, "-c", "import sys; from pathlib import Path; from uavform.sim import atomic; "
          "folder, lock = atomic._locked_folder(Path(sys.argv[1]), 'out'); print(folder.name, flush=True); "
-         "time.sleep(60)", str(tmp_path)], stdout=subprocess.PIPE, text=True)
+         "sys.stdin.read()", str(tmp_path)], stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
     try:
         live = holder.stdout.readline().strip()
         (tmp_path / ".out.deadbeef.partial").mkdir()  # a killed command's
@@ -166,18 +237,94 @@ def test_staging_of_a_live_command_is_kept(tmp_path):
     assert [p.name for p in tmp_path.iterdir()] == [".other.deadbeef.partial"]
 
 
-def test_ctrl_c_while_writing_cleans_up_and_says_so(scenario, tmp_path):
-    """SIGINT (Ctrl-C) while the run is being written: exit 130, one line, nothing left."""
+@pytest.mark.parametrize("files, signum, group", [
+    (1, signal.SIGINT, True),  # scenario.yaml written: the history is being written (numpy's zip)
+    (3, signal.SIGTERM, False),  # `kill PID` while the figures are being drawn
+], ids=["ctrl-c-history", "sigterm-figures"])
+def test_a_signal_while_writing_cleans_up_and_says_so(scenario, tmp_path, files, signum, group):
+    """SIGINT (Ctrl-C, to the whole group) or SIGTERM while the run is being written, sent
+    with the command frozen mid-write: exit 128 + signal, one line, nothing left."""
     out = tmp_path / "out"
     proc = start(["run", scenario, "--model", "point-mass", "--out", out])
     try:
-        while not leftovers(out):  # the figures are being drawn into the staging folder
-            assert proc.poll() is None, proc.stderr.read()
-            time.sleep(0.01)
-        proc.send_signal(signal.SIGINT)
-        _, err = proc.communicate(timeout=60)
+        wait_until(lambda: staged(out, set(), files), proc, f"{files} file(s) staged")
+        freeze(proc)
+        assert staging_folders(out) and not out.exists()  # frozen mid-write: the signal lands there
+        signal_frozen(proc, signum, group)
+        _, err = proc.communicate()
     finally:
         proc.kill()
-    assert proc.returncode == 130
-    assert err.strip().splitlines() == ["uavform: interrupted"]
+    word = {signal.SIGINT: "interrupted", signal.SIGTERM: "terminated"}[signum]
+    assert (proc.returncode, err.strip().splitlines()) == (128 + signum, [f"uavform: {word}"])
     assert list(tmp_path.iterdir()) == []
+
+
+# --- the command line's handling of a signal, in-process: moments a test cannot pick -------
+
+@pytest.fixture
+def command(monkeypatch):
+    """Replace ``uavform run``'s command with the function the test sets."""
+    import uavform.cli.run as run_module
+    holder = {}
+    monkeypatch.setattr(run_module, "run_command", lambda args: holder["fn"]())
+    return holder
+
+
+def test_an_error_the_interruption_causes_on_its_way_out_is_still_an_interruption(command, capsys):
+    """numpy's savez closes its zip file in a ``finally``; a Ctrl-C that lands while a member
+    is being written makes that close raise ValueError in place of the KeyboardInterrupt
+    (what once made a Ctrl-C exit 1 with a traceback)."""
+    def interrupted_while_writing():
+        try:
+            signal.raise_signal(signal.SIGINT)
+        finally:
+            raise ValueError("Can't close the ZIP file while there is an open writing handle on it.")
+    command["fn"] = interrupted_while_writing
+    assert cli.main(["run", "x.yaml"]) == 130
+    assert capsys.readouterr().err.splitlines() == ["uavform: interrupted"]
+
+
+def test_an_interruption_python_drops_in_a_finaliser_still_stops_the_command(command, capsys):
+    """A signal handled inside a ``__del__`` or weakref callback raises there, where Python
+    prints the exception and drops it; the command line raises it again in the next code."""
+    reached = []
+
+    def interrupted_in_a_finaliser():
+        class Resource:
+            pass
+        resource = Resource()
+        weakref.finalize(resource, signal.raise_signal, signal.SIGINT)
+        del resource  # the finaliser runs here and the handler's KeyboardInterrupt is dropped
+        for _ in range(10**8):  # ordinary code: the interruption is raised again here
+            reached.append(1)
+        return 0
+    command["fn"] = interrupted_in_a_finaliser
+    assert cli.main(["run", "x.yaml"]) == 130
+    assert capsys.readouterr().err.splitlines() == ["uavform: interrupted"]
+    assert len(reached) < 10**8
+
+
+def test_sigterm_is_exit_143_and_a_second_signal_lets_the_cleanup_finish(command, capsys):
+    cleaned = []
+
+    def terminated():
+        try:
+            signal.raise_signal(signal.SIGTERM)
+        finally:
+            signal.raise_signal(signal.SIGINT)  # impatience: must not cut the cleanup short
+            cleaned.append(True)
+    command["fn"] = terminated
+    assert cli.main(["run", "x.yaml"]) == 143
+    assert capsys.readouterr().err.splitlines() == ["uavform: terminated"]
+    assert cleaned == [True]
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored
+
+
+def test_the_command_line_installs_its_handlers_before_the_heavy_imports():
+    """A Ctrl-C right after Enter lands in ``main`` (one line), not in an import of numpy
+    (a traceback): importing the entry point loads none of the libraries."""
+    code = ("import sys, uavform.cli; "
+            "print(sorted({m.split('.')[0] for m in sys.modules} & {'numpy', 'scipy', 'pydantic', 'yaml'}))")
+    res = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert res.returncode == 0, res.stderr
+    assert res.stdout.strip() == "[]"

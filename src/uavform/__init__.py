@@ -19,15 +19,34 @@ Everything else is the implementation and may change. The package reads as the d
 * ``cli``       the ``uavform`` command line
 """
 
-from uavform.api import StudyResults, compare, run_study, simulate
-from uavform.config.scenario import Scenario, load_scenario
-from uavform.config.study import RunSpec, Study, load_study
+from importlib import import_module
+
 from uavform.errors import InputError, UavformError
 from uavform.levels import LEVELS
-from uavform.sim.record import Comparison, Run, flatten_metrics, load_run
 
 __version__ = "0.1.0"
+
+# The rest of the interface is imported on first use: ``import uavform.cli`` must not pay
+# for numpy, scipy and pydantic before the command line has installed its signal handlers
+# (a Ctrl-C then would end in a traceback instead of one line).
+_EXPORTS = {
+    "StudyResults": "uavform.api", "compare": "uavform.api", "run_study": "uavform.api", "simulate": "uavform.api",
+    "Scenario": "uavform.config.scenario", "load_scenario": "uavform.config.scenario",
+    "RunSpec": "uavform.config.study", "Study": "uavform.config.study", "load_study": "uavform.config.study",
+    "Comparison": "uavform.sim.record", "Run": "uavform.sim.record", "flatten_metrics": "uavform.sim.record",
+    "load_run": "uavform.sim.record",
+}
 
 __all__ = ["LEVELS", "Comparison", "InputError", "Run", "RunSpec", "Scenario", "Study", "StudyResults",
            "UavformError", "compare", "flatten_metrics", "load_run", "load_scenario", "load_study",
            "run_study", "simulate", "__version__"]
+
+
+def __getattr__(name: str):
+    if name in _EXPORTS:
+        return getattr(import_module(_EXPORTS[name]), name)
+    raise AttributeError(f"module 'uavform' has no attribute {name!r}")
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_EXPORTS))
