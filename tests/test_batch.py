@@ -12,13 +12,13 @@ import re
 import signal
 import subprocess
 import sys
-import time
 from pathlib import Path
 
 import pytest
 import yaml
 
 from conftest import PAPER_FILES, write_yaml
+from observe import freeze, run_files, start, wait_until
 from uavform.sim.batch import run_batch
 from uavform.errors import InputError
 from uavform.config.study import load_study
@@ -129,26 +129,25 @@ def cli(*args) -> list[str]:
 
 
 def test_killed_batch_resumes_to_the_uninterrupted_table(tmp_path):
+    """SIGKILL to the batch and its pool workers once two runs are written (the group is
+    frozen first, so what was written at the kill is known): nothing is assembled, and the
+    same command resumes to the table an uninterrupted batch writes."""
     f = study_file(tmp_path, seeds={"count": 12}, overrides={"timing": {"duration_s": 8.0}})
     out = tmp_path / "killed"
-    proc = subprocess.Popen(cli("batch", f, "--out", out, "--workers", "2"), start_new_session=True,
-                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE)
-    deadline = time.monotonic() + 60
+    proc = start(["batch", f, "--out", out, "--workers", "2"])
     try:
-        while len(list((out / "runs").glob("*.json"))) < 2:
-            assert proc.poll() is None, proc.stderr.read().decode()
-            assert time.monotonic() < deadline, "no run finished in 60 s"
-            time.sleep(0.02)
+        wait_until(lambda: len(run_files(out)) >= 2, proc, "2 runs finished")
+        freeze(proc)
+        done = run_files(out)
     finally:
         os.killpg(proc.pid, signal.SIGKILL)  # the batch and its pool workers, mid-batch
         proc.wait()
-    done = len(list((out / "runs").glob("*.json")))
-    assert 2 <= done < 12
+    assert 2 <= len(done) < 12 and run_files(out) == done
     assert not (out / "results.csv").exists()
 
     resumed = subprocess.run(cli("batch", f, "--out", out, "--workers", "2"), capture_output=True, text=True)
     assert resumed.returncode == 0, resumed.stderr
-    assert re.search(rf"skipped {done} ", resumed.stdout)
+    assert re.search(rf"skipped {len(done)} ", resumed.stdout)
     reference = tmp_path / "whole"
     run_batch(load_study(f), reference, workers=1)
     assert (out / "results.csv").read_bytes() == (reference / "results.csv").read_bytes()

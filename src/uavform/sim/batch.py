@@ -24,6 +24,15 @@ uninterrupted batch writes. A run that faults (collision, stall, ...) is an ordi
 outcome; one that raises is recorded with status ``error`` and its reason, and the batch
 goes on. Workers receive plain data (``RunSpec``) and return plain data, so the same code
 runs on a process pool, a Dask LocalCluster, or a remote Dask scheduler.
+
+Interruption (a ``KeyboardInterrupt``: Ctrl-C, or SIGTERM through the command line): the
+pending runs are cancelled and the workers this batch started are stopped at once (pool
+workers and LocalCluster processes are terminated; they ignore SIGINT themselves, so a
+Ctrl-C at the terminal, which reaches the whole process group, is the driver's to handle).
+Every run that finished before the signal is kept, results.csv is assembled from them, and
+``BatchInterrupted`` says how many. On a remote scheduler the cluster is not ours to stop:
+the runs are cancelled there, and a run a worker is in the middle of flies to its end (Dask
+cannot stop a running task) and is dropped.
 """
 
 from __future__ import annotations
@@ -34,11 +43,14 @@ import json
 import logging
 import os
 import shutil
+import signal
 import sys
+import threading
 import time
 import traceback
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
+from contextlib import contextmanager
 from pathlib import Path
 
 from uavform.sim import atomic
@@ -51,6 +63,18 @@ RESULT_COLUMNS = ["status", "status_reason", "end_time_s"]
 # the run's identity has its own columns; the wall time goes to timings.csv, so that
 # results.csv is the same on every machine
 NOT_IN_TABLE = ("model", "seed", "wall_time_s")
+
+
+def _caused_by_interrupt(exc: BaseException) -> bool:
+    """The exception was raised while a KeyboardInterrupt was being handled (e.g. numpy's
+    savez closing its zip file after a Ctrl-C mid-write raises ValueError in its place)."""
+    seen = set()
+    while exc is not None and id(exc) not in seen:
+        if isinstance(exc, KeyboardInterrupt):
+            return True
+        seen.add(id(exc))
+        exc = exc.__context__
+    return False
 
 
 def run_spec(spec: RunSpec) -> dict:
@@ -69,6 +93,8 @@ def run_spec(spec: RunSpec) -> dict:
     except InputError as exc:
         metrics = {"status": "invalid_input", "status_reason": str(exc), "end_time_s": 0.0}
     except Exception as exc:  # recorded, never lost: the batch goes on
+        if _caused_by_interrupt(exc):  # in-process (--workers 1): the run was stopped, not failed
+            raise KeyboardInterrupt from exc
         last = traceback.extract_tb(exc.__traceback__)[-1]
         metrics = {"status": "error", "end_time_s": 0.0,
                    "status_reason": f"{type(exc).__name__}: {exc} ({Path(last.filename).name}:{last.lineno})"}
@@ -154,52 +180,225 @@ def assemble(study: Study, out: Path) -> tuple[list[dict], int]:
     return rows, missing
 
 
+class BatchInterrupted(KeyboardInterrupt):
+    """A batch stopped by a signal after keeping its finished runs; the message says how
+    many and how to resume (the command line prints it as its one line)."""
+
+
 def _progress(total: int, initial: int):
     from tqdm import tqdm
     return tqdm(total=total, initial=initial, unit="run", file=sys.stderr, dynamic_ncols=True,
                 disable=None, smoothing=0.1)
 
 
-def _run_local(todo, workers, on_done):
+def _worker_signals() -> None:
+    """Pool worker set-up: SIGINT is the driver's to handle (a Ctrl-C at the terminal
+    reaches every process of the group), and SIGTERM, how the driver stops a worker,
+    ends it at once (a forked worker would otherwise inherit the driver's handlers)."""
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)
+
+
+def _stop_pool(pool: ProcessPoolExecutor) -> None:
+    """Cancel the pending runs and terminate the workers now, mid-run (what
+    ``terminate_workers`` does from Python 3.14 on); returns when they are gone."""
+    processes = list((pool._processes or {}).values())  # no public handle before 3.14
+    pool.shutdown(wait=False, cancel_futures=True)
+    for process in processes:
+        if process.is_alive():
+            process.terminate()
+    for process in processes:
+        process.join(timeout=5)
+        if process.is_alive():  # SIGTERM is not ignored by our workers; this is a safety net
+            process.kill()
+            process.join()
+
+
+def _keep_finished(futures: dict, is_done, result_of, on_done) -> None:
+    """Commit the runs that finished before the interruption but were not committed yet."""
+    for fut, spec in futures.items():
+        if is_done(spec):
+            continue
+        try:
+            result = result_of(fut)
+        except Exception:  # cancelled, lost with its worker, or not finished
+            continue
+        if result is not None:
+            on_done(spec, result)
+
+
+def _run_local(todo, workers, on_done, is_done):
     if workers == 1:
         for spec in todo:
             on_done(spec, run_spec(spec))
         return
+    pool = ProcessPoolExecutor(max_workers=workers, initializer=_worker_signals)
+    futures = {}
     try:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            futures = {pool.submit(run_spec, spec): spec for spec in todo}
-            for fut in as_completed(futures):
-                on_done(futures[fut], fut.result())
+        for spec in todo:
+            futures[pool.submit(run_spec, spec)] = spec
+        for fut in as_completed(futures):
+            on_done(futures[fut], fut.result())
     except BrokenProcessPool:  # a worker died outright (a crash in native code, out of memory)
+        _stop_pool(pool)
         raise UavformError("a worker process died; the finished runs are kept: run the same command "
                            "again to resume (with --workers 1 to see which run kills it)") from None
+    except KeyboardInterrupt:
+        _stop_pool(pool)
+        _keep_finished(futures, is_done, lambda f: f.result() if f.done() and not f.cancelled() else None,
+                       on_done)
+        raise
+    except BaseException:
+        _stop_pool(pool)
+        raise
+    pool.shutdown()
 
 
-def _run_dask(todo, workers, scheduler, on_done):
+@contextmanager
+def _held_signals():
+    """Hold SIGINT and SIGTERM while Dask connects or starts a cluster, and deliver the one
+    that came when done: raised inside Dask's blocking calls, a KeyboardInterrupt meets a
+    bug (a NameError traceback from tornado) instead of stopping the batch cleanly. Only
+    the main thread may change signal handlers."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    held = []
+
+    def hold(signum, frame):
+        held.append(signum)
+
+    previous = {s: signal.signal(s, hold) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
+        if held:
+            signal.raise_signal(held[0])  # to the handler restored above
+
+
+def _start_workers(cluster, workers: int) -> None:
+    """Start the LocalCluster's worker processes with SIGINT ignored until they exist: they
+    inherit the ignored SIGINT (it stays ignored across exec), so a Ctrl-C at the terminal,
+    which reaches the whole process group, is left to the driver, which stops them itself
+    (a Ctrl-C within those few milliseconds is not seen). Then wait until they have started,
+    in a helper thread: this one waits on an event, where a KeyboardInterrupt is harmless,
+    and a worker that cannot start is an error rather than a batch waiting for ever."""
+    import multiprocessing
+
+    before = len(multiprocessing.active_children())
+    if threading.current_thread() is threading.main_thread():
+        previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+        try:
+            cluster.scale(workers)  # Dask's own thread starts the processes
+            give_up = time.monotonic() + 60  # a safety net if a process cannot start (Dask says why)
+            while len(multiprocessing.active_children()) - before < workers and time.monotonic() < give_up:
+                time.sleep(0.001)
+        finally:
+            signal.signal(signal.SIGINT, previous)
+    else:
+        cluster.scale(workers)
+    started, failure = threading.Event(), []
+
+    def wait():
+        try:
+            cluster.sync(cluster._correct_state)  # what LocalCluster(n_workers=N) waits on
+        except Exception as exc:
+            failure.append(exc)
+        finally:
+            started.set()
+
+    threading.Thread(target=wait, daemon=True).start()
+    started.wait()
+    if failure:
+        raise UavformError(f"the Dask LocalCluster could not start its workers: {failure[0]}")
+
+
+@contextmanager
+def _no_logging():
+    """No log records at all (Dask's and tornado's loggers have levels of their own): a
+    cluster torn down mid-task, or mid-start, logs errors that say nothing new."""
+    logging.disable(logging.CRITICAL)
+    try:
+        yield
+    finally:
+        logging.disable(logging.NOTSET)
+
+
+def _dask_result(fut):
+    return fut.result(timeout=10) if fut.status == "finished" else None
+
+
+def _stop_local_cluster(cluster, processes: list) -> None:
+    """Kill the LocalCluster's worker processes (``processes``: the ones started since it
+    was made) now, mid-task or still starting, then close it; returns when they are gone."""
+    for nanny in list(cluster.workers.values()):
+        nanny.close_gracefully()  # Dask's way to say: a worker that exits is not to be replaced
+    for process in processes:
+        process.kill()
+    for process in processes:
+        process.join()
+    cluster.close(timeout=10)
+
+
+def _run_dask(todo, workers, scheduler, on_done, is_done):
     try:
         from dask.distributed import Client, LocalCluster, as_completed as dask_completed
     except ImportError:
         raise UavformError("--executor dask needs Dask distributed: pip install 'uavform[dask]'") from None
-    cluster = None
-    if scheduler:
-        client = Client(scheduler)
-    else:
-        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
-                               dashboard_address=None, silence_logs=logging.ERROR)
-        client = Client(cluster)
+    import multiprocessing
+
+    cluster = client = None
+    before = set(multiprocessing.active_children())  # the LocalCluster's processes are the ones after
+    futures = {}
+    interrupted = False
     try:
-        futures = {client.submit(run_spec, spec, key=f"uavform-run-{spec.run_id}", pure=False): spec
-                   for spec in todo}
-        for fut in dask_completed(list(futures)):
-            on_done(futures[fut], fut.result())
+        if scheduler:
+            with _held_signals():
+                client = Client(scheduler)
+        else:
+            with _held_signals():
+                # the scheduler first, and the client (it would wait for the workers' start);
+                # no dashboard, and the scheduler's HTTP routes, which it serves anyway, on a
+                # free loopback port rather than the dashboard's 8787 (in use: a warning)
+                cluster = LocalCluster(n_workers=0, threads_per_worker=1, processes=True, host="127.0.0.1",
+                                       dashboard_address=None,
+                                       scheduler_kwargs={"dashboard_address": "127.0.0.1:0"},
+                                       silence_logs=logging.ERROR)
+                client = Client(cluster)
+            _start_workers(cluster, workers)
+        for spec in todo:
+            futures[client.submit(run_spec, spec, key=f"uavform-run-{spec.run_id}", pure=False)] = spec
+        # the results are fetched by Dask's own thread: this one only waits on a condition,
+        # where a KeyboardInterrupt is harmless (see _held_signals)
+        for fut, result in dask_completed(list(futures), with_results=True):
+            on_done(futures[fut], result)
+    except KeyboardInterrupt:
+        interrupted = True
+        with _no_logging():
+            _keep_finished(futures, is_done, _dask_result, on_done)
+        raise
     finally:
-        client.close()
-        if cluster is not None:
-            cluster.close()
+        if interrupted:
+            with _no_logging():
+                if client is not None:
+                    client.cancel(list(futures), force=True)
+                if cluster is not None:
+                    _stop_local_cluster(cluster, list(set(multiprocessing.active_children()) - before))
+                if client is not None:
+                    client.close(timeout=10)
+        else:
+            if client is not None:
+                client.close()
+            if cluster is not None:
+                cluster.close()
 
 
 def run_batch(study: Study, out, workers: int | None = None, executor: str = "local",
               scheduler: str | None = None, force: bool = False) -> dict:
+    """Run (or resume) ``study`` into ``out``; returns the summary (also in summary.json).
+    Raises ``BatchInterrupted`` on a ``KeyboardInterrupt``, after keeping the finished runs."""
     out = Path(out)
     workers = workers or os.cpu_count() or 1
     _prepare_folder(study, out, force)
@@ -208,6 +407,9 @@ def run_batch(study: Study, out, workers: int | None = None, executor: str = "lo
     counts = {"ok": 0, "faulted": 0, "failed": 0}
     bar = _progress(len(study.runs), skipped)
 
+    def is_done(spec):
+        return (out / "runs" / f"{spec.run_id}.json").is_file()
+
     def on_done(spec, result):
         _commit(out, spec, result)
         status = result["row"]["status"]
@@ -215,17 +417,26 @@ def run_batch(study: Study, out, workers: int | None = None, executor: str = "lo
         bar.update(1)
 
     t0 = time.perf_counter()
+    interrupted = False
     try:
         if executor == "local":
-            _run_local(todo, workers, on_done)
+            _run_local(todo, workers, on_done, is_done)
         elif executor == "dask":
-            _run_dask(todo, workers, scheduler, on_done)
+            _run_dask(todo, workers, scheduler, on_done, is_done)
         else:
             raise UavformError(f"unknown executor {executor!r} (expected local or dask)")
+    except KeyboardInterrupt:
+        interrupted = True
+        bar.leave = False  # the progress line goes: the interruption's one line says what is kept
+        raise
     finally:
         bar.close()
-        _, missing = assemble(study, out)
-    summary = {"runs": len(study.runs), "done": counts["ok"] + counts["faulted"] + counts["failed"],
-               **counts, "skipped": skipped, "missing": missing, "wall_time_s": time.perf_counter() - t0}
-    atomic.write_json(out / "summary.json", summary)
+        rows, missing = assemble(study, out)
+        summary = {"runs": len(study.runs), "done": counts["ok"] + counts["faulted"] + counts["failed"],
+                   **counts, "skipped": skipped, "missing": missing, "interrupted": interrupted,
+                   "wall_time_s": time.perf_counter() - t0}
+        atomic.write_json(out / "summary.json", summary)
+        if interrupted:
+            raise BatchInterrupted(f"{len(rows)} of {len(study.runs)} runs finished and kept in {out} "
+                                   f"(results.csv holds them); the same command resumes the others") from None
     return summary
