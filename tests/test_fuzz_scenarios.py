@@ -11,8 +11,8 @@ either load, and then satisfy the invariants the loader promises, or raise ``Inp
 naming the file and a field. Any other exception, or a numpy RuntimeWarning, fails.
 
 Counts: 1000 generated cases in the default suite (about 17 s of CPU on one core; some 15 %
-load, the rest raise InputError spread over every section, see ``--hypothesis-show-statistics``);
-10,000 passed with ``UAVFORM_FUZZ_EXAMPLES=10000 pytest tests/test_fuzz_scenarios.py``.
+load, the rest raise InputError spread over every section, see ``--hypothesis-show-statistics``)
+or ``UAVFORM_FUZZ_EXAMPLES``; 10,000 in the ``slow`` test (``pytest -m slow``).
 """
 
 from __future__ import annotations
@@ -38,6 +38,7 @@ from uavform.config.scenario import Communication, Readings, Scenario, Sensing, 
 from nested import YAML_NOISE, node_at, tree_paths
 
 EXAMPLES = int(os.environ.get("UAVFORM_FUZZ_EXAMPLES", "1000"))
+SLOW_EXAMPLES = 10_000
 
 WEIRD = [None, True, False, 0, 1, -1, 7, 0.0, -0.0, 1.5, -1e-9, 1e-300, 5e-324, math.nan, math.inf,
          -math.inf, 1e308, -1e308, 2**64, -(2**63), "", "x", "1.0", "nan", [], [0.0], [0.0, 0.0, 0.0],
@@ -337,3 +338,12 @@ def test_mutated_scenarios_load_or_raise_input_error(fuzz_file, text):
             return
     event("loaded")
     _check_invariants(sc)
+
+
+@pytest.mark.slow
+@settings(max_examples=SLOW_EXAMPLES, deadline=None,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@given(scenario_texts())
+def test_many_mutated_scenarios_load_or_raise_input_error(fuzz_file, text):
+    """The same check on 10,000 cases."""
+    test_mutated_scenarios_load_or_raise_input_error.hypothesis.inner_test(fuzz_file, text)

@@ -11,8 +11,8 @@ replaced by a spy. Every case must either raise ``InputError`` naming the file a
 with no run started and no output folder made, or start the batch with a study that keeps
 the loader's promises. Any other exception fails the test.
 
-Counts: 1000 generated cases in the default suite (about 15 s on one core); more on
-demand, e.g. ``UAVFORM_FUZZ_EXAMPLES=20000 pytest tests/test_fuzz_studies.py``.
+Counts: 1000 generated cases in the default suite (about 15 s on one core) or
+``UAVFORM_FUZZ_EXAMPLES``; 10,000 in the ``slow`` test (``pytest -m slow``).
 """
 
 from __future__ import annotations
@@ -44,6 +44,7 @@ from uavform.config.study import StudyFile, load_study
 from nested import YAML_NOISE, node_at, tree_paths
 
 EXAMPLES = int(os.environ.get("UAVFORM_FUZZ_EXAMPLES", "1000"))
+SLOW_EXAMPLES = 10_000
 Dumper = getattr(yaml, "CSafeDumper", yaml.SafeDumper)
 
 VALID = {
@@ -302,6 +303,15 @@ def test_mutated_studies_start_a_batch_or_raise_input_error(folder, parse_base_o
     event("batch started")
     assert len(started) == 1
     _check_study(started[0], text)
+
+
+@pytest.mark.slow
+@settings(max_examples=SLOW_EXAMPLES, deadline=None,
+          suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large])
+@given(text=study_texts())
+def test_many_mutated_studies_start_a_batch_or_raise_input_error(folder, parse_base_once, text):
+    """The same check on 10,000 cases."""
+    test_mutated_studies_start_a_batch_or_raise_input_error.hypothesis.inner_test(folder, parse_base_once, text)
 
 
 # --- regressions the fuzz test found ----------------------------------------------------------
