@@ -4,15 +4,15 @@ folders, and running the same command again completes and removes them; SIGINT a
 end a command with one line on stderr and exit 130 / 143, with nothing half-written left.
 
 Every kill and signal is sent on an observed event, never after a delay chosen in advance:
-``uavform run`` (point mass, 10 s of flight) is killed once its staging folder holds k
-finished files, and ``uavform compare`` once it has printed k of its per-level lines (k = 0:
-as soon as its staging folder appears), k drawn from a seeded generator over every possible
-moment up to the output's rename; a trial that finishes first is an outcome too. Each
-trial uses ``--force``, so it also replaces the previous trial's output; the ``run`` trials
-start over a finished output, so they also check that --force keeps the old output whole
-until a finished one replaces it. The default suite runs a few trials (``run`` 3 without
-figures, ``compare`` 2); the ``slow`` tests run many (``run`` 24 with its figures, whose
-drawing is most of the moments, ``compare`` 10), or N of each with
+``uavform run`` (point mass, 10 s of flight, with figures) is killed once its staging folder
+holds k finished files (k = 0: as soon as it appears), and ``uavform compare`` once it has
+printed k of its per-level lines (while it flies) or once its staging folder holds k files
+(while it writes), the moment drawn from a seeded generator over every possible one up to
+the output's rename; a trial that finishes first is an outcome too. Each trial uses
+``--force``, so it also replaces the previous trial's output; the ``run`` trials start over
+a finished output, so they also check that --force keeps the old output whole until a
+finished one replaces it. The default suite runs a few trials (``run`` 3, ``compare`` 2);
+the ``slow`` tests run many (``run`` 24, ``compare`` 10), or N of each with
 ``UAVFORM_INTERRUPT_TRIALS=N``. (``uavform batch`` is stopped in test_batch_signals.py.)
 """
 
@@ -97,15 +97,20 @@ def kill_run_when_staged(out: Path, before: set[str], files: int):
 
 
 def kill_compare_after_lines(out: Path, before: set[str], lines: int):
-    """``uavform compare``: the moment is its staging folder appearing (0) or its k-th
-    per-level line on stdout (it prints one when a level's run folder is written)."""
+    """``uavform compare`` while it flies: the moment is its k-th per-level line on stdout
+    (it prints one when a level is flown; the output is written once all are)."""
     def wait(proc):
-        if lines == 0:
-            wait_until(lambda: proc.poll() is not None or new_staging(out, before))
         for _ in range(lines):
             if not proc.stdout.readline():
                 break  # it ended
-    return wait, f"{lines} level line(s) printed" if lines else "staging appeared"
+    return wait, f"{lines} level line(s) printed"
+
+
+def kill_compare_when_staged(out: Path, before: set[str], files: int):
+    """``uavform compare`` while it writes: its staging folder holding ``files`` files."""
+    def wait(proc):
+        wait_until(lambda: proc.poll() is not None or staged(out, before, files))
+    return wait, f"{files} file(s) staged"
 
 
 def kill_group(proc: subprocess.Popen) -> None:
@@ -180,26 +185,30 @@ COMPARE_LEVELS = ["double-integrator", "point-mass"]
 
 
 def compare_moments(_reference) -> list:
-    """The staging folder's appearance, then each level's line (after the last one the
-    comparison, its figures and the replay are being written)."""
-    return [lambda out, before, n=n: kill_compare_after_lines(out, before, n)
-            for n in range(len(COMPARE_LEVELS) + 1)]
+    """Each level's line while it flies (no output yet), then the staging folder's
+    appearance and each level's run folder written into it (3 files each without figures;
+    after the last, the comparison, its figures and the replay are being written)."""
+    flying = [lambda out, before, n=n: kill_compare_after_lines(out, before, n)
+              for n in range(1, len(COMPARE_LEVELS) + 1)]
+    writing = [lambda out, before, n=n: kill_compare_when_staged(out, before, n)
+               for n in range(0, 3 * len(COMPARE_LEVELS) + 1, 3)]
+    return flying + writing
 
 
-def _run_trials(scenario, tmp_path, trials, plots):
-    command = ["run", scenario, "--model", "point-mass", *([] if plots else ["--no-plots"])]
-    kill_trials(tmp_path, command, RUN_FILES + (["plots"] if plots else []), run_moments,
+def _run_trials(scenario, tmp_path, trials):
+    kill_trials(tmp_path, ["run", scenario, "--model", "point-mass"], RUN_FILES + ["plots"], run_moments,
                 trials=int(TRIALS or trials), seed=1, complete_first=True)
 
 
 def _compare_trials(scenario, tmp_path, trials):
     required = [f"{lvl}/{f}" for lvl in COMPARE_LEVELS for f in RUN_FILES] + ["report.md", "comparison.csv"]
     kill_trials(tmp_path, ["compare", scenario, "--levels", *COMPARE_LEVELS, "--no-plots"], required,
-                compare_moments, trials=int(TRIALS or trials), seed=2, complete_first=False)
+                compare_moments, trials=int(TRIALS or trials), seed=4,  # its first two draws: one
+                complete_first=False)                                    # while flying, one writing
 
 
 def test_killed_run_leaves_a_complete_run_or_none(scenario, tmp_path):
-    _run_trials(scenario, tmp_path, 3, plots=False)
+    _run_trials(scenario, tmp_path, 3)
 
 
 def test_killed_compare_leaves_a_complete_comparison_or_none(scenario, tmp_path):
@@ -208,7 +217,7 @@ def test_killed_compare_leaves_a_complete_comparison_or_none(scenario, tmp_path)
 
 @pytest.mark.slow
 def test_many_killed_runs_leave_a_complete_run_or_none(scenario, tmp_path):
-    _run_trials(scenario, tmp_path, 24, plots=True)
+    _run_trials(scenario, tmp_path, 24)
 
 
 @pytest.mark.slow
@@ -238,9 +247,9 @@ def test_staging_of_a_live_command_is_kept(tmp_path):
 
 
 @pytest.mark.parametrize("files, signum, group", [
-    (1, signal.SIGINT, True),  # scenario.yaml written: the history is being written (numpy's zip)
+    (1, signal.SIGINT, True),  # scenario.yaml written, the rest being written
     (3, signal.SIGTERM, False),  # `kill PID` while the figures are being drawn
-], ids=["ctrl-c-history", "sigterm-figures"])
+], ids=["ctrl-c-writing", "sigterm-figures"])
 def test_a_signal_while_writing_cleans_up_and_says_so(scenario, tmp_path, files, signum, group):
     """SIGINT (Ctrl-C, to the whole group) or SIGTERM while the run is being written, sent
     with the command frozen mid-write: exit 128 + signal, one line, nothing left."""
