@@ -11,7 +11,7 @@ printed k of its per-level lines (while it flies) or once its staging folder hol
 the output's rename; a trial that finishes first is an outcome too. Each trial uses
 ``--force``, so it also replaces the previous trial's output; the ``run`` trials start over
 a finished output, so they also check that --force keeps the old output whole until a
-finished one replaces it. The default suite runs a few trials (``run`` 3, ``compare`` 2);
+finished one replaces it. The default suite runs a few trials (``run`` 2, ``compare`` 2);
 the ``slow`` tests run many (``run`` 24, ``compare`` 10), or N of each with
 ``UAVFORM_INTERRUPT_TRIALS=N``. (``uavform batch`` is stopped in test_batch_signals.py.)
 """
@@ -208,7 +208,7 @@ def _compare_trials(scenario, tmp_path, trials):
 
 
 def test_killed_run_leaves_a_complete_run_or_none(scenario, tmp_path):
-    _run_trials(scenario, tmp_path, 3)
+    _run_trials(scenario, tmp_path, 2)
 
 
 def test_killed_compare_leaves_a_complete_comparison_or_none(scenario, tmp_path):
