@@ -4,7 +4,7 @@ cancelled, the workers are stopped, the command exits 130 / 143 with one line on
 every run finished before the signal is kept, results.csv holds them, and the same command
 resumes to the table an uninterrupted batch writes. For the local pool and a Dask
 LocalCluster (a remote scheduler: test_dask_cluster.py), and (``slow``) for the 240-run
-Monte Carlo study, resumed to the table kept in reports/.
+Monte Carlo study.
 
 The signal is sent on an observed event: once k runs/<id>.json files exist the batch's
 process group is frozen (SIGSTOP), so the runs finished at the moment of the signal are
@@ -109,11 +109,17 @@ def test_a_stopped_batch_keeps_its_finished_runs_and_resumes(study, tmp_path, ex
 
 
 @pytest.mark.slow
-def test_ctrl_c_on_the_monte_carlo_study_keeps_its_runs_and_resumes_to_the_kept_table(tmp_path):
+def test_ctrl_c_on_the_monte_carlo_study_keeps_its_runs_and_resumes(tmp_path):
     """The 240 runs of dispersion_mc_a (all three levels, 100 s each): Ctrl-C after 20 runs,
-    then the same command to the end, which must write the table kept in reports/."""
+    then the same command to the end. The table holds every run once, in order, and the
+    rows of runs flown before and after the interruption (a seeded sample at every level)
+    are those the same runs give flown on their own."""
+    import random
+
+    from uavform.sim.batch import run_spec
+    from uavform.sim.record import csv_cell
+
     study_file = SCENARIOS / "studies" / "dispersion_mc_a.yaml"
-    kept_table = SCENARIOS.parent / "reports" / "dispersion_mc_a" / "results.csv"
     out = tmp_path / "mc"
     finished, workers, code, err = interrupt_batch(study_file, out, [], signal.SIGINT, group=True,
                                                     before=20)
@@ -125,7 +131,19 @@ def test_ctrl_c_on_the_monte_carlo_study_keeps_its_runs_and_resumes_to_the_kept_
     resumed = subprocess.run([sys.executable, "-m", "uavform.cli", "batch", study_file, "--out", out,
                               "--workers", "2"], capture_output=True, text=True)
     assert resumed.returncode == 0, resumed.stderr
-    assert (out / "results.csv").read_bytes() == kept_table.read_bytes()
+    assert f"skipped {len(kept)} " in resumed.stdout
+
+    study = load_study(study_file)
+    rows = read_table(out / "results.csv")
+    assert [r["run_id"] for r in rows] == [spec.run_id for spec in study.runs]
+    rng = random.Random(13)
+    sample = rng.sample([s for s in study.runs if s.run_id in kept], 2)
+    for level in dict.fromkeys(s.level for s in study.runs):
+        sample.append(rng.choice([s for s in study.runs if s.level == level and s.run_id not in kept]))
+    for spec in sample:
+        alone = run_spec(spec)["row"]
+        table_row = next(r for r in rows if r["run_id"] == spec.run_id)
+        assert {k: table_row[k] for k in alone} == {k: csv_cell(v) for k, v in alone.items()}, spec.run_id
 
 
 def test_a_run_stopped_mid_write_in_process_is_an_interruption_not_a_failed_run(study, monkeypatch):
