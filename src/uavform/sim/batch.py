@@ -214,17 +214,19 @@ def _stop_pool(pool: ProcessPoolExecutor) -> None:
             process.join()
 
 
-def _keep_finished(futures: dict, is_done, result_of, on_done) -> None:
-    """Commit the runs that finished before the interruption but were not committed yet."""
-    for fut, spec in futures.items():
-        if is_done(spec):
-            continue
-        try:
-            result = result_of(fut)
-        except Exception:  # cancelled, lost with its worker, or not finished
-            continue
-        if result is not None:
+def _keep_finished(finished, is_done, on_done) -> None:
+    """Commit the runs whose results reached the driver before the interruption but were
+    not committed yet; ``finished`` yields (spec, result)."""
+    for spec, result in finished:
+        if not is_done(spec):
             on_done(spec, result)
+
+
+def _pool_results(futures: dict):
+    """The finished runs of a process pool: their results are in this process already."""
+    for fut, spec in futures.items():
+        if fut.done() and not fut.cancelled() and fut.exception() is None:
+            yield spec, fut.result()
 
 
 def _run_local(todo, workers, on_done, is_done):
@@ -245,8 +247,7 @@ def _run_local(todo, workers, on_done, is_done):
                            "again to resume (with --workers 1 to see which run kills it)") from None
     except KeyboardInterrupt:
         _stop_pool(pool)
-        _keep_finished(futures, is_done, lambda f: f.result() if f.done() and not f.cancelled() else None,
-                       on_done)
+        _keep_finished(_pool_results(futures), is_done, on_done)
         raise
     except BaseException:
         _stop_pool(pool)
@@ -326,10 +327,6 @@ def _no_logging():
         logging.disable(logging.NOTSET)
 
 
-def _dask_result(fut):
-    return fut.result(timeout=10) if fut.status == "finished" else None
-
-
 def _stop_local_cluster(cluster, processes: list) -> None:
     """Kill the LocalCluster's worker processes (``processes``: the ones started since it
     was made) now, mid-task or still starting, then close it; returns when they are gone."""
@@ -349,7 +346,7 @@ def _run_dask(todo, workers, scheduler, on_done, is_done):
         raise UavformError("--executor dask needs Dask distributed: pip install 'uavform[dask]'") from None
     import multiprocessing
 
-    cluster = client = None
+    cluster = client = completed = None
     before = set(multiprocessing.active_children())  # the LocalCluster's processes are the ones after
     futures = {}
     interrupted = False
@@ -372,12 +369,16 @@ def _run_dask(todo, workers, scheduler, on_done, is_done):
             futures[client.submit(run_spec, spec, key=f"uavform-run-{spec.run_id}", pure=False)] = spec
         # the results are fetched by Dask's own thread: this one only waits on a condition,
         # where a KeyboardInterrupt is harmless (see _held_signals)
-        for fut, result in dask_completed(list(futures), with_results=True):
+        completed = dask_completed(list(futures), with_results=True)
+        for fut, result in completed:
             on_done(futures[fut], result)
     except KeyboardInterrupt:
         interrupted = True
-        with _no_logging():
-            _keep_finished(futures, is_done, _dask_result, on_done)
+        if completed is not None:
+            # the results fetched already; one still on a worker is not waited for (the
+            # worker may be gone, and its run recomputed elsewhere first)
+            _keep_finished(((futures[f], r) for f, r in completed.next_batch(block=False) if f.status == "finished"),
+                           is_done, on_done)
         raise
     finally:
         if interrupted:
