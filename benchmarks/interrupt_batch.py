@@ -8,8 +8,9 @@ runs/<id>.json files exist, sends the signal to the whole process group (what a 
 terminal does; ``--signal TERM`` sends SIGTERM to the batch alone, as ``kill PID`` does) and
 reports: the exit code, the seconds from the signal to the exit, the lines on stderr, the
 runs finished when the signal was sent and the runs kept, how many rows results.csv holds,
-and which of the batch's processes were still alive after it exited. The output folder is
-removed first (default: a temporary folder).
+and which of the batch's processes were still alive after it exited (with a LocalCluster,
+multiprocessing's resource tracker, which runs nothing, may still be leaving). The output
+folder is removed first (default: a temporary folder).
 """
 
 from __future__ import annotations
@@ -69,6 +70,12 @@ def main() -> int:
             return 1
         time.sleep(0.01)
     children = _children(proc.pid)
+    commands = {}
+    for pid in children:
+        try:
+            commands[pid] = Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ").decode()
+        except OSError:
+            pass
     finished = len(list(runs.glob("*.json")))
     sent = time.monotonic()
     if args.signal == "INT":
@@ -87,6 +94,8 @@ def main() -> int:
     print(f"SIG{args.signal} after {finished} runs: exit {proc.returncode} {took:.2f} s after the signal; "
           f"{len(lines)} stderr line(s); runs kept {kept} (finished at the signal {finished}); "
           f"results.csv rows {rows}; batch processes alive after the exit: {len(alive)} of {len(children)}")
+    for pid in alive:
+        print(f"  alive after the exit: {pid} {commands.get(pid, '')[:120]}")
     for line in lines[-3:]:
         print("  stderr:", line[:300])
     print(f"  folder: {out}")
