@@ -316,15 +316,13 @@ def _start_workers(cluster, workers: int) -> None:
         raise UavformError(f"the Dask LocalCluster could not start its workers: {failure[0]}")
 
 
-@contextmanager
-def _no_logging():
-    """No log records at all (Dask's and tornado's loggers have levels of their own): a
-    cluster torn down mid-task, or mid-start, logs errors that say nothing new."""
-    logging.disable(logging.CRITICAL)
-    try:
-        yield
-    finally:
-        logging.disable(logging.NOTSET)
+def _silence_dask_logs() -> None:
+    """Silence the loggers a torn-down cluster writes to (a worker killed mid-task, a comm
+    closed): they say nothing the interruption's one line does not, and Dask's own thread
+    goes on logging for a moment after the cluster is closed, so they stay silent in this
+    process from then on."""
+    for name in ("distributed", "tornado", "tornado.application", "asyncio"):
+        logging.getLogger(name).setLevel(logging.CRITICAL + 1)
 
 
 def _stop_local_cluster(cluster, processes: list) -> None:
@@ -382,13 +380,13 @@ def _run_dask(todo, workers, scheduler, on_done, is_done):
         raise
     finally:
         if interrupted:
-            with _no_logging():
-                if client is not None:
-                    client.cancel(list(futures), force=True)
-                if cluster is not None:
-                    _stop_local_cluster(cluster, list(set(multiprocessing.active_children()) - before))
-                if client is not None:
-                    client.close(timeout=10)
+            _silence_dask_logs()
+            if client is not None:
+                client.cancel(list(futures), force=True)
+            if cluster is not None:
+                _stop_local_cluster(cluster, list(set(multiprocessing.active_children()) - before))
+            if client is not None:
+                client.close(timeout=10)
         else:
             if client is not None:
                 client.close()
