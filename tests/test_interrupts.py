@@ -12,8 +12,9 @@ the output's rename; a trial that finishes first is an outcome too. Each trial u
 ``--force``, so it also replaces the previous trial's output; the ``run`` trials start over
 a finished output, so they also check that --force keeps the old output whole until a
 finished one replaces it. The default suite runs a few trials (``run`` 2, ``compare`` 2);
-the ``slow`` tests run many (``run`` 24, ``compare`` 10), or N of each with
-``UAVFORM_INTERRUPT_TRIALS=N``. (``uavform batch`` is stopped in test_batch_signals.py.)
+the ``slow`` tests run many (``run`` 24, ``compare`` 10 with its figures), or N of each
+with ``UAVFORM_INTERRUPT_TRIALS=N``. (``uavform batch`` is stopped in
+test_batch_signals.py.)
 """
 
 from __future__ import annotations
@@ -184,15 +185,13 @@ def run_moments(reference: Path) -> list:
 COMPARE_LEVELS = ["double-integrator", "point-mass"]
 
 
-def compare_moments(_reference) -> list:
-    """Each level's line while it flies (no output yet), then the staging folder's
-    appearance and each level's run folder written into it (3 files each without figures;
-    after the last, the comparison, its figures and the replay are being written)."""
+def compare_moments(staged_counts) -> list:
+    """Each level's line while it flies (no output yet), then the staging folder holding
+    each of ``staged_counts`` files while it writes."""
     flying = [lambda out, before, n=n: kill_compare_after_lines(out, before, n)
               for n in range(1, len(COMPARE_LEVELS) + 1)]
-    writing = [lambda out, before, n=n: kill_compare_when_staged(out, before, n)
-               for n in range(0, 3 * len(COMPARE_LEVELS) + 1, 3)]
-    return flying + writing
+    writing = [lambda out, before, n=n: kill_compare_when_staged(out, before, n) for n in staged_counts]
+    return lambda _reference: flying + writing
 
 
 def _run_trials(scenario, tmp_path, trials):
@@ -200,11 +199,15 @@ def _run_trials(scenario, tmp_path, trials):
                 trials=int(TRIALS or trials), seed=1, complete_first=True)
 
 
-def _compare_trials(scenario, tmp_path, trials):
+def _compare_trials(scenario, tmp_path, trials, plots, seed):
     required = [f"{lvl}/{f}" for lvl in COMPARE_LEVELS for f in RUN_FILES] + ["report.md", "comparison.csv"]
-    kill_trials(tmp_path, ["compare", scenario, "--levels", *COMPARE_LEVELS, "--no-plots"], required,
-                compare_moments, trials=int(TRIALS or trials), seed=4,  # its first two draws: one
-                complete_first=False)                                    # while flying, one writing
+    # without figures a level's run folder is 3 files and the writing takes a moment (a kill
+    # meant for it often finds the command finished); with them it is most of the command
+    staged_counts = range(0, 40, 4) if plots else range(0, 3 * len(COMPARE_LEVELS) + 1, 3)
+    kill_trials(tmp_path, ["compare", scenario, "--levels", *COMPARE_LEVELS, *([] if plots else ["--no-plots"])],
+                required + ([f"{lvl}/plots" for lvl in COMPARE_LEVELS] + ["compare_top_view.png"] if plots else []),
+                compare_moments(staged_counts),
+                trials=int(TRIALS or trials), seed=seed, complete_first=False)
 
 
 def test_killed_run_leaves_a_complete_run_or_none(scenario, tmp_path):
@@ -212,7 +215,8 @@ def test_killed_run_leaves_a_complete_run_or_none(scenario, tmp_path):
 
 
 def test_killed_compare_leaves_a_complete_comparison_or_none(scenario, tmp_path):
-    _compare_trials(scenario, tmp_path, 2)
+    # seed 6: its first two draws kill once while writing, once while the point mass flies
+    _compare_trials(scenario, tmp_path, 2, plots=False, seed=6)
 
 
 @pytest.mark.slow
@@ -222,7 +226,7 @@ def test_many_killed_runs_leave_a_complete_run_or_none(scenario, tmp_path):
 
 @pytest.mark.slow
 def test_many_killed_compares_leave_a_complete_comparison_or_none(scenario, tmp_path):
-    _compare_trials(scenario, tmp_path, 10)
+    _compare_trials(scenario, tmp_path, 10, plots=True, seed=2)
 
 
 def test_staging_of_a_live_command_is_kept(tmp_path):
