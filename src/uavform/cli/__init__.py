@@ -44,6 +44,7 @@ class _Parser(argparse.ArgumentParser):
 
 
 def one_line(text) -> str:
+    """``text`` with every run of white space (newlines included) folded into one space."""
     return " ".join(str(text).split())
 
 
@@ -83,6 +84,7 @@ class StopSignals:
         self._previous_hook = sys.unraisablehook
 
     def handle(self, signum, frame):
+        """The signal handler: the first signal raises KeyboardInterrupt; later ones only re-raise a dropped one."""
         if self.signum is None:
             self.signum = signum
         elif not self._raise_again:
@@ -95,6 +97,7 @@ class StopSignals:
         raise KeyboardInterrupt
 
     def unraisable(self, unraisable):
+        """The unraisable hook: our KeyboardInterrupt dropped in a finaliser is raised again in the main thread."""
         if self.signum is not None and isinstance(unraisable.exc_value, KeyboardInterrupt):
             if not self._raise_again:
                 self._raise_again = True
@@ -119,6 +122,7 @@ class StopSignals:
         _checkpoint()
 
     def exit_code(self) -> int:
+        """The shell's exit code for the signal received: 128 + its number (130 SIGINT, 143 SIGTERM)."""
         return 128 + self.signum
 
 
@@ -175,6 +179,8 @@ def _report_error(exc: BaseException, debug: bool) -> int:
 
 
 def main(argv: list[str] | None = None) -> int:
+    """The ``uavform`` command: parse ``argv`` and run the command; its exit code (2 on an
+    error, 130 / 143 when stopped by SIGINT / SIGTERM)."""
     argv = sys.argv[1:] if argv is None else argv
     debug = "--debug" in argv
     code, failure = 0, None

@@ -9,6 +9,7 @@ from uavform.errors import UavformError
 
 
 def configure_parser(p: argparse.ArgumentParser) -> None:
+    """The options of ``uavform batch``."""
     p.add_argument("study", type=Path, help="study YAML file")
     p.add_argument("--out", type=Path, default=None, help="output folder (default runs/STUDY-NAME)")
     p.add_argument("--workers", type=int, default=None, help="worker processes (default: all cores)")
@@ -21,6 +22,7 @@ def configure_parser(p: argparse.ArgumentParser) -> None:
 
 
 def run_command(args) -> int:
+    """Run (or resume) the study into its folder; the exit code."""
     if args.workers is not None and args.workers < 1:
         raise UavformError(f"--workers must be at least 1 (got {args.workers})")
     if args.scheduler and args.executor != "dask":

@@ -59,10 +59,14 @@ MAX_GENERATED_UAVS = 1000  # a formation section's n: beyond it the n x n law wo
 
 
 class Strict(BaseModel):
+    """Base of every scenario section: strict types, unknown keys refused, no NaN or inf, frozen."""
+
     model_config = ConfigDict(strict=True, extra="forbid", allow_inf_nan=False, frozen=True)
 
 
 class UAV(Strict):
+    """One UAV's id and initial state: position [north, east, up] m, speed, flight-path angle and heading."""
+
     id: Annotated[int, Field(ge=0)]
     position_m: AirPosition
     speed_mps: Speed
@@ -78,17 +82,24 @@ class Graph(Strict):
 
 
 class Reference(Strict):
+    """The reference the UAVs in ``access`` track: p_ref(t) = start_m + velocity_mps t."""
+
     start_m: AirPosition
     velocity_mps: Velocity
     access: Annotated[list[int], Field(min_length=1)]
 
 
 class Obstacle(Strict):
+    """A spherical obstacle: centre [north, east, up] m and radius."""
+
     center_m: ObstaclePosition
     radius_m: ObstacleRadius
 
 
 class Weights(Strict):
+    """The law's weights: w_p, w_v, w_c of the consensus, w_tp, w_tv of the tracking
+    (condition (21) is checked at load)."""
+
     w_p: Positive
     w_v: Positive
     w_c: Positive
@@ -97,6 +108,9 @@ class Weights(Strict):
 
 
 class Radii(Strict):
+    """The law's radii: the UAV's r, the detection radius R and the safety radius r_safe
+    (from an object's surface), and an optional longer sensor range."""
+
     uav_m: UavRadius  # r
     detection_m: DetectionRadius  # R
     safe_m: SafeRadius  # r_safe
@@ -123,6 +137,7 @@ class Limits(Strict):
     bank_max_deg: BankLimit = 80.0
 
     def to_control_limits(self) -> ControlLimits:
+        """The limits as the inverse map's :class:`ControlLimits` (bank in radians)."""
         return ControlLimits(thrust_max_n=self.thrust_max_n, thrust_min_n=self.thrust_min_n,
                              n_g_min=self.n_g_min, n_g_max=self.n_g_max,
                              bank_max_rad=math.radians(self.bank_max_deg))
@@ -271,6 +286,8 @@ class Readings(Strict):
 
 
 class Timing(Strict):
+    """The run's duration and rates: guidance (zero-order hold), the idealized plants' RK4 step, JSBSim's step."""
+
     duration_s: Duration
     guidance_rate_hz: GuidanceRate = 20.0
     integration_step_s: IntegrationStep = 0.01  # RK4 step of the idealized plants
@@ -307,6 +324,8 @@ class _GeneratorInput(BaseModel):
 
 
 class Scenario(Strict):
+    """Everything one run needs (see docs/scenario.md for every field, unit, default and range)."""
+
     name: Annotated[str, Field(min_length=1)]
     description: str = ""
     seed: Annotated[int, Field(ge=0)] = 0
@@ -331,12 +350,15 @@ class Scenario(Strict):
     # --- arrays for the numerical code, in UAV order -------------------------------------
     @property
     def n_uav(self) -> int:
+        """The number of UAVs."""
         return len(self.uavs)
 
     def uav_index(self) -> dict[int, int]:
+        """UAV id -> its index in the arrays (scenario order)."""
         return {u.id: i for i, u in enumerate(self.uavs)}
 
     def laplacian(self) -> np.ndarray:
+        """The graph's Laplacian (n, n), from the edge list or as given."""
         if self.graph.laplacian is not None:
             return np.array(self.graph.laplacian, dtype=float)
         index = self.uav_index()
@@ -348,9 +370,11 @@ class Scenario(Strict):
         return lap
 
     def initial_positions(self) -> np.ndarray:
+        """Initial positions (n, 3) [north, east, up] m."""
         return np.array([u.position_m for u in self.uavs], dtype=float)
 
     def initial_velocities(self) -> np.ndarray:
+        """Initial inertial velocities (n, 3) m/s from speed, gamma and chi."""
         speed = np.array([u.speed_mps for u in self.uavs])
         gamma = np.radians([u.gamma_deg for u in self.uavs])
         chi = np.radians([u.chi_deg for u in self.uavs])
@@ -358,18 +382,22 @@ class Scenario(Strict):
             [np.cos(gamma) * np.cos(chi), np.cos(gamma) * np.sin(chi), np.sin(gamma)], axis=1)
 
     def offsets(self) -> np.ndarray:
+        """The formation offsets sigma (n, 3) m."""
         return np.array(self.formation_offsets_m, dtype=float)
 
     def reference_mask(self) -> np.ndarray:
+        """(n,) bool: the UAVs with access to the reference."""
         index = self.uav_index()
         mask = np.zeros(self.n_uav, dtype=bool)
         mask[[index[a] for a in self.reference.access]] = True
         return mask
 
     def obstacle_centers(self) -> np.ndarray:
+        """Obstacle centres (n_obs, 3) m."""
         return np.array([o.center_m for o in self.obstacles], dtype=float).reshape(-1, 3)
 
     def obstacle_radii(self) -> np.ndarray:
+        """Obstacle radii (n_obs,) m."""
         return np.array([o.radius_m for o in self.obstacles], dtype=float)
 
     def sensor_range_m(self) -> float:
@@ -378,6 +406,7 @@ class Scenario(Strict):
         return r.detection_m if r.sensor_range_m is None else r.sensor_range_m
 
     def to_dict(self) -> dict:
+        """The scenario as plain data (every default filled in), as a run folder records it."""
         return self.model_dump(mode="python")
 
     def with_changes(self, source: str = "<modified scenario>", **changes) -> "Scenario":

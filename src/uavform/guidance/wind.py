@@ -25,6 +25,8 @@ _BLOCK = 1024
 
 
 class GustField:
+    """The gust (67) with its seeded turbulence, one wind field that every level samples."""
+
     def __init__(self, gust: Gust, n_uav: int, seed: int):
         self.enabled = gust.enabled
         self.v_m = gust.mean_wind_mps
@@ -37,6 +39,7 @@ class GustField:
         self._blocks: list[np.ndarray] = []  # drawn in order, so sample k depends only on (seed, k)
 
     def turbulence(self, t: float) -> np.ndarray:
+        """The turbulence (n,) m/s held over the hold interval that contains ``t``."""
         k = int(np.floor(t / self.hold + 1e-9))
         block, row = divmod(k, _BLOCK)
         while block >= len(self._blocks):

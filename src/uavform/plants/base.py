@@ -25,6 +25,8 @@ class Command:
 
 @dataclass
 class PlantState:
+    """What a plant reports each tick: positions and velocities in the common frame, plus per-UAV values to log."""
+
     p: np.ndarray  # (n,3) position [north, east, up] in the common local frame, m
     v: np.ndarray  # (n,3) inertial velocity, m/s
     extras: dict[str, np.ndarray] = field(default_factory=dict)  # per-UAV values to log
@@ -32,6 +34,8 @@ class PlantState:
 
 @dataclass
 class Fault:
+    """Why a plant ends a run (or retires a UAV): the status, a reason, the time and the UAV's index."""
+
     status: str  # e.g. "ground_contact", "non_finite", "stall", "loss_of_control"
     reason: str
     time_s: float
@@ -39,12 +43,18 @@ class Fault:
 
 
 class Plant(Protocol):
+    """The interface every fidelity level implements: ``state()`` and ``advance(command, t, dt)``."""
+
     level: str
     extra_names: tuple[str, ...]  # keys of PlantState.extras, fixed for the run
 
-    def state(self) -> PlantState: ...
+    def state(self) -> PlantState:
+        """The current state of every UAV."""
+        ...
 
-    def advance(self, command: Command, t: float, dt: float) -> Fault | None: ...
+    def advance(self, command: Command, t: float, dt: float) -> Fault | None:
+        """Fly one guidance tick from ``t`` to ``t + dt`` with ``command`` held; a Fault if the run must end."""
+        ...
 
 
 def kinematic_fault(p: np.ndarray, v: np.ndarray, t: float, uav_ids) -> Fault | None:

@@ -18,6 +18,8 @@ from uavform.plants.base import Command, Fault, PlantState, kinematic_fault
 
 
 class DoubleIntegrator:
+    """The law's design model: p'' = U per UAV, integrated exactly over a tick (no gravity, drag or limits)."""
+
     level = "double-integrator"
     extra_names: tuple[str, ...] = ()
 
@@ -40,9 +42,11 @@ class DoubleIntegrator:
         raise ValueError(f"not a physical fault of the double integrator: {event.kind}")
 
     def state(self) -> PlantState:
+        """Positions and velocities (copies)."""
         return PlantState(p=self.p.copy(), v=self.v.copy())
 
     def advance(self, command: Command, t: float, dt: float) -> Fault | None:
+        """Fly the held acceleration over the tick; a fault if a UAV that is not expendable reaches the ground."""
         a = command.accel
         if self.frozen.any():
             a = np.where(self.frozen[:, None], 0.0, a)

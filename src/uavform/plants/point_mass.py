@@ -33,6 +33,9 @@ MAX_ABS_GAMMA_RAD = math.radians(89.0)
 
 
 class PointMass:
+    """The paper's point-mass aircraft (4): (V, gamma, chi) driven by (n, phi, T), with the
+    polar's drag and the wind, integrated by RK4."""
+
     level = "point-mass"
     extra_names = ("airspeed_mps", "wind_along_mps")
 
@@ -64,6 +67,7 @@ class PointMass:
         raise ValueError(f"not a physical fault of the point mass: {event.kind}")
 
     def velocity(self, speed=None, gamma=None, chi=None) -> np.ndarray:
+        """Inertial velocities (n, 3) from speed, flight-path angle and heading (the current ones by default)."""
         speed = self.speed if speed is None else speed
         gamma = self.gamma if gamma is None else gamma
         chi = self.chi if chi is None else chi
@@ -103,12 +107,14 @@ class PointMass:
         return out
 
     def state(self) -> PlantState:
+        """Positions, velocities and the logged airspeed and along-track wind."""
         velocity = self.speed[:, None] * self._unit if self._unit is not None else self.velocity()
         return PlantState(p=self.p.copy(), v=velocity,
                           extras={"airspeed_mps": self.speed - self._wind_along,
                                   "wind_along_mps": self._wind_along.copy()})
 
     def advance(self, command: Command, t: float, dt: float) -> Fault | None:
+        """Fly the held (n, phi, T) over the tick in RK4 steps; a fault if the run must end."""
         y = np.vstack([self.p.T, self.speed, self.gamma, self.chi])
         n_steps = max(1, math.ceil(dt / self.step - 1e-9))
         h_step = dt / n_steps

@@ -47,6 +47,7 @@ def _fsync_replace(tmp: Path, target: Path) -> None:
 
 
 def write_bytes(path, data: bytes) -> None:
+    """Write ``data`` to ``path`` atomically (a temporary file renamed into place)."""
     path = Path(path)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
@@ -60,14 +61,17 @@ def write_bytes(path, data: bytes) -> None:
 
 
 def write_text(path, text: str) -> None:
+    """Write ``text`` to ``path`` atomically, UTF-8."""
     write_bytes(path, text.encode())
 
 
 def write_json(path, obj) -> None:
+    """Write ``obj`` as indented JSON to ``path`` atomically."""
     write_text(path, json.dumps(obj, indent=2, allow_nan=True) + "\n")
 
 
 def write_npz(path, arrays: dict) -> None:
+    """Write ``arrays`` as a compressed npz to ``path`` atomically."""
     path = Path(path)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp.npz")
     os.fchmod(fd, FILE_MODE)

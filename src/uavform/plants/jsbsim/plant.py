@@ -108,6 +108,8 @@ class _Aircraft:
 
 
 class JSBSimPlant:
+    """The 6-DOF level: one JSBSim airframe per UAV, flown by its inner-loop autopilots at the FDM rate."""
+
     level = "jsbsim"
     extra_names = ("n_g_achieved", "phi_achieved", "thrust_achieved", "alpha", "beta", "theta",
                    "euler_phi", "airspeed_mps")
@@ -213,6 +215,7 @@ class JSBSimPlant:
                           a.theta(), a.phi(), a.vt(), a.ng(), a.thrust()) for a in self.aircraft])
 
     def state(self) -> PlantState:
+        """Positions and velocities in the common frame, and the achieved n, bank, thrust and air data to log."""
         raw = self._read()
         # each an elementwise product or difference, the same floats as value-by-value
         r, r_lon = self.radius_m, self.radius_m * math.cos(ORIGIN_LAT_RAD)
@@ -242,6 +245,8 @@ class JSBSimPlant:
             a.wind_d(wd)
 
     def advance(self, command: Command, t: float, dt: float) -> Fault | None:
+        """Set the wind and the autopilot commands and step every airframe to t + dt; a fault
+        if an envelope monitor trips."""
         self._set_wind(t)
         self._altitude_m = None
         target = int(round((t + dt) / self.dt))
