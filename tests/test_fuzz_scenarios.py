@@ -315,7 +315,8 @@ def _check_error(err: InputError, path, text):
         parsed = None
     keys = {str(k) for k in parsed} if isinstance(parsed, dict) else set()
     non_str_keys = isinstance(parsed, dict) and any(not isinstance(k, str) for k in parsed)
-    assert root in keys or non_str_keys, err.field  # an unknown key, named as written
+    # an unknown key, named as written (the whole field when the key itself holds a '.' or '[')
+    assert root in keys or err.field in keys or non_str_keys, err.field
 
 
 @pytest.fixture(scope="module")
