@@ -23,47 +23,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from uavform.config.scenario import Communication, Scenario, Sensing
+from uavform.geometry import ObjectGeometry
 from uavform.guidance.communication import Network
 from uavform.guidance.inverse_map import ControlCommand, SaturatedCommand, flight_angles, inverse_map, saturate
 from uavform.guidance.sensing import Navigation
 from uavform.laws.base import LawInput, LawOutput, build_law
-
-
-class ObjectGeometry:
-    """The objects of a scenario as the simulation sees them: the UAVs (columns 0..n-1), then
-    the obstacles; their radii, collision radii r + r_k and sensor radii (range + r_k)."""
-
-    def __init__(self, scenario: Scenario):
-        sc = scenario
-        self.n = sc.n_uav
-        self.obstacle_centers = sc.obstacle_centers()
-        r = sc.radii.uav_m
-        self.radius = np.concatenate([np.full(self.n, r), sc.obstacle_radii()])  # r_k, (m,)
-        self.collision_radius = r + self.radius
-        self.sensor_range_m = sc.sensor_range_m()
-        self.sensor_radius = self.sensor_range_m + self.radius
-        self.horizontal = sc.readings.avoidance_distance == "horizontal"
-        self.readings = sc.readings  # the distance reading the collision tracker applies
-        self.not_self = ~np.eye(self.n, len(self.radius), dtype=bool)
-
-    @property
-    def m(self) -> int:
-        return len(self.radius)
-
-    def centers(self, p: np.ndarray) -> np.ndarray:
-        """Object centres (m,3) with the UAVs at ``p``."""
-        return np.concatenate([p, self.obstacle_centers], axis=0)
-
-    object_centers = centers  # the name sim/collisions.py asks a geometry for
-
-    def measure(self, p: np.ndarray):
-        """True 3-D centre distances (n,m) of every UAV to every object (0 to itself), and
-        which objects each UAV's sensor reaches (n,m)."""
-        rel = self.centers(p)[None, :, :] - p[:, None, :]
-        d_xy = np.hypot(rel[..., 0], rel[..., 1])
-        d3 = np.hypot(d_xy, rel[..., 2])
-        visible = ((d_xy if self.horizontal else d3) <= self.sensor_radius) & self.not_self
-        return d3, visible
 
 
 @dataclass

@@ -48,6 +48,7 @@ from typing import Annotated
 import numpy as np
 from pydantic import Field
 
+from uavform import geometry
 from uavform.config.scenario import Scenario
 from uavform.laws.base import Law, LawInput, LawOutput, NoParams, register
 
@@ -87,11 +88,10 @@ class WangXin2013(Law):
         self.ref_start = np.array(sc.reference.start_m, dtype=float)
         self.ref_velocity = np.array(sc.reference.velocity_mps, dtype=float)
         self.obstacle_centers = sc.obstacle_centers()
-        r, big_r, r_safe = sc.radii.uav_m, sc.radii.detection_m, sc.radii.safe_m
-        rbar = np.concatenate([np.full(self.n, r), sc.obstacle_radii()])
-        self.collision_radius = r + rbar  # (m,)
-        self.detection_radius = big_r + rbar
-        self.safe_radius = r_safe + rbar
+        rbar = geometry.object_radii(sc)
+        self.collision_radius = geometry.collision_radii(sc)  # (m,)
+        self.detection_radius = geometry.detection_radii(sc)
+        self.safe_radius = geometry.safety_radii(sc)
         self.readings = sc.readings
         m = len(rbar)
         acts = np.ones((self.n, m), dtype=bool)

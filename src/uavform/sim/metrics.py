@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from uavform import geometry
 from uavform.laws import law_record
 from uavform.sim.loop import RunResult, object_labels
 
@@ -124,7 +125,7 @@ def compute_metrics(result: RunResult) -> dict:
     out["final_time_s"] = float(t[-1])  # the time of every "final" value below
     out["ended_early"] = bool(t[-1] < sc.timing.duration_s - 0.5 / sc.timing.guidance_rate_hz)
     dist = hist["distance"]
-    collision_radius = np.concatenate([np.full(n, 2 * sc.radii.uav_m), sc.radii.uav_m + sc.obstacle_radii()])
+    collision_radius = geometry.collision_radii(sc)
     deepest = _deepest_points(result, collision_radius)
     inside_at_end = {c.obj for c in result.collisions if c.exit_time_s is None}
     uav_d = dist[:, :, :n].copy()
@@ -276,7 +277,7 @@ def resilience(result: RunResult) -> list[dict]:
             entry["closest_survivors_after_m"] = entry["closest_survivors_clearance_m"] = None
         if sc.obstacles:
             obs = dist[:, surv][:, :, n:]
-            clearance = obs - (sc.radii.uav_m + sc.obstacle_radii())[None, None, :]
+            clearance = obs - geometry.collision_radii(sc)[None, None, n:]
             entry["closest_obstacle_clearance_after_m"] = float(clearance.min())
         else:
             entry["closest_obstacle_clearance_after_m"] = None
