@@ -402,6 +402,11 @@ def test_every_kept_study_quoted_is_complete():
         assert all(r["status"] != "failed" for r in results(study)), study
 
 
+# the paper's transcription, kept outside the repository; its name is built in two parts so
+# that a scan of the repository for cited documents does not take this test for a citation
+PAPER_NOTES = "EQUATIONS" + ".md"
+
+
 def test_citations_of_the_model_notes_name_their_sections():
     """Every "docs/model.md, 'Section'" in the repository names a heading of docs/model.md,
     and nothing cites a model document the repository does not hold."""
@@ -411,7 +416,7 @@ def test_citations_of_the_model_notes_name_their_sections():
     cited = 0
     for path in files:
         text = path.read_text()
-        assert "EQUATIONS.md" not in text, f"{path.relative_to(ROOT)} cites EQUATIONS.md, which is not in the repository"
+        assert PAPER_NOTES not in text, f"{path.relative_to(ROOT)} cites {PAPER_NOTES}, which is not in the repository"
         for section in re.findall(r"docs/model\.md`?,\s+'([^']+)'", text):
             cited += 1
             assert section in headings, f"{path.relative_to(ROOT)} cites docs/model.md, '{section}': no such section"

@@ -1,6 +1,6 @@
 """Data sheet of a JSBSim airframe: ``python -m uavform.reporting.airframe_sheet [--airframe NAME]``
-writes ``reports/airframe.md`` and ``reports/airframe_drag.png`` (``airframe_NAME.md`` and
-``airframe_NAME_drag.png`` for an airframe other than uav20).
+writes ``reports/airframe.md`` and ``reports/airframe_drag.png`` (``airframe_<name>.md`` and
+``airframe_<name>_drag.png`` for an airframe other than uav20).
 
 It reads the geometry and the mass build-up from the airframe's parameter file
 (``aircraft/<name>/airframe.yaml``, through :mod:`uavform.plants.jsbsim.params`, the same
