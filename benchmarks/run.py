@@ -16,6 +16,9 @@ spread (min-max) of the repeats:
 2. the guidance pipeline per tick at n = 4 and 64 (paper_b scaled: grid at 150 m,
    k-nearest graph, its two obstacles);
 3. the in-process real-time factor of the idealised levels on paper_a (simulated s / CPU s);
+4. the main job: the wall time of ``uavform compare scenarios/paper_b.yaml`` with every figure
+   over that of ``uavform run scenarios/paper_b.yaml --model jsbsim --no-plots``, whole
+   processes (what the user waits for: the figure workers run in parallel);
 5. batch efficiency: the speed-up of ``uavform batch --workers 2`` over ``--workers 1``
    (8 runs of paper_a, 60 s, 6-DOF), divided by the speed-up of two bare-JSBSim processes
    run together over the same two one after the other (wall time: parallelism);
@@ -116,6 +119,32 @@ def real_time(trees: list[Tree], repeat: int) -> dict:
     return out
 
 
+def main_job(trees: list[Tree], repeat: int) -> dict:
+    """Target 4: ``compare`` with every figure over ``run --model jsbsim --no-plots`` on paper_b,
+    wall time of whole processes, the two commands and the two trees interleaved."""
+    out = {}
+    with tempfile.TemporaryDirectory() as tmp:
+        cli = [sys.executable, "-m", "uavform.cli"]
+        cmds = {}
+        for tree in trees:
+            scenario = tree.scenario("paper_b")
+            cmds[tree.label] = {
+                "run": [*cli, "run", scenario, "--model", "jsbsim", "--no-plots", "--force", "--out", f"{tmp}/{tree.label}-run"],
+                "compare": [*cli, "compare", scenario, "--force", "--out", f"{tmp}/{tree.label}-compare"]}
+        walls = {t.label: {"run": [], "compare": []} for t in trees}
+        for tree in trees:  # warm the file cache and the bytecode once
+            for cmd in cmds[tree.label].values():
+                run_child(cmd, tree)
+        for _ in range(repeat):
+            for tree in trees:
+                for name, cmd in cmds[tree.label].items():
+                    walls[tree.label][name].append(run_child(cmd, tree)[1])
+    for label, w in walls.items():
+        out[label] = {"run_s": stats(w["run"]), "compare_s": stats(w["compare"]),
+                      "ratio": stats(c / r for c, r in zip(w["compare"], w["run"]))}
+    return out
+
+
 def batch(trees: list[Tree], repeat: int, runs: int = 8) -> dict:
     """Target 5 and the batch's peak RSS; the bare pair steps as many UAV-seconds as the batch."""
     out = {}
@@ -196,7 +225,7 @@ def fmt(s: dict, spec: str = ".2f") -> str:
 def markdown(res: dict, labels: list[str], commits: dict) -> str:
     import jsbsim
     import numpy
-    m, g, r, b, s = (res[k] for k in ("marginal", "guidance", "rtf", "batch", "scaling"))
+    m, g, r, b, s, j = (res[k] for k in ("marginal", "guidance", "rtf", "batch", "scaling", "main_job"))
     before, after = labels
     head = f"| figure | before ({commits[before]}) | after ({commits[after]}) | target |"
     lines = [
@@ -221,8 +250,10 @@ def markdown(res: dict, labels: list[str], commits: dict) -> str:
                      f"{r[after][level]['status']}; simulated s per CPU s) | {fmt(r[before][level], '.0f')}x | "
                      f"{fmt(r[after][level], '.0f')}x | >= 2000x |")
     lines += [
-        "| 4. `compare` on paper_b with every figure over `run --model jsbsim --no-plots` | not measured here: "
-        "the figure work is on branch `reporting`, not merged into this branch | | <= 6x |",
+        f"| 4. `compare` on paper_b with every figure over `run --model jsbsim --no-plots` (wall, pair by pair); "
+        f"medians {j[after]['compare_s']['median']:.1f} s vs {j[after]['run_s']['median']:.2f} s after, "
+        f"{j[before]['compare_s']['median']:.1f} s vs {j[before]['run_s']['median']:.2f} s before | "
+        f"{fmt(j[before]['ratio'], '.1f')} | {fmt(j[after]['ratio'], '.1f')} | <= 6 |",
         f"| 5. batch speed-up, 2 workers over 1 (8 x paper_a 60 s, 6-DOF; wall); two bare-JSBSim processes "
         f"together over one after the other: {fmt(b['bare_speedup'])} | {fmt(b[before]['speedup'])} | "
         f"{fmt(b[after]['speedup'])} | |",
@@ -265,6 +296,7 @@ def main() -> None:
     for name, fn in (("marginal", lambda: marginal(trees, args.repeat)),
                      ("guidance", lambda: guidance(trees, args.repeat)),
                      ("rtf", lambda: real_time(trees, max(3, args.repeat // 2))),
+                     ("main_job", lambda: main_job(trees, max(3, args.repeat // 2))),
                      ("batch", lambda: batch(trees, max(2, args.repeat // 2))),
                      ("scaling", lambda: scaling(trees)),
                      ("profile", lambda: profiles(trees))):

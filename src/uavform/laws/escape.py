@@ -39,9 +39,6 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.integrate import solve_ivp
-from scipy.optimize import brentq
-from scipy.special import fresnel
 
 from uavform.guidance.inverse_map import AirframeConstants, ControlLimits, drag
 
@@ -64,6 +61,8 @@ def turn_radius(speed: float, limits: ControlLimits, g: float = 9.81) -> float:
 
 def _clothoid(speed, accel, roll_in_s, t):
     """(x, y, heading) at times t <= t_r of the constant-speed ramp turning toward -y."""
+    from scipy.special import fresnel  # noqa: PLC0415 (scipy costs ~0.3 s of every command's start-up)
+
     k = accel / (2.0 * speed * roll_in_s)  # heading lost: k t^2
     scale = math.sqrt(math.pi / (2.0 * k))
     s_f, c_f = fresnel(np.asarray(t, dtype=float) / scale)
@@ -112,6 +111,8 @@ def constant_speed_miss(speed: float, offset_m: float, start_distance_m: float, 
             x, y, psi = _clothoid(v, a, tr, np.array([t]))
             return float((ox - x[0]) * math.cos(psi[0]) + (oy - y[0]) * math.sin(psi[0]))
         if along(tr) <= 0.0:  # abeam during the roll-in
+            from scipy.optimize import brentq  # noqa: PLC0415
+
             t_abeam = brentq(along, 0.0, tr, xtol=1e-12)
             x, y, _ = _clothoid(v, a, tr, np.array([t_abeam]))
             return float(math.hypot(ox - x[0], oy - y[0]))
@@ -162,6 +163,8 @@ def _integrate(speed, ox, oy, accel, roll_in_s, limits, airframe, wind_along, sp
 
     abeam.terminal, abeam.direction = True, -1
     t_end = 4.0 * math.hypot(ox, oy) / speed + 10.0
+    from scipy.integrate import solve_ivp  # noqa: PLC0415
+
     sol = solve_ivp(rhs, (0.0, t_end), [0.0, 0.0, speed, 0.0], events=abeam, rtol=1e-10, atol=1e-9,
                     max_step=max(roll_in_s / 20.0, 0.01) if roll_in_s > 0 else np.inf)
     if not sol.t_events[0].size:
