@@ -1,8 +1,8 @@
-# run 1f067a7281d16d7e: jsbsim, seed 3, sensing.attitude_bias_sigma_deg=1.0, sensing.position_sigma_m=5.0
+# run ba8f9e1f2a190796: point-mass, seed 1, sample=0
 name: paper_a
 description: 'Section V.A: rhombus formation, reference tracking, one obstacle off
   the paths'
-seed: 3
+seed: 1
 timing:
   duration_s: 100.0
   guidance_rate_hz: 20.0
@@ -11,34 +11,34 @@ timing:
 uavs:
 - id: 1
   position_m:
-  - 0.0
-  - -200.0
-  - 70.0
-  speed_mps: 40.0
+  - -7.9059725636936475
+  - -194.5238342055293
+  - 75.30108299245222
+  speed_mps: 38.40001075626788
   gamma_deg: 0.0
   chi_deg: 0.0
 - id: 2
   position_m:
-  - 0.0
-  - -60.0
-  - 80.0
-  speed_mps: 50.0
+  - -11.188856044320499
+  - -41.91961713696197
+  - 67.2276458457208
+  speed_mps: 51.92074528289704
   gamma_deg: 0.0
   chi_deg: 0.0
 - id: 3
   position_m:
-  - 0.0
-  - 60.0
-  - 90.0
-  speed_mps: 60.0
+  - 11.98258264484645
+  - 75.68639023106925
+  - 80.45768538528401
+  speed_mps: 62.26210389801928
   gamma_deg: 0.0
   chi_deg: 0.0
 - id: 4
   position_m:
-  - 0.0
-  - 200.0
-  - 95.0
-  speed_mps: 70.0
+  - 3.755062778089047
+  - 190.19579384436747
+  - 102.82522007552426
+  speed_mps: 69.3914632747524
   gamma_deg: 0.0
   chi_deg: 0.0
 graph:
@@ -114,7 +114,7 @@ gust:
   turbulence_hold_s: 0.1
   direction_deg: 0.0
 turbulence:
-  w20_kt: 0.0
+  wind_at_20ft_mps: 0.0
 communication:
   enabled: false
   update_rate_hz: 20.0
@@ -129,15 +129,15 @@ communication:
   hold: last
   reference_link: true
 sensing:
-  enabled: true
+  enabled: false
   gnss_rate_hz: 5.0
-  position_sigma_m: 5.0
+  position_sigma_m: 1.5
   vertical_sigma_m: 3.0
   velocity_sigma_mps: 0.1
   object_sigma_m: 0.5
   object_sigma_per_m: 0.01
   attitude_sigma_deg: 0.1
-  attitude_bias_sigma_deg: 1.0
+  attitude_bias_sigma_deg: 0.5
   rate_sigma_dps: 0.1
   airdata_angle_sigma_deg: 0.5
   airspeed_sigma_mps: 0.5

@@ -1,10 +1,10 @@
-# run ff4f8e7b35f25a81: point-mass, seed 2, sensing.attitude_bias_sigma_deg=1.0, sensing.position_sigma_m=5.0
-name: paper_a
-description: 'Section V.A: rhombus formation, reference tracking, one obstacle off
-  the paths'
-seed: 2
+# run 8b41ab862cb8d4ff: jsbsim, seed 1, readings.objects_behind=ignore, readings.tangent_side=literal
+name: paper_b
+description: 'Section V.B: rhombus formation, two obstacles on the paths of UAV 3
+  and UAV 1'
+seed: 1
 timing:
-  duration_s: 100.0
+  duration_s: 140.0
   guidance_rate_hz: 20.0
   integration_step_s: 0.05
   jsbsim_rate_hz: 120.0
@@ -76,10 +76,15 @@ reference:
   - 1
 obstacles:
 - center_m:
-  - -1000.0
-  - 0.0
-  - 80.0
+  - 1546.0
+  - 23.0
+  - 84.0
   radius_m: 15.0
+- center_m:
+  - 5519.0
+  - -105.0
+  - 80.0
+  radius_m: 10.0
 weights:
   w_p: 0.08
   w_v: 2.0
@@ -114,7 +119,7 @@ gust:
   turbulence_hold_s: 0.1
   direction_deg: 0.0
 turbulence:
-  w20_kt: 0.0
+  wind_at_20ft_mps: 0.0
 communication:
   enabled: false
   update_rate_hz: 20.0
@@ -129,15 +134,15 @@ communication:
   hold: last
   reference_link: true
 sensing:
-  enabled: true
+  enabled: false
   gnss_rate_hz: 5.0
-  position_sigma_m: 5.0
+  position_sigma_m: 1.5
   vertical_sigma_m: 3.0
   velocity_sigma_mps: 0.1
   object_sigma_m: 0.5
   object_sigma_per_m: 0.01
   attitude_sigma_deg: 0.1
-  attitude_bias_sigma_deg: 1.0
+  attitude_bias_sigma_deg: 0.5
   rate_sigma_dps: 0.1
   airdata_angle_sigma_deg: 0.5
   airspeed_sigma_mps: 0.5
@@ -147,7 +152,7 @@ readings:
   tangent_reference: x_axis
   avoidance_distance: 3d
   avoid_uavs: all_in_range
-  objects_behind: act
+  objects_behind: ignore
   bank_branch: atan
   drag_airspeed: 'true'
   saturation: independent

@@ -1,10 +1,10 @@
-# run f7ce2b65d7722544: point-mass, seed 2, sensing.attitude_bias_sigma_deg=0.0, sensing.position_sigma_m=5.0
-name: paper_a
-description: 'Section V.A: rhombus formation, reference tracking, one obstacle off
-  the paths'
-seed: 2
+# run bd9ca1f34bcaa6c0: jsbsim, seed 1, communication.latency_s=0.5, communication.loss.probability=0.0
+name: paper_b
+description: 'Section V.B: rhombus formation, two obstacles on the paths of UAV 3
+  and UAV 1'
+seed: 1
 timing:
-  duration_s: 100.0
+  duration_s: 140.0
   guidance_rate_hz: 20.0
   integration_step_s: 0.05
   jsbsim_rate_hz: 120.0
@@ -76,10 +76,15 @@ reference:
   - 1
 obstacles:
 - center_m:
-  - -1000.0
-  - 0.0
-  - 80.0
+  - 1546.0
+  - 23.0
+  - 84.0
   radius_m: 15.0
+- center_m:
+  - 5519.0
+  - -105.0
+  - 80.0
+  radius_m: 10.0
 weights:
   w_p: 0.08
   w_v: 2.0
@@ -114,14 +119,14 @@ gust:
   turbulence_hold_s: 0.1
   direction_deg: 0.0
 turbulence:
-  w20_kt: 0.0
+  wind_at_20ft_mps: 0.0
 communication:
-  enabled: false
-  update_rate_hz: 20.0
-  latency_s: 0.0
-  latency_jitter_s: 0.0
+  enabled: true
+  update_rate_hz: 10.0
+  latency_s: 0.5
+  latency_jitter_s: 0.05
   loss:
-    model: none
+    model: bernoulli
     probability: 0.0
     burst_enter_probability: 0.0
     burst_exit_probability: 1.0
@@ -129,15 +134,15 @@ communication:
   hold: last
   reference_link: true
 sensing:
-  enabled: true
+  enabled: false
   gnss_rate_hz: 5.0
-  position_sigma_m: 5.0
+  position_sigma_m: 1.5
   vertical_sigma_m: 3.0
   velocity_sigma_mps: 0.1
   object_sigma_m: 0.5
   object_sigma_per_m: 0.01
   attitude_sigma_deg: 0.1
-  attitude_bias_sigma_deg: 0.0
+  attitude_bias_sigma_deg: 0.5
   rate_sigma_dps: 0.1
   airdata_angle_sigma_deg: 0.5
   airspeed_sigma_mps: 0.5

@@ -1,44 +1,44 @@
-# run 56147e3b7918cc49: double-integrator, seed 1, readings.objects_behind=act, readings.tangent_side=literal
-name: paper_b
-description: 'Section V.B: rhombus formation, two obstacles on the paths of UAV 3
-  and UAV 1'
-seed: 1
+# run 3d85b9f167f37fec: point-mass, seed 2, sample=38
+name: paper_a
+description: 'Section V.A: rhombus formation, reference tracking, one obstacle off
+  the paths'
+seed: 2
 timing:
-  duration_s: 140.0
+  duration_s: 100.0
   guidance_rate_hz: 20.0
   integration_step_s: 0.05
   jsbsim_rate_hz: 120.0
 uavs:
 - id: 1
   position_m:
-  - 0.0
-  - -200.0
-  - 70.0
-  speed_mps: 40.0
+  - -16.092795474646525
+  - -212.63733426827736
+  - 50.20277222129102
+  speed_mps: 38.686354623170025
   gamma_deg: 0.0
   chi_deg: 0.0
 - id: 2
   position_m:
-  - 0.0
-  - -60.0
-  - 80.0
-  speed_mps: 50.0
+  - 12.147817053549026
+  - -27.814322501015923
+  - 93.66635368480942
+  speed_mps: 48.294513165557056
   gamma_deg: 0.0
   chi_deg: 0.0
 - id: 3
   position_m:
-  - 0.0
-  - 60.0
-  - 90.0
-  speed_mps: 60.0
+  - -2.4662071816502937
+  - 55.53940254362419
+  - 72.37042547245763
+  speed_mps: 60.18490301733119
   gamma_deg: 0.0
   chi_deg: 0.0
 - id: 4
   position_m:
-  - 0.0
-  - 200.0
-  - 95.0
-  speed_mps: 70.0
+  - 30.67162316995189
+  - 185.87462802038556
+  - 69.90518765376731
+  speed_mps: 73.09336227037379
   gamma_deg: 0.0
   chi_deg: 0.0
 graph:
@@ -76,15 +76,10 @@ reference:
   - 1
 obstacles:
 - center_m:
-  - 1546.0
-  - 23.0
-  - 84.0
-  radius_m: 15.0
-- center_m:
-  - 5519.0
-  - -105.0
+  - -1000.0
+  - 0.0
   - 80.0
-  radius_m: 10.0
+  radius_m: 15.0
 weights:
   w_p: 0.08
   w_v: 2.0
@@ -119,7 +114,7 @@ gust:
   turbulence_hold_s: 0.1
   direction_deg: 0.0
 turbulence:
-  w20_kt: 0.0
+  wind_at_20ft_mps: 0.0
 communication:
   enabled: false
   update_rate_hz: 20.0

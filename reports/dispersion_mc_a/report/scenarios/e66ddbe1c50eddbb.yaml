@@ -1,8 +1,8 @@
-# run 7f917eff516d8dcf: jsbsim, seed 3, sensing.attitude_bias_sigma_deg=3.0, sensing.position_sigma_m=5.0
+# run e66ddbe1c50eddbb: jsbsim, seed 2, sample=27
 name: paper_a
 description: 'Section V.A: rhombus formation, reference tracking, one obstacle off
   the paths'
-seed: 3
+seed: 2
 timing:
   duration_s: 100.0
   guidance_rate_hz: 20.0
@@ -11,34 +11,34 @@ timing:
 uavs:
 - id: 1
   position_m:
-  - 0.0
-  - -200.0
-  - 70.0
-  speed_mps: 40.0
+  - 8.587236521093288
+  - -206.6517333663005
+  - 79.22305214392301
+  speed_mps: 41.88242290301042
   gamma_deg: 0.0
   chi_deg: 0.0
 - id: 2
   position_m:
-  - 0.0
-  - -60.0
-  - 80.0
-  speed_mps: 50.0
+  - -32.46837575071831
+  - -44.736246347246166
+  - 80.48652652858536
+  speed_mps: 44.153896398882104
   gamma_deg: 0.0
   chi_deg: 0.0
 - id: 3
   position_m:
-  - 0.0
-  - 60.0
-  - 90.0
-  speed_mps: 60.0
+  - -30.424228620092826
+  - 30.190594050013104
+  - 96.08186973384278
+  speed_mps: 60.62322659620329
   gamma_deg: 0.0
   chi_deg: 0.0
 - id: 4
   position_m:
-  - 0.0
-  - 200.0
-  - 95.0
-  speed_mps: 70.0
+  - -23.700526474995968
+  - 206.6983370456631
+  - 99.00108301165568
+  speed_mps: 67.25230521453086
   gamma_deg: 0.0
   chi_deg: 0.0
 graph:
@@ -114,7 +114,7 @@ gust:
   turbulence_hold_s: 0.1
   direction_deg: 0.0
 turbulence:
-  w20_kt: 0.0
+  wind_at_20ft_mps: 0.0
 communication:
   enabled: false
   update_rate_hz: 20.0
@@ -129,15 +129,15 @@ communication:
   hold: last
   reference_link: true
 sensing:
-  enabled: true
+  enabled: false
   gnss_rate_hz: 5.0
-  position_sigma_m: 5.0
+  position_sigma_m: 1.5
   vertical_sigma_m: 3.0
   velocity_sigma_mps: 0.1
   object_sigma_m: 0.5
   object_sigma_per_m: 0.01
   attitude_sigma_deg: 0.1
-  attitude_bias_sigma_deg: 3.0
+  attitude_bias_sigma_deg: 0.5
   rate_sigma_dps: 0.1
   airdata_angle_sigma_deg: 0.5
   airspeed_sigma_mps: 0.5

@@ -1,44 +1,44 @@
-# run a252766ff6584ec3: jsbsim, seed 1, communication.latency_s=0.0, communication.loss.probability=0.6
-name: paper_b
-description: 'Section V.B: rhombus formation, two obstacles on the paths of UAV 3
-  and UAV 1'
-seed: 1
+# run 7f68a591ae21df0a: jsbsim, seed 2, sample=30
+name: paper_a
+description: 'Section V.A: rhombus formation, reference tracking, one obstacle off
+  the paths'
+seed: 2
 timing:
-  duration_s: 140.0
+  duration_s: 100.0
   guidance_rate_hz: 20.0
   integration_step_s: 0.05
   jsbsim_rate_hz: 120.0
 uavs:
 - id: 1
   position_m:
-  - 0.0
-  - -200.0
-  - 70.0
-  speed_mps: 40.0
+  - 21.294314554197975
+  - -166.9953224812415
+  - 48.59679832878811
+  speed_mps: 40.584941269677024
   gamma_deg: 0.0
   chi_deg: 0.0
 - id: 2
   position_m:
-  - 0.0
-  - -60.0
-  - 80.0
-  speed_mps: 50.0
+  - -39.69697747339427
+  - -64.9987471722851
+  - 114.65848753343562
+  speed_mps: 50.94959605156231
   gamma_deg: 0.0
   chi_deg: 0.0
 - id: 3
   position_m:
-  - 0.0
-  - 60.0
-  - 90.0
-  speed_mps: 60.0
+  - -10.990515376282968
+  - 66.95693960552528
+  - 76.47955175596395
+  speed_mps: 57.839573238269566
   gamma_deg: 0.0
   chi_deg: 0.0
 - id: 4
   position_m:
-  - 0.0
-  - 200.0
-  - 95.0
-  speed_mps: 70.0
+  - -36.776798330184036
+  - 180.11679437102066
+  - 103.89300717271381
+  speed_mps: 69.45779639691062
   gamma_deg: 0.0
   chi_deg: 0.0
 graph:
@@ -76,15 +76,10 @@ reference:
   - 1
 obstacles:
 - center_m:
-  - 1546.0
-  - 23.0
-  - 84.0
-  radius_m: 15.0
-- center_m:
-  - 5519.0
-  - -105.0
+  - -1000.0
+  - 0.0
   - 80.0
-  radius_m: 10.0
+  radius_m: 15.0
 weights:
   w_p: 0.08
   w_v: 2.0
@@ -119,15 +114,15 @@ gust:
   turbulence_hold_s: 0.1
   direction_deg: 0.0
 turbulence:
-  w20_kt: 0.0
+  wind_at_20ft_mps: 0.0
 communication:
-  enabled: true
-  update_rate_hz: 10.0
+  enabled: false
+  update_rate_hz: 20.0
   latency_s: 0.0
-  latency_jitter_s: 0.05
+  latency_jitter_s: 0.0
   loss:
-    model: bernoulli
-    probability: 0.6
+    model: none
+    probability: 0.0
     burst_enter_probability: 0.0
     burst_exit_probability: 1.0
     loss_in_burst: 1.0
