@@ -36,7 +36,11 @@ RA, RB, COMM, SENS = "readings_paper_a", "readings_paper_b", "comm_sweep_paper_b
 CONV_A, CONV_B = "convergence_paper_a", "convergence_paper_b"
 FAULTS = "faults_paper_a"
 SEP, FORM, TRACK, END = "min_separation_m", "formation_error_final_m", "tracking_error_final_m", "end_time_s"
-SETTLE, CLEAR1, CLEAR2 = "formation_settle_time_s", "obstacle_clearance_m[1]", "obstacle_clearance_m[2]"
+SETTLE = "formation_settle_time_s"
+CLEAR1, CLEAR2 = "obstacle_distances_m[1].clearance_m", "obstacle_distances_m[2].clearance_m"
+# the clearance columns' names before the metrics grouped each obstacle's distances: a kept
+# table flown before then (convergence_paper_b) still has them
+LEGACY_COLUMNS = {CLEAR1: "obstacle_clearance_m[1]", CLEAR2: "obstacle_clearance_m[2]"}
 UAVS = range(1, 5)
 MIN_SPEED = [f"min_speed_mps[{u}]" for u in UAVS]
 MIN_ALT = [f"min_altitude_m[{u}]" for u in UAVS]
@@ -89,7 +93,7 @@ def res(study: str, metric: str | list[str], agg=None, **where):
 
     def value():
         chosen = select(study, **where)
-        values = [float(r[m]) for r in chosen for m in metrics]
+        values = [float(r[m if m in r else LEGACY_COLUMNS[m]]) for r in chosen for m in metrics]
         if agg is None:
             assert len(values) == 1, f"{study}: {len(chosen)} runs match {where}"
             return values[0]
