@@ -182,11 +182,11 @@ def test_designed_roll_loop_has_the_damping_it_was_placed_for():
     gives the damping ratio it was placed for (a check of the placement, not of old output)."""
     import numpy as np
 
-    from uavform.plants.jsbsim.design import ZETA_ROLL, design_point, linearise
+    from uavform.plants.jsbsim.design import ZETA_ROLL, design_point, linearise, turn_equivalent_speed
 
     d = derive(load_params(AIRCRAFT / "uav7" / PARAMETER_FILE))
     lin = linearise(d, 33.0, AIRCRAFT / "uav7")
-    pt = design_point(d, lin)
+    pt = design_point(d, lin, linearise(d, turn_equivalent_speed(33.0), AIRCRAFT / "uav7"))
     tau = d.params.surfaces.servo.tau_s
     l_p, l_da = lin.a_lat[1, 1], lin.b_ail[1]
     roots = np.roots([tau, 1 - l_p * tau, pt.roll_kp_rad * l_da - l_p])

@@ -58,6 +58,12 @@ surfaces:
   aileron: {max_deg: 25.0}
   rudder: {max_deg: 25.0, effectiveness: 0.5}
   servo: {tau_s: 0.03, rate_dps: 600.0}   # digital servos
+  # At its lowest design speed the uav7 flies a C_L of 0.71 in a 2 g turn (the uav20 0.29), so
+  # the rolling wing's yaw C_n_p p = -(C_L / 8) p b / 2V is as large as the ailerons' adverse
+  # yaw, and the turn's roll from yaw rate (C_l_r, C_L / 4 of it) needs a steady aileron: the
+  # autopilot feeds both forward (docs/airframes.md, 'Coordination at high C_L') rather than
+  # waiting for the sideslip and the bank error they would make.
+  lift_cross_feedforward: true
 
 motor:
   thrust_max_n: 60.0

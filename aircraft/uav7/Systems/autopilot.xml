@@ -200,7 +200,7 @@
         <table>
           <independentVar>ap/sensed/qbar-psf</independentVar>
           <tableData>
-            7.312 4.318
+            7.312 6.4
             13.824 6.4
             22.393 6.4
           </tableData>
@@ -212,8 +212,8 @@
         <table>
           <independentVar>ap/sensed/qbar-psf</independentVar>
           <tableData>
-            7.312 2.826
-            13.824 4.189
+            7.312 1.461
+            13.824 3.81
             22.393 4.189
           </tableData>
         </table>
@@ -236,7 +236,7 @@
         <table>
           <independentVar>ap/sensed/qbar-psf</independentVar>
           <tableData>
-            7.312 0.4543
+            7.312 0.6734
             13.824 0.8742
             22.393 1.136
           </tableData>
@@ -613,6 +613,35 @@
       </function>
     </fcs_function>
 
+    <!-- Steady-turn aileron feed-forward: the roll from yaw rate C_l_r = 0.0223 + C_L / 4 (per
+         r b / 2V; fin and wing) against the aileron power C_l_da = 0.25, at the reference yaw
+         rate ap/yaw-rate-ref (the yaw channel's, one step old): aileron = -(C_l_r / C_l_da)(b / 2V) r,
+         normalised: (-0.605 + -6.77 C_L) ft x r / V. A turn at high C_L needs aileron against its
+         overbanking; the bank integrator would otherwise have to find it (a reversal: twice).
+         The trim aileron holds a trimmed turn, so it acts on the change since engagement. -->
+    <fcs_function name="ap/turn-aileron-ff-now">
+      <function>
+        <quotient>
+          <product>
+            <sum>
+              <value>-0.605</value>
+              <product><value>-6.77</value><property>aero/function/CL</property></product>
+            </sum>
+            <property>ap/yaw-rate-ref</property>
+          </product>
+          <max><property>ap/sensed/vt-fps</property><value>30.0</value></max>
+        </quotient>
+      </function>
+    </fcs_function>
+    <switch name="ap/turn-aileron-ff-ref">
+      <default value="ap/turn-aileron-ff-ref"/>
+      <test value="ap/turn-aileron-ff-now">ap/engage LT 0.5</test>
+    </switch>
+    <summer name="ap/turn-aileron-ff">
+      <input>ap/turn-aileron-ff-now</input>
+      <input>-ap/turn-aileron-ff-ref</input>
+    </summer>
+
     <fcs_function name="ap/bank-ki-sched">
       <function><product><property>ap/gain/bank-ki</property><property>ap/qbar-ratio</property></product></function>
     </fcs_function>
@@ -649,6 +678,7 @@
       <input>ap/roll-rate-ff</input>
       <input>ap/roll-rate-term</input>
       <input>ap/bank-i</input>
+      <input>ap/turn-aileron-ff</input>
       <clipto><min>-1</min><max>1</max></clipto>
     </summer>
     <switch name="ap/aileron-switch">
@@ -762,11 +792,30 @@
       </function>
     </fcs_function>
 
+    <!-- Roll-rate rudder feed-forward: the wing's yaw from roll rate C_n_p = -0.125 C_L (per
+         p b / 2V) against the rudder power C_n_dr = -0.0542: rudder = -(C_n_p / C_n_dr)(b / 2V) p,
+         normalised: -15.59 ft x C_L p / V. With the interconnect (adverse aileron yaw) and the
+         steady-turn rudder (yaw damping at the reference yaw rate) it completes the rudder of a
+         coordinated roll, so the sideslip PI does not have to find it through beta. -->
+    <fcs_function name="ap/roll-yaw-ff">
+      <function>
+        <quotient>
+          <product>
+            <value>-15.59</value>
+            <property>aero/function/CL</property>
+            <property>ap/sensed/p-rad_sec</property>
+          </product>
+          <max><property>ap/sensed/vt-fps</property><value>30.0</value></max>
+        </quotient>
+      </function>
+    </fcs_function>
+
     <summer name="ap/rudder-sum">
       <input>ap/yaw-rate-ff</input>
       <input>ap/yaw-damp</input>
       <input>ap/beta-pi</input>
       <input>ap/ari</input>
+      <input>ap/roll-yaw-ff</input>
       <clipto><min>-1</min><max>1</max></clipto>
     </summer>
     <switch name="ap/rudder-switch">

@@ -18,7 +18,7 @@ import argparse
 import math
 from pathlib import Path
 
-from uavform.plants.jsbsim.design import design_point, linearise
+from uavform.plants.jsbsim.design import design_point, linearise, turn_equivalent_speed
 from uavform.plants.jsbsim.params import PARAMETER_FILE, derive, load_params
 from uavform.plants.jsbsim.polar import materialize
 from uavform.plants.jsbsim.step_response import Case, fly, step_metrics
@@ -36,7 +36,7 @@ def rows(airframe: str, factors) -> list[dict]:
         d = derive(load_params(airframe_folder(airframe) / PARAMETER_FILE, overrides))
         for v in d.params.envelope.design_speeds_mps:
             lin = linearise(d, v, folder)
-            pt = design_point(d, lin)
+            pt = design_point(d, lin, linearise(d, turn_equivalent_speed(v), folder))
             tau_lin = -1.0 / lin.a_lat[1, 1]
             tau_strip = 2 * v * d["ixx"] / (-d["Cl_p"] * lin.qbar_pa * d["S"] * d["b"] ** 2)
             steps = [step_metrics(c, fly(c, airframe=folder)) for c in

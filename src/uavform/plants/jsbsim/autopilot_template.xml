@@ -462,7 +462,7 @@ ${gain_schedule}
           <max><property>ap/sensed/vt-fps</property><value>30.0</value></max>
         </quotient>
       </function>
-    </fcs_function>
+    </fcs_function>${turn_aileron_ff}
 
     <fcs_function name="ap/bank-ki-sched">
       <function><product><property>ap/gain/bank-ki</property><property>ap/qbar-ratio</property></product></function>
@@ -499,7 +499,7 @@ ${gain_schedule}
     <summer name="ap/aileron-sum">
       <input>ap/roll-rate-ff</input>
       <input>ap/roll-rate-term</input>
-      <input>ap/bank-i</input>
+      <input>ap/bank-i</input>${turn_aileron_ff_input}
       <clipto><min>-1</min><max>1</max></clipto>
     </summer>
     <switch name="ap/aileron-switch">
@@ -611,13 +611,13 @@ ${gain_schedule}
           <property>ap/aileron-cmd-norm</property>
         </product>
       </function>
-    </fcs_function>
+    </fcs_function>${roll_yaw_ff}
 
     <summer name="ap/rudder-sum">
       <input>ap/yaw-rate-ff</input>
       <input>ap/yaw-damp</input>
       <input>ap/beta-pi</input>
-      <input>ap/ari</input>
+      <input>ap/ari</input>${roll_yaw_ff_input}
       <clipto><min>-1</min><max>1</max></clipto>
     </summer>
     <switch name="ap/rudder-switch">

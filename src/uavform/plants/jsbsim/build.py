@@ -559,7 +559,7 @@ def model_xml(d: Derived) -> str:
               <property>aero/bi2vel</property>
               <property>velocities/p-aero-rad_sec</property>
               <property>aero/function/CL</property>
-              <value>-0.125</value>
+              <value>{_g(v['Cn_p_per_CL'])}</value>
             </product>
             <!-- C_n_r = -2 eta_v V_V (l_v/b) a_v + {a.wing_yaw_damping:g} (wing profile drag) = {_g(v['Cn_r'], 3)} -->
             <product>
@@ -715,6 +715,60 @@ def gain_xml(speeds, qbar_psf, gains) -> tuple[str, str]:
     return "", "\n".join(out) + "\n"
 
 
+# The wing's C_L-proportional cross moments fed forward (surfaces.lift_cross_feedforward):
+# the turn's aileron, inserted after the roll-rate feed-forward of the template's roll
+# channel, and the roll-rate rudder, after the aileron-rudder interconnect of its yaw channel.
+TURN_AILERON_FF = """
+
+    <!-- Steady-turn aileron feed-forward: the roll from yaw rate C_l_r = {cl_r_fin} + C_L / 4 (per
+         r b / 2V; fin and wing) against the aileron power C_l_da = {cl_da}, at the reference yaw
+         rate ap/yaw-rate-ref (the yaw channel's, one step old): aileron = -(C_l_r / C_l_da)(b / 2V) r,
+         normalised: ({k0} + {k1} C_L) ft x r / V. A turn at high C_L needs aileron against its
+         overbanking; the bank integrator would otherwise have to find it (a reversal: twice).
+         The trim aileron holds a trimmed turn, so it acts on the change since engagement. -->
+    <fcs_function name="ap/turn-aileron-ff-now">
+      <function>
+        <quotient>
+          <product>
+            <sum>
+              <value>{k0}</value>
+              <product><value>{k1}</value><property>aero/function/CL</property></product>
+            </sum>
+            <property>ap/yaw-rate-ref</property>
+          </product>
+          <max><property>ap/sensed/vt-fps</property><value>30.0</value></max>
+        </quotient>
+      </function>
+    </fcs_function>
+    <switch name="ap/turn-aileron-ff-ref">
+      <default value="ap/turn-aileron-ff-ref"/>
+      <test value="ap/turn-aileron-ff-now">ap/engage LT 0.5</test>
+    </switch>
+    <summer name="ap/turn-aileron-ff">
+      <input>ap/turn-aileron-ff-now</input>
+      <input>-ap/turn-aileron-ff-ref</input>
+    </summer>"""
+ROLL_YAW_FF = """
+
+    <!-- Roll-rate rudder feed-forward: the wing's yaw from roll rate C_n_p = {cn_p} C_L (per
+         p b / 2V) against the rudder power C_n_dr = {cn_dr}: rudder = -(C_n_p / C_n_dr)(b / 2V) p,
+         normalised: {k} ft x C_L p / V. With the interconnect (adverse aileron yaw) and the
+         steady-turn rudder (yaw damping at the reference yaw rate) it completes the rudder of a
+         coordinated roll, so the sideslip PI does not have to find it through beta. -->
+    <fcs_function name="ap/roll-yaw-ff">
+      <function>
+        <quotient>
+          <product>
+            <value>{k}</value>
+            <property>aero/function/CL</property>
+            <property>ap/sensed/p-rad_sec</property>
+          </product>
+          <max><property>ap/sensed/vt-fps</property><value>30.0</value></max>
+        </quotient>
+      </function>
+    </fcs_function>"""
+
+
 def autopilot_constants(d: Derived, design_folder=None) -> dict[str, str]:
     """The template's placeholders: the airframe's constants and the loop gains (designed on
     the model in ``design_folder`` unless the parameter file gives hand gains)."""
@@ -739,6 +793,13 @@ def autopilot_constants(d: Derived, design_folder=None) -> dict[str, str]:
     roll_ff_ft = (-v["Cl_p"] / v["Cl_da"]) * half_span_ft / da
     yaw_ff_ft = (v["Cn_r"] / v["Cn_dr"]) * half_span_ft / dr * -1.0
     ari = -(v["Cn_da_per_CL"] / v["Cn_dr"]) * da / dr
+    # rudder against the wing's yaw from roll rate: C_n_p p b/2V + C_n_dr dr = 0 with
+    # C_n_p = Cn_p_per_CL C_L, so dr / dr_max = K C_L p / V, K = -(Cn_p_per_CL / C_n_dr)(b/2) / dr_max
+    roll_yaw_ft = -(v["Cn_p_per_CL"] / v["Cn_dr"]) * half_span_ft / dr
+    # aileron against the roll from yaw rate: C_l_r r b/2V + C_l_da da = 0 with
+    # C_l_r = Cl_r_fin + C_L / 4, so da / da_max = (K0 + K1 C_L) r / V
+    turn_roll_ft = (-(v["Cl_r_fin"] / v["Cl_da"]) * half_span_ft / da, -(0.25 / v["Cl_da"]) * half_span_ft / da)
+    cross = s.lift_cross_feedforward
     return {
         "name": p.name,
         "qbar_ref_psf": f"{qbar_ref_psf:.1f}",
@@ -754,6 +815,13 @@ def autopilot_constants(d: Derived, design_folder=None) -> dict[str, str]:
         "bank_integ_window": _g(g.bank_integ_window_rad, 3),
         "yaw_ff_length_ft": f"{yaw_ff_ft:.1f}",
         "ari": f"{ari:.2f}",
+        "roll_yaw_ff": ROLL_YAW_FF.format(k=f"{roll_yaw_ft:.2f}", cn_p=_g(v["Cn_p_per_CL"], 3),
+                                          cn_dr=_g(v["Cn_dr"], 3)) if cross else "",
+        "roll_yaw_ff_input": "\n      <input>ap/roll-yaw-ff</input>" if cross else "",
+        "turn_aileron_ff": TURN_AILERON_FF.format(
+            k0=f"{turn_roll_ft[0]:.3f}", k1=f"{turn_roll_ft[1]:.2f}", cl_r_fin=_g(v["Cl_r_fin"], 3),
+            cl_da=_g(v["Cl_da"], 3)) if cross else "",
+        "turn_aileron_ff_input": "\n      <input>ap/turn-aileron-ff</input>" if cross else "",
         "cl_p": _g(v["Cl_p"], 3), "cl_da": _g(v["Cl_da"], 3),
         "cn_r": _g(v["Cn_r"], 3), "cn_dr": _g(v["Cn_dr"], 3), "cn_da": _g(v["Cn_da_per_CL"], 3),
         "aileron_max_deg": f"{s.aileron.max_deg:g}", "rudder_max_deg": f"{s.rudder.max_deg:g}",

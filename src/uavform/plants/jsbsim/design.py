@@ -69,17 +69,19 @@ class Linear:
     a_lat: np.ndarray       # (beta, p, r)
     b_ail: np.ndarray       # per rad of aileron
     b_rud: np.ndarray       # per rad of rudder
+    alpha_rad: float = 0.0  # the trim's angle of attack
 
 
-def linearise(d: Derived, speed_mps: float, airframe) -> Linear:
-    """Trim the bare airframe level at ``speed_mps`` and take JSBSim's linearisation. The
-    surface inputs are the servo-position commands, so the models are the airframe's own."""
+def linearise(d: Derived, speed_mps: float, airframe, bank_deg: float = 0.0) -> Linear:
+    """Trim the bare airframe at ``speed_mps`` (level, or the coordinated turn at Euler bank
+    ``bank_deg``) and take JSBSim's linearisation. The surface inputs are the servo-position
+    commands, so the models are the airframe's own."""
     import jsbsim
 
     from uavform.plants.jsbsim.airframe import Airframe
 
     model = Airframe(airframe=airframe)
-    r = model.trim(speed_mps, altitude_m=d.params.envelope.altitude_m)
+    r = model.trim(speed_mps, bank_deg=bank_deg, altitude_m=d.params.envelope.altitude_m)
     lin = jsbsim.FGLinearization(model.fdm)
     a, b = np.asarray(lin.system_matrix), np.asarray(lin.input_matrix)
     x, u = list(lin.x_names), list(lin.u_names)
@@ -98,7 +100,7 @@ def linearise(d: Derived, speed_mps: float, airframe) -> Linear:
     da = b[:, col[_input(u, "dacmd")]] / math.radians(s.aileron.max_deg)
     dr = b[:, col[_input(u, "drcmd")]] / math.radians(s.rudder.max_deg)
     return Linear(speed_mps, 0.5 * r.rho_kgm3 * speed_mps**2,
-                  a[np.ix_(ix, ix)], de[ix], a[np.ix_(il, il)], da[il], dr[il])
+                  a[np.ix_(ix, ix)], de[ix], a[np.ix_(il, il)], da[il], dr[il], math.radians(r.alpha_deg))
 
 
 def _input(names, word):
@@ -160,35 +162,65 @@ def full_aileron_roll_rate_dps(d: Derived, lin: Linear) -> float:
     return math.degrees(-l_da * math.radians(d.params.surfaces.aileron.max_deg) / l_p)
 
 
-def coordinated_roll_rate_dps(d: Derived, lin: Linear) -> float:
-    """The roll rate whose steady aileron the rudder can still coordinate at this speed: the
-    aileron-rudder interconnect asks ``ari C_L`` of rudder per aileron, so at the turn's
-    C_L (load factor ``N_COORDINATION``) the aileron is kept to the fraction of its travel
-    whose interconnect rudder is ``RUDDER_SHARE`` of the rudder's."""
-    v = d.values
+def steady_roll_surfaces(lin: Linear) -> tuple[float, float]:
+    """Aileron and rudder [rad] per rad/s of a steady, coordinated roll about the velocity
+    (stability axis: body ``p = p_s cos alpha``, ``r = p_s sin alpha``, beta 0) on the lateral
+    model of ``lin``: ``p' = 0`` and ``r' = 0`` solved for the two surfaces. The linearisation's
+    derivatives carry the product of inertia, which drops out of a steady state, so this is the
+    moment balance of the coefficients: the aileron against the roll damping C_l_p, the rudder
+    against the yaw from roll rate C_n_p, the aileron's adverse yaw C_n_da and the yaw
+    damping C_n_r at the roll's yaw rate."""
+    a, b_a, b_r = lin.a_lat, lin.b_ail, lin.b_rud
+    rates = np.array([math.cos(lin.alpha_rad), math.sin(lin.alpha_rad)])
+    m = np.array([[b_a[1], b_r[1]], [b_a[2], b_r[2]]])
+    da, dr = np.linalg.solve(m, -a[1:, 1:] @ rates)
+    return float(da), float(dr)
+
+
+def coordinated_roll_rate_dps(d: Derived, speed_mps: float, lin_turn: Linear) -> float:
+    """The roll rate the rudder can still coordinate at ``speed_mps`` in the ``N_COORDINATION``
+    g turn (the C_L at which C_n_p and C_n_da are largest), from ``lin_turn``, the level trim
+    with that C_L (:func:`turn_equivalent_speed`): the rate whose steady rudder
+    (:func:`steady_roll_surfaces`, rescaled from that trim's b / 2V to this speed's) is
+    ``RUDDER_SHARE`` of the rudder's travel (the rest stays for the yaw damper, the sideslip
+    PI and the yaw acceleration of a reversal), and whose steady aileron is within the
+    aileron's travel."""
     s = d.params.surfaces
-    ari = abs(v["Cn_da_per_CL"] / v["Cn_dr"]) * s.aileron.max_deg / s.rudder.max_deg
-    cl_turn = N_COORDINATION * d["mass"] * d.params.planet.g_mps2 / (lin.qbar_pa * d["S"])
-    aileron_share = min(1.0, RUDDER_SHARE / (ari * cl_turn))
-    return aileron_share * full_aileron_roll_rate_dps(d, lin)
+    da, dr = (x * lin_turn.speed_mps / speed_mps for x in steady_roll_surfaces(lin_turn))
+    rudder = RUDDER_SHARE * math.radians(s.rudder.max_deg) / abs(dr)
+    aileron = math.radians(s.aileron.max_deg) / abs(da)
+    return math.degrees(min(rudder, aileron))
 
 
-def roll_rate_limit_dps(d: Derived, lin: Linear) -> float:
-    """The roll-rate command limit at this speed: the declared capability, or less where the
-    rudder could not coordinate it (low speed, high C_L)."""
-    return min(d.params.envelope.roll_rate_max_dps, coordinated_roll_rate_dps(d, lin))
+def roll_rate_limit_dps(d: Derived, speed_mps: float, lin_turn: Linear) -> float:
+    """The roll-rate command limit at ``speed_mps``: the declared capability, or less where
+    the rudder could not coordinate it (low speed, high C_L)."""
+    return min(d.params.envelope.roll_rate_max_dps, coordinated_roll_rate_dps(d, speed_mps, lin_turn))
 
 
-def design_point(d: Derived, lin: Linear) -> PointDesign:
-    """Every loop's gains placed on the reduced models of one trim (physical units)."""
+def turn_equivalent_speed(speed_mps: float) -> float:
+    """The level-flight speed with the C_L of the ``N_COORDINATION`` g turn at ``speed_mps``,
+    ``V / sqrt(N)``. The steady roll's surfaces per unit of the non-dimensional rate p b / 2V
+    depend only on C_L (and its alpha), so the level trim there stands for the turn:
+    JSBSim 1.3.3's FGLinearization returns NaN about a trimmed turn."""
+    return speed_mps / math.sqrt(N_COORDINATION)
+
+
+def design_point(d: Derived, lin: Linear, lin_turn: Linear) -> PointDesign:
+    """Every loop's gains placed on the reduced models of one level trim ``lin``; the
+    roll-rate limit from the turn's ``lin_turn`` (physical units)."""
     p = d.params
     tau = p.surfaces.servo.tau_s
     # roll: p' = L_p p + L_da da
     l_p, l_da = lin.a_lat[1, 1], lin.b_ail[1]
     wn = (1 - l_p * tau) / (2 * ZETA_ROLL * tau)
     k_roll = (tau * wn**2 + l_p) / l_da
-    rate_limit = math.radians(roll_rate_limit_dps(d, lin))
-    bank_kp = min(wn / ROLL_SEPARATION, rate_limit / math.radians(BANK_RATE_SATURATION_DEG))
+    rate_limit = math.radians(roll_rate_limit_dps(d, lin.speed_mps, lin_turn))
+    # the cap follows the declared rate, not the coordination limit: where the rudder lowers the
+    # limit, the command saturates at smaller bank errors, but the linear loop keeps its stiffness
+    # (a stiffness cut with the limit would leave the turn's steady aileron as a bank error)
+    declared = math.radians(p.envelope.roll_rate_max_dps)
+    bank_kp = min(wn / ROLL_SEPARATION, declared / math.radians(BANK_RATE_SATURATION_DEG))
     # pitch: short period + servo; elevator positive = nose down, so q feedback is +K q
     a_sp, b_sp = lin.a_lon, lin.b_lon
     sp0 = [e for e in np.linalg.eigvals(a_sp) if e.imag > 0]
@@ -259,14 +291,17 @@ def design_schedule(d: Derived, qbar_ref_psf: float, airframe=None) -> GainSched
 
     p = d.params
     folder = airframe if airframe is not None else airframe_folder(p.name)
-    lins = [linearise(d, v, folder) for v in sorted(p.envelope.design_speeds_mps)]
+    speeds = sorted(p.envelope.design_speeds_mps)
+    lins = [linearise(d, v, folder) for v in speeds]
+    turns = [linearise(d, turn_equivalent_speed(v), folder) for v in speeds]
     full_aileron = full_aileron_roll_rate_dps(d, lins[0])
     if p.envelope.roll_rate_max_dps > full_aileron:
         raise InputError(folder / "airframe.yaml", "envelope.roll_rate_max_dps",
                          f"at most the full-aileron steady roll rate at {lins[0].speed_mps:g} m/s, "
                          f"{full_aileron:.0f} deg/s (got {p.envelope.roll_rate_max_dps:g})")
     qbar_ref = qbar_ref_psf / PA_TO_PSF
-    gains = tuple(point_gains(d, design_point(d, lin), lin.qbar_pa, qbar_ref) for lin in lins)
+    gains = tuple(point_gains(d, design_point(d, lin, turn), lin.qbar_pa, qbar_ref)
+                  for lin, turn in zip(lins, turns))
     return GainSchedule(tuple(lin.speed_mps for lin in lins),
                         tuple(lin.qbar_pa * PA_TO_PSF for lin in lins), gains)
 
@@ -276,7 +311,8 @@ def design_report(d: Derived, airframe=None) -> list[PointDesign]:
     from uavform.plants.jsbsim.airframe import airframe_folder
 
     folder = airframe if airframe is not None else airframe_folder(d.params.name)
-    return [design_point(d, linearise(d, v, folder)) for v in d.params.envelope.design_speeds_mps]
+    return [design_point(d, linearise(d, v, folder), linearise(d, turn_equivalent_speed(v), folder))
+            for v in d.params.envelope.design_speeds_mps]
 
 
 def placeholder_gains(params) -> Gains:

@@ -141,6 +141,10 @@ class Surfaces(Strict):
     aileron: Surface
     rudder: Surface
     servo: Servo
+    # the autopilot also feeds forward the wing's cross moments that grow with C_L: rudder
+    # against the yaw from roll rate (C_n_p = -C_L/8), aileron against the roll from the turn's
+    # yaw rate (C_l_r, C_L/4 of it the wing's) (docs/airframes.md, 'Coordination at high C_L')
+    lift_cross_feedforward: bool = False
 
 
 class Motor(Strict):
@@ -412,6 +416,7 @@ def derive(p: AirframeParams) -> Derived:
     v["Cn_beta"] = v["Cn_beta_fin"] + v["Cn_beta_fus"]
     v["Cn_r"] = -2 * eta_v * V_V * (l_v / b) * a_v + a.wing_yaw_damping
     v["Cn_da_per_CL"] = 2 * a.adverse_yaw_k * a.aileron_roll_power
+    v["Cn_p_per_CL"] = -0.125   # the wing's yaw from roll rate, -C_L/8 (strip theory)
     v["Cn_dr"] = -eta_v * V_V * a_v * tau_r
     v["vol_f"] = vol_f
     return Derived(p, v, rows)
