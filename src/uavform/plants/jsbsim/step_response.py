@@ -19,7 +19,15 @@ engages bumplessly, holds the trimmed commands for ``T_STEP`` seconds, then step
 
 Metrics: rise time from the step to 90 % of the change; overshoot beyond the target in % of
 the change; settling time to stay within 5 % of the change; steady error =
-|mean(achieved - target)| over the last 0.5 s of the case; |beta| max over the whole case.
+|mean(achieved - target)| over the last 0.5 s; |beta| max over the whole case. All but |beta|
+are read over the *measured span*: for the load-factor and bank steps, from the step until the
+airspeed first leaves ``SPEED_BAND`` (10 %) of the trimmed speed, or the case's end (the
+thrust map does not depend on the speed: its span is the whole case). The specs are those of a step
+response at a speed: the short period and the roll are seconds faster than the phugoid, and
+with the thrust held a sustained pull-up trades speed for height (about g sin gamma), a
+push-over the reverse. Past the band it is the response at another speed, and on the uav7 at
+24 m/s (1.74 times its stall speed) the 3 s pull-up at 1.5 g ends stalled at 15 m/s: a steady
+error read there would measure the stall the command asks for, not the loop.
 """
 
 from __future__ import annotations
@@ -43,6 +51,8 @@ SPEEDS_MPS = (40.0, 55.0, 70.0)
 T_STEP = 0.5            # s of trimmed, engaged flight before the step
 SETTLE_BAND = 0.05      # settling band, fraction of the step size
 STEADY_WINDOW = 0.5     # s at the end over which the steady error is averaged
+SPEED_BAND = 0.10       # the measured span ends where |V - V_trim| first exceeds this x V_trim
+SPEED_BOUND_CHANNELS = ("ng", "bank")   # the loops whose response depends on the speed
 # MIL-F-8785C's "moderate" W20 (light 7.7, moderate 15.4, severe 23.2 m/s: 15, 30, 45 knots)
 TURBULENCE_W20_MPS = 15.433333333333334
 CHANNELS = ("ng", "bank", "thrust")
@@ -169,13 +179,14 @@ _SIGNAL = {"ng": "ng", "bank": "bank_deg", "thrust": "thrust_n"}
 
 
 def step_metrics(case: Case, h: History) -> dict:
-    """Rise/overshoot/settling/steady error of the stepped channel; |beta| max throughout."""
+    """Rise/overshoot/settling/steady error of the stepped channel over the measured span
+    (:func:`measured_span_end`); |beta| max throughout."""
     y = h.achieved[_SIGNAL[case.channel]]
-    after = h.t >= 0
+    after = (h.t >= 0) & (h.t <= measured_span_end(case, h))
     t, y = h.t[after], y[after]
     start, end = case.start, case.end
     if case.channel == "ng":       # from the trimmed value, exactly where the step starts
-        start = float(h.achieved["ng"][~after][-1])
+        start = float(h.achieved["ng"][h.t < 0][-1])
     change = end - start
     progress = (y - start) / change
     reached = np.nonzero(progress >= 0.9)[0]
@@ -190,7 +201,20 @@ def step_metrics(case: Case, h: History) -> dict:
         "rise_time_s": rise, "overshoot_pct": overshoot, "settling_time_s": settling,
         "steady_error": abs(float(np.mean(y[tail] - end))),
         "max_abs_beta_deg": float(np.max(np.abs(h.log["beta_deg"]))),
+        "span_end_s": float(t[-1]),
     }
+
+
+def measured_span_end(case: Case, h: History) -> float:
+    """Time from the step at which the airspeed first leaves ``SPEED_BAND`` of the trimmed
+    speed (the last sample inside it), or the case's last sample. Only the aerodynamic loops
+    (``SPEED_BOUND_CHANNELS``) are bounded so: the thrust map does not depend on the speed."""
+    after = h.t >= 0
+    t, v = h.t[after], h.log["airspeed_mps"][after]
+    if case.channel not in SPEED_BOUND_CHANNELS:
+        return float(t[-1])
+    outside = np.nonzero(np.abs(v - case.speed_mps) > SPEED_BAND * case.speed_mps)[0]
+    return float(t[outside[0] - 1]) if outside.size and outside[0] > 0 else float(t[-1])
 
 
 def manoeuvre_metrics(case: Case, h: History) -> dict:
@@ -268,15 +292,23 @@ def _figure(rows: int, cols: int):
     return Figure(figsize=(5.0 * cols, 1.9 * rows + 0.8), dpi=80, layout="constrained")
 
 
-def _legend(fig, speeds) -> None:
+SPAN_STYLE = {"ls": (0, (1, 1)), "lw": 2.0}   # the end of a measured span (vertical line)
+
+
+def _legend(fig, speeds, span_marked: bool = False) -> None:
     from matplotlib.lines import Line2D
     handles = [Line2D([], [], color=_color(v, speeds), label=f"{v:g} m/s") for v in speeds]
     handles += [Line2D([], [], color="k", ls="--", lw=1, label="commanded"),
                 Line2D([], [], color="k", label="achieved / alpha / elevator"),
                 Line2D([], [], color="k", ls=":", label="beta / aileron"),
                 Line2D([], [], color="k", ls="-.", label="rudder")]
-    # one row where the figure is wide enough (two or more columns of panels), else three entries a row
-    ncols = len(handles) if fig.get_size_inches()[0] >= 10 else 3
+    if span_marked:
+        handles.append(Line2D([], [], color="k", label=f"measured span ends (V leaves {SPEED_BAND:.0%})",
+                              **SPAN_STYLE))
+    # one row where the figure is wide enough (two or more columns of panels) for up to seven
+    # entries, else rows of four (or three on a one-column figure)
+    wide = fig.get_size_inches()[0] >= 10
+    ncols = len(handles) if wide and len(handles) <= 7 else (4 if wide else 3)
     fig.legend(handles=handles, loc="outside lower center", ncols=ncols, fontsize=8)
 
 
@@ -284,6 +316,7 @@ def _step_figure(title: str, signal: str, ylabel: str, columns, histories, speed
     """Rows: command vs achieved, alpha/beta, surfaces, throttle; one column per step."""
     fig = _figure(4, len(columns))
     axes = fig.subplots(4, len(columns), sharex=True, squeeze=False)
+    span_marked = False
     for j, (col_title, case_of) in enumerate(columns):
         for v in speeds:
             h = histories[case_of(v).label]
@@ -296,6 +329,10 @@ def _step_figure(title: str, signal: str, ylabel: str, columns, histories, speed
             axes[2, j].plot(h.t, h.log["aileron_deg"], color=c, ls=":")
             axes[2, j].plot(h.t, h.log["rudder_deg"], color=c, ls="-.")
             axes[3, j].plot(h.t, h.log["throttle"], color=c)
+            end = measured_span_end(case_of(v), h)
+            if end < h.t[-1] - 1e-9:
+                span_marked = True
+                axes[0, j].axvline(end, color=c, **SPAN_STYLE)
         axes[0, j].set_title(col_title, fontsize=10)
         axes[-1, j].set_xlabel("time from the step [s]")
     for ax, label in zip(axes[:, 0], (ylabel, "alpha, beta [deg]", "surfaces [deg]", "throttle [0..1]")):
@@ -303,7 +340,7 @@ def _step_figure(title: str, signal: str, ylabel: str, columns, histories, speed
     for ax in axes.flat:
         ax.grid(True, alpha=0.3)
     fig.suptitle(title, fontsize=11)
-    _legend(fig, speeds)
+    _legend(fig, speeds, span_marked)
     return fig
 
 
@@ -403,11 +440,20 @@ def markdown(steps: list[dict], manoeuvres: list[dict], image_prefix: str | None
         f"lag is left in (its own t90 is {spool_t90:.2f} s).",
         "",
         "Rise: step to 90 % of the change. Overshoot: % of the change. Settling: to stay within 5 % "
-        "of the change. Steady error: |mean error| over the last 0.5 s (units of the channel). "
-        "Spec in brackets; a failed spec is marked **FAIL**.",
+        "of the change. Steady error: |mean error| over the last 0.5 s of the measured span (units of "
+        "the channel). Spec in brackets; a failed spec is marked **FAIL**.",
         "",
-        "| channel | V [m/s] | step | rise [s] | overshoot [%] | settling [s] | steady error | max abs beta [deg] | spec |",
-        "|---|---|---|---|---|---|---|---|---|",
+        f"Measured span: the load-factor and bank steps are read from the step until the airspeed first "
+        f"leaves {SPEED_BAND:.0%} of the trimmed speed (or the case's end); |beta| over the whole case. "
+        "These are a loop's responses at a speed: the short period and the roll settle in a fraction "
+        "of a second, while a sustained pull-up at held thrust is the start of a loop that trades "
+        "speed for height (about g sin gamma) and a push-over the reverse, so past the band the step "
+        "is one at another speed; near the lowest design speed the 3 s pull-up at 1.5 g may end "
+        "stalled, and a steady error read there would measure the stall, not the loop. The thrust "
+        "map does not depend on the speed: its span is the whole case.",
+        "",
+        "| channel | V [m/s] | step | rise [s] | overshoot [%] | settling [s] | steady error | max abs beta [deg] | span [s] | spec |",
+        "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for r in steps:
         spec = SPEC[r["channel"]]
@@ -421,7 +467,7 @@ def markdown(steps: list[dict], manoeuvres: list[dict], image_prefix: str | None
         lines.append(
             f"| {r['channel']} | {r['speed_mps']:g} | {r['from']:.3g} → {r['to']:.3g} {unit} | "
             f"{cell('rise_time_s', 3)} | {cell('overshoot_pct', 1)} | {fmt(r['settling_time_s'], 2)} | "
-            f"{cell('steady_error', 3)} | {cell('max_abs_beta_deg', 2)} | "
+            f"{cell('steady_error', 3)} | {cell('max_abs_beta_deg', 2)} | {r['span_end_s']:.2f} | "
             f"{'ok' if passes(r) else '**FAIL**'} |")
     lines += [
         "",
