@@ -403,11 +403,42 @@
       </function>
     </fcs_function>
 
-    <!-- The control limits: the scenario's, written to ap/limit/* (default: the paper's). -->
+    <!-- Stall protection: the load factor the wing can give at the sensed qbar on its attached-flow
+         branch with a speed margin, qbar S C_L / (m g) with C_L = 0.8078 and -0.582: the ends of
+         the linear lift curve (0.9774 at alpha 12 deg, -0.7043 at -11 deg, uav20.xml) over
+         1.1^2 (build.py STALL_SPEED_MARGIN). A command beyond it would pull the wing past
+         the stall, where the lift falls as the loop pulls harder and the airframe departs; clipped
+         to it, a pull-up that bleeds speed at held thrust sinks instead. It binds only within
+         1.1 times the stall speed of the commanded load factor. -->
+    <fcs_function name="ap/ng-lift-max">
+      <function>
+        <quotient>
+          <product><property>ap/sensed/qbar-psf</property><property>metrics/Sw-sqft</property><value>0.8078</value></product>
+          <product><property>inertia/mass-slugs</property><property>accelerations/gravity-ft_sec2</property></product>
+        </quotient>
+      </function>
+    </fcs_function>
+    <fcs_function name="ap/ng-lift-min">
+      <function>
+        <quotient>
+          <product><property>ap/sensed/qbar-psf</property><property>metrics/Sw-sqft</property><value>-0.582</value></product>
+          <product><property>inertia/mass-slugs</property><property>accelerations/gravity-ft_sec2</property></product>
+        </quotient>
+      </function>
+    </fcs_function>
+    <fcs_function name="ap/ng-max-flown">
+      <function><min><property>ap/limit/ng-max</property><property>ap/ng-lift-max</property></min></function>
+    </fcs_function>
+    <fcs_function name="ap/ng-min-flown">
+      <function><max><property>ap/limit/ng-min</property><property>ap/ng-lift-min</property></max></function>
+    </fcs_function>
+
+    <!-- The control limits: the scenario's, written to ap/limit/* (default: the paper's), and
+         within them what the wing can give. -->
     <pure_gain name="ap/ng-cmd-lim">
       <input>ap/ng-cmd</input>
       <gain>1</gain>
-      <clipto><min>ap/limit/ng-min</min><max>ap/limit/ng-max</max></clipto>
+      <clipto><min>ap/ng-min-flown</min><max>ap/ng-max-flown</max></clipto>
     </pure_gain>
     <pure_gain name="ap/bank-cmd-lim">
       <input>ap/bank-cmd-rad</input>

@@ -715,6 +715,11 @@ def gain_xml(speeds, qbar_psf, gains) -> tuple[str, str]:
     return "", "\n".join(out) + "\n"
 
 
+# The stall protection flies the load factor at most at the attached-flow C_L over this speed
+# margin squared: the loop overshoots a few per cent and the qbar falls while it pulls, so at
+# the lift curve's end itself a bleeding pull-up still passes the stall (uav7, 24 m/s).
+STALL_SPEED_MARGIN = 1.1
+
 # The wing's C_L-proportional cross moments fed forward (surfaces.lift_cross_feedforward):
 # the turn's aileron, inserted after the roll-rate feed-forward of the template's roll
 # channel, and the roll-rate rudder, after the aileron-rudder interconnect of its yaw channel.
@@ -793,6 +798,7 @@ def autopilot_constants(d: Derived, design_folder=None) -> dict[str, str]:
     roll_ff_ft = (-v["Cl_p"] / v["Cl_da"]) * half_span_ft / da
     yaw_ff_ft = (v["Cn_r"] / v["Cn_dr"]) * half_span_ft / dr * -1.0
     ari = -(v["Cn_da_per_CL"] / v["Cn_dr"]) * da / dr
+    cl_attached = [p.aerodynamics.cl0 + v["CL_alpha"] * math.radians(a) for a in p.aerodynamics.linear_alpha_deg]
     # rudder against the wing's yaw from roll rate: C_n_p p b/2V + C_n_dr dr = 0 with
     # C_n_p = Cn_p_per_CL C_L, so dr / dr_max = K C_L p / V, K = -(Cn_p_per_CL / C_n_dr)(b/2) / dr_max
     roll_yaw_ft = -(v["Cn_p_per_CL"] / v["Cn_dr"]) * half_span_ft / dr
@@ -825,6 +831,13 @@ def autopilot_constants(d: Derived, design_folder=None) -> dict[str, str]:
         "cl_p": _g(v["Cl_p"], 3), "cl_da": _g(v["Cl_da"], 3),
         "cn_r": _g(v["Cn_r"], 3), "cn_dr": _g(v["Cn_dr"], 3), "cn_da": _g(v["Cn_da_per_CL"], 3),
         "aileron_max_deg": f"{s.aileron.max_deg:g}", "rudder_max_deg": f"{s.rudder.max_deg:g}",
+        # the stall protection's C_L: the ends of the attached-flow lift curve over the margin squared
+        "alpha_attached_min": f"{p.aerodynamics.linear_alpha_deg[0]:g}",
+        "alpha_attached_max": f"{p.aerodynamics.linear_alpha_deg[1]:g}",
+        "cl_attached_min": _g(cl_attached[0], 4), "cl_attached_max": _g(cl_attached[1], 4),
+        "stall_margin": f"{STALL_SPEED_MARGIN:g}",
+        "cl_protected_min": _g(cl_attached[0] / STALL_SPEED_MARGIN**2, 4),
+        "cl_protected_max": _g(cl_attached[1] / STALL_SPEED_MARGIN**2, 4),
     }
 
 
