@@ -189,6 +189,20 @@ def test_best_glide_of_the_paper_polar(paper_a):
     assert lift * math.cos(math.radians(glide["glide_angle_deg"])) == pytest.approx(20.0 * 9.81, rel=0.01)
 
 
+def test_best_glide_of_an_airframe_the_constants_follow():
+    """A scenario that leaves the point-mass polar to its airframe (the uav7's, scaled A) glides
+    on that airframe's fitted polar: (L/D)max = 1 / (2 sqrt(C_D0 k)), at the speed whose lift at
+    C_L* is the weight (1 g)."""
+    sc = load_scenario("scenarios/paper_a_uav7.yaml")
+    assert {"cd0", "k_d"} <= set(sc.airframe.follows_airframe())
+    c = sc.airframe.constants()
+    glide = best_glide(sc)
+    assert glide["lift_to_drag"] == pytest.approx(1.0 / (2.0 * math.sqrt(c.cd0 * c.k_d * c.k_n**2)))
+    lift = 0.5 * c.rho_kgm3 * glide["speed_mps"] ** 2 * c.wing_area_m2 * glide["cl"]
+    assert lift == pytest.approx(c.mass_kg * c.g_mps2, rel=1e-9)
+    assert glide["cl"] == pytest.approx(math.sqrt(c.cd0 / (c.k_d * c.k_n**2)))
+
+
 def test_resilience_metrics_of_a_constructed_history(paper_a):
     """Four UAVs exactly in formation on the reference, except that UAV 3 is displaced by
     12 m from 10 s to 14 s, and UAV 1 is lost at 10 s (it drops 50 m and is not a survivor):

@@ -32,6 +32,7 @@ record as applied, with its effect at the level (:attr:`FaultSchedule.records`).
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -49,7 +50,7 @@ FAILSAFE_STEEPEST_RAD = math.radians(20.0)
 def best_glide(scenario: Scenario) -> dict:
     """The still-air best glide of the point-mass polar C_D = C_D0 + k_d k_n^2 C_L^2 at 1 g:
     C_L* = sqrt(C_D0 / k), (L/D)max = 1 / (2 sqrt(C_D0 k)), its speed and sink rate."""
-    a = scenario.airframe
+    a = scenario.airframe.constants()   # a constant the scenario leaves unset follows the airframe
     k = a.k_d * a.k_n**2
     cl_star = math.sqrt(a.cd0 / k)
     ld_max = 1.0 / (2.0 * math.sqrt(a.cd0 * k))
@@ -74,12 +75,18 @@ class FaultSchedule:
         self.lost = np.zeros(self.n, dtype=bool)
         self.failed = np.zeros(self.n, dtype=bool)  # motor failure (where representable) or lost
         self.retired = np.zeros(self.n, dtype=bool)
-        self.glide = best_glide(sc)
+        self._scenario = sc
         self.g = sc.airframe.g_mps2
         self.records: list[dict] = []
         self._next = 0
         self._windows: list[tuple[str, float, float, int | None]] = []  # kind, start, end, UAV index
         self._retired_seen = 0
+
+    @functools.cached_property
+    def glide(self) -> dict:
+        """The best glide a lost UAV flies (computed when a fault first needs it: on an airframe
+        the scenario's constants follow, it fits that airframe's polar)."""
+        return best_glide(self._scenario)
 
     @property
     def any(self) -> bool:
