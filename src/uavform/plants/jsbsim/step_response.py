@@ -32,7 +32,6 @@ error read there would measure the stall the command asks for, not the loop.
 
 from __future__ import annotations
 
-import io
 import math
 from pathlib import Path
 from dataclasses import dataclass, field
@@ -397,9 +396,10 @@ def figures(histories, speeds, thrust_max_n: float = 125.0) -> dict:
 
 
 def png(fig) -> bytes:
-    buf = io.BytesIO()
-    fig.savefig(buf, format="png", dpi=80)
-    return buf.getvalue()
+    """``fig`` as the project's compact adaptive-palette PNG (reporting.canvas)."""
+    from uavform.reporting.canvas import png_bytes
+
+    return png_bytes(fig)
 
 
 # -- report ----------------------------------------------------------------------------------
