@@ -191,3 +191,34 @@ def test_designed_roll_loop_has_the_damping_it_was_placed_for():
     l_p, l_da = lin.a_lat[1, 1], lin.b_ail[1]
     roots = np.roots([tau, 1 - l_p * tau, pt.roll_kp_rad * l_da - l_p])
     assert all(abs(-r.real / abs(r) - ZETA_ROLL) < 1e-9 for r in roots)
+
+
+def test_steady_roll_surfaces_are_the_coefficients_moment_balance():
+    """Physics, not previous output: the aileron and rudder the design solves on JSBSim's
+    linearisation for a steady coordinated roll (uav7 at 24 m/s, the lowest C_L margin) are the
+    moment balance of the model's own coefficients at the trim's C_L and alpha:
+    C_l_p p^ + C_l_r r^ + C_l_da da + C_l_dr dr = 0 and likewise for C_n (p^ = p b / 2V), and the
+    roll-rate limit then asks exactly half the rudder's travel."""
+    import numpy as np
+
+    from uavform.plants.jsbsim.design import (RUDDER_SHARE, coordinated_roll_rate_dps, linearise,
+                                               steady_roll_surfaces, turn_equivalent_speed)
+
+    d = derive(load_params(AIRCRAFT / "uav7" / PARAMETER_FILE))
+    v = d.values
+    lin = linearise(d, 24.0, AIRCRAFT / "uav7")
+    da, dr = steady_roll_surfaces(lin)
+    cl = d["mass"] * d.params.planet.g_mps2 / (lin.qbar_pa * d["S"])
+    half_span_over_v = d["b"] / 2 / lin.speed_mps
+    p_hat, r_hat = (half_span_over_v * f(lin.alpha_rad) for f in (np.cos, np.sin))
+    roll = np.array([[v["Cl_da"], v["Cl_dr"]], [v["Cn_da_per_CL"] * cl, v["Cn_dr"]]])
+    rates = np.array([v["Cl_p"] * p_hat + (v["Cl_r_fin"] + cl / 4) * r_hat,
+                      v["Cn_p_per_CL"] * cl * p_hat + v["Cn_r"] * r_hat])
+    expected = np.linalg.solve(roll, -rates)
+    # the trim's C_L is the lift's, the thrust carrying a little of the weight: 0.5 % of C_L
+    assert da == pytest.approx(expected[0], rel=0.01)
+    assert dr == pytest.approx(expected[1], rel=0.01)
+    turn = linearise(d, turn_equivalent_speed(24.0), AIRCRAFT / "uav7")
+    limit = math.radians(coordinated_roll_rate_dps(d, 24.0, turn))
+    rudder = abs(steady_roll_surfaces(turn)[1] * turn.speed_mps / 24.0) * limit
+    assert rudder == pytest.approx(RUDDER_SHARE * math.radians(d.params.surfaces.rudder.max_deg), rel=1e-9)

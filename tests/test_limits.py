@@ -215,8 +215,8 @@ def test_autopilot_holds_the_declared_bank_at_the_declared_load_factor(name, spe
     """A step from level flight to the declared bank, pulling as much as the structure takes
     (a steep diving turn: no n within it holds altitude at 85 deg), meets the autopilot
     report's bank rise specification, settles into its 5 % band, and slips no more than the
-    specification allows or than the airframe's own 0 -> 60 deg step at that speed (the uav7's
-    autopilot slips 3.3 deg there at 24 m/s, reports/autopilot_uav7.md)."""
+    specification allows or than the airframe's own 0 -> 60 deg step at that speed
+    (reports/autopilot[_uav7].md)."""
     env = props.declared_envelope(airframe_folder(name))
     airframe = Airframe(airframe=name)
     ap = Autopilot(airframe)

@@ -29,8 +29,11 @@ slower roll, the short period's frequency). ``uavform airframe build`` writes th
 ``Systems/autopilot.xml``.
 
 The roll-rate limit is the airframe's declared capability (``envelope.roll_rate_max_dps``),
-and the bank loop's bandwidth cap follows from it: the roll-rate command saturates for bank
-errors above ``BANK_RATE_SATURATION_DEG``, so a large bank step is flown at the declared rate
+lowered where the rudder could not coordinate it (:func:`coordinated_roll_rate_dps`: the
+steady coordinated roll's moment balance on the linearisation, at the C_L of an
+``N_COORDINATION`` g turn), and the bank loop's bandwidth cap follows from the declared rate:
+the roll-rate command saturates for bank errors above ``BANK_RATE_SATURATION_DEG`` at the
+declared rate, sooner where the limit is lower, so a large bank step is flown at the limit
 and the last part of it on the linear loop.
 """
 
@@ -53,7 +56,7 @@ ROLL_SEPARATION = 5.0  # roll-rate loop bandwidth / bank loop bandwidth
 # loop's cap is limit / this (4 /s at 150 deg/s: a 60 deg step then rises in ~0.6 s)
 BANK_RATE_SATURATION_DEG = 37.5
 N_COORDINATION = 2.0   # g: the turn the roll must stay coordinated in (the paper's n limit)
-RUDDER_SHARE = 0.5     # of the rudder's travel the interconnect may take (the rest: damper, beta PI)
+RUDDER_SHARE = 0.5     # of the rudder's travel a steady roll may take (the rest: damper, beta PI, reversal)
 NG_PI_FRACTION = 0.8  # PI proportional gain / feed-forward gain
 NG_INTEGRAL_SEPARATION = 3.0  # closed short-period frequency / PI integral corner
 
