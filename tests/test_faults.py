@@ -150,8 +150,11 @@ def test_ground_contact_ends_the_run(paper_a, tmp_path, level):
 
 
 def test_jsbsim_stall_ends_the_run(paper_a, tmp_path):
-    # at 25 m/s, told to climb 300 m and slow to 10 m/s: the pull-up passes the lift peak
-    sc = single_uav(paper_a, 25.0, reference_rise_m=300.0, reference_speed=10.0, duration=15.0)
+    # at 25 m/s with the elevator stuck 10 deg nose-up: the pitch balance of that deflection,
+    # alpha = -(C_m0 + C_m_de de) / C_m_alpha, lies beyond the lift peak, whatever the autopilot
+    # asks (its stall protection keeps what it commands below the peak, next test)
+    stuck = {"at_s": 1.0, "uav": 1, "kind": "surface_stuck", "surface": "elevator", "deflection_deg": -10.0}
+    sc = single_uav(paper_a, 25.0, duration=15.0).with_changes(faults={"events": [stuck]})
     metrics, hist = written(simulation.simulate(sc, "jsbsim"), tmp_path / "run")
     assert metrics["status"] == "stall" and "beyond the lift peak" in metrics["status_reason"]
     assert 1.0 < metrics["end_time_s"] < 15.0
@@ -159,6 +162,23 @@ def test_jsbsim_stall_ends_the_run(paper_a, tmp_path):
     from uavform.plants.jsbsim.airframe import Airframe
     peak = Airframe().get(props.ALPHA_MAX)  # the airframe's <alphalimits>, as the monitor reads them
     assert hist["alpha"][-1, 0] > peak > hist["alpha"][:-1, 0].max()
+
+
+def test_the_stall_protection_keeps_a_pull_up_below_the_lift_peak(paper_a):
+    """At 25 m/s, told to climb 300 m and slow to 10 m/s (below the 15 m/s stall speed): the
+    law asks a pull-up while the speed bleeds, which without the autopilot's stall protection
+    passed the lift peak. Clipped to what the wing gives at the sensed qbar, the load factor
+    falls with the speed: the airframe slows through its 1 g stall speed with alpha below the
+    peak and flies the whole run."""
+    sc = single_uav(paper_a, 25.0, reference_rise_m=300.0, reference_speed=10.0, duration=15.0)
+    result = simulation.simulate(sc, "jsbsim")
+    from uavform.plants.jsbsim.airframe import Airframe
+    airframe = Airframe()
+    peak = airframe.get(props.ALPHA_MAX)
+    assert result.status == "ok" and result.end_time_s == 15.0
+    assert result.history["alpha"][:, 0].max() < peak
+    stall_1g = math.sqrt(2 * 20.0 * 9.81 / (airframe.trim(25.0).rho_kgm3 * 1.37 * 1.05))  # C_Lmax 1.05
+    assert result.history["airspeed_mps"][:, 0].min() < stall_1g
 
 
 def test_jsbsim_setup_failures_write_an_empty_run(paper_a, tmp_path, monkeypatch):
