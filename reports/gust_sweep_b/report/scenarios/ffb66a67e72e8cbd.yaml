@@ -1,10 +1,10 @@
-# run 3a6fb952d5cf8a75: double-integrator, seed 1, case=lost_1_obstacle
-name: paper_a
-description: 'Section V.A: rhombus formation, reference tracking, one obstacle off
-  the paths'
+# run ffb66a67e72e8cbd: jsbsim, seed 1, gust.mean_wind_mps=8.0, turbulence.wind_at_20ft_mps=7.716666666666667
+name: paper_b
+description: 'Section V.B: rhombus formation, two obstacles on the paths of UAV 3
+  and UAV 1'
 seed: 1
 timing:
-  duration_s: 100.0
+  duration_s: 140.0
   guidance_rate_hz: 20.0
   integration_step_s: 0.05
   jsbsim_rate_hz: 120.0
@@ -76,10 +76,15 @@ reference:
   - 1
 obstacles:
 - center_m:
-  - -1000.0
-  - 0.0
-  - 80.0
+  - 1546.0
+  - 23.0
+  - 84.0
   radius_m: 15.0
+- center_m:
+  - 5519.0
+  - -105.0
+  - 80.0
+  radius_m: 10.0
 weights:
   w_p: 0.08
   w_v: 2.0
@@ -109,12 +114,12 @@ airframe:
   g_mps2: 9.81
 gust:
   enabled: true
-  mean_wind_mps: 4.0
+  mean_wind_mps: 8.0
   turbulence_sigma_mps: 0.36
   turbulence_hold_s: 0.1
   direction_deg: 0.0
 turbulence:
-  w20_kt: 0.0
+  wind_at_20ft_mps: 7.716666666666667
 communication:
   enabled: false
   update_rate_hz: 20.0
@@ -157,8 +162,5 @@ law:
   params: {}
 faults:
   on_collision: stop
-  lost_uav: obstacle
-  events:
-  - at_s: 30.0
-    uav: 1
-    kind: uav_lost
+  lost_uav: ignored_below
+  events: []

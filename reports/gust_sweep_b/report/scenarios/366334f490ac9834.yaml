@@ -1,8 +1,8 @@
-# run 79ca856c394b1997: jsbsim, seed 2, gust.mean_wind_mps=8.0, turbulence.w20_kt=30.0
+# run 366334f490ac9834: jsbsim, seed 3, gust.mean_wind_mps=8.0, turbulence.wind_at_20ft_mps=7.716666666666667
 name: paper_b
 description: 'Section V.B: rhombus formation, two obstacles on the paths of UAV 3
   and UAV 1'
-seed: 2
+seed: 3
 timing:
   duration_s: 140.0
   guidance_rate_hz: 20.0
@@ -119,7 +119,7 @@ gust:
   turbulence_hold_s: 0.1
   direction_deg: 0.0
 turbulence:
-  w20_kt: 30.0
+  wind_at_20ft_mps: 7.716666666666667
 communication:
   enabled: false
   update_rate_hz: 20.0

@@ -1,4 +1,4 @@
-# run e03d9ea611a2727f: point-mass, seed 2, gust.mean_wind_mps=4.0, turbulence.w20_kt=0.0
+# run d3b853ee3ec2df51: jsbsim, seed 2, gust.mean_wind_mps=8.0, turbulence.wind_at_20ft_mps=7.716666666666667
 name: paper_b
 description: 'Section V.B: rhombus formation, two obstacles on the paths of UAV 3
   and UAV 1'
@@ -114,12 +114,12 @@ airframe:
   g_mps2: 9.81
 gust:
   enabled: true
-  mean_wind_mps: 4.0
+  mean_wind_mps: 8.0
   turbulence_sigma_mps: 0.36
   turbulence_hold_s: 0.1
   direction_deg: 0.0
 turbulence:
-  w20_kt: 0.0
+  wind_at_20ft_mps: 7.716666666666667
 communication:
   enabled: false
   update_rate_hz: 20.0

@@ -1,8 +1,8 @@
-# run 806774bc8d53c662: jsbsim, seed 3, gust.mean_wind_mps=8.0, turbulence.w20_kt=15.0
+# run d2b7f0172e1948b4: jsbsim, seed 1, communication.latency_s=1.0, communication.loss.probability=0.6
 name: paper_b
 description: 'Section V.B: rhombus formation, two obstacles on the paths of UAV 3
   and UAV 1'
-seed: 3
+seed: 1
 timing:
   duration_s: 140.0
   guidance_rate_hz: 20.0
@@ -114,20 +114,20 @@ airframe:
   g_mps2: 9.81
 gust:
   enabled: true
-  mean_wind_mps: 8.0
+  mean_wind_mps: 4.0
   turbulence_sigma_mps: 0.36
   turbulence_hold_s: 0.1
   direction_deg: 0.0
 turbulence:
-  w20_kt: 15.0
+  wind_at_20ft_mps: 0.0
 communication:
-  enabled: false
-  update_rate_hz: 20.0
-  latency_s: 0.0
-  latency_jitter_s: 0.0
+  enabled: true
+  update_rate_hz: 10.0
+  latency_s: 1.0
+  latency_jitter_s: 0.05
   loss:
-    model: none
-    probability: 0.0
+    model: bernoulli
+    probability: 0.6
     burst_enter_probability: 0.0
     burst_exit_probability: 1.0
     loss_in_burst: 1.0

@@ -1,4 +1,4 @@
-# run ed20270b6854fd00: jsbsim, seed 1, gust.mean_wind_mps=8.0, turbulence.w20_kt=15.0
+# run b8fc4ee5e2f1fb63: double-integrator, seed 1, gust.mean_wind_mps=0.0, turbulence.wind_at_20ft_mps=0.0
 name: paper_b
 description: 'Section V.B: rhombus formation, two obstacles on the paths of UAV 3
   and UAV 1'
@@ -114,12 +114,12 @@ airframe:
   g_mps2: 9.81
 gust:
   enabled: true
-  mean_wind_mps: 8.0
+  mean_wind_mps: 0.0
   turbulence_sigma_mps: 0.36
   turbulence_hold_s: 0.1
   direction_deg: 0.0
 turbulence:
-  w20_kt: 15.0
+  wind_at_20ft_mps: 0.0
 communication:
   enabled: false
   update_rate_hz: 20.0

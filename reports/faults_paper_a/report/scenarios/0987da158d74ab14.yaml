@@ -1,10 +1,10 @@
-# run 6443f9a5b854f6da: jsbsim, seed 2, gust.mean_wind_mps=0.0, turbulence.w20_kt=30.0
-name: paper_b
-description: 'Section V.B: rhombus formation, two obstacles on the paths of UAV 3
-  and UAV 1'
-seed: 2
+# run 0987da158d74ab14: jsbsim, seed 1, case=lost_1
+name: paper_a
+description: 'Section V.A: rhombus formation, reference tracking, one obstacle off
+  the paths'
+seed: 1
 timing:
-  duration_s: 140.0
+  duration_s: 100.0
   guidance_rate_hz: 20.0
   integration_step_s: 0.05
   jsbsim_rate_hz: 120.0
@@ -76,15 +76,10 @@ reference:
   - 1
 obstacles:
 - center_m:
-  - 1546.0
-  - 23.0
-  - 84.0
-  radius_m: 15.0
-- center_m:
-  - 5519.0
-  - -105.0
+  - -1000.0
+  - 0.0
   - 80.0
-  radius_m: 10.0
+  radius_m: 15.0
 weights:
   w_p: 0.08
   w_v: 2.0
@@ -114,12 +109,12 @@ airframe:
   g_mps2: 9.81
 gust:
   enabled: true
-  mean_wind_mps: 0.0
+  mean_wind_mps: 4.0
   turbulence_sigma_mps: 0.36
   turbulence_hold_s: 0.1
   direction_deg: 0.0
 turbulence:
-  w20_kt: 30.0
+  wind_at_20ft_mps: 0.0
 communication:
   enabled: false
   update_rate_hz: 20.0
@@ -163,4 +158,7 @@ law:
 faults:
   on_collision: stop
   lost_uav: ignored_below
-  events: []
+  events:
+  - at_s: 30.0
+    uav: 1
+    kind: uav_lost
