@@ -60,8 +60,14 @@ class ObjectGeometry:
     def measure(self, p: np.ndarray):
         """True 3-D centre distances (n,m) of every UAV to every object (0 to itself), and
         which objects each UAV's sensor reaches (n,m)."""
+        _, _, d3, visible = self.sight(p)
+        return d3, visible
+
+    def sight(self, p: np.ndarray):
+        """(rel, d_xy, d3, visible): the lines of sight (n,m,3) from every UAV to every object
+        centre, their horizontal and 3-D lengths (n,m), and :meth:`measure`'s visibility."""
         rel = self.centers(p)[None, :, :] - p[:, None, :]
         d_xy = np.hypot(rel[..., 0], rel[..., 1])
         d3 = np.hypot(d_xy, rel[..., 2])
         visible = ((d_xy if self.horizontal else d3) <= self.sensor_radius) & self.not_self
-        return d3, visible
+        return rel, d_xy, d3, visible

@@ -70,6 +70,11 @@ class Guidance:
         self._linked3 = ((self.laplacian < 0) | np.eye(n, dtype=bool))[:, :, None]
         self._access2 = self.reference_access[:, None]
         self._obstacle_velocities = np.zeros_like(self.objects.obstacle_centers)
+        # the LawInput fields that are the same objects every tick
+        self._constant_fields = dict(
+            object_radius=self.objects.radius, laplacian=self.laplacian, offsets=self.offsets,
+            reference_access=self.reference_access, radii=sc.radii, sensor_range_m=self.objects.sensor_range_m,
+            limits=self.limits, airframe=self.params)
         self.network = None
         links = sc.communication
         if not links.enabled and self.faults is not None and self.faults.needs_links():
@@ -90,10 +95,9 @@ class Guidance:
         """The exact reference (p_ref(t), v_ref)."""
         return self.ref_start + self.ref_velocity * t, self.ref_velocity
 
-    def law_input(self, t, p, v, p_known, v_known, airspeed, visible, seen) -> LawInput:
-        """What each UAV knows, from the true (p, v) and its own navigated state."""
-        nan = np.nan
-        linked = self._linked3
+    def law_input(self, t, p, v, p_known, v_known, airspeed, visible, seen, sight=None) -> LawInput:
+        """What each UAV knows, from the true (p, v) and its own navigated state; ``sight``:
+        the (rel, d_xy, d3) of the objects as measured from ``p_known``, when they are exact."""
         ages = None
         if self.network is not None:
             silent = None if self.faults is None else self.faults.silent(t)
@@ -106,27 +110,16 @@ class Guidance:
         else:  # the paper's perfect links: every neighbour's (navigated) state, exactly
             view_p, view_v = p_known[None], v_known[None]
             ref_p, ref_v = self.reference(t)
-        centers = self.objects.centers(p)[None] if seen is None else seen
-        velocities = np.concatenate([v, self._obstacle_velocities], axis=0)[None]
-        seen3 = visible[:, :, None]
-        access = self._access2
-        sc = self.scenario
-        return LawInput(
-            t=t, dt=self.dt, p=p_known, v=v_known, airspeed=airspeed,
-            neighbour_p=np.where(linked, view_p, nan), neighbour_v=np.where(linked, view_v, nan),
-            exact_links=self.network is None,
-            reference_p=np.where(access, ref_p, nan), reference_v=np.where(access, ref_v, nan),
-            object_p=np.where(seen3, centers, nan), object_v=np.where(seen3, velocities, nan),
-            visible=visible, object_radius=self.objects.radius, laplacian=self.laplacian,
-            offsets=self.offsets, reference_access=self.reference_access, radii=sc.radii,
-            sensor_range_m=self.objects.sensor_range_m, limits=self.limits, airframe=self.params,
-            neighbour_age_s=ages)
+        views = _Views(self, view_p, view_v, ref_p, ref_v, p if seen is None else None, seen, v, visible, sight)
+        return LawInput.deferred(
+            views, t=t, dt=self.dt, p=p_known, v=v_known, airspeed=airspeed, exact_links=self.network is None,
+            visible=visible, neighbour_age_s=ages, **self._constant_fields)
 
     def __call__(self, t: float, p: np.ndarray, v: np.ndarray, wind, angles=None) -> GuidanceOutput:
         """``angles``: flight_angles(v) of the true velocity, when the caller has them."""
         nav_error = None
         p_known, v_known, seen = p, v, None
-        centre_distance, visible = self.objects.measure(p)
+        rel, d_xy, centre_distance, visible = self.objects.sight(p)
         outage = None
         if self.faults is not None:
             outage = self.faults.outage(t)
@@ -142,7 +135,9 @@ class Guidance:
         unit_v = v_known / np.maximum(angles[0], 1e-9)[:, None]
         wind_along = wind.along_track(t, p[:, 2], unit_v)
         airspeed = angles[0] - wind_along
-        out = self.law(self.law_input(t, p, v, p_known, v_known, airspeed, visible, seen))
+        # the lines of sight the law would measure again, when it sees the objects exactly
+        sight = (rel, d_xy, centre_distance) if self.navigation is None else None
+        out = self.law(self.law_input(t, p, v, p_known, v_known, airspeed, visible, seen, sight))
         raw = inverse_map(out.accel, v_known, self.params, wind_along, self.readings.bank_branch,
                           self.readings.drag_airspeed, angles=angles,
                           thrust_drag_load=self.readings.thrust_drag_load,
@@ -156,6 +151,40 @@ class Guidance:
         if self.network is not None:
             info["link_delivery_ratio"] = self.network.delivery_ratio()
         return info
+
+
+class _Views:
+    """The per-tick views of a :class:`LawInput`, built when a law first reads them: the link
+    views masked to each UAV's neighbours, the reference to the UAVs with access, the objects
+    to those each UAV sees (NaN elsewhere)."""
+
+    __slots__ = ("_guidance", "_view_p", "_view_v", "_ref_p", "_ref_v", "_p", "_seen", "_v", "_visible", "sight")
+
+    def __init__(self, guidance, view_p, view_v, ref_p, ref_v, p, seen, v, visible, sight):
+        self._guidance = guidance
+        self._view_p, self._view_v, self._ref_p, self._ref_v = view_p, view_v, ref_p, ref_v
+        self._p, self._seen, self._v, self._visible = p, seen, v, visible
+        self.sight = sight
+
+    def neighbour_p(self):
+        return np.where(self._guidance._linked3, self._view_p, np.nan)
+
+    def neighbour_v(self):
+        return np.where(self._guidance._linked3, self._view_v, np.nan)
+
+    def reference_p(self):
+        return np.where(self._guidance._access2, self._ref_p, np.nan)
+
+    def reference_v(self):
+        return np.where(self._guidance._access2, self._ref_v, np.nan)
+
+    def object_p(self):
+        centers = self._guidance.objects.centers(self._p)[None] if self._seen is None else self._seen
+        return np.where(self._visible[:, :, None], centers, np.nan)
+
+    def object_v(self):
+        velocities = np.concatenate([self._v, self._guidance._obstacle_velocities], axis=0)[None]
+        return np.where(self._visible[:, :, None], velocities, np.nan)
 
 
 class PerfectInformation:

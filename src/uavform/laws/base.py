@@ -81,6 +81,29 @@ class LawInput:
         return len(self.p)
 
     @classmethod
+    def deferred(cls, views, **fields) -> "LawInput":
+        """A LawInput whose six per-tick views (``neighbour_p``, ``neighbour_v``, ``reference_p``,
+        ``reference_v``, ``object_p``, ``object_v``) are built on first access by the methods
+        of the same names of ``views``; every other field is given. The simulation builds its
+        inputs this way because most laws read few of the views (the paper's law, with exact
+        links, none of the neighbour views): a law sees the same values either way.
+
+        ``views`` may also carry ``sight``: the simulation's own (rel, d_xy, d3) of
+        ``object_p - p`` (n,m,3), its horizontal and 3-D norms, valid where ``visible``, which
+        a law may use instead of measuring them again (``None``: not offered)."""
+        obj = object.__new__(_DeferredLawInput)
+        obj.__dict__.update(fields)
+        obj.__dict__["_views"] = views
+        return obj
+
+    @property
+    def sight(self):
+        """(rel, d_xy, d3) of ``object_p - p`` as the simulation measured them, valid where
+        ``visible`` (NaN or anything elsewhere), or None when the input does not carry them."""
+        views = self.__dict__.get("_views")
+        return None if views is None else views.sight
+
+    @classmethod
     def exact(cls, scenario: "Scenario", p: np.ndarray, v: np.ndarray, t: float = 0.0) -> "LawInput":
         """The paper's perfect information at true states (p, v): exact links, reference and
         objects, still limited to the sensor range; still air for the airspeed. For tests and
@@ -88,6 +111,33 @@ class LawInput:
         from uavform.guidance.pipeline import perfect_information  # the pipeline builds inputs
 
         return perfect_information(scenario, p, v, t)
+
+
+class _BuiltOnFirstAccess:
+    """A field of a deferred :class:`LawInput`: built by its views once, then an ordinary
+    attribute (stored in the instance, which Python looks up before this non-data descriptor)."""
+
+    def __init__(self, name: str):
+        self.name = name
+
+    def __get__(self, obj, owner=None):
+        if obj is None:
+            return self
+        value = getattr(obj.__dict__["_views"], self.name)()
+        obj.__dict__[self.name] = value
+        return value
+
+
+class _DeferredLawInput(LawInput):
+    """:meth:`LawInput.deferred`'s instances: a LawInput in every respect (its fields, its
+    ``repr``, ``dataclasses.replace``, which builds an ordinary copy of it)."""
+
+    neighbour_p = _BuiltOnFirstAccess("neighbour_p")
+    neighbour_v = _BuiltOnFirstAccess("neighbour_v")
+    reference_p = _BuiltOnFirstAccess("reference_p")
+    reference_v = _BuiltOnFirstAccess("reference_v")
+    object_p = _BuiltOnFirstAccess("object_p")
+    object_v = _BuiltOnFirstAccess("object_v")
 
 
 @dataclass
