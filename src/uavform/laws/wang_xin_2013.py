@@ -129,19 +129,25 @@ class WangXin2013(Law):
         e = self.w_tp * (p - p_ref) + self.w_tv * (v - v_ref)  # the quadratic form is a square
         return np.sum(e * e, axis=1) * self.reference_mask
 
-    def _geometry(self, p, v, seen=None, visible=None):
-        centers = self.object_centers(p)[None, :, :] if seen is None else seen
-        rel = centers - p[:, None, :]  # line of sight, UAV -> object (NaN for objects not seen)
-        d_xy = np.hypot(rel[..., 0], rel[..., 1])
-        d3 = np.hypot(d_xy, rel[..., 2])
-        acts = self.acts if visible is None else self.acts & visible
-        d = np.where(acts, d3 if self.readings.avoidance_distance == "3d" else d_xy, np.inf)
-        in_detection = d <= self.detection_radius
-        active = in_detection if self.hold_distance is not None else in_detection & (d > self.collision_radius)
+    def _geometry(self, p, v, seen=None, visible=None, sight=None):
+        """The pairs (uav, obj) the avoidance may act on (those the UAV acts on and sees) with
+        their line of sight rel (k,3), the distance d of the reading, d_xy, and which of them
+        are in the detection region and which act (k,) bool. ``sight``: the (rel, d_xy, d3)
+        (n,m) of the objects as seen, when the simulation measured them already."""
+        uav, obj = np.nonzero(self.acts if visible is None else self.acts & visible)
+        if sight is not None:
+            rel, d_xy, d3 = sight[0][uav, obj], sight[1][uav, obj], sight[2][uav, obj]
+        else:  # line of sight, UAV -> object (each element as if the whole (n,m) were measured)
+            rel = (self.object_centers(p)[obj] if seen is None else seen[uav, obj]) - p[uav]
+            d_xy = np.hypot(rel[:, 0], rel[:, 1])
+            d3 = np.hypot(d_xy, rel[:, 2])
+        d = d3 if self.readings.avoidance_distance == "3d" else d_xy
+        in_detection = d <= self.detection_radius[obj]
+        active = in_detection if self.hold_distance is not None else in_detection & (d > self.collision_radius[obj])
         if self.readings.objects_behind == "ignore":
-            ahead = rel[..., 0] * v[:, None, 0] + rel[..., 1] * v[:, None, 1] > 0
+            ahead = rel[:, 0] * v[uav, 0] + rel[:, 1] * v[uav, 1] > 0
             active &= ahead
-        return rel, d, d_xy, d3, in_detection, active
+        return uav, obj, rel, d, d_xy, in_detection, active
 
     def _tangents(self, rel, d_xy, safe_radius, v, uav):
         """Unit tangents (ex, ey) for active pairs: rel (k,3), d_xy (k,) and the safety radii
@@ -169,29 +175,38 @@ class WangXin2013(Law):
         return ux * cos_d + sin_s * uy, uy * cos_d - sin_s * ux
 
     def avoidance_terms(self, p, v):
-        """Penalty g_a per UAV (n,), its velocity gradient (n,3), detection mask, distances."""
-        penalty, grad, in_detection, d, _ = self._avoidance(p, v)
+        """Penalty g_a per UAV (n,), its velocity gradient (n,3), detection mask (n,m) and the
+        distances d (n,m, inf for the pairs that never act), all objects seen exactly."""
+        n, m = len(p), len(self.detection_radius)
+        uav, obj, _, d_pair, _, in_pair, _ = self._geometry(p, v)
+        penalty, grad = self._avoidance(p, v, with_penalty=True)
+        d, in_detection = np.full((n, m), np.inf), np.zeros((n, m), dtype=bool)
+        d[uav, obj], in_detection[uav, obj] = d_pair, in_pair
         return penalty, grad, in_detection, d
 
-    def _avoidance(self, p, v, seen=None, visible=None):
-        rel, d, d_xy, d3, in_detection, active = self._geometry(p, v, seen, visible)
-        penalty, grad = np.zeros(self.n), np.zeros_like(v)
-        uav, obj = np.nonzero(active)  # few pairs are ever in a reaction region: work on those only
-        if len(uav) == 0:
-            return penalty, grad, in_detection, d, d3
-        d_act = d[uav, obj]
+    def _avoidance(self, p, v, seen=None, visible=None, sight=None, with_penalty=False):
+        """The velocity gradient of g_a (n,3) (and the penalty g_a (n,) ``with_penalty``, else None)."""
+        uav, obj, rel, d, d_xy, _, active = self._geometry(p, v, seen, visible, sight)
+        n = len(v)
+        grad = np.zeros_like(v)
+        if not active.any():  # few pairs are ever in a reaction region: work on those only
+            return (np.zeros(n) if with_penalty else None), grad
+        uav, obj = uav[active], obj[active]
+        d_act = d[active]
         if self.hold_distance is not None:
             d_act = np.where(d_act > self.collision_radius[obj], d_act, self.hold_distance[obj])
         coef = (np.square(self.detection_radius[obj] ** 2 - d_act**2)
                 / np.square(d_act**2 - self.collision_radius[obj] ** 2))
-        ex, ey = self._tangents(rel[uav, obj], d_xy[uav, obj], self.safe_radius[obj], v, uav)
+        ex, ey = self._tangents(rel[active], d_xy[active], self.safe_radius[obj], v, uav)
         vx, vy = v[uav, 0], v[uav, 1]
         along = ex * vx + ey * vy
         perp_x, perp_y = vx - along * ex, vy - along * ey  # v_xy - v_ak
-        np.add.at(penalty, uav, coef * (perp_x**2 + perp_y**2))
-        np.add.at(grad[:, 0], uav, 2 * coef * perp_x)
-        np.add.at(grad[:, 1], uav, 2 * coef * perp_y)
-        return penalty, grad, in_detection, d, d3
+        # bincount sums each UAV's pairs in order from 0.0, as np.add.at into zeros would
+        twice = 2 * coef
+        grad[:, 0] = np.bincount(uav, twice * perp_x, n)
+        grad[:, 1] = np.bincount(uav, twice * perp_y, n)
+        penalty = np.bincount(uav, coef * (perp_x**2 + perp_y**2), n) if with_penalty else None
+        return penalty, grad
 
     def consensus(self, p, v, neighbours=None):
         """The two Laplacian terms of (43). ``neighbours`` may give (view_p, view_v), (n,n,3):
@@ -216,7 +231,9 @@ class WangXin2013(Law):
         """U (43) for every UAV from what it knows: its own navigated (p, v), its neighbours
         over the links, the reference if it has access, the objects it sees."""
         p, v = inp.p, inp.v
-        grad_a = self._avoidance(p, v, inp.object_p, inp.visible)[1]
+        sight = inp.sight
+        seen = None if sight is not None else inp.object_p  # the simulation's sight is of object_p
+        grad_a = self._avoidance(p, v, seen, inp.visible, sight)[1]
         avoidance = -self.k_g * grad_a
         neighbours = None if inp.exact_links else (inp.neighbour_p, inp.neighbour_v)
         accel = (self.consensus(p, v, neighbours)
