@@ -130,7 +130,7 @@ class _BuiltOnFirstAccess:
 
 class _DeferredLawInput(LawInput):
     """:meth:`LawInput.deferred`'s instances: a LawInput in every respect (its fields, its
-    ``repr``, ``dataclasses.replace``, which builds an ordinary copy of it)."""
+    ``repr``, ``dataclasses.replace``, whose copy has every field given and no ``sight``)."""
 
     neighbour_p = _BuiltOnFirstAccess("neighbour_p")
     neighbour_v = _BuiltOnFirstAccess("neighbour_v")

@@ -43,6 +43,7 @@ Interpretations (each a field of ``Readings``, recorded in every run's output):
 
 from __future__ import annotations
 
+import math
 from typing import Annotated
 
 import numpy as np
@@ -53,6 +54,43 @@ from uavform.config.scenario import Scenario
 from uavform.laws.base import Law, LawInput, LawOutput, NoParams, register
 
 COLLISION_HOLD_GAP = 0.01  # inside a collision region (on_collision: continue), as a fraction of r + rk
+# up to this many candidate pairs (acting on and seen) the avoidance is summed in Python floats (the same floats as
+# on arrays: + - * / and sqrt are correctly rounded either way); beyond, on arrays
+FLOAT_PAIRS = 16
+
+
+class _ArrayOps:
+    """The three non-operator steps of the avoidance, on numpy arrays."""
+
+    where = staticmethod(np.where)
+    minimum = staticmethod(np.minimum)
+    sqrt = staticmethod(np.sqrt)
+
+    @staticmethod
+    def square(x):
+        return x * x
+
+
+class _FloatOps:
+    """The same steps on Python floats, value for value (np.minimum of a non-NaN bound
+    returns the first argument when it is NaN, as ``b if b < a else a`` does)."""
+
+    sqrt = staticmethod(math.sqrt)
+
+    @staticmethod
+    def where(condition, a, b):
+        return a if condition else b
+
+    @staticmethod
+    def minimum(a, b):
+        return b if b < a else a
+
+    @staticmethod
+    def square(x):
+        return x * x
+
+
+_ARRAY_OPS, _FLOAT_OPS = _ArrayOps(), _FloatOps()
 
 
 class WangXin2013Params(NoParams):
@@ -102,6 +140,11 @@ class WangXin2013(Law):
         # where the coefficient is held inside a collision region (None: the pair does not act)
         self.hold_distance = (self.collision_radius * (1.0 + COLLISION_HOLD_GAP)
                               if sc.faults.on_collision == "continue" else None)
+        self.float_pairs = FLOAT_PAIRS  # tests set it to 0 or beyond any count to fly either path
+        # per object: (R + rk, r + rk, r_safe + rk, hold distance or None) as floats
+        self._radii_floats = list(zip(self.detection_radius.tolist(), self.collision_radius.tolist(),
+                                      self.safe_radius.tolist(),
+                                      [None] * m if self.hold_distance is None else self.hold_distance.tolist()))
 
     def reference(self, t: float):
         """The exact reference (p_ref(t), v_ref)."""
@@ -130,10 +173,10 @@ class WangXin2013(Law):
         return np.sum(e * e, axis=1) * self.reference_mask
 
     def _geometry(self, p, v, seen=None, visible=None, sight=None):
-        """The pairs (uav, obj) the avoidance may act on (those the UAV acts on and sees) with
-        their line of sight rel (k,3), the distance d of the reading, d_xy, and which of them
-        are in the detection region and which act (k,) bool. ``sight``: the (rel, d_xy, d3)
-        (n,m) of the objects as seen, when the simulation measured them already."""
+        """The pairs (uav, obj) the avoidance may act on (those the UAV acts on and sees), (k,)
+        each, with their line of sight rel (k,3), the distance d of the reading and d_xy (k,).
+        ``sight``: the (rel, d_xy, d3) (n,m) of the objects as seen, when the simulation
+        measured them already."""
         uav, obj = np.nonzero(self.acts if visible is None else self.acts & visible)
         if sight is not None:
             rel, d_xy, d3 = sight[0][uav, obj], sight[1][uav, obj], sight[2][uav, obj]
@@ -141,44 +184,64 @@ class WangXin2013(Law):
             rel = (self.object_centers(p)[obj] if seen is None else seen[uav, obj]) - p[uav]
             d_xy = np.hypot(rel[:, 0], rel[:, 1])
             d3 = np.hypot(d_xy, rel[:, 2])
-        d = d3 if self.readings.avoidance_distance == "3d" else d_xy
-        in_detection = d <= self.detection_radius[obj]
-        active = in_detection if self.hold_distance is not None else in_detection & (d > self.collision_radius[obj])
-        if self.readings.objects_behind == "ignore":
-            ahead = rel[:, 0] * v[uav, 0] + rel[:, 1] * v[uav, 1] > 0
-            active &= ahead
-        return uav, obj, rel, d, d_xy, in_detection, active
+        return uav, obj, rel, (d3 if self.readings.avoidance_distance == "3d" else d_xy), d_xy
 
-    def _tangents(self, rel, d_xy, safe_radius, v, uav):
-        """Unit tangents (ex, ey) for active pairs: rel (k,3), d_xy (k,) and the safety radii
-        (k,) of the pairs' objects, seen from UAVs ``uav`` (k,).
+    def _acts_on(self, d, rel_x, rel_y, detection, collision, vx, vy):
+        """(in detection region, acting) of pairs at distance d with the object's radii R + rk,
+        r + rk and the UAV's horizontal velocity: arrays or floats (``&`` and the comparisons
+        read the same on both)."""
+        in_detection = d <= detection
+        active = in_detection if self.hold_distance is not None else in_detection & (d > collision)
+        if self.readings.objects_behind == "ignore":
+            active = active & (rel_x * vx + rel_y * vy > 0)
+        return in_detection, active
+
+    def _tangents(self, ops, rel_x, rel_y, d_xy, safe_radius, vx, vy):
+        """Unit tangents (ex, ey) of active pairs from the line of sight (rel_x, rel_y), its
+        length d_xy, the safety radius of the pair's object and the UAV's (vx, vy): each either
+        (k,) arrays or floats, with the matching ``ops`` (:data:`_ARRAY_OPS`, :data:`_FLOAT_OPS`).
 
         The line of sight u rotated by -side x delta, sin(delta) = (r_k + r_safe) / d_xy, without
         trigonometric calls: e = (u_x c + side s u_y, u_y c - side s u_x), c = cos(delta). An
         object straight above or below (d_xy = 0) has its line of sight taken along x.
         """
         above = d_xy == 0
-        d_safe = np.where(above, 1.0, d_xy)
-        ux = np.where(above, 1.0, rel[:, 0] / d_safe)
-        uy = rel[:, 1] / d_safe
-        sin_d = np.where(above, 1.0, np.minimum(safe_radius / d_safe, 1.0))
-        cos_d = np.sqrt(1.0 - sin_d * sin_d)
+        d_safe = ops.where(above, 1.0, d_xy)
+        ux = ops.where(above, 1.0, rel_x / d_safe)
+        uy = rel_y / d_safe
+        sin_d = ops.where(above, 1.0, ops.minimum(safe_radius / d_safe, 1.0))
+        cos_d = ops.sqrt(1.0 - sin_d * sin_d)
         if self.readings.tangent_side == "literal":
             side = 1.0
         else:
             if self.readings.tangent_reference == "x_axis":
-                lateral = rel[:, 1]
+                lateral = rel_y
             else:  # the object's side of the UAV's own horizontal heading
-                lateral = v[uav, 0] * rel[:, 1] - v[uav, 1] * rel[:, 0]
-            side = np.where(lateral >= 0, 1.0, -1.0)
+                lateral = vx * rel_y - vy * rel_x
+            side = ops.where(lateral >= 0, 1.0, -1.0)
         sin_s = side * sin_d
         return ux * cos_d + sin_s * uy, uy * cos_d - sin_s * ux
+
+    def _pair_terms(self, ops, d, rel_x, rel_y, d_xy, detection, collision, safe, hold, vx, vy):
+        """(coef, perp_x, perp_y) of active pairs: the coefficient of (39)-(42) and v_xy - v_ak,
+        from each pair's distance d, line of sight, its object's radii (``hold``: the distance
+        the coefficient is held at inside the collision region, None when it is not) and the
+        UAV's horizontal velocity; arrays or floats as in :meth:`_tangents`."""
+        if hold is not None:
+            d = ops.where(d > collision, d, hold)
+        d2 = d * d
+        coef = ops.square(detection * detection - d2) / ops.square(d2 - collision * collision)
+        ex, ey = self._tangents(ops, rel_x, rel_y, d_xy, safe, vx, vy)
+        along = ex * vx + ey * vy
+        return coef, vx - along * ex, vy - along * ey
 
     def avoidance_terms(self, p, v):
         """Penalty g_a per UAV (n,), its velocity gradient (n,3), detection mask (n,m) and the
         distances d (n,m, inf for the pairs that never act), all objects seen exactly."""
         n, m = len(p), len(self.detection_radius)
-        uav, obj, _, d_pair, _, in_pair, _ = self._geometry(p, v)
+        uav, obj, rel, d_pair, _ = self._geometry(p, v)
+        in_pair, _ = self._acts_on(d_pair, rel[:, 0], rel[:, 1], self.detection_radius[obj],
+                                   self.collision_radius[obj], v[uav, 0], v[uav, 1])
         penalty, grad = self._avoidance(p, v, with_penalty=True)
         d, in_detection = np.full((n, m), np.inf), np.zeros((n, m), dtype=bool)
         d[uav, obj], in_detection[uav, obj] = d_pair, in_pair
@@ -186,27 +249,52 @@ class WangXin2013(Law):
 
     def _avoidance(self, p, v, seen=None, visible=None, sight=None, with_penalty=False):
         """The velocity gradient of g_a (n,3) (and the penalty g_a (n,) ``with_penalty``, else None)."""
-        uav, obj, rel, d, d_xy, _, active = self._geometry(p, v, seen, visible, sight)
+        uav, obj, rel, d, d_xy = self._geometry(p, v, seen, visible, sight)
         n = len(v)
-        grad = np.zeros_like(v)
+        grad = np.zeros(v.shape)
+        if len(uav) <= self.float_pairs:
+            return self._avoidance_floats(uav, obj, rel, d, d_xy, v, grad, with_penalty)
+        vx, vy = v[uav, 0], v[uav, 1]
+        _, active = self._acts_on(d, rel[:, 0], rel[:, 1], self.detection_radius[obj],
+                                  self.collision_radius[obj], vx, vy)
         if not active.any():  # few pairs are ever in a reaction region: work on those only
             return (np.zeros(n) if with_penalty else None), grad
-        uav, obj = uav[active], obj[active]
-        d_act = d[active]
-        if self.hold_distance is not None:
-            d_act = np.where(d_act > self.collision_radius[obj], d_act, self.hold_distance[obj])
-        coef = (np.square(self.detection_radius[obj] ** 2 - d_act**2)
-                / np.square(d_act**2 - self.collision_radius[obj] ** 2))
-        ex, ey = self._tangents(rel[active], d_xy[active], self.safe_radius[obj], v, uav)
-        vx, vy = v[uav, 0], v[uav, 1]
-        along = ex * vx + ey * vy
-        perp_x, perp_y = vx - along * ex, vy - along * ey  # v_xy - v_ak
+        uav, obj, rel, vx, vy = uav[active], obj[active], rel[active], vx[active], vy[active]
+        coef, perp_x, perp_y = self._pair_terms(
+            _ARRAY_OPS, d[active], rel[:, 0], rel[:, 1], d_xy[active], self.detection_radius[obj],
+            self.collision_radius[obj], self.safe_radius[obj],
+            None if self.hold_distance is None else self.hold_distance[obj], vx, vy)
         # bincount sums each UAV's pairs in order from 0.0, as np.add.at into zeros would
         twice = 2 * coef
         grad[:, 0] = np.bincount(uav, twice * perp_x, n)
         grad[:, 1] = np.bincount(uav, twice * perp_y, n)
-        penalty = np.bincount(uav, coef * (perp_x**2 + perp_y**2), n) if with_penalty else None
+        penalty = np.bincount(uav, coef * (perp_x * perp_x + perp_y * perp_y), n) if with_penalty else None
         return penalty, grad
+
+    def _avoidance_floats(self, uav, obj, rel, d, d_xy, v, grad, with_penalty):
+        """:meth:`_avoidance` for a few candidate pairs, pair by pair in Python floats: the
+        same operations in the same order as on arrays, so the same floats, without the fixed
+        cost of some fifty numpy calls on tiny arrays."""
+        n = len(v)
+        gx, gy, penalty = [0.0] * n, [0.0] * n, [0.0] * n
+        radii = self._radii_floats
+        v_rows = v.tolist()
+        acted = False
+        for i, k, (rx, ry, _), dk, dxy in zip(uav.tolist(), obj.tolist(), rel.tolist(), d.tolist(), d_xy.tolist()):
+            detection, collision, safe, hold = radii[k]
+            vx, vy = v_rows[i][0], v_rows[i][1]
+            if not self._acts_on(dk, rx, ry, detection, collision, vx, vy)[1]:
+                continue
+            acted = True
+            coef, perp_x, perp_y = self._pair_terms(_FLOAT_OPS, dk, rx, ry, dxy, detection, collision, safe,
+                                                    hold, vx, vy)
+            twice = 2 * coef
+            gx[i] += twice * perp_x
+            gy[i] += twice * perp_y
+            penalty[i] += coef * (perp_x * perp_x + perp_y * perp_y)
+        if acted:
+            grad[:, 0], grad[:, 1] = gx, gy
+        return (np.array(penalty) if with_penalty else None), grad
 
     def consensus(self, p, v, neighbours=None):
         """The two Laplacian terms of (43). ``neighbours`` may give (view_p, view_v), (n,n,3):

@@ -1,0 +1,115 @@
+"""The guidance tick's shortcuts give the floats of the computations they replace, bit for bit.
+
+The paper's law sums a few avoidance pairs in Python floats and many on arrays; it takes the
+lines of sight the simulation measured instead of measuring them again; the pipeline hands
+it a LawInput whose views are built on first access. Each is compared here with the other
+path at crowded states (many pairs in reaction regions, an object straight overhead, a pair
+inside a collision region) at n = 4 and n = 64, with sensing and links on and off, under
+every reading of the avoidance. Bytes are compared, so a -0.0 for a 0.0 is a difference."""
+
+from __future__ import annotations
+
+from dataclasses import fields, replace
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from uavform.config.generators import scaled_scenario
+from uavform.config.scenario import load_scenario, scenario_from_dict
+from uavform.guidance.pipeline import Guidance
+from uavform.guidance.wind import GustField
+from uavform.laws import LawInput, WangXin2013
+
+SCENARIOS = Path(__file__).resolve().parents[1] / "scenarios"
+READINGS = [
+    {},
+    {"tangent_side": "mirrored"},
+    {"tangent_side": "mirrored", "tangent_reference": "heading", "avoidance_distance": "horizontal"},
+    {"avoid_uavs": "neighbours", "objects_behind": "ignore"},
+]
+
+
+def crowded(n: int, **changes):
+    """paper_b (gusts, two obstacles) with n UAVs on a 30 m grid: every UAV within the 100 m
+    detection radius of several others."""
+    base = load_scenario(SCENARIOS / "paper_b.yaml").to_dict()
+    sc = scenario_from_dict(scaled_scenario(base, n, "grid", "k_nearest", spacing=30.0, start_jitter_m=5.0), f"crowded{n}")
+    return sc.with_changes(**changes) if changes else sc
+
+
+def states(sc, count: int = 4):
+    """Jittered initial states; in the first, UAV 1 straight above UAV 0 and UAV 3 inside
+    UAV 2's collision region."""
+    rng = np.random.default_rng(7)
+    p0, v0 = sc.initial_positions(), sc.initial_velocities()
+    out = []
+    for k in range(count):
+        p = p0 + rng.normal(0.0, 8.0, p0.shape)
+        v = v0 + rng.normal(0.0, 6.0, v0.shape)
+        if k == 0:
+            p[1] = p[0] + [0.0, 0.0, 20.0]
+            p[3] = p[2] + [1.0, 0.5, 0.0]
+        out.append((p, v))
+    return out
+
+
+def same_bytes(a, b) -> bool:
+    a, b = np.asarray(a), np.asarray(b)
+    return a.shape == b.shape and a.dtype == b.dtype and a.tobytes() == b.tobytes()
+
+
+@pytest.mark.parametrize("n", [4, 64])
+@pytest.mark.parametrize("readings", READINGS)
+@pytest.mark.parametrize("on_collision", ["stop", "continue"])
+def test_avoidance_in_floats_is_the_avoidance_on_arrays(n, readings, on_collision):
+    sc = crowded(n, readings=readings, faults={"on_collision": on_collision})
+    law = WangXin2013(sc)
+    acting = 0
+    for p, v in states(sc):
+        inp = LawInput.exact(sc, p, v)
+        law.float_pairs = 0
+        on_arrays = law(inp)
+        penalty_a, grad_a, in_a, d_a = law.avoidance_terms(p, v)
+        law.float_pairs = 10**9
+        in_floats = law(inp)
+        penalty_f, grad_f, in_f, d_f = law.avoidance_terms(p, v)
+        assert same_bytes(on_arrays.accel, in_floats.accel)
+        assert same_bytes(on_arrays.avoidance_accel, in_floats.avoidance_accel)
+        for a, b in ((penalty_a, penalty_f), (grad_a, grad_f), (in_a, in_f), (d_a, d_f)):
+            assert same_bytes(a, b)
+        acting += int(np.count_nonzero(grad_a[:, :2]))
+    assert acting > n  # the states put many pairs in reaction regions: the sums were exercised
+
+
+@pytest.mark.parametrize("n", [4, 64])
+@pytest.mark.parametrize("information", [{}, {"sensing": {"enabled": True}},
+                                         {"communication": {"enabled": True}},
+                                         {"sensing": {"enabled": True}, "communication": {"enabled": True}}])
+def test_law_on_the_pipelines_input_is_the_law_on_a_plain_input(n, information):
+    """The deferred input (with the simulation's sight when objects are exact) against an
+    ordinary LawInput of the same fields, on which the law measures everything itself."""
+    sc = crowded(n, **information)
+    guidance = Guidance(sc, sc.seed)
+    wind = GustField(sc.gust, sc.n_uav, sc.seed)
+    law = guidance.law
+    inputs = []
+    guidance.law = lambda inp: inputs.append(inp) or law(inp)
+    for k, (p, v) in enumerate(states(sc)):
+        t = 0.05 * k
+        got = guidance(t, p, v, wind).law
+        inp = inputs[-1]
+        assert (inp.sight is not None) == (not sc.sensing.enabled)
+        plain = LawInput(**{f.name: getattr(inp, f.name) for f in fields(LawInput)})  # no sight
+        assert plain.sight is None and replace(inp).sight is None
+        reference = law(plain)
+        assert same_bytes(law(replace(inp, dt=inp.dt)).accel, reference.accel)
+        assert same_bytes(got.accel, reference.accel)
+        assert same_bytes(got.avoidance_accel, reference.avoidance_accel)
+        assert np.count_nonzero(got.avoidance_accel) > 0
+        # the views are the masked arrays the LawInput documents
+        linked = (sc.laplacian() < 0) | np.eye(n, dtype=bool)
+        assert np.isnan(plain.neighbour_p[~linked]).all() and not np.isnan(plain.neighbour_p[linked]).any()
+        assert np.isnan(plain.object_p[~plain.visible]).all() and not np.isnan(plain.object_p[plain.visible]).any()
+        access = sc.reference_mask()
+        assert np.isnan(plain.reference_v[~access]).all() and not np.isnan(plain.reference_v[access]).any()
