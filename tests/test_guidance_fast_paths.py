@@ -17,6 +17,9 @@ import pytest
 
 from uavform.config.generators import scaled_scenario
 from uavform.config.scenario import load_scenario, scenario_from_dict
+from uavform.guidance import inverse_map as inverse_map_module
+from uavform.guidance.inverse_map import (BANK_BRANCHES, DRAG_AIRSPEEDS, THRUST_DRAG_LOADS, AirframeConstants,
+                                          InverseMap, flight_angles)
 from uavform.guidance.pipeline import Guidance
 from uavform.guidance.wind import GustField
 from uavform.laws import LawInput, WangXin2013
@@ -113,3 +116,31 @@ def test_law_on_the_pipelines_input_is_the_law_on_a_plain_input(n, information):
         assert np.isnan(plain.object_p[~plain.visible]).all() and not np.isnan(plain.object_p[plain.visible]).any()
         access = sc.reference_mask()
         assert np.isnan(plain.reference_v[~access]).all() and not np.isnan(plain.reference_v[access]).any()
+
+
+@pytest.mark.parametrize("bank_branch", BANK_BRANCHES)
+@pytest.mark.parametrize("drag_airspeed", DRAG_AIRSPEEDS)
+@pytest.mark.parametrize("thrust_drag_load", THRUST_DRAG_LOADS)
+def test_inverse_map_in_floats_is_the_map_on_arrays(monkeypatch, bank_branch, drag_airspeed, thrust_drag_load):
+    """Random demands at n = 4 and 64, with the edge cases: a vertical-plane demand of
+    exactly 0 and below, an airspeed of 0 (infinite drag), a per-UAV and a scalar V_w."""
+    rng = np.random.default_rng(3)
+    mapping = InverseMap(AirframeConstants(), bank_branch, drag_airspeed, thrust_drag_load, (-1.5, 2.0))
+    for n in (4, 64):
+        for trial in range(20):
+            accel = rng.normal(0.0, 15.0, (n, 3))
+            v = rng.normal(0.0, 5.0, (n, 3)) + [60.0, 0.0, 0.0]
+            accel[0] = [0.0, 0.0, -9.81]  # level flight, no vertical-plane demand at all
+            accel[1, 2] = -40.0  # a push-over
+            angles = flight_angles(v)
+            wind = rng.normal(0.0, 3.0, n) if trial % 2 else 2.5
+            if trial % 2:
+                wind[2] = angles[0][2]  # airspeed 0
+            monkeypatch.setattr(inverse_map_module, "FLOAT_UAVS", 0)
+            on_arrays = mapping(accel, v, wind, angles)
+            monkeypatch.setattr(inverse_map_module, "FLOAT_UAVS", 10**9)
+            in_floats = mapping(accel, v, wind, angles)
+            for a, b in ((on_arrays.n_g, in_floats.n_g), (on_arrays.phi_rad, in_floats.phi_rad),
+                         (on_arrays.thrust_n, in_floats.thrust_n)):
+                assert same_bytes(a, b)
+            assert np.isfinite(on_arrays.thrust_n).sum() >= n - 1

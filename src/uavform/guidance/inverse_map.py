@@ -30,12 +30,16 @@ Choices where the paper is silent (each recorded in every run's ``readings``):
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import lru_cache
 
 import numpy as np
 
+from uavform.guidance import elementwise
+
 MIN_SPEED_FOR_ANGLES = 1e-3  # m/s
+FLOAT_UAVS = 8  # up to this many UAVs the inverse map runs in Python floats (the same floats)
 
 BANK_BRANCHES = ("atan", "atan2")
 DRAG_AIRSPEEDS = ("true", "still_air")
@@ -88,8 +92,12 @@ def flight_angles(velocity: np.ndarray):
     # np.linalg.norm's own sum for real vectors along one axis, without its dispatch cost
     speed = np.sqrt(np.add.reduce(velocity * velocity, axis=-1))
     moving = speed >= MIN_SPEED_FOR_ANGLES
-    chi = np.where(moving, np.arctan2(velocity[..., 1], velocity[..., 0]), 0.0)
-    sin_gamma = np.divide(velocity[..., 2], speed, out=np.zeros_like(speed), where=moving)
+    if moving.all():  # the common case: the unmasked quotients, the same floats as the masked ones
+        chi = np.arctan2(velocity[..., 1], velocity[..., 0])
+        sin_gamma = velocity[..., 2] / speed
+    else:
+        chi = np.where(moving, np.arctan2(velocity[..., 1], velocity[..., 0]), 0.0)
+        sin_gamma = np.divide(velocity[..., 2], speed, out=np.zeros_like(speed), where=moving)
     gamma = np.arcsin(np.minimum(np.maximum(sin_gamma, -1.0), 1.0))
     return speed, chi, gamma
 
@@ -107,7 +115,11 @@ def drag(airspeed, n_g, params: AirframeConstants):
 
     D = 1/2 rho Va^2 S C_D0 + 2 k_d k_n^2 n^2 m^2 g^2 / (rho Va^2 S); infinite at Va = 0.
     """
-    c0, c1 = drag_coefficients(params)
+    return drag_from(*drag_coefficients(params), airspeed, n_g)
+
+
+def drag_from(c0: float, c1: float, airspeed, n_g):
+    """:func:`drag` from its coefficients (:func:`drag_coefficients`)."""
     va2 = np.square(airspeed)
     if (va2 > 0).all():  # the common case: the plain quotient, the same floats as the masked one
         return c0 * va2 + c1 * np.square(n_g) / va2
@@ -125,39 +137,91 @@ def inverse_map(accel, velocity, params: AirframeConstants, wind_along=0.0,
     ``thrust_drag_load="saturated"`` takes the drag in T at n clipped to ``n_g_limits``
     (n_min, n_max) instead of at n itself.
     """
-    accel = np.asarray(accel, dtype=float)
-    speed, chi, gamma = flight_angles(np.asarray(velocity, dtype=float)) if angles is None else angles
-    g = params.g_mps2
-    cc, sc, cg, sg = np.cos(chi), np.sin(chi), np.cos(gamma), np.sin(gamma)
-    ax, ay, ah = accel[..., 0], accel[..., 1], accel[..., 2]
-    along_horizontal = ax * cc + ay * sc
-    lateral = ay * cc - ax * sc                     # = g n sin(phi)
-    vertical_plane = cg * (ah + g) - sg * along_horizontal  # = g n cos(phi)
-    if bank_branch == "atan":
-        sign = np.where(vertical_plane >= 0.0, 1.0, -1.0)
-        phi = np.arctan2(lateral * sign, np.abs(vertical_plane))
-        n_g = sign * np.hypot(lateral, vertical_plane) / g
-    elif bank_branch == "atan2":
-        phi = np.arctan2(lateral, vertical_plane)
-        n_g = np.hypot(lateral, vertical_plane) / g
-    else:
-        raise ValueError(f"bank_branch must be one of {BANK_BRANCHES}, got {bank_branch!r}")
-    if drag_airspeed == "true":
-        airspeed = speed - wind_along
-    elif drag_airspeed == "still_air":
-        airspeed = speed
-    else:
-        raise ValueError(f"drag_airspeed must be one of {DRAG_AIRSPEEDS}, got {drag_airspeed!r}")
-    if thrust_drag_load == "raw":
-        drag_load = n_g
-    elif thrust_drag_load == "saturated":
-        if n_g_limits is None:
+    return InverseMap(params, bank_branch, drag_airspeed, thrust_drag_load, n_g_limits)(accel, velocity, wind_along, angles)
+
+
+class InverseMap:
+    """:func:`inverse_map` with its constants and choices fixed, to be called every tick.
+
+    Its steps are written once for (n,) arrays and for floats (the matching ``ops`` of
+    :mod:`uavform.guidance.elementwise`); up to ``FLOAT_UAVS`` UAVs they run value by value,
+    the trigonometry always numpy's on the whole arrays: the same floats either way."""
+
+    def __init__(self, params: AirframeConstants, bank_branch: str = "atan", drag_airspeed: str = "true",
+                 thrust_drag_load: str = "raw", n_g_limits: tuple[float, float] | None = None):
+        if bank_branch not in BANK_BRANCHES:
+            raise ValueError(f"bank_branch must be one of {BANK_BRANCHES}, got {bank_branch!r}")
+        if drag_airspeed not in DRAG_AIRSPEEDS:
+            raise ValueError(f"drag_airspeed must be one of {DRAG_AIRSPEEDS}, got {drag_airspeed!r}")
+        if thrust_drag_load not in THRUST_DRAG_LOADS:
+            raise ValueError(f"thrust_drag_load must be one of {THRUST_DRAG_LOADS}, got {thrust_drag_load!r}")
+        if thrust_drag_load == "saturated" and n_g_limits is None:
             raise ValueError("thrust_drag_load 'saturated' needs the n_g_limits (n_min, n_max)")
-        drag_load = np.minimum(np.maximum(n_g, n_g_limits[0]), n_g_limits[1])  # as saturate() clips n
-    else:
-        raise ValueError(f"thrust_drag_load must be one of {THRUST_DRAG_LOADS}, got {thrust_drag_load!r}")
-    thrust = (sg * (ah + g) + cg * along_horizontal) * params.mass_kg + drag(airspeed, drag_load, params)
-    return ControlCommand(n_g=n_g, phi_rad=phi, thrust_n=thrust)
+        self.params = params
+        self.g, self.mass = params.g_mps2, params.mass_kg
+        self.c0, self.c1 = drag_coefficients(params)
+        self.atan = bank_branch == "atan"
+        self.still_air = drag_airspeed == "still_air"
+        self.limits = n_g_limits if thrust_drag_load == "saturated" else None
+
+    def __call__(self, accel, velocity, wind_along=0.0, angles=None) -> ControlCommand:
+        """:func:`inverse_map` of accelerations (n,3) at velocities (n,3)."""
+        accel = np.asarray(accel, dtype=float)
+        speed, chi, gamma = flight_angles(np.asarray(velocity, dtype=float)) if angles is None else angles
+        if self.still_air:
+            wind_along = 0.0  # V - 0 is V: the same floats as the airspeed V itself
+        cc, sc, cg, sg = np.cos(chi), np.sin(chi), np.cos(gamma), np.sin(gamma)
+        if accel.ndim == 2 and len(accel) <= FLOAT_UAVS:
+            return self.floats(accel, speed, wind_along, cc, sc, cg, sg)
+        ax, ay, ah = accel[..., 0], accel[..., 1], accel[..., 2]
+        along_horizontal, lateral, lift, vertical_plane, sign, y, x = self.bank_arguments(
+            elementwise.ARRAY, ax, ay, ah, cc, sc, cg, sg)
+        phi = np.arctan2(y, x)
+        n_g = self.load(np.hypot(lateral, vertical_plane), sign)
+        thrust = self.thrust(elementwise.ARRAY, n_g, speed - wind_along, lift, along_horizontal, cg, sg)
+        return ControlCommand(n_g=n_g, phi_rad=phi, thrust_n=thrust)
+
+    def bank_arguments(self, ops, ax, ay, ah, cc, sc, cg, sg):
+        """The demands along the horizontal track, sideways (g n sin(phi)), the lift ah + g, in
+        the vertical plane (g n cos(phi)); the sign n takes (None: n >= 0) and phi's (y, x)."""
+        along_horizontal = ax * cc + ay * sc
+        lateral = ay * cc - ax * sc                     # = g n sin(phi)
+        lift = ah + self.g
+        vertical_plane = cg * lift - sg * along_horizontal  # = g n cos(phi)
+        if self.atan:  # |phi| < 90 deg, n with the sign of the vertical-plane demand
+            sign = ops.where(vertical_plane >= 0.0, 1.0, -1.0)
+            return along_horizontal, lateral, lift, vertical_plane, sign, lateral * sign, ops.abs(vertical_plane)
+        return along_horizontal, lateral, lift, vertical_plane, None, lateral, vertical_plane
+
+    def load(self, hypot, sign):
+        """n from hypot(lateral, vertical) and its sign."""
+        return hypot / self.g if sign is None else sign * hypot / self.g
+
+    def thrust(self, ops, n_g, airspeed, lift, along_horizontal, cg, sg):
+        """T of (6) with the drag (66) at ``airspeed``, of n or of n clipped (``thrust_drag_load``)."""
+        if self.limits is not None:  # as saturate() clips n
+            n_g = ops.minimum(ops.maximum(n_g, self.limits[0]), self.limits[1])
+        along = (sg * lift + cg * along_horizontal) * self.mass
+        if ops is elementwise.ARRAY:
+            return along + drag_from(self.c0, self.c1, airspeed, n_g)
+        va2 = airspeed * airspeed  # drag() value by value
+        return along + (self.c0 * va2 + self.c1 * (n_g * n_g) / va2 if va2 > 0 else self.c0 * va2 + math.inf)
+
+    def floats(self, accel, speed, wind_along, cc, sc, cg, sg) -> ControlCommand:
+        """The map UAV by UAV in Python floats, numpy's arctan2 and hypot on the whole arrays."""
+        n = len(accel)
+        fl = elementwise.FLOAT
+        wind = np.asarray(wind_along, dtype=float).tolist()
+        if not isinstance(wind, list):  # one V_w for every UAV
+            wind = [wind] * n
+        rows = [self.bank_arguments(fl, *a, *trig) for a, trig in
+                zip(accel.tolist(), zip(cc.tolist(), sc.tolist(), cg.tolist(), sg.tolist()))]
+        phi = np.arctan2([r[5] for r in rows], [r[6] for r in rows])
+        hyp = np.hypot([r[1] for r in rows], [r[3] for r in rows]).tolist()
+        n_g = [self.load(h, r[4]) for h, r in zip(hyp, rows)]
+        thrust = [self.thrust(fl, ng, v - w, r[2], r[0], c, s)
+                  for ng, v, w, r, c, s in zip(n_g, speed.tolist(), wind, rows, cg.tolist(), sg.tolist())]
+        return ControlCommand(n_g=np.array(n_g), phi_rad=phi, thrust_n=np.array(thrust))
 
 
 def saturate(cmd: ControlCommand, limits: ControlLimits, rule: str = "independent") -> SaturatedCommand:

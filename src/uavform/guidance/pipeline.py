@@ -25,7 +25,7 @@ import numpy as np
 from uavform.config.scenario import Communication, Scenario, Sensing
 from uavform.geometry import ObjectGeometry
 from uavform.guidance.communication import Network
-from uavform.guidance.inverse_map import ControlCommand, SaturatedCommand, flight_angles, inverse_map, saturate
+from uavform.guidance.inverse_map import ControlCommand, InverseMap, SaturatedCommand, flight_angles, saturate
 from uavform.guidance.sensing import Navigation
 from uavform.laws.base import LawInput, LawOutput, build_law
 
@@ -59,6 +59,8 @@ class Guidance:
         self.params = sc.airframe.constants()
         self.limits = sc.limits.to_control_limits()
         self.readings = sc.readings
+        self.inverse_map = InverseMap(self.params, sc.readings.bank_branch, sc.readings.drag_airspeed,
+                                      sc.readings.thrust_drag_load, (self.limits.n_g_min, self.limits.n_g_max))
         self.dt = 1.0 / sc.timing.guidance_rate_hz
         self.laplacian = sc.laplacian()
         self.offsets = sc.offsets()
@@ -138,10 +140,7 @@ class Guidance:
         # the lines of sight the law would measure again, when it sees the objects exactly
         sight = (rel, d_xy, centre_distance) if self.navigation is None else None
         out = self.law(self.law_input(t, p, v, p_known, v_known, airspeed, visible, seen, sight))
-        raw = inverse_map(out.accel, v_known, self.params, wind_along, self.readings.bank_branch,
-                          self.readings.drag_airspeed, angles=angles,
-                          thrust_drag_load=self.readings.thrust_drag_load,
-                          n_g_limits=(self.limits.n_g_min, self.limits.n_g_max))
+        raw = self.inverse_map(out.accel, v_known, wind_along, angles)
         cmd = saturate(raw, self.limits, self.readings.saturation)
         return GuidanceOutput(out, raw, cmd, wind_along, nav_error, centre_distance, visible)
 

@@ -16,6 +16,8 @@ V - V_w in the drag); the 6-DOF airframe sees the full vector.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from uavform import streams
@@ -37,21 +39,33 @@ class GustField:
         self.n = n_uav
         self._rng = streams.generator("gust", seed)
         self._blocks: list[np.ndarray] = []  # drawn in order, so sample k depends only on (seed, k)
+        # the shear's two products, formed as speed() formed them each call (left to right)
+        self._shear_gain, self._shear_base = 0.215 * self.v_m, 0.285 * self.v_m
+        self._held = (None, None)  # (k, turbulence) of the latest hold interval speed() used
 
     def turbulence(self, t: float) -> np.ndarray:
         """The turbulence (n,) m/s held over the hold interval that contains ``t``."""
-        k = int(np.floor(t / self.hold + 1e-9))
+        return self.sigma * self._sample(self._interval(t))
+
+    def _interval(self, t: float) -> int:
+        return math.floor(t / self.hold + 1e-9)
+
+    def _sample(self, k: int) -> np.ndarray:
+        """Sample k of the unit turbulence (n,), drawing the blocks up to it."""
         block, row = divmod(k, _BLOCK)
         while block >= len(self._blocks):
             self._blocks.append(self._rng.normal(0.0, 1.0, (_BLOCK, self.n)))
-        return self.sigma * self._blocks[block][row]
+        return self._blocks[block][row]
 
     def speed(self, t: float, altitude: np.ndarray) -> np.ndarray:
         """Wind speed (n,) along the gust direction."""
         if not self.enabled:
             return np.zeros(self.n)
-        shear = 0.215 * self.v_m * np.log10(np.maximum(altitude, 1.0)) + 0.285 * self.v_m
-        return shear + self.turbulence(t)
+        shear = self._shear_gain * np.log10(np.maximum(altitude, 1.0)) + self._shear_base
+        k = self._interval(t)
+        if self._held[0] != k:  # a new hold interval: the guidance and a plant's stages mostly ask within one
+            self._held = (k, self.sigma * self._sample(k))
+        return shear + self._held[1]
 
     def vector(self, t: float, altitude: np.ndarray) -> np.ndarray:
         """Wind vectors (n,3) [north, east, up] at the UAVs."""

@@ -43,7 +43,6 @@ Interpretations (each a field of ``Readings``, recorded in every run's output):
 
 from __future__ import annotations
 
-import math
 from typing import Annotated
 
 import numpy as np
@@ -51,46 +50,13 @@ from pydantic import Field
 
 from uavform import geometry
 from uavform.config.scenario import Scenario
+from uavform.guidance import elementwise
 from uavform.laws.base import Law, LawInput, LawOutput, NoParams, register
 
 COLLISION_HOLD_GAP = 0.01  # inside a collision region (on_collision: continue), as a fraction of r + rk
 # up to this many candidate pairs (acting on and seen) the avoidance is summed in Python floats (the same floats as
 # on arrays: + - * / and sqrt are correctly rounded either way); beyond, on arrays
 FLOAT_PAIRS = 16
-
-
-class _ArrayOps:
-    """The three non-operator steps of the avoidance, on numpy arrays."""
-
-    where = staticmethod(np.where)
-    minimum = staticmethod(np.minimum)
-    sqrt = staticmethod(np.sqrt)
-
-    @staticmethod
-    def square(x):
-        return x * x
-
-
-class _FloatOps:
-    """The same steps on Python floats, value for value (np.minimum of a non-NaN bound
-    returns the first argument when it is NaN, as ``b if b < a else a`` does)."""
-
-    sqrt = staticmethod(math.sqrt)
-
-    @staticmethod
-    def where(condition, a, b):
-        return a if condition else b
-
-    @staticmethod
-    def minimum(a, b):
-        return b if b < a else a
-
-    @staticmethod
-    def square(x):
-        return x * x
-
-
-_ARRAY_OPS, _FLOAT_OPS = _ArrayOps(), _FloatOps()
 
 
 class WangXin2013Params(NoParams):
@@ -199,7 +165,7 @@ class WangXin2013(Law):
     def _tangents(self, ops, rel_x, rel_y, d_xy, safe_radius, vx, vy):
         """Unit tangents (ex, ey) of active pairs from the line of sight (rel_x, rel_y), its
         length d_xy, the safety radius of the pair's object and the UAV's (vx, vy): each either
-        (k,) arrays or floats, with the matching ``ops`` (:data:`_ARRAY_OPS`, :data:`_FLOAT_OPS`).
+        (k,) arrays or floats, with the matching ``ops`` (``elementwise.ARRAY``, ``elementwise.FLOAT``).
 
         The line of sight u rotated by -side x delta, sin(delta) = (r_k + r_safe) / d_xy, without
         trigonometric calls: e = (u_x c + side s u_y, u_y c - side s u_x), c = cos(delta). An
@@ -261,7 +227,7 @@ class WangXin2013(Law):
             return (np.zeros(n) if with_penalty else None), grad
         uav, obj, rel, vx, vy = uav[active], obj[active], rel[active], vx[active], vy[active]
         coef, perp_x, perp_y = self._pair_terms(
-            _ARRAY_OPS, d[active], rel[:, 0], rel[:, 1], d_xy[active], self.detection_radius[obj],
+            elementwise.ARRAY, d[active], rel[:, 0], rel[:, 1], d_xy[active], self.detection_radius[obj],
             self.collision_radius[obj], self.safe_radius[obj],
             None if self.hold_distance is None else self.hold_distance[obj], vx, vy)
         # bincount sums each UAV's pairs in order from 0.0, as np.add.at into zeros would
@@ -286,7 +252,7 @@ class WangXin2013(Law):
             if not self._acts_on(dk, rx, ry, detection, collision, vx, vy)[1]:
                 continue
             acted = True
-            coef, perp_x, perp_y = self._pair_terms(_FLOAT_OPS, dk, rx, ry, dxy, detection, collision, safe,
+            coef, perp_x, perp_y = self._pair_terms(elementwise.FLOAT, dk, rx, ry, dxy, detection, collision, safe,
                                                     hold, vx, vy)
             twice = 2 * coef
             gx[i] += twice * perp_x
