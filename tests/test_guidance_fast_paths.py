@@ -19,7 +19,7 @@ from uavform.config.generators import scaled_scenario
 from uavform.config.scenario import load_scenario, scenario_from_dict
 from uavform.guidance import inverse_map as inverse_map_module
 from uavform.guidance.inverse_map import (BANK_BRANCHES, DRAG_AIRSPEEDS, THRUST_DRAG_LOADS, AirframeConstants,
-                                          InverseMap, flight_angles)
+                                          ControlCommand, InverseMap, Saturation, flight_angles)
 from uavform.guidance.pipeline import Guidance
 from uavform.guidance.wind import GustField
 from uavform.laws import LawInput, WangXin2013
@@ -144,3 +144,24 @@ def test_inverse_map_in_floats_is_the_map_on_arrays(monkeypatch, bank_branch, dr
                          (on_arrays.thrust_n, in_floats.thrust_n)):
                 assert same_bytes(a, b)
             assert np.isfinite(on_arrays.thrust_n).sum() >= n - 1
+
+
+def test_saturation_of_the_three_stacked_is_the_saturation_of_each():
+    """Values beyond, on and within every limit, signed zeros at the thrust's 0 N bound; the
+    (1, n) arrays take the path that clips n, phi and T one by one."""
+    limits = load_scenario(SCENARIOS / "paper_a.yaml").limits.to_control_limits()
+    rng = np.random.default_rng(5)
+    edges = [limits.n_g_min, limits.n_g_max, -limits.bank_max_rad, limits.bank_max_rad,
+             limits.thrust_min_n, limits.thrust_max_n, 0.0, -0.0]
+    saturation = Saturation(limits)
+    for n in (8, 64):
+        values = rng.normal(0.0, 80.0, (3, n))
+        values[:, :len(edges)] = edges
+        values[0] /= 20.0
+        values[1] /= 40.0
+        stacked = saturation(ControlCommand(*values))
+        each = saturation(ControlCommand(*values[:, None, :]))
+        for a, b in ((stacked.n_g, each.n_g[0]), (stacked.phi_rad, each.phi_rad[0]),
+                     (stacked.thrust_n, each.thrust_n[0]), (stacked.saturated, each.saturated[0])):
+            assert same_bytes(np.ascontiguousarray(a), b)
+        assert stacked.saturated.shape == (n, 3) and stacked.saturated.any() and not stacked.saturated.all()

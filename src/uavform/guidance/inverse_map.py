@@ -226,26 +226,45 @@ class InverseMap:
 
 def saturate(cmd: ControlCommand, limits: ControlLimits, rule: str = "independent") -> SaturatedCommand:
     """Clip a command to the limits; ``rule`` as in the module docstring."""
-    n_g, phi = cmd.n_g, cmd.phi_rad
-    if rule == "lift_first":
-        n_clipped = np.clip(n_g, limits.n_g_min, limits.n_g_max)
-        vertical = n_g * np.cos(phi)
-        # Keep n cos(phi) when n saturates and the vertical demand is reachable; bank gives way.
-        reachable = (n_clipped != n_g) & (np.abs(vertical) <= np.abs(n_clipped)) & (n_clipped != 0)
-        cos_keep = np.divide(vertical, n_clipped, out=np.ones_like(vertical), where=reachable)
-        phi = np.where(reachable, np.sign(phi) * np.arccos(np.clip(cos_keep, -1.0, 1.0)), phi)
-        n_g = n_clipped
-    elif rule != "independent":
-        raise ValueError(f"saturation must be one of {SATURATIONS}, got {rule!r}")
-    # minimum/maximum rather than np.clip: the same result at a fraction of the call cost
-    n_out = np.minimum(np.maximum(n_g, limits.n_g_min), limits.n_g_max)
-    phi_out = np.minimum(np.maximum(phi, -limits.bank_max_rad), limits.bank_max_rad)
-    t_out = np.minimum(np.maximum(cmd.thrust_n, limits.thrust_min_n), limits.thrust_max_n)
-    saturated = np.empty(np.shape(n_out) + (3,), dtype=bool)  # filled in place: no np.stack
-    np.not_equal(n_out, cmd.n_g, out=saturated[..., 0])
-    np.not_equal(phi_out, cmd.phi_rad, out=saturated[..., 1])
-    np.not_equal(t_out, cmd.thrust_n, out=saturated[..., 2])
-    return SaturatedCommand(n_g=n_out, phi_rad=phi_out, thrust_n=t_out, saturated=saturated)
+    return Saturation(limits, rule)(cmd)
+
+
+class Saturation:
+    """:func:`saturate` with its limits and rule fixed, to be called every tick."""
+
+    def __init__(self, limits: ControlLimits, rule: str = "independent"):
+        if rule not in SATURATIONS:
+            raise ValueError(f"saturation must be one of {SATURATIONS}, got {rule!r}")
+        self.limits, self.rule = limits, rule
+        # the bounds of (n, phi, T) as columns, to clip the three stacked in one call each way
+        self._low = np.array([[limits.n_g_min], [-limits.bank_max_rad], [limits.thrust_min_n]])
+        self._high = np.array([[limits.n_g_max], [limits.bank_max_rad], [limits.thrust_max_n]])
+
+    def __call__(self, cmd: ControlCommand) -> SaturatedCommand:
+        limits = self.limits
+        n_g, phi = cmd.n_g, cmd.phi_rad
+        if self.rule == "independent" and np.ndim(n_g) == 1 and np.shape(n_g) == np.shape(phi) == np.shape(cmd.thrust_n):
+            # the three clipped at once: the same element-wise minimum and maximum
+            raw = np.array((n_g, phi, cmd.thrust_n))
+            out = np.minimum(np.maximum(raw, self._low), self._high)
+            return SaturatedCommand(n_g=out[0], phi_rad=out[1], thrust_n=out[2], saturated=(out != raw).T)
+        if self.rule == "lift_first":
+            n_clipped = np.clip(n_g, limits.n_g_min, limits.n_g_max)
+            vertical = n_g * np.cos(phi)
+            # Keep n cos(phi) when n saturates and the vertical demand is reachable; bank gives way.
+            reachable = (n_clipped != n_g) & (np.abs(vertical) <= np.abs(n_clipped)) & (n_clipped != 0)
+            cos_keep = np.divide(vertical, n_clipped, out=np.ones_like(vertical), where=reachable)
+            phi = np.where(reachable, np.sign(phi) * np.arccos(np.clip(cos_keep, -1.0, 1.0)), phi)
+            n_g = n_clipped
+        # minimum/maximum rather than np.clip: the same result at a fraction of the call cost
+        n_out = np.minimum(np.maximum(n_g, limits.n_g_min), limits.n_g_max)
+        phi_out = np.minimum(np.maximum(phi, -limits.bank_max_rad), limits.bank_max_rad)
+        t_out = np.minimum(np.maximum(cmd.thrust_n, limits.thrust_min_n), limits.thrust_max_n)
+        saturated = np.empty(np.shape(n_out) + (3,), dtype=bool)  # filled in place: no np.stack
+        np.not_equal(n_out, cmd.n_g, out=saturated[..., 0])
+        np.not_equal(phi_out, cmd.phi_rad, out=saturated[..., 1])
+        np.not_equal(t_out, cmd.thrust_n, out=saturated[..., 2])
+        return SaturatedCommand(n_g=n_out, phi_rad=phi_out, thrust_n=t_out, saturated=saturated)
 
 
 def forward_map(cmd: ControlCommand, velocity, params: AirframeConstants, wind_along=0.0,

@@ -25,7 +25,7 @@ import numpy as np
 from uavform.config.scenario import Communication, Scenario, Sensing
 from uavform.geometry import ObjectGeometry
 from uavform.guidance.communication import Network
-from uavform.guidance.inverse_map import ControlCommand, InverseMap, SaturatedCommand, flight_angles, saturate
+from uavform.guidance.inverse_map import ControlCommand, InverseMap, Saturation, SaturatedCommand, flight_angles
 from uavform.guidance.sensing import Navigation
 from uavform.laws.base import LawInput, LawOutput, build_law
 
@@ -61,6 +61,7 @@ class Guidance:
         self.readings = sc.readings
         self.inverse_map = InverseMap(self.params, sc.readings.bank_branch, sc.readings.drag_airspeed,
                                       sc.readings.thrust_drag_load, (self.limits.n_g_min, self.limits.n_g_max))
+        self.saturate = Saturation(self.limits, sc.readings.saturation)
         self.dt = 1.0 / sc.timing.guidance_rate_hz
         self.laplacian = sc.laplacian()
         self.offsets = sc.offsets()
@@ -141,7 +142,7 @@ class Guidance:
         sight = (rel, d_xy, centre_distance) if self.navigation is None else None
         out = self.law(self.law_input(t, p, v, p_known, v_known, airspeed, visible, seen, sight))
         raw = self.inverse_map(out.accel, v_known, wind_along, angles)
-        cmd = saturate(raw, self.limits, self.readings.saturation)
+        cmd = self.saturate(raw)
         return GuidanceOutput(out, raw, cmd, wind_along, nav_error, centre_distance, visible)
 
     def info(self) -> dict:

@@ -143,14 +143,22 @@ class WangXin2013(Law):
         each, with their line of sight rel (k,3), the distance d of the reading and d_xy (k,).
         ``sight``: the (rel, d_xy, d3) (n,m) of the objects as seen, when the simulation
         measured them already."""
-        uav, obj = np.nonzero(self.acts if visible is None else self.acts & visible)
+        uav, obj = self._candidates(visible)
+        return (uav, obj, *self._lines(p, seen, sight, uav, obj))
+
+    def _candidates(self, visible=None):
+        """The pairs (uav, obj), (k,) each, that the law acts on and that the UAV sees."""
+        return np.nonzero(self.acts if visible is None else self.acts & visible)
+
+    def _lines(self, p, seen, sight, uav, obj):
+        """(rel (k,3), d, d_xy (k,)) of pairs, as :meth:`_geometry`."""
         if sight is not None:
             rel, d_xy, d3 = sight[0][uav, obj], sight[1][uav, obj], sight[2][uav, obj]
         else:  # line of sight, UAV -> object (each element as if the whole (n,m) were measured)
             rel = (self.object_centers(p)[obj] if seen is None else seen[uav, obj]) - p[uav]
             d_xy = np.hypot(rel[:, 0], rel[:, 1])
             d3 = np.hypot(d_xy, rel[:, 2])
-        return uav, obj, rel, (d3 if self.readings.avoidance_distance == "3d" else d_xy), d_xy
+        return rel, (d3 if self.readings.avoidance_distance == "3d" else d_xy), d_xy
 
     def _acts_on(self, d, rel_x, rel_y, detection, collision, vx, vy):
         """(in detection region, acting) of pairs at distance d with the object's radii R + rk,
@@ -215,11 +223,12 @@ class WangXin2013(Law):
 
     def _avoidance(self, p, v, seen=None, visible=None, sight=None, with_penalty=False):
         """The velocity gradient of g_a (n,3) (and the penalty g_a (n,) ``with_penalty``, else None)."""
-        uav, obj, rel, d, d_xy = self._geometry(p, v, seen, visible, sight)
+        uav, obj = self._candidates(visible)
         n = len(v)
         grad = np.zeros(v.shape)
         if len(uav) <= self.float_pairs:
-            return self._avoidance_floats(uav, obj, rel, d, d_xy, v, grad, with_penalty)
+            return self._avoidance_floats(p, v, seen, sight, uav, obj, grad, with_penalty)
+        rel, d, d_xy = self._lines(p, seen, sight, uav, obj)
         vx, vy = v[uav, 0], v[uav, 1]
         _, active = self._acts_on(d, rel[:, 0], rel[:, 1], self.detection_radius[obj],
                                   self.collision_radius[obj], vx, vy)
@@ -237,18 +246,27 @@ class WangXin2013(Law):
         penalty = np.bincount(uav, coef * (perp_x * perp_x + perp_y * perp_y), n) if with_penalty else None
         return penalty, grad
 
-    def _avoidance_floats(self, uav, obj, rel, d, d_xy, v, grad, with_penalty):
+    def _avoidance_floats(self, p, v, seen, sight, uav, obj, grad, with_penalty):
         """:meth:`_avoidance` for a few candidate pairs, pair by pair in Python floats: the
         same operations in the same order as on arrays, so the same floats, without the fixed
         cost of some fifty numpy calls on tiny arrays."""
         n = len(v)
         gx, gy, penalty = [0.0] * n, [0.0] * n, [0.0] * n
         radii = self._radii_floats
-        v_rows = v.tolist()
+        pairs = (uav, obj)
+        uav, obj = uav.tolist(), obj.tolist()
+        if sight is not None:  # read pair by pair from the simulation's (n,m) measurement
+            rel_all, d_xy_all, d3_all = sight
+            d_all = d3_all if self.readings.avoidance_distance == "3d" else d_xy_all
+            lines = [(rel_all.item(i, k, 0), rel_all.item(i, k, 1), d_all.item(i, k), d_xy_all.item(i, k))
+                     for i, k in zip(uav, obj)]
+        else:  # numpy's hypot on the pairs
+            rel, d, d_xy = self._lines(p, seen, None, *pairs)
+            lines = [(r[0], r[1], dk, dxy) for r, dk, dxy in zip(rel.tolist(), d.tolist(), d_xy.tolist())]
         acted = False
-        for i, k, (rx, ry, _), dk, dxy in zip(uav.tolist(), obj.tolist(), rel.tolist(), d.tolist(), d_xy.tolist()):
+        for i, k, (rx, ry, dk, dxy) in zip(uav, obj, lines):
             detection, collision, safe, hold = radii[k]
-            vx, vy = v_rows[i][0], v_rows[i][1]
+            vx, vy = v.item(i, 0), v.item(i, 1)
             if not self._acts_on(dk, rx, ry, detection, collision, vx, vy)[1]:
                 continue
             acted = True
