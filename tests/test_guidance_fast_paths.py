@@ -17,6 +17,7 @@ import pytest
 
 from uavform.config.generators import scaled_scenario
 from uavform.config.scenario import load_scenario, scenario_from_dict
+from uavform.geometry import ObjectGeometry
 from uavform.guidance import inverse_map as inverse_map_module
 from uavform.guidance.inverse_map import (BANK_BRANCHES, DRAG_AIRSPEEDS, THRUST_DRAG_LOADS, AirframeConstants,
                                           ControlCommand, InverseMap, Saturation, flight_angles)
@@ -165,3 +166,24 @@ def test_saturation_of_the_three_stacked_is_the_saturation_of_each():
                      (stacked.thrust_n, each.thrust_n[0]), (stacked.saturated, each.saturated[0])):
             assert same_bytes(np.ascontiguousarray(a), b)
         assert stacked.saturated.shape == (n, 3) and stacked.saturated.any() and not stacked.saturated.all()
+
+
+@pytest.mark.parametrize("n", [4, 64])
+@pytest.mark.parametrize("avoidance_distance", ["3d", "horizontal"])
+def test_distances_measured_by_axis_are_those_of_the_centres_less_the_positions(n, avoidance_distance):
+    """ObjectGeometry.sight subtracts coordinate by coordinate; the plain (n,m,3) difference
+    of the centres and positions gives the same hypot arrays, bit for bit, UAVs at the same
+    place included."""
+    sc = crowded(n, readings={"avoidance_distance": avoidance_distance})
+    objects = ObjectGeometry(sc)
+    for k, (p, _) in enumerate(states(sc)):
+        if k == 1:
+            p[2] = p[3]  # the same place: 0 both ways
+        rel = objects.centers(p)[None, :, :] - p[:, None, :]
+        d_xy = np.hypot(rel[..., 0], rel[..., 1])
+        d3 = np.hypot(d_xy, rel[..., 2])
+        got = objects.sight(p)
+        assert same_bytes(got[0], d_xy) and same_bytes(got[1], d3)
+        assert same_bytes(got[2], ((d_xy if avoidance_distance == "horizontal" else d3) <= objects.sensor_radius)
+                          & ~np.eye(n, objects.m, dtype=bool))
+        assert got[2].any() and not got[2].all()

@@ -46,6 +46,9 @@ class ObjectGeometry:
         self.horizontal = sc.readings.avoidance_distance == "horizontal"
         self.readings = sc.readings  # the distance reading the collision tracker applies
         self.not_self = ~np.eye(self.n, len(self.radius), dtype=bool)
+        # the object centres (3,m) by axis: the obstacles' fixed, the UAVs' written by sight()
+        self._centers_by_axis = np.empty((3, self.m))
+        self._centers_by_axis[:, self.n:] = self.obstacle_centers.T
 
     @property
     def m(self) -> int:
@@ -60,14 +63,18 @@ class ObjectGeometry:
     def measure(self, p: np.ndarray):
         """True 3-D centre distances (n,m) of every UAV to every object (0 to itself), and
         which objects each UAV's sensor reaches (n,m)."""
-        _, _, d3, visible = self.sight(p)
+        _, d3, visible = self.sight(p)
         return d3, visible
 
     def sight(self, p: np.ndarray):
-        """(rel, d_xy, d3, visible): the lines of sight (n,m,3) from every UAV to every object
-        centre, their horizontal and 3-D lengths (n,m), and :meth:`measure`'s visibility."""
-        rel = self.centers(p)[None, :, :] - p[:, None, :]
-        d_xy = np.hypot(rel[..., 0], rel[..., 1])
-        d3 = np.hypot(d_xy, rel[..., 2])
+        """(d_xy, d3, visible): the horizontal and 3-D lengths (n,m) of the lines of sight from
+        every UAV to every object centre, and :meth:`measure`'s visibility."""
+        # coordinate by coordinate, (3,1,m) - (3,n,1): the same differences as the (m,3) centres
+        # less the (n,3) positions, without numpy's slow inner loop over an axis of length 3
+        centers = self._centers_by_axis
+        centers[:, : self.n] = p.T
+        rel = centers[:, None, :] - centers[:, : self.n, None]
+        d_xy = np.hypot(rel[0], rel[1])
+        d3 = np.hypot(d_xy, rel[2])
         visible = ((d_xy if self.horizontal else d3) <= self.sensor_radius) & self.not_self
-        return rel, d_xy, d3, visible
+        return d_xy, d3, visible

@@ -100,7 +100,7 @@ class Guidance:
 
     def law_input(self, t, p, v, p_known, v_known, airspeed, visible, seen, sight=None) -> LawInput:
         """What each UAV knows, from the true (p, v) and its own navigated state; ``sight``:
-        the (rel, d_xy, d3) of the objects as measured from ``p_known``, when they are exact."""
+        the (d_xy, d3) of the objects as measured from ``p_known``, when they are exact."""
         ages = None
         if self.network is not None:
             silent = None if self.faults is None else self.faults.silent(t)
@@ -122,7 +122,7 @@ class Guidance:
         """``angles``: flight_angles(v) of the true velocity, when the caller has them."""
         nav_error = None
         p_known, v_known, seen = p, v, None
-        rel, d_xy, centre_distance, visible = self.objects.sight(p)
+        d_xy, centre_distance, visible = self.objects.sight(p)
         outage = None
         if self.faults is not None:
             outage = self.faults.outage(t)
@@ -139,7 +139,7 @@ class Guidance:
         wind_along = wind.along_track(t, p[:, 2], unit_v)
         airspeed = angles[0] - wind_along
         # the lines of sight the law would measure again, when it sees the objects exactly
-        sight = (rel, d_xy, centre_distance) if self.navigation is None else None
+        sight = (d_xy, centre_distance) if self.navigation is None else None
         out = self.law(self.law_input(t, p, v, p_known, v_known, airspeed, visible, seen, sight))
         raw = self.inverse_map(out.accel, v_known, wind_along, angles)
         cmd = self.saturate(raw)

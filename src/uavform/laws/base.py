@@ -88,9 +88,9 @@ class LawInput:
         inputs this way because most laws read few of the views (the paper's law, with exact
         links, none of the neighbour views): a law sees the same values either way.
 
-        ``views`` may also carry ``sight``: the simulation's own (rel, d_xy, d3) of
-        ``object_p - p`` (n,m,3), its horizontal and 3-D norms, valid where ``visible``, which
-        a law may use instead of measuring them again (``None``: not offered)."""
+        ``views`` may also carry ``sight``: the simulation's own (d_xy, d3), the horizontal
+        and 3-D lengths (n,m) of ``object_p - p``, valid where ``visible``, which a law may use
+        instead of measuring them again (``None``: not offered)."""
         obj = object.__new__(_DeferredLawInput)
         obj.__dict__.update(fields)
         obj.__dict__["_views"] = views
@@ -98,8 +98,9 @@ class LawInput:
 
     @property
     def sight(self):
-        """(rel, d_xy, d3) of ``object_p - p`` as the simulation measured them, valid where
-        ``visible`` (NaN or anything elsewhere), or None when the input does not carry them."""
+        """(d_xy, d3): the horizontal and 3-D lengths (n,m) of ``object_p - p`` as the
+        simulation measured them, valid where ``visible`` (anything elsewhere), or None when
+        the input does not carry them (``object_p`` then is all there is)."""
         views = self.__dict__.get("_views")
         return None if views is None else views.sight
 

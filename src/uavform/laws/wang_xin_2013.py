@@ -141,8 +141,8 @@ class WangXin2013(Law):
     def _geometry(self, p, v, seen=None, visible=None, sight=None):
         """The pairs (uav, obj) the avoidance may act on (those the UAV acts on and sees), (k,)
         each, with their line of sight rel (k,3), the distance d of the reading and d_xy (k,).
-        ``sight``: the (rel, d_xy, d3) (n,m) of the objects as seen, when the simulation
-        measured them already."""
+        ``sight``: the (d_xy, d3) (n,m) of the objects, when the simulation measured them
+        already (they are then exact: ``seen`` is None)."""
         uav, obj = self._candidates(visible)
         return (uav, obj, *self._lines(p, seen, sight, uav, obj))
 
@@ -152,10 +152,11 @@ class WangXin2013(Law):
 
     def _lines(self, p, seen, sight, uav, obj):
         """(rel (k,3), d, d_xy (k,)) of pairs, as :meth:`_geometry`."""
-        if sight is not None:
-            rel, d_xy, d3 = sight[0][uav, obj], sight[1][uav, obj], sight[2][uav, obj]
-        else:  # line of sight, UAV -> object (each element as if the whole (n,m) were measured)
-            rel = (self.object_centers(p)[obj] if seen is None else seen[uav, obj]) - p[uav]
+        # line of sight, UAV -> object (each element as if the whole (n,m) were measured)
+        rel = (self.object_centers(p)[obj] if seen is None else seen[uav, obj]) - p[uav]
+        if sight is not None:  # the simulation's lengths of the same lines (seen is None)
+            d_xy, d3 = sight[0][uav, obj], sight[1][uav, obj]
+        else:
             d_xy = np.hypot(rel[:, 0], rel[:, 1])
             d3 = np.hypot(d_xy, rel[:, 2])
         return rel, (d3 if self.readings.avoidance_distance == "3d" else d_xy), d_xy
@@ -255,11 +256,12 @@ class WangXin2013(Law):
         radii = self._radii_floats
         pairs = (uav, obj)
         uav, obj = uav.tolist(), obj.tolist()
-        if sight is not None:  # read pair by pair from the simulation's (n,m) measurement
-            rel_all, d_xy_all, d3_all = sight
+        if sight is not None:  # the lengths read pair by pair from the simulation's (n,m) measurement
+            d_xy_all, d3_all = sight
             d_all = d3_all if self.readings.avoidance_distance == "3d" else d_xy_all
-            lines = [(rel_all.item(i, k, 0), rel_all.item(i, k, 1), d_all.item(i, k), d_xy_all.item(i, k))
-                     for i, k in zip(uav, obj)]
+            centers = self.object_centers(p)
+            lines = [(centers.item(k, 0) - p.item(i, 0), centers.item(k, 1) - p.item(i, 1), d_all.item(i, k),
+                      d_xy_all.item(i, k)) for i, k in zip(uav, obj)]
         else:  # numpy's hypot on the pairs
             rel, d, d_xy = self._lines(p, seen, None, *pairs)
             lines = [(r[0], r[1], dk, dxy) for r, dk, dxy in zip(rel.tolist(), d.tolist(), d_xy.tolist())]
