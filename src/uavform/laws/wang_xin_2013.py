@@ -147,8 +147,10 @@ class WangXin2013(Law):
         return (uav, obj, *self._lines(p, seen, sight, uav, obj))
 
     def _candidates(self, visible=None):
-        """The pairs (uav, obj), (k,) each, that the law acts on and that the UAV sees."""
-        return np.nonzero(self.acts if visible is None else self.acts & visible)
+        """The pairs (uav, obj), (k,) each, that the law acts on and that the UAV sees, in
+        row-major order (np.nonzero's, from the flat indices: a fraction of its cost)."""
+        acting = self.acts if visible is None else self.acts & visible
+        return np.divmod(acting.ravel().nonzero()[0], acting.shape[1])
 
     def _lines(self, p, seen, sight, uav, obj):
         """(rel (k,3), d, d_xy (k,)) of pairs, as :meth:`_geometry`."""
@@ -252,7 +254,7 @@ class WangXin2013(Law):
         same operations in the same order as on arrays, so the same floats, without the fixed
         cost of some fifty numpy calls on tiny arrays."""
         n = len(v)
-        gx, gy, penalty = [0.0] * n, [0.0] * n, [0.0] * n
+        gx, gy, penalty = {}, {}, {}  # per UAV with an acting pair, each sum from 0.0 as bincount's
         radii = self._radii_floats
         pairs = (uav, obj)
         uav, obj = uav.tolist(), obj.tolist()
@@ -265,22 +267,24 @@ class WangXin2013(Law):
         else:  # numpy's hypot on the pairs
             rel, d, d_xy = self._lines(p, seen, None, *pairs)
             lines = [(r[0], r[1], dk, dxy) for r, dk, dxy in zip(rel.tolist(), d.tolist(), d_xy.tolist())]
-        acted = False
         for i, k, (rx, ry, dk, dxy) in zip(uav, obj, lines):
             detection, collision, safe, hold = radii[k]
             vx, vy = v.item(i, 0), v.item(i, 1)
             if not self._acts_on(dk, rx, ry, detection, collision, vx, vy)[1]:
                 continue
-            acted = True
             coef, perp_x, perp_y = self._pair_terms(elementwise.FLOAT, dk, rx, ry, dxy, detection, collision, safe,
                                                     hold, vx, vy)
             twice = 2 * coef
-            gx[i] += twice * perp_x
-            gy[i] += twice * perp_y
-            penalty[i] += coef * (perp_x * perp_x + perp_y * perp_y)
-        if acted:
-            grad[:, 0], grad[:, 1] = gx, gy
-        return (np.array(penalty) if with_penalty else None), grad
+            gx[i] = gx.get(i, 0.0) + twice * perp_x
+            gy[i] = gy.get(i, 0.0) + twice * perp_y
+            penalty[i] = penalty.get(i, 0.0) + coef * (perp_x * perp_x + perp_y * perp_y)
+        for i in gx:  # few rows: element by element
+            grad[i, 0], grad[i, 1] = gx[i], gy[i]
+        if not with_penalty:
+            return None, grad
+        total = np.zeros(n)
+        total[list(penalty)] = list(penalty.values())
+        return total, grad
 
     def consensus(self, p, v, neighbours=None):
         """The two Laplacian terms of (43). ``neighbours`` may give (view_p, view_v), (n,n,3):
