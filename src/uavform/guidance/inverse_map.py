@@ -170,9 +170,12 @@ class InverseMap:
         speed, chi, gamma = flight_angles(np.asarray(velocity, dtype=float)) if angles is None else angles
         if self.still_air:
             wind_along = 0.0  # V - 0 is V: the same floats as the airspeed V itself
-        cc, sc, cg, sg = np.cos(chi), np.sin(chi), np.cos(gamma), np.sin(gamma)
         if accel.ndim == 2 and len(accel) <= FLOAT_UAVS:
+            # chi and gamma stacked: one cos and one sin call, the same floats element by element
+            angles = np.array((chi, gamma))
+            (cc, cg), (sc, sg) = np.cos(angles).tolist(), np.sin(angles).tolist()
             return self.floats(accel, speed, wind_along, cc, sc, cg, sg)
+        cc, sc, cg, sg = np.cos(chi), np.sin(chi), np.cos(gamma), np.sin(gamma)
         ax, ay, ah = accel[..., 0], accel[..., 1], accel[..., 2]
         along_horizontal, lateral, lift, vertical_plane, sign, y, x = self.bank_arguments(
             elementwise.ARRAY, ax, ay, ah, cc, sc, cg, sg)
@@ -208,19 +211,19 @@ class InverseMap:
         return along + (self.c0 * va2 + self.c1 * (n_g * n_g) / va2 if va2 > 0 else self.c0 * va2 + math.inf)
 
     def floats(self, accel, speed, wind_along, cc, sc, cg, sg) -> ControlCommand:
-        """The map UAV by UAV in Python floats, numpy's arctan2 and hypot on the whole arrays."""
+        """The map UAV by UAV in Python floats (the trigonometry ``cc`` .. ``sg`` as lists),
+        numpy's arctan2 and hypot on the whole arrays."""
         n = len(accel)
         fl = elementwise.FLOAT
         wind = np.asarray(wind_along, dtype=float).tolist()
         if not isinstance(wind, list):  # one V_w for every UAV
             wind = [wind] * n
-        rows = [self.bank_arguments(fl, *a, *trig) for a, trig in
-                zip(accel.tolist(), zip(cc.tolist(), sc.tolist(), cg.tolist(), sg.tolist()))]
+        rows = [self.bank_arguments(fl, *a, *trig) for a, trig in zip(accel.tolist(), zip(cc, sc, cg, sg))]
         phi = np.arctan2([r[5] for r in rows], [r[6] for r in rows])
         hyp = np.hypot([r[1] for r in rows], [r[3] for r in rows]).tolist()
         n_g = [self.load(h, r[4]) for h, r in zip(hyp, rows)]
         thrust = [self.thrust(fl, ng, v - w, r[2], r[0], c, s)
-                  for ng, v, w, r, c, s in zip(n_g, speed.tolist(), wind, rows, cg.tolist(), sg.tolist())]
+                  for ng, v, w, r, c, s in zip(n_g, speed.tolist(), wind, rows, cg, sg)]
         return ControlCommand(n_g=np.array(n_g), phi_rad=phi, thrust_n=np.array(thrust))
 
 

@@ -112,8 +112,8 @@ class Guidance:
                 view_p, view_v = np.where(stale, np.nan, view_p), np.where(stale, np.nan, view_v)
         else:  # the paper's perfect links: every neighbour's (navigated) state, exactly
             view_p, view_v = p_known[None], v_known[None]
-            ref_p, ref_v = self.reference(t)
-        views = _Views(self, view_p, view_v, ref_p, ref_v, p if seen is None else None, seen, v, visible, sight)
+            ref_p = ref_v = None  # the exact reference, formed if the law reads it
+        views = _Views(self, t, view_p, view_v, ref_p, ref_v, p if seen is None else None, seen, v, visible, sight)
         return LawInput.deferred(
             views, t=t, dt=self.dt, p=p_known, v=v_known, airspeed=airspeed, exact_links=self.network is None,
             visible=visible, neighbour_age_s=ages, **self._constant_fields)
@@ -158,10 +158,12 @@ class _Views:
     views masked to each UAV's neighbours, the reference to the UAVs with access, the objects
     to those each UAV sees (NaN elsewhere)."""
 
-    __slots__ = ("_guidance", "_view_p", "_view_v", "_ref_p", "_ref_v", "_p", "_seen", "_v", "_visible", "sight")
+    __slots__ = ("_guidance", "_t", "_view_p", "_view_v", "_ref_p", "_ref_v", "_p", "_seen", "_v", "_visible",
+                 "sight")
 
-    def __init__(self, guidance, view_p, view_v, ref_p, ref_v, p, seen, v, visible, sight):
-        self._guidance = guidance
+    def __init__(self, guidance, t, view_p, view_v, ref_p, ref_v, p, seen, v, visible, sight):
+        """``ref_p``, ``ref_v`` None: the exact reference at ``t``."""
+        self._guidance, self._t = guidance, t
         self._view_p, self._view_v, self._ref_p, self._ref_v = view_p, view_v, ref_p, ref_v
         self._p, self._seen, self._v, self._visible = p, seen, v, visible
         self.sight = sight
@@ -173,10 +175,12 @@ class _Views:
         return np.where(self._guidance._linked3, self._view_v, np.nan)
 
     def reference_p(self):
-        return np.where(self._guidance._access2, self._ref_p, np.nan)
+        ref_p = self._guidance.reference(self._t)[0] if self._ref_p is None else self._ref_p
+        return np.where(self._guidance._access2, ref_p, np.nan)
 
     def reference_v(self):
-        return np.where(self._guidance._access2, self._ref_v, np.nan)
+        ref_v = self._guidance.ref_velocity if self._ref_v is None else self._ref_v
+        return np.where(self._guidance._access2, ref_v, np.nan)
 
     def object_p(self):
         centers = self._guidance.objects.centers(self._p)[None] if self._seen is None else self._seen
