@@ -117,6 +117,10 @@ def test_law_on_the_pipelines_input_is_the_law_on_a_plain_input(n, information):
         assert np.isnan(plain.object_p[~plain.visible]).all() and not np.isnan(plain.object_p[plain.visible]).any()
         access = sc.reference_mask()
         assert np.isnan(plain.reference_v[~access]).all() and not np.isnan(plain.reference_v[access]).any()
+        if not sc.communication.enabled:  # the exact reference, p0 + v_ref t as the law's own reference(t)
+            ref_p, ref_v = law.reference(t)
+            assert all(same_bytes(row, ref_p) for row in plain.reference_p[access])
+            assert all(same_bytes(row, ref_v) for row in plain.reference_v[access])
 
 
 @pytest.mark.parametrize("bank_branch", BANK_BRANCHES)

@@ -73,6 +73,9 @@ class Guidance:
         self._linked3 = ((self.laplacian < 0) | np.eye(n, dtype=bool))[:, :, None]
         self._access2 = self.reference_access[:, None]
         self._obstacle_velocities = np.zeros_like(self.objects.obstacle_centers)
+        # the exact reference's p0 and v_ref as each UAV knows them (NaN rows without access)
+        self._known_reference = (np.where(self._access2, self.ref_start, np.nan),
+                                 np.where(self._access2, self.ref_velocity, np.nan))
         # the LawInput fields that are the same objects every tick
         self._constant_fields = dict(
             object_radius=self.objects.radius, laplacian=self.laplacian, offsets=self.offsets,
@@ -175,12 +178,15 @@ class _Views:
         return np.where(self._guidance._linked3, self._view_v, np.nan)
 
     def reference_p(self):
-        ref_p = self._guidance.reference(self._t)[0] if self._ref_p is None else self._ref_p
-        return np.where(self._guidance._access2, ref_p, np.nan)
+        if self._ref_p is None:  # p_ref(t) = p0 + v_ref t row by row, NaN without access
+            start, velocity = self._guidance._known_reference
+            return start + velocity * self._t
+        return np.where(self._guidance._access2, self._ref_p, np.nan)
 
     def reference_v(self):
-        ref_v = self._guidance.ref_velocity if self._ref_v is None else self._ref_v
-        return np.where(self._guidance._access2, ref_v, np.nan)
+        if self._ref_v is None:
+            return self._guidance._known_reference[1].copy()
+        return np.where(self._guidance._access2, self._ref_v, np.nan)
 
     def object_p(self):
         centers = self._guidance.objects.centers(self._p)[None] if self._seen is None else self._seen
