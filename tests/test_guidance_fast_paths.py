@@ -191,3 +191,23 @@ def test_distances_measured_by_axis_are_those_of_the_centres_less_the_positions(
         assert same_bytes(got[2], ((d_xy if avoidance_distance == "horizontal" else d3) <= objects.sensor_radius)
                           & ~np.eye(n, objects.m, dtype=bool))
         assert got[2].any() and not got[2].all()
+
+
+def test_flight_angles_in_floats_are_the_angles_on_arrays(monkeypatch):
+    """Random velocities over six decades of speed, straight up and down, and one UAV below
+    the speed for angles (which sends the few-UAV call to the array path)."""
+    rng = np.random.default_rng(11)
+    for trial in range(200):
+        v = rng.normal(0.0, 1.0, (4, 3)) * 10.0 ** rng.uniform(-2, 4, (4, 1))
+        if trial == 0:
+            v[0], v[1] = [0.0, 0.0, 30.0], [0.0, 0.0, -30.0]
+        if trial == 1:
+            v[2] = [1e-4, 0.0, 0.0]
+        monkeypatch.setattr(inverse_map_module, "FLOAT_UAVS", 0)
+        on_arrays = flight_angles(v)
+        monkeypatch.setattr(inverse_map_module, "FLOAT_UAVS", 10**9)
+        in_floats = flight_angles(v)
+        for a, b in zip(on_arrays, in_floats):
+            assert same_bytes(a, b)
+        if trial == 0:
+            assert in_floats[2][0] == np.arcsin(1.0) and in_floats[2][1] == -np.arcsin(1.0)

@@ -89,6 +89,10 @@ class SaturatedCommand(ControlCommand):
 
 def flight_angles(velocity: np.ndarray):
     """Speed V, heading chi and flight-path angle gamma of inertial velocities (n,3), as (7)."""
+    if velocity.ndim == 2 and len(velocity) <= FLOAT_UAVS:
+        angles = _flight_angles_floats(velocity)
+        if angles is not None:
+            return angles
     # np.linalg.norm's own sum for real vectors along one axis, without its dispatch cost
     speed = np.sqrt(np.add.reduce(velocity * velocity, axis=-1))
     moving = speed >= MIN_SPEED_FOR_ANGLES
@@ -100,6 +104,19 @@ def flight_angles(velocity: np.ndarray):
         sin_gamma = np.divide(velocity[..., 2], speed, out=np.zeros_like(speed), where=moving)
     gamma = np.arcsin(np.minimum(np.maximum(sin_gamma, -1.0), 1.0))
     return speed, chi, gamma
+
+
+def _flight_angles_floats(velocity: np.ndarray):
+    """:func:`flight_angles` of a few moving UAVs in Python floats (None if one is not
+    moving): numpy's add.reduce over three elements sums (x^2 + y^2) + z^2, sqrt is correctly
+    rounded either way; arctan2 and arcsin stay numpy's, on the whole arrays."""
+    rows = velocity.tolist()
+    speed = [math.sqrt((x * x + y * y) + z * z) for x, y, z in rows]
+    if not all(s >= MIN_SPEED_FOR_ANGLES for s in speed):
+        return None
+    fl = elementwise.FLOAT
+    sin_gamma = [fl.minimum(fl.maximum(z / s, -1.0), 1.0) for (_, _, z), s in zip(rows, speed)]
+    return np.array(speed), np.arctan2(velocity[..., 1], velocity[..., 0]), np.arcsin(sin_gamma)
 
 
 @lru_cache(maxsize=16)  # the constants are frozen; formed once rather than every tick
