@@ -263,9 +263,11 @@ class Saturation:
     def __call__(self, cmd: ControlCommand) -> SaturatedCommand:
         limits = self.limits
         n_g, phi = cmd.n_g, cmd.phi_rad
-        if self.rule == "independent" and np.ndim(n_g) == 1 and np.shape(n_g) == np.shape(phi) == np.shape(cmd.thrust_n):
+        thrust = cmd.thrust_n
+        if (self.rule == "independent" and isinstance(n_g, np.ndarray) and isinstance(phi, np.ndarray)
+                and isinstance(thrust, np.ndarray) and n_g.ndim == 1 and n_g.shape == phi.shape == thrust.shape):
             # the three clipped at once: the same element-wise minimum and maximum
-            raw = np.array((n_g, phi, cmd.thrust_n))
+            raw = np.array((n_g, phi, thrust))
             out = np.minimum(np.maximum(raw, self._low), self._high)
             return SaturatedCommand(n_g=out[0], phi_rad=out[1], thrust_n=out[2], saturated=(out != raw).T)
         if self.rule == "lift_first":
