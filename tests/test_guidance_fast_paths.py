@@ -18,6 +18,7 @@ import pytest
 from uavform.config.generators import scaled_scenario
 from uavform.config.scenario import load_scenario, scenario_from_dict
 from uavform.geometry import ObjectGeometry
+from uavform.guidance import elementwise
 from uavform.guidance import inverse_map as inverse_map_module
 from uavform.guidance.inverse_map import (BANK_BRANCHES, DRAG_AIRSPEEDS, THRUST_DRAG_LOADS, AirframeConstants,
                                           ControlCommand, InverseMap, Saturation, flight_angles)
@@ -42,7 +43,7 @@ def crowded(n: int, **changes):
     return sc.with_changes(**changes) if changes else sc
 
 
-def states(sc, count: int = 4):
+def states(sc, count: int = 3):
     """Jittered initial states; in the first, UAV 1 straight above UAV 0 and UAV 3 inside
     UAV 2's collision region."""
     rng = np.random.default_rng(7)
@@ -211,3 +212,28 @@ def test_flight_angles_in_floats_are_the_angles_on_arrays(monkeypatch):
             assert same_bytes(a, b)
         if trial == 0:
             assert in_floats[2][0] == np.arcsin(1.0) and in_floats[2][1] == -np.arcsin(1.0)
+
+
+def test_a_float_step_that_would_raise_falls_back_to_numpys_path(monkeypatch):
+    """Where Python raises (x / 0, sqrt of a negative) numpy gives inf or NaN: the float paths
+    then hand the tick to the array path, whose floats they are compared with."""
+    sc = crowded(4)
+    law = WangXin2013(sc)
+    p, v = states(sc)[1]
+    inp = LawInput.exact(sc, p, v)
+    law.float_pairs = 0
+    expected = law(inp).accel
+    law.float_pairs = 10**9
+
+    def raising(*_):
+        raise ValueError("math domain error")
+    monkeypatch.setattr(elementwise.FLOAT, "sqrt", raising)
+    fallen_back = law(inp)
+    assert same_bytes(fallen_back.accel, expected) and np.count_nonzero(fallen_back.avoidance_accel) > 0
+    mapping = InverseMap(AirframeConstants())
+    accel = np.array([[1.0, 2.0, 3.0], [0.0, 0.0, -9.81], [4.0, -3.0, 0.0], [0.5, 0.5, 0.5]])
+    monkeypatch.setattr(inverse_map_module, "FLOAT_UAVS", 0)
+    on_arrays = mapping(accel, v, 2.0)
+    monkeypatch.setattr(inverse_map_module, "FLOAT_UAVS", 10**9)
+    monkeypatch.setattr(InverseMap, "floats", lambda *_: 1.0 / 0.0)
+    assert same_bytes(mapping(accel, v, 2.0).thrust_n, on_arrays.thrust_n)

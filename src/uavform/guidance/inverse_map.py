@@ -191,7 +191,10 @@ class InverseMap:
             # chi and gamma stacked: one cos and one sin call, the same floats element by element
             angles = np.array((chi, gamma))
             (cc, cg), (sc, sg) = np.cos(angles).tolist(), np.sin(angles).tolist()
-            return self.floats(accel, speed, wind_along, cc, sc, cg, sg)
+            try:
+                return self.floats(accel, speed, wind_along, cc, sc, cg, sg)
+            except (ZeroDivisionError, ValueError):  # a step numpy turns into inf or NaN: its path
+                pass
         cc, sc, cg, sg = np.cos(chi), np.sin(chi), np.cos(gamma), np.sin(gamma)
         ax, ay, ah = accel[..., 0], accel[..., 1], accel[..., 2]
         along_horizontal, lateral, lift, vertical_plane, sign, y, x = self.bank_arguments(

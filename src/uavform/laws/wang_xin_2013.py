@@ -230,7 +230,10 @@ class WangXin2013(Law):
         n = len(v)
         grad = np.zeros(v.shape)
         if len(uav) <= self.float_pairs:
-            return self._avoidance_floats(p, v, seen, sight, uav, obj, grad, with_penalty)
+            try:
+                return self._avoidance_floats(p, v, seen, sight, uav, obj, grad, with_penalty)
+            except (ZeroDivisionError, ValueError):  # a step numpy turns into inf or NaN: its path
+                pass
         rel, d, d_xy = self._lines(p, seen, sight, uav, obj)
         vx, vy = v[uav, 0], v[uav, 1]
         _, active = self._acts_on(d, rel[:, 0], rel[:, 1], self.detection_radius[obj],
