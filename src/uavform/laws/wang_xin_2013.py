@@ -89,6 +89,9 @@ class WangXin2013(Law):
         self.k_g = 1.0 / (2.0 * w.w_c**2)
         self.w_tp, self.w_tv = w.w_tp, w.w_tv
         self.reference_mask = sc.reference_mask()
+        self._reference_rows = self.reference_mask[:, None]
+        # (38)'s two gains as tracking_gradient forms them (left to right: the same floats)
+        self._position_gain, self._velocity_gain = 2 * self.w_tp * self.w_tv, 2 * self.w_tv**2
         self.ref_start = np.array(sc.reference.start_m, dtype=float)
         self.ref_velocity = np.array(sc.reference.velocity_mps, dtype=float)
         self.obstacle_centers = sc.obstacle_centers()
@@ -107,6 +110,7 @@ class WangXin2013(Law):
         self.hold_distance = (self.collision_radius * (1.0 + COLLISION_HOLD_GAP)
                               if sc.faults.on_collision == "continue" else None)
         self.float_pairs = FLOAT_PAIRS  # tests set it to 0 or beyond any count to fly either path
+        self._obstacles_floats = self.obstacle_centers.tolist()
         # per object: (R + rk, r + rk, r_safe + rk, hold distance or None) as floats
         self._radii_floats = list(zip(self.detection_radius.tolist(), self.collision_radius.tolist(),
                                       self.safe_radius.tolist(),
@@ -129,8 +133,8 @@ class WangXin2013(Law):
             grad = 2 * self.w_tp * self.w_tv * (p - p_ref) + 2 * self.w_tv**2 * (v - v_ref)
             return grad * self.reference_mask[:, None]
         p_ref, v_ref = reference  # NaN rows for the UAVs without access: they have no reference
-        grad = 2 * self.w_tp * self.w_tv * (p - p_ref) + 2 * self.w_tv**2 * (v - v_ref)
-        return np.where(self.reference_mask[:, None], grad, 0.0)
+        grad = self._position_gain * (p - p_ref) + self._velocity_gain * (v - v_ref)
+        return np.where(self._reference_rows, grad, 0.0)
 
     def tracking_penalty(self, p, v, t):
         """g_tr (37) per UAV (zero without reference access), with the exact reference."""
@@ -264,9 +268,10 @@ class WangXin2013(Law):
         if sight is not None:  # the lengths read pair by pair from the simulation's (n,m) measurement
             d_xy_all, d3_all = sight
             d_all = d3_all if self.readings.avoidance_distance == "3d" else d_xy_all
-            centers = self.object_centers(p)
-            lines = [(centers.item(k, 0) - p.item(i, 0), centers.item(k, 1) - p.item(i, 1), d_all.item(i, k),
-                      d_xy_all.item(i, k)) for i, k in zip(uav, obj)]
+            n_uav, obstacles = len(p), self._obstacles_floats
+            lines = [((p.item(k, 0) if k < n_uav else obstacles[k - n_uav][0]) - p.item(i, 0),
+                      (p.item(k, 1) if k < n_uav else obstacles[k - n_uav][1]) - p.item(i, 1),
+                      d_all.item(i, k), d_xy_all.item(i, k)) for i, k in zip(uav, obj)]
         else:  # numpy's hypot on the pairs
             rel, d, d_xy = self._lines(p, seen, None, *pairs)
             lines = [(r[0], r[1], dk, dxy) for r, dk, dxy in zip(rel.tolist(), d.tolist(), d_xy.tolist())]
