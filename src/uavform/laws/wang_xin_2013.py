@@ -50,9 +50,13 @@ from pydantic import Field
 
 from uavform import geometry
 from uavform.config.scenario import Scenario
+from uavform.guidance import elementwise
 from uavform.laws.base import Law, LawInput, LawOutput, NoParams, register
 
 COLLISION_HOLD_GAP = 0.01  # inside a collision region (on_collision: continue), as a fraction of r + rk
+# up to this many candidate pairs (acting on and seen) the avoidance is summed in Python floats (the same floats as
+# on arrays: + - * / and sqrt are correctly rounded either way); beyond, on arrays
+FLOAT_PAIRS = 16
 
 
 class WangXin2013Params(NoParams):
@@ -85,6 +89,9 @@ class WangXin2013(Law):
         self.k_g = 1.0 / (2.0 * w.w_c**2)
         self.w_tp, self.w_tv = w.w_tp, w.w_tv
         self.reference_mask = sc.reference_mask()
+        self._reference_rows = self.reference_mask[:, None]
+        # (38)'s two gains as tracking_gradient forms them (left to right: the same floats)
+        self._position_gain, self._velocity_gain = 2 * self.w_tp * self.w_tv, 2 * self.w_tv**2
         self.ref_start = np.array(sc.reference.start_m, dtype=float)
         self.ref_velocity = np.array(sc.reference.velocity_mps, dtype=float)
         self.obstacle_centers = sc.obstacle_centers()
@@ -102,6 +109,12 @@ class WangXin2013(Law):
         # where the coefficient is held inside a collision region (None: the pair does not act)
         self.hold_distance = (self.collision_radius * (1.0 + COLLISION_HOLD_GAP)
                               if sc.faults.on_collision == "continue" else None)
+        self.float_pairs = FLOAT_PAIRS  # tests set it to 0 or beyond any count to fly either path
+        self._obstacles_floats = self.obstacle_centers.tolist()
+        # per object: (R + rk, r + rk, r_safe + rk, hold distance or None) as floats
+        self._radii_floats = list(zip(self.detection_radius.tolist(), self.collision_radius.tolist(),
+                                      self.safe_radius.tolist(),
+                                      [None] * m if self.hold_distance is None else self.hold_distance.tolist()))
 
     def reference(self, t: float):
         """The exact reference (p_ref(t), v_ref)."""
@@ -120,8 +133,8 @@ class WangXin2013(Law):
             grad = 2 * self.w_tp * self.w_tv * (p - p_ref) + 2 * self.w_tv**2 * (v - v_ref)
             return grad * self.reference_mask[:, None]
         p_ref, v_ref = reference  # NaN rows for the UAVs without access: they have no reference
-        grad = 2 * self.w_tp * self.w_tv * (p - p_ref) + 2 * self.w_tv**2 * (v - v_ref)
-        return np.where(self.reference_mask[:, None], grad, 0.0)
+        grad = self._position_gain * (p - p_ref) + self._velocity_gain * (v - v_ref)
+        return np.where(self._reference_rows, grad, 0.0)
 
     def tracking_penalty(self, p, v, t):
         """g_tr (37) per UAV (zero without reference access), with the exact reference."""
@@ -129,69 +142,157 @@ class WangXin2013(Law):
         e = self.w_tp * (p - p_ref) + self.w_tv * (v - v_ref)  # the quadratic form is a square
         return np.sum(e * e, axis=1) * self.reference_mask
 
-    def _geometry(self, p, v, seen=None, visible=None):
-        centers = self.object_centers(p)[None, :, :] if seen is None else seen
-        rel = centers - p[:, None, :]  # line of sight, UAV -> object (NaN for objects not seen)
-        d_xy = np.hypot(rel[..., 0], rel[..., 1])
-        d3 = np.hypot(d_xy, rel[..., 2])
-        acts = self.acts if visible is None else self.acts & visible
-        d = np.where(acts, d3 if self.readings.avoidance_distance == "3d" else d_xy, np.inf)
-        in_detection = d <= self.detection_radius
-        active = in_detection if self.hold_distance is not None else in_detection & (d > self.collision_radius)
-        if self.readings.objects_behind == "ignore":
-            ahead = rel[..., 0] * v[:, None, 0] + rel[..., 1] * v[:, None, 1] > 0
-            active &= ahead
-        return rel, d, d_xy, d3, in_detection, active
+    def _geometry(self, p, v, seen=None, visible=None, sight=None):
+        """The pairs (uav, obj) the avoidance may act on (those the UAV acts on and sees), (k,)
+        each, with their line of sight rel (k,3), the distance d of the reading and d_xy (k,).
+        ``sight``: the (d_xy, d3) (n,m) of the objects, when the simulation measured them
+        already (they are then exact: ``seen`` is None)."""
+        uav, obj = self._candidates(visible)
+        return (uav, obj, *self._lines(p, seen, sight, uav, obj))
 
-    def _tangents(self, rel, d_xy, safe_radius, v, uav):
-        """Unit tangents (ex, ey) for active pairs: rel (k,3), d_xy (k,) and the safety radii
-        (k,) of the pairs' objects, seen from UAVs ``uav`` (k,).
+    def _candidates(self, visible=None):
+        """The pairs (uav, obj), (k,) each, that the law acts on and that the UAV sees, in
+        row-major order (np.nonzero's, from the flat indices: a fraction of its cost)."""
+        acting = self.acts if visible is None else self.acts & visible
+        return np.divmod(acting.ravel().nonzero()[0], acting.shape[1])
+
+    def _lines(self, p, seen, sight, uav, obj):
+        """(rel (k,3), d, d_xy (k,)) of pairs, as :meth:`_geometry`."""
+        # line of sight, UAV -> object (each element as if the whole (n,m) were measured)
+        rel = (self.object_centers(p)[obj] if seen is None else seen[uav, obj]) - p[uav]
+        if sight is not None:  # the simulation's lengths of the same lines (seen is None)
+            d_xy, d3 = sight[0][uav, obj], sight[1][uav, obj]
+        else:
+            d_xy = np.hypot(rel[:, 0], rel[:, 1])
+            d3 = np.hypot(d_xy, rel[:, 2])
+        return rel, (d3 if self.readings.avoidance_distance == "3d" else d_xy), d_xy
+
+    def _acts_on(self, d, rel_x, rel_y, detection, collision, vx, vy):
+        """(in detection region, acting) of pairs at distance d with the object's radii R + rk,
+        r + rk and the UAV's horizontal velocity: arrays or floats (``&`` and the comparisons
+        read the same on both)."""
+        in_detection = d <= detection
+        active = in_detection if self.hold_distance is not None else in_detection & (d > collision)
+        if self.readings.objects_behind == "ignore":
+            active = active & (rel_x * vx + rel_y * vy > 0)
+        return in_detection, active
+
+    def _tangents(self, ops, rel_x, rel_y, d_xy, safe_radius, vx, vy):
+        """Unit tangents (ex, ey) of active pairs from the line of sight (rel_x, rel_y), its
+        length d_xy, the safety radius of the pair's object and the UAV's (vx, vy): each either
+        (k,) arrays or floats, with the matching ``ops`` (``elementwise.ARRAY``, ``elementwise.FLOAT``).
 
         The line of sight u rotated by -side x delta, sin(delta) = (r_k + r_safe) / d_xy, without
         trigonometric calls: e = (u_x c + side s u_y, u_y c - side s u_x), c = cos(delta). An
         object straight above or below (d_xy = 0) has its line of sight taken along x.
         """
         above = d_xy == 0
-        d_safe = np.where(above, 1.0, d_xy)
-        ux = np.where(above, 1.0, rel[:, 0] / d_safe)
-        uy = rel[:, 1] / d_safe
-        sin_d = np.where(above, 1.0, np.minimum(safe_radius / d_safe, 1.0))
-        cos_d = np.sqrt(1.0 - sin_d * sin_d)
+        d_safe = ops.where(above, 1.0, d_xy)
+        ux = ops.where(above, 1.0, rel_x / d_safe)
+        uy = rel_y / d_safe
+        sin_d = ops.where(above, 1.0, ops.minimum(safe_radius / d_safe, 1.0))
+        cos_d = ops.sqrt(1.0 - sin_d * sin_d)
         if self.readings.tangent_side == "literal":
             side = 1.0
         else:
             if self.readings.tangent_reference == "x_axis":
-                lateral = rel[:, 1]
+                lateral = rel_y
             else:  # the object's side of the UAV's own horizontal heading
-                lateral = v[uav, 0] * rel[:, 1] - v[uav, 1] * rel[:, 0]
-            side = np.where(lateral >= 0, 1.0, -1.0)
+                lateral = vx * rel_y - vy * rel_x
+            side = ops.where(lateral >= 0, 1.0, -1.0)
         sin_s = side * sin_d
         return ux * cos_d + sin_s * uy, uy * cos_d - sin_s * ux
 
+    def _pair_terms(self, ops, d, rel_x, rel_y, d_xy, detection, collision, safe, hold, vx, vy):
+        """(coef, perp_x, perp_y) of active pairs: the coefficient of (39)-(42) and v_xy - v_ak,
+        from each pair's distance d, line of sight, its object's radii (``hold``: the distance
+        the coefficient is held at inside the collision region, None when it is not) and the
+        UAV's horizontal velocity; arrays or floats as in :meth:`_tangents`."""
+        if hold is not None:
+            d = ops.where(d > collision, d, hold)
+        d2 = d * d
+        coef = ops.square(detection * detection - d2) / ops.square(d2 - collision * collision)
+        ex, ey = self._tangents(ops, rel_x, rel_y, d_xy, safe, vx, vy)
+        along = ex * vx + ey * vy
+        return coef, vx - along * ex, vy - along * ey
+
     def avoidance_terms(self, p, v):
-        """Penalty g_a per UAV (n,), its velocity gradient (n,3), detection mask, distances."""
-        penalty, grad, in_detection, d, _ = self._avoidance(p, v)
+        """Penalty g_a per UAV (n,), its velocity gradient (n,3), detection mask (n,m) and the
+        distances d (n,m, inf for the pairs that never act), all objects seen exactly."""
+        n, m = len(p), len(self.detection_radius)
+        uav, obj, rel, d_pair, _ = self._geometry(p, v)
+        in_pair, _ = self._acts_on(d_pair, rel[:, 0], rel[:, 1], self.detection_radius[obj],
+                                   self.collision_radius[obj], v[uav, 0], v[uav, 1])
+        penalty, grad = self._avoidance(p, v, with_penalty=True)
+        d, in_detection = np.full((n, m), np.inf), np.zeros((n, m), dtype=bool)
+        d[uav, obj], in_detection[uav, obj] = d_pair, in_pair
         return penalty, grad, in_detection, d
 
-    def _avoidance(self, p, v, seen=None, visible=None):
-        rel, d, d_xy, d3, in_detection, active = self._geometry(p, v, seen, visible)
-        penalty, grad = np.zeros(self.n), np.zeros_like(v)
-        uav, obj = np.nonzero(active)  # few pairs are ever in a reaction region: work on those only
-        if len(uav) == 0:
-            return penalty, grad, in_detection, d, d3
-        d_act = d[uav, obj]
-        if self.hold_distance is not None:
-            d_act = np.where(d_act > self.collision_radius[obj], d_act, self.hold_distance[obj])
-        coef = (np.square(self.detection_radius[obj] ** 2 - d_act**2)
-                / np.square(d_act**2 - self.collision_radius[obj] ** 2))
-        ex, ey = self._tangents(rel[uav, obj], d_xy[uav, obj], self.safe_radius[obj], v, uav)
+    def _avoidance(self, p, v, seen=None, visible=None, sight=None, with_penalty=False):
+        """The velocity gradient of g_a (n,3) (and the penalty g_a (n,) ``with_penalty``, else None)."""
+        uav, obj = self._candidates(visible)
+        n = len(v)
+        grad = np.zeros(v.shape)
+        if len(uav) <= self.float_pairs:
+            try:
+                return self._avoidance_floats(p, v, seen, sight, uav, obj, grad, with_penalty)
+            except (ZeroDivisionError, ValueError):  # a step numpy turns into inf or NaN: its path
+                pass
+        rel, d, d_xy = self._lines(p, seen, sight, uav, obj)
         vx, vy = v[uav, 0], v[uav, 1]
-        along = ex * vx + ey * vy
-        perp_x, perp_y = vx - along * ex, vy - along * ey  # v_xy - v_ak
-        np.add.at(penalty, uav, coef * (perp_x**2 + perp_y**2))
-        np.add.at(grad[:, 0], uav, 2 * coef * perp_x)
-        np.add.at(grad[:, 1], uav, 2 * coef * perp_y)
-        return penalty, grad, in_detection, d, d3
+        _, active = self._acts_on(d, rel[:, 0], rel[:, 1], self.detection_radius[obj],
+                                  self.collision_radius[obj], vx, vy)
+        if not active.any():  # few pairs are ever in a reaction region: work on those only
+            return (np.zeros(n) if with_penalty else None), grad
+        uav, obj, rel, vx, vy = uav[active], obj[active], rel[active], vx[active], vy[active]
+        coef, perp_x, perp_y = self._pair_terms(
+            elementwise.ARRAY, d[active], rel[:, 0], rel[:, 1], d_xy[active], self.detection_radius[obj],
+            self.collision_radius[obj], self.safe_radius[obj],
+            None if self.hold_distance is None else self.hold_distance[obj], vx, vy)
+        # bincount sums each UAV's pairs in order from 0.0, as np.add.at into zeros would
+        twice = 2 * coef
+        grad[:, 0] = np.bincount(uav, twice * perp_x, n)
+        grad[:, 1] = np.bincount(uav, twice * perp_y, n)
+        penalty = np.bincount(uav, coef * (perp_x * perp_x + perp_y * perp_y), n) if with_penalty else None
+        return penalty, grad
+
+    def _avoidance_floats(self, p, v, seen, sight, uav, obj, grad, with_penalty):
+        """:meth:`_avoidance` for a few candidate pairs, pair by pair in Python floats: the
+        same operations in the same order as on arrays, so the same floats, without the fixed
+        cost of some fifty numpy calls on tiny arrays."""
+        n = len(v)
+        gx, gy, penalty = {}, {}, {}  # per UAV with an acting pair, each sum from 0.0 as bincount's
+        radii = self._radii_floats
+        pairs = (uav, obj)
+        uav, obj = uav.tolist(), obj.tolist()
+        if sight is not None:  # the lengths read pair by pair from the simulation's (n,m) measurement
+            d_xy_all, d3_all = sight
+            d_all = d3_all if self.readings.avoidance_distance == "3d" else d_xy_all
+            n_uav, obstacles = len(p), self._obstacles_floats
+            lines = [((p.item(k, 0) if k < n_uav else obstacles[k - n_uav][0]) - p.item(i, 0),
+                      (p.item(k, 1) if k < n_uav else obstacles[k - n_uav][1]) - p.item(i, 1),
+                      d_all.item(i, k), d_xy_all.item(i, k)) for i, k in zip(uav, obj)]
+        else:  # numpy's hypot on the pairs
+            rel, d, d_xy = self._lines(p, seen, None, *pairs)
+            lines = [(r[0], r[1], dk, dxy) for r, dk, dxy in zip(rel.tolist(), d.tolist(), d_xy.tolist())]
+        for i, k, (rx, ry, dk, dxy) in zip(uav, obj, lines):
+            detection, collision, safe, hold = radii[k]
+            vx, vy = v.item(i, 0), v.item(i, 1)
+            if not self._acts_on(dk, rx, ry, detection, collision, vx, vy)[1]:
+                continue
+            coef, perp_x, perp_y = self._pair_terms(elementwise.FLOAT, dk, rx, ry, dxy, detection, collision, safe,
+                                                    hold, vx, vy)
+            twice = 2 * coef
+            gx[i] = gx.get(i, 0.0) + twice * perp_x
+            gy[i] = gy.get(i, 0.0) + twice * perp_y
+            penalty[i] = penalty.get(i, 0.0) + coef * (perp_x * perp_x + perp_y * perp_y)
+        for i in gx:  # few rows: element by element
+            grad[i, 0], grad[i, 1] = gx[i], gy[i]
+        if not with_penalty:
+            return None, grad
+        total = np.zeros(n)
+        total[list(penalty)] = list(penalty.values())
+        return total, grad
 
     def consensus(self, p, v, neighbours=None):
         """The two Laplacian terms of (43). ``neighbours`` may give (view_p, view_v), (n,n,3):
@@ -216,7 +317,9 @@ class WangXin2013(Law):
         """U (43) for every UAV from what it knows: its own navigated (p, v), its neighbours
         over the links, the reference if it has access, the objects it sees."""
         p, v = inp.p, inp.v
-        grad_a = self._avoidance(p, v, inp.object_p, inp.visible)[1]
+        sight = inp.sight
+        seen = None if sight is not None else inp.object_p  # the simulation's sight is of object_p
+        grad_a = self._avoidance(p, v, seen, inp.visible, sight)[1]
         avoidance = -self.k_g * grad_a
         neighbours = None if inp.exact_links else (inp.neighbour_p, inp.neighbour_v)
         accel = (self.consensus(p, v, neighbours)
