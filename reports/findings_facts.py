@@ -278,8 +278,40 @@ def motor_a() -> None:
               f"run {r.status} at {r.metrics['end_time_s']:.2f} s ({r.status_reason})")
 
 
+def motor_sink_a() -> None:
+    """Motor failures at 30 s on paper_a at the 6-DOF level: how slow the UAVs get, how far the
+    wing is from its lift peak, when they sink and where they end."""
+    from uavform.plants.jsbsim.airframe import airframe_folder
+    from uavform.plants.jsbsim.params import PARAMETER_FILE, load_params
+    for uav in (1, 2, 3, 4):
+        sc = _faulted([{"at_s": 30.0, "uav": uav, "kind": "motor_failure"}])
+        r = simulate(sc, "jsbsim")
+        peak = load_params(airframe_folder(sc.airframe.jsbsim) / PARAMETER_FILE).aerodynamics.alpha_limits_deg[1]
+        t, speed, h = r.history["t"], r.history["V"], r.history["p"][:, :, 2]
+        after = t >= 30.0
+        # the ground retires a failed UAV at V = 0: its lowest speed is read while airborne
+        airborne = after[:, None] & (h > 1.0)
+        low = np.where(airborne, speed, np.inf)
+        k_low = np.argmin(low, axis=0)
+        alpha_deg = np.degrees(np.where(after[:, None], r.history["alpha"], -np.inf)).max(axis=0)
+        short = r.history["n_g"] - r.history["n_g_achieved"]
+        binds = [first(after & (short[:, u] > 0.1)) for u in range(4)]
+        below = [first(after & (h[:, u] < 70.0)) for u in range(4)]
+        ends = r.metrics["faults"]["failed_uav_ends"]
+        end = f"{ends[0]['status']} at {ends[0]['time_s']:.2f} s" if ends else f"{h[-1, uav - 1]:.1f} m up at the end"
+        print(f"motor_{uav} 6-DOF: lowest airborne speeds "
+              + ", ".join(f"{low[k_low[u], u]:.2f}" for u in range(4)) + " m/s (UAV 1-4) at "
+              + f"{t[k_low].min():.2f}-{t[k_low].max():.2f} s; max alpha after the fault {alpha_deg.max():.2f} deg "
+              f"(lift peak {peak:.1f} deg); "
+              "achieved n short of the command by > 0.1 g first at "
+              + ", ".join(f"{t[k]:.2f}" if k >= 0 else "-" for k in binds) + " s; below 70 m from "
+              + ", ".join(f"{t[k]:.2f}" if k >= 0 else "-" for k in below) + " s; altitudes at the end "
+              + ", ".join(f"{x:.1f}" for x in h[-1]) + f" m; failed UAV {uav}: {end}; run {r.status} at "
+              f"{r.metrics['end_time_s']:.2f} s")
+
+
 FACTS = {f.__name__: f for f in (thrust_a, drag_rho, no_gust_a, side_b, braking_b, warning_b, sink_b, dive_grid16,
-                                 rk4_step, bias_sum, glide_a, motor_a)}
+                                 rk4_step, bias_sum, glide_a, motor_a, motor_sink_a)}
 
 
 def main(names: list[str]) -> int:
