@@ -310,8 +310,26 @@ def motor_sink_a() -> None:
               f"{r.metrics['end_time_s']:.2f} s")
 
 
+def link_loss_b() -> None:
+    """paper_b at 0.2 s latency and 60 % loss (the link sweep's cell) at the 6-DOF level: how its
+    slowest UAV leaves the envelope."""
+    sc = scenario("paper_b", communication={"enabled": True, "update_rate_hz": 10.0, "latency_jitter_s": 0.05,
+                                            "hold": "last", "latency_s": 0.2,
+                                            "loss": {"model": "bernoulli", "probability": 0.6}})
+    r = simulate(sc, "jsbsim")
+    t, speed = r.history["t"], r.history["V"]
+    u = int(r.metrics["fault_uav"]) - 1  # the UAV that ended the run
+    k_low = int(np.argmin(speed[:, u]))
+    last = t >= t[-1] - 3.0
+    print(f"6-DOF: run {r.status} at {r.metrics['end_time_s']:.2f} s ({r.status_reason}); UAV {u + 1}: "
+          f"lowest speed {speed[k_low, u]:.2f} m/s at {t[k_low]:.2f} s, max alpha {np.degrees(r.history['alpha'][:, u]).max():.2f} deg; "
+          f"last 3 s: n command {r.history['n_g'][last, u].max():.2f} -> {r.history['n_g'][last, u].min():.2f} g, "
+          f"pitch {np.degrees(r.history['theta'][last, u]).max():.0f} -> {np.degrees(r.history['theta'][last, u]).min():.0f} deg")
+
+
 FACTS = {f.__name__: f for f in (thrust_a, drag_rho, no_gust_a, side_b, braking_b, warning_b, sink_b, dive_grid16,
-                                 rk4_step, bias_sum, glide_a, motor_a, motor_sink_a)}
+                                 rk4_step, bias_sum, glide_a, motor_a, motor_sink_a,
+                                 link_loss_b)}
 
 
 def main(names: list[str]) -> int:
