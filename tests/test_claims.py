@@ -46,7 +46,9 @@ MIN_SPEED = [f"min_speed_mps[{u}]" for u in UAVS]
 MIN_ALT = [f"min_altitude_m[{u}]" for u in UAVS]
 FINAL_ALT = [f"final_altitude_m[{u}]" for u in UAVS]
 THRUST_SAT = [f"saturation_fraction[{u}].thrust" for u in UAVS]
-WORDS = {"ground_contact": "ground", "collision": "collision", "stall": "stall", "ok": "ok"}
+# a placeholder's word is one token ([a-z_]+): loss_of_control is written as the status itself
+WORDS = {"ground_contact": "ground", "collision": "collision", "stall": "stall", "loss_of_control": "loss_of_control",
+         "ok": "ok"}
 
 
 # --- the kept data ------------------------------------------------------------------------
