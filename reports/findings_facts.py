@@ -279,8 +279,10 @@ def motor_a() -> None:
 
 
 def motor_sink_a() -> None:
-    """Motor failures at 30 s on paper_a at the 6-DOF level: how slow the UAVs get, how far the
-    wing is from its lift peak, when they sink and where they end."""
+    """Motor failures at 30 s on paper_a, 6-DOF: the UAVs' lowest speeds, alpha, sink and end.
+
+    The stall protection clips the load-factor command; where it binds the achieved load
+    factor falls short of the command, which is the sign printed."""
     from uavform.plants.jsbsim.airframe import airframe_folder
     from uavform.plants.jsbsim.params import PARAMETER_FILE, load_params
     for uav in (1, 2, 3, 4):
@@ -311,8 +313,7 @@ def motor_sink_a() -> None:
 
 
 def link_loss_b() -> None:
-    """paper_b at 0.2 s latency and 60 % loss (the link sweep's cell) at the 6-DOF level: how its
-    slowest UAV leaves the envelope."""
+    """The link sweep's 6-DOF run at 0.2 s latency and 60 % loss on paper_b: how it ends."""
     sc = scenario("paper_b", communication={"enabled": True, "update_rate_hz": 10.0, "latency_jitter_s": 0.05,
                                             "hold": "last", "latency_s": 0.2,
                                             "loss": {"model": "bernoulli", "probability": 0.6}})
