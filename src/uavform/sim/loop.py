@@ -98,60 +98,83 @@ def simulate(scenario: Scenario, level: str, seed: int | None = None, plant=None
 
     logged = plant.extra_names + (("nav_error_m",) if guidance.navigation is not None else ())
     hist = _allocate(n_ticks, sc.n_uav, len(labels), logged)
+    # every logged array bound once: a tick writes rows, it looks up no key
+    (h_t, h_p, h_v, h_speed, h_gamma, h_chi, h_accel, h_avoid, h_n_g_raw, h_phi_raw, h_thrust_raw,
+     h_n_g, h_phi, h_thrust, h_saturated, h_wind_along, h_distance, h_detection) = (hist[key] for key in (
+        "t", "p", "v", "V", "gamma", "chi", "accel_cmd", "accel_avoid", "n_g_raw", "phi_raw", "thrust_raw",
+        "n_g", "phi", "thrust", "saturated", "wind_along", "distance", "in_detection"))
+    h_extras = [(hist[name], name) for name in plant.extra_names]
+    h_nav = hist.get("nav_error_m")
+    h_active = None
+    collision_radius = objects.collision_radius
+    any_faults = faults.any
     fault: Fault | None = None
     last = n_ticks - 1
     state = plant.state()
+    # the flight angles of each state, formed once: the tick's guidance and logging use them,
+    # and the prefilter of the tick that reached the state uses its speeds
+    angles = flight_angles(state.v)
     failed_ends: list[dict] = []
     k = 0
     for k in range(n_ticks):
         # a plant stops where it faulted; a collision is flagged within a tick that ran to its end
         t = fault.time_s if fault is not None and fault.status != "collision" else k * dt
         p, v = state.p, state.v
-        speed, chi, gamma = flight_angles(v)
-        if faults.any:
+        speed, chi, gamma = angles
+        if any_faults:
             faults.apply_due(t, plant)
             with np.errstate(divide="ignore", invalid="ignore"):  # a retired UAV may be at V = 0
-                g = guidance(t, p, v, wind, angles=(speed, chi, gamma))
+                g = guidance(t, p, v, wind, angles=angles)
             out, raw, cmd = g.law, g.raw, g.command
             accel, n_g, phi, thrust = faults.override(out.accel, cmd.n_g, cmd.phi_rad, cmd.thrust_n, speed - g.wind_along, gamma)
         else:
-            g = guidance(t, p, v, wind, angles=(speed, chi, gamma))
+            g = guidance(t, p, v, wind, angles=angles)
             out, raw, cmd = g.law, g.raw, g.command
             accel, n_g, phi, thrust = out.accel, cmd.n_g, cmd.phi_rad, cmd.thrust_n
 
-        hist["t"][k] = t
-        hist["p"][k], hist["v"][k] = p, v
-        hist["V"][k], hist["gamma"][k], hist["chi"][k] = speed, gamma, chi
-        hist["accel_cmd"][k] = accel
+        h_t[k] = t
+        h_p[k] = p
+        h_v[k] = v
+        h_speed[k] = speed
+        h_gamma[k] = gamma
+        h_chi[k] = chi
+        h_accel[k] = accel
         if out.avoidance_accel is not None:  # optional: NaN when the law does not split it out
-            hist["accel_avoid"][k] = out.avoidance_accel
+            h_avoid[k] = out.avoidance_accel
         if out.active is not None:
-            if "law_active" not in hist:  # allocated on the first tick: only laws that report it
-                hist["law_active"] = np.zeros(hist["in_detection"].shape, dtype=bool)
-            hist["law_active"][k] = out.active
-        hist["n_g_raw"][k], hist["phi_raw"][k], hist["thrust_raw"][k] = raw.n_g, raw.phi_rad, raw.thrust_n
-        hist["n_g"][k], hist["phi"][k], hist["thrust"][k] = n_g, phi, thrust
-        hist["saturated"][k] = cmd.saturated
-        hist["wind_along"][k] = g.wind_along
+            if h_active is None:  # allocated on the first tick: only laws that report it
+                h_active = hist["law_active"] = np.zeros(h_detection.shape, dtype=bool)
+            h_active[k] = out.active
+        h_n_g_raw[k] = raw.n_g
+        h_phi_raw[k] = raw.phi_rad
+        h_thrust_raw[k] = raw.thrust_n
+        h_n_g[k] = n_g
+        h_phi[k] = phi
+        h_thrust[k] = thrust
+        h_saturated[k] = cmd.saturated
+        h_wind_along[k] = g.wind_along
         if g.nav_error_m is not None:
-            hist["nav_error_m"][k] = g.nav_error_m
-        if faults.any and faults.retired.any():  # out of the flight: no longer anyone's neighbour
-            hist["distance"][k] = np.where(faults.retired[:, None], np.inf, g.centre_distance)
-            hist["distance"][k][:, : sc.n_uav][:, faults.retired] = np.inf
+            h_nav[k] = g.nav_error_m
+        if any_faults and faults.retired.any():  # out of the flight: no longer anyone's neighbour
+            h_distance[k] = np.where(faults.retired[:, None], np.inf, g.centre_distance)
+            h_distance[k][:, : sc.n_uav][:, faults.retired] = np.inf
         else:
-            hist["distance"][k] = g.centre_distance
-        hist["in_detection"][k] = g.visible
-        for name in plant.extra_names:
-            hist[name][k] = state.extras[name]
+            h_distance[k] = g.centre_distance
+        h_detection[k] = g.visible
+        extras = state.extras
+        for column, name in h_extras:
+            column[k] = extras[name]
         if fault is not None or k == last:
             break
 
         fault = plant.advance(Command(accel, n_g, phi, thrust), t, dt)
         new_state = plant.state()
+        angles = flight_angles(new_state.v)
         # Only pairs that can close to the collision radius within the tick need the segment test.
-        reach = objects.collision_radius + (speed.max() + np.linalg.norm(new_state.v, axis=1).max()) * dt
+        # (angles[0] is np.linalg.norm(new_state.v, axis=1), the same sum and square root)
+        reach = collision_radius + (speed.max() + angles[0].max()) * dt
         near = not_self if horizontal else (g.centre_distance <= reach) & not_self
-        if faults.any:
+        if any_faults:
             for end in faults.collect_retired(plant):  # expected: a failed UAV came down
                 failed_ends.append({"uav": uav_ids[end.uav], "status": end.status, "reason": end.reason,
                                     "time_s": float(end.time_s), "expected": True})
