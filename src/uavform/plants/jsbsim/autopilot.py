@@ -51,6 +51,17 @@ def wind_axis_bank(alpha, beta, theta, phi):
     return np.arctan2(sin_mu_cos_gamma, cos_mu_cos_gamma)
 
 
+def wind_axis_bank_of_rows(angles: np.ndarray) -> np.ndarray:
+    """:func:`wind_axis_bank` of the rows of ``angles`` (n, 4): alpha, beta, theta, phi. One
+    sine and one cosine call for all four columns, the products on plain floats (a handful
+    per row, where numpy would pay a call per product): the same floats as the arrays."""
+    sin_mu_cos_gamma, cos_mu_cos_gamma = [], []
+    for (sa, sb, st, sp), (ca, cb, ct, cp) in zip(np.sin(angles).tolist(), np.cos(angles).tolist()):
+        sin_mu_cos_gamma.append(ca * sb * st + cb * sp * ct - sa * sb * cp * ct)
+        cos_mu_cos_gamma.append(sa * st + ca * cp * ct)
+    return np.arctan2(sin_mu_cos_gamma, cos_mu_cos_gamma)
+
+
 class Autopilot:
     """The inner loops of one :class:`~uavform.plants.jsbsim.airframe.Airframe`.
 
@@ -119,6 +130,11 @@ class Autopilot:
         self._set_ng(n_g)
         self._set_bank(phi_rad)
         self._set_thrust(thrust_n)
+
+    def command_setters(self):
+        """The three writers of :meth:`command` (load factor, bank, thrust), for a caller that
+        commands at every tick."""
+        return self._set_ng, self._set_bank, self._set_thrust
 
     def set_sensor_noise(self, noise: SensorNoise) -> None:
         """Measure through ``noise`` from now on (the noise draws restart from its seed)."""

@@ -44,7 +44,7 @@ from uavform.guidance.sensing import autopilot_sensor_noise
 from uavform.plants.base import Command, Fault, PlantState
 from uavform.plants.jsbsim import properties as props
 from uavform.plants.jsbsim.airframe import Airframe
-from uavform.plants.jsbsim.autopilot import Autopilot, wind_axis_bank
+from uavform.plants.jsbsim.autopilot import Autopilot, wind_axis_bank_of_rows
 
 ORIGIN_LAT_RAD = 0.0
 WGS84_E2 = 6.69437999014e-3  # JSBSim's default ellipsoid, used in its geodetic latitude
@@ -105,6 +105,14 @@ class _Aircraft:
         self.wind_n, self.wind_e, self.wind_d = (nodes.node(props.WIND_NORTH).set_double_value,
                                                  nodes.node(props.WIND_EAST).set_double_value,
                                                  nodes.node(props.WIND_DOWN).set_double_value)
+        # the autopilot's command writers, bound here: a tick writes them without a method call
+        self.set_ng, self.set_bank, self.set_thrust = autopilot.command_setters()
+
+    def read(self) -> tuple[float, ...]:
+        """The row the plant reads after every tick, in JSBSim's units: lat, lon, h, v_n, v_e,
+        v_d, alpha, beta, theta, phi, vt, n achieved, T achieved."""
+        return (self.lat(), self.lon(), self.h(), self.v_n(), self.v_e(), self.v_d(), self.alpha(), self.beta(),
+                self.theta(), self.phi(), self.vt(), self.ng(), self.thrust())
 
 
 class JSBSimPlant:
@@ -147,18 +155,25 @@ class JSBSimPlant:
         self._h_si, self._vt_si, self._thrust_si = (props.ALTITUDE.to_si, props.AIRSPEED.to_si,
                                                     props.AP_THRUST_ACHIEVED.to_si)
         self._v_si = np.array([props.V_NORTH.to_si, props.V_EAST.to_si, props.V_DOWN.to_si])
+        # the read row (see _Aircraft.read) to the common frame and SI: (raw - offset) * factor
+        r = self.radius_m
+        self._raw_offset = np.array([ORIGIN_LAT_RAD] + [0.0] * 12)
+        self._raw_to_si = np.array([r, r * math.cos(ORIGIN_LAT_RAD), self._h_si, *self._v_si[:2], -self._v_si[2],
+                                    1.0, 1.0, 1.0, 1.0, self._vt_si, 1.0, self._thrust_si])
         # [north, east, up] in SI -> [north, east, down] in JSBSim's unit
         self._wind_to_jsbsim = np.array([props.WIND_NORTH.from_si, props.WIND_EAST.from_si,
                                          -props.WIND_DOWN.from_si])
         self._steps_done = 0
         n = sc.n_uav
         self.thrust_fraction = np.ones(n)
+        self._motor_failed = False  # any thrust_fraction < 1: the advance scales the thrust commands
         self.expendable = np.zeros(n, dtype=bool)
         self.frozen = np.zeros(n, dtype=bool)
         self.retired: list[Fault] = []
         self._driving: dict[int, tuple] = {}  # UAV -> (surface, target norm, steps left, last command)
         self._frozen_state: dict[int, tuple] = {}
         self._altitude_m = None
+        self._rows: list[tuple | None] = [None] * n  # each aircraft's row, read after its last step
         self._set_wind(0.0)
 
     def apply_fault(self, event, i: int) -> tuple[bool, str]:
@@ -166,6 +181,7 @@ class JSBSimPlant:
         a = self.aircraft[i].airframe
         if event.kind == "motor_failure":
             self.thrust_fraction[i] = event.thrust_fraction
+            self._motor_failed = bool((self.thrust_fraction < 1).any())
             return True, (f"motor delivers {event.thrust_fraction:g} x the commanded thrust from {event.at_s:g} s, "
                           f"through the 0.3 s spool lag")
         if event.kind == "surface_stuck":
@@ -208,30 +224,26 @@ class JSBSimPlant:
         self.retired.append(fault)
 
     def _read(self) -> np.ndarray:
-        """Every value the loop reads of every aircraft, (n, 13), in one pass over the nodes, in
-        JSBSim's units: lat, lon, h, v_n, v_e, v_d, alpha, beta, theta, phi, vt, n achieved,
-        T achieved."""
-        return np.array([(a.lat(), a.lon(), a.h(), a.v_n(), a.v_e(), a.v_d(), a.alpha(), a.beta(),
-                          a.theta(), a.phi(), a.vt(), a.ng(), a.thrust()) for a in self.aircraft])
+        """Every value the loop reads of every aircraft, (n, 13), in JSBSim's units (see
+        :meth:`_Aircraft.read`): the rows read right after each aircraft's last step (nothing
+        changes them until it is stepped again), the others read now."""
+        rows = self._rows
+        return np.array([row if row is not None else a.read() for a, row in zip(self.aircraft, rows)])
 
     def state(self) -> PlantState:
         """Positions and velocities in the common frame, and the achieved n, bank, thrust and air data to log."""
         raw = self._read()
-        # each an elementwise product or difference, the same floats as value-by-value
-        r, r_lon = self.radius_m, self.radius_m * math.cos(ORIGIN_LAT_RAD)
-        p = np.empty((len(raw), 3))
-        p[:, 0] = (raw[:, 0] - ORIGIN_LAT_RAD) * r
-        p[:, 1] = raw[:, 1] * r_lon
-        p[:, 2] = raw[:, 2] * self._h_si
-        v = raw[:, 3:6] * self._v_si
-        v[:, 2] = -v[:, 2]
-        if self.frozen.any():  # a retired aircraft is no longer stepped: it is down
+        # one subtraction and one product convert every column (x - 0 is x, x * 1 is x, and
+        # v_d * -f is -(v_d * f)): the same floats as converting value by value
+        si = (raw - self._raw_offset) * self._raw_to_si
+        p = si[:, 0:3].copy()
+        v = si[:, 3:6].copy()
+        if self.retired:  # a retired aircraft is no longer stepped: it is down
             v[self.frozen] = 0.0
         self._altitude_m = p[:, 2].copy()  # the wind at the next advance is set at these altitudes
-        alpha, beta, theta, phi = raw[:, 6], raw[:, 7], raw[:, 8], raw[:, 9]
-        extras = {"n_g_achieved": raw[:, 11], "phi_achieved": wind_axis_bank(alpha, beta, theta, phi),
-                  "thrust_achieved": raw[:, 12] * self._thrust_si, "alpha": alpha, "beta": beta,
-                  "theta": theta, "euler_phi": phi, "airspeed_mps": raw[:, 10] * self._vt_si}
+        extras = {"n_g_achieved": si[:, 11], "phi_achieved": wind_axis_bank_of_rows(raw[:, 6:10]),
+                  "thrust_achieved": si[:, 12], "alpha": si[:, 6], "beta": si[:, 7], "theta": si[:, 8],
+                  "euler_phi": si[:, 9], "airspeed_mps": si[:, 10]}
         return PlantState(p=p, v=v, extras=extras)
 
     def _set_wind(self, t: float) -> None:
@@ -251,23 +263,44 @@ class JSBSimPlant:
         self._altitude_m = None
         target = int(round((t + dt) / self.dt))
         n_steps = target - self._steps_done
+        steps = range(n_steps)
         alpha_min, alpha_max, ground = self.alpha_min, self.alpha_max, self.ground_raw
-        thrust_cmd = command.thrust_n * self.thrust_fraction if (self.thrust_fraction < 1).any() else command.thrust_n
+        phi_max, theta_max, overspeed, vt_si = (LOSS_OF_CONTROL_PHI_RAD, LOSS_OF_CONTROL_THETA_RAD, OVERSPEED_MPS,
+                                                self._vt_si)
+        thrust_cmd = command.thrust_n * self.thrust_fraction if self._motor_failed else command.thrust_n
         commands = zip(command.n_g.tolist(), command.phi_rad.tolist(), thrust_cmd.tolist())
+        frozen = self.frozen.tolist() if self.retired else None
+        driving, rows = self._driving, self._rows
         for i, (a, (n_g, phi, thrust)) in enumerate(zip(self.aircraft, commands)):
-            if self.frozen[i]:
+            if frozen and frozen[i]:
                 continue
-            a.autopilot.command(n_g, phi, thrust)
+            a.set_ng(n_g)  # Autopilot.command, its writers bound once
+            a.set_bank(phi)
+            a.set_thrust(thrust)
             run, h, alpha = a.run, a.h, a.alpha
+            rows[i] = None
             fault = None
-            for k in range(n_steps):  # the per-step monitors: ground contact and stall
-                if i in self._driving:
-                    self._drive_surface(i)
-                run()
-                if h() <= ground or not alpha_min <= alpha() <= alpha_max:
-                    fault = self._step_fault(i, t + (k + 1) * self.dt)
-                    break
-            fault = fault or self._attitude_fault(i, t + dt)
+            if driving:  # a surface is being driven to its stuck deflection: it may end within the tick
+                for k in steps:
+                    if i in driving:
+                        self._drive_surface(i)
+                    run()
+                    if h() <= ground or not alpha_min <= alpha() <= alpha_max:
+                        fault = self._step_fault(i, t + (k + 1) * self.dt)
+                        break
+            else:
+                for k in steps:  # the per-step monitors: ground contact and stall
+                    run()
+                    if h() <= ground or not alpha_min <= alpha() <= alpha_max:
+                        fault = self._step_fault(i, t + (k + 1) * self.dt)
+                        break
+            if fault is None:
+                # the tick's monitors (attitude, airspeed, finite) on the row state() reads; any
+                # NaN fails a comparison and takes the full test, which names it
+                row = rows[i] = a.read()
+                phi_now, theta_now = row[9], row[8]
+                if not (abs(phi_now) <= phi_max and abs(theta_now) <= theta_max and row[10] * vt_si <= overspeed):
+                    fault = self._attitude_fault(i, t + dt)
             if fault:
                 if not self.expendable[i]:
                     return fault
