@@ -7,6 +7,7 @@ the command held (zero-order hold) and returns a :class:`Fault` if the run must 
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Protocol
 
@@ -59,6 +60,11 @@ class Plant(Protocol):
 
 def kinematic_fault(p: np.ndarray, v: np.ndarray, t: float, uav_ids) -> Fault | None:
     """Faults every level shares: a non-finite state, or a UAV at or below the ground h = 0."""
+    # A finite sum has only finite terms (a NaN or an infinity makes it non-finite; an overflow
+    # of finite terms only takes the full test below), and the lowest h above 0 (NaN is not):
+    # the common case in three reductions rather than six checks
+    if math.isfinite(np.add.reduce(p, None) + np.add.reduce(v, None)) and np.minimum.reduce(p[:, 2], initial=math.inf) > 0.0:
+        return None
     if np.isfinite(p).all() and np.isfinite(v).all() and (p[:, 2] > 0.0).all():
         return None
     finite = np.isfinite(p).all(axis=1) & np.isfinite(v).all(axis=1)

@@ -48,10 +48,14 @@ class DoubleIntegrator:
     def advance(self, command: Command, t: float, dt: float) -> Fault | None:
         """Fly the held acceleration over the tick; a fault if a UAV that is not expendable reaches the ground."""
         a = command.accel
-        if self.frozen.any():
+        if self.retired:  # frozen only through a retirement
             a = np.where(self.frozen[:, None], 0.0, a)
         self.p = self.p + self.v * dt + 0.5 * a * dt * dt
         self.v = self.v + a * dt
+        if not self.retired:  # every UAV live: the common case tests the whole state at once
+            fault = kinematic_fault(self.p, self.v, t + dt, self.uav_ids)
+            if fault is None:
+                return None
         while True:
             live = np.flatnonzero(~self.frozen)  # a retired UAV stays where it came down
             fault = kinematic_fault(self.p[live], self.v[live], t + dt, [self.uav_ids[i] for i in live])

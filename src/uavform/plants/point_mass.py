@@ -31,6 +31,15 @@ _NO_CONTEXT = contextlib.nullcontext()
 MIN_SPEED_MPS = 1.0
 MAX_ABS_GAMMA_RAD = math.radians(89.0)
 
+# The envelope of the state rows (x, y, h, V, gamma, chi) as closed bounds: every value finite
+# (within +-the largest float), h > 0 (at least the smallest positive float), V >= MIN_SPEED_MPS,
+# |gamma| < MAX_ABS_GAMMA_RAD (within the nearest floats inside): the same test as the strict one.
+_FLOAT_MAX = float(np.finfo(float).max)
+_LOW = np.array([[-_FLOAT_MAX], [-_FLOAT_MAX], [math.nextafter(0.0, 1.0)], [MIN_SPEED_MPS],
+                 [math.nextafter(-MAX_ABS_GAMMA_RAD, 0.0)], [-_FLOAT_MAX]])
+_HIGH = np.array([[_FLOAT_MAX], [_FLOAT_MAX], [_FLOAT_MAX], [_FLOAT_MAX],
+                  [math.nextafter(MAX_ABS_GAMMA_RAD, 0.0)], [_FLOAT_MAX]])
+
 
 class PointMass:
     """The paper's point-mass aircraft (4): (V, gamma, chi) driven by (n, phi, T), with the
@@ -51,7 +60,15 @@ class PointMass:
         self.chi = np.radians([u.chi_deg for u in scenario.uavs])
         self._unit = None  # the unit velocities of the current state, once advanced
         self._wind_along = self._wind_along_track(0.0, self.p[:, 2], self.gamma, self.chi)
+        # the integrated state (6, n): x, y, h, V, gamma, chi; p, speed, gamma and chi are its views
+        self._y = np.vstack([self.p.T, self.speed, self.gamma, self.chi])
+        # what the next step needs of the state: cos and sin of (gamma, chi), the unit
+        # velocities, and the time and value of the along-track wind last sampled there
+        self._at_state = self._trigonometry(self._y) + (None, None)
+        self._stages = np.empty((4, *self._y.shape))  # k1..k4, rewritten at every step
+        self._stage_input, self._increment = np.empty_like(self._y), np.empty_like(self._y)
         self.thrust_fraction = np.ones(len(self.uav_ids))
+        self._motor_failed = False  # any thrust_fraction < 1: the thrust commands are scaled
         self.expendable = np.zeros(len(self.uav_ids), dtype=bool)
         self.frozen = np.zeros(len(self.uav_ids), dtype=bool)
         self._any_frozen = False
@@ -61,6 +78,7 @@ class PointMass:
         """Apply a physical fault to UAV ``i``: (representable here, its effect in words)."""
         if event.kind == "motor_failure":
             self.thrust_fraction[i] = event.thrust_fraction
+            self._motor_failed = bool((self.thrust_fraction < 1).any())
             return True, f"thrust = {event.thrust_fraction:g} x command from {event.at_s:g} s (no lag: instant controls)"
         if event.kind == "surface_stuck":
             return False, "not representable at this level: the point mass has no control surfaces"
@@ -115,20 +133,21 @@ class PointMass:
 
     def advance(self, command: Command, t: float, dt: float) -> Fault | None:
         """Fly the held (n, phi, T) over the tick in RK4 steps; a fault if the run must end."""
-        y = np.vstack([self.p.T, self.speed, self.gamma, self.chi])
+        y = self._y
         n_steps = max(1, math.ceil(dt / self.step - 1e-9))
         h_step = dt / n_steps
         # the controls are held over the tick: their products are formed once, in the same
         # order as inside (4) and (66), so the floats are those of forming them per stage
         params = self.params
         self._mass, self._g, self._thrust = params.mass_kg, params.g_mps2, command.thrust_n
-        if (self.thrust_fraction < 1).any():  # a failed motor
+        if self._motor_failed:
             self._thrust = command.thrust_n * self.thrust_fraction
         self._any_frozen = bool(self.frozen.any())
         self._n_cos_phi = command.n_g * np.cos(command.phi_rad)
         self._lateral = params.g_mps2 * command.n_g * np.sin(command.phi_rad)
         self._c1_n_g2 = self._drag_c1 * np.square(command.n_g)
-        k1, k2, k3, k4 = (np.empty_like(y) for _ in range(4))
+        k1, k2, k3, k4 = self._stages
+        stage, acc = self._stage_input, self._increment
         half, sixth = h_step / 2, h_step / 6
         along_track = self.wind.along_track
         tk = t
@@ -139,23 +158,43 @@ class PointMass:
         for _ in range(n_steps):
             # The wind is sampled once per integration step and held over its RK stages: the
             # turbulence is piecewise constant anyway and the shear varies over metres.
-            cos_angles, sin_angles = np.cos(y[4:6]), np.sin(y[4:6])
-            wind_along = along_track(tk, y[2], self._unit_velocity(cos_angles, sin_angles))
+            # The trigonometry and unit velocity of y were formed at the end of the last step
+            # (the state is unchanged since), and so was the wind there when tk is that time.
+            cos_angles, sin_angles, unit, wind_t, wind_along = self._at_state
+            if wind_t != tk:
+                wind_along = along_track(tk, y[2], unit)
             self._derivatives(y, wind_along, k1, cos_angles, sin_angles)
-            self._derivatives(y + half * k1, wind_along, k2)
-            self._derivatives(y + half * k2, wind_along, k3)
-            self._derivatives(y + h_step * k3, wind_along, k4)
-            y = y + sixth * (k1 + 2 * k2 + 2 * k3 + k4)
+            # each stage input y + c k as (c k) + y, each sum in the order of
+            # y + h/6 (k1 + 2 k2 + 2 k3 + k4): IEEE sums and products commute, the floats are the same
+            np.add(np.multiply(k1, half, out=stage), y, out=stage)
+            self._derivatives(stage, wind_along, k2)
+            np.add(np.multiply(k2, half, out=stage), y, out=stage)
+            self._derivatives(stage, wind_along, k3)
+            np.add(np.multiply(k3, h_step, out=stage), y, out=stage)
+            self._derivatives(stage, wind_along, k4)
+            np.add(k1, np.multiply(k2, 2, out=acc), out=acc)
+            acc += np.multiply(k3, 2, out=stage)
+            acc += k4
+            acc *= sixth
+            y = y + acc
             tk += h_step
+            self._at_state = self._trigonometry(y) + (None, None)
             fault = self._fault(y, tk)
             if fault:
                 break
         quiet.__exit__(None, None, None)
-        self.p, self.speed, self.gamma, self.chi = y[:3].T.copy(), y[3], y[4], y[5]
+        self._y = y
+        self.p, self.speed, self.gamma, self.chi = y[:3].T, y[3], y[4], y[5]
         # the unit velocity at the new state serves the wind here and the velocity in state()
-        self._unit = self._unit_velocity(np.cos(y[4:6]), np.sin(y[4:6]))
-        self._wind_along = along_track(tk, self.p[:, 2], self._unit)
+        cos_angles, sin_angles, self._unit = self._at_state[:3]
+        self._wind_along = along_track(tk, y[2], self._unit)
+        self._at_state = (cos_angles, sin_angles, self._unit, tk, self._wind_along)
         return fault
+
+    def _trigonometry(self, y) -> tuple:
+        """cos and sin of y's (gamma, chi) rows (2, n) and the unit velocities (n, 3)."""
+        cos_angles, sin_angles = np.cos(y[4:6]), np.sin(y[4:6])
+        return cos_angles, sin_angles, self._unit_velocity(cos_angles, sin_angles)
 
     def _fault(self, y, t) -> Fault | None:
         fault = self._envelope_fault(y, t)
@@ -178,8 +217,9 @@ class PointMass:
         return None
 
     def _fault_of(self, y, t) -> Fault | None:
-        if not (np.isfinite(y).all() and (y[2] > 0).all() and (y[3] >= MIN_SPEED_MPS).all()
-                and (np.abs(y[4]) < MAX_ABS_GAMMA_RAD).all()):
+        # every value finite, h > 0, V >= MIN_SPEED_MPS and |gamma| < MAX_ABS_GAMMA_RAD, as two
+        # comparisons with the rows' bounds (NaN fails both)
+        if not ((y >= _LOW).all() and (y <= _HIGH).all()):
             fault = kinematic_fault(y[:3].T, self.velocity(y[3], y[4], y[5]), t, self.uav_ids)
             if fault:
                 return fault
