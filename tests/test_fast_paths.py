@@ -68,8 +68,19 @@ def test_point_mass_shortcuts_are_its_equations(paper_b):
     assert np.array_equal(plant.state().v, plant.velocity())
     y = np.vstack([plant.p.T, plant.speed, plant.gamma, plant.chi])
     wind_along = plant.state().extras["wind_along_mps"]
-    passed = plant._derivatives(y, wind_along, np.empty_like(y), np.cos(y[4:6]), np.sin(y[4:6]))
+    trig = plant._trigonometry(y)
+    assert np.array_equal(trig, [np.cos(y[4]), np.cos(y[5]), np.sin(y[5]), np.sin(y[4])])
+    assert np.array_equal(plant._unit_of(trig), plant._unit_velocity(np.cos(y[4:6]), np.sin(y[4:6])))
+    passed = plant._derivatives(y, wind_along, np.empty_like(y), trig)
     assert np.array_equal(passed, plant._derivatives(y, wind_along, np.empty_like(y)))
+    # the buffered evaluation is (4) and (66) as printed, operation for operation
+    (cg, cc), (sg, sc), speed = np.cos(y[4:6]), np.sin(y[4:6]), y[3]
+    va2 = np.square(speed - wind_along)
+    drag_n = plant._drag_c0 * va2 + plant._c1_n_g2 / va2
+    v_h = speed * cg
+    printed = np.stack([v_h * cc, v_h * sc, speed * sg, (plant._thrust - drag_n) / plant._mass - plant._g * sg,
+                        plant._g / speed * (plant._n_cos_phi - cg), plant._lateral / v_h])
+    assert np.array_equal(passed, printed)
     assert np.isfinite(passed).all() and np.any(passed[3] != 0.0)
 
 

@@ -64,8 +64,10 @@ class PointMass:
         self._y = np.vstack([self.p.T, self.speed, self.gamma, self.chi])
         # what the next step needs of the state: cos and sin of (gamma, chi), the unit
         # velocities, and the time and value of the along-track wind last sampled there
-        self._at_state = self._trigonometry(self._y) + (None, None)
+        trig = self._trigonometry(self._y)
+        self._at_state = (trig, self._unit_of(trig), None, None)
         self._stages = np.empty((4, *self._y.shape))  # k1..k4, rewritten at every step
+        self._scratch_trig, self._scratch = np.empty_like(trig), np.empty((2, len(self.uav_ids)))
         self._stage_input, self._increment = np.empty_like(self._y), np.empty_like(self._y)
         self.thrust_fraction = np.ones(len(self.uav_ids))
         self._motor_failed = False  # any thrust_fraction < 1: the thrust commands are scaled
@@ -103,23 +105,44 @@ class PointMass:
         sg, sc = sin_angles
         return np.stack([cg * cc, cg * sc, sg], axis=1)
 
-    def _derivatives(self, y, wind_along, out, cos_angles=None, sin_angles=None):
-        """dy/dt of (4) into ``out`` with the tick's held controls (set by advance); cos and
-        sin of y's (gamma, chi) rows may be passed when the caller has them."""
-        # gamma and chi are adjacent rows of y: one cos and one sin call for both (the same
-        # floats as one call each)
-        cg, cc = np.cos(y[4:6]) if cos_angles is None else cos_angles
-        sg, sc = np.sin(y[4:6]) if sin_angles is None else sin_angles
+    def _trigonometry(self, y, trig=None) -> np.ndarray:
+        """cos gamma, cos chi, sin chi, sin gamma of y's rows (4, n), into ``trig`` if given:
+        one cos and one sin call for the adjacent (gamma, chi) rows (the same floats as a call
+        each), the sines written in reverse so that (cos chi, sin chi) are adjacent rows."""
+        trig = np.empty((4, y.shape[1])) if trig is None else trig
+        np.cos(y[4:6], out=trig[0:2])
+        np.sin(y[4:6], out=trig[3:1:-1])
+        return trig
+
+    @staticmethod
+    def _unit_of(trig) -> np.ndarray:
+        """:meth:`_unit_velocity` from :meth:`_trigonometry`'s rows: (cos g cos c, cos g sin c, sin g)."""
+        unit = np.empty((trig.shape[1], 3))
+        np.multiply(trig[0][:, None], trig[1:3].T, out=unit[:, 0:2])
+        unit[:, 2] = trig[3]
+        return unit
+
+    def _derivatives(self, y, wind_along, out, trig=None):
+        """dy/dt of (4) into ``out`` with the tick's held controls (set by advance);
+        :meth:`_trigonometry` of y may be passed when the caller has it. Every operation writes
+        into ``out`` or a scratch row: no temporaries, the floats of the printed expressions."""
+        if trig is None:
+            trig = self._trigonometry(y, self._scratch_trig)
+        cg, sg = trig[0], trig[3]
         speed = y[3]
-        va2 = np.square(speed - wind_along)
-        d = self._drag_c0 * va2 + self._c1_n_g2 / va2  # (66)
-        v_horizontal = speed * cg
-        np.multiply(v_horizontal, cc, out=out[0])
-        np.multiply(v_horizontal, sc, out=out[1])
+        va2, induced = self._scratch[0], self._scratch[1]
+        np.square(np.subtract(speed, wind_along, out=va2), out=va2)
+        np.divide(self._c1_n_g2, va2, out=induced)
+        d = np.add(np.multiply(self._drag_c0, va2, out=va2), induced, out=va2)  # (66): c0 Va^2 + c1 n^2 / Va^2
+        v_horizontal = np.multiply(speed, cg, out=out[5])
+        np.multiply(v_horizontal, trig[1:3], out=out[0:2])  # x' = V cos g cos c, y' = V cos g sin c
         np.multiply(speed, sg, out=out[2])
-        out[3] = (self._thrust - d) / self._mass - self._g * sg
-        out[4] = self._g / speed * (self._n_cos_phi - cg)
-        np.divide(self._lateral, v_horizontal, out=out[5])
+        # V' = (T - D) / m - g sin gamma
+        np.divide(np.subtract(self._thrust, d, out=out[3]), self._mass, out=out[3])
+        np.subtract(out[3], np.multiply(self._g, sg, out=induced), out=out[3])
+        # gamma' = g / V (n cos phi - cos gamma)
+        np.multiply(np.divide(self._g, speed, out=out[4]), np.subtract(self._n_cos_phi, cg, out=induced), out=out[4])
+        np.divide(self._lateral, v_horizontal, out=out[5])  # chi' = g n sin phi / (V cos gamma)
         if self._any_frozen:
             out[:, self.frozen] = 0.0  # retired on the ground: it stays where it came down
         return out
@@ -142,7 +165,7 @@ class PointMass:
         self._mass, self._g, self._thrust = params.mass_kg, params.g_mps2, command.thrust_n
         if self._motor_failed:
             self._thrust = command.thrust_n * self.thrust_fraction
-        self._any_frozen = bool(self.frozen.any())
+        self._any_frozen = bool(self.retired)  # frozen only through a retirement
         self._n_cos_phi = command.n_g * np.cos(command.phi_rad)
         self._lateral = params.g_mps2 * command.n_g * np.sin(command.phi_rad)
         self._c1_n_g2 = self._drag_c1 * np.square(command.n_g)
@@ -160,10 +183,10 @@ class PointMass:
             # turbulence is piecewise constant anyway and the shear varies over metres.
             # The trigonometry and unit velocity of y were formed at the end of the last step
             # (the state is unchanged since), and so was the wind there when tk is that time.
-            cos_angles, sin_angles, unit, wind_t, wind_along = self._at_state
+            trig, unit, wind_t, wind_along = self._at_state
             if wind_t != tk:
                 wind_along = along_track(tk, y[2], unit)
-            self._derivatives(y, wind_along, k1, cos_angles, sin_angles)
+            self._derivatives(y, wind_along, k1, trig)
             # each stage input y + c k as (c k) + y, each sum in the order of
             # y + h/6 (k1 + 2 k2 + 2 k3 + k4): IEEE sums and products commute, the floats are the same
             np.add(np.multiply(k1, half, out=stage), y, out=stage)
@@ -178,7 +201,8 @@ class PointMass:
             acc *= sixth
             y = y + acc
             tk += h_step
-            self._at_state = self._trigonometry(y) + (None, None)
+            trig = self._trigonometry(y)
+            self._at_state = (trig, self._unit_of(trig), None, None)
             fault = self._fault(y, tk)
             if fault:
                 break
@@ -186,15 +210,10 @@ class PointMass:
         self._y = y
         self.p, self.speed, self.gamma, self.chi = y[:3].T, y[3], y[4], y[5]
         # the unit velocity at the new state serves the wind here and the velocity in state()
-        cos_angles, sin_angles, self._unit = self._at_state[:3]
+        trig, self._unit = self._at_state[:2]
         self._wind_along = along_track(tk, y[2], self._unit)
-        self._at_state = (cos_angles, sin_angles, self._unit, tk, self._wind_along)
+        self._at_state = (trig, self._unit, tk, self._wind_along)
         return fault
-
-    def _trigonometry(self, y) -> tuple:
-        """cos and sin of y's (gamma, chi) rows (2, n) and the unit velocities (n, 3)."""
-        cos_angles, sin_angles = np.cos(y[4:6]), np.sin(y[4:6])
-        return cos_angles, sin_angles, self._unit_velocity(cos_angles, sin_angles)
 
     def _fault(self, y, t) -> Fault | None:
         fault = self._envelope_fault(y, t)
