@@ -103,3 +103,78 @@ def test_jsbsim_wind_at_the_read_altitudes_is_the_wind_at_fresh_reads(paper_b):
     plant._altitude_m = None  # the reference path: read every altitude afresh
     assert wind_set(3.0) == cached
     assert any(w != 0.0 for row in cached for w in row)
+
+
+def test_jsbsim_state_is_the_value_by_value_conversion_of_fresh_reads(paper_b):
+    """state() converts the rows read after each aircraft's steps with one subtraction and one
+    product: the positions, velocities and logged extras of reading and converting each value."""
+    from uavform.plants.jsbsim import properties as props
+    from uavform.plants.jsbsim.autopilot import wind_axis_bank
+    from uavform.plants.jsbsim.plant import ORIGIN_LAT_RAD, JSBSimPlant
+    sc = paper_b
+    plant = JSBSimPlant(sc, GustField(sc.gust, sc.n_uav, 1), 1)
+    n = sc.n_uav
+    cmd = Command(np.zeros((n, 3)), np.full(n, 1.1), np.full(n, 0.3), np.full(n, 30.0))
+    for k in range(3):
+        assert plant.advance(cmd, 0.05 * k, 0.05) is None
+    state = plant.state()
+    r = plant.radius_m
+    for i, a in enumerate(a.airframe for a in plant.aircraft):
+        raw = lambda prop: a.node(prop).get_double_value()  # noqa: E731
+        assert state.p[i].tolist() == [(raw(props.LATITUDE_GC) - ORIGIN_LAT_RAD) * r,
+                                       raw(props.LONGITUDE_RAD) * (r * np.cos(ORIGIN_LAT_RAD)), a.get(props.ALTITUDE)]
+        assert state.v[i].tolist() == [a.get(props.V_NORTH), a.get(props.V_EAST), -a.get(props.V_DOWN)]
+        alpha, beta, theta, phi = (a.get(p) for p in (props.ALPHA, props.BETA, props.THETA, props.PHI))
+        expected = {"n_g_achieved": a.get(props.AP_NG_ACHIEVED), "thrust_achieved": a.get(props.AP_THRUST_ACHIEVED),
+                    "alpha": alpha, "beta": beta, "theta": theta, "euler_phi": phi,
+                    "airspeed_mps": a.get(props.AIRSPEED),
+                    "phi_achieved": float(wind_axis_bank(np.array([alpha]), np.array([beta]), np.array([theta]),
+                                                         np.array([phi]))[0])}
+        assert {name: float(values[i]) for name, values in state.extras.items()} == expected
+    assert np.any(state.extras["phi_achieved"] != 0.0)
+
+
+@settings(max_examples=50, deadline=None)
+@given(arrays(float, (7, 4), elements=st.floats(-3.2, 3.2)))
+def test_wind_axis_bank_of_rows_is_the_array_formula(angles):
+    from uavform.plants.jsbsim.autopilot import wind_axis_bank, wind_axis_bank_of_rows
+    assert np.array_equal(wind_axis_bank_of_rows(angles), wind_axis_bank(*angles.T))
+
+
+SPECIAL = st.sampled_from([0.0, -0.0, 5e-324, -5e-324, 1.0, np.nextafter(1.0, 0.0), np.radians(89.0),
+                           -np.radians(89.0), np.nextafter(np.radians(89.0), 0.0), np.nextafter(-np.radians(89.0), 0.0),
+                           np.inf, -np.inf, np.nan, 1e308, -1e308, 50.0, -3.0])
+
+
+@settings(max_examples=300, deadline=None)
+@given(arrays(float, (6, 3), elements=st.one_of(SPECIAL, st.floats(-100.0, 100.0))))
+def test_point_mass_envelope_bounds_are_the_strict_test(y):
+    from uavform.plants.point_mass import _HIGH, _LOW, MAX_ABS_GAMMA_RAD, MIN_SPEED_MPS
+    with np.errstate(invalid="ignore"):
+        strict = (np.isfinite(y).all() and (y[2] > 0).all() and (y[3] >= MIN_SPEED_MPS).all()
+                  and (np.abs(y[4]) < MAX_ABS_GAMMA_RAD).all())
+        assert bool((y >= _LOW).all() and (y <= _HIGH).all()) == bool(strict)
+
+
+@settings(max_examples=300, deadline=None)
+@given(arrays(float, (3, 3), elements=st.one_of(SPECIAL, st.floats(-1e308, 1e308))),
+       arrays(float, (3, 3), elements=st.one_of(SPECIAL, st.floats(-1e308, 1e308))))
+def test_kinematic_fault_common_case_is_the_full_test(p, v):
+    from uavform.plants.base import kinematic_fault
+    full = np.isfinite(p).all() and np.isfinite(v).all() and (p[:, 2] > 0.0).all()
+    with np.errstate(over="ignore", invalid="ignore"):
+        fault = kinematic_fault(p, v, 1.0, [1, 2, 3])
+    assert (fault is None) == bool(full)
+
+
+@settings(max_examples=300, deadline=None)
+@given(st.one_of(SPECIAL, st.floats(-4.0, 4.0)), st.one_of(SPECIAL, st.floats(-4.0, 4.0)),
+       st.one_of(SPECIAL, st.floats(-400.0, 400.0)))
+def test_jsbsim_tick_monitor_chain_is_the_attitude_test(phi, theta, vt_raw):
+    """advance's one chained comparison passes exactly when _attitude_fault finds nothing."""
+    from uavform.plants.jsbsim import plant as jp
+    vt_si = jp.props.AIRSPEED.to_si
+    stub = type("Stub", (), {})()
+    stub.phi, stub.theta, stub.vt = (lambda: phi), (lambda: theta), (lambda: vt_raw)
+    plant = type("P", (), {"aircraft": [stub], "uav_ids": [1], "_vt_si": vt_si})()
+    assert jp.within_tick_envelope(phi, theta, vt_raw * vt_si) == (jp.JSBSimPlant._attitude_fault(plant, 0, 1.0) is None)

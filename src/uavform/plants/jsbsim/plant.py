@@ -36,6 +36,7 @@ or |theta| far beyond anything guidance commands). A tripped monitor ends the ru
 from __future__ import annotations
 
 import math
+import sys
 
 import numpy as np
 
@@ -49,9 +50,17 @@ from uavform.plants.jsbsim.autopilot import Autopilot, wind_axis_bank_of_rows
 ORIGIN_LAT_RAD = 0.0
 WGS84_E2 = 6.69437999014e-3  # JSBSim's default ellipsoid, used in its geodetic latitude
 
+_FLOAT_MAX = sys.float_info.max  # -_FLOAT_MAX <= x: x is not -inf (nor NaN)
 OVERSPEED_MPS = 90.0  # 1.2 x the top of the 35-75 m/s design envelope
 LOSS_OF_CONTROL_PHI_RAD = math.radians(110.0)  # 25 deg past the largest bank an airframe takes (85)
 LOSS_OF_CONTROL_THETA_RAD = math.radians(60.0)
+
+def within_tick_envelope(phi: float, theta: float, airspeed_mps: float) -> bool:
+    """The tick's attitude and airspeed monitors in one chained comparison: True exactly when
+    :meth:`JSBSimPlant._attitude_fault` finds nothing (a NaN or an infinity fails it)."""
+    return (abs(phi) <= LOSS_OF_CONTROL_PHI_RAD and abs(theta) <= LOSS_OF_CONTROL_THETA_RAD
+            and -_FLOAT_MAX <= airspeed_mps <= OVERSPEED_MPS)
+
 
 # each surface's servo malfunction, position, pilot input, the other inputs of its summer, and
 # the gain that scales the summed command to radians (its full-scale deflection, in the XML)
@@ -265,8 +274,7 @@ class JSBSimPlant:
         n_steps = target - self._steps_done
         steps = range(n_steps)
         alpha_min, alpha_max, ground = self.alpha_min, self.alpha_max, self.ground_raw
-        phi_max, theta_max, overspeed, vt_si = (LOSS_OF_CONTROL_PHI_RAD, LOSS_OF_CONTROL_THETA_RAD, OVERSPEED_MPS,
-                                                self._vt_si)
+        vt_si = self._vt_si
         thrust_cmd = command.thrust_n * self.thrust_fraction if self._motor_failed else command.thrust_n
         commands = zip(command.n_g.tolist(), command.phi_rad.tolist(), thrust_cmd.tolist())
         frozen = self.frozen.tolist() if self.retired else None
@@ -298,8 +306,7 @@ class JSBSimPlant:
                 # the tick's monitors (attitude, airspeed, finite) on the row state() reads; any
                 # NaN fails a comparison and takes the full test, which names it
                 row = rows[i] = a.read()
-                phi_now, theta_now = row[9], row[8]
-                if not (abs(phi_now) <= phi_max and abs(theta_now) <= theta_max and row[10] * vt_si <= overspeed):
+                if not within_tick_envelope(row[9], row[8], row[10] * vt_si):
                     fault = self._attitude_fault(i, t + dt)
             if fault:
                 if not self.expendable[i]:
