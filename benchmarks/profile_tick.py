@@ -4,7 +4,10 @@
     PYTHONPATH=<tree>/src python benchmarks/profile_tick.py SCENARIO [REPEAT]
 
 The three parts are timed in-process with ``time.process_time`` around the methods (the
-rest is the run's CPU time minus them), the least-disturbed of REPEAT runs per level.
+rest is the run's CPU time minus them), the least-disturbed of REPEAT runs per level. The
+timing wrapper's own cost outside the timed interval (a call, a timer read: about 0.5 us per
+wrapped call on a shared 2-core machine, where a timer read is a system call) is measured on
+a no-op and taken out of the rest, so that "loop, logging, collisions" is the loop's own work.
 """
 
 from __future__ import annotations
@@ -34,6 +37,27 @@ def profile(path: str, repeat: int = 3) -> dict:
                 spent[part] = spent.get(part, 0.0) + time.process_time() - c0
         setattr(cls, method, wrapper)
 
+    class _NoOp:
+        def call(self):
+            return None
+
+        def plain(self):
+            return None
+
+    timed(_NoOp, "call", "no-op")
+    probe, calls = _NoOp(), 20000
+    outside = None
+    for _ in range(5):  # the least-disturbed estimate of the wrapper's cost outside its interval
+        spent.clear()
+        c0 = time.process_time()
+        for _ in range(calls):
+            probe.call()
+        c1 = time.process_time()
+        for _ in range(calls):  # what the unwrapped call costs anyway
+            probe.plain()
+        per_call = (c1 - c0 - (time.process_time() - c1) - spent["no-op"]) / calls
+        outside = per_call if outside is None else min(outside, per_call)
+
     timed(Guidance, "__call__", "guidance")
     for cls in (double_integrator.DoubleIntegrator, point_mass.PointMass, JSBSimPlant):
         timed(cls, "advance", "plant advance")
@@ -49,8 +73,9 @@ def profile(path: str, repeat: int = 3) -> dict:
             r = simulate(sc, level)
             total = time.process_time() - c0
             ticks = len(r.history["t"])
+            wrapped_calls = ticks * 3  # guidance, advance and state, about once each per tick
             parts = {k: v / ticks * 1e6 for k, v in spent.items()}
-            parts["loop, logging, collisions"] = total / ticks * 1e6 - sum(parts.values())
+            parts["loop, logging, collisions"] = (total - wrapped_calls * outside) / ticks * 1e6 - sum(parts.values())
             parts["total"] = total / ticks * 1e6
             if best is None or parts["total"] < best["total"]:
                 best = parts
