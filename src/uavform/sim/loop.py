@@ -114,6 +114,7 @@ def simulate(scenario: Scenario, level: str, seed: int | None = None, plant=None
     # the flight angles of each state, formed once: the tick's guidance and logging use them,
     # and the prefilter of the tick that reached the state uses its speeds
     angles = flight_angles(state.v)
+    top_speed = np.maximum.reduce(angles[0])  # the state's fastest UAV, for the prefilter
     failed_ends: list[dict] = []
     k = 0
     for k in range(n_ticks):
@@ -172,8 +173,12 @@ def simulate(scenario: Scenario, level: str, seed: int | None = None, plant=None
         angles = flight_angles(new_state.v)
         # Only pairs that can close to the collision radius within the tick need the segment test.
         # (angles[0] is np.linalg.norm(new_state.v, axis=1), the same sum and square root)
-        reach = collision_radius + (speed.max() + angles[0].max()) * dt
-        near = not_self if horizontal else (g.centre_distance <= reach) & not_self
+        new_top_speed = np.maximum.reduce(angles[0])
+        if horizontal:  # the 3-D prefilter does not apply
+            near = not_self
+        else:
+            near = (g.centre_distance <= collision_radius + (top_speed + new_top_speed) * dt) & not_self
+        top_speed = new_top_speed
         if any_faults:
             for end in faults.collect_retired(plant):  # expected: a failed UAV came down
                 failed_ends.append({"uav": uav_ids[end.uav], "status": end.status, "reason": end.reason,

@@ -241,16 +241,18 @@ class JSBSimPlant:
 
     def state(self) -> PlantState:
         """Positions and velocities in the common frame, and the achieved n, bank, thrust and air data to log."""
-        raw = self._read()
-        # one subtraction and one product convert every column (x - 0 is x, x * 1 is x, and
-        # v_d * -f is -(v_d * f)): the same floats as converting value by value
-        si = (raw - self._raw_offset) * self._raw_to_si
+        si = self._read()
+        # one subtraction and one product convert every column in place (x - 0 is x, x * 1 is
+        # x, and v_d * -f is -(v_d * f)): the same floats as converting value by value
+        if ORIGIN_LAT_RAD != 0.0:
+            si -= self._raw_offset
+        si *= self._raw_to_si
         p = si[:, 0:3].copy()
         v = si[:, 3:6].copy()
         if self.retired:  # a retired aircraft is no longer stepped: it is down
             v[self.frozen] = 0.0
         self._altitude_m = p[:, 2].copy()  # the wind at the next advance is set at these altitudes
-        extras = {"n_g_achieved": si[:, 11], "phi_achieved": wind_axis_bank_of_rows(raw[:, 6:10]),
+        extras = {"n_g_achieved": si[:, 11], "phi_achieved": wind_axis_bank_of_rows(si[:, 6:10]),
                   "thrust_achieved": si[:, 12], "alpha": si[:, 6], "beta": si[:, 7], "theta": si[:, 8],
                   "euler_phi": si[:, 9], "airspeed_mps": si[:, 10]}
         return PlantState(p=p, v=v, extras=extras)
