@@ -1,4 +1,5 @@
-"""Where a tick's CPU time goes: guidance, the plant's advance and state reads, and the rest
+"""Where a tick's CPU time goes: guidance, the plant's advance and state reads, the plant's
+setup (spread over the run's ticks: JSBSim's load and trim at the 6-DOF level) and the rest
 (the loop, logging, the collision prefilter), per level on one scenario; prints one JSON line.
 
     PYTHONPATH=<tree>/src python benchmarks/profile_tick.py SCENARIO [REPEAT]
@@ -62,6 +63,7 @@ def profile(path: str, repeat: int = 3) -> dict:
     for cls in (double_integrator.DoubleIntegrator, point_mass.PointMass, JSBSimPlant):
         timed(cls, "advance", "plant advance")
         timed(cls, "state", "plant state")
+        timed(cls, "__init__", "plant setup")  # JSBSim's load and trim: once per run, not the loop's
     sc = load_scenario(path)
     out = {}
     for level in ("double-integrator", "point-mass", "jsbsim"):
