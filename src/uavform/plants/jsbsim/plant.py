@@ -55,6 +55,7 @@ OVERSPEED_MPS = 90.0  # 1.2 x the top of the 35-75 m/s design envelope
 LOSS_OF_CONTROL_PHI_RAD = math.radians(110.0)  # 25 deg past the largest bank an airframe takes (85)
 LOSS_OF_CONTROL_THETA_RAD = math.radians(60.0)
 
+
 def within_tick_envelope(phi: float, theta: float, airspeed_mps: float) -> bool:
     """The tick's attitude and airspeed monitors in one chained comparison: True exactly when
     :meth:`JSBSimPlant._attitude_fault` finds nothing (a NaN or an infinity fails it)."""
