@@ -82,7 +82,34 @@ def profile(path: str, repeat: int = 3) -> dict:
             if best is None or parts["total"] < best["total"]:
                 best = parts
         out[level] = best
+    # the yardstick in the same process: the same airframes stepped as often with nothing around
+    # run() (benchmarks/bare_jsbsim.py in-process), per tick of the run; not part of its total
+    out["jsbsim"]["bare JSBSim, the same steps (not in the total)"] = min(
+        _bare_steps(sc) for _ in range(repeat)) / ticks * 1e6
     return out
+
+
+def _bare_steps(sc) -> float:
+    """CPU s of stepping the scenario's airframes, trimmed and engaged as the plant does, for its duration."""
+    from uavform.plants.jsbsim import properties as props
+    from uavform.plants.jsbsim.airframe import Airframe
+    from uavform.plants.jsbsim.autopilot import Autopilot
+    from uavform.plants.jsbsim.plant import local_to_geodetic
+    runs = []
+    for uav in sc.uavs:
+        airframe = Airframe(dt=1.0 / sc.timing.jsbsim_rate_hz, airframe=sc.airframe.folder())
+        lat, lon = local_to_geodetic(uav.position_m, airframe.get(props.SEA_LEVEL_RADIUS))
+        autopilot = Autopilot(airframe)
+        autopilot.set_limits(sc.limits.to_control_limits())
+        airframe.trim(uav.speed_mps, uav.gamma_deg, 0.0, uav.position_m[2], uav.chi_deg, lat, lon)
+        autopilot.engage()
+        runs.append(airframe.fdm.run)
+    steps = round(sc.timing.duration_s * sc.timing.jsbsim_rate_hz)
+    c0 = time.process_time()
+    for run in runs:
+        for _ in range(steps):
+            run()
+    return time.process_time() - c0
 
 
 if __name__ == "__main__":
