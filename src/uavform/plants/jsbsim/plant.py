@@ -241,7 +241,10 @@ class JSBSimPlant:
         return np.array([row if row is not None else a.read() for a, row in zip(self.aircraft, rows)])
 
     def state(self) -> PlantState:
-        """Positions and velocities in the common frame, and the achieved n, bank, thrust and air data to log."""
+        """Positions and velocities in the common frame, and the achieved n, bank, thrust and air data to log.
+
+        Each aircraft as of its last JSBSim step (read right after it): a property written
+        into an airframe between :meth:`advance` and this call shows from its next step on."""
         si = self._read()
         # one subtraction and one product convert every column in place (x - 0 is x, x * 1 is
         # x, and v_d * -f is -(v_d * f)): the same floats as converting value by value
