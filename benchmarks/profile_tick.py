@@ -90,20 +90,12 @@ def profile(path: str, repeat: int = 3) -> dict:
 
 
 def _bare_steps(sc) -> float:
-    """CPU s of stepping the scenario's airframes, trimmed and engaged as the plant does, for its duration."""
-    from uavform.plants.jsbsim import properties as props
-    from uavform.plants.jsbsim.airframe import Airframe
-    from uavform.plants.jsbsim.autopilot import Autopilot
-    from uavform.plants.jsbsim.plant import local_to_geodetic
-    runs = []
-    for uav in sc.uavs:
-        airframe = Airframe(dt=1.0 / sc.timing.jsbsim_rate_hz, airframe=sc.airframe.folder())
-        lat, lon = local_to_geodetic(uav.position_m, airframe.get(props.SEA_LEVEL_RADIUS))
-        autopilot = Autopilot(airframe)
-        autopilot.set_limits(sc.limits.to_control_limits())
-        airframe.trim(uav.speed_mps, uav.gamma_deg, 0.0, uav.position_m[2], uav.chi_deg, lat, lon)
-        autopilot.engage()
-        runs.append(airframe.fdm.run)
+    """CPU s of stepping the scenario's airframes, built, trimmed and engaged by the plant as a run
+    builds them, for the run's steps with nothing around ``run()``."""
+    from uavform.guidance.wind import GustField
+    from uavform.plants.jsbsim.plant import JSBSimPlant
+    plant = JSBSimPlant(sc, GustField(sc.gust, sc.n_uav, sc.seed), sc.seed)
+    runs = [a.airframe.fdm.run for a in plant.aircraft]
     steps = round(sc.timing.duration_s * sc.timing.jsbsim_rate_hz)
     c0 = time.process_time()
     for run in runs:
