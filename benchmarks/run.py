@@ -218,6 +218,45 @@ def profile_table(prof: dict, labels: list[str]) -> list[str]:
     return lines
 
 
+def left_over(res: dict, after: str) -> list[str]:
+    """What the missed targets are made of, from this run's own profile of the after tree."""
+    jsb, di, pm = (res["profile"][after][k] for k in ("jsbsim", "double-integrator", "point-mass"))
+    bare = jsb.get("bare JSBSim, the same steps (not in the total)")
+    if bare is None:
+        return []
+    total, guide = jsb["total"] - jsb.get("plant setup", 0.0), jsb["guidance"]  # setup is not marginal
+    python = total - bare
+    at_target = (total - guide + 25.0) / bare
+    g4 = res["guidance"][after][4]
+    rtf_floor = 1e6 / 20.0 / (di["total"] - di["guidance"] + 25.0)
+    return [
+        "", "## What is left, and why", "",
+        "From the profile above (after), per 6-DOF tick of paper_a: JSBSim's own 24 steps cost "
+        f"{bare:.0f} us when stepped bare in the same process, the whole tick {total:.0f} us (the setup left out), so the "
+        f"Python around JSBSim is {python:.0f} us: guidance {guide:.0f}, state reads {jsb['plant state']:.0f}, "
+        f"the loop and its logging {jsb['loop, logging, collisions']:.0f}, and in `advance` "
+        f"{jsb['plant advance'] - bare:.0f} us beyond the bare steps (the per-step ground and stall "
+        "monitors, the wind and command writes, and JSBSim itself running slower between Python work "
+        "than in a tight loop). With guidance at its 25 us target the tick would cost "
+        f"{at_target:.2f}x the bare steps: target 1 needs the loop itself compiled or the monitors "
+        "moved into JSBSim, not only a faster law.",
+        "",
+        f"Guidance at n = 4 ({g4:.0f} us): about 70 numpy calls on 4-element arrays at about 0.3 us "
+        "each and about 100 Python-level operations (`benchmarks/guidance_stages.py` splits it by "
+        "stage). The paper's law must keep its histories to the bit (`tests/test_reference_histories.py`): "
+        "numpy's vectorised `arctan2`, `arcsin`, `hypot` and `log10` differ from `math`'s in the last "
+        "bit on this CPU and its matrix products sum in another order than a loop, so those stay numpy "
+        "calls on whole arrays; what is left below that is a second, flat copy of the law or a "
+        "compiler, whose own libm and reordering could not be the default path without moving the "
+        "pinned histories.",
+        "",
+        f"Idealized levels: 2000x at 20 Hz guidance is 25 us per tick in all; guidance alone is "
+        f"{di['guidance']:.0f} us in the run. With guidance at 25 us the double integrator would run about "
+        f"{rtf_floor:.0f}x (its plant and loop {di['total'] - di['guidance']:.0f} us per tick; the point "
+        f"mass's {pm['total'] - pm['guidance']:.0f} us, its RK4 on 4-element arrays).",
+    ]
+
+
 def fmt(s: dict, spec: str = ".2f") -> str:
     return f"{s['median']:{spec}} ({s['min']:{spec}}-{s['max']:{spec}})"
 
@@ -268,6 +307,7 @@ def markdown(res: dict, labels: list[str], commits: dict) -> str:
     ]
     if "profile" in res:
         lines += profile_table(res["profile"], labels)
+        lines += left_over(res, after)
     lines.append("")
     return "\n".join(lines)
 
