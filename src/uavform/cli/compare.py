@@ -26,7 +26,10 @@ def configure_parser(p: argparse.ArgumentParser) -> None:
 
 def run_command(args) -> int:
     """Fly every chosen level, then write the run folders, the report and the replay; the exit code."""
+    from contextlib import nullcontext
+
     from uavform.api import simulate
+    from uavform.reporting.figure_jobs import shared_pool
     from uavform.sim.atomic import prepare_output
     from uavform.sim.record import Comparison
 
@@ -34,10 +37,16 @@ def run_command(args) -> int:
     out = args.out or Path("runs") / f"{sc.name}-compare"
     prepare_output(out, args.force)  # refuse before flying, not after
     comparison = Comparison(sc, seed)
-    for level in args.levels:
-        run = comparison.runs[level] = simulate(sc, level, seed)
-        reason = f" ({run.status_reason})" if run.status_reason else ""
-        print(f"{sc.name} / {level}: {run.status}{reason}; wall {run.metrics['wall_time_s']:.2f} s")
-    comparison.save(out, plots=not args.no_plots, force=args.force, run_plots=not args.no_run_plots)
+    # the figure workers start (and load matplotlib and the fonts) while the first level
+    # flies; each level's own figures are drawn while the next ones fly
+    with shared_pool() if not args.no_plots else nullcontext() as pool:
+        for level in args.levels:
+            run = comparison.runs[level] = simulate(sc, level, seed)
+            reason = f" ({run.status_reason})" if run.status_reason else ""
+            print(f"{sc.name} / {level}: {run.status}{reason}; wall {run.metrics['wall_time_s']:.2f} s")
+            if pool is not None and not args.no_run_plots:
+                from uavform.reporting.figures import run_figure_jobs
+                pool.prefetch(run_figure_jobs(run.scenario, run.history, run.metrics, Path(level) / "plots"))
+        comparison.save(out, plots=not args.no_plots, force=args.force, run_plots=not args.no_run_plots)
     print(f"report: {out / 'report.md'}")
     return 0

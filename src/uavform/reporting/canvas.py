@@ -23,6 +23,7 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.ticker import MaxNLocator
 
+from uavform.reporting.figure_jobs import InMemory
 from uavform.sim import atomic
 
 DPI = 100
@@ -163,7 +164,11 @@ def png_bytes(fig: Figure) -> bytes:
     return buf.getvalue()
 
 
-def save_png(fig: Figure, path) -> Path:
-    """Write ``fig`` to ``path`` as a compact PNG, atomically; returns the path."""
+def save_png(fig: Figure, path) -> Path | bytes:
+    """Write ``fig`` to ``path`` as a compact PNG, atomically; returns the path. A figure
+    drawn ahead (``path`` is :data:`uavform.reporting.figure_jobs.IN_MEMORY`) returns the
+    PNG's bytes instead."""
+    if isinstance(path, InMemory):
+        return png_bytes(fig)
     atomic.write_bytes(path, png_bytes(fig))
     return Path(path)

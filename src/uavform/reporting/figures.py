@@ -26,7 +26,7 @@ from uavform.reporting.drawing import (AXIS_LABELS, AXIS_NAMES, MAX_UAVS_FOR_PAI
                                        control_ylim, draw_obstacles_3d, extra_unit, limit_handle, limit_lines,
                                        log_distance_axis, nearest_uav_distance, pair_thresholds, reference_handle,
                                        reference_track, style_3d, threshold_lines, unwrapped_deg, uav_pairs)
-from uavform.reporting.figure_jobs import FigurePool
+from uavform.reporting.figure_jobs import FigurePool, weighted
 from uavform.reporting.style import RUN_END_STYLE, uav_color, uav_handles, uav_style
 
 PANEL = (7.2, 2.1)  # a time history's panel, inches
@@ -73,6 +73,7 @@ def _finish_time_axes(sheet: Sheet, t: np.ndarray, metrics: dict) -> None:
         ax.set_xlabel("t [s]")
 
 
+@weighted(lambda scenario, *_: 2 + 3)  # the whole view and up to two zooms
 def top_view(scenario, history, metrics, path):
     """Top view (x-y) of one run, avoidance-active segments as halos."""
     p = history["p"]
@@ -101,6 +102,7 @@ def top_view(scenario, history, metrics, path):
     return save_png(view.fig, path)
 
 
+@weighted(lambda *_: 2 + 3)  # a 3-D box costs about three panels
 def trajectory_3d(scenario, history, metrics, path):
     """3-D trajectories of one run."""
     sheet = Sheet(1, 1, (8.0, 4.6), Margins(left=0.3, right=0.3, top=0.6, bottom=0.1), projection="3d")
@@ -126,6 +128,7 @@ def trajectory_3d(scenario, history, metrics, path):
     return save_png(sheet.fig, path)
 
 
+@weighted(lambda *_: 2 + 2)
 def axis_history(scenario, history, metrics, axis, path):
     """Position and velocity along one axis, with the reference's."""
     t = history["t"]
@@ -159,6 +162,7 @@ def stacked_per_uav(scenario, history, metrics, series, title, path, panel=PANEL
     return save_png(sheet.fig, path)
 
 
+@weighted(lambda *_: 2 + 3)
 def flight_angles(scenario, history, metrics, path):
     """Speed, flight-path angle and heading."""
     series = ((history["V"], "V [m/s]"), (np.degrees(history["gamma"]), "γ (flight path) [deg]"),
@@ -166,6 +170,7 @@ def flight_angles(scenario, history, metrics, path):
     return stacked_per_uav(scenario, history, metrics, series, "Speed, flight-path angle and heading", path)
 
 
+@weighted(lambda *_: 2 + 3)
 def controls(scenario, history, metrics, path):
     """Controls after saturation (solid) and before (light), with the limits."""
     t = history["t"]
@@ -191,6 +196,7 @@ def controls(scenario, history, metrics, path):
 PAIR_STYLES = ("-", "--", "-.", ":")
 
 
+@weighted(lambda *_: 2 + 2)
 def distances_uav(scenario, history, metrics, path):
     """UAV-UAV centre distances (each UAV's nearest for large formations), with thresholds."""
     t, dist, n = history["t"], history["distance"], scenario.n_uav
@@ -220,6 +226,7 @@ def distances_uav(scenario, history, metrics, path):
     return save_png(sheet.fig, path)
 
 
+@weighted(lambda scenario, *_: 2 + len(scenario.obstacles))
 def distances_obstacles(scenario, history, metrics, path):
     """UAV-obstacle centre distances, a panel per obstacle, with thresholds."""
     t, dist, n = history["t"], history["distance"], scenario.n_uav
@@ -238,6 +245,7 @@ def distances_obstacles(scenario, history, metrics, path):
     return save_png(sheet.fig, path)
 
 
+@weighted(lambda scenario, history, metrics, names, path: 2 + len(names))
 def extras(scenario, history, metrics, names, path):
     """The plant's extra logged channels, a panel each."""
     series = []

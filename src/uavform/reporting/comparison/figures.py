@@ -17,6 +17,7 @@ from matplotlib.lines import Line2D
 
 from uavform.reporting.canvas import Margins, Sheet, save_png
 from uavform.reporting.comparison.data import AUDIT_CHANNELS
+from uavform.reporting.figure_jobs import weighted
 from uavform.reporting.drawing import (AXIS_LABELS, AXIS_NAMES, MAX_UAVS_FOR_PAIRS, TopView, control_channels,
                                        control_ylim, draw_obstacles_3d, limit_handle, limit_lines, log_distance_axis,
                                        nearest_uav_distance, pair_thresholds, reference_handle, reference_track,
@@ -70,6 +71,7 @@ def _end_marker_handle(flown: dict) -> list:
     return [Line2D([], [], color="0.3", marker="x", ls="", label="end of a run a fault stopped\n(its level's colour)")]
 
 
+@weighted(lambda *_: 2 + 3)  # the whole view and up to two zooms
 def top_view(scenario, flown, metrics, path):
     """Top view (x-y) of every level; the UAVs named at their start."""
     hists = [h for h, _ in flown.values()]
@@ -90,6 +92,7 @@ def top_view(scenario, flown, metrics, path):
     return save_png(view.fig, path)
 
 
+@weighted(lambda *_: 2 + 3)  # a 3-D box costs about three panels
 def trajectory_3d(scenario, flown, metrics, path):
     """3-D trajectories of every level."""
     sheet = Sheet(1, 1, (8.0, 4.6), Margins(left=0.3, right=0.3, top=0.6, bottom=0.1), projection="3d")
@@ -109,6 +112,7 @@ def trajectory_3d(scenario, flown, metrics, path):
     return save_png(sheet.fig, path)
 
 
+@weighted(lambda scenario, *_: 2 + 2 * scenario.n_uav)
 def position_velocity(scenario, flown, metrics, axis, path):
     """Position and velocity along one axis per UAV (rows), every level."""
     sheet = Sheet(scenario.n_uav, 2, _panel(2, scenario.n_uav))
@@ -124,6 +128,7 @@ def position_velocity(scenario, flown, metrics, axis, path):
     return save_png(sheet.fig, path)
 
 
+@weighted(lambda scenario, *_: 2 + 3 * scenario.n_uav)
 def flight_angles(scenario, flown, metrics, path):
     """V, γ and χ per UAV (rows), every level."""
     sheet = Sheet(scenario.n_uav, 3, _panel(3, scenario.n_uav))
@@ -138,6 +143,7 @@ def flight_angles(scenario, flown, metrics, path):
     return save_png(sheet.fig, path)
 
 
+@weighted(lambda scenario, *_: 2 + 3 * scenario.n_uav)
 def controls(scenario, flown, metrics, path):
     """n_g, φ, T after saturation per UAV (rows), every level, with the limits."""
     sheet = Sheet(scenario.n_uav, 3, _panel(3, scenario.n_uav))
@@ -154,6 +160,7 @@ def controls(scenario, flown, metrics, path):
     return save_png(sheet.fig, path)
 
 
+@weighted(lambda scenario, *_: 2 + min(len(uav_pairs(scenario.n_uav)), 3 * scenario.n_uav))
 def distances_uav(scenario, flown, metrics, path):
     """One panel per pair; for larger formations one per UAV, its nearest other UAV."""
     n = scenario.n_uav
@@ -178,6 +185,7 @@ def distances_uav(scenario, flown, metrics, path):
     return save_png(sheet.fig, path)
 
 
+@weighted(lambda scenario, *_: 2 + len(scenario.obstacles) * min(scenario.n_uav, MAX_UAVS_FOR_PAIRS))
 def distances_obstacles(scenario, flown, metrics, path):
     """A panel per UAV and obstacle; for larger formations one per obstacle, its nearest UAV."""
     n, n_obs = scenario.n_uav, len(scenario.obstacles)
@@ -203,6 +211,7 @@ def distances_obstacles(scenario, flown, metrics, path):
     return save_png(sheet.fig, path)
 
 
+@weighted(lambda scenario, deviations, *_: 2 + len(deviations))
 def deviation(scenario, deviations: dict, metrics, path):
     """|p(level) − p(baseline)| per UAV over the time both runs exist, a panel per pair."""
     # each panel its own time axis (the pairs end at different times): room for its x label
@@ -241,6 +250,7 @@ def _audit_end_handle(metrics) -> list:
     return [Line2D([], [], **RUN_END_STYLE, label=f"run end ({run_end_text(metrics)})")]
 
 
+@weighted(lambda scenario, *_: 2 + 3 * scenario.n_uav)
 def audit_controls(scenario, hist, metrics, path):
     """Commanded (after saturation) vs achieved controls of the 6-DOF run, per UAV (rows)."""
     channels = [c for c in AUDIT_CHANNELS if c[1] in hist]
@@ -266,6 +276,7 @@ def audit_controls(scenario, hist, metrics, path):
     return save_png(sheet.fig, path)
 
 
+@weighted(lambda *_: 2 + 2)
 def audit_angles(scenario, hist, metrics, path):
     """α and β of the 6-DOF run per UAV: the paper's model assumes both away."""
     names = [n for n in ("alpha", "beta") if n in hist]
