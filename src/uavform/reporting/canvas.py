@@ -18,10 +18,15 @@ import io
 from dataclasses import dataclass
 from pathlib import Path
 
+import matplotlib as mpl
 import numpy as np
+from matplotlib.artist import Artist
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.path import Path as MplPath
+from matplotlib.text import Text
 from matplotlib.ticker import MaxNLocator
+from matplotlib.transforms import IdentityTransform
 
 from uavform.reporting.figure_jobs import InMemory
 from uavform.sim import atomic
@@ -54,7 +59,8 @@ class Sheet:
     """
 
     def __init__(self, n_rows: int, n_cols: int, panel=(3.2, 1.8), margins: Margins = Margins(),
-                 sharex: bool | str = True, sharey: bool | str = False, projection: str | None = None):
+                 sharex: bool | str = True, sharey: bool | str = False, projection: str | None = None,
+                 fast_ticks: bool = False):
         self.n_rows, self.n_cols, self.panel, self.margins = n_rows, n_cols, panel, margins
         self.legend_width = self.legend_height = 0.0
         self.fig = Figure(figsize=self._size(), dpi=DPI)
@@ -64,6 +70,8 @@ class Sheet:
         if projection is None:
             for ax in self.axes.ravel():
                 fixed_label_positions(ax, panel)
+                if fast_ticks:
+                    FastTicks.install(ax)
         self._place()
 
     def _panels_width(self) -> float:
@@ -132,6 +140,157 @@ def fixed_label_positions(ax, panel) -> None:
     ax.xaxis.set_label_coords(0.5, -X_LABEL_OFFSET / panel[1])
     ax.yaxis.set_major_locator(MaxNLocator(nbins=4 if panel[1] < 2.2 else 6, steps=[1, 2, 2.5, 5, 10]))
     ax.xaxis.set_major_locator(MaxNLocator(nbins=5 if panel[0] < 4.0 else 7, steps=[1, 2, 2.5, 5, 10]))
+
+
+def _no_ticks() -> list:
+    return []
+
+
+def _no_label_update(renderer) -> None:
+    return None
+
+
+class FastTicks(Artist):
+    """An axes' ticks, tick labels and grid lines drawn as two paths and one text per label.
+
+    Matplotlib draws every tick as an object of five artists (two tick marks, a grid line,
+    two labels), created and styled one by one on each draw: in the project's figures that
+    was a third of the drawing time. :meth:`install` keeps the axes' locators, formatters,
+    scales and tick and grid settings (``ax.grid``, ``ax.tick_params``: read when drawn) but
+    turns the axis' own ticks off and draws the same marks, lines and labels here, at the
+    positions matplotlib would: majors and minors from the locators (minors that coincide
+    with a major dropped), only those inside the view, the labels from the formatters,
+    outward marks, labels and the offset text at matplotlib's default sizes and pads.
+    For figures whose tick labels are set one by one (rotation, per-label fonts) keep
+    matplotlib's ticks: this draws every label with the axis' common settings.
+    """
+
+    zorder = 1.4  # just under matplotlib's own ticks and grid (1.5): above shading, below data
+
+    def __init__(self, ax):
+        super().__init__()
+        self.ax = ax
+        self._text = Text()
+
+    @classmethod
+    def install(cls, ax) -> "FastTicks":
+        """Draw ``ax``'s ticks with a FastTicks layer instead of matplotlib's Tick objects."""
+        layer = cls(ax)
+        for axis in (ax.xaxis, ax.yaxis):
+            axis._update_ticks = _no_ticks  # the Axis still draws its label
+            axis.offsetText.set_visible(False)  # drawn here, below the labels drawn here
+            if axis._autolabelpos:  # placed here, beyond the labels drawn here
+                axis._update_label_position = _no_label_update
+        ax.add_artist(layer)
+        layer.set_clip_on(False)
+        return layer
+
+    def draw(self, renderer) -> None:
+        """Grid lines, tick marks and labels of both axes."""
+        if not self.get_visible() or not self.ax.get_visible():
+            return
+        for axis in (self.ax.xaxis, self.ax.yaxis):
+            if axis.get_visible():
+                self._draw_axis(renderer, axis)
+        self.stale = False
+
+    @staticmethod
+    def _locations(axis, ticker, majors=None) -> tuple[np.ndarray, list[str]]:
+        if isinstance(ticker.locator, mpl.ticker.NullLocator):
+            return np.array([]), []
+        locs = np.asarray(ticker.locator(), dtype=float)
+        transform = axis.get_transform()
+        if majors is not None and len(locs) and len(majors) and axis.remove_overlapping_locs:
+            lo, hi = sorted(transform.transform(axis.get_view_interval()))
+            close = np.isclose(transform.transform(locs)[:, None], transform.transform(majors)[None, :],
+                               atol=(hi - lo) * 1e-5, rtol=0).any(axis=1)
+            locs = locs[~close]
+        labels = ticker.formatter.format_ticks(locs)  # on every location, as matplotlib does
+        view = transform.transform(sorted(axis.get_view_interval()))
+        inside = [i for i, t in enumerate(transform.transform(locs))
+                  if mpl.transforms._interval_contains_close(view, t)]
+        return locs[inside], [labels[i] for i in inside]
+
+    def _draw_axis(self, renderer, axis) -> None:
+        is_x = axis.axis_name == "x"
+        name = "xtick" if is_x else "ytick"
+        rc = mpl.rcParams
+        px = renderer.points_to_pixels(1.0)
+        bbox = self.ax.bbox
+        majors, major_labels = self._locations(axis, axis.major)
+        minors, minor_labels = self._locations(axis, axis.minor, np.asarray(axis.major.locator(), dtype=float))
+        offset = axis.major.formatter.get_offset() if len(majors) else ""
+        # the far edge of the labels and the spine: where the offset text and an automatic axis label go
+        spine = self.ax.spines.get("bottom" if is_x else "left", self.ax).get_window_extent(renderer)
+        label_edge = spine.y0 if is_x else spine.x0
+        measure = bool(offset) or axis._update_label_position is _no_label_update
+        for kind, locs, labels, kw in (("major", majors, major_labels, axis._major_tick_kw),
+                                       ("minor", minors, minor_labels, axis._minor_tick_kw)):
+            if not len(locs):
+                continue
+            transform = self.ax.get_xaxis_transform() if is_x else self.ax.get_yaxis_transform()
+            along = transform.transform(np.column_stack([locs, np.zeros_like(locs)] if is_x else
+                                                        [np.zeros_like(locs), locs]))[:, 0 if is_x else 1]
+            if kw.get("gridOn", False):
+                self._lines(renderer, along, (bbox.y0, bbox.y1) if is_x else (bbox.x0, bbox.x1), is_x,
+                            kw.get("grid_color", rc["grid.color"]), kw.get("grid_linewidth", rc["grid.linewidth"]),
+                            kw.get("grid_alpha", rc["grid.alpha"]), clip=True)
+            size = kw.get("size", rc[f"{name}.{kind}.size"])
+            if kw.get("tick1On", True) and size > 0:
+                start = bbox.y0 if is_x else bbox.x0
+                self._lines(renderer, along, (start - size * px, start), is_x, kw.get("color", rc[f"{name}.color"]),
+                            kw.get("width", rc[f"{name}.{kind}.width"]), 1.0, clip=False)
+            if not kw.get("label1On", True):
+                continue
+            gap = (max(size, 0.0) + kw.get("pad", rc[f"{name}.{kind}.pad"])) * px
+            color = kw.get("labelcolor", rc[f"{name}.labelcolor"])
+            text = self._text
+            text.set(fontsize=kw.get("labelsize", rc[f"{name}.labelsize"]), rotation=kw.get("labelrotation", 0),
+                     color=kw.get("color", rc[f"{name}.color"]) if color == "inherit" else color,
+                     transform=IdentityTransform(), ha="center" if is_x else "right",
+                     va="top" if is_x else "center_baseline", figure=self.ax.figure, clip_on=False)
+            for where, label in zip(along, labels):
+                if not label:
+                    continue
+                text.set_text(label)
+                text.set_position((where, bbox.y0 - gap) if is_x else (bbox.x0 - gap, where))
+                text.draw(renderer)
+                if measure:
+                    extent = text.get_window_extent(renderer)
+                    label_edge = min(label_edge, extent.y0 if is_x else extent.x0)
+        if axis._update_label_position is _no_label_update:  # matplotlib's rule, from the labels drawn here
+            x, y = axis.label.get_position()
+            pad = axis.labelpad * self.ax.figure.dpi / 72
+            axis.label.set_position((x, label_edge - pad) if is_x else (label_edge - pad, y))
+        if offset:
+            text = self._text
+            text.set_text(offset)
+            text.set_rotation(0)
+            pad = 3.0 * px  # matplotlib's OFFSETTEXTPAD
+            if is_x:
+                text.set(position=(bbox.x1, label_edge - pad), ha="right", va="top")
+            else:
+                text.set(position=(bbox.x0, bbox.y1 + pad), ha="left", va="bottom")
+            text.draw(renderer)
+
+    def _lines(self, renderer, along, span, is_x, color, width, alpha, clip) -> None:
+        """One path of segments across ``span`` at each of ``along`` (display coordinates)."""
+        n = len(along)
+        vertices = np.empty((2 * n, 2))
+        a, b = (1, 0) if is_x else (0, 1)
+        vertices[0::2, b], vertices[1::2, b] = along, along
+        vertices[0::2, a], vertices[1::2, a] = span[0], span[1]
+        codes = np.tile([MplPath.MOVETO, MplPath.LINETO], n)
+        gc = renderer.new_gc()
+        gc.set_foreground(color)
+        gc.set_alpha(alpha)
+        gc.set_linewidth(width)
+        gc.set_capstyle("projecting" if clip else "butt")
+        gc.set_snap(True)
+        if clip:
+            gc.set_clip_rectangle(self.ax.bbox)
+        renderer.draw_path(gc, MplPath(vertices, codes), IdentityTransform())
+        gc.restore()
 
 
 def panel_title(ax, text: str, **kw) -> None:

@@ -12,7 +12,8 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Circle
 from matplotlib.ticker import LogLocator, NullFormatter
 
-from uavform.reporting.canvas import DPI, LEGEND_FONTSIZE, Margins, free_figure, panel_title, title as figure_title
+from uavform.reporting.canvas import (DPI, LEGEND_FONTSIZE, FastTicks, Margins, free_figure, panel_title,
+                                      title as figure_title)
 from uavform.reporting.style import THRESHOLD_NAMES, THRESHOLD_STYLE
 
 AXIS_NAMES = ("x", "y", "h")
@@ -120,6 +121,8 @@ class TopView:
         self.met = obstacles_met(scenario, histories)
         self.fig = free_figure(10.0, 8.0)
         self.panels = [self.fig.add_axes((0, 0, 1, 1))] + [self.fig.add_axes((0, 0, 1, 1)) for _ in self.met]
+        for ax in self.panels:
+            FastTicks.install(ax)
         self.margins = Margins(hspace=0.9)  # the whole view's x label, then the zooms' titles
 
     def finish(self, handles: list, title: str) -> None:

@@ -61,7 +61,7 @@ def end_handle(metrics: dict) -> list:
 
 
 def _time_sheet(n_rows: int, panel=PANEL, margins: Margins = Margins()) -> Sheet:
-    return Sheet(n_rows, 1, panel, margins)
+    return Sheet(n_rows, 1, panel, margins, fast_ticks=True)
 
 
 def _finish_time_axes(sheet: Sheet, t: np.ndarray, metrics: dict) -> None:

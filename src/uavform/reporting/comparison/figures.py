@@ -115,7 +115,7 @@ def trajectory_3d(scenario, flown, metrics, path):
 @weighted(lambda scenario, *_: 2 + 2 * scenario.n_uav)
 def position_velocity(scenario, flown, metrics, axis, path):
     """Position and velocity along one axis per UAV (rows), every level."""
-    sheet = Sheet(scenario.n_uav, 2, _panel(2, scenario.n_uav))
+    sheet = Sheet(scenario.n_uav, 2, _panel(2, scenario.n_uav), fast_ticks=True)
     name = AXIS_NAMES[axis]
     for i, lab in enumerate(uav_labels(scenario)):
         _plot_levels(sheet.axes[i, 0], flown, lambda h: h["p"][:, i, axis])
@@ -131,7 +131,7 @@ def position_velocity(scenario, flown, metrics, axis, path):
 @weighted(lambda scenario, *_: 2 + 3 * scenario.n_uav)
 def flight_angles(scenario, flown, metrics, path):
     """V, γ and χ per UAV (rows), every level."""
-    sheet = Sheet(scenario.n_uav, 3, _panel(3, scenario.n_uav))
+    sheet = Sheet(scenario.n_uav, 3, _panel(3, scenario.n_uav), fast_ticks=True)
     series = (lambda h, i: h["V"][:, i], lambda h, i: np.degrees(h["gamma"][:, i]),
               lambda h, i: unwrapped_deg(h["chi"])[:, i])
     for i, lab in enumerate(uav_labels(scenario)):
@@ -146,7 +146,7 @@ def flight_angles(scenario, flown, metrics, path):
 @weighted(lambda scenario, *_: 2 + 3 * scenario.n_uav)
 def controls(scenario, flown, metrics, path):
     """n_g, φ, T after saturation per UAV (rows), every level, with the limits."""
-    sheet = Sheet(scenario.n_uav, 3, _panel(3, scenario.n_uav))
+    sheet = Sheet(scenario.n_uav, 3, _panel(3, scenario.n_uav), fast_ticks=True)
     for c, (key, _, ylabel, scale, lo, hi) in enumerate(control_channels(scenario)):
         for i, lab in enumerate(uav_labels(scenario)):
             ax = sheet.axes[i, c]
@@ -167,7 +167,7 @@ def distances_uav(scenario, flown, metrics, path):
     by_pair = n <= MAX_UAVS_FOR_PAIRS
     panels = uav_pairs(n) if by_pair else [(i, None) for i in range(n)]
     n_cols = min(3, len(panels))
-    sheet = Sheet(math.ceil(len(panels) / n_cols), n_cols, (3.3, 2.0), Margins(annotate=0.55, wspace=0.75))
+    sheet = Sheet(math.ceil(len(panels) / n_cols), n_cols, (3.3, 2.0), Margins(annotate=0.55, wspace=0.75), fast_ticks=True)
     ids = [u.id for u in scenario.uavs]
     nearest = {level: nearest_uav_distance(h, n) for level, (h, _) in flown.items()}
     lines = []
@@ -192,7 +192,7 @@ def distances_obstacles(scenario, flown, metrics, path):
     by_uav = n <= MAX_UAVS_FOR_PAIRS
     columns = list(enumerate(uav_labels(scenario))) if by_uav else [(None, "the nearest UAV")]
     panel = (2.6, 2.0) if by_uav else (6.5, 2.0)
-    sheet = Sheet(n_obs, len(columns), panel, Margins(annotate=0.55, wspace=0.3), sharey="row")
+    sheet = Sheet(n_obs, len(columns), panel, Margins(annotate=0.55, wspace=0.3), sharey="row", fast_ticks=True)
     lines = []
     for k in range(n_obs):
         for c, (i, lab) in enumerate(columns):
@@ -215,7 +215,7 @@ def distances_obstacles(scenario, flown, metrics, path):
 def deviation(scenario, deviations: dict, metrics, path):
     """|p(level) − p(baseline)| per UAV over the time both runs exist, a panel per pair."""
     # each panel its own time axis (the pairs end at different times): room for its x label
-    sheet = Sheet(len(deviations), 1, (7.2, 2.3), Margins(hspace=0.8), sharex=False)
+    sheet = Sheet(len(deviations), 1, (7.2, 2.3), Margins(hspace=0.8), sharex=False, fast_ticks=True)
     for ax, ((level, base), (t, dev)) in zip(sheet.axes[:, 0], deviations.items()):
         for i in range(scenario.n_uav):
             ax.plot(t, dev[:, i], lw=1.3, **uav_style(i))
@@ -254,7 +254,7 @@ def _audit_end_handle(metrics) -> list:
 def audit_controls(scenario, hist, metrics, path):
     """Commanded (after saturation) vs achieved controls of the 6-DOF run, per UAV (rows)."""
     channels = [c for c in AUDIT_CHANNELS if c[1] in hist]
-    sheet = Sheet(scenario.n_uav, len(channels), _panel(len(channels), scenario.n_uav))
+    sheet = Sheet(scenario.n_uav, len(channels), _panel(len(channels), scenario.n_uav), fast_ticks=True)
     limits = {key: (lo, hi) for key, _, _, _, lo, hi in control_channels(scenario)}
     for c, (cmd, ach, ylabel, scale) in enumerate(channels):
         for i, lab in enumerate(uav_labels(scenario)):
@@ -280,7 +280,7 @@ def audit_controls(scenario, hist, metrics, path):
 def audit_angles(scenario, hist, metrics, path):
     """α and β of the 6-DOF run per UAV: the paper's model assumes both away."""
     names = [n for n in ("alpha", "beta") if n in hist]
-    sheet = Sheet(len(names), 1, (7.2, 2.3))
+    sheet = Sheet(len(names), 1, (7.2, 2.3), fast_ticks=True)
     labels = {"alpha": "α (thrust off the velocity) [deg]", "beta": "β (sideslip) [deg]"}
     for ax, name in zip(sheet.axes[:, 0], names):
         for i in range(scenario.n_uav):
