@@ -317,7 +317,8 @@ def png_bytes(fig: Figure) -> bytes:
 
     canvas = fig.canvas if isinstance(fig.canvas, FigureCanvasAgg) else FigureCanvasAgg(fig)
     canvas.draw()
-    image = Image.fromarray(np.asarray(canvas.buffer_rgba())[..., :3])
+    # the RGBA buffer as it is, converted by PIL: slicing out RGB in numpy copied it at a third of the speed
+    image = Image.fromarray(np.asarray(canvas.buffer_rgba()), "RGBA").convert("RGB")
     buf = io.BytesIO()
     image.quantize(colors=PNG_COLOURS, method=Image.Quantize.FASTOCTREE).save(buf, format="PNG", compress_level=6)
     return buf.getvalue()

@@ -11,9 +11,10 @@ Three things keep the cores busy:
 - **Heaviest first.** A job waits in the pool until a worker is free and the free worker
   takes the heaviest waiting job (its :func:`weight`, about its number of panels): the large
   small-multiple figures, often queued last, no longer leave one core idle at the end.
-- **Workers ready early.** :func:`shared_pool` starts the workers at once and has them import
-  matplotlib and draw a first text (fonts loaded) while the caller still computes; every
-  ``FigurePool()`` opened inside the block joins it instead of starting its own.
+- **Workers ready early.** :func:`shared_pool` imports matplotlib, starts the workers at once
+  (forked: they share the import) and has them draw a first text (fonts loaded) while the
+  caller still computes; every ``FigurePool()`` opened inside the block joins it instead of
+  starting its own.
 - **Figures drawn ahead.** :meth:`FigurePool.prefetch` draws jobs before their folder exists,
   into memory; when the same job (same function, same argument objects, same file name) is
   submitted later, its bytes are written to the real path instead of drawing it again.
@@ -67,8 +68,9 @@ def _ignore_sigint() -> None:
 
 
 def _warm_worker() -> None:
-    """A worker's start: ignore Ctrl-C, import the figure modules and render one text, so the
-    font files are read before the first job rather than inside it."""
+    """A worker's start: ignore Ctrl-C, import the figure modules (already imported when
+    forked from a process that has them) and render one text, so the font files are read
+    before the first job rather than inside it."""
     _ignore_sigint()
     from uavform.reporting import canvas
     fig = canvas.free_figure(1.0, 1.0)
@@ -290,9 +292,11 @@ class FigurePool:
 
 @contextlib.contextmanager
 def shared_pool(workers: int | None = None):
-    """A pool whose workers start at once, warmed (matplotlib imported, fonts read), while the
+    """A pool whose workers start at once, warmed (matplotlib imported, fonts read) while the
     block goes on; every ``FigurePool()`` opened inside the block joins it. Figures drawn
     ahead and never asked for are dropped when the block ends."""
+    # imported before the workers fork, so they share it rather than each importing it again
+    from uavform.reporting import canvas  # noqa: F401
     with FigurePool(workers, warm=True) as pool:
         pool.start()
         _shared.append(pool)

@@ -167,7 +167,8 @@ def distances_uav(scenario, flown, metrics, path):
     by_pair = n <= MAX_UAVS_FOR_PAIRS
     panels = uav_pairs(n) if by_pair else [(i, None) for i in range(n)]
     n_cols = min(3, len(panels))
-    sheet = Sheet(math.ceil(len(panels) / n_cols), n_cols, (3.3, 2.0), Margins(annotate=0.55, wspace=0.75), fast_ticks=True)
+    sheet = Sheet(math.ceil(len(panels) / n_cols), n_cols, (3.3, 2.0), Margins(annotate=0.55, wspace=0.75),
+                  fast_ticks=True)
     ids = [u.id for u in scenario.uavs]
     nearest = {level: nearest_uav_distance(h, n) for level, (h, _) in flown.items()}
     lines = []
