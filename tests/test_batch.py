@@ -255,3 +255,21 @@ def test_flat_metrics_are_drawn_around_their_value_without_an_offset():
     assert flat.get_ylim() == pytest.approx((39.6, 40.4))
     assert flat.yaxis.get_offset_text().get_text() == ""
     assert spread.get_ylim()[0] < 90.0 and spread.get_ylim()[1] > 93.0
+
+
+def test_report_without_plots_draws_no_figure_and_keeps_every_table(tmp_path):
+    from uavform.cli import main
+    from uavform.reporting.study import write_report
+    f = study_file(tmp_path, levels=["double-integrator"], seeds=[1], keep_history=True,
+                   grid={"gust.mean_wind_mps": [0.0, 2.0]})
+    run_batch(load_study(f), tmp_path / "b", workers=1)
+    assert main(["report", str(tmp_path / "b"), "--plotted", "1", "--no-plots"]) == 0
+    bare = (tmp_path / "b" / "report.md").read_text()
+    assert not list((tmp_path / "b" / "report").rglob("*.png"))
+    assert "not drawn (`--no-plots`)" in bare and "![" not in bare
+    drawn = write_report(tmp_path / "b", plotted=1).read_text()
+    assert list((tmp_path / "b" / "report").rglob("*.png"))
+
+    def tables(text):  # every table row, the figure links (last column of the worst-run rows) cut off
+        return [line.rsplit("|", 2)[0] if "`" in line else line for line in text.splitlines() if line.startswith("|")]
+    assert tables(bare) == tables(drawn) and len(tables(bare)) > 10

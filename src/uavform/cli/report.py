@@ -15,6 +15,7 @@ def configure_parser(p: argparse.ArgumentParser) -> None:
     p.add_argument("--plotted", type=int, default=8,
                    help="distinct worst runs that get figures (from kept histories) and a scenario "
                         "file, every list's worst first (default 8)")
+    p.add_argument("--no-plots", action="store_true", help="skip every figure (the report keeps its tables)")
 
 
 def run_command(args) -> int:
@@ -23,6 +24,6 @@ def run_command(args) -> int:
         raise UavformError("--worst must be at least 1 and --plotted at least 0")
     from uavform.reporting.study import write_report
 
-    report = write_report(args.folder, args.worst, args.plotted)
+    report = write_report(args.folder, args.worst, args.plotted, plots=not args.no_plots)
     print(f"report -> {report}")
     return 0

@@ -2,7 +2,7 @@
 at every level, with the escape bound drawn on the same axes.
 
     python -m uavform.reporting.offset_study scenarios/studies/offset_paper_b.yaml \
-        --out reports/offset_paper_b [--offsets -40 -30 ... 40] [--uav 3] [--workers N]
+        --out reports/offset_paper_b [--offsets -40 -30 ... 40] [--uav 3] [--workers N] [--no-plots]
 
 The study file is an ordinary study (its base reduced to the one obstacle, the laws as a grid
 axis ``law.name``, the levels). The runner flies the base without the obstacle at the point
@@ -265,7 +265,7 @@ def survivable_map(reference: dict, scenario: dict, path: Path, title: str, grid
     return save_png(fig, path)
 
 
-def _section(reference, bound, clearances, target, met, image: str) -> str:
+def _section(reference, bound, clearances, target, met, image: str | None) -> str:
     levels = [lv for lv in LEVELS if any(k[1] == lv for k in clearances)]
     laws = sorted({k[0] for k in clearances})
     at = {lv: dict(bound[lv]) for lv in bound}
@@ -320,29 +320,32 @@ def _section(reference, bound, clearances, target, met, image: str) -> str:
         f"unobstructed path, so the levels' own paths (within a few metres of it) shift their points slightly.\n",
         check + gap_text + "\n",
         why + "\n",
-        f"![clearance against offset, with the escape bound]({image})\n",
+        f"![clearance against offset, with the escape bound]({image})\n" if image else
+        "Figures not drawn (`--no-plots`).\n",
         "Which encounters any law could survive at this speed, against the sensor range (the blue line is the "
-        "scenario's): below the solid line no law keeps out of the collision region.\n",
-        "![survivable encounters](report/survivable.png)\n",
+        "scenario's): below the solid line no law keeps out of the collision region.\n" if image else "",
+        "![survivable encounters](report/survivable.png)\n" if image else "",
         _md_table(header, rows)])
 
 
-def write(folder, reference: dict, scenario: dict, title: str, fine: int = 81, grid=(25, 15)) -> Path:
+def write(folder, reference: dict, scenario: dict, title: str, fine: int = 81, grid=(25, 15),
+          plots: bool = True) -> Path:
     """The escape-bound figures and section, added to the study report in ``folder`` (``fine``,
-    ``grid``: how finely the bound is drawn)."""
+    ``grid``: how finely the bound is drawn; ``plots=False``: the section without its figures)."""
     folder = Path(folder)
     bound = bounds(reference, scenario, fine)
     clearances, target = _clearances(folder)
     met = encounters(folder)
-    figure(reference, bound, clearances, folder / "report" / "escape_bound.png", title, met)
-    survivable_map(reference, scenario, folder / "report" / "survivable.png", "Escape bound over offset and sensor range",
-                   grid)
+    if plots:
+        figure(reference, bound, clearances, folder / "report" / "escape_bound.png", title, met)
+        survivable_map(reference, scenario, folder / "report" / "survivable.png",
+                       "Escape bound over offset and sensor range", grid)
     atomic.write_json(folder / "offsets.json", {"reference": reference, "bound_clearance_m": bound,
                                                 "encounters": [{"law": k[0], "level": k[1], "offset_m": k[2], **e}
                                                                for k, e in sorted(met.items())]})
     report = folder / "report.md"
     text = report.read_text()
-    section = _section(reference, bound, clearances, target, met, "report/escape_bound.png")
+    section = _section(reference, bound, clearances, target, met, "report/escape_bound.png" if plots else None)
     head, sep, rest = text.partition("## Run status per level")
     atomic.write_text(report, head + section + "\n" + sep + rest if sep else text + "\n" + section)
     return report
@@ -359,13 +362,15 @@ def main(argv=None) -> int:
     p.add_argument("--uav", type=int, default=3, help="the UAV id whose path the offsets are measured from")
     p.add_argument("--workers", type=int, default=None)
     p.add_argument("--force", action="store_true")
+    p.add_argument("--no-plots", action="store_true", help="skip every figure (the report keeps its tables)")
     args = p.parse_args(argv)
     study, reference = build(args.study, args.offsets, args.uav)
     summary = run_batch(study, args.out, workers=args.workers, force=args.force)
     print(json.dumps({k: summary[k] for k in ("runs", "ok", "faulted", "failed", "missing")}), file=sys.stderr)
-    write_report(args.out, plotted=0)  # the figures that matter here are the escape bound's
+    write_report(args.out, plotted=0, plots=not args.no_plots)  # the figures that matter here are the escape bound's
     report = write(args.out, reference, study.runs[0].scenario,
-                   f"{study.name}: obstacle clearance against its offset from UAV {args.uav}'s path")
+                   f"{study.name}: obstacle clearance against its offset from UAV {args.uav}'s path",
+                   plots=not args.no_plots)
     print(f"report: {report}")
     return 0
 

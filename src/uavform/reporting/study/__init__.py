@@ -35,8 +35,9 @@ from uavform.sim import atomic
 __all__ = ["write_report"]
 
 
-def write_report(folder, worst: int = 5, plotted: int = 8) -> Path:
-    """Write DIR/report.md and DIR/report/; returns the report's path."""
+def write_report(folder, worst: int = 5, plotted: int = 8, plots: bool = True) -> Path:
+    """Write DIR/report.md and DIR/report/; returns the report's path. ``plots=False``
+    draws no figure (the report says where each would be)."""
     folder = Path(folder)
     runs = load_runs(folder)
     manifest_path = folder / "study.json"
@@ -49,11 +50,13 @@ def write_report(folder, worst: int = 5, plotted: int = 8) -> Path:
     final = folder / "report"
     md = [f"# Fidelity-gap report: {name}\n"]
     with atomic.staged_folder(final, force=True) as staging, FigurePool() as pool:
-        def local(p: Path) -> Path:  # a staged file's final path, for the links
-            return final / p.relative_to(staging)
+        def local(p: Path | None) -> Path | None:  # a staged file's final path, for the links
+            return None if p is None else final / p.relative_to(staging)
 
-        def figure(draw, *args) -> Path:  # queued, drawn in parallel while the text is written;
-            pool.submit(draw, *args)  # a study figure's arguments end with (path, study name)
+        def figure(draw, *args) -> Path | None:  # queued, drawn in parallel while the text is written;
+            if not plots:  # a study figure's arguments end with (path, study name)
+                return None
+            pool.submit(draw, *args)
             return args[-2]
 
         md.append(f"Batch folder `{shown(folder)}`; study file `{shown(manifest.get('study_file', '?'))}`. "
@@ -79,7 +82,7 @@ def write_report(folder, worst: int = 5, plotted: int = 8) -> Path:
             md += gap_section(gaps, figure, staging, local, folder, name)
             md += law_section(runs, levels, gaps)
             md += axes_section(axes, runs, levels, gaps, figure, staging, local, folder, name)
-            md += worst_section(runs, gaps, worst, plotted, manifest, pool, staging, local, folder)
+            md += worst_section(runs, gaps, worst, plotted, manifest, pool if plots else None, staging, local, folder)
         pool.results()  # every figure written before the folder is renamed into place
     report = folder / "report.md"
     atomic.write_text(report, "\n".join(md))

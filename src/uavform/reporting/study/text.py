@@ -37,8 +37,10 @@ def rel(path: Path, folder: Path) -> str:
     return path.relative_to(folder).as_posix()
 
 
-def image(path: Path, folder: Path, alt: str) -> str:
-    """A Markdown image of ``path``, linked relative to ``folder``."""
+def image(path: Path | None, folder: Path, alt: str) -> str:
+    """A Markdown image of ``path``, linked relative to ``folder`` (``None``: not drawn)."""
+    if path is None:
+        return f"Figure ({alt}) not drawn (`--no-plots`).\n"
     return f"![{alt}]({rel(path, folder)})\n"
 
 
@@ -259,7 +261,7 @@ def worst_section(runs, gaps, n, plotted, manifest, pool, staging, local, folder
         record = kept_record(folder, run)
         any_history |= record is not None
         figures = (study_figures.run_figures(record, run, staging / "runs" / run.run_id, pool)
-                   if record is not None else [])
+                   if record is not None and pool is not None else [])
         scenario = run_scenario(record, run, manifest, cache)
         parts = [f"[{study_figures.RUN_FIGURES[f.name]}]({rel(local(f), folder)})" for f in figures]
         if scenario is not None:
@@ -272,7 +274,8 @@ def worst_section(runs, gaps, n, plotted, manifest, pool, staging, local, folder
                  run.level, run.describe(), run.status, _end(run),
                  f"`{run.run_id}`", links.get(run.run_id, "")] for rank, (run, value) in enumerate(items)]
         out.append(_md_table(["#", "value", "level", "run", "status", "end [s]", "run id", "figures"], rows))
-    kept = ("The figures are `uavform.reporting.figures.plot_run`'s, from the batch's run folders "
+    kept = ("Figures not drawn (`--no-plots`). " if any_history and pool is None else
+            "The figures are `uavform.reporting.figures.plot_run`'s, from the batch's run folders "
             "`histories/<run id>/`. "
             if any_history else "The batch kept no histories (set `keep_history: true` in the study for "
             "figures here). ")
