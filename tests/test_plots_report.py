@@ -352,3 +352,50 @@ def test_compare_without_plots_draws_no_figure(short_b, tmp_path):
     text = (out / "report.md").read_text()
     assert "Not drawn (`--no-plots`)" in text and "](compare_" not in text
     assert "— (figures not drawn (--no-plots))" in text
+
+
+def test_figures_drawn_ahead_are_written_once_with_the_same_bytes(short_b, runs, tmp_path):
+    from uavform.reporting.figure_jobs import FigurePool, draw_all, shared_pool
+    from uavform.reporting.figures import run_figure_jobs
+    history, metrics = runs["point-mass"]
+    only = {"controls.png", "distances_uav.png"}
+    for name in ("ahead", "serial"):
+        (tmp_path / name).mkdir()
+    with shared_pool(2) as ahead:
+        ahead.prefetch(run_figure_jobs(short_b, history, metrics, Path("anywhere"), only))
+        with FigurePool() as pool:  # joins the shared pool, as Comparison.save's does
+            plot_run(short_b, history, metrics, tmp_path / "ahead", only, pool=pool)
+            written = pool.results()
+        assert not ahead._ahead  # every figure drawn ahead was used, none drawn again
+    serial = draw_all(run_figure_jobs(short_b, history, metrics, tmp_path / "serial", only), workers=1)
+    assert sorted(p.name for p in written) == sorted(p.name for p in serial) == sorted(only)
+    for a, b in zip(sorted(written), sorted(serial)):
+        assert a.read_bytes() == b.read_bytes()
+
+
+def test_fast_ticks_draw_the_pixels_matplotlibs_ticks_draw():
+    from PIL import Image
+    import io
+    from uavform.reporting.canvas import Sheet, png_bytes
+    from uavform.reporting.drawing import log_distance_axis
+    from uavform.reporting.time_axis import TimeAxis
+
+    def draw(fast: bool) -> np.ndarray:
+        sheet = Sheet(2, 2, (3.0, 1.6), sharey="row", fast_ticks=fast)
+        t = np.linspace(0.0, 140.0, 300)
+        axis = TimeAxis({"a": {"status": "ok", "end_time_s": 140.0}, "b": {"status": "collision", "end_time_s": 27.6}})
+        for k, ax in enumerate(sheet.axes.ravel()):
+            ax.plot(t, 1000.0 + 40.0 * np.sin(t / 9.0) if k < 2 else 3.0 + np.exp(t / 20.0))
+            if k >= 2:
+                log_distance_axis(ax)
+            axis.apply(ax, scale=k == 0)
+            ax.grid(alpha=0.3, which="both")
+        sheet.axes[0, 1].tick_params(labelleft=False)
+        sheet.axes[1, 0].set_xlabel("t [s]")
+        sheet.axes[0, 0].set_ylabel("x [m]")
+        sheet.title("ticks")
+        return np.asarray(Image.open(io.BytesIO(png_bytes(sheet.fig))).convert("RGB"))
+
+    plain, fast = draw(False), draw(True)
+    assert plain.shape == fast.shape
+    assert (plain != fast).any(axis=2).sum() == 0

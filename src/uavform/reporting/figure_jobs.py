@@ -92,8 +92,17 @@ def _key(draw, args) -> tuple:
     """A job's identity for :meth:`FigurePool.prefetch`: the function, its argument objects
     (by identity: histories are not compared by value) and the file name it writes."""
     *data, path = args
-    return (draw, tuple(a if isinstance(a, (int, float, str, type(None))) else id(a) for a in data),
-            getattr(path, "name", str(path)))
+    return (draw, tuple(_identity(a) for a in data), getattr(path, "name", str(path)))
+
+
+def _identity(arg):
+    """Plain values and lists of them (channel names) by value, anything else by identity."""
+    plain = (int, float, str, type(None))
+    if isinstance(arg, plain):
+        return arg
+    if isinstance(arg, (list, tuple)) and all(isinstance(a, plain) for a in arg):
+        return (type(arg).__name__, *arg)
+    return id(arg)
 
 
 class _Done:
