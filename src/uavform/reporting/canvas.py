@@ -19,10 +19,13 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import matplotlib as mpl
+import matplotlib.axis as maxis
 import numpy as np
 from matplotlib.artist import Artist
+from matplotlib.axes import Axes
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
 from matplotlib.path import Path as MplPath
 from matplotlib.text import Text
 from matplotlib.ticker import MaxNLocator
@@ -65,7 +68,8 @@ class Sheet:
         self.legend_width = self.legend_height = 0.0
         self.fig = Figure(figsize=self._size(), dpi=DPI)
         FigureCanvasAgg(self.fig)
-        kw = {"subplot_kw": {"projection": projection}} if projection else {}
+        kw = ({"subplot_kw": {"projection": projection}} if projection else
+              {"subplot_kw": {"axes_class": FastAxes}} if fast_ticks else {})
         self.axes = np.asarray(self.fig.subplots(n_rows, n_cols, sharex=sharex, sharey=sharey, squeeze=False, **kw))
         if projection is None:
             for ax in self.axes.ravel():
@@ -140,6 +144,47 @@ def fixed_label_positions(ax, panel) -> None:
     ax.xaxis.set_label_coords(0.5, -X_LABEL_OFFSET / panel[1])
     ax.yaxis.set_major_locator(MaxNLocator(nbins=4 if panel[1] < 2.2 else 6, steps=[1, 2, 2.5, 5, 10]))
     ax.xaxis.set_major_locator(MaxNLocator(nbins=5 if panel[0] < 4.0 else 7, steps=[1, 2, 2.5, 5, 10]))
+
+
+class _TicklessAxis:
+    """An axis that never builds matplotlib's Tick objects: its tick settings are kept (and
+    read by :class:`FastTicks`), not applied to ticks it will not draw. Without this every
+    axes builds four Ticks when created (one per axis and kind, to pass them its clip path)."""
+
+    def set_clip_path(self, path, transform=None):
+        """The axis' own clip path (there are no Tick objects to pass it to)."""
+        Artist.set_clip_path(self, path, transform)
+        self.stale = True
+
+    def set_tick_params(self, which="major", reset=False, **kwargs):
+        """Keep the tick settings for the tick layer (as matplotlib keeps them for new ticks)."""
+        kwtrans = self._translate_tick_params(kwargs)
+        for kind in ("major", "minor"):
+            if which in (kind, "both"):
+                if reset:
+                    getattr(self, f"_reset_{kind}_tick_kw")()
+                getattr(self, f"_{kind}_tick_kw").update(kwtrans)
+        self.stale = True
+
+
+class _TicklessXAxis(_TicklessAxis, maxis.XAxis):
+    pass
+
+
+class _TicklessYAxis(_TicklessAxis, maxis.YAxis):
+    pass
+
+
+class FastAxes(Axes):
+    """Axes whose ticks are drawn by :class:`FastTicks` (``axes_class`` of ``add_subplot``)."""
+
+    def _init_axis(self):  # matplotlib's, with the tickless axes
+        self.xaxis = _TicklessXAxis(self, clear=False)
+        self.spines.bottom.register_axis(self.xaxis)
+        self.spines.top.register_axis(self.xaxis)
+        self.yaxis = _TicklessYAxis(self, clear=False)
+        self.spines.left.register_axis(self.yaxis)
+        self.spines.right.register_axis(self.yaxis)
 
 
 def _no_ticks() -> list:
@@ -221,7 +266,10 @@ class FastTicks(Artist):
         minors, minor_labels = self._locations(axis, axis.minor, np.asarray(axis.major.locator(), dtype=float))
         offset = axis.major.formatter.get_offset() if len(majors) else ""
         # the far edge of the labels and the spine: where the offset text and an automatic axis label go
-        spine = self.ax.spines.get("bottom" if is_x else "left", self.ax).get_window_extent(renderer)
+        spine = self.ax.spines.get("bottom" if is_x else "left")
+        if spine is not None:
+            spine.get_spine_transform()  # places the spine (matplotlib's first Tick otherwise does)
+        spine = (spine or self.ax).get_window_extent(renderer)
         label_edge = spine.y0 if is_x else spine.x0
         measure = bool(offset) or axis._update_label_position is _no_label_update
         for kind, locs, labels, kw in (("major", majors, major_labels, axis._major_tick_kw),
@@ -291,6 +339,25 @@ class FastTicks(Artist):
             gc.set_clip_rectangle(self.ax.bbox)
         renderer.draw_path(gc, MplPath(vertices, codes), IdentityTransform())
         gc.restore()
+
+
+def hline(ax, y: float, **kw) -> Line2D:
+    """``ax.axhline(y, **kw)`` without its bound query: axhline reads the y limits to decide
+    whether to rescale, which autoscales the axes (and every axes sharing x) on each call."""
+    line = Line2D([0.0, 1.0], [y, y], transform=ax.get_yaxis_transform(which="grid"), **kw)
+    ax.add_line(line)
+    line.get_path()._interpolation_steps = mpl.axis.GRIDLINE_INTERPOLATION_STEPS
+    ax._request_autoscale_view("y")
+    return line
+
+
+def vline(ax, x: float, **kw) -> Line2D:
+    """``ax.axvline(x, **kw)`` without its bound query (see :func:`hline`)."""
+    line = Line2D([x, x], [0.0, 1.0], transform=ax.get_xaxis_transform(which="grid"), **kw)
+    ax.add_line(line)
+    line.get_path()._interpolation_steps = mpl.axis.GRIDLINE_INTERPOLATION_STEPS
+    ax._request_autoscale_view("x")
+    return line
 
 
 def panel_title(ax, text: str, **kw) -> None:

@@ -12,7 +12,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Circle
 from matplotlib.ticker import LogLocator, NullFormatter
 
-from uavform.reporting.canvas import (DPI, LEGEND_FONTSIZE, FastTicks, Margins, free_figure, panel_title,
+from uavform.reporting.canvas import (DPI, LEGEND_FONTSIZE, FastAxes, FastTicks, Margins, free_figure, hline, panel_title,
                                       title as figure_title)
 from uavform.reporting.style import THRESHOLD_NAMES, THRESHOLD_STYLE
 
@@ -68,7 +68,7 @@ def threshold_lines(ax, thresholds: dict[str, float]) -> list:
     handles = []
     for key, value in thresholds.items():
         color, ls = THRESHOLD_STYLE[key]
-        ax.axhline(value, color=color, ls=ls, lw=1.2)
+        hline(ax, value, color=color, ls=ls, lw=1.2)
         ax.annotate(f"{value:g} m", (1.0, value), xycoords=("axes fraction", "data"), xytext=(3, 0),
                     textcoords="offset points", va="center", fontsize=7, color=color)
         handles.append(Line2D([], [], color=color, ls=ls, lw=1.2, label=THRESHOLD_NAMES[key]))
@@ -120,7 +120,7 @@ class TopView:
         self.scenario = scenario
         self.met = obstacles_met(scenario, histories)
         self.fig = free_figure(10.0, 8.0)
-        self.panels = [self.fig.add_axes((0, 0, 1, 1))] + [self.fig.add_axes((0, 0, 1, 1)) for _ in self.met]
+        self.panels = [self.fig.add_axes((0, 0, 1, 1), axes_class=FastAxes) for _ in range(1 + len(self.met))]
         for ax in self.panels:
             FastTicks.install(ax)
         self.margins = Margins(hspace=0.9)  # the whole view's x label, then the zooms' titles
@@ -233,7 +233,7 @@ def control_ylim(ax, lo: float, hi: float, shown: np.ndarray, raw: np.ndarray | 
 def limit_lines(ax, lo: float, hi: float) -> None:
     """The control limits as black dashed lines."""
     for value in (lo, hi):
-        ax.axhline(value, color="black", ls="--", lw=1.0)
+        hline(ax, value, color="black", ls="--", lw=1.0)
 
 
 def limit_handle() -> Line2D:

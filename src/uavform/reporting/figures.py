@@ -21,7 +21,7 @@ from pathlib import Path
 import numpy as np
 from matplotlib.lines import Line2D
 
-from uavform.reporting.canvas import Margins, Sheet, save_png
+from uavform.reporting.canvas import Margins, Sheet, save_png, vline
 from uavform.reporting.drawing import (AXIS_LABELS, AXIS_NAMES, MAX_UAVS_FOR_PAIRS, TopView, control_channels,
                                        control_ylim, draw_obstacles_3d, extra_unit, limit_handle, limit_lines,
                                        log_distance_axis, nearest_uav_distance, pair_thresholds, reference_handle,
@@ -50,7 +50,7 @@ def run_title(what: str, scenario, metrics: dict, level: str | None = None) -> s
 def mark_end(ax, metrics: dict) -> None:
     """A faulted run's end time as a vertical line, so truncated curves are not misread."""
     if metrics.get("status", "ok") != "ok":
-        ax.axvline(metrics["end_time_s"], **RUN_END_STYLE)
+        vline(ax, metrics["end_time_s"], **RUN_END_STYLE)
 
 
 def end_handle(metrics: dict) -> list:

@@ -19,6 +19,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 from matplotlib.ticker import FixedLocator, MaxNLocator
 
+from uavform.reporting.canvas import vline
 from uavform.reporting.style import COMPRESSED_SHADE
 
 EARLY = 0.6  # a run counts as ending early when it ends before this share of the longest
@@ -82,7 +83,7 @@ class TimeAxis:
             ax.axvspan(self.t_break, self.t_max, color=COMPRESSED_SHADE, zorder=0, lw=0)
         if mark_ends:
             for t_end, _ in self.end_groups():
-                ax.axvline(t_end, color="black", ls=":", lw=1.2)
+                vline(ax, t_end, color="black", ls=":", lw=1.2)
 
     def end_groups(self) -> list[tuple[float, list[str]]]:
         """The early ends as (time, levels ending there), ends within 1.5 % of the longest

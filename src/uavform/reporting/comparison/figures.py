@@ -15,7 +15,7 @@ import math
 import numpy as np
 from matplotlib.lines import Line2D
 
-from uavform.reporting.canvas import Margins, Sheet, save_png
+from uavform.reporting.canvas import Margins, Sheet, hline, save_png, vline
 from uavform.reporting.comparison.data import AUDIT_CHANNELS
 from uavform.reporting.figure_jobs import weighted
 from uavform.reporting.drawing import (AXIS_LABELS, AXIS_NAMES, MAX_UAVS_FOR_PAIRS, TopView, control_channels,
@@ -225,7 +225,7 @@ def deviation(scenario, deviations: dict, metrics, path):
         row_label(ax, f"|p({level}) − p({base})|, compared up to t = {t[-1]:.2f} s"
                   + (f" ({', '.join(f'{lv} {run_end_text(metrics[lv])}' for lv in ends)})" if ends else ""))
         if ends:
-            ax.axvline(t[-1], **RUN_END_STYLE)
+            vline(ax, t[-1], **RUN_END_STYLE)
         ax.set_xlim(0.0, t[-1] * 1.02)
         ax.set_xlabel("t [s]")
         ax.grid(alpha=0.3)
@@ -240,7 +240,7 @@ def deviation(scenario, deviations: dict, metrics, path):
 
 def _audit_time(ax, hist, metrics) -> None:
     if metrics["status"] != "ok":
-        ax.axvline(metrics["end_time_s"], **RUN_END_STYLE)
+        vline(ax, metrics["end_time_s"], **RUN_END_STYLE)
     ax.set_xlim(0.0, hist["t"][-1] * 1.02)
     ax.grid(alpha=0.3)
 
@@ -286,7 +286,7 @@ def audit_angles(scenario, hist, metrics, path):
     for ax, name in zip(sheet.axes[:, 0], names):
         for i in range(scenario.n_uav):
             ax.plot(hist["t"], np.degrees(hist[name][:, i]), lw=1.2, **uav_style(i))
-        ax.axhline(0.0, color="black", lw=0.8)
+        hline(ax, 0.0, color="black", lw=0.8)
         ax.set_ylabel(labels[name])
         _audit_time(ax, hist, metrics)
     sheet.axes[-1, 0].set_xlabel("t [s]")
