@@ -23,9 +23,11 @@ import matplotlib.axis as maxis
 import numpy as np
 from matplotlib.artist import Artist
 from matplotlib.axes import Axes
-from matplotlib.backends.backend_agg import FigureCanvasAgg
+import matplotlib.text as mtext
+from matplotlib.backends.backend_agg import FigureCanvasAgg, RendererAgg
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
 from matplotlib.path import Path as MplPath
 from matplotlib.text import Text
 from matplotlib.ticker import MaxNLocator
@@ -38,6 +40,30 @@ DPI = 100
 PNG_COLOURS = 128
 LEGEND_FONTSIZE = 8
 TITLE_FONTSIZE = 11
+
+_renderer_text_metrics = mtext._get_text_metrics_with_cache
+_agg_text_metrics: dict = {}
+
+
+def _shared_text_metrics(renderer, text, fontprop, ismath, dpi):
+    """Text sizes measured once per process rather than once per figure.
+
+    matplotlib caches a text's width, height and descent per renderer, and every figure has
+    its own: each figure measured its tick values, labels and legend texts anew (a tenth of
+    the drawing time). An Agg renderer's measure depends only on the text, the font and the
+    dpi, so for Agg the measures are shared by every figure of the process."""
+    if type(renderer) is not RendererAgg:
+        return _renderer_text_metrics(renderer, text, fontprop, ismath, dpi)
+    key = (text, fontprop.copy(), ismath, dpi)  # a copy: FontProperties hash by their mutable state
+    metrics = _agg_text_metrics.get(key)
+    if metrics is None:
+        if len(_agg_text_metrics) > 20000:
+            _agg_text_metrics.clear()
+        metrics = _agg_text_metrics[key] = renderer.get_text_width_height_descent(text, fontprop, ismath)
+    return metrics
+
+
+mtext._get_text_metrics_with_cache = _shared_text_metrics
 
 
 @dataclass(frozen=True)
@@ -234,6 +260,10 @@ class FastTicks(Artist):
         """Grid lines, tick marks and labels of both axes."""
         if not self.get_visible() or not self.ax.get_visible():
             return
+        for spine in self.ax.spines.values():
+            # places each spine by its position (matplotlib's first Tick otherwise does: without
+            # Ticks a spine would be drawn in data coordinates)
+            spine.get_spine_transform()
         for axis in (self.ax.xaxis, self.ax.yaxis):
             if axis.get_visible():
                 self._draw_axis(renderer, axis)
@@ -266,12 +296,8 @@ class FastTicks(Artist):
         minors, minor_labels = self._locations(axis, axis.minor, np.asarray(axis.major.locator(), dtype=float))
         offset = axis.major.formatter.get_offset() if len(majors) else ""
         # the far edge of the labels and the spine: where the offset text and an automatic axis label go
-        spine = self.ax.spines.get("bottom" if is_x else "left")
-        if spine is not None:
-            spine.get_spine_transform()  # places the spine (matplotlib's first Tick otherwise does)
-        spine = (spine or self.ax).get_window_extent(renderer)
-        label_edge = spine.y0 if is_x else spine.x0
         measure = bool(offset) or axis._update_label_position is _no_label_update
+        label_edge = self._spine_edge(renderer, is_x) if measure else 0.0
         for kind, locs, labels, kw in (("major", majors, major_labels, axis._major_tick_kw),
                                        ("minor", minors, minor_labels, axis._minor_tick_kw)):
             if not len(locs):
@@ -320,6 +346,18 @@ class FastTicks(Artist):
             else:
                 text.set(position=(bbox.x0, bbox.y1 + pad), ha="left", va="bottom")
             text.draw(renderer)
+
+    def _spine_edge(self, renderer, is_x: bool) -> float:
+        """The outer edge of the bottom (left) spine, as matplotlib's label placement takes it
+        (without its tick padding: there are no Tick objects, and building one costs more
+        than the rest of the measure)."""
+        spine = self.ax.spines.get("bottom" if is_x else "left")
+        if spine is None:
+            box = self.ax.get_window_extent(renderer)
+        else:
+            spine._adjust_location()
+            box = Patch.get_window_extent(spine, renderer)
+        return box.y0 if is_x else box.x0
 
     def _lines(self, renderer, along, span, is_x, color, width, alpha, clip) -> None:
         """One path of segments across ``span`` at each of ``along`` (display coordinates)."""
