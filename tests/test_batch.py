@@ -273,3 +273,18 @@ def test_report_without_plots_draws_no_figure_and_keeps_every_table(tmp_path):
     def tables(text):  # every table row, the figure links (last column of the worst-run rows) cut off
         return [line.rsplit("|", 2)[0] if "`" in line else line for line in text.splitlines() if line.startswith("|")]
     assert tables(bare) == tables(drawn) and len(tables(bare)) > 10
+
+
+def test_the_manifest_names_a_study_file_inside_the_working_folder_relative_to_it(tmp_path, monkeypatch):
+    """A batch folder kept in a repository must name its study file in any clone of it."""
+    from uavform.sim.batch import _study_manifest
+    f = study_file(tmp_path, levels=["double-integrator"], seeds=[1])
+    monkeypatch.chdir(tmp_path)
+    assert _study_manifest(load_study(f))["study_file"] == f.name
+    monkeypatch.chdir(tmp_path.parent.parent)
+    inside = _study_manifest(load_study(f))["study_file"]
+    assert not Path(inside).is_absolute() and (tmp_path.parent.parent / inside).resolve() == f.resolve()
+    outside = tmp_path / "elsewhere"
+    outside.mkdir()
+    monkeypatch.chdir(outside)
+    assert _study_manifest(load_study(f))["study_file"] == str(f.resolve())

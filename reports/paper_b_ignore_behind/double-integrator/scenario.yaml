@@ -118,7 +118,7 @@ gust:
   turbulence_hold_s: 0.1
   direction_deg: 0.0
 turbulence:
-  w20_kt: 0.0
+  wind_at_20ft_mps: 0.0
 communication:
   enabled: false
   update_rate_hz: 20.0

@@ -125,8 +125,18 @@ def table_text(rows: list[dict]) -> str:
     return buf.getvalue()
 
 
+def _portable_path(path: Path) -> str:
+    """``path`` relative to the working folder when it lies inside it (a batch folder kept in a
+    repository then names its study file in any clone), else absolute."""
+    path = path.resolve()
+    try:
+        return str(path.relative_to(Path.cwd().resolve()))
+    except ValueError:
+        return str(path)
+
+
 def _study_manifest(study: Study) -> dict:
-    return {"name": study.name, "study_file": str(study.path.resolve()),
+    return {"name": study.name, "study_file": _portable_path(study.path),
             "runs": [{"index": r.index, "run_id": r.run_id, "level": r.level, "seed": r.seed,
                       "params": r.params, "digest": r.digest()} for r in study.runs]}
 
