@@ -318,6 +318,8 @@ def test_an_interruption_python_drops_in_a_finaliser_still_stops_the_command(com
 
 
 def test_sigterm_is_exit_143_and_a_second_signal_lets_the_cleanup_finish(command, capsys):
+    # what the process had before (SIG_IGN when a shell started it in the background)
+    before = signal.getsignal(signal.SIGINT)
     cleaned = []
 
     def terminated():
@@ -330,7 +332,7 @@ def test_sigterm_is_exit_143_and_a_second_signal_lets_the_cleanup_finish(command
     assert cli.main(["run", "x.yaml"]) == 143
     assert capsys.readouterr().err.splitlines() == ["uavform: terminated"]
     assert cleaned == [True]
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored
+    assert signal.getsignal(signal.SIGINT) is before  # restored
 
 
 def test_the_command_line_installs_its_handlers_before_the_heavy_imports():
