@@ -41,9 +41,10 @@ def test_flight_angle_speed_is_numpys_norm(v):
 def test_drag_plain_quotient_is_the_masked_one(airspeed, n_g):
     params = AirframeConstants()
     c0, c1 = drag_coefficients(params)
-    va2 = np.square(airspeed)
-    masked = c0 * va2 + np.divide(c1 * np.square(n_g), va2, out=np.full_like(va2, np.inf), where=va2 > 0)
-    got = drag(airspeed, n_g, params)
+    with np.errstate(over="ignore"):  # subnormal airspeeds overflow the quotient to inf, as intended
+        va2 = np.square(airspeed)
+        masked = c0 * va2 + np.divide(c1 * np.square(n_g), va2, out=np.full_like(va2, np.inf), where=va2 > 0)
+        got = drag(airspeed, n_g, params)
     assert np.array_equal(got, masked)
     assert np.isinf(got[airspeed == 0]).all()
 
