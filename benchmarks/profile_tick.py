@@ -86,6 +86,12 @@ def profile(path: str, repeat: int = 3) -> dict:
     # run() (benchmarks/bare_jsbsim.py in-process), per tick of the run; not part of its total
     out["jsbsim"]["bare JSBSim, the same steps (not in the total)"] = min(
         _bare_steps(sc) for _ in range(repeat)) / ticks * 1e6
+    # the floor of any Python driver of these airframes: the same steps with only the values that
+    # must cross JSBSim's boundary each tick (not in the total); it drives the plant's bound node
+    # readers and writers, which a checkout from before them lacks
+    if hasattr(JSBSimPlant, "_read"):
+        out["jsbsim"]["the boundary alone: writes, steps with monitors, reads (not in the total)"] = min(
+            _boundary_steps(sc) for _ in range(repeat)) / ticks * 1e6
     return out
 
 
@@ -101,6 +107,38 @@ def _bare_steps(sc) -> float:
     for run in runs:
         for _ in range(steps):
             run()
+    return time.process_time() - c0
+
+
+def _boundary_steps(sc) -> float:
+    """CPU s of the run's JSBSim traffic with nothing else: per guidance tick and aircraft, the
+    three autopilot commands and the three wind components written, its steps each followed by
+    the ground and stall reads of the per-step monitors, and the 13 values of the tick read
+    back; the trimmed commands held, no guidance, conversion or logging."""
+    from uavform.guidance.wind import GustField
+    from uavform.plants.jsbsim.plant import JSBSimPlant
+    plant = JSBSimPlant(sc, GustField(sc.gust, sc.n_uav, sc.seed), sc.seed)
+    aircraft = plant.aircraft
+    held = [a.autopilot.achieved() for a in aircraft]  # the commands the autopilots were engaged with
+    ticks = round(sc.timing.duration_s * sc.timing.guidance_rate_hz)
+    per_tick = round(sc.timing.jsbsim_rate_hz / sc.timing.guidance_rate_hz)
+    ground, alpha_min, alpha_max = plant.ground_raw, plant.alpha_min, plant.alpha_max
+    steps = range(per_tick)
+    c0 = time.process_time()
+    for _ in range(ticks):
+        for a, (n_g, phi, thrust) in zip(aircraft, held):
+            a.set_ng(n_g)
+            a.set_bank(phi)
+            a.set_thrust(thrust)
+            a.wind_n(0.0)
+            a.wind_e(0.0)
+            a.wind_d(0.0)
+            run, h, alpha = a.run, a.h, a.alpha
+            for _ in steps:
+                run()
+                if h() <= ground or not alpha_min <= alpha() <= alpha_max:
+                    raise RuntimeError("the held trim left the envelope")
+            a.read()
     return time.process_time() - c0
 
 
