@@ -174,3 +174,18 @@ def test_command_line_json_and_output_folder(tmp_path, capsys):
     from uavform.sim.atomic import OutputError
     with pytest.raises(OutputError):
         apt_command.run_command(parser.parse_args(["--speed", "55", "--out", str(out)]))
+
+
+def test_no_plots_writes_the_report_without_figures(tmp_path, capsys):
+    """``--no-plots`` skips every figure: the output folder and the ``--report`` file keep
+    their tables and name no image."""
+    import argparse
+    parser = argparse.ArgumentParser()
+    apt_command.configure_parser(parser)
+    out, report = tmp_path / "ap", tmp_path / "notes" / "autopilot.md"
+    args = parser.parse_args(["--speed", "55", "--out", str(out), "--report", str(report), "--no-plots"])
+    assert apt_command.run_command(args) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["manoeuvres.json", "report.md", "steps.json"]
+    assert sorted(p.name for p in report.parent.iterdir()) == ["autopilot.md"]
+    for text in ((out / "report.md").read_text(), report.read_text()):
+        assert "| ng | 55 |" in text and "![" not in text and "## Figures" not in text

@@ -63,9 +63,9 @@ HELP_WORDS = {
     "run": ["scenario", "--model", "--seed", "--out", "--force", "--no-plots", "point-mass"],
     "compare": ["scenario", "--levels", "--seed", "--out", "--force", "--no-plots"],
     "trim": ["--speed", "--gamma", "--bank", "--altitude", "--json"],
-    "autopilot-test": ["--speed", "--out", "--report", "--force", "--json"],
+    "autopilot-test": ["--speed", "--out", "--report", "--force", "--json", "--no-plots"],
     "batch": ["study", "--out", "--workers", "--executor", "--scheduler", "--force"],
-    "report": ["DIR", "--worst", "--plotted"],
+    "report": ["DIR", "--worst", "--plotted", "--no-plots"],
     "export-acmi": ["run_dir", "--ghost", "--out", "--stride", "--force"],
 }
 

@@ -19,6 +19,8 @@ def configure_parser(parser: argparse.ArgumentParser) -> None:
                         help="also write this markdown file, with its figures beside it as STEM_*.png")
     parser.add_argument("--force", action="store_true", help="replace an existing --out folder / --report")
     parser.add_argument("--json", action="store_true", help="print the step results as a JSON list")
+    parser.add_argument("--no-plots", action="store_true",
+                        help="skip every figure (the report keeps its tables)")
 
 
 def run_command(args: argparse.Namespace) -> int:
@@ -32,13 +34,15 @@ def run_command(args: argparse.Namespace) -> int:
     if args.report is not None and args.report.exists() and not args.force:
         raise atomic.OutputError(f"{args.report}: report exists (use --force to replace it)")
     steps, manoeuvres, histories = run_all(speeds, args.airframe)
+    drawn = not args.no_plots and (args.out is not None or args.report is not None)
     pngs = {name: png(fig) for name, fig in figures(histories, speeds, thrust_max(args.airframe)).items()} if (
-        args.out is not None or args.report is not None) else {}
+        drawn) else {}
     if args.out is not None:
         with atomic.staged_folder(args.out, args.force) as folder:
             atomic.write_json(folder / "steps.json", steps)
             atomic.write_json(folder / "manoeuvres.json", manoeuvres)
-            atomic.write_text(folder / "report.md", markdown(steps, manoeuvres, "autopilot_", args.airframe))
+            atomic.write_text(folder / "report.md",
+                              markdown(steps, manoeuvres, "autopilot_" if drawn else None, args.airframe))
             for name, data in pngs.items():
                 atomic.write_bytes(folder / f"autopilot_{name}.png", data)
     if args.report is not None:
@@ -46,7 +50,7 @@ def run_command(args: argparse.Namespace) -> int:
         prefix = f"{args.report.stem}_"
         for name, data in pngs.items():
             atomic.write_bytes(args.report.with_name(f"{prefix}{name}.png"), data)
-        atomic.write_text(args.report, markdown(steps, manoeuvres, prefix, args.airframe))
+        atomic.write_text(args.report, markdown(steps, manoeuvres, prefix if drawn else None, args.airframe))
     if args.json:
         print(json.dumps(steps))
         return 0

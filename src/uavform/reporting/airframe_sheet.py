@@ -188,8 +188,9 @@ def report_names(name: str) -> tuple[str, str]:
     return f"{stem}.md", f"{stem}_drag.png"
 
 
-def write_report(out_dir: Path, airframe="uav20") -> Path:
-    """Write the data sheet of ``airframe`` into ``out_dir``; returns the markdown path."""
+def write_report(out_dir: Path, airframe="uav20", plots: bool = True) -> Path:
+    """Write the data sheet of ``airframe`` into ``out_dir`` (its drag figure unless ``plots``
+    is False); returns the markdown path."""
     out_dir.mkdir(parents=True, exist_ok=True)
     d = load(airframe)
     p, v = d.params, d.values
@@ -206,7 +207,8 @@ def write_report(out_dir: Path, airframe="uav20") -> Path:
                                                      airframe=airframe)))
         except TrimError as exc:   # outside this airframe's envelope: listed, not hidden
             untrimmable.append(f"V = {sp:g} m/s, γ = {g:g}°, φ = {b:g}°: {exc}")
-    _drag_plot(out_dir / png_name, trims, base, name, (e.speed_min_mps - 5, e.speed_max_mps + 5))
+    if plots:
+        _drag_plot(out_dir / png_name, trims, base, name, (e.speed_min_mps - 5, e.speed_max_mps + 5))
     v_min = _speed_limit(e.speed_min_mps - 5, 0.3 * e.speed_min_mps, airframe)
     v_max = _speed_limit(e.speed_max_mps + 5, 1.4 * e.speed_max_mps, airframe)
     modes = {sp: dynamic_modes(sp, e.altitude_m, airframe) for sp in e.design_speeds_mps}
@@ -286,7 +288,7 @@ def write_report(out_dir: Path, airframe="uav20") -> Path:
             if untrimmable else []),
           "Angles in degrees. Largest differences over this table: "
           + _largest_differences(trims, base) + ".", "",
-          f"![trimmed drag against (66)]({png_name})", "",
+          *([f"![trimmed drag against (66)]({png_name})", ""] if plots else []),
           f"## Dynamic modes (JSBSim FGLinearization about level trim at {e.altitude_m:g} m)", "",
           _md_table(["mode", "V [m/s]", "ω_n [rad/s]", "ζ", "τ [s]", "eigenvalue"],
                     [[m.name, f"{sp:g}", _f(m.frequency_rps), _f(m.damping), _f(m.time_constant_s),
@@ -368,8 +370,9 @@ def main(argv: list[str] | None = None) -> int:
                         default=repo_reports if repo_reports.is_dir() else Path("reports"),
                         help="output folder (default: the repository's reports/)")
     parser.add_argument("--airframe", default="uav20", help="airframe name or folder (default uav20)")
+    parser.add_argument("--no-plots", action="store_true", help="skip the drag figure (the sheet keeps its tables)")
     args = parser.parse_args(argv)
-    print(write_report(args.out, args.airframe))
+    print(write_report(args.out, args.airframe, plots=not args.no_plots))
     return 0
 
 
