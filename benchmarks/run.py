@@ -123,7 +123,8 @@ def real_time(trees: list[Tree], repeat: int) -> dict:
 
 def main_job(trees: list[Tree], repeat: int) -> dict:
     """Target 4: ``compare`` with every figure over ``run --model jsbsim --no-plots`` on paper_b,
-    wall time of whole processes, the two commands and the two trees interleaved."""
+    wall time of whole processes, the two commands and the two trees interleaved; the ratio is
+    taken within each repeat."""
     out = {}
     with tempfile.TemporaryDirectory() as tmp:
         cli = [sys.executable, "-m", "uavform.cli"]
@@ -137,10 +138,13 @@ def main_job(trees: list[Tree], repeat: int) -> dict:
         for tree in trees:  # warm the file cache and the bytecode once
             for cmd in cmds[tree.label].values():
                 run_child(cmd, tree)
-        for _ in range(repeat):
-            for tree in trees:
-                for name, cmd in cmds[tree.label].items():
-                    walls[tree.label][name].append(run_child(cmd, tree)[1])
+        for k in range(repeat):
+            # the runs first, then the compares, the trees' order alternating: a command that
+            # follows a long compare (a warm, busy machine) is each tree's in turn
+            order = trees if k % 2 == 0 else trees[::-1]
+            for name in ("run", "compare"):
+                for tree in order:
+                    walls[tree.label][name].append(run_child(cmds[tree.label][name], tree)[1])
     for label, w in walls.items():
         out[label] = {"run_s": stats(w["run"]), "compare_s": stats(w["compare"]),
                       "ratio": stats(c / r for c, r in zip(w["compare"], w["run"]))}
@@ -383,8 +387,8 @@ def main() -> None:
     for name, fn in (("marginal", lambda: marginal(trees, args.repeat)),
                      ("guidance", lambda: guidance(trees, args.repeat)),
                      ("rtf", lambda: real_time(trees, max(3, args.repeat // 2))),
-                     ("main_job", lambda: main_job(trees, max(3, args.repeat // 2))),
-                     ("batch", lambda: batch(trees, max(2, args.repeat // 2))),
+                     ("main_job", lambda: main_job(trees, args.repeat)),
+                     ("batch", lambda: batch(trees, args.repeat)),
                      ("scaling", lambda: scaling(trees)),
                      ("profile", lambda: profiles(trees))):
         if name in res:
