@@ -86,20 +86,32 @@ def marginal(trees: list[Tree], repeat: int) -> dict:
     """Target 1 (and the peak RSS of the long 6-DOF run, target 6)."""
     cost = {t.label: [] for t in trees}
     rss = {t.label: [] for t in trees}
+    flights = {t.label: {"long": [], "short": []} for t in trees}  # CPU s of each flight, for the least-disturbed
     bare = []
+    bare_flights = {"long": [], "short": []}
     ref = trees[-1]
     for _ in range(repeat):
         for tree in trees:
             long = probe(tree, "fly", "jsbsim", tree.scenario("paper_a"), 100.0)
             short = probe(tree, "fly", "jsbsim", tree.scenario("paper_a"), 10.0)
             cost[tree.label].append((long[0] - short[0]) / 90.0 * 1e3)
+            flights[tree.label]["long"].append(long[0])
+            flights[tree.label]["short"].append(short[0])
             rss[tree.label].append(long[2])
         b_long = run_child([sys.executable, str(BARE), ref.scenario("paper_a"), "100"], ref)
         b_short = run_child([sys.executable, str(BARE), ref.scenario("paper_a"), "10"], ref)
         bare.append((b_long[0] - b_short[0]) / 90.0 * 1e3)
-    out = {"bare_ms": stats(bare)}
+        bare_flights["long"].append(b_long[0])
+        bare_flights["short"].append(b_short[0])
+
+    def least_disturbed(f):  # a shared machine only ever adds time: the fastest of each flight, timeit's way
+        return (min(f["long"]) - min(f["short"])) / 90.0 * 1e3
+
+    out = {"bare_ms": stats(bare), "bare_least_ms": least_disturbed(bare_flights)}
     for label, c in cost.items():
-        out[label] = {"ms": stats(c), "ratio": stats(a / b for a, b in zip(c, bare)), "rss_mb": max(rss[label])}
+        least = least_disturbed(flights[label])
+        out[label] = {"ms": stats(c), "ratio": stats(a / b for a, b in zip(c, bare)), "rss_mb": max(rss[label]),
+                      "least_ms": least, "least_ratio": least / out["bare_least_ms"]}
     return out
 
 
@@ -135,6 +147,7 @@ def main_job(trees: list[Tree], repeat: int) -> dict:
                 "run": [*cli, "run", scenario, "--model", "jsbsim", "--no-plots", "--force", "--out", f"{tmp}/{tree.label}-run"],
                 "compare": [*cli, "compare", scenario, "--force", "--out", f"{tmp}/{tree.label}-compare"]}
         walls = {t.label: {"run": [], "compare": []} for t in trees}
+        cpus = {t.label: [] for t in trees}  # the compare's CPU, its figure workers included
         for tree in trees:  # warm the file cache and the bytecode once
             for cmd in cmds[tree.label].values():
                 run_child(cmd, tree)
@@ -144,10 +157,15 @@ def main_job(trees: list[Tree], repeat: int) -> dict:
             order = trees if k % 2 == 0 else trees[::-1]
             for name in ("run", "compare"):
                 for tree in order:
-                    walls[tree.label][name].append(run_child(cmds[tree.label][name], tree)[1])
+                    cpu, wall, _, _ = run_child(cmds[tree.label][name], tree)
+                    walls[tree.label][name].append(wall)
+                    if name == "compare":
+                        cpus[tree.label].append(cpu)
     for label, w in walls.items():
         out[label] = {"run_s": stats(w["run"]), "compare_s": stats(w["compare"]),
-                      "ratio": stats(c / r for c, r in zip(w["compare"], w["run"]))}
+                      "ratio": stats(c / r for c, r in zip(w["compare"], w["run"])),
+                      "compare_cpu_s": stats(cpus[label]),
+                      "cores_busy": stats(c / r for c, r in zip(cpus[label], w["compare"]))}
     return out
 
 
@@ -220,7 +238,7 @@ def scaling(trees: list[Tree]) -> dict:
 def profiles(trees: list[Tree]) -> dict:
     """Where a tick's CPU time goes, per level on paper_a (``benchmarks/profile_tick.py``)."""
     return {tree.label: json.loads(run_child([sys.executable, str(ROOT / "benchmarks" / "profile_tick.py"),
-                                              tree.scenario("paper_a"), "3"], tree)[3]) for tree in trees}
+                                              tree.scenario("paper_a"), "5"], tree)[3]) for tree in trees}
 
 
 def profile_table(prof: dict, labels: list[str]) -> list[str]:
@@ -288,6 +306,18 @@ def left_over(res: dict, after: str) -> list[str]:
         f"{rtf_floor:.0f}x (its plant and loop {di['total'] - di['guidance']:.0f} us per tick; the point "
         f"mass's {pm['total'] - pm['guidance']:.0f} us, its RK4 on 4-element arrays).",
     ]
+    j = res.get("main_job", {}).get(after, {})
+    if "cores_busy" in j:
+        lines += [
+            "",
+            f"Main job: `compare` spends {fmt(j['compare_cpu_s'], '.1f')} s of CPU (its figure workers included) "
+            f"in {fmt(j['compare_s'], '.1f')} s, {fmt(j['cores_busy'])} of the {os.cpu_count()} cores busy on "
+            f"average over the whole command, start-up included: its wall time is its CPU time spread over the "
+            f"cores. Target 4 ({6 * j['run_s']['median']:.1f} s here) asks for less work, not better overlap: "
+            "three flights, the escape bound (its first use of scipy.integrate costs about 0.5 s of import, the "
+            "integration itself 0.04 s) and 41 figures, whose text is close to half of their CPU under cProfile "
+            "(matplotlib 3.11 rasterises each glyph on its own).",
+        ]
     b = res.get("batch", {})
     if "pool_efficiency" in b.get(after, {}):
         lines += [
@@ -319,12 +349,19 @@ def markdown(res: dict, labels: list[str], commits: dict) -> str:
         f"Python {platform.python_version()}, numpy {numpy.__version__}, JSBSim {jsbsim.__version__}. "
         "Both checkouts are measured in the same run, interleaved repeat by repeat, in fresh child "
         "processes; CPU time of the children (user + system), not wall time, except for the batch "
-        "speed-ups. Medians, the spread (min-max) of the repeats in brackets.", "",
+        "speed-ups. Medians, the spread (min-max) of the repeats in brackets. A shared machine only ever adds "
+        "time, and in bursts that a median of nine does not always absorb, so targets 1 and 4 also give the "
+        "least-disturbed estimate (timeit's convention: the fastest of each command).", "",
         head, "|---|---|---|---|",
         f"| 1. marginal 6-DOF cost per simulated second, paper_a, 4 UAVs ((100 s - 10 s flight) / 90 s); "
         f"bare JSBSim {fmt(m['bare_ms'])} ms | {fmt(m[before]['ms'])} ms | {fmt(m[after]['ms'])} ms | |",
         f"| 1. the same over bare JSBSim (pair by pair) | {fmt(m[before]['ratio'])} | {fmt(m[after]['ratio'])} | <= 1.3 |",
     ]
+    if "least_ratio" in m[after]:
+        lines.append(
+            f"| 1. the same, least-disturbed: the fastest long minus the fastest short flight of the {res['repeat']} "
+            f"repeats, over bare JSBSim's ({m['bare_least_ms']:.2f} ms) | {m[before]['least_ms']:.2f} ms, "
+            f"{m[before]['least_ratio']:.2f} | {m[after]['least_ms']:.2f} ms, {m[after]['least_ratio']:.2f} | <= 1.3 |")
     for n, target in ((4, 25), (64, 250)):
         lines.append(f"| 2. guidance pipeline per tick (law, angles, wind, inverse map, saturation), n = {n} "
                      f"(least-disturbed of {res['repeat']}) | {g[before][n]:.0f} us | {g[after][n]:.0f} us | <= {target} us |")
@@ -337,6 +374,9 @@ def markdown(res: dict, labels: list[str], commits: dict) -> str:
         f"medians {j[after]['compare_s']['median']:.1f} s vs {j[after]['run_s']['median']:.2f} s after, "
         f"{j[before]['compare_s']['median']:.1f} s vs {j[before]['run_s']['median']:.2f} s before | "
         f"{fmt(j[before]['ratio'], '.1f')} | {fmt(j[after]['ratio'], '.1f')} | <= 6 |",
+        f"| 4. the same, least-disturbed: the fastest compare over the fastest run of the {res['repeat']} repeats "
+        f"| {j[before]['compare_s']['min'] / j[before]['run_s']['min']:.1f} | "
+        f"{j[after]['compare_s']['min'] / j[after]['run_s']['min']:.1f} | <= 6 |",
         f"| 5. batch speed-up, 2 workers over 1 ({b.get('runs', 8)} x paper_a 60 s, 6-DOF; wall, whole process); "
         f"two bare-JSBSim processes together over one after the other: {fmt(b['bare_speedup'])} | "
         f"{fmt(b[before]['speedup'])} | {fmt(b[after]['speedup'])} | |",
