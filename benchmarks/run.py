@@ -348,7 +348,7 @@ def markdown(res: dict, labels: list[str], commits: dict) -> str:
         f"{platform.processor() or platform.machine()}, {os.cpu_count()} cores shared with other users, "
         f"Python {platform.python_version()}, numpy {numpy.__version__}, JSBSim {jsbsim.__version__}. "
         "Both checkouts are measured in the same run, interleaved repeat by repeat, in fresh child "
-        "processes; CPU time of the children (user + system), not wall time, except for the batch "
+        "processes; CPU time of the children (user + system), not wall time, except for the main job and the batch "
         "speed-ups. Medians, the spread (min-max) of the repeats in brackets. A shared machine only ever adds "
         "time, and in bursts that a median of nine does not always absorb, so targets 1 and 4 also give the "
         "least-disturbed estimate (timeit's convention: the fastest of each command).", "",
