@@ -99,6 +99,20 @@ def thaw(proc: subprocess.Popen) -> None:
     os.killpg(proc.pid, signal.SIGCONT)
 
 
+def kill_group(proc: subprocess.Popen) -> None:
+    """SIGKILL the command's process group, unless it has ended (and been reaped: its id
+    may then belong to another group)."""
+    if proc.poll() is None:
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+    if any(pipe is not None and not pipe.closed for pipe in (proc.stdin, proc.stdout, proc.stderr)):
+        proc.communicate()  # drains what is left in its pipes and reaps it
+    else:  # no pipes, or already read to the end by the caller
+        proc.wait()
+
+
 def signal_frozen(proc: subprocess.Popen, signum: int, group: bool) -> None:
     """Send ``signum`` to a frozen command (to its group, as a terminal's Ctrl-C does, or to
     the command alone, as ``kill`` does), then let it run: it receives the signal at once."""

@@ -18,7 +18,6 @@ looks at them. The module's fixture stops everything it started.
 from __future__ import annotations
 
 import json
-import os
 import signal
 import subprocess
 import sys
@@ -28,7 +27,7 @@ from pathlib import Path
 import pytest
 
 from conftest import PAPER_FILES, write_yaml
-from observe import freeze, run_files, signal_frozen, start, thaw, wait_until
+from observe import freeze, kill_group, run_files, signal_frozen, start, thaw, wait_until
 from uavform.config.study import load_study
 from uavform.sim.batch import run_batch
 
@@ -60,15 +59,6 @@ def _address(scheduler_file: Path) -> str | None:
         return None
 
 
-def _stop(proc: subprocess.Popen) -> None:
-    if proc.poll() is None:
-        try:
-            os.killpg(proc.pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
-    proc.wait()
-
-
 @pytest.fixture(scope="module")
 def cluster(tmp_path_factory):
     folder = tmp_path_factory.mktemp("dask_cluster")
@@ -94,7 +84,7 @@ def cluster(tmp_path_factory):
         if client is not None:
             client.close()
         for proc in reversed(started):
-            _stop(proc)
+            kill_group(proc)
 
 
 @pytest.fixture(scope="module")
@@ -129,13 +119,13 @@ def test_a_worker_killed_mid_study_loses_no_run(cluster, study, tmp_path):
         assert busy, "no worker was flying a run"  # mid-study: the frozen workers hold their runs
         victim, lost = next(iter(busy.items()))
         assert not {k[len(RUN_KEY):] for k in lost} & run_files(out)
-        _stop(cluster.workers[victim])  # SIGKILL mid-run
+        kill_group(cluster.workers[victim])  # SIGKILL mid-run
         for p in [proc, *alive]:
             if p is not cluster.workers[victim]:
                 thaw(p)
         stdout, err = proc.communicate()
     finally:
-        _stop(proc)
+        kill_group(proc)
     assert proc.returncode == 0, err
     summary = json.loads((out / "summary.json").read_text())
     # every run written exactly once (a run committed twice would count twice), none missing
@@ -157,7 +147,7 @@ def test_a_batch_interrupted_on_a_cluster_keeps_its_runs_and_resumes(cluster, st
         signal_frozen(proc, signal.SIGINT, group=True)
         _, err = proc.communicate()
     finally:
-        _stop(proc)
+        kill_group(proc)
     kept = run_files(out)
     assert proc.returncode == 130
     assert err.strip().splitlines() == [

@@ -33,7 +33,7 @@ import numpy as np
 import pytest
 
 from conftest import paper_dict, write_yaml
-from observe import freeze, signal_frozen, staging_folders, start, wait_until, written_files
+from observe import freeze, kill_group, signal_frozen, staging_folders, start, wait_until, written_files
 from uavform import cli
 
 TRIALS = os.environ.get("UAVFORM_INTERRUPT_TRIALS")
@@ -112,17 +112,6 @@ def kill_compare_when_staged(out: Path, before: set[str], files: int):
     def wait(proc):
         wait_until(lambda: proc.poll() is not None or staged(out, before, files))
     return wait, f"{files} file(s) staged"
-
-
-def kill_group(proc: subprocess.Popen) -> None:
-    """SIGKILL the command's process group, unless it has ended (and been reaped: its id
-    may then belong to another group)."""
-    if proc.poll() is None:
-        try:
-            os.killpg(proc.pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
-    proc.communicate()
 
 
 def kill_trials(tmp_path: Path, command: list, required: list[str], moments, trials: int, seed: int,
