@@ -72,16 +72,21 @@ def _grid(n: int, ncols: int = 3, panel=(3.9, 2.5)) -> tuple[Sheet, list]:
     return sheet, list(axs[:n])
 
 
+def _metric_panel(ax, title: str, ylabel: str) -> None:
+    """A key metric's box panel: its title, unit label, horizontal grid and plain numbers."""
+    panel_title(ax, title, fontsize=10)
+    ax.set_ylabel(ylabel)
+    ax.grid(True, axis="y", alpha=0.3)
+    plain_y(ax)
+
+
 def distributions(runs: list[Run], levels: list[str], path: Path, study: str) -> Path:
     """A box per level for each key metric."""
     sheet, axs = _grid(len(METRICS))
     for ax, m in zip(axs, METRICS):
         groups = [finite(r.values[m.key] for r in runs if r.level == lv) for lv in levels]
         _box(ax, groups, levels, [level_color(lv) for lv in levels], no_value(m.key).why)
-        panel_title(ax, m.label, fontsize=10)
-        ax.set_ylabel(f"[{m.unit}]")
-        ax.grid(True, axis="y", alpha=0.3)
-        plain_y(ax)
+        _metric_panel(ax, m.label, f"[{m.unit}]")
     sheet.title(f"{study}: key metrics per fidelity level\n(box: quartiles, black median, 1.5 IQR whiskers, circles beyond; dots: every run; "
                 f"a faulted run counts with its values up to the fault)")
     return save_png(sheet.fig, path)
@@ -96,10 +101,7 @@ def gaps_figure(gaps: dict, path: Path, study: str) -> Path:
         _box(ax, groups, [pair_name(pn) for pn in names], [GAP_COLORS.get(pn, "gray") for pn in names],
              no_value(m.key).why)
         ax.axhline(0.0, color="black", lw=0.8)
-        panel_title(ax, f"Δ {m.label}", fontsize=10)
-        ax.set_ylabel(f"Δ [{m.unit}]")
-        ax.grid(True, axis="y", alpha=0.3)
-        plain_y(ax)
+        _metric_panel(ax, f"Δ {m.label}", f"Δ [{m.unit}]")
     sheet.title(f"{study}: paired gap per run (same seed and parameters), level − baseline\n"
                 f"(box: quartiles, black median, 1.5 IQR whiskers, circles beyond; dots: every pair; black line: no gap)")
     return save_png(sheet.fig, path)
