@@ -35,8 +35,8 @@ def run_command(args: argparse.Namespace) -> int:
         raise atomic.OutputError(f"{args.report}: report exists (use --force to replace it)")
     steps, manoeuvres, histories = run_all(speeds, args.airframe)
     drawn = not args.no_plots and (args.out is not None or args.report is not None)
-    pngs = {name: png(fig) for name, fig in figures(histories, speeds, thrust_max(args.airframe)).items()} if (
-        drawn) else {}
+    pngs = ({name: png(fig) for name, fig in figures(histories, speeds, thrust_max(args.airframe)).items()}
+            if drawn else {})
     if args.out is not None:
         with atomic.staged_folder(args.out, args.force) as folder:
             atomic.write_json(folder / "steps.json", steps)
