@@ -23,8 +23,7 @@ import matplotlib.axis as maxis
 import numpy as np
 from matplotlib.artist import Artist
 from matplotlib.axes import Axes
-import matplotlib.text as mtext
-from matplotlib.backends.backend_agg import FigureCanvasAgg, RendererAgg
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
@@ -33,6 +32,7 @@ from matplotlib.text import Text
 from matplotlib.ticker import MaxNLocator
 from matplotlib.transforms import IdentityTransform
 
+from uavform.reporting import agg_text  # noqa: F401 (text measured and rasterised once per process)
 from uavform.reporting.figure_jobs import InMemory
 from uavform.sim import atomic
 
@@ -40,30 +40,6 @@ DPI = 100
 PNG_COLOURS = 128
 LEGEND_FONTSIZE = 8
 TITLE_FONTSIZE = 11
-
-_renderer_text_metrics = mtext._get_text_metrics_with_cache
-_agg_text_metrics: dict = {}
-
-
-def _shared_text_metrics(renderer, text, fontprop, ismath, dpi):
-    """Text sizes measured once per process rather than once per figure.
-
-    matplotlib caches a text's width, height and descent per renderer, and every figure has
-    its own: each figure measured its tick values, labels and legend texts anew (a tenth of
-    the drawing time). An Agg renderer's measure depends only on the text, the font and the
-    dpi, so for Agg the measures are shared by every figure of the process."""
-    if type(renderer) is not RendererAgg:
-        return _renderer_text_metrics(renderer, text, fontprop, ismath, dpi)
-    key = (text, fontprop.copy(), ismath, dpi)  # a copy: FontProperties hash by their mutable state
-    metrics = _agg_text_metrics.get(key)
-    if metrics is None:
-        if len(_agg_text_metrics) > 20000:
-            _agg_text_metrics.clear()
-        metrics = _agg_text_metrics[key] = renderer.get_text_width_height_descent(text, fontprop, ismath)
-    return metrics
-
-
-mtext._get_text_metrics_with_cache = _shared_text_metrics
 
 
 @dataclass(frozen=True)
