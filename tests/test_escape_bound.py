@@ -106,6 +106,22 @@ def test_braking_helps_and_the_bound_is_what_the_plant_reaches():
     assert _fly_point_mass(57.0, 3.0, 115.0, 0.6, hold_speed=False) == pytest.approx(braked.miss_m, abs=0.2)
 
 
+@pytest.mark.parametrize("roll_in,floor", [(0.0, 0.0), (0.65, 0.0), (0.65, 54.0)])
+def test_the_integration_is_converged_at_its_step(monkeypatch, roll_in, floor):
+    """Braking (to a speed floor) has no closed form: a quarter of the step moves nothing that
+    a report shows (the miss to well under a millimetre, the abeam time to a microsecond)."""
+    from uavform.laws import escape
+
+    coarse = escape_bound(57.0, 3.0, 115.0, LIMITS, roll_in_s=roll_in, wind_along=2.0, speed_floor_mps=floor)
+    monkeypatch.setattr(escape, "ESCAPE_STEP_S", escape.ESCAPE_STEP_S / 4)
+    fine = escape_bound(57.0, 3.0, 115.0, LIMITS, roll_in_s=roll_in, wind_along=2.0, speed_floor_mps=floor)
+    assert coarse.turn == fine.turn
+    assert abs(coarse.miss_m - fine.miss_m) < 1e-5 and abs(coarse.time_to_abeam_s - fine.time_to_abeam_s) < 1e-6
+    assert abs(coarse.speed_at_abeam_mps - fine.speed_at_abeam_mps) < 1e-5
+    if floor:
+        assert coarse.speed_at_abeam_mps == pytest.approx(floor, abs=1e-6)  # braked down to the floor, then held
+
+
 def _random_manoeuvre_miss(rng, speed, offset, start, roll_in):
     """Miss distance of a random admissible manoeuvre: piecewise-constant lateral acceleration
     (either direction, at most the level-turn limit, changing no faster than the roll-in

@@ -23,7 +23,8 @@ they tie).
 
 At constant speed the path is a clothoid (Fresnel integrals) joined to a circle of radius
 V^2 / a_max: :func:`constant_speed_miss` is that closed form. :func:`escape_bound` integrates
-the same manoeuvre with the speed loss (the point mass (3)-(4) in the horizontal plane).
+the same manoeuvre with the speed loss (the point mass (3)-(4) in the horizontal plane, by
+classical Runge-Kutta at a fixed step).
 
 What it does not cover: escapes through altitude (a push-over at n = -1.5 g accelerates the
 aircraft at 2.5 g toward the ground, more than the 1.73 g of a level turn at n = 2, and
@@ -40,7 +41,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from uavform.guidance.inverse_map import AirframeConstants, ControlLimits, drag
+from uavform.guidance.inverse_map import AirframeConstants, ControlLimits, drag, drag_coefficients
 
 # The uav20 airframe at the 6-DOF level, fitted: the linear build-up of the lateral
 # acceleration that moves the aircraft sideways as far as its bank and load-factor loops do
@@ -143,34 +144,62 @@ class EscapeBound:
         return self.miss_m > collision_distance_m
 
 
+# The integration step of the escape with its speed loss [s]: classical Runge-Kutta on a path
+# that turns at most 0.3 rad/s is exact to far below a millimetre at this step (against the
+# closed form, tests/test_escape_bound.py). Fixed steps rather than scipy.integrate: the
+# integration is a few milliseconds, and importing scipy.integrate cost half a second of
+# every comparison report.
+ESCAPE_STEP_S = 0.005
+
+
 def _integrate(speed, ox, oy, accel, roll_in_s, limits, airframe, wind_along, speed_floor):
-    """Miss distance of the escape turning toward -y, with the speed loss, integrated."""
+    """Miss distance of the escape turning toward -y, with the speed loss, integrated: (miss,
+    speed and time when the object comes abeam)."""
     m, g = airframe.mass_kg, airframe.g_mps2
+    c0, c1 = drag_coefficients(airframe)
+    thrust_min, thrust_max = limits.thrust_min_n, limits.thrust_max_n
 
-    def lateral(t):
-        return accel if roll_in_s <= 0 else accel * min(1.0, t / roll_in_s)
+    def rates(t, v, psi):
+        a = accel if roll_in_s <= 0 else accel * min(1.0, t / roll_in_s)
+        va2 = (v - wind_along) ** 2
+        d = c0 * va2 + c1 * (1.0 + (a / g) ** 2) / va2 if va2 > 0 else math.inf  # (66) in a level turn
+        thrust = thrust_min if v > speed_floor else min(max(d, thrust_min), thrust_max)
+        return v * math.cos(psi), v * math.sin(psi), (thrust - d) / m, -a / v
 
-    def rhs(t, y):
-        x, yy, v, psi = y
-        a = lateral(t)
-        n_g = math.sqrt(1.0 + (a / g) ** 2)  # level turn
-        d = float(drag(np.array([v - wind_along]), np.array([n_g]), airframe)[0])
-        thrust = limits.thrust_min_n if v > speed_floor else min(max(d, limits.thrust_min_n), limits.thrust_max_n)
-        return [v * math.cos(psi), v * math.sin(psi), (thrust - d) / m, -a / v]
+    def step(t, state, h):  # one classical Runge-Kutta step; x and y do not feed back
+        x, y, v, psi = state
+        k1 = rates(t, v, psi)
+        k2 = rates(t + h / 2, v + h / 2 * k1[2], psi + h / 2 * k1[3])
+        k3 = rates(t + h / 2, v + h / 2 * k2[2], psi + h / 2 * k2[3])
+        k4 = rates(t + h, v + h * k3[2], psi + h * k3[3])
+        return tuple(s + h / 6 * (a + 2 * b + 2 * c + d) for s, a, b, c, d in zip(state, k1, k2, k3, k4))
 
-    def abeam(t, y):
-        return (ox - y[0]) * math.cos(y[3]) + (oy - y[1]) * math.sin(y[3])
+    def ahead(state):  # line of sight . velocity: > 0 while the object is ahead
+        return (ox - state[0]) * math.cos(state[3]) + (oy - state[1]) * math.sin(state[3])
 
-    abeam.terminal, abeam.direction = True, -1
+    def until(reached, t, state, h):  # the shortest step within h after which reached(state) holds
+        lo, hi = 0.0, h
+        while hi - lo > 1e-12:
+            mid = 0.5 * (lo + hi)
+            lo, hi = (lo, mid) if reached(step(t, state, mid)) else (mid, hi)
+        return hi
+
+    t, state = 0.0, (0.0, 0.0, float(speed), 0.0)
     t_end = 4.0 * math.hypot(ox, oy) / speed + 10.0
-    from scipy.integrate import solve_ivp  # noqa: PLC0415
-
-    sol = solve_ivp(rhs, (0.0, t_end), [0.0, 0.0, speed, 0.0], events=abeam, rtol=1e-10, atol=1e-9,
-                    max_step=max(roll_in_s / 20.0, 0.01) if roll_in_s > 0 else np.inf)
-    if not sol.t_events[0].size:
-        raise RuntimeError("the escape never brought the object abeam")
-    x, y, v, _ = sol.y_events[0][0]
-    return math.hypot(ox - x, oy - y), float(v), float(sol.t_events[0][0])
+    while t < t_end:
+        # a step ends where the lateral acceleration stops growing and where the thrust
+        # switches to holding the speed floor: the rates jump there
+        h = min(ESCAPE_STEP_S, roll_in_s - t) if t < roll_in_s else ESCAPE_STEP_S
+        after = step(t, state, h)
+        if state[2] > speed_floor >= after[2]:
+            h = until(lambda s: s[2] <= speed_floor, t, state, h)
+            after = step(t, state, h)
+        if ahead(after) <= 0.0:  # abeam within this step
+            h = until(lambda s: ahead(s) <= 0.0, t, state, h)
+            x, y, v, _ = step(t, state, h)
+            return math.hypot(ox - x, oy - y), float(v), t + h
+        t, state = (roll_in_s if t + h >= roll_in_s > t else t + h), after
+    raise RuntimeError("the escape never brought the object abeam")
 
 
 def escape_bound(speed: float, offset_m: float, start_distance_m: float, limits: ControlLimits | None = None,
