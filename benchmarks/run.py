@@ -313,10 +313,14 @@ def left_over(res: dict, after: str) -> list[str]:
             f"Main job: `compare` spends {fmt(j['compare_cpu_s'], '.1f')} s of CPU (its figure workers included) "
             f"in {fmt(j['compare_s'], '.1f')} s, {fmt(j['cores_busy'])} of the {os.cpu_count()} cores busy on "
             f"average over the whole command, start-up included: its wall time is its CPU time spread over the "
-            f"cores. Target 4 ({6 * j['run_s']['median']:.1f} s here) asks for less work, not better overlap: "
-            "three flights, the escape bound (its first use of scipy.integrate costs about 0.5 s of import, the "
-            "integration itself 0.04 s) and 41 figures, whose text is close to half of their CPU under cProfile "
-            "(matplotlib 3.11 rasterises each glyph on its own).",
+            f"cores. "
+            + (f"Target 4 ({6 * j['run_s']['median']:.1f} s here) is met by the median pair. " if j["ratio"]["median"] <= 6
+               else f"Target 4 ({6 * j['run_s']['median']:.1f} s here) asks for less work, not better overlap. ")
+            + "The work: start-up, three flights, the report's numbers (the escape bound integrated in a few "
+            "milliseconds, without scipy.integrate's half second of import) and 41 figures, which spend their CPU "
+            "on building axes and artists and on Agg's drawing (about two fifths each) and on the palette PNG "
+            "encoding (a fifth; `python benchmarks/compare_speed.py --figures`); their text costs little since each process "
+            "rasterises a string's glyphs once (`uavform/reporting/agg_text.py`).",
         ]
     b = res.get("batch", {})
     if "pool_efficiency" in b.get(after, {}):
