@@ -115,21 +115,34 @@ def marginal(trees: list[Tree], repeat: int) -> dict:
     return out
 
 
-def guidance(trees: list[Tree], repeat: int) -> dict:
+def guidance(trees: list[Tree], repeat: int, processes: int = 3) -> dict:
+    """Target 2: the least-disturbed of ``repeat`` timings per tree and n, spread over
+    ``processes`` child processes with the trees interleaved, so that a burst of load that
+    lasts a whole process does not decide one tree's figure."""
     out = {t.label: {} for t in trees}
+    per_process = max(1, -(-repeat // processes))
     for n in (4, 64):
-        for tree in trees:
-            res = json.loads(probe(tree, "guidance", tree.scenario("paper_b"), n, repeat)[3])
-            out[tree.label][n] = min(res["us_per_tick"])  # timeit's convention: the least-disturbed repeat
+        for _ in range(processes):
+            for tree in trees:
+                res = json.loads(probe(tree, "guidance", tree.scenario("paper_b"), n, per_process)[3])
+                best = min(res["us_per_tick"])  # timeit's convention: the least-disturbed repeat
+                out[tree.label][n] = min(out[tree.label].get(n, best), best)
     return out
 
 
 def real_time(trees: list[Tree], repeat: int) -> dict:
+    """Target 3: ``repeat`` in-process flights per tree and level, one child process each, the
+    trees interleaved (a burst of load then moves one flight, not a tree's every flight)."""
     out = {t.label: {} for t in trees}
     for level in ("double-integrator", "point-mass"):
+        rtfs = {t.label: [] for t in trees}
+        for _ in range(repeat):
+            for tree in trees:
+                res = json.loads(probe(tree, "rtf", level, tree.scenario("paper_a"), 1)[3])
+                rtfs[tree.label] += res["rtf"]
         for tree in trees:
-            res = json.loads(probe(tree, "rtf", level, tree.scenario("paper_a"), repeat)[3])
-            out[tree.label][level] = {**stats(res["rtf"]), "status": res["status"], "simulated_s": res["simulated_s"]}
+            out[tree.label][level] = {**stats(rtfs[tree.label]), "status": res["status"],
+                                      "simulated_s": res["simulated_s"]}
     return out
 
 
@@ -426,11 +439,13 @@ def main() -> None:
     if args.reuse:
         res = json.loads(args.reuse.read_text())
         for label in ("before", "after"):  # JSON keys are strings: the UAV counts back to ints
-            res["guidance"][label] = {int(n): v for n, v in res["guidance"][label].items()}
-            res["scaling"][label]["cpu_s"] = {int(n): v for n, v in res["scaling"][label]["cpu_s"].items()}
+            if "guidance" in res:
+                res["guidance"][label] = {int(n): v for n, v in res["guidance"][label].items()}
+            if "scaling" in res:
+                res["scaling"][label]["cpu_s"] = {int(n): v for n, v in res["scaling"][label]["cpu_s"].items()}
     for name, fn in (("marginal", lambda: marginal(trees, args.repeat)),
                      ("guidance", lambda: guidance(trees, args.repeat)),
-                     ("rtf", lambda: real_time(trees, max(3, args.repeat // 2))),
+                     ("rtf", lambda: real_time(trees, args.repeat)),
                      ("main_job", lambda: main_job(trees, args.repeat)),
                      ("batch", lambda: batch(trees, args.repeat)),
                      ("scaling", lambda: scaling(trees)),
