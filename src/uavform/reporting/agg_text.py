@@ -29,7 +29,7 @@ import numpy as np
 from matplotlib.backends import backend_agg
 from matplotlib.backends.backend_agg import RendererAgg
 
-CACHE_ENTRIES = 20000  # either cache is emptied beyond this many texts (a long-lived process)
+CACHE_ENTRIES = 20000  # each cache is emptied beyond this many entries (a long-lived process)
 
 _stock_text_metrics = mtext._get_text_metrics_with_cache
 _sizes: dict = {}
@@ -39,12 +39,13 @@ def _shared_text_metrics(renderer, text, fontprop, ismath, dpi):
     """(width, height, descent) of ``text``: from the process-wide cache for an Agg renderer."""
     if type(renderer) is not RendererAgg:
         return _stock_text_metrics(renderer, text, fontprop, ismath, dpi)
-    key = (text, fontprop.copy(), ismath, dpi)  # a copy: FontProperties hash by their mutable state
-    metrics = _sizes.get(key)
+    metrics = _sizes.get((text, fontprop, ismath, dpi))
     if metrics is None:
         if len(_sizes) > CACHE_ENTRIES:
             _sizes.clear()
-        metrics = _sizes[key] = renderer.get_text_width_height_descent(text, fontprop, ismath)
+        metrics = renderer.get_text_width_height_descent(text, fontprop, ismath)
+        # stored under a copy: FontProperties hash by their mutable state
+        _sizes[(text, fontprop.copy(), ismath, dpi)] = metrics
     return metrics
 
 
