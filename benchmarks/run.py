@@ -312,7 +312,11 @@ def left_over(res: dict, after: str) -> list[str]:
         "bit on this CPU and its matrix products sum in another order than a loop, so those stay numpy "
         "calls on whole arrays; what is left below that is a second, flat copy of the law or a "
         "compiler, whose own libm and reordering could not be the default path without moving the "
-        "pinned histories.",
+        "pinned histories. What a compiler would cost and save is measured by "
+        "`benchmarks/compiled_law_probe.py` (numba in a scratch venv, on a kernel of the law's shape): "
+        "a few microseconds per call, against an install of about 200 MB and a compile of most of a "
+        "second in every process that flies, which is more than the guidance of a whole paper_b "
+        "flight costs now.",
         "",
         f"Idealized levels: 2000x at 20 Hz guidance is 25 us per tick in all; guidance alone is "
         f"{di['guidance']:.0f} us in the run. With guidance at 25 us the double integrator would run about "
