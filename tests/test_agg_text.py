@@ -74,3 +74,21 @@ def test_font_heights_are_matplotlibs(monkeypatch):
     cached = drawn()
     monkeypatch.delattr(RendererAgg, "_get_font_height_metrics")
     assert np.array_equal(cached, drawn())
+
+
+def test_the_cache_is_installed_only_where_it_draws_as_matplotlib(monkeypatch):
+    assert RendererAgg.draw_text is agg_text._draw_text_cached  # this matplotlib: checked on import
+    assert agg_text._draws_as_matplotlib()
+
+    def shifted(*args):  # a matplotlib whose glyph offsets meant something else
+        return tuple((bitmap, left + 1, below) for bitmap, left, below in agg_text._stock_rasterise(*args))
+
+    def failing(*args):  # a matplotlib whose private calls changed
+        raise TypeError("_layout() got an unexpected keyword argument")
+
+    monkeypatch.setattr(agg_text, "_stock_rasterise", agg_text._rasterise, raising=False)
+    for broken in (shifted, failing):
+        monkeypatch.setattr(agg_text, "_rasterise", broken)
+        agg_text._glyph_runs.clear()
+        assert not agg_text._draws_as_matplotlib()
+    agg_text._glyph_runs.clear()

@@ -17,7 +17,8 @@ matplotlib measures and rasterises each occurrence anew. Three caches, installed
   angle and dpi: every later occurrence is a copy of the same bitmaps. Each drawn text is then
   exactly what matplotlib draws at the rounded origin, so a figure's pixels depend on its own
   content only, never on which figures the process drew before it (the figure workers draw
-  in any order). Mathtext keeps matplotlib's own path.
+  in any order). Mathtext keeps matplotlib's own path. On import the cache draws a sample text
+  beside matplotlib and is installed only if the two agree to the pixel.
 """
 
 from __future__ import annotations
@@ -136,12 +137,32 @@ def _draw_text_cached(self, gc, x, y, s, prop, angle, ismath=False, mtext=None):
         draw(buffer, left + dx, below + dy, 0, gc)
 
 
+def _draws_as_matplotlib() -> bool:
+    """Whether the glyph cache draws a text as this matplotlib does at a whole-pixel origin
+    (checked once on a small canvas: a matplotlib whose private calls changed keeps its own
+    text drawing rather than failing or drawing otherwise)."""
+    from matplotlib.font_manager import FontProperties
+
+    def pixels(draw) -> np.ndarray:
+        renderer = RendererAgg(60, 24, 100)
+        gc = renderer.new_gc()
+        draw(renderer, gc, 4, 18, "Ag 1.5", FontProperties(size=10), 0.0, False, None)
+        gc.restore()
+        return np.asarray(renderer.buffer_rgba()).copy()
+
+    try:
+        stock = pixels(_stock_draw_text)
+        return bool((stock[..., 3] > 0).any()) and np.array_equal(stock, pixels(_draw_text_cached))
+    except Exception:  # noqa: BLE001 (any failure of the private calls: matplotlib's own path)
+        return False
+
+
 def install() -> None:
     """Put the caches in place (done on import; calling it again changes nothing)."""
     mtext._get_text_metrics_with_cache = _shared_text_metrics
     if not hasattr(RendererAgg, "_get_font_height_metrics"):  # matplotlib's layout asks for it if present
         RendererAgg._get_font_height_metrics = _font_height_metrics
-    if _glyphs_drawable():
+    if RendererAgg.draw_text is not _draw_text_cached and _glyphs_drawable() and _draws_as_matplotlib():
         RendererAgg.draw_text = _draw_text_cached
 
 
