@@ -10,8 +10,8 @@ from matplotlib.transforms import IdentityTransform
 
 from uavform.reporting import agg_text, canvas
 
-pytestmark = pytest.mark.skipif(not agg_text._glyphs_drawable(),
-                                reason="this matplotlib rasterises whole strings: no glyph cache installed")
+pytestmark = pytest.mark.skipif(RendererAgg.draw_text is not agg_text._draw_text_cached,
+                                reason="this matplotlib is not 3.11's: no glyph cache installed")
 
 TEXTS = [("−12.5", 10, 0), ("UAV 3", 9, 0), ("γ [deg]", 10, 90), ("t [s]", 10, 0), ("min distance − r − r_k", 8, 0),
          ("Speed, flight-path angle", 11, 0), ("1000", 10, 30)]

@@ -29,8 +29,21 @@ import matplotlib.text as mtext
 import numpy as np
 from matplotlib.backends import backend_agg
 from matplotlib.backends.backend_agg import RendererAgg
+from matplotlib.font_manager import FontProperties
 
 CACHE_ENTRIES = 20000  # each cache is emptied beyond this many entries (a long-lived process)
+
+
+def _remembered(cache: dict, key: tuple, compute):
+    """``cache[key]``, computed by ``compute()`` the first time and stored under a copy of the
+    key's font properties (they hash by their mutable state: the stored key must not change)."""
+    value = cache.get(key)
+    if value is None:
+        if len(cache) > CACHE_ENTRIES:
+            cache.clear()
+        value = compute()
+        cache[tuple(k.copy() if isinstance(k, FontProperties) else k for k in key)] = value
+    return value
 
 _stock_text_metrics = mtext._get_text_metrics_with_cache
 _sizes: dict = {}
@@ -40,14 +53,8 @@ def _shared_text_metrics(renderer, text, fontprop, ismath, dpi):
     """(width, height, descent) of ``text``: from the process-wide cache for an Agg renderer."""
     if type(renderer) is not RendererAgg:
         return _stock_text_metrics(renderer, text, fontprop, ismath, dpi)
-    metrics = _sizes.get((text, fontprop, ismath, dpi))
-    if metrics is None:
-        if len(_sizes) > CACHE_ENTRIES:
-            _sizes.clear()
-        metrics = renderer.get_text_width_height_descent(text, fontprop, ismath)
-        # stored under a copy: FontProperties hash by their mutable state
-        _sizes[(text, fontprop.copy(), ismath, dpi)] = metrics
-    return metrics
+    return _remembered(_sizes, (text, fontprop, ismath, dpi),
+                       lambda: renderer.get_text_width_height_descent(text, fontprop, ismath))
 
 
 _heights: dict = {}
@@ -57,35 +64,23 @@ _HEIGHT_TABLES = (("OS/2", "sTypoLineGap", "sTypoAscender", "sTypoDescender"), (
 def _font_height_metrics(self, prop):
     """(ascent, descent, line gap) in pixels of the font of ``prop``, as matplotlib's text
     layout computes them from the font's tables; (None, None, None) leaves it to matplotlib."""
-    key = (prop, self.dpi)
-    metrics = _heights.get(key)
-    if metrics is None:
-        from matplotlib.font_manager import fontManager, get_font
+    return _remembered(_heights, (prop, self.dpi), lambda: _read_font_heights(prop, self.dpi))
 
-        font = get_font(fontManager._find_fonts_by_props(prop))
-        metrics = (None, None, None)
-        for table_name, gap, ascent, descent in _HEIGHT_TABLES:
-            table = font.get_sfnt_table(table_name)
-            if table is not None:
-                scale = 1 / font.get_sfnt_table("head")["unitsPerEm"] * prop.get_size_in_points() * self.dpi / 72
-                metrics = (table[ascent] * scale, -table[descent] * scale, table[gap] * scale)
-                break
-        if len(_heights) > CACHE_ENTRIES:
-            _heights.clear()
-        _heights[(prop.copy(), self.dpi)] = metrics
-    return metrics
+
+def _read_font_heights(prop, dpi) -> tuple:
+    from matplotlib.font_manager import fontManager, get_font
+
+    font = get_font(fontManager._find_fonts_by_props(prop))
+    for table_name, gap, ascent, descent in _HEIGHT_TABLES:
+        table = font.get_sfnt_table(table_name)
+        if table is not None:
+            scale = 1 / font.get_sfnt_table("head")["unitsPerEm"] * prop.get_size_in_points() * dpi / 72
+            return table[ascent] * scale, -table[descent] * scale, table[gap] * scale
+    return None, None, None
 
 
 _stock_draw_text = RendererAgg.draw_text
 _glyph_runs: dict = {}
-
-
-def _glyphs_drawable() -> bool:
-    """Whether this matplotlib rasterises glyph by glyph through the calls used here."""
-    from matplotlib import ft2font
-
-    return (hasattr(RendererAgg, "_draw_text_glyphs_and_boxes") and hasattr(ft2font, "RenderMode")
-            and all(hasattr(ft2font.FT2Font, name) for name in ("_layout", "_set_transform", "_render_glyph")))
 
 
 def _rasterise(renderer, s, prop, angle, antialiased, features, language, flags) -> tuple:
@@ -120,17 +115,14 @@ def _draw_text_cached(self, gc, x, y, s, prop, angle, ismath=False, mtext=None):
     features = mtext.get_fontfeatures() if mtext is not None else None
     language = mtext.get_language() if mtext is not None else None
     antialiased, flags = gc.get_antialiased(), backend_agg.get_hinting_flag()
+    key = (s, prop, angle, self.dpi, antialiased, flags, None if features is None else tuple(features), language)
     try:
-        key = (s, prop, angle, self.dpi, antialiased, flags,
-               None if features is None else tuple(features), language)
         glyphs = _glyph_runs.get(key)
     except TypeError:  # an unhashable language or feature list: matplotlib's own path
         return _stock_draw_text(self, gc, x, y, s, prop, angle, ismath, mtext)
     if glyphs is None:
-        if len(_glyph_runs) > CACHE_ENTRIES:
-            _glyph_runs.clear()
-        glyphs = _rasterise(self, s, prop, angle, antialiased, features, language, flags)
-        _glyph_runs[(key[0], prop.copy(), *key[2:])] = glyphs  # a copy: the key must not change
+        glyphs = _remembered(_glyph_runs, key,
+                             lambda: _rasterise(self, s, prop, angle, antialiased, features, language, flags))
     left, below = round(x), int(self.height) - round(self.height - y)  # y downwards, as Agg's
     draw = self._renderer.draw_text_image
     for buffer, dx, dy in glyphs:
@@ -139,9 +131,8 @@ def _draw_text_cached(self, gc, x, y, s, prop, angle, ismath=False, mtext=None):
 
 def _draws_as_matplotlib() -> bool:
     """Whether the glyph cache draws a text as this matplotlib does at a whole-pixel origin
-    (checked once on a small canvas: a matplotlib whose private calls changed keeps its own
-    text drawing rather than failing or drawing otherwise)."""
-    from matplotlib.font_manager import FontProperties
+    (checked once on a small canvas: a matplotlib without the private glyph calls of 3.11, or
+    whose calls changed, keeps its own text drawing rather than failing or drawing otherwise)."""
 
     def pixels(draw) -> np.ndarray:
         renderer = RendererAgg(60, 24, 100)
@@ -162,7 +153,7 @@ def install() -> None:
     mtext._get_text_metrics_with_cache = _shared_text_metrics
     if not hasattr(RendererAgg, "_get_font_height_metrics"):  # matplotlib's layout asks for it if present
         RendererAgg._get_font_height_metrics = _font_height_metrics
-    if RendererAgg.draw_text is not _draw_text_cached and _glyphs_drawable() and _draws_as_matplotlib():
+    if RendererAgg.draw_text is not _draw_text_cached and _draws_as_matplotlib():
         RendererAgg.draw_text = _draw_text_cached
 
 
