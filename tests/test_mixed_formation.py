@@ -35,6 +35,23 @@ def test_each_uav_resolves_its_own_airframe_and_limits(setup):
     assert np.degrees(setup.uav_limits()[0].bank_max_rad) == pytest.approx(70.0)
 
 
+def test_law_context_carries_each_uavs_constants_limits_and_roll_in(setup):
+    """A law is built with each UAV's own constants, limits and roll-in time (a law that reads
+    only the scenario-level ones sees the first airframe's for all)."""
+    ctx = setup.law_context
+    assert ctx.mixed
+    assert [ctx.constants_of(i).mass_kg for i in range(4)] == pytest.approx([11.0, 7.0, 20.0, 20.0])
+    assert [ctx.control_limits_of(i).thrust_max_n for i in range(4)] == [36.4, 60.0, 125.0, 125.0]
+    assert all(ctx.roll_in_s_of(i) == 0.0 for i in range(4))   # the point mass answers at once
+    # as UAV i flies it: the scenario with that UAV's airframe and limits in its place
+    aerosonde = setup.scenario.as_flown_by(0)
+    assert aerosonde.airframe.jsbsim == "aerosonde" and aerosonde.limits.thrust_max_n == 36.4
+    single = resolve(load_scenario("scenarios/paper_a.yaml"), "point-mass")
+    assert not single.law_context.mixed
+    assert single.law_context.constants_of(3) is single.law_context.airframe_constants
+    assert single.scenario.as_flown_by(2) is single.scenario
+
+
 def test_point_mass_flies_each_uav_with_its_own_mass_and_drag(setup):
     """Level flight, wings level, 1 g, the same 20 N thrust for all: over a short tick each UAV's
     speed changes by (T - D_i(V, 1 g)) / m_i, its own drag (66) and mass."""

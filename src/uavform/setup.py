@@ -100,7 +100,15 @@ class RunSetup:
     @cached_property
     def law_context(self) -> LawContext:
         """What the law is built with."""
-        return LawContext.of(self.scenario, self.airframe.constants, self.level, self.roll_in_s)
+        uav_roll_in = None
+        if self.uav_airframes is not None:
+            sc = self.scenario
+
+            def uav_roll_in(i: int) -> float:  # each airframe measured once, kept on it
+                return self.uav_airframes[i].roll_in_s(
+                    self.level, lambda level: roll_in_for(sc.as_flown_by(i), level))
+        return LawContext.of(self.scenario, self.airframe.constants, self.level, self.roll_in_s,
+                             self.uav_constants(), self.uav_limits(), uav_roll_in)
 
     @cached_property
     def plant_spec(self) -> PlantSpec:

@@ -444,6 +444,14 @@ class Scenario(Strict):
             return self.limits
         return self.limits.model_copy(update=own.model_dump(exclude_none=True))
 
+    def as_flown_by(self, i: int) -> "Scenario":
+        """The scenario as UAV ``i`` flies it: its own airframe and limits in the scenario's
+        place (the scenario itself when the formation is not mixed), for what is computed per
+        airframe (the roll-in time, the escape bounds)."""
+        if not self.mixed:
+            return self
+        return self.model_copy(update={"airframe": self.uav_airframe(i), "limits": self.uav_limits(i)})
+
     def to_dict(self) -> dict:
         """The scenario as plain data (every default filled in), as a run folder records it."""
         return self.model_dump(mode="python", by_alias=True)

@@ -64,18 +64,50 @@ class LawContext:
     # the airframe's roll-in time at this level, s (0 for the idealized plants), computed on
     # first use: for another airframe than the uav20 it is a short JSBSim flight
     _roll_in: Callable[[], float] = field(default=lambda: 0.0, repr=False)
+    # a mixed formation: each UAV's point-mass constants and control limits (empty: every UAV
+    # flies the scenario's), and UAV i's roll-in time, computed on first use as the shared one
+    uav_airframe_constants: tuple = ()
+    uav_control_limits: tuple = field(default=(), repr=False)
+    _uav_roll_in: Callable[[int], float] | None = field(default=None, repr=False)
 
     @classmethod
     def of(cls, scenario, constants: AirframeConstants, level: str = "point-mass",
-           roll_in: Callable[[], float] | None = None) -> "LawContext":
-        """The context of ``scenario`` at ``level`` with the resolved airframe ``constants``."""
+           roll_in: Callable[[], float] | None = None, uav_constants: tuple | None = None,
+           uav_limits: tuple | None = None, uav_roll_in: Callable[[int], float] | None = None
+           ) -> "LawContext":
+        """The context of ``scenario`` at ``level`` with the resolved airframe ``constants``
+        (a mixed formation's: ``uav_constants``, ``uav_limits`` and ``uav_roll_in(i)`` per UAV)."""
         sc = scenario
         access = sc.reference_mask()
         access.flags.writeable = False
         return cls(scenario=sc, level=level, n=sc.n_uav, dt=1.0 / sc.timing.guidance_rate_hz,
                    control_limits=sc.limits.to_control_limits(), airframe_constants=constants,
                    graph_laplacian=_frozen(sc.laplacian()), formation_offsets=_frozen(sc.offsets()),
-                   reference_access=access, _roll_in=roll_in or (lambda: 0.0))
+                   reference_access=access, _roll_in=roll_in or (lambda: 0.0),
+                   uav_airframe_constants=tuple(uav_constants or ()),
+                   uav_control_limits=tuple(uav_limits or ()), _uav_roll_in=uav_roll_in)
+
+    @property
+    def mixed(self) -> bool:
+        """Whether the UAVs fly airframes or limits of their own (a mixed formation)."""
+        return bool(self.uav_airframe_constants or self.uav_control_limits)
+
+    def constants_of(self, i: int) -> AirframeConstants:
+        """UAV ``i``'s point-mass constants (:attr:`airframe_constants` unless mixed)."""
+        return self.uav_airframe_constants[i] if self.uav_airframe_constants else self.airframe_constants
+
+    def control_limits_of(self, i: int) -> ControlLimits:
+        """UAV ``i``'s control limits (:attr:`control_limits` unless mixed)."""
+        return self.uav_control_limits[i] if self.uav_control_limits else self.control_limits
+
+    def roll_in_s_of(self, i: int) -> float:
+        """UAV ``i``'s roll-in time at this level, s (:attr:`roll_in_s` unless mixed)."""
+        if self._uav_roll_in is None:
+            return self.roll_in_s
+        cache = self.__dict__.setdefault("_uav_roll_in_s", {})
+        if i not in cache:
+            cache[i] = float(self._uav_roll_in(i))
+        return cache[i]
 
     @property
     def roll_in_s(self) -> float:
