@@ -147,3 +147,122 @@ def test_a_single_airframe_scenario_dumps_as_before():
     sc = load_scenario("scenarios/paper_a.yaml")
     assert not sc.mixed
     assert set(sc.to_dict()["uavs"][0]) == {"id", "position_m", "speed_mps", "gamma_deg", "chi_deg"}
+
+
+# --- escape bounds per UAV (scenarios/paper_b_mixed.yaml: obstacle 2 on the aerosonde's path) ---
+
+MIXED_B = "scenarios/paper_b_mixed.yaml"
+
+
+@pytest.fixture(scope="module")
+def flown_b():
+    """scenarios/paper_b_mixed.yaml at the point mass (about a second)."""
+    return simulate(MIXED_B, "point-mass")
+
+
+def _aerosonde_encounter(run):
+    from uavform.laws.escape import first_sight  # noqa: PLC0415
+
+    sc = run.scenario
+    o = run.metrics["obstacle_distances_m"][1]
+    assert o["uav"] == 1 and sc.uav_airframe(0).jsbsim == "aerosonde"   # obstacle 2 is the aerosonde's
+    return sc, o, first_sight(run.history, sc, 0, 1), sc.radii.uav_m + sc.obstacles[1].radius_m
+
+
+def _own_bound_3d(sc, seen, i, roll_in_s, load_roll_in_s=None):
+    """escape_bound_3d of the encounter with UAV i's own limits and constants, called directly."""
+    import math  # noqa: PLC0415
+
+    from uavform.laws.escape import escape_bound_3d  # noqa: PLC0415
+    from uavform.plants.spec import airframe_constants  # noqa: PLC0415
+
+    return escape_bound_3d(seen.speed_mps / math.cos(seen.gamma_rad), seen.offset_m, seen.start_distance_m,
+                           seen.vertical_offset_m, sc.uav_limits(i).to_control_limits(),
+                           airframe_constants(sc.uav_airframe(i)), roll_in_s, seen.wind_along_mps, 0.0,
+                           seen.altitude_m, 0.0, False, seen.gamma_rad, load_roll_in_s)
+
+
+def test_point_mass_bound_of_the_aerosondes_encounter_is_the_aerosondes(flown_b):
+    """The run's metrics bound obstacle 2's encounter (flown by the aerosonde) with the
+    aerosonde's limits (bank 70 deg, 36.4 N) and constants, not the scenario's uav20 ones. At
+    the point mass both turn at the scenario's n = 2 (the bank limit binds neither), so what
+    differs is the braking at zero thrust, each one's drag over its mass: the aerosonde loses
+    less speed before abeam (30.16 against 29.90 m/s), turns on a wider circle and misses by
+    2.5 cm less in a level turn."""
+    from uavform.laws.escape import bound_for, bound_for_3d, escape_bound  # noqa: PLC0415
+    from uavform.plants.spec import airframe_constants  # noqa: PLC0415
+
+    sc, o, seen, collision = _aerosonde_encounter(flown_b)
+    own = _own_bound_3d(sc, seen, 0, 0.0)
+    assert o["escape_bound_clearance_m"] == own.clearance(collision)
+    assert o["escape_bound_manoeuvre"] == own.manoeuvre
+    planar = escape_bound(seen.speed_mps, seen.offset_m, seen.start_distance_m, sc.uav_limits(0).to_control_limits(),
+                          airframe_constants(sc.uav_airframe(0)), 0.0, seen.wind_along_mps)
+    assert o["escape_bound_planar_clearance_m"] == pytest.approx(
+        float(np.hypot(planar.miss_m, seen.vertical_offset_m)) - collision, abs=1e-12)
+    # with the scenario-level (uav20) constants and limits the same encounter's bounds differ
+    assert bound_for_3d(seen, sc).clearance(collision) != o["escape_bound_clearance_m"]
+    as_uav20, as_flown = bound_for(seen, sc), bound_for(seen, sc.as_flown_by(0))
+    assert as_flown.clearance(collision) == o["escape_bound_planar_clearance_m"]
+    assert as_flown.speed_at_abeam_mps > as_uav20.speed_at_abeam_mps + 0.1
+    assert as_flown.clearance(collision) < as_uav20.clearance(collision) - 0.01
+
+
+def test_six_dof_bound_of_the_aerosondes_encounter_takes_its_own_roll_in(flown_b, monkeypatch):
+    """At the 6-DOF level the encounter's bound builds the turn up over the aerosonde's fitted
+    roll-in (one short JSBSim flight, kept: not flown again for another encounter or run), not
+    over the uav20's two channels; the aerosonde rolls in more slowly, so its bound is smaller.
+    The uav20's encounter (obstacle 1) keeps the uav20's constants."""
+    from uavform.analyses import escape_bound as eb  # noqa: PLC0415
+    from uavform.laws.escape import (UAV20_BANK_ROLL_IN_S, UAV20_LOAD_ROLL_IN_S, UAV20_ROLL_IN_S,  # noqa: PLC0415
+                                     fitted_roll_in)
+    from uavform.sim.loop import RunResult  # noqa: PLC0415
+    from uavform.sim.metrics import _escape_bounds  # noqa: PLC0415
+
+    sc, _, seen, collision = _aerosonde_encounter(flown_b)
+    flights = []
+    real = eb.roll_in_for
+
+    def counted(scenario, level):
+        flights.append(scenario.airframe.jsbsim)
+        return real(scenario, level)
+
+    monkeypatch.setattr(eb, "_FITTED", {})
+    monkeypatch.setattr(eb, "roll_in_for", counted)
+    aerosonde = fitted_roll_in(sc.as_flown_by(0))
+    assert eb.encounter_roll_ins(sc, "jsbsim", 0) == (aerosonde, (aerosonde, None))
+    assert eb.encounter_roll_ins(sc, "jsbsim", 2) == (UAV20_ROLL_IN_S, (UAV20_BANK_ROLL_IN_S, UAV20_LOAD_ROLL_IN_S))
+    # the two encounters of a 6-DOF run, measured on the flown history as its metrics are
+    per_obs = [dict(o) for o in flown_b.metrics["obstacle_distances_m"]]
+    _escape_bounds(RunResult(scenario=sc, level="jsbsim", seed=1, history=flown_b.history), per_obs)
+    _escape_bounds(RunResult(scenario=sc, level="jsbsim", seed=1, history=flown_b.history), per_obs)
+    assert flights.count("aerosonde") == 1   # fitted once for every encounter and run after it
+    own = _own_bound_3d(sc, seen, 0, aerosonde)
+    assert per_obs[1]["escape_bound_clearance_m"] == own.clearance(collision)
+    as_uav20 = _own_bound_3d(sc, seen, 2, UAV20_BANK_ROLL_IN_S, UAV20_LOAD_ROLL_IN_S)
+    assert aerosonde > UAV20_BANK_ROLL_IN_S
+    assert own.clearance(collision) < as_uav20.clearance(collision) - 0.1
+    from uavform.laws.escape import first_sight  # noqa: PLC0415
+
+    seen_1 = first_sight(flown_b.history, sc, 2, 0)
+    uav20 = _own_bound_3d(sc, seen_1, 2, UAV20_BANK_ROLL_IN_S, UAV20_LOAD_ROLL_IN_S)
+    assert per_obs[0]["uav"] == 3 and per_obs[0]["escape_bound_clearance_m"] == uav20.clearance(
+        sc.radii.uav_m + sc.obstacles[0].radius_m)
+
+
+def test_encounter_bounds_and_the_comparison_name_the_aerosonde(flown_b):
+    """``uavform escape-bound`` and the comparison's encounter table name each encounter's UAV
+    with its airframe in a mixed formation, with the bounds the run's metrics carry."""
+    from uavform.analyses.escape_bound import encounter_bounds, text  # noqa: PLC0415
+    from uavform.reporting.comparison.data import escape_rows  # noqa: PLC0415
+    from uavform.reporting.comparison.text import escape_section  # noqa: PLC0415
+
+    rows = encounter_bounds(flown_b)
+    assert [r["airframe"] for r in rows] == ["uav20", "aerosonde"]
+    assert rows[1]["3d"]["clearance_m"] == flown_b.metrics["obstacle_distances_m"][1]["escape_bound_clearance_m"]
+    assert "UAV 1 (aerosonde) came closest" in text(rows)
+    esc = escape_rows(flown_b.scenario, {"point-mass": (flown_b.history, flown_b.metrics)})
+    assert [r["airframe"] for r in esc] == ["uav20", "aerosonde"]
+    assert "| 1 (aerosonde) |" in escape_section(esc)
+    single = simulate("scenarios/paper_b.yaml", "double-integrator")
+    assert all(r["airframe"] is None for r in encounter_bounds(single))

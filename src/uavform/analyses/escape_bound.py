@@ -10,11 +10,15 @@ command prints.
 * :func:`bounds` both bounds of one encounter given by its numbers (speed, offset, range, ...);
 * :func:`encounter_bounds` both bounds of each obstacle's closest encounter in a flown run,
   from its UAV's first sight of it, at the level's roll-in (what ``metrics.json`` records as
-  ``escape_bound_clearance_m`` and ``escape_bound_planar_clearance_m``, with the encounter).
+  ``escape_bound_clearance_m`` and ``escape_bound_planar_clearance_m``, with the encounter);
+* :func:`encounter_roll_ins` the roll-in times an encounter's bounds take: those of the UAV
+  that flies it (its own airframe and limits in a mixed formation), each airframe's fitted
+  once per process.
 """
 
 from __future__ import annotations
 
+import json
 import math
 
 from uavform.laws.escape import (UAV20_BANK_ROLL_IN_S, UAV20_LOAD_ROLL_IN_S, UAV20_ROLL_IN_S, Encounter,
@@ -24,8 +28,33 @@ from uavform.laws.escape import (UAV20_BANK_ROLL_IN_S, UAV20_LOAD_ROLL_IN_S, UAV
 
 __all__ = ["UAV20_BANK_ROLL_IN_S", "UAV20_LOAD_ROLL_IN_S", "UAV20_ROLL_IN_S", "Encounter", "EscapeBound",
            "EscapeBound3D", "bound_for", "bound_for_3d", "bounds", "constant_speed_miss", "encounter_bounds",
+           "encounter_roll_ins",
            "escape_bound", "escape_bound_3d", "first_sight", "level_turn_accel", "roll_in_3d_for", "roll_in_for",
            "text", "turn_radius"]
+
+
+# The sections a fitted roll-in does not read: it flies the airframe alone, level, in still
+# air (``uavform.laws.escape.fitted_roll_in`` replaces these), so they are left out of its key.
+_REPLACED_BY_THE_FIT = ("name", "description", "uavs", "graph", "formation_offsets_m", "obstacles", "communication",
+                        "sensing", "formation")
+_FITTED: dict[str, tuple[float, tuple[float, float | None]]] = {}
+
+
+def encounter_roll_ins(scenario, level: str, uav: int) -> tuple[float, tuple[float, float | None]]:
+    """(planar roll-in, (bank roll-in, load-factor roll-in or None)) of an encounter flown by
+    UAV index ``uav`` at ``level``: :func:`roll_in_for` and :func:`roll_in_3d_for` of the
+    scenario as that UAV flies it (``Scenario.as_flown_by``: its own airframe and limits in a
+    mixed formation; the scenario itself otherwise, so a single airframe's are unchanged). At
+    the 6-DOF level an airframe other than the uav20 is a short JSBSim flight: kept per airframe,
+    limits and timing, so it is flown once, not per encounter or run."""
+    flown = scenario.as_flown_by(uav)
+    if level != "jsbsim":
+        return roll_in_for(flown, level), roll_in_3d_for(flown, level)
+    data = flown.to_dict()
+    key = json.dumps({k: v for k, v in data.items() if k not in _REPLACED_BY_THE_FIT}, sort_keys=True, default=str)
+    if key not in _FITTED:
+        _FITTED[key] = roll_in_for(flown, level), roll_in_3d_for(flown, level)
+    return _FITTED[key]
 
 
 def _finite(x: float) -> float | None:
@@ -60,22 +89,25 @@ def bounds(speed: float, offset_m: float, start_distance_m: float, vertical_offs
 
 def encounter_bounds(run) -> list[dict]:
     """For each obstacle of a flown :class:`~uavform.api.Run` (kept history), the encounter of
-    the UAV that came closest to it and both bounds from its first sight, at the run's level's
-    roll-in: ``{obstacle, uav, kept_clearance_m, seen, encounter: {...}, planar, 3d}``
-    (``seen`` False: that UAV never saw it, no bound). None on the double integrator's rows'
-    bounds: it has no limits to bound."""
+    the UAV that came closest to it and both bounds from its first sight, with that UAV's
+    airframe, limits and roll-in at the run's level (a mixed formation's UAVs each their own:
+    :func:`encounter_roll_ins`): ``{obstacle, uav, airframe, kept_clearance_m, seen,
+    encounter: {...}, planar, 3d}`` (``airframe``: that UAV's in a mixed formation, else None;
+    ``seen`` False: that UAV never saw it, no bound). None on
+    the double integrator's rows' bounds: it has no limits to bound."""
     sc, hist = run.scenario, run.history
     index = sc.uav_index()
-    rolls = None
     out = []
     for o in run.metrics.get("obstacle_distances_m", []):
-        row = {"obstacle": o["obstacle"], "uav": o["uav"], "kept_clearance_m": o["clearance_m"], "seen": False,
-               "encounter": None, "planar": None, "3d": None}
+        row = {"obstacle": o["obstacle"], "uav": o["uav"], "airframe": None, "kept_clearance_m": o["clearance_m"],
+               "seen": False, "encounter": None, "planar": None, "3d": None}
         out.append(row)
         if o["uav"] is None:
             continue
-        k = o["obstacle"] - 1
-        seen = first_sight(hist, sc, index[o["uav"]], k)
+        k, i = o["obstacle"] - 1, index[o["uav"]]
+        flown = sc.as_flown_by(i)
+        row["airframe"] = flown.airframe.jsbsim if sc.mixed else None
+        seen = first_sight(hist, sc, i, k)
         if seen is None:
             continue
         row["seen"] = True
@@ -84,11 +116,10 @@ def encounter_bounds(run) -> list[dict]:
                             "altitude_m": seen.altitude_m, "wind_along_mps": seen.wind_along_mps}
         if run.level == "double-integrator":
             continue
-        if rolls is None:
-            rolls = roll_in_for(sc, run.level), roll_in_3d_for(sc, run.level)
+        rolls = encounter_roll_ins(sc, run.level, i)
         collision = sc.radii.uav_m + sc.obstacles[k].radius_m
-        b3 = bound_for_3d(seen, sc, rolls[1][0], load_roll_in_s=rolls[1][1])
-        planar = bound_for(seen, sc, rolls[0])
+        b3 = bound_for_3d(seen, flown, rolls[1][0], load_roll_in_s=rolls[1][1])
+        planar = bound_for(seen, flown, rolls[0])
         both = _both(b3, planar.turn, collision)
         # the planar bound at the level's own (single) roll-in, as the run metrics record it
         both["planar"].update(miss_m=planar.miss_m, clearance_m=planar.clearance(collision))
@@ -119,12 +150,13 @@ def text(result: dict | list[dict]) -> str:
         if row["uav"] is None:
             lines.append(f"{head} no UAV reached it")
             continue
+        who = f"UAV {row['uav']}" + (f" ({row['airframe']})" if row.get("airframe") else "")
         kept = "" if row["kept_clearance_m"] is None else f", kept a clearance of {row['kept_clearance_m']:.2f} m"
         if not row["seen"]:
-            lines.append(f"{head} UAV {row['uav']} came closest{kept} without seeing it: no bound")
+            lines.append(f"{head} {who} came closest{kept} without seeing it: no bound")
             continue
         e = row["encounter"]
-        seen = (f"UAV {row['uav']} came closest{kept}; it first saw it at t = {e['time_s']:.2f} s, at "
+        seen = (f"{who} came closest{kept}; it first saw it at t = {e['time_s']:.2f} s, at "
                 f"{e['speed_mps']:.2f} m/s, {e['start_distance_m']:.2f} m away, {e['offset_m']:.2f} m off its path, "
                 f"{e['vertical_offset_m']:.2f} m above it")
         lines.append(f"{head} {seen}: " + ("no limits to bound at the double integrator" if row["3d"] is None

@@ -32,7 +32,8 @@ import numpy as np
 
 from uavform import geometry
 from uavform.laws import law_record
-from uavform.laws.escape import bound_for, bound_for_3d, first_sight, roll_in_3d_for, roll_in_for
+from uavform.analyses.escape_bound import encounter_roll_ins
+from uavform.laws.escape import bound_for, bound_for_3d, first_sight
 from uavform.sim.loop import RunResult, object_labels
 from uavform.sim import swarm_metrics
 
@@ -113,26 +114,26 @@ def _escape_bounds(result: RunResult, per_obs: list[dict]) -> None:
     """Add to each obstacle's entry the escape bounds of its closest UAV's encounter, from that
     UAV's first sight of it (``uavform.laws.escape``): the 3-D bound's clearance and manoeuvre
     (``escape_bound_clearance_m``, ``escape_bound_manoeuvre``: what no law could beat) and the
-    planar, level-turn one (``escape_bound_planar_clearance_m``), at the level's roll-in. Null
+    planar, level-turn one (``escape_bound_planar_clearance_m``), with that UAV's airframe,
+    limits and roll-in at the level (``encounter_roll_ins``). Null
     on the double integrator (no limits to bound) and for an obstacle its UAV never saw."""
     sc, hist = result.scenario, result.history
     index = sc.uav_index()
-    rolls = None
     for o in per_obs:
         o.update(escape_bound_clearance_m=None, escape_bound_manoeuvre=None, escape_bound_planar_clearance_m=None,
                  escape_bound_first_sight_s=None)
         if result.level == "double-integrator" or o["uav"] is None:
             continue
-        k = o["obstacle"] - 1
-        seen = first_sight(hist, sc, index[o["uav"]], k)
+        k, i = o["obstacle"] - 1, index[o["uav"]]
+        seen = first_sight(hist, sc, i, k)
         if seen is None:
             continue
-        if rolls is None:
-            rolls = roll_in_for(sc, result.level), roll_in_3d_for(sc, result.level)
+        # the closest UAV's own airframe, limits and roll-in (a mixed formation's differ)
+        flown, rolls = sc.as_flown_by(i), encounter_roll_ins(sc, result.level, i)
         collision = sc.radii.uav_m + sc.obstacles[k].radius_m
-        bound = bound_for_3d(seen, sc, rolls[1][0], load_roll_in_s=rolls[1][1])
+        bound = bound_for_3d(seen, flown, rolls[1][0], load_roll_in_s=rolls[1][1])
         o.update(escape_bound_clearance_m=bound.clearance(collision), escape_bound_manoeuvre=bound.manoeuvre,
-                 escape_bound_planar_clearance_m=bound_for(seen, sc, rolls[0]).clearance(collision),
+                 escape_bound_planar_clearance_m=bound_for(seen, flown, rolls[0]).clearance(collision),
                  escape_bound_first_sight_s=seen.time_s)
 
 

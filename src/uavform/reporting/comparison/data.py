@@ -13,7 +13,8 @@ import math
 
 import numpy as np
 
-from uavform.laws.escape import bound_for, bound_for_3d, first_sight, roll_in_3d_for, roll_in_for
+from uavform.analyses.escape_bound import encounter_roll_ins
+from uavform.laws.escape import bound_for, bound_for_3d, first_sight
 from uavform.textformat import Missing
 from uavform.plants.spec import airframe_constants
 from uavform.sim.metrics import FORMATION_SETTLE_POSITION_M, FORMATION_SETTLE_VELOCITY_MPS
@@ -232,30 +233,34 @@ def escape_rows(sc, runs: dict) -> list[dict]:
     """Per level and obstacle: the UAV that came closest, what it achieved, and the escape
     bounds from its first sight of the obstacle (``uavform.laws.escape``): the 3-D bound (every
     manoeuvre; what no law could beat) with its manoeuvre, and the planar one (level turns),
-    with the level's roll-in (none for the idealized plants; the airframe's for the 6-DOF).
-    The values metrics.json carries are used when it has them."""
+    with the level's roll-in (none for the idealized plants; the airframe's for the 6-DOF), each
+    of the UAV that flies the encounter (its own airframe, limits and roll-in in a mixed
+    formation, named in ``airframe``). The values metrics.json carries are used when it has them."""
 
     out = []
     for level, (hist, m) in runs.items():
-        rolls = (roll_in_for(sc, level), roll_in_3d_for(sc, level)) if m.get("obstacle_distances_m") else None
         for o in m.get("obstacle_distances_m", []):
             k = o["obstacle"] - 1
             if o.get("uav") is None:  # the run ended before any UAV came near it
                 out.append({"level": level, "obstacle": o["obstacle"], "uav": None, "clearance_m": None, "seen": False})
                 continue
             i = sc.uav_index()[o["uav"]]
+            # the UAV's own airframe, limits and roll-in (a mixed formation's differ)
+            flown, rolls = sc.as_flown_by(i), encounter_roll_ins(sc, level, i)
             seen = first_sight(hist, sc, i, k) if len(hist["t"]) else None
             row = {"level": level, "obstacle": o["obstacle"], "uav": o["uav"], "clearance_m": o["clearance_m"],
                    "seen": seen is not None}
+            if sc.mixed:
+                row["airframe"] = flown.airframe.jsbsim
             if seen is not None:
                 collision = sc.radii.uav_m + sc.obstacles[k].radius_m
                 if o.get("escape_bound_clearance_m") is not None:
                     bound, manoeuvre = o["escape_bound_clearance_m"], o["escape_bound_manoeuvre"]
                     planar = o["escape_bound_planar_clearance_m"]
                 else:
-                    b3 = bound_for_3d(seen, sc, rolls[1][0], load_roll_in_s=rolls[1][1])
+                    b3 = bound_for_3d(seen, flown, rolls[1][0], load_roll_in_s=rolls[1][1])
                     bound, manoeuvre = b3.clearance(collision), b3.manoeuvre
-                    planar = bound_for(seen, sc, rolls[0]).clearance(collision)
+                    planar = bound_for(seen, flown, rolls[0]).clearance(collision)
                 row.update(first_sight_s=seen.time_s, speed_mps=seen.speed_mps, offset_m=seen.offset_m,
                            height_m=seen.vertical_offset_m, altitude_m=seen.altitude_m, bound_clearance_m=bound,
                            manoeuvre=manoeuvre, planar_bound_clearance_m=planar, roll_in_s=rolls[0],

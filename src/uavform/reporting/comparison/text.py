@@ -428,7 +428,9 @@ def escape_section(rows: list[dict]) -> str:
     """The obstacle encounters beside their escape bounds, 3-D and planar (``data.escape_rows``)."""
     if not rows:
         return ""
-    table = [[r["level"], str(r["obstacle"]), "—" if r["uav"] is None else str(r["uav"]),
+    # a mixed formation: the UAV's airframe beside it, whose limits and roll-in its bounds take
+    table = [[r["level"], str(r["obstacle"]),
+              "—" if r["uav"] is None else str(r["uav"]) + (f" ({r['airframe']})" if r.get("airframe") else ""),
               cell(r["clearance_m"]) if r["clearance_m"] is not None else "—",
               *([cell(r["first_sight_s"]), cell(r["speed_mps"]), cell(r["offset_m"]), cell(r["height_m"]),
                  _roll_in_cell(r), cell(r["planar_bound_clearance_m"]), cell(r["bound_clearance_m"]), r["manoeuvre"],
@@ -445,7 +447,10 @@ def escape_section(rows: list[dict]) -> str:
             "The **planar bound** (`uavform.laws.escape_bound`) is over level turns only. Both build the turn up "
             "over the airframe's roll-in (planar: one time for the lateral acceleration; 3-D: the load factor n and "
             "the bank φ each over its own), brake with the minimum thrust and use no speed floor. Survivable: by the "
-            "3-D bound. The double integrator has no limits: the bounds do not bind it.\n\n"
+            "3-D bound. The double integrator has no limits: the bounds do not bind it."
+            + (" In this mixed formation each bound is that of the UAV that flies the encounter: its airframe "
+               "(beside the UAV), its limits and its roll-in." if any(r.get("airframe") for r in rows) else "")
+            + "\n\n"
             + md_table(["level", "obstacle", "UAV", "clearance [m]", "first seen [s]", "V [m/s]", "offset [m]",
                         "height [m]", "roll-in [s] (planar / 3-D)", "planar bound [m]", "3-D bound [m]",
                         "manoeuvre", "survivable"], table))
