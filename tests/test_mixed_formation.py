@@ -266,3 +266,42 @@ def test_encounter_bounds_and_the_comparison_name_the_aerosonde(flown_b):
     assert "| 1 (aerosonde) |" in escape_section(esc)
     single = simulate("scenarios/paper_b.yaml", "double-integrator")
     assert all(r["airframe"] is None for r in encounter_bounds(single))
+
+
+@pytest.mark.parametrize("law", ["wang_xin_2013", "consensus_apf"])
+def test_the_papers_law_and_consensus_apf_read_no_airframe_constant_or_limit(law, flown_b):
+    """Neither law reads a constant or a limit of any airframe (the saturation and the inverse
+    map after them are the guidance's, per UAV): built in the mixed formation or with every UAV
+    flying the uav20, and handed the input of either, they command the same accelerations bit
+    for bit, at ticks where obstacles and UAVs are in sight (so the avoidance term acts too)."""
+    import dataclasses  # noqa: PLC0415
+
+    from uavform.config.scenario import scenario_from_dict  # noqa: PLC0415
+    from uavform.laws.base import LawInput  # noqa: PLC0415
+
+    data = load_data(MIXED_B).to_dict()
+    data["law"] = {"name": law}
+    mixed = scenario_from_dict(data)
+    for u in data["uavs"]:
+        u.pop("airframe", None)
+        u.pop("limits", None)
+    plain = scenario_from_dict(data)
+    built = {}
+    for key, sc in (("mixed", mixed), ("plain", plain)):
+        setup = resolve(sc, "point-mass")
+        built[key] = setup.law.build(setup.law_context), setup.law_context
+    assert built["mixed"][1].mixed and not built["plain"][1].mixed
+    assert built["mixed"][1].constants_of(0).mass_kg != built["plain"][1].constants_of(0).mass_kg
+    hist = flown_b.history
+    n = mixed.n_uav
+    ticks = [int(k) for k in np.flatnonzero(hist["in_detection"][:, :, n:].any(axis=(1, 2)))[::20]]
+    assert len(ticks) >= 3
+    for k in ticks:
+        p, v, t = hist["p"][k], hist["v"][k], float(hist["t"][k])
+        inputs = [LawInput.exact(ctx, p, v, t) for _, ctx in built.values()]
+        inputs.append(dataclasses.replace(inputs[0], limits=built["mixed"][1].control_limits_of(0),
+                                          airframe=built["mixed"][1].constants_of(0)))
+        out = [built["mixed"][0](i).accel for i in inputs] + [built["plain"][0](i).accel for i in inputs]
+        assert np.abs(out[0]).max() > 0 and inputs[0].visible[:, n:].any()
+        for other in out[1:]:
+            assert np.array_equal(other, out[0])
