@@ -305,3 +305,25 @@ def test_the_papers_law_and_consensus_apf_read_no_airframe_constant_or_limit(law
         assert np.abs(out[0]).max() > 0 and inputs[0].visible[:, n:].any()
         for other in out[1:]:
             assert np.array_equal(other, out[0])
+
+
+def test_study_report_says_which_uav_flew_what_and_flags_each_against_its_own(tmp_path):
+    """A study of a mixed formation: its report names each UAV's airframe and limits, and the
+    minimum-speed flag holds each UAV to its own airframe's (the aerosonde's 16 m/s, not the
+    scenario-level uav20's 35 m/s), as the comparison report does."""
+    from pathlib import Path  # noqa: PLC0415
+
+    from uavform.config.study import load_study  # noqa: PLC0415
+    from uavform.reporting.study import write_report  # noqa: PLC0415
+    from uavform.sim.batch import run_batch  # noqa: PLC0415
+
+    study = tmp_path / "mixed.yaml"
+    study.write_text(f"name: mixed\nbase: {Path(MIXED_B).resolve()}\nlevels: [point-mass]\n"
+                     "grid:\n  law.name: [wang_xin_2013]\nkeep_history: false\n")
+    run_batch(load_study(study), tmp_path / "out", workers=1)
+    text = write_report(tmp_path / "out", plots=False).read_text()
+    assert ("UAV 1 `aerosonde` (T max 36.4 N, bank max 70 deg); UAV 2 `uav7` (T max 60 N, bank max 80 deg); "
+            "UAV 3 `uav20`") in text
+    # at the point mass the uav20s fly below their 35 m/s (24.73 and 24.50 m/s), the aerosonde not below its 16
+    assert "UAV 3 slowest 24.73 m/s, below its airframe's minimum speed 35 m/s" in text
+    assert "UAV 1 slowest" not in text and "slowest UAV 20.00 m/s" not in text

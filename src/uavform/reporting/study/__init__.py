@@ -28,9 +28,9 @@ from pathlib import Path
 from uavform.reporting.figure_jobs import FigurePool
 from uavform.reporting.study.analysis import axis_values, gap_pairs, levels_of, study_axes
 from uavform.reporting.study.runs import load_runs
-from uavform.reporting.study.text import (axes_section, distribution_section, ensemble_lines, faults_section,
-                                          gap_section, law_section, laws_line, min_speed_limits, refine_section,
-                                          shown, status_section, worst_section)
+from uavform.reporting.study.text import (airframes_line, axes_section, distribution_section, ensemble_lines,
+                                          faults_section, gap_section, law_section, laws_line, min_speed_limits,
+                                          refine_section, shown, status_section, worst_section)
 from uavform.sim import atomic
 
 __all__ = ["write_report"]
@@ -75,6 +75,7 @@ def write_report(folder, worst: int = 5, plotted: int = 8, plots: bool = True) -
                   + (", ".join(f"`{a.name}` ({len(axis_values(a, runs))} values)" if a.discrete
                                else f"`{a.kind}.{a.name}` (continuous)" for a in axes) or "none")
                   + f"; seeds: {', '.join(str(s) for s in sorted({r.seed for r in runs}))}.\n")
+        md += airframes_line(manifest)
         if not runs:
             md.append("No finished runs: nothing to report.\n")
         else:

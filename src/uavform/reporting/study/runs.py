@@ -85,6 +85,7 @@ class Run:
     faults: dict = field(default_factory=dict)  # "fault[k].<name>" -> CSV text (runs with fault events)
     law: str = ""  # the law the run flew
     law_params: str = ""  # its params, "k = v, ..." (every default filled)
+    min_speed_by_uav: dict = field(default_factory=dict)  # UAV id (str) -> its slowest speed [m/s]
 
     def pair_key(self):
         """Seed and parameters: what a run shares with its partners at the other levels."""
@@ -143,6 +144,7 @@ def load_runs(folder: Path) -> list[Run]:
                   end_time_s=as_float(row.get("end_time_s", "")), final_time_s=as_float(row.get("final_time_s", "")),
                   law=row.get("law.name") or "wang_xin_2013", law_params=_law_params(row, columns))
         run.values = {m.key: _metric_value(m, row) for m in METRICS + LAW_METRICS}
+        run.min_speed_by_uav = {k: as_float(v) for k, v in indexed_values(row, "min_speed_mps").items()}
         run.faults = {c: row[c] for c in row if c.startswith("fault[") and row[c] != ""}
         runs.append(run)
     return runs

@@ -16,7 +16,7 @@ import numpy as np
 import yaml
 
 from uavform.config.scenario import load_scenario
-from uavform.reporting.flags import FLAG_CRITERIA, declared_min_speed, ok_flags
+from uavform.reporting.flags import FLAG_CRITERIA, declared_min_speed, min_speed_limit, ok_flags
 from uavform.textformat import Missing, md_table, significant, table_number
 from uavform.reporting.study import figures as study_figures
 from uavform.reporting.study.analysis import axis_values, finite, gap, no_value, pair_name, stats, worst_lists
@@ -61,28 +61,56 @@ def safe_name(name: str) -> str:
     return re.sub(r"[^A-Za-z0-9_.-]", "_", name)
 
 
-def min_speed_limits(runs, manifest: dict) -> dict:
-    """run id -> its 6-DOF airframe's declared minimum speed [m/s] (None when unknown): the
-    study's base scenario's airframe, or the run's own ``airframe.jsbsim`` parameter."""
-    base = None
+def _base_scenario(manifest: dict):
+    """The study's base scenario (None: the study file moved or gone)."""
     try:
         study_file = Path(manifest.get("study_file", ""))
-        base_file = (study_file.parent / yaml.safe_load(study_file.read_text())["base"]).resolve()
-        base = load_scenario(base_file).airframe
-    except Exception:  # noqa: BLE001, S110 (a study file moved or gone: the tracking criterion only)
-        pass
+        return load_scenario((study_file.parent / yaml.safe_load(study_file.read_text())["base"]).resolve())
+    except Exception:  # noqa: BLE001 (a study file moved or gone: the tracking criterion only)
+        return None
+
+
+def min_speed_limits(runs, manifest: dict) -> dict:
+    """run id -> its 6-DOF airframe's declared minimum speed [m/s] (None when unknown): the
+    study's base scenario's airframe, or the run's own ``airframe.jsbsim`` parameter; in a
+    mixed formation a dict, UAV id -> its own airframe's (``flags.min_speed_limit``)."""
+    base = _base_scenario(manifest)
     out = {}
     for r in runs:
-        name = r.params.get("airframe.jsbsim") or (base.jsbsim if base is not None else None)
+        name = r.params.get("airframe.jsbsim")
+        if base is not None and base.mixed:   # the UAVs without an airframe of their own fly the run's
+            sc = base if not name else base.model_copy(update={"airframe": base.airframe.model_copy(
+                update={"jsbsim": str(name)})})
+            out[r.run_id] = min_speed_limit(sc)
+            continue
+        name = name or (base.airframe.jsbsim if base is not None else None)
         out[r.run_id] = None if name is None else declared_min_speed(str(name))
     return out
+
+
+def airframes_line(manifest: dict) -> list[str]:
+    """Which UAV flies which airframe, with its own limits, when the study's base scenario is a
+    mixed formation (nothing otherwise)."""
+    base = _base_scenario(manifest)
+    if base is None or not base.mixed:
+        return []
+    parts = []
+    for k, u in enumerate(base.uavs):
+        lim = base.uav_limits(k)
+        parts.append(f"UAV {u.id} `{base.uav_airframe(k).jsbsim}` (T max {lim.thrust_max_n:g} N, "
+                     f"bank max {lim.bank_max_deg:g} deg)")
+    return ["Mixed formation (the base scenario's; a run's `airframe.*` parameter replaces the scenario-level "
+            "airframe, that of the UAVs without one of their own): " + "; ".join(parts)
+            + ". The minimum-speed flag holds each UAV to its own airframe's.\n"]
 
 
 def status_section(runs, levels, min_speeds: dict | None = None) -> list[str]:
     """Runs per level and status (the ``ok`` runs flagged by ``uavform.reporting.flags``,
     ``min_speeds`` from :func:`min_speed_limits`), and the faulted runs' reasons."""
     min_speeds = min_speeds or {}
-    flags = {r.run_id: ok_flags({"status": r.status, "min_speed_mps": r.values.get("min_speed_mps"),
+    # a mixed formation's limits are per UAV: each UAV's slowest speed against its own
+    flags = {r.run_id: ok_flags({"status": r.status, "min_speed_mps": r.min_speed_by_uav
+                                 if isinstance(min_speeds.get(r.run_id), dict) else r.values.get("min_speed_mps"),
                                  "tracking_error_final_m": r.values.get("tracking_error_final_m")},
                                 min_speeds.get(r.run_id)) for r in runs}
     statuses = sorted({r.status for r in runs}, key=lambda s: (s != "ok", s))
