@@ -48,9 +48,9 @@ def test_the_shipped_suite_has_every_case_of_the_issue_at_every_level():
     suite = load_suite(DEFAULT_SUITE)
     assert suite.version == (ROOT / "scenarios" / "benchmark" / "VERSION").read_text().strip()
     stems = {c.split("/")[0] for c in suite.cases}
-    assert stems == {"paper_a", "paper_b", "grid16", "vee6", "offsets_b", "gust_b", "comm_b", "faults_a"}
-    assert {"faults_a/nav_outage_1", "faults_a/motor_2"} <= set(suite.cases)
-    assert "mixed-airframe formation" in suite.not_available
+    assert stems == {"paper_a", "paper_b", "grid16", "vee6", "offsets_b", "gust_b", "comm_b", "faults_a", "mixed_b"}
+    assert {"faults_a/nav_outage_1", "faults_a/motor_2", "mixed_b/nominal"} <= set(suite.cases)
+    assert suite.not_available == {}   # the mixed formation, the last the issue asked for, is a case
     study = benchmark_study(suite, ["wang_xin_2013", "limit_aware"])
     assert len(study.runs) == 2 * 3 * len(suite.cases) and len({r.run_id for r in study.runs}) == len(study.runs)
     assert all(r.scenario["law"] == {"name": r.params["law"]} for r in study.runs)

@@ -23,11 +23,10 @@ studies:
     primary: {metric: formation_error_final_m, better: lower}
     cases:  # the failed UAV glides down by design: the formation that matters is the survivors'
       motor_2: {metric: "fault[0].formation_error_final_m", better: lower}
+  - file: mixed_b.yaml
+    primary: {metric: swarm.obstacle_clearance_min_m, better: higher}
 # --quick: these cases only, each cut to this duration (every obstacle and fault of them is
 # met before it)
 quick:
   duration_s: 40.0
   cases: [paper_a/nominal, paper_b/nominal, vee6/nominal, offsets_b/offset_0, faults_a/motor_2]
-# what the issue asks for and the testbed cannot fly yet
-not_available:
-  mixed-airframe formation: "a scenario flies one airframe for every UAV (airframe: is a scenario section, not a UAV field)"
