@@ -327,3 +327,27 @@ def test_study_report_says_which_uav_flew_what_and_flags_each_against_its_own(tm
     # at the point mass the uav20s fly below their 35 m/s (24.73 and 24.50 m/s), the aerosonde not below its 16
     assert "UAV 3 slowest 24.73 m/s, below its airframe's minimum speed 35 m/s" in text
     assert "UAV 1 slowest" not in text and "slowest UAV 20.00 m/s" not in text
+
+
+def test_escape_bound_command_bounds_an_encounter_with_the_named_uavs_airframe(capsys):
+    """``uavform escape-bound MIXED --speed ... --uav ID`` takes that UAV's airframe and limits
+    (the aerosonde's 70 deg bank caps its descending turn: a smaller 3-D bound than a uav20's
+    at 80 deg); without --uav a mixed formation is refused in one line, exit code 2."""
+    import json  # noqa: PLC0415
+
+    from uavform.cli import main  # noqa: PLC0415
+
+    numbers = ["--speed", "31.3", "--offset", "-3.84", "--range", "27.2", "--json"]
+    out = {}
+    for uav in ("1", "3"):
+        assert main(["escape-bound", MIXED_B, *numbers, "--uav", uav]) == 0
+        out[uav] = json.loads(capsys.readouterr().out)
+    assert out["1"]["3d"]["bank_deg"] == pytest.approx(70.0) and out["3"]["3d"]["bank_deg"] == pytest.approx(80.0)
+    assert out["1"]["3d"]["miss_m"] < out["3"]["3d"]["miss_m"] - 0.1
+    assert main(["escape-bound", "scenarios/paper_b.yaml", *numbers]) == 0
+    # the uav20 of the mixed formation is paper_b's (its constants fitted to the uav20's trims, paper_b's the
+    # paper's stated ones: the same to 0.1 %)
+    assert json.loads(capsys.readouterr().out)["3d"]["miss_m"] == pytest.approx(out["3"]["3d"]["miss_m"], rel=1e-3)
+    assert main(["escape-bound", MIXED_B, *numbers]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "mixed formation" in err[0] and "--uav ID (1, 2, 3, 4)" in err[0]

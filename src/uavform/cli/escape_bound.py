@@ -5,7 +5,8 @@
 * of one encounter given by its numbers, with the paper's limits or a scenario's:
   ``uavform escape-bound [SCENARIO] --speed V --offset D0 --range DS [--vertical-offset DH]
   [--altitude H] [--roll-in S] [--load-roll-in S] [--wind-along W] [--speed-floor V]
-  [--horizontal] [--collision-distance R] [--json]``.
+  [--horizontal] [--collision-distance R] [--uav ID] [--json]`` (``--uav``: in a mixed
+  formation, the UAV whose airframe and limits bound it).
 """
 
 from __future__ import annotations
@@ -61,6 +62,8 @@ def configure_parser(p: argparse.ArgumentParser) -> None:
                        help="the object a vertical cylinder, the miss horizontal (default: a ball)")
     given.add_argument("--collision-distance", type=_number("non-negative"), default=None,
                        help="r + r_k, m: print the clearance beyond it too")
+    given.add_argument("--uav", type=int, default=None,
+                       help="in a mixed formation: the UAV id whose airframe and limits bound the encounter")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
 
 
@@ -77,7 +80,7 @@ def run_command(args: argparse.Namespace) -> int:
         if args.scenario is not None:
             from uavform.plants.spec import airframe_constants  # noqa: PLC0415 (start-up time: with a scenario only)
 
-            sc = setup_of(args, args.model).scenario
+            sc = _flown_by(setup_of(args, args.model).scenario, args)
             limits, airframe = sc.limits.to_control_limits(), airframe_constants(sc.airframe)
         result = escape_bound.bounds(args.speed, args.offset, args.range, args.vertical_offset, limits, airframe,
                                      args.roll_in, args.load_roll_in, args.wind_along, args.speed_floor,
@@ -89,3 +92,18 @@ def run_command(args: argparse.Namespace) -> int:
         result = escape_bound.encounter_bounds(fly(setup, args.model, setup.seed, quiet=True))
     print(json.dumps(result) if args.json else escape_bound.text(result), end="\n" if args.json else "")
     return 0
+
+
+def _flown_by(sc, args):
+    """The scenario as the UAV ``--uav`` flies it: in a mixed formation the UAVs' airframes and
+    limits differ, so one of them must be named."""
+    ids = [u.id for u in sc.uavs]
+    if args.uav is not None and args.uav not in ids:
+        raise UavformError(f"escape-bound: --uav {args.uav}: expected a UAV id of {args.scenario} "
+                           f"({', '.join(map(str, ids))})")
+    if not sc.mixed:
+        return sc
+    if args.uav is None:
+        raise UavformError(f"escape-bound: {args.scenario} is a mixed formation: name the UAV whose airframe and "
+                           f"limits bound the encounter with --uav ID ({', '.join(map(str, ids))})")
+    return sc.as_flown_by(ids.index(args.uav))
