@@ -121,6 +121,7 @@ def fly(name: str, scenario: str, law: str, level: str) -> dict:
     run = simulate(load_scenario(path), level=level)
     m = run.metrics
     return {"status": run.status, "end_s": run.end_time_s, "duration_s": data["timing"]["duration_s"],
+            "law": m.get("law"), "reference_mps": float(np.linalg.norm(data["reference"]["velocity_mps"])),
             "min_sep": m.get("min_separation_m"), "min_obst": m.get("min_obstacle_distance_m"),
             "form": m.get("formation_error_final_m"), "track": m.get("tracking_error_final_m"),
             # the largest fraction of ticks any UAV spent with any command on its limit
@@ -160,6 +161,24 @@ def chance_of_at_least(rho: float, n: int) -> float:
         total += 1
         hits += abs(spearman(base, list(perm))) >= abs(rho) - 1e-12
     return hits / total
+
+
+def law_params_lines(results: dict) -> list[str]:
+    """The params each law flew (its defaults: the study sets only the law's name), and where a
+    speed floor it holds is above the scenario's reference speed, so it cannot track it."""
+    out = ["Law params flown (each law's defaults as the runs record them): "]
+    seen, floors = {}, []
+    for (name, scenario, law, level), r in results.items():
+        params = (r["law"] or {}).get("params", {})
+        seen.setdefault(law, set()).add(", ".join(f"{k} = {v}" for k, v in sorted(params.items())) or "none")
+        floor = params.get("speed_floor_mps")
+        if level == "jsbsim" and floor is not None and floor > r["reference_mps"]:
+            floors.append(f"{name} {Path(scenario).stem} ({floor:g} m/s against {r['reference_mps']:g} m/s)")
+    out[0] += "; ".join(f"`{law}`: {' | '.join(sorted(v))}" for law, v in seen.items()) + "."
+    if floors:
+        out[0] += (" A speed floor above the scenario's reference speed holds every UAV faster than the reference "
+                   "it is to track, at every level: " + "; ".join(floors) + ".")
+    return out + [""]
 
 
 def gap_rows(results: dict) -> list[dict]:
@@ -315,6 +334,7 @@ def main(argv=None) -> int:
                                  f"{_f(r['sat'], 1.0, 3)} |")
                     print(name, scenario, law, level, status, f"{time.perf_counter() - started:.0f} s", file=sys.stderr)
     gaps = gap_rows(results)
+    lines += [""] + law_params_lines(results)
     lines += ["", "A run that ended early (collision, stall, ...) has its values at its end: a gap with such a run is "
               "a gap between a flight and its interruption.", "",
               "## The gap: 6-DOF minus point mass (lengths / s²)", "",
