@@ -351,3 +351,20 @@ def test_escape_bound_command_bounds_an_encounter_with_the_named_uavs_airframe(c
     assert main(["escape-bound", MIXED_B, *numbers]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and "mixed formation" in err[0] and "--uav ID (1, 2, 3, 4)" in err[0]
+
+
+def test_roll_in_is_kept_per_airframe_and_limits(setup):
+    """UAVs sharing one airframe but not its limits are measured each with theirs (the fitted
+    flight steps to the limits' level turn); the same limits are measured once."""
+    airframe = setup.uav_airframes[1]   # the uav7, asked at a made-up level so nothing is kept yet
+    calls = []
+
+    def measure(level):
+        calls.append(level)
+        return 0.5 + 0.1 * len(calls)
+
+    a, b = setup.uav_limits()[0], setup.uav_limits()[2]
+    first = airframe.roll_in_s("probe", measure, a)
+    assert airframe.roll_in_s("probe", measure, a) == first
+    assert airframe.roll_in_s("probe", measure, b) != first
+    assert len(calls) == 2

@@ -105,8 +105,10 @@ class RunSetup:
             sc = self.scenario
 
             def uav_roll_in(i: int) -> float:  # each airframe measured once, kept on it
+                limits = sc.uav_limits(i)
                 return self.uav_airframes[i].roll_in_s(
-                    self.level, lambda level: roll_in_for(sc.as_flown_by(i), level))
+                    self.level, lambda level: roll_in_for(sc.as_flown_by(i), level),
+                    None if limits == sc.limits else limits.to_control_limits())
         return LawContext.of(self.scenario, self.airframe.constants, self.level, self.roll_in_s,
                              self.uav_constants(), self.uav_limits(), uav_roll_in)
 

@@ -32,14 +32,17 @@ class ResolvedAirframe:
     def __init__(self, section):
         """``section``: the scenario's :class:`~uavform.config.scenario.Airframe`."""
         self.section = section
-        self._roll_in: dict[str, float] = {}
+        self._roll_in: dict = {}  # level, or (level, limits), to seconds
 
-    def roll_in_s(self, level: str, measure) -> float:
+    def roll_in_s(self, level: str, measure, limits=None) -> float:
         """The airframe's roll-in time at ``level``, s: ``measure(level)`` the first time it is
-        asked for (for another airframe than the uav20 a short JSBSim flight), then kept."""
-        if level not in self._roll_in:
-            self._roll_in[level] = float(measure(level))
-        return self._roll_in[level]
+        asked for (for another airframe than the uav20 a short JSBSim flight), then kept, per
+        ``limits`` where given (the flight steps to the limits' level turn: UAVs sharing an
+        airframe with limits of their own are measured each with theirs)."""
+        key = level if limits is None else (level, limits)
+        if key not in self._roll_in:
+            self._roll_in[key] = float(measure(level))
+        return self._roll_in[key]
 
     @property
     def name(self) -> str:
