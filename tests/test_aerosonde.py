@@ -241,3 +241,39 @@ def test_roll_in_is_measured_at_the_reference_speed_when_57_mps_is_out_of_reach(
     roll_in = fitted_roll_in(sc)
     assert roll_in == _fitted_roll_in(sc, 24.0, 3.0)
     assert 0.0 < roll_in < 2.0
+
+
+@pytest.mark.parametrize("speed", [22.0, 25.0, 30.0])
+@pytest.mark.parametrize("target", [1.5, 0.5])
+def test_load_factor_steps_meet_the_spec_at_the_design_speeds(speed, target):
+    """The aerosonde's load-factor steps within the uav20's spec (rise <= 0.6 s, overshoot
+    <= 15 %): at 25 and 30 m/s the pitch damper that the servo lag lets reach zeta 0.75 does
+    not exist, and the design takes the best-damped gain (not the largest scanned, which
+    overshot 15.8-19 %)."""
+    from uavform.plants.jsbsim import step_response as apt  # noqa: PLC0415
+
+    case = apt.Case("ng", speed, 1.0, target)
+    m = apt.step_metrics(case, apt.fly(case, airframe="aerosonde"))
+    assert m["rise_time_s"] <= 0.6
+    assert m["overshoot_pct"] <= 15.0
+    assert m["steady_error"] <= 0.02
+
+
+def test_pitch_damper_is_the_best_damped_gain_where_zeta_075_is_out_of_reach():
+    """At 30 m/s no q-to-elevator gain brings the short period with the 0.03 s servo to
+    zeta 0.75 (on JSBSim's linearisation): the designed gain is the scan's best damping, and
+    its closed short period is better damped than the largest gain's."""
+    from uavform.airframes import design  # noqa: PLC0415
+    from uavform.airframes.params import derive  # noqa: PLC0415
+
+    p = load_params(FOLDER / PARAMETER_FILE)
+    lin = design.linearise(derive(p), 30.0, FOLDER)
+    tau = p.surfaces.servo.tau_s
+    gains = np.linspace(0.0, 0.5, 501)
+    zetas = [design._least_damping(design._with_servo(lin.a_lon, lin.b_lon, [0.0, -g], tau)) for g in gains]
+    assert max(zetas) < design.ZETA_PITCH
+    k = design._pitch_damper(lin.a_lon, lin.b_lon, tau, gains)
+    assert 0.0 < k < 0.5
+    best = design._least_damping(design._with_servo(lin.a_lon, lin.b_lon, [0.0, -k], tau))
+    assert best == pytest.approx(max(zetas))
+    assert best > design._least_damping(design._with_servo(lin.a_lon, lin.b_lon, [0.0, -0.5], tau)) + 0.05

@@ -153,8 +153,8 @@
           <independentVar>ap/sensed/qbar-psf</independentVar>
           <tableData>
             6.144 11.67
-            7.934 8.034
-            11.425 8.443
+            7.934 10.55
+            11.425 11.5
           </tableData>
         </table>
       </function>
@@ -177,8 +177,8 @@
           <independentVar>ap/sensed/qbar-psf</independentVar>
           <tableData>
             6.144 -1.608
-            7.934 -3.117
-            11.425 -3.799
+            7.934 -2.147
+            11.425 -2.439
           </tableData>
         </table>
       </function>
@@ -189,8 +189,8 @@
           <independentVar>ap/sensed/qbar-psf</independentVar>
           <tableData>
             6.144 0.3175
-            7.934 0.7193
-            11.425 1.036
+            7.934 0.4114
+            11.425 0.4475
           </tableData>
         </table>
       </function>

@@ -12,7 +12,7 @@ from the system matrix and each loop's gains placed on its model with the servo 
   60 deg step is not flown on the rate limit alone.
 * pitch: the short-period model (alpha, q) with the elevator servo; the pitch damper (q to
   elevator) is the smallest gain that brings the short-period damping to ``ZETA_PITCH``
-  (scanned on the linear model), the elevator feed-forward per g the steady pull-up's
+  (scanned on the linear model; the best-damped gain where none does), the elevator feed-forward per g the steady pull-up's
   elevator change (from the same linear model), the PI a fraction of it with its integral
   time tied to the closed short period, and the reference model's time constant that
   period's rise.
@@ -141,6 +141,25 @@ def _scan(gains, damping):
     return gains[-1]
 
 
+def _least_damping(eigs) -> float:
+    """Damping ratio of the least-damped oscillatory mode of ``eigs`` (1 if none oscillates)."""
+    pairs = [e for e in eigs if e.imag > 1e-6]
+    return min((-e.real / abs(e) for e in pairs), default=1.0)
+
+
+def _pitch_damper(a_sp, b_sp, tau, gains) -> float:
+    """The smallest q-to-elevator gain whose closed short period with the servo has every
+    oscillatory mode damped to ``ZETA_PITCH``; where no gain reaches it, the gain of the best
+    damping. The damper and the servo lag couple: past a gain the short period's pair goes
+    real and the servo's pole and one of them become a new, less damped pair (the aerosonde
+    at 25-30 m/s peaks at zeta 0.67-0.74), so the largest gain scanned is not the best."""
+    damping = [_least_damping(_with_servo(a_sp, b_sp, [0.0, -g], tau)) for g in gains]
+    for g, z in zip(gains, damping):
+        if z >= ZETA_PITCH:
+            return float(g)
+    return float(gains[int(np.argmax(damping))])
+
+
 @dataclass(frozen=True)
 class PointDesign:
     """The gains designed at one speed, in physical units (rad of surface per unit)."""
@@ -229,7 +248,7 @@ def design_point(d: Derived, lin: Linear, lin_turn: Linear) -> PointDesign:
     sp0 = [e for e in np.linalg.eigvals(a_sp) if e.imag > 0]
     near = sp0[0] if sp0 else complex(-5, 5)
     gains = np.linspace(0.0, 0.5, 501)
-    k_q = _scan(gains, lambda g: _damping_of(_with_servo(a_sp, b_sp, [0.0, -g], tau), near) >= ZETA_PITCH)
+    k_q = _pitch_damper(a_sp, b_sp, tau, gains)
     closed = [e for e in _with_servo(a_sp, b_sp, [0.0, -k_q], tau) if e.imag > 1e-6]
     sp = min(closed, key=lambda z: abs(z - near)) if closed else near
     # steady pull-up: alpha' = 0, q' = 0 with q = g dn / V, solved for the elevator per g
