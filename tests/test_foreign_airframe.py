@@ -243,3 +243,34 @@ def test_cli_trim_and_airframe_sheet_take_a_library_aircraft(c172x, tmp_path, ca
     assert cli.main(["trim", "--airframe", str(src), "--speed", "30"]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "has 0 engines" in err
+
+
+def test_leaving_the_c172x_lift_data_is_reported_as_such_not_as_a_stall(c172x):
+    """The c172x's <alphalimits> min, -0.087 rad, is where its C_L table ends (-0.09 rad: JSBSim
+    holds C_L = -0.22 below it): a run stopped there is ``outside_model_data``, naming both;
+    its max, 0.28 rad, is the table's lift peak (C_L 1.47, falling to 1.15 at 0.36 rad): a stall."""
+    from uavform.guidance.wind import GustField
+    from uavform.plants.jsbsim.plant import JSBSimPlant
+    from uavform.setup import load_scenario
+
+    xml = foreign.library_root() / "aircraft" / "c172x" / "c172x.xml"
+    assert foreign.lift_data_alpha_range_deg(xml) == pytest.approx((math.degrees(-0.09), math.degrees(0.36)))
+    assert foreign.stamp(c172x)["lift_data_alpha_deg"] == pytest.approx([math.degrees(-0.09), math.degrees(0.36)])
+    sc = load_scenario(ROOT / "scenarios" / "paper_a_c172x.yaml")
+    plant = JSBSimPlant(sc, GustField(sc.gust, sc.n_uav, 1), 1)
+    aircraft = plant.aircraft[0]
+    aircraft.alpha = lambda: -0.0880
+    low = plant._step_fault(0, 1.0)
+    assert low.status == "outside_model_data"
+    assert "-5.0 deg below the aircraft model's lift data" in low.reason
+    assert "-5.16 deg" in low.reason and "<alphalimits> min -4.98 deg" in low.reason
+    aircraft.alpha = lambda: 0.2801
+    high = plant._step_fault(0, 1.0)
+    assert high.status == "stall" and "beyond the lift peak (16.0 deg)" in high.reason
+
+
+def test_shipped_airframes_declare_no_lift_data_end():
+    """The uav20's tables reach past its lift peak and trough: its <alphalimits> are a stall."""
+    from uavform.plants.jsbsim.plant import model_alpha_data
+
+    assert model_alpha_data(Airframe()) == (-math.inf, math.inf)

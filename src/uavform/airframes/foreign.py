@@ -191,8 +191,10 @@ def referenced_files(folder: Path, xml: Path) -> dict[str, Path]:
 
 
 def _generator_digest() -> str:
-    template = Path(__file__).with_name("autopilot_template.xml")
-    return hashlib.sha256(Path(__file__).read_bytes() + template.read_bytes()).hexdigest()
+    here = Path(__file__)
+    # the generator, its template and the loop design it runs (a design change makes new copies)
+    parts = (here, here.with_name("autopilot_template.xml"), here.with_name("design.py"))
+    return hashlib.sha256(b"".join(p.read_bytes() for p in parts)).hexdigest()
 
 
 def content_digest(folder: Path) -> str:
@@ -274,6 +276,10 @@ def _write_model(folder: Path, name: str, envelope: dict, defined: tuple[str, ..
              f'    <property value="{envelope["n_g_min"]:.4g}">envelope/ng-min</property>\n'
              f'    <property value="{envelope["bank_max_deg"]:.4g}">envelope/bank-max-deg</property>\n'
              f'    <property value="{envelope["thrust_max_n"]:.6g}">envelope/thrust-max-n</property>\n'
+             + "".join(f'    <property value="{envelope[key]:.6g}">{prop}</property>\n'
+                       for key, prop in (("alpha_data_min_deg", "envelope/alpha-data-min-deg"),
+                                         ("alpha_data_max_deg", "envelope/alpha-data-max-deg"))
+                       if key in envelope)
              + "".join(f'    <property value="0">{p}</property>  <!-- read by the aircraft, set only by FlightGear -->\n'
                        for p in defined)
              + f'  </system>\n  <system file="{SYSTEM_FILE}"/>\n<!-- uavform: end -->\n')
@@ -463,6 +469,40 @@ def _add_alpha_limits(xml: Path, lo_deg: float, hi_deg: float) -> None:
                    f'</alphalimits>  <!-- uavform: from the level-trim sweep -->' + text[m.end():])
 
 
+ALPHA_VARIABLES = {"aero/alpha-rad": 1.0, "aero/alpha-deg": math.pi / 180.0}
+
+
+def lift_data_alpha_range_deg(xml: Path) -> tuple[float, float] | None:
+    """The alpha range [deg] of the aircraft's lift data: the first and last alpha breakpoint
+    of its main lift table (of the LIFT axis' tables that look up alpha, ``aero/alpha-rad`` or
+    ``-deg`` as the row or only variable, the one whose values span most: the C_L(alpha)
+    curve, not an increment). Beyond it JSBSim holds the table's end value, so the model says
+    nothing there. None where no lift table looks up alpha."""
+    root = ET.parse(xml).getroot()
+    best, best_span = None, -1.0
+    for axis in root.iter("axis"):
+        if (axis.get("name") or "").upper() not in ("LIFT", "CL"):
+            continue
+        for table in axis.iter("table"):
+            variables = table.findall("independentVar")
+            row = next((v for v in variables if v.get("lookup", "row") == "row"), None)
+            scale = ALPHA_VARIABLES.get((row.text or "").strip()) if row is not None else None
+            data = table.find("tableData")
+            if scale is None or data is None or data.text is None:
+                continue
+            lines = [line.split() for line in data.text.strip().splitlines() if line.split()]
+            # a 2-D table's first line holds the column breakpoints only
+            rows = lines[1:] if len(variables) > 1 else lines
+            try:
+                alphas = [float(r[0]) * scale for r in rows]
+                values = [float(x) for r in rows for x in r[1:]]
+            except (ValueError, IndexError):
+                continue
+            if alphas and values and max(values) - min(values) > best_span:
+                best, best_span = (min(alphas), max(alphas)), max(values) - min(values)
+    return None if best is None else (math.degrees(best[0]), math.degrees(best[1]))
+
+
 def _engines(xml: Path) -> int:
     return len(list(ET.parse(xml).getroot().iter("engine")))
 
@@ -538,6 +578,11 @@ def _generate(folder: Path, name: str, src: Path) -> dict:
         alpha_hi = ok[0]["alpha_deg"] + 1.0
         alpha0 = -c / k if k > 0 else 0.0
         alpha_lo = alpha0 - 0.5 * (alpha_hi - alpha0)
+    data = lift_data_alpha_range_deg(xml)
+    if added_limits and data is not None:
+        # limits of its own the testbed adds stay within the model's lift data
+        alpha_lo, alpha_hi = max(alpha_lo, data[0]), min(alpha_hi, data[1])
+    if added_limits:
         _add_alpha_limits(xml, alpha_lo, alpha_hi)
     for r in sweep:   # a level trim past the lift peak is a stall for the plant's monitor
         if r["trimmed"] and not alpha_lo < r["alpha_deg"] < alpha_hi:
@@ -628,12 +673,15 @@ def _generate(folder: Path, name: str, src: Path) -> dict:
     _, values = constants(thrust_max, ref, v_min, gp, schedule, extra)
     bank_max = min(BANK_MAX_DEG, math.degrees(math.acos(1.0 / n_max)))
     envelope = {"n_g_max": n_max, "n_g_min": n_min, "bank_max_deg": round(bank_max, 1), "thrust_max_n": thrust_max}
+    if data is not None:   # the plant names a run that leaves it (outside_model_data, not a stall)
+        envelope.update(alpha_data_min_deg=data[0], alpha_data_max_deg=data[1])
     _write_model(folder, name, envelope, defined)
     (folder / "Systems" / f"{SYSTEM_FILE}.xml").write_text(_autopilot_system(values, kp, ki, has_cl))
     Airframe(airframe=folder)   # loads with the designed loops
     return {"name": name, "source": str(src), "mass_kg": mass, "wing_area_m2": area, "engines": engines,
             "altitude_m": ALTITUDE_M, "sweep": sweep, "alpha_limits_deg": [alpha_lo, alpha_hi],
             "alpha_limits_added": added_limits, "defined_properties": list(defined),
+            "lift_data_alpha_deg": list(data) if data is not None else None,
             "lift_curve": {"cl0": float(cl0), "cl_per_deg": float(slope_cl), "cl_max": float(cl_max),
                            "cl_min": float(cl_min)}, "speed_min_mps": v_min, "speed_max_mps": v_max,
             "design_speeds_mps": list(speeds), "reference_speed_mps": ref, "envelope": envelope,

@@ -37,7 +37,7 @@ class PlantState:
 class Fault:
     """Why a plant ends a run (or retires a UAV): the status, a reason, the time and the UAV's index."""
 
-    status: str  # e.g. "ground_contact", "non_finite", "stall", "loss_of_control"
+    status: str  # e.g. "ground_contact", "non_finite", "stall", "outside_model_data", "loss_of_control"
     reason: str
     time_s: float
     uav: int | None = None  # index of the UAV that tripped it

@@ -29,7 +29,8 @@ expendable (failed) does not end the run when a monitor trips: it is retired (no
 stepped, frozen where it came down) and the fault is kept in ``retired``.
 
 Envelope monitoring at every JSBSim step: ground contact, stall (alpha beyond the lift
-peak of the airframe's C_L table), overspeed, a non-finite state, loss of control (|phi|
+peak of the airframe's C_L table; ``outside_model_data`` where the <alphalimits> end crossed is
+where the model's lift data ends, as a foreign aircraft's copy declares), overspeed, a non-finite state, loss of control (|phi|
 or |theta| far beyond anything guidance commands). A tripped monitor ends the run.
 """
 
@@ -56,6 +57,18 @@ _FLOAT_MAX = sys.float_info.max  # -_FLOAT_MAX <= x: x is not -inf (nor NaN)
 OVERSPEED_MPS = 90.0  # 1.2 x the top of the 35-75 m/s design envelope
 LOSS_OF_CONTROL_PHI_RAD = math.radians(110.0)  # 25 deg past the largest bank an airframe takes (85)
 LOSS_OF_CONTROL_THETA_RAD = math.radians(60.0)
+# an <alphalimits> end this close to where the model's lift data ends (or beyond it) is that end
+MODEL_DATA_END_RAD = math.radians(0.5)
+
+
+def model_alpha_data(airframe: Airframe) -> tuple[float, float]:
+    """The alpha range [rad] the airframe's model has lift data for, as its generated copy
+    declares it (``envelope/alpha-data-*``); unbounded where nothing is declared (the shipped
+    airframes' tables reach past their lift peak and trough)."""
+    has = airframe.fdm.get_property_manager().hasNode
+    lo, hi = props.ENVELOPE_ALPHA_DATA_MIN, props.ENVELOPE_ALPHA_DATA_MAX
+    return (math.radians(airframe.get(lo)) if has(lo.name) else -math.inf,
+            math.radians(airframe.get(hi)) if has(hi.name) else math.inf)
 
 
 def within_tick_envelope(phi: float, theta: float, airspeed_mps: float) -> bool:
@@ -164,6 +177,7 @@ class JSBSimPlant:
         self.alpha_min = self.aircraft[0].airframe.get(props.ALPHA_MIN)
         self.alpha_max = self.aircraft[0].airframe.get(props.ALPHA_MAX)
         self._alpha_limits = [(a.airframe.get(props.ALPHA_MIN), a.airframe.get(props.ALPHA_MAX)) for a in self.aircraft]
+        self._alpha_data = [model_alpha_data(a.airframe) for a in self.aircraft]
         # the per-step monitor compares JSBSim's altitude with the ground converted once
         self.ground_raw = props.ALTITUDE.to_jsbsim(0.0)
         # the catalog's conversions as plain floats for the per-tick readout and wind
@@ -336,8 +350,16 @@ class JSBSimPlant:
             return Fault("non_finite", f"UAV {uav}: JSBSim state is not finite", t, i)
         if h <= 0.0:
             return Fault("ground_contact", f"UAV {uav} reached the ground (h = {h:.2f} m)", t, i)
+        side = 1 if alpha > 0 else 0
+        limit, data_end = self._alpha_limits[i][side], self._alpha_data[i][side]
+        if (data_end - limit) * (1 if side else -1) <= MODEL_DATA_END_RAD:
+            # the limit is where the aircraft model's lift data ends, not a lift peak or trough
+            return Fault("outside_model_data", f"UAV {uav}: alpha = {math.degrees(alpha):.1f} deg "
+                         f"{'above' if side else 'below'} the aircraft model's lift data (its tables end at "
+                         f"{math.degrees(data_end):.2f} deg; <alphalimits> {'max' if side else 'min'} "
+                         f"{math.degrees(limit):.2f} deg)", t, i)
         return Fault("stall", f"UAV {uav}: alpha = {math.degrees(alpha):.1f} deg beyond the lift "
-                     f"{'peak' if alpha > 0 else 'trough'} ({math.degrees(self._alpha_limits[i][1 if alpha > 0 else 0]):.1f} deg)", t, i)
+                     f"{'peak' if alpha > 0 else 'trough'} ({math.degrees(limit):.1f} deg)", t, i)
 
     def _attitude_fault(self, i: int, t: float) -> Fault | None:
         a = self.aircraft[i]
