@@ -274,3 +274,41 @@ def test_shipped_airframes_declare_no_lift_data_end():
     from uavform.plants.jsbsim.plant import model_alpha_data
 
     assert model_alpha_data(Airframe()) == (-math.inf, math.inf)
+
+
+def test_bank_spec_follows_the_roll_physics_and_leaves_the_uav20s(c172x):
+    """The bank step's rise spec (design.bank_t90_spec_s): the uav20's 1.5 s stays at every
+    uav20 design speed and step; the c172x at 34 m/s cannot roll 60 deg in 1.5 s at any gain
+    (its full aileron's steady rate, 52 deg/s on its linearisation, after its 0.30 s roll mode
+    reaches 54 deg only after 1.3 s, and the declared 75 % share of it after 1.68 s), so its
+    spec is 1.97 x that least time."""
+    from uavform.airframes import design
+    from uavform.plants.jsbsim import step_response as sr
+
+    for tau, rate in foreign.roll_physics("uav20").values():
+        assert design.bank_t90_spec_s(60.0, rate, tau) == design.bank_t90_spec_s(120.0, rate, tau) == 1.5
+    info = foreign.stamp(c172x)
+    tau, rate = foreign.roll_physics(c172x)[34.0]
+    full = math.radians(info["full_aileron_roll_rate_dps"][0])
+    assert tau + 0.9 * math.radians(60.0) / full > 1.25   # an ideal full-aileron roll
+    assert design.roll_time_s(60.0, rate, tau) > design.BANK_T90_S
+    assert design.bank_t90_spec_s(60.0, rate, tau) == pytest.approx(
+        design.BANK_T90_ALLOWANCE * (tau + 0.9 * math.radians(60.0) / rate))
+    row = {"channel": "bank", "from": 0.0, "to": 60.0}
+    assert sr.spec_of(row, (tau, rate))["rise_time_s"] > 3.0
+    assert sr.spec_of(row)["rise_time_s"] == 1.5
+
+
+@pytest.mark.slow
+def test_c172x_bank_steps_meet_the_roll_physics_spec_at_the_top_design_speed(c172x):
+    """At 58.5 m/s the c172x's bank steps rise within their physics spec (1.92 / 3.5 s) with
+    less than 10 % overshoot, 0.5 deg steady error and 3 deg of sideslip."""
+    from uavform.plants.jsbsim import step_response as sr
+
+    roll = foreign.roll_physics(c172x)
+    for case in sr.standard_cases((58.5,), sr.thrust_max(c172x), roll):
+        if case.channel != "bank":
+            continue
+        row = sr.step_metrics(case, sr.fly(case, airframe=c172x))
+        row["spec"] = sr.spec_of(row, roll[58.5])
+        assert sr.passes(row), row

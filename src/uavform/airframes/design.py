@@ -337,6 +337,27 @@ def design_report(d: Derived, airframe=None) -> list[PointDesign]:
             for v in d.params.envelope.design_speeds_mps]
 
 
+# -- the bank step's specification, from the airframe's roll physics ---------------------------
+BANK_T90_S = 1.5           # the paper's class of UAV (step_response.SPEC): the floor of every airframe's
+# what 1.5 s asks of the uav20 in its hardest bank step (60 -> -60 deg at 40 m/s: roll time
+# 0.759 s at its 150 deg/s, roll mode 0.039 s): 1.5 / 0.759, so its spec stays 1.5 s everywhere
+BANK_T90_ALLOWANCE = 1.97
+
+
+def roll_time_s(bank_change_deg: float, rate_limit_rps: float, roll_tau_s: float) -> float:
+    """The least time to 90 % of a bank change an airframe's roll allows: one roll-mode time
+    constant to reach its roll-rate limit, then the limit (the rate its aileron gives with the
+    margin the design keeps, lowered where the rudder cannot coordinate it)."""
+    return roll_tau_s + 0.9 * math.radians(abs(bank_change_deg)) / rate_limit_rps
+
+
+def bank_t90_spec_s(bank_change_deg: float, rate_limit_rps: float, roll_tau_s: float) -> float:
+    """The bank step's rise-time specification: ``BANK_T90_S``, or ``BANK_T90_ALLOWANCE`` times
+    the airframe's :func:`roll_time_s` where its roll physics cannot give that (a 1,000 kg
+    aircraft at 1.5 times its stall speed rolls 60 deg in no less than 1.7 s)."""
+    return max(BANK_T90_S, BANK_T90_ALLOWANCE * roll_time_s(bank_change_deg, rate_limit_rps, roll_tau_s))
+
+
 def placeholder_gains(params) -> Gains:
     """Gains that only make the autopilot file loadable while the design linearises the bare
     airframe (disengaged: every surface command is 0 whatever the gains)."""

@@ -704,3 +704,26 @@ def resolve_folder(airframe: str | os.PathLike) -> Path:
     if shipped or stamp(folder) is not None or source_folder(airframe) is None:
         return folder
     return materialize(airframe)
+
+
+def roll_physics(airframe) -> dict[float, tuple[float, float]]:
+    """design speed -> (roll-mode time constant -1/L_p [s], roll-rate limit the autopilot flies
+    [rad/s]) of ``airframe`` (a name or a folder): a foreign aircraft's from its generated
+    copy's stamp, a parameter-file airframe's from its design on its linearisation."""
+    from uavform.airframes import design  # noqa: PLC0415 (start-up time: JSBSim)
+    from uavform.airframes.params import PARAMETER_FILE, derive, load_params  # noqa: PLC0415 (start-up time)
+
+    folder = resolve_folder(airframe)
+    info = stamp(folder)
+    if info is not None:
+        return {v: (tau, pt["roll_rate_max_rps"]) for v, tau, pt in
+                zip(info["design_speeds_mps"], info["roll_time_constant_s"], info["design"])}
+    if not (folder / PARAMETER_FILE).is_file():
+        return {}   # a testbed folder without a parameter file: no design to read
+    d = derive(load_params(folder / PARAMETER_FILE))
+    out = {}
+    for v in d.params.envelope.design_speeds_mps:
+        lin = design.linearise(d, v, folder)
+        pt = design.design_point(d, lin, design.linearise(d, design.turn_equivalent_speed(v), folder))
+        out[v] = (-1.0 / lin.a_lat[1, 1], pt.roll_rate_max_rps)
+    return out

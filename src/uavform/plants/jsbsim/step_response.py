@@ -38,6 +38,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from uavform.airframes.design import BANK_T90_ALLOWANCE, BANK_T90_S, bank_t90_spec_s
 from uavform.config.scenario import Sensing
 from uavform.guidance.sensing import autopilot_sensor_noise
 from uavform.plants.jsbsim import properties as props
@@ -104,12 +105,18 @@ def thrust_step(thrust_max_n: float = 125.0) -> tuple[float, float]:
     return 0.32 * thrust_max_n, 0.8 * thrust_max_n
 
 
-def standard_cases(speeds=SPEEDS_MPS, thrust_max_n: float = 125.0) -> list[Case]:
+def standard_cases(speeds=SPEEDS_MPS, thrust_max_n: float = 125.0, roll=None) -> list[Case]:
+    """The step cases at ``speeds``; ``roll`` (speed -> (roll-mode tau, roll-rate limit), as
+    :func:`~uavform.airframes.foreign.roll_physics` gives) makes each bank step last at least
+    twice its rise-time specification, so its steady error is read after the rise."""
     t0, t1 = thrust_step(thrust_max_n)
     cases = []
     for v in speeds:
+        bank = [3.0, 3.0]
+        if roll is not None and v in roll:
+            bank = [max(3.0, 2.0 * bank_t90_spec_s(change, roll[v][1], roll[v][0])) for change in (60.0, 120.0)]
         cases += [Case("ng", v, 1.0, 1.5), Case("ng", v, 1.0, 0.5),
-                  Case("bank", v, 0.0, 60.0, 3.0), Case("bank", v, 60.0, -60.0, 3.0, trim_bank_deg=60.0),
+                  Case("bank", v, 0.0, 60.0, bank[0]), Case("bank", v, 60.0, -60.0, bank[1], trim_bank_deg=60.0),
                   Case("thrust", v, t0, t1, 3.0)]
     return cases
 
@@ -273,18 +280,33 @@ def thrust_max(airframe="uav20") -> float:
 
 def run_all(speeds=SPEEDS_MPS, airframe="uav20") -> tuple[list[dict], list[dict], dict]:
     """All step and manoeuvre cases: (step rows, manoeuvre rows, histories by case label)."""
+    from uavform.airframes.foreign import roll_physics  # noqa: PLC0415 (start-up time: JSBSim)
+
     steps, manoeuvres, histories = [], [], {}
-    for case in standard_cases(speeds, thrust_max(airframe)):
+    roll = roll_physics(airframe)
+    for case in standard_cases(speeds, thrust_max(airframe), roll):
         h = histories[case.label] = fly(case, airframe=airframe)
-        steps.append(step_metrics(case, h))
+        row = step_metrics(case, h)
+        row["spec"] = spec_of(row, roll.get(case.speed_mps))
+        steps.append(row)
     for case in manoeuvre_cases(speeds):
         h = histories[case.label] = fly(case, airframe=airframe)
         manoeuvres.append(manoeuvre_metrics(case, h))
     return steps, manoeuvres, histories
 
 
+def spec_of(row: dict, roll: tuple[float, float] | None = None) -> dict:
+    """The specification of a step row: ``SPEC``, the bank step's rise time from the
+    airframe's roll physics where ``roll`` (roll-mode tau [s], roll-rate limit [rad/s]) is
+    known (:func:`~uavform.airframes.design.bank_t90_spec_s`)."""
+    spec = dict(SPEC[row["channel"]])
+    if row["channel"] == "bank" and roll is not None:
+        spec["rise_time_s"] = float(round(bank_t90_spec_s(row["to"] - row["from"], roll[1], roll[0]), 2))
+    return spec
+
+
 def passes(row: dict) -> bool:
-    return all(row[k] <= limit for k, limit in SPEC[row["channel"]].items())
+    return all(row[k] <= limit for k, limit in row.get("spec", SPEC[row["channel"]]).items())
 
 
 # -- figures ---------------------------------------------------------------------------------
@@ -435,28 +457,45 @@ def _motor(airframe) -> tuple[float, float]:
 
 
 def markdown(steps: list[dict], manoeuvres: list[dict], image_prefix: str | None, airframe: str = "uav20") -> str:
+    from uavform.airframes.foreign import resolve_folder, stamp  # noqa: PLC0415 (start-up time)
+
     name = Path(str(airframe)).name
     thrust_n, spool_s = _motor(airframe)
     spool_t90 = spool_s * math.log(10.0)
     option = "" if name == "uav20" else f" --airframe {name}"
+    foreign = stamp(resolve_folder(airframe)) is not None
+    loops = (f"Loops: the generated copy's `Systems/uavform-autopilot.xml` (`src/uavform/airframes/foreign.py`), "
+             "designed on the aircraft's own linearisation at its design speeds." if foreign else
+             f"Loops: `aircraft/{name}/Systems/autopilot.xml`, gains from `aircraft/{name}/airframe.yaml`.")
+    thrust_line = ("* thrust: a PI loop on the engine's achieved thrust moves the throttle (a piston engine's "
+                   "throttle is not thrust); its rise and settling include the propeller's RPM lag." if foreign else
+                   f"* thrust: throttle = T / {thrust_n:g} N through the motor's linear map; the {spool_s:g} s spool "
+                   f"lag is left in (its own t90 is {spool_t90:.2f} s).")
+    thrust_note = ("* Thrust: the loop integrates the error out (the steady error is read over the last 0.5 s of "
+                   "the 3 s case, while the propeller's RPM is still settling)." if foreign else
+                   f"* Thrust rise is the motor's: first-order spool lag tau = {spool_s:g} s (t90 = {spool_t90:.2f} s), "
+                   f"deliberately not compensated; the steady error is the map's (throttle = T / {thrust_n:g} N is exact).")
     lines = [
         f"# {name} inner-loop autopilots: step responses",
         "",
         f"Generated by `uavform autopilot-test{option}`. Each case starts from a JSBSim trim at 80 m "
         "(autopilot disengaged), engages bumplessly and steps one command 0.5 s later; "
-        f"FDM rate 120 Hz. Loops: `aircraft/{name}/Systems/autopilot.xml`, gains from "
-        f"`aircraft/{name}/airframe.yaml`.",
+        f"FDM rate 120 Hz. {loops}",
         "",
         "* load factor tracked: `(L + T sin alpha) / (m g)`, every non-gravitational force normal "
         "to the velocity (the n of the paper's (4));",
         "* bank tracked: the wind-axis bank mu about the air-relative velocity (the phi of (4));",
         "* during bank steps the load factor follows `1 / cos(mu achieved)` (limited to 2 g);",
-        f"* thrust: throttle = T / {thrust_n:g} N through the motor's linear map; the {spool_s:g} s spool "
-        f"lag is left in (its own t90 is {spool_t90:.2f} s).",
+        thrust_line,
         "",
         "Rise: step to 90 % of the change. Overshoot: % of the change. Settling: to stay within 5 % "
         "of the change. Steady error: |mean error| over the last 0.5 s of the measured span (units of "
-        "the channel). Spec in brackets; a failed spec is marked **FAIL**.",
+        "the channel). Spec in brackets; a failed spec is marked **FAIL**. The bank step's rise spec follows "
+        f"the airframe's roll: {BANK_T90_S:g} s, or {BANK_T90_ALLOWANCE:g} x the least time its roll allows "
+        "(one roll-mode time constant, then 90 % of the change at the roll-rate limit the autopilot flies) where "
+        f"that is longer (`src/uavform/airframes/design.py`, `bank_t90_spec_s`; {BANK_T90_ALLOWANCE:g} = what "
+        f"{BANK_T90_S:g} s asks of the uav20 in its 60 → -60 deg step at 40 m/s); such a step is flown for twice "
+        "its spec.",
         "",
         f"Measured span: the load-factor and bank steps are read from the step until the airspeed first "
         f"leaves {SPEED_BAND:.0%} of the trimmed speed (or the case's end); |beta| over the whole case. "
@@ -470,7 +509,7 @@ def markdown(steps: list[dict], manoeuvres: list[dict], image_prefix: str | None
     ]
     step_rows = []
     for r in steps:
-        spec = SPEC[r["channel"]]
+        spec = r.get("spec", SPEC[r["channel"]])
         unit = UNITS[r["channel"]]
 
         def cell(key, digits):
@@ -510,8 +549,7 @@ def markdown(steps: list[dict], manoeuvres: list[dict], image_prefix: str | None
         "",
         "Notes:",
         "",
-        f"* Thrust rise is the motor's: first-order spool lag tau = {spool_s:g} s (t90 = {spool_t90:.2f} s), "
-        f"deliberately not compensated; the steady error is the map's (throttle = T / {thrust_n:g} N is exact).",
+        thrust_note,
         "* Turbulence: a vertical gust w changes alpha by w / V and the lift by qbar S C_L_alpha w / V, "
         "so the open-loop load-factor disturbance grows with V (estimated 1.5 g RMS at 55 m/s for the "
         "20 kg, 1.37 m2 uav20); the elevator loop removes the slow part, but the Dryden spectrum "
