@@ -312,3 +312,21 @@ def test_c172x_bank_steps_meet_the_roll_physics_spec_at_the_top_design_speed(c17
         row = sr.step_metrics(case, sr.fly(case, airframe=c172x))
         row["spec"] = sr.spec_of(row, roll[58.5])
         assert sr.passes(row), row
+
+
+def test_thrust_step_timing_and_spec_follow_the_engine(c172x):
+    """The c172x's thrust lags its throttle by 1.2-2 s (63 %: the propeller's RPM, measured on
+    the bare aircraft), so its thrust step is held at the start and flown for five lags; its
+    steady-error spec is the uav20's 1 N of 125 N as a share of its 1796 N. The uav20's cases
+    and spec are unchanged (its 0.3 s spool: 1.5 s < the 3 s case)."""
+    from uavform.plants.jsbsim import step_response as sr
+
+    thrust_n, lag = sr._motor(c172x)
+    assert 1.2 < lag < 2.0
+    case = next(c for c in sr.standard_cases((46.0,), thrust_n, None, lag) if c.channel == "thrust")
+    assert case.hold_s == case.duration_s == pytest.approx(sr.THRUST_SPAN_LAGS * lag)
+    assert sr.spec_of({"channel": "thrust"}, None, thrust_n)["steady_error"] == pytest.approx(thrust_n / 125.0, abs=0.05)
+    uav20 = next(c for c in sr.standard_cases((40.0,), *sr._motor("uav20")[:1], None, sr._motor("uav20")[1])
+                 if c.channel == "thrust")
+    assert (uav20.hold_s, uav20.duration_s) == (sr.T_STEP, 3.0)
+    assert sr.spec_of({"channel": "thrust"}, None, 125.0) == sr.SPEC["thrust"]

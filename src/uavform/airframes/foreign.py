@@ -92,7 +92,10 @@ ROLL_RATE_SHARE = 0.75    # declared roll rate at a design speed: this share of 
 # per rad/s, what a full-size aircraft's dampers need
 DESIGN_UNIT_NORM = 4.0
 THRUST_LOOP_GAIN = 0.5    # thrust loop: proportional throttle per N x the throttle-thrust slope (1.0: 38 % overshoot)
-THRUST_LOOP_CORNER = 2.0  # its integral corner, 1/s
+# its integral corner, 1/s. A feed-forward over the measured throttle-thrust slope with the PI on
+# a reference model of the engine's lag (as the load factor's) removed the overshoot but left the
+# c172x slower (t90 3.6-4.3 s against 1.8-2.3 s) and 20-24 N short after five lags at 34-46 m/s
+THRUST_LOOP_CORNER = 2.0
 # the stall protection flies the lift curve this far inside <alphalimits> (then over 1.1^2 in
 # C_L, as for the shipped airframes): 2 deg left the c172x's push-overs in paper_a 0.2 deg past its trough
 ALPHA_MARGIN_DEG = 3.0
@@ -503,6 +506,32 @@ def lift_data_alpha_range_deg(xml: Path) -> tuple[float, float] | None:
     return None if best is None else (math.degrees(best[0]), math.degrees(best[1]))
 
 
+THRUST_LAG_THROTTLE_STEP = 0.2   # the throttle step the engine's lag is measured with
+THRUST_LAG_SPAN_S = 10.0         # flown for this long: the change at its end is the full change
+
+
+def thrust_lag_s(folder: Path, speed_mps: float) -> float:
+    """How long the engine's thrust takes to 63 % of its change after a throttle step of
+    ``THRUST_LAG_THROTTLE_STEP`` (down where the trim's throttle is within it of full) from the
+    level trim at ``speed_mps``, the aircraft otherwise left on its trim: the propeller's RPM
+    and the engine's manifold follow the throttle, the thrust follows them."""
+    model = Airframe(airframe=folder)
+    model.trim(speed_mps, altitude_m=ALTITUDE_M)
+    throttle = model.get(props.THROTTLE_CMD)
+    step = THRUST_LAG_THROTTLE_STEP if throttle + THRUST_LAG_THROTTLE_STEP <= 1.0 else -THRUST_LAG_THROTTLE_STEP
+    read = model.properties.getter(props.THRUST)
+    start = read()
+    model.set(props.THROTTLE_CMD, throttle + step)
+    thrust = []
+    for _ in range(int(round(THRUST_LAG_SPAN_S / model.dt))):
+        model.step()
+        thrust.append(read() - start)
+    if not abs(thrust[-1]) > 1e-3 * max(abs(start), 1.0):
+        raise AircraftLoadError(f"its thrust does not follow a throttle step at {speed_mps:g} m/s")
+    change = np.asarray(thrust) / thrust[-1]
+    return float((np.argmax(change >= 1.0 - math.exp(-1.0)) + 1) * model.dt)
+
+
 def _engines(xml: Path) -> int:
     return len(list(ET.parse(xml).getroot().iter("engine")))
 
@@ -678,6 +707,7 @@ def _generate(folder: Path, name: str, src: Path) -> dict:
     _write_model(folder, name, envelope, defined)
     (folder / "Systems" / f"{SYSTEM_FILE}.xml").write_text(_autopilot_system(values, kp, ki, has_cl))
     Airframe(airframe=folder)   # loads with the designed loops
+    lag = thrust_lag_s(folder, ref)   # the thrust step's timing follows it (step_response)
     return {"name": name, "source": str(src), "mass_kg": mass, "wing_area_m2": area, "engines": engines,
             "altitude_m": ALTITUDE_M, "sweep": sweep, "alpha_limits_deg": [alpha_lo, alpha_hi],
             "alpha_limits_added": added_limits, "defined_properties": list(defined),
@@ -685,7 +715,7 @@ def _generate(folder: Path, name: str, src: Path) -> dict:
             "lift_curve": {"cl0": float(cl0), "cl_per_deg": float(slope_cl), "cl_max": float(cl_max),
                            "cl_min": float(cl_min)}, "speed_min_mps": v_min, "speed_max_mps": v_max,
             "design_speeds_mps": list(speeds), "reference_speed_mps": ref, "envelope": envelope,
-            "thrust_slope_n_per_throttle": slope, "servo_tau_s": SERVO_TAU_S,
+            "thrust_slope_n_per_throttle": slope, "servo_tau_s": SERVO_TAU_S, "thrust_lag_s": lag,
             "roll_rate_declared_dps": declared, "full_aileron_roll_rate_dps": full_rates,
             "roll_time_constant_s": [-1.0 / a.a_lat[1, 1] for a in lins],
             "design_unit_norm": DESIGN_UNIT_NORM,

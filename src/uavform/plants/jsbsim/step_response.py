@@ -34,7 +34,7 @@ from __future__ import annotations
 
 import math
 from pathlib import Path
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -53,6 +53,10 @@ SETTLE_BAND = 0.05      # settling band, fraction of the step size
 STEADY_WINDOW = 0.5     # s at the end over which the steady error is averaged
 SPEED_BAND = 0.10       # the measured span ends where |V - V_trim| first exceeds this x V_trim
 SPEED_BOUND_CHANNELS = ("ng", "bank")   # the loops whose response depends on the speed
+THRUST_SPAN_LAGS = 5.0  # an engine's thrust step is held and flown this many of its lags (99 % of a first-order lag)
+# the thrust's steady error: the uav20's 1 N of its 125 N, as a share of an airframe's maximum
+# thrust where that is more (a thrust loop on a 1,800 N engine is not held to 1 N)
+THRUST_STEADY_SHARE = 1.0 / 125.0
 # MIL-F-8785C's "moderate" W20 (light 7.7, moderate 15.4, severe 23.2 m/s: 15, 30, 45 knots)
 TURBULENCE_W20_MPS = 15.433333333333334
 CHANNELS = ("ng", "bank", "thrust")
@@ -84,6 +88,7 @@ class Case:
     turbulence: bool = False
     sensor_noise: bool = False
     seed: int = 1
+    hold_s: float = T_STEP          # engaged flight at the start command before the step
 
     @property
     def label(self) -> str:
@@ -105,11 +110,16 @@ def thrust_step(thrust_max_n: float = 125.0) -> tuple[float, float]:
     return 0.32 * thrust_max_n, 0.8 * thrust_max_n
 
 
-def standard_cases(speeds=SPEEDS_MPS, thrust_max_n: float = 125.0, roll=None) -> list[Case]:
+def standard_cases(speeds=SPEEDS_MPS, thrust_max_n: float = 125.0, roll=None, thrust_lag_s: float = 0.0) -> list[Case]:
     """The step cases at ``speeds``; ``roll`` (speed -> (roll-mode tau, roll-rate limit), as
     :func:`~uavform.airframes.foreign.roll_physics` gives) makes each bank step last at least
-    twice its rise-time specification, so its steady error is read after the rise."""
+    twice its rise-time specification, so its steady error is read after the rise; an engine
+    whose thrust lags the throttle by ``thrust_lag_s`` (63 %) holds the thrust step's start and
+    flies it for ``THRUST_SPAN_LAGS`` lags where that is longer than the 3 s case."""
     t0, t1 = thrust_step(thrust_max_n)
+    thrust_span = THRUST_SPAN_LAGS * thrust_lag_s
+    thrust = (Case("thrust", 0.0, t0, t1, thrust_span, hold_s=thrust_span) if thrust_span > 3.0 else
+              Case("thrust", 0.0, t0, t1, 3.0))
     cases = []
     for v in speeds:
         bank = [3.0, 3.0]
@@ -117,7 +127,7 @@ def standard_cases(speeds=SPEEDS_MPS, thrust_max_n: float = 125.0, roll=None) ->
             bank = [max(3.0, 2.0 * bank_t90_spec_s(change, roll[v][1], roll[v][0])) for change in (60.0, 120.0)]
         cases += [Case("ng", v, 1.0, 1.5), Case("ng", v, 1.0, 0.5),
                   Case("bank", v, 0.0, 60.0, bank[0]), Case("bank", v, 60.0, -60.0, bank[1], trim_bank_deg=60.0),
-                  Case("thrust", v, t0, t1, 3.0)]
+                  replace(thrust, speed_mps=v)]
     return cases
 
 
@@ -148,8 +158,8 @@ def fly(case: Case, dt: float = 1.0 / 120.0, airframe="uav20") -> History:
     if case.sensor_noise:
         ap.set_sensor_noise(autopilot_sensor_noise(SENSED, 1, case.seed)[0])
     readers = {k: (airframe.properties.getter(p), s) for k, (p, s) in LOG.items()}
-    steps = int(round((T_STEP + case.duration_s) / dt))
-    t = np.arange(1, steps + 1) * dt - T_STEP   # time of the state after each step, step at 0
+    steps = int(round((case.hold_s + case.duration_s) / dt))
+    t = np.arange(1, steps + 1) * dt - case.hold_s   # time of the state after each step, step at 0
     cmd = np.empty((steps, 3))
     ach = np.empty((steps, 3))
     log = np.empty((steps, len(readers)))
@@ -159,7 +169,7 @@ def fly(case: Case, dt: float = 1.0 / 120.0, airframe="uav20") -> History:
     elif case.channel == "thrust":
         thrust_cmd = case.start
     for i in range(steps):
-        stepped = i * dt >= T_STEP
+        stepped = i * dt >= case.hold_s
         if stepped:
             if case.channel == "ng":
                 ng_cmd = case.end
@@ -284,10 +294,11 @@ def run_all(speeds=SPEEDS_MPS, airframe="uav20") -> tuple[list[dict], list[dict]
 
     steps, manoeuvres, histories = [], [], {}
     roll = roll_physics(airframe)
-    for case in standard_cases(speeds, thrust_max(airframe), roll):
+    thrust_n, lag_s = _motor(airframe)
+    for case in standard_cases(speeds, thrust_n, roll, lag_s):
         h = histories[case.label] = fly(case, airframe=airframe)
         row = step_metrics(case, h)
-        row["spec"] = spec_of(row, roll.get(case.speed_mps))
+        row["spec"] = spec_of(row, roll.get(case.speed_mps), thrust_n)
         steps.append(row)
     for case in manoeuvre_cases(speeds):
         h = histories[case.label] = fly(case, airframe=airframe)
@@ -295,13 +306,16 @@ def run_all(speeds=SPEEDS_MPS, airframe="uav20") -> tuple[list[dict], list[dict]
     return steps, manoeuvres, histories
 
 
-def spec_of(row: dict, roll: tuple[float, float] | None = None) -> dict:
+def spec_of(row: dict, roll: tuple[float, float] | None = None, thrust_max_n: float | None = None) -> dict:
     """The specification of a step row: ``SPEC``, the bank step's rise time from the
     airframe's roll physics where ``roll`` (roll-mode tau [s], roll-rate limit [rad/s]) is
-    known (:func:`~uavform.airframes.design.bank_t90_spec_s`)."""
+    known (:func:`~uavform.airframes.design.bank_t90_spec_s`), the thrust's steady error
+    ``THRUST_STEADY_SHARE`` of ``thrust_max_n`` where that is more than SPEC's."""
     spec = dict(SPEC[row["channel"]])
     if row["channel"] == "bank" and roll is not None:
         spec["rise_time_s"] = float(round(bank_t90_spec_s(row["to"] - row["from"], roll[1], roll[0]), 2))
+    if row["channel"] == "thrust" and thrust_max_n is not None:
+        spec["steady_error"] = float(round(max(spec["steady_error"], THRUST_STEADY_SHARE * thrust_max_n), 1))
     return spec
 
 
@@ -449,7 +463,8 @@ def _motor(airframe) -> tuple[float, float]:
 
     path = airframe_folder(airframe) / PARAMETER_FILE
     if not path.is_file() and (info := stamp(resolve_folder(airframe))) is not None:
-        return float(info["envelope"]["thrust_max_n"]), 0.0   # the thrust loop, no spool model
+        # the thrust loop, no spool model: the lag of its engine's thrust behind the throttle
+        return float(info["envelope"]["thrust_max_n"]), float(info.get("thrust_lag_s", 0.0))
     if not path.is_file():
         return 125.0, 0.3
     motor = load_params(path).motor
@@ -468,11 +483,15 @@ def markdown(steps: list[dict], manoeuvres: list[dict], image_prefix: str | None
              "designed on the aircraft's own linearisation at its design speeds." if foreign else
              f"Loops: `aircraft/{name}/Systems/autopilot.xml`, gains from `aircraft/{name}/airframe.yaml`.")
     thrust_line = ("* thrust: a PI loop on the engine's achieved thrust moves the throttle (a piston engine's "
-                   "throttle is not thrust); its rise and settling include the propeller's RPM lag." if foreign else
+                   f"throttle is not thrust); the thrust lags the throttle by {spool_s:.2f} s (63 % of a throttle "
+                   "step's change, measured on the bare aircraft at its reference speed: the propeller's RPM), so "
+                   f"the step's start is held and the step flown for {THRUST_SPAN_LAGS:g} lags where that exceeds "
+                   f"3 s; its steady-error spec is {THRUST_STEADY_SHARE * 100:g} % of the {thrust_n:g} N maximum "
+                   "(the uav20's 1 N of 125 N)." if foreign else
                    f"* thrust: throttle = T / {thrust_n:g} N through the motor's linear map; the {spool_s:g} s spool "
                    f"lag is left in (its own t90 is {spool_t90:.2f} s).")
-    thrust_note = ("* Thrust: the loop integrates the error out (the steady error is read over the last 0.5 s of "
-                   "the 3 s case, while the propeller's RPM is still settling)." if foreign else
+    thrust_note = ("* Thrust: the loop's integral takes the error out; the rise and settling include the "
+                   "engine's lag, which no throttle gain removes (a faster PI overshoots)." if foreign else
                    f"* Thrust rise is the motor's: first-order spool lag tau = {spool_s:g} s (t90 = {spool_t90:.2f} s), "
                    f"deliberately not compensated; the steady error is the map's (throttle = T / {thrust_n:g} N is exact).")
     lines = [
