@@ -7,7 +7,9 @@ is refused), and how paper_a scaled to it flies at the jsbsim level with the pap
         --duration 10 --out reports/library_aircraft.md
 
 --duration shortens every flight (default: the scaled scenario's own); --only NAME ... limits
-the aircraft. One aircraft's failure never stops the sweep: it is a row.
+the aircraft; --n-g-min G sets the scaled scenario's minimum load factor (default: the
+paper's, capped at the aircraft's declared envelope). One aircraft's failure never stops the
+sweep: it is a row.
 """
 
 from __future__ import annotations
@@ -34,7 +36,7 @@ def _engines(name: str) -> int | None:
         return None
 
 
-def _fly(name: str, folder: Path, duration: float | None, law: str) -> str:
+def _fly(name: str, folder: Path, duration: float | None, law: str, n_g_min: float | None = None) -> str:
     from uavform.airframes.foreign import stamp
     from uavform.airframes.scaling import scale_factor, scaled_scenario
     from uavform.api import simulate
@@ -49,6 +51,8 @@ def _fly(name: str, folder: Path, duration: float | None, law: str) -> str:
     data["law"] = {"name": law}
     if duration is not None:
         data["timing"]["duration_s"] = duration
+    if n_g_min is not None:
+        data["limits"]["n_g_min"] = n_g_min
     path = Path(tempfile.mkdtemp(prefix="library_sweep_")) / f"{name}_{law}.yaml"
     path.write_text(yaml.safe_dump(data))
     sc = load_data(path)
@@ -57,7 +61,7 @@ def _fly(name: str, folder: Path, duration: float | None, law: str) -> str:
     return "ok" if run.status == "ok" else f"{run.status} at {run.end_time_s:.1f} s ({run.status_reason})"
 
 
-def row(name: str, duration: float | None) -> dict:
+def row(name: str, duration: float | None, n_g_min: float | None = None) -> dict:
     from uavform.airframes import foreign
 
     out = {"aircraft": name, "engines": _engines(name), "trims": "", "verdict": "", "why": "", "flights": {}}
@@ -76,7 +80,7 @@ def row(name: str, duration: float | None) -> dict:
 
     for law in LAWS:
         try:
-            out["flights"][law] = _fly(name, folder, duration, law)
+            out["flights"][law] = _fly(name, folder, duration, law, n_g_min)
         except InputError as exc:   # the scaled scenario is refused at load: so is the aircraft, for paper_a
             out.update(verdict="refused", why=f"paper_a scaled to it is refused at load: field '{exc.field}': "
                                               f"{exc.expected}")
@@ -118,13 +122,14 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--duration", type=float, default=None)
     ap.add_argument("--only", nargs="*", default=None)
+    ap.add_argument("--n-g-min", type=float, default=None)
     ap.add_argument("--out", type=Path, default=ROOT / "reports" / "library_aircraft.md")
     args = ap.parse_args(argv)
     names = args.only or foreign.library_aircraft()
     rows = []
     for name in names:
         t0 = time.time()
-        rows.append(row(name, args.duration))
+        rows.append(row(name, args.duration, args.n_g_min))
         print(f"{name}: {rows[-1]['verdict']} {rows[-1]['why'][:100]} ({time.time() - t0:.0f} s)", file=sys.stderr)
         args.out.write_text(markdown(rows, "python scripts/library_sweep.py " + " ".join(argv or sys.argv[1:])))
     return 0

@@ -190,8 +190,9 @@ def test_c172x_short_paper_a_flight_at_jsbsim_level(c172x, tmp_path):
 def test_c172x_designed_autopilot_holds_trim_and_tracks_load_factor(c172x):
     """The designed loops at the reference speed against step_response.SPEC (the uav20's):
     engaged on the trim they hold it; the 1 -> 1.5 g step meets the overshoot and steady-error
-    specification. (Its rise, 1.46 s against 0.6 s, and the bank and thrust channels do not
-    meet the uav20's: docs/airframes.md, 'The c172x'.)"""
+    specification. (Its rise, 1.46 s against 0.6 s, does not: the elevator's own hysteresis;
+    the bank and thrust steps are held to specs from its roll and engine: docs/airframes.md,
+    'Which specification, for a 1,000 kg aircraft'.)"""
     from uavform.plants.jsbsim import step_response as sr
 
     v = foreign.stamp(c172x)["reference_speed_mps"]
