@@ -331,3 +331,19 @@ def test_thrust_step_timing_and_spec_follow_the_engine(c172x):
                  if c.channel == "thrust")
     assert (uav20.hold_s, uav20.duration_s) == (sr.T_STEP, 3.0)
     assert sr.spec_of({"channel": "thrust"}, None, 125.0) == sr.SPEC["thrust"]
+
+
+@pytest.mark.slow
+def test_paper_law_on_the_c172x_ends_outside_its_model_data_not_in_a_stall(c172x):
+    """scripts/library_sweep.py's c172x row: the paper's law ends at 25.0 s with UAV 3 at
+    alpha -5.0 deg, below where the c172x's C_L table ends; limit_aware flies to the end."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("library_sweep", ROOT / "scripts" / "library_sweep.py")
+    sweep = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(sweep)
+    row = sweep.row("c172x", None)
+    paper = row["flights"]["wang_xin_2013"]
+    assert paper.startswith("outside_model_data at 25.0 s (UAV 3: alpha = -5.0 deg below"), paper
+    assert "its tables end at -5.16 deg" in paper and "stall" not in paper
+    assert row["flights"]["limit_aware"] == "ok"
