@@ -479,7 +479,7 @@ def markdown(steps: list[dict], manoeuvres: list[dict], image_prefix: str | None
     spool_t90 = spool_s * math.log(10.0)
     option = "" if name == "uav20" else f" --airframe {name}"
     foreign = stamp(resolve_folder(airframe)) is not None
-    loops = (f"Loops: the generated copy's `Systems/uavform-autopilot.xml` (`src/uavform/airframes/foreign.py`), "
+    loops = ("Loops: the generated copy's `Systems/uavform-autopilot.xml` (`src/uavform/airframes/foreign.py`), "
              "designed on the aircraft's own linearisation at its design speeds." if foreign else
              f"Loops: `aircraft/{name}/Systems/autopilot.xml`, gains from `aircraft/{name}/airframe.yaml`.")
     thrust_line = ("* thrust: a PI loop on the engine's achieved thrust moves the throttle (a piston engine's "
