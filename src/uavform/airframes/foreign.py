@@ -280,8 +280,7 @@ def _write_model(folder: Path, name: str, envelope: dict, defined: tuple[str, ..
              f'    <property value="{envelope["bank_max_deg"]:.4g}">envelope/bank-max-deg</property>\n'
              f'    <property value="{envelope["thrust_max_n"]:.6g}">envelope/thrust-max-n</property>\n'
              + "".join(f'    <property value="{envelope[key]:.6g}">{prop}</property>\n'
-                       for key, prop in (("alpha_data_min_deg", "envelope/alpha-data-min-deg"),
-                                         ("alpha_data_max_deg", "envelope/alpha-data-max-deg"))
+                       for key, prop in zip(("alpha_data_min_deg", "alpha_data_max_deg"), props.ALPHA_DATA_PROPERTIES)
                        if key in envelope)
              + "".join(f'    <property value="0">{p}</property>  <!-- read by the aircraft, set only by FlightGear -->\n'
                        for p in defined)

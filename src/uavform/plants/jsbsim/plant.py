@@ -63,12 +63,13 @@ MODEL_DATA_END_RAD = math.radians(0.5)
 
 def model_alpha_data(airframe: Airframe) -> tuple[float, float]:
     """The alpha range [rad] the airframe's model has lift data for, as its generated copy
-    declares it (``envelope/alpha-data-*``); unbounded where nothing is declared (the shipped
-    airframes' tables reach past their lift peak and trough)."""
-    has = airframe.fdm.get_property_manager().hasNode
-    lo, hi = props.ENVELOPE_ALPHA_DATA_MIN, props.ENVELOPE_ALPHA_DATA_MAX
-    return (math.radians(airframe.get(lo)) if has(lo.name) else -math.inf,
-            math.radians(airframe.get(hi)) if has(hi.name) else math.inf)
+    declares it (``properties.ALPHA_DATA_PROPERTIES``; beyond it JSBSim holds the tables' end values);
+    unbounded where nothing is declared (the shipped airframes' tables reach past their lift
+    peak and trough)."""
+    fdm = airframe.fdm
+    has = fdm.get_property_manager().hasNode
+    lo, hi = props.ALPHA_DATA_PROPERTIES
+    return (math.radians(fdm[lo]) if has(lo) else -math.inf, math.radians(fdm[hi]) if has(hi) else math.inf)
 
 
 def within_tick_envelope(phi: float, theta: float, airspeed_mps: float) -> bool:

@@ -213,10 +213,10 @@ ENVELOPE_NG_MIN = Property("envelope/ng-min", "g", "negative limit load factor (
 ENVELOPE_BANK_MAX = Property("envelope/bank-max-deg", "deg", "largest bank the autopilot is shown to hold")
 ENVELOPE_THRUST_MAX = Property("envelope/thrust-max-n", "N", "the motor's full-throttle thrust")
 ENVELOPE_PROPERTIES = (ENVELOPE_NG_MAX, ENVELOPE_NG_MIN, ENVELOPE_BANK_MAX, ENVELOPE_THRUST_MAX)
-# declared only by a foreign aircraft's generated copy (foreign.py), where its lift tables say:
-# the alpha range the aircraft model has lift data for (beyond it JSBSim holds the end values)
-ENVELOPE_ALPHA_DATA_MIN = Property("envelope/alpha-data-min-deg", "deg", "lowest alpha of the model's lift data")
-ENVELOPE_ALPHA_DATA_MAX = Property("envelope/alpha-data-max-deg", "deg", "highest alpha of the model's lift data")
+# declared only by a foreign aircraft's generated copy (foreign.py), so names and not catalog
+# properties (the catalog's exist in every airframe): the alpha range [deg] its model has lift
+# data for (beyond it JSBSim holds the tables' end values)
+ALPHA_DATA_PROPERTIES = ("envelope/alpha-data-min-deg", "envelope/alpha-data-max-deg")
 
 
 @dataclass(frozen=True)
