@@ -190,8 +190,9 @@ def test_c172x_short_paper_a_flight_at_jsbsim_level(c172x, tmp_path):
 def test_c172x_designed_autopilot_holds_trim_and_tracks_load_factor(c172x):
     """The designed loops at the reference speed against step_response.SPEC (the uav20's):
     engaged on the trim they hold it; the 1 -> 1.5 g step meets the overshoot and steady-error
-    specification. (Its rise, 1.46 s against 0.6 s, and the bank and thrust channels do not
-    meet the uav20's: docs/airframes.md, 'The c172x'.)"""
+    specification. (Its rise, 1.46 s against 0.6 s, does not: the elevator's own hysteresis;
+    the bank and thrust steps are held to specs from its roll and engine: docs/airframes.md,
+    'Which specification, for a 1,000 kg aircraft'.)"""
     from uavform.plants.jsbsim import step_response as sr
 
     v = foreign.stamp(c172x)["reference_speed_mps"]
@@ -243,3 +244,106 @@ def test_cli_trim_and_airframe_sheet_take_a_library_aircraft(c172x, tmp_path, ca
     assert cli.main(["trim", "--airframe", str(src), "--speed", "30"]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and "has 0 engines" in err
+
+
+def test_leaving_the_c172x_lift_data_is_reported_as_such_not_as_a_stall(c172x):
+    """The c172x's <alphalimits> min, -0.087 rad, is where its C_L table ends (-0.09 rad: JSBSim
+    holds C_L = -0.22 below it): a run stopped there is ``outside_model_data``, naming both;
+    its max, 0.28 rad, is the table's lift peak (C_L 1.47, falling to 1.15 at 0.36 rad): a stall."""
+    from uavform.guidance.wind import GustField
+    from uavform.plants.jsbsim.plant import JSBSimPlant
+    from uavform.setup import load_scenario
+
+    xml = foreign.library_root() / "aircraft" / "c172x" / "c172x.xml"
+    assert foreign.lift_data_alpha_range_deg(xml) == pytest.approx((math.degrees(-0.09), math.degrees(0.36)))
+    assert foreign.stamp(c172x)["lift_data_alpha_deg"] == pytest.approx([math.degrees(-0.09), math.degrees(0.36)])
+    sc = load_scenario(ROOT / "scenarios" / "paper_a_c172x.yaml")
+    plant = JSBSimPlant(sc, GustField(sc.gust, sc.n_uav, 1), 1)
+    aircraft = plant.aircraft[0]
+    aircraft.alpha = lambda: -0.0880
+    low = plant._step_fault(0, 1.0)
+    assert low.status == "outside_model_data"
+    assert "-5.0 deg below the aircraft model's lift data" in low.reason
+    assert "-5.16 deg" in low.reason and "<alphalimits> min -4.98 deg" in low.reason
+    aircraft.alpha = lambda: 0.2801
+    high = plant._step_fault(0, 1.0)
+    assert high.status == "stall" and "beyond the lift peak (16.0 deg)" in high.reason
+
+
+def test_shipped_airframes_declare_no_lift_data_end():
+    """The uav20's tables reach past its lift peak and trough: its <alphalimits> are a stall."""
+    from uavform.plants.jsbsim.plant import model_alpha_data
+
+    assert model_alpha_data(Airframe()) == (-math.inf, math.inf)
+
+
+def test_bank_spec_follows_the_roll_physics_and_leaves_the_uav20s(c172x):
+    """The bank step's rise spec (design.bank_t90_spec_s): the uav20's 1.5 s stays at every
+    uav20 design speed and step; the c172x at 34 m/s cannot roll 60 deg in 1.5 s at any gain
+    (its full aileron's steady rate, 52 deg/s on its linearisation, after its 0.30 s roll mode
+    reaches 54 deg only after 1.3 s, and the declared 75 % share of it after 1.68 s), so its
+    spec is 1.97 x that least time."""
+    from uavform.airframes import design
+    from uavform.plants.jsbsim import step_response as sr
+
+    for tau, rate in foreign.roll_physics("uav20").values():
+        assert design.bank_t90_spec_s(60.0, rate, tau) == design.bank_t90_spec_s(120.0, rate, tau) == 1.5
+    info = foreign.stamp(c172x)
+    tau, rate = foreign.roll_physics(c172x)[34.0]
+    full = math.radians(info["full_aileron_roll_rate_dps"][0])
+    assert tau + 0.9 * math.radians(60.0) / full > 1.25   # an ideal full-aileron roll
+    assert design.roll_time_s(60.0, rate, tau) > design.BANK_T90_S
+    assert design.bank_t90_spec_s(60.0, rate, tau) == pytest.approx(
+        design.BANK_T90_ALLOWANCE * (tau + 0.9 * math.radians(60.0) / rate))
+    row = {"channel": "bank", "from": 0.0, "to": 60.0}
+    assert sr.spec_of(row, (tau, rate))["rise_time_s"] > 3.0
+    assert sr.spec_of(row)["rise_time_s"] == 1.5
+
+
+@pytest.mark.slow
+def test_c172x_bank_steps_meet_the_roll_physics_spec_at_the_top_design_speed(c172x):
+    """At 58.5 m/s the c172x's bank steps rise within their physics spec (1.92 / 3.5 s) with
+    less than 10 % overshoot, 0.5 deg steady error and 3 deg of sideslip."""
+    from uavform.plants.jsbsim import step_response as sr
+
+    roll = foreign.roll_physics(c172x)
+    for case in sr.standard_cases((58.5,), sr.thrust_max(c172x), roll):
+        if case.channel != "bank":
+            continue
+        row = sr.step_metrics(case, sr.fly(case, airframe=c172x))
+        row["spec"] = sr.spec_of(row, roll[58.5])
+        assert sr.passes(row), row
+
+
+def test_thrust_step_timing_and_spec_follow_the_engine(c172x):
+    """The c172x's thrust lags its throttle by 1.2-2 s (63 %: the propeller's RPM, measured on
+    the bare aircraft), so its thrust step is held at the start and flown for five lags; its
+    steady-error spec is the uav20's 1 N of 125 N as a share of its 1796 N. The uav20's cases
+    and spec are unchanged (its 0.3 s spool: 1.5 s < the 3 s case)."""
+    from uavform.plants.jsbsim import step_response as sr
+
+    thrust_n, lag = sr._motor(c172x)
+    assert 1.2 < lag < 2.0
+    case = next(c for c in sr.standard_cases((46.0,), thrust_n, None, lag) if c.channel == "thrust")
+    assert case.hold_s == case.duration_s == pytest.approx(sr.THRUST_SPAN_LAGS * lag)
+    assert sr.spec_of({"channel": "thrust"}, None, thrust_n)["steady_error"] == pytest.approx(thrust_n / 125.0, abs=0.05)
+    uav20 = next(c for c in sr.standard_cases((40.0,), *sr._motor("uav20")[:1], None, sr._motor("uav20")[1])
+                 if c.channel == "thrust")
+    assert (uav20.hold_s, uav20.duration_s) == (sr.T_STEP, 3.0)
+    assert sr.spec_of({"channel": "thrust"}, None, 125.0) == sr.SPEC["thrust"]
+
+
+@pytest.mark.slow
+def test_paper_law_on_the_c172x_ends_outside_its_model_data_not_in_a_stall(c172x):
+    """scripts/library_sweep.py's c172x row: the paper's law ends at 25.0 s with UAV 3 at
+    alpha -5.0 deg, below where the c172x's C_L table ends; limit_aware flies to the end."""
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("library_sweep", ROOT / "scripts" / "library_sweep.py")
+    sweep = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(sweep)
+    row = sweep.row("c172x", None)
+    paper = row["flights"]["wang_xin_2013"]
+    assert paper.startswith("outside_model_data at 25.0 s (UAV 3: alpha = -5.0 deg below"), paper
+    assert "its tables end at -5.16 deg" in paper and "stall" not in paper
+    assert row["flights"]["limit_aware"] == "ok"

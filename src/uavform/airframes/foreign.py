@@ -92,7 +92,10 @@ ROLL_RATE_SHARE = 0.75    # declared roll rate at a design speed: this share of 
 # per rad/s, what a full-size aircraft's dampers need
 DESIGN_UNIT_NORM = 4.0
 THRUST_LOOP_GAIN = 0.5    # thrust loop: proportional throttle per N x the throttle-thrust slope (1.0: 38 % overshoot)
-THRUST_LOOP_CORNER = 2.0  # its integral corner, 1/s
+# its integral corner, 1/s. A feed-forward over the measured throttle-thrust slope with the PI on
+# a reference model of the engine's lag (as the load factor's) removed the overshoot but left the
+# c172x slower (t90 3.6-4.3 s against 1.8-2.3 s) and 20-24 N short after five lags at 34-46 m/s
+THRUST_LOOP_CORNER = 2.0
 # the stall protection flies the lift curve this far inside <alphalimits> (then over 1.1^2 in
 # C_L, as for the shipped airframes): 2 deg left the c172x's push-overs in paper_a 0.2 deg past its trough
 ALPHA_MARGIN_DEG = 3.0
@@ -191,8 +194,10 @@ def referenced_files(folder: Path, xml: Path) -> dict[str, Path]:
 
 
 def _generator_digest() -> str:
-    template = Path(__file__).with_name("autopilot_template.xml")
-    return hashlib.sha256(Path(__file__).read_bytes() + template.read_bytes()).hexdigest()
+    here = Path(__file__)
+    # the generator, its template and the loop design it runs (a design change makes new copies)
+    parts = (here, here.with_name("autopilot_template.xml"), here.with_name("design.py"))
+    return hashlib.sha256(b"".join(p.read_bytes() for p in parts)).hexdigest()
 
 
 def content_digest(folder: Path) -> str:
@@ -274,6 +279,9 @@ def _write_model(folder: Path, name: str, envelope: dict, defined: tuple[str, ..
              f'    <property value="{envelope["n_g_min"]:.4g}">envelope/ng-min</property>\n'
              f'    <property value="{envelope["bank_max_deg"]:.4g}">envelope/bank-max-deg</property>\n'
              f'    <property value="{envelope["thrust_max_n"]:.6g}">envelope/thrust-max-n</property>\n'
+             + "".join(f'    <property value="{envelope[key]:.6g}">{prop}</property>\n'
+                       for key, prop in zip(("alpha_data_min_deg", "alpha_data_max_deg"), props.ALPHA_DATA_PROPERTIES)
+                       if key in envelope)
              + "".join(f'    <property value="0">{p}</property>  <!-- read by the aircraft, set only by FlightGear -->\n'
                        for p in defined)
              + f'  </system>\n  <system file="{SYSTEM_FILE}"/>\n<!-- uavform: end -->\n')
@@ -463,6 +471,66 @@ def _add_alpha_limits(xml: Path, lo_deg: float, hi_deg: float) -> None:
                    f'</alphalimits>  <!-- uavform: from the level-trim sweep -->' + text[m.end():])
 
 
+ALPHA_VARIABLES = {"aero/alpha-rad": 1.0, "aero/alpha-deg": math.pi / 180.0}
+
+
+def lift_data_alpha_range_deg(xml: Path) -> tuple[float, float] | None:
+    """The alpha range [deg] of the aircraft's lift data: the first and last alpha breakpoint
+    of its main lift table (of the LIFT axis' tables that look up alpha, ``aero/alpha-rad`` or
+    ``-deg`` as the row or only variable, the one whose values span most: the C_L(alpha)
+    curve, not an increment). Beyond it JSBSim holds the table's end value, so the model says
+    nothing there. None where no lift table looks up alpha."""
+    root = ET.parse(xml).getroot()
+    best, best_span = None, -1.0
+    for axis in root.iter("axis"):
+        if (axis.get("name") or "").upper() not in ("LIFT", "CL"):
+            continue
+        for table in axis.iter("table"):
+            variables = table.findall("independentVar")
+            row = next((v for v in variables if v.get("lookup", "row") == "row"), None)
+            scale = ALPHA_VARIABLES.get((row.text or "").strip()) if row is not None else None
+            data = table.find("tableData")
+            if scale is None or data is None or data.text is None:
+                continue
+            lines = [line.split() for line in data.text.strip().splitlines() if line.split()]
+            # a 2-D table's first line holds the column breakpoints only
+            rows = lines[1:] if len(variables) > 1 else lines
+            try:
+                alphas = [float(r[0]) * scale for r in rows]
+                values = [float(x) for r in rows for x in r[1:]]
+            except (ValueError, IndexError):
+                continue
+            if alphas and values and max(values) - min(values) > best_span:
+                best, best_span = (min(alphas), max(alphas)), max(values) - min(values)
+    return None if best is None else (math.degrees(best[0]), math.degrees(best[1]))
+
+
+THRUST_LAG_THROTTLE_STEP = 0.2   # the throttle step the engine's lag is measured with
+THRUST_LAG_SPAN_S = 10.0         # flown for this long: the change at its end is the full change
+
+
+def thrust_lag_s(folder: Path, speed_mps: float) -> float:
+    """How long the engine's thrust takes to 63 % of its change after a throttle step of
+    ``THRUST_LAG_THROTTLE_STEP`` (down where the trim's throttle is within it of full) from the
+    level trim at ``speed_mps``, the aircraft otherwise left on its trim: the propeller's RPM
+    and the engine's manifold follow the throttle, the thrust follows them."""
+    model = Airframe(airframe=folder)
+    model.trim(speed_mps, altitude_m=ALTITUDE_M)
+    throttle = model.get(props.THROTTLE_CMD)
+    step = THRUST_LAG_THROTTLE_STEP if throttle + THRUST_LAG_THROTTLE_STEP <= 1.0 else -THRUST_LAG_THROTTLE_STEP
+    read = model.properties.getter(props.THRUST)
+    start = read()
+    model.set(props.THROTTLE_CMD, throttle + step)
+    thrust = []
+    for _ in range(int(round(THRUST_LAG_SPAN_S / model.dt))):
+        model.step()
+        thrust.append(read() - start)
+    if not abs(thrust[-1]) > 1e-3 * max(abs(start), 1.0):
+        raise AircraftLoadError(f"its thrust does not follow a throttle step at {speed_mps:g} m/s")
+    change = np.asarray(thrust) / thrust[-1]
+    return float((np.argmax(change >= 1.0 - math.exp(-1.0)) + 1) * model.dt)
+
+
 def _engines(xml: Path) -> int:
     return len(list(ET.parse(xml).getroot().iter("engine")))
 
@@ -538,6 +606,11 @@ def _generate(folder: Path, name: str, src: Path) -> dict:
         alpha_hi = ok[0]["alpha_deg"] + 1.0
         alpha0 = -c / k if k > 0 else 0.0
         alpha_lo = alpha0 - 0.5 * (alpha_hi - alpha0)
+    data = lift_data_alpha_range_deg(xml)
+    if added_limits and data is not None:
+        # limits of its own the testbed adds stay within the model's lift data
+        alpha_lo, alpha_hi = max(alpha_lo, data[0]), min(alpha_hi, data[1])
+    if added_limits:
         _add_alpha_limits(xml, alpha_lo, alpha_hi)
     for r in sweep:   # a level trim past the lift peak is a stall for the plant's monitor
         if r["trimmed"] and not alpha_lo < r["alpha_deg"] < alpha_hi:
@@ -628,16 +701,20 @@ def _generate(folder: Path, name: str, src: Path) -> dict:
     _, values = constants(thrust_max, ref, v_min, gp, schedule, extra)
     bank_max = min(BANK_MAX_DEG, math.degrees(math.acos(1.0 / n_max)))
     envelope = {"n_g_max": n_max, "n_g_min": n_min, "bank_max_deg": round(bank_max, 1), "thrust_max_n": thrust_max}
+    if data is not None:   # the plant names a run that leaves it (outside_model_data, not a stall)
+        envelope.update(alpha_data_min_deg=data[0], alpha_data_max_deg=data[1])
     _write_model(folder, name, envelope, defined)
     (folder / "Systems" / f"{SYSTEM_FILE}.xml").write_text(_autopilot_system(values, kp, ki, has_cl))
     Airframe(airframe=folder)   # loads with the designed loops
+    lag = thrust_lag_s(folder, ref)   # the thrust step's timing follows it (step_response)
     return {"name": name, "source": str(src), "mass_kg": mass, "wing_area_m2": area, "engines": engines,
             "altitude_m": ALTITUDE_M, "sweep": sweep, "alpha_limits_deg": [alpha_lo, alpha_hi],
             "alpha_limits_added": added_limits, "defined_properties": list(defined),
+            "lift_data_alpha_deg": list(data) if data is not None else None,
             "lift_curve": {"cl0": float(cl0), "cl_per_deg": float(slope_cl), "cl_max": float(cl_max),
                            "cl_min": float(cl_min)}, "speed_min_mps": v_min, "speed_max_mps": v_max,
             "design_speeds_mps": list(speeds), "reference_speed_mps": ref, "envelope": envelope,
-            "thrust_slope_n_per_throttle": slope, "servo_tau_s": SERVO_TAU_S,
+            "thrust_slope_n_per_throttle": slope, "servo_tau_s": SERVO_TAU_S, "thrust_lag_s": lag,
             "roll_rate_declared_dps": declared, "full_aileron_roll_rate_dps": full_rates,
             "roll_time_constant_s": [-1.0 / a.a_lat[1, 1] for a in lins],
             "design_unit_norm": DESIGN_UNIT_NORM,
@@ -656,3 +733,26 @@ def resolve_folder(airframe: str | os.PathLike) -> Path:
     if shipped or stamp(folder) is not None or source_folder(airframe) is None:
         return folder
     return materialize(airframe)
+
+
+def roll_physics(airframe) -> dict[float, tuple[float, float]]:
+    """design speed -> (roll-mode time constant -1/L_p [s], roll-rate limit the autopilot flies
+    [rad/s]) of ``airframe`` (a name or a folder): a foreign aircraft's from its generated
+    copy's stamp, a parameter-file airframe's from its design on its linearisation."""
+    from uavform.airframes import design  # noqa: PLC0415 (start-up time: JSBSim)
+    from uavform.airframes.params import PARAMETER_FILE, derive, load_params  # noqa: PLC0415 (start-up time)
+
+    folder = resolve_folder(airframe)
+    info = stamp(folder)
+    if info is not None:
+        return {v: (tau, pt["roll_rate_max_rps"]) for v, tau, pt in
+                zip(info["design_speeds_mps"], info["roll_time_constant_s"], info["design"])}
+    if not (folder / PARAMETER_FILE).is_file():
+        return {}   # a testbed folder without a parameter file: no design to read
+    d = derive(load_params(folder / PARAMETER_FILE))
+    out = {}
+    for v in d.params.envelope.design_speeds_mps:
+        lin = design.linearise(d, v, folder)
+        pt = design.design_point(d, lin, design.linearise(d, design.turn_equivalent_speed(v), folder))
+        out[v] = (-1.0 / lin.a_lat[1, 1], pt.roll_rate_max_rps)
+    return out
