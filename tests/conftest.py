@@ -46,3 +46,11 @@ def reference_run():
         return runs[name, level]
 
     return get
+
+
+@pytest.fixture(autouse=True)
+def _numpy_ensembles(monkeypatch):
+    """Every test flies the numpy ensemble, whether or not the compiled extra is installed (the
+    suite is the same on either install); tests/test_compiled.py turns the compiled kernel on
+    where it tests it. The variable is inherited by a batch's worker processes."""
+    monkeypatch.setenv("UAVFORM_COMPILED", "0")

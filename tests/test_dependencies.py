@@ -4,7 +4,8 @@ the declared range; the README's two commands and .ci/run install those pins.
 A third-party module imported by ``src/`` must belong to a declared dependency; one that
 belongs only to an optional extra (``dask``, ``data``, ``rl``) may be imported only inside a
 function, so that the base install imports and runs without it, except in a module that is
-the extra's own (:data:`EXTRA_MODULES`: imported by no other module of the package)."""
+the extra's own (:data:`EXTRA_MODULES`: imported by no other module of the package, but inside
+a function)."""
 
 from __future__ import annotations
 
@@ -25,7 +26,8 @@ PROJECT = PYPROJECT["project"]
 # calls that import a module named by a string constant (sim/record.py's `_require`)
 IMPORTING_CALLS = {"import_module", "_require"}
 # modules that exist for an extra: they import it at the top level, and no other module imports them
-EXTRA_MODULES = {"src/uavform/rl/envs.py": "rl"}
+# at its top level (sim/compiled.py imports the compiled kernels inside a function, once numba is found)
+EXTRA_MODULES = {"src/uavform/rl/envs.py": "rl", "src/uavform/sim/compiled_kernels.py": "compiled"}
 
 
 def requirements(group: str | None = None) -> list[Requirement]:
@@ -131,7 +133,11 @@ def test_the_modules_of_an_extra_are_imported_by_no_other_module():
         for path in sorted(SRC.rglob("*.py")):
             if str(path.relative_to(ROOT)) == module_file:
                 continue
-            for node in ast.walk(ast.parse(path.read_text(), str(path))):
+            tree = ast.parse(path.read_text(), str(path))
+            parents = {child: node for node in ast.walk(tree) for child in ast.iter_child_nodes(node)}
+            for node in ast.walk(tree):
+                if _in_function(node, parents):  # deferred: the base install imports the module without the extra
+                    continue
                 names = ([a.name for a in node.names] if isinstance(node, ast.Import)
                          else [node.module, *(f"{node.module}.{a.name}" for a in node.names)]
                          if isinstance(node, ast.ImportFrom) and node.module else [])

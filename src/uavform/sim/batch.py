@@ -76,6 +76,7 @@ from uavform.config.study import RunSpec, Study, _run_id
 from uavform.laws.base import DEFAULT_LAW, get_law, local_sources
 from uavform.setup import resolve
 from uavform.sim import loop  # loop.simulate looked up at each run (a test may stand in for it)
+from uavform.sim.compiled import FLOWN as COMPILED_FLOWN
 from uavform.sim.ensemble import DEFAULT_CHUNK, ENSEMBLE_LEVELS, shape_key, simulate_ensemble, unsupported
 from uavform.sim.metrics import compute_metrics
 from uavform.sim.provenance import changed_parts, fingerprint, provenance, scenario_digest, spec_provenance
@@ -754,8 +755,10 @@ def run_batch(study: Study, out, workers: int | None = None, executor: str = "lo
         counts["ok" if status == "ok" else "failed" if status in FAILED else "faulted"] += 1
         how = result.setdefault("flown", alone_because.get(spec.run_id)) if spec.run_id in alone_because \
             else result.get("flown")
-        if how == "ensemble":
+        if how in ("ensemble", COMPILED_FLOWN):
             flown["in_ensembles"] += 1
+            if how == COMPILED_FLOWN:  # of those, by the compiled kernel (uavform.sim.compiled)
+                flown["compiled"] = flown.get("compiled", 0) + 1
         elif how is not None:
             flown["run_by_run"][how] = flown["run_by_run"].get(how, 0) + 1
         bar.update(1)

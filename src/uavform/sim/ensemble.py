@@ -48,6 +48,7 @@ from uavform.guidance.inverse_map import InverseMap, Saturation, drag_coefficien
 from uavform.plants.base import Fault, kinematic_fault
 from uavform.plants.point_mass import MAX_ABS_GAMMA_RAD, MIN_SPEED_MPS
 from uavform.setup import RunSetup
+from uavform.sim import compiled
 from uavform.sim.collisions import CollisionTracker
 from uavform.sim.faults import FaultSchedule
 from uavform.sim.loop import RunResult, _allocate, object_labels, simulate
@@ -561,8 +562,9 @@ def simulate_ensemble(setups: list[RunSetup], chunk: int | None = None, notes: l
     for idx in groups.values():
         for start in range(0, len(idx), chunk):
             part = idx[start:start + chunk]
-            EnsembleSimulation([setups[i] for i in part],
-                               on_result=lambda j, result, flown, part=part: deliver(part[j], result, flown)).run()
+            on_part = lambda j, result, flown, part=part: deliver(part[j], result, flown)  # noqa: E731
+            if compiled.simulate_chunk([setups[i] for i in part], on_part) is None:  # None: numpy flies it
+                EnsembleSimulation([setups[i] for i in part], on_result=on_part).run()
     return results
 
 

@@ -363,6 +363,8 @@ def ensemble_lines(summary: dict) -> list[str]:
     if not flown:
         return []
     lines = [f"{flown['in_ensembles']} runs were flown in ensembles (`uavform.sim.ensemble`)."]
+    if flown.get("compiled"):
+        lines.append(f"{flown['compiled']} of them by the compiled kernel (`uavform.sim.compiled`).")
     for why, count in flown.get("run_by_run", {}).items():
         lines.append(f"{count} run{'s' if count != 1 else ''} flown {why}.")
     return [" ".join(lines) + "\n"]

@@ -1,0 +1,343 @@
+"""The compiled kernel of :mod:`uavform.sim.compiled`: numba's, imported only when numba is.
+
+One call flies R runs of one shape, run after run, tick after tick, in one compiled loop:
+the sight of the objects, the wind, the paper's law (43), the inverse map (6), the saturation
+and the plant (the double integrator, or the point mass (4) by RK4), each written as a loop
+over UAVs with the operations of the numpy ensemble (:mod:`uavform.sim.ensemble`) in their
+order, so that the floats are the same up to the last bits of numpy's own arctan2, arcsin and
+log10 (its SIMD versions differ from the C library's, which numba calls, by an ulp or two).
+
+What the kernel does not decide, the caller does from its outputs: collisions (from the
+logged distances and positions, by the collision tracker), the fault messages (from the
+state where the plant left its envelope), and a run whose law output is not finite (flown
+again alone). ``error_model="numpy"``: a division by zero is inf or NaN, as on arrays (the
+envelope test then ends the run), never a Python exception.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+_OPTIONS = {"cache": True, "error_model": "numpy", "nogil": True}
+
+# the run's fate, one integer per run (the caller's codes: uavform.sim.compiled)
+FLEW = 0          # logged every tick of the duration
+PLANT_FAULT = 1   # left the envelope while advancing the last tick but one it logged
+NOT_FINITE = 2    # the law's output was not finite at the tick after the last logged
+
+
+@njit(**_OPTIONS)
+def _maximum(a, b):
+    """np.maximum of two floats: NaN if either is."""
+    if a != a or b != b:
+        return math.nan
+    return a if a >= b else b
+
+
+@njit(**_OPTIONS)
+def _minimum(a, b):
+    """np.minimum of two floats: NaN if either is."""
+    if a != a or b != b:
+        return math.nan
+    return a if a <= b else b
+
+
+@njit(**_OPTIONS)
+def _unit(gamma, chi, out):
+    """Unit velocities (n,3) from flight-path angles and headings, as the ensemble's _unit."""
+    for i in range(gamma.shape[0]):
+        cg = math.cos(gamma[i])
+        out[i, 0] = cg * math.cos(chi[i])
+        out[i, 1] = cg * math.sin(chi[i])
+        out[i, 2] = math.sin(gamma[i])
+
+
+@njit(**_OPTIONS)
+def _wind_along(gust_on, shear_gain, shear_base, hold, direction, turbulence, t, h, unit, out):
+    """V_w (n,) at time t of one run (its turbulence (K,n)), altitudes h, unit velocities (n,3)."""
+    if not gust_on:
+        out[:] = 0.0
+        return
+    k = int(math.floor(t / hold + 1e-9))
+    for i in range(h.shape[0]):
+        shear = shear_gain * math.log10(_maximum(h[i], 1.0)) + shear_base
+        speed = shear + turbulence[k, i]
+        out[i] = speed * ((unit[i, 0] * direction[0] + unit[i, 1] * direction[1]) + unit[i, 2] * direction[2])
+
+
+@njit(**_OPTIONS)
+def _derivatives(y, wind, n_cos_phi, lateral, c1_n_g2, thrust, c0, g, mass, out):
+    """dy/dt (6,n) of the point mass (4) with the tick's held controls."""
+    for i in range(y.shape[1]):
+        speed, gamma, chi = y[3, i], y[4, i], y[5, i]
+        cg, sg = math.cos(gamma), math.sin(gamma)
+        va = speed - wind[i]
+        va2 = va * va
+        d = c0 * va2 + c1_n_g2[i] / va2
+        vh = speed * cg
+        out[0, i] = vh * math.cos(chi)
+        out[1, i] = vh * math.sin(chi)
+        out[2, i] = speed * sg
+        out[3, i] = (thrust[i] - d) / mass - g * sg
+        out[4, i] = (g / speed) * (n_cos_phi[i] - cg)
+        out[5, i] = lateral[i] / vh
+
+
+@njit(**_OPTIONS)
+def _outside(y, min_speed, max_gamma):
+    """Whether any UAV's state rows (6,n) are outside the point mass's envelope."""
+    for i in range(y.shape[1]):
+        for a in range(6):
+            if not math.isfinite(y[a, i]):
+                return True
+        if not (y[2, i] > 0.0 and y[3, i] >= min_speed and abs(y[4, i]) < max_gamma):
+            return True
+    return False
+
+
+@njit(**_OPTIONS)
+def fly(point_mass, dt, n_ticks, n_steps, h_step, min_speed, max_gamma,
+        offsets, laplacian, access, ref_start, ref_velocity, obstacles,
+        k_p, k_v, k_g, position_gain, velocity_gain, acts, detection, collision, safe, sensor, not_self,
+        g, mass, c0, c1, limits,
+        gust_on, shear_gain, shear_base, hold, direction, turbulence,
+        p0, v0, y0,
+        h_t, h_p, h_v, h_speed, h_gamma, h_chi, h_accel, h_avoid, h_n_raw, h_phi_raw, h_thrust_raw,
+        h_n, h_phi, h_thrust, h_saturated, h_wind, h_distance, h_detection, h_airspeed, h_wind_state,
+        logged, fate, fault_time, fault_y):
+    """Fly R runs (module docstring). Shared: the timing, the law's constants, the inverse
+    map's and the limits (n_min, n_max, bank_max, T_min, T_max), the gust's; per run: the
+    initial positions p0 (R,n,3), velocities v0 (R,n,3) (double integrator) or state rows y0
+    (R,6,n) (point mass) and turbulence (R,K,n). Writes each run's history rows (R,T,...),
+    ``logged`` (ticks), ``fate`` (FLEW, PLANT_FAULT, NOT_FINITE), the fault's time and, at
+    the point mass, the state rows (6,n) where the plant left its envelope."""
+    R, n = p0.shape[0], p0.shape[1]
+    m = acts.shape[1]
+    p = np.empty((n, 3))
+    v = np.empty((n, 3))
+    y = np.empty((6, n))
+    unit = np.empty((n, 3))
+    speed = np.empty(n)
+    chi = np.empty(n)
+    gamma = np.empty(n)
+    wind_g = np.empty(n)
+    wind_state = np.empty(n)
+    d_xy = np.empty((n, m))
+    d3 = np.empty((n, m))
+    visible = np.zeros((n, m), dtype=np.bool_)
+    accel = np.empty((n, 3))
+    n_cmd = np.empty(n)
+    phi_cmd = np.empty(n)
+    t_cmd = np.empty(n)
+    n_cos_phi = np.empty(n)
+    lateral_c = np.empty(n)
+    c1_n_g2 = np.empty(n)
+    k1 = np.empty((6, n))
+    k2 = np.empty((6, n))
+    k3 = np.empty((6, n))
+    k4 = np.empty((6, n))
+    stage = np.empty((6, n))
+    wind_rk = np.empty(n)
+    n_min, n_max, bank_max, t_min, t_max = limits[0], limits[1], limits[2], limits[3], limits[4]
+    half, sixth = h_step / 2, h_step / 6
+    for r in range(R):
+        turb = turbulence[r]
+        if point_mass:
+            y[:, :] = y0[r]
+            _unit(y[4], y[5], unit)
+            for i in range(n):
+                p[i, 0], p[i, 1], p[i, 2] = y[0, i], y[1, i], y[2, i]
+                for a in range(3):
+                    v[i, a] = y[3, i] * unit[i, a]
+            _wind_along(gust_on, shear_gain, shear_base, hold, direction, turb, 0.0, y[2], unit, wind_state)
+        else:
+            p[:, :] = p0[r]
+            v[:, :] = v0[r]
+        faulted = False
+        fate[r] = FLEW
+        for k in range(n_ticks):
+            t = fault_time[r] if faulted else k * dt
+            # --- the flight angles (7) of the state's velocities
+            for i in range(n):
+                s = math.sqrt((v[i, 0] * v[i, 0] + v[i, 1] * v[i, 1]) + v[i, 2] * v[i, 2])
+                speed[i] = s
+                if s >= 1e-3:  # MIN_SPEED_FOR_ANGLES
+                    chi[i] = math.atan2(v[i, 1], v[i, 0])
+                    sin_gamma = v[i, 2] / s
+                else:
+                    chi[i] = 0.0
+                    sin_gamma = 0.0
+                gamma[i] = math.asin(_minimum(_maximum(sin_gamma, -1.0), 1.0))
+            # --- sight: the lines of sight to every object (the UAVs, then the obstacles)
+            for i in range(n):
+                for o in range(m):
+                    if o < n:
+                        rx, ry, rz = p[o, 0] - p[i, 0], p[o, 1] - p[i, 1], p[o, 2] - p[i, 2]
+                    else:
+                        rx = obstacles[o - n, 0] - p[i, 0]
+                        ry = obstacles[o - n, 1] - p[i, 1]
+                        rz = obstacles[o - n, 2] - p[i, 2]
+                    dxy = math.hypot(rx, ry)
+                    d_xy[i, o] = dxy
+                    d3[i, o] = math.hypot(dxy, rz)
+                    visible[i, o] = d3[i, o] <= sensor[o] and not_self[i, o]
+            # --- the wind along each velocity, as the guidance sees it
+            for i in range(n):
+                scale = _maximum(speed[i], 1e-9)
+                for a in range(3):
+                    unit[i, a] = v[i, a] / scale
+            _wind_along(gust_on, shear_gain, shear_base, hold, direction, turb, t, p[:, 2], unit, wind_g)
+            # --- the law (43): consensus, tracking, avoidance summed over the acting pairs
+            finite = True
+            for i in range(n):
+                gx, gy = 0.0, 0.0
+                vx, vy = v[i, 0], v[i, 1]
+                for o in range(m):
+                    if not (acts[i, o] and visible[i, o]):
+                        continue
+                    d = d3[i, o]
+                    if not (d <= detection[o] and d > collision[o]):
+                        continue
+                    if o < n:
+                        rx, ry = p[o, 0] - p[i, 0], p[o, 1] - p[i, 1]
+                    else:
+                        rx, ry = obstacles[o - n, 0] - p[i, 0], obstacles[o - n, 1] - p[i, 1]
+                    d2 = d * d
+                    a_ = detection[o] * detection[o] - d2
+                    b_ = d2 - collision[o] * collision[o]
+                    coef = (a_ * a_) / (b_ * b_)
+                    dxy = d_xy[i, o]
+                    above = dxy == 0
+                    d_safe = 1.0 if above else dxy
+                    ux = 1.0 if above else rx / d_safe
+                    uy = ry / d_safe
+                    sin_d = 1.0 if above else _minimum(safe[o] / d_safe, 1.0)
+                    cos_d = math.sqrt(1.0 - sin_d * sin_d)
+                    sin_s = 1.0 * sin_d  # tangent_side literal: the side is +1
+                    ex = ux * cos_d + sin_s * uy
+                    ey = uy * cos_d - sin_s * ux
+                    along = ex * vx + ey * vy
+                    twice = 2 * coef
+                    gx += twice * (vx - along * ex)
+                    gy += twice * (vy - along * ey)
+                avoid_x, avoid_y, avoid_z = -k_g * gx, -k_g * gy, -k_g * 0.0
+                h_avoid[r, k, i, 0], h_avoid[r, k, i, 1], h_avoid[r, k, i, 2] = avoid_x, avoid_y, avoid_z
+                for a in range(3):
+                    lp, lv = 0.0, 0.0
+                    for j in range(n):
+                        lp += laplacian[i, j] * (p[j, a] - offsets[j, a])
+                        lv += laplacian[i, j] * v[j, a]
+                    consensus = -k_p * lp - k_v * lv
+                    if access[i]:
+                        tracking = (position_gain * (p[i, a] - (ref_start[a] + ref_velocity[a] * t))
+                                    + velocity_gain * (v[i, a] - ref_velocity[a]))
+                    else:
+                        tracking = 0.0
+                    avoid = avoid_x if a == 0 else (avoid_y if a == 1 else avoid_z)
+                    accel[i, a] = consensus - k_g * tracking + avoid
+                    if not math.isfinite(accel[i, a]):
+                        finite = False
+            if not finite and not faulted:  # the single-run path decides this run's outcome
+                fate[r] = NOT_FINITE
+                logged[r] = k
+                break
+            # --- the inverse map (6) (bank_branch atan, the true airspeed, the raw load's drag)
+            #     and the independent saturation
+            for i in range(n):
+                cc, sc = math.cos(chi[i]), math.sin(chi[i])
+                cg, sg = math.cos(gamma[i]), math.sin(gamma[i])
+                ax, ay, ah = accel[i, 0], accel[i, 1], accel[i, 2]
+                along_h = ax * cc + ay * sc
+                lateral = ay * cc - ax * sc
+                lift = ah + g
+                vertical = cg * lift - sg * along_h
+                sign = 1.0 if vertical >= 0.0 else -1.0
+                phi_raw = math.atan2(lateral * sign, abs(vertical))
+                n_raw = sign * math.hypot(lateral, vertical) / g
+                airspeed = speed[i] - wind_g[i]
+                va2 = airspeed * airspeed
+                drag = c0 * va2 + c1 * (n_raw * n_raw) / va2 if va2 > 0 else c0 * va2 + math.inf
+                thrust_raw = (sg * lift + cg * along_h) * mass + drag
+                n_c = _minimum(_maximum(n_raw, n_min), n_max)
+                phi_c = _minimum(_maximum(phi_raw, -bank_max), bank_max)
+                t_c = _minimum(_maximum(thrust_raw, t_min), t_max)
+                n_cmd[i], phi_cmd[i], t_cmd[i] = n_c, phi_c, t_c
+                # --- log the tick
+                h_n_raw[r, k, i], h_phi_raw[r, k, i], h_thrust_raw[r, k, i] = n_raw, phi_raw, thrust_raw
+                h_n[r, k, i], h_phi[r, k, i], h_thrust[r, k, i] = n_c, phi_c, t_c
+                h_saturated[r, k, i, 0] = n_c != n_raw
+                h_saturated[r, k, i, 1] = phi_c != phi_raw
+                h_saturated[r, k, i, 2] = t_c != thrust_raw
+                h_speed[r, k, i], h_gamma[r, k, i], h_chi[r, k, i] = speed[i], gamma[i], chi[i]
+                h_wind[r, k, i] = wind_g[i]
+                for a in range(3):
+                    h_p[r, k, i, a] = p[i, a]
+                    h_v[r, k, i, a] = v[i, a]
+                    h_accel[r, k, i, a] = accel[i, a]
+                for o in range(m):
+                    h_distance[r, k, i, o] = d3[i, o]
+                    h_detection[r, k, i, o] = visible[i, o]
+                if point_mass:
+                    h_airspeed[r, k, i] = y[3, i] - wind_state[i]
+                    h_wind_state[r, k, i] = wind_state[i]
+            h_t[r, k] = t
+            if faulted or k == n_ticks - 1:
+                logged[r] = k + 1
+                break
+            # --- advance the plant over the tick
+            tk = k * dt
+            if point_mass:
+                for i in range(n):
+                    n_cos_phi[i] = n_cmd[i] * math.cos(phi_cmd[i])
+                    lateral_c[i] = g * n_cmd[i] * math.sin(phi_cmd[i])
+                    c1_n_g2[i] = c1 * (n_cmd[i] * n_cmd[i])
+                for _ in range(n_steps):
+                    _unit(y[4], y[5], unit)
+                    _wind_along(gust_on, shear_gain, shear_base, hold, direction, turb, tk, y[2], unit, wind_rk)
+                    _derivatives(y, wind_rk, n_cos_phi, lateral_c, c1_n_g2, t_cmd, c0, g, mass, k1)
+                    for a in range(6):
+                        for i in range(n):
+                            stage[a, i] = k1[a, i] * half + y[a, i]
+                    _derivatives(stage, wind_rk, n_cos_phi, lateral_c, c1_n_g2, t_cmd, c0, g, mass, k2)
+                    for a in range(6):
+                        for i in range(n):
+                            stage[a, i] = k2[a, i] * half + y[a, i]
+                    _derivatives(stage, wind_rk, n_cos_phi, lateral_c, c1_n_g2, t_cmd, c0, g, mass, k3)
+                    for a in range(6):
+                        for i in range(n):
+                            stage[a, i] = k3[a, i] * h_step + y[a, i]
+                    _derivatives(stage, wind_rk, n_cos_phi, lateral_c, c1_n_g2, t_cmd, c0, g, mass, k4)
+                    for a in range(6):
+                        for i in range(n):
+                            y[a, i] = y[a, i] + (((k1[a, i] + 2 * k2[a, i]) + 2 * k3[a, i]) + k4[a, i]) * sixth
+                    tk += h_step
+                    if _outside(y, min_speed, max_gamma):  # the run stops where it left the envelope
+                        faulted = True
+                        fate[r] = PLANT_FAULT
+                        fault_time[r] = tk
+                        fault_y[r] = y
+                        break
+                _unit(y[4], y[5], unit)
+                _wind_along(gust_on, shear_gain, shear_base, hold, direction, turb,
+                            fault_time[r] if faulted else tk, y[2], unit, wind_state)
+                for i in range(n):
+                    p[i, 0], p[i, 1], p[i, 2] = y[0, i], y[1, i], y[2, i]
+                    for a in range(3):
+                        v[i, a] = y[3, i] * unit[i, a]
+            else:
+                ok = True
+                for i in range(n):
+                    for a in range(3):
+                        p[i, a] = p[i, a] + v[i, a] * dt + 0.5 * accel[i, a] * dt * dt
+                        v[i, a] = v[i, a] + accel[i, a] * dt
+                        if not (math.isfinite(p[i, a]) and math.isfinite(v[i, a])):
+                            ok = False
+                    if not p[i, 2] > 0.0:
+                        ok = False
+                if not ok:
+                    faulted = True
+                    fate[r] = PLANT_FAULT
+                    fault_time[r] = tk + dt

@@ -1,0 +1,217 @@
+"""The compiled ensemble (uavform.sim.compiled, the optional ``compiled`` extra: numba).
+
+- Every run it flies equals the same run in the numpy ensemble (and so the run flown alone)
+  to 1e-6 m over the paper's 100 s, every logged quantity to 1e-6, the discrete ones (the
+  detection mask, the saturation flags, the status, the collisions) exactly: on 200 runs of
+  paper_a's Monte Carlo per level here, 1,000 in the slow suite.
+- A run that ends early (ground contact, a collision) ends where and as it ends in the numpy
+  ensemble; a run whose law's output is not finite is flown alone, as there.
+- What it cannot fly it says in one line and leaves to the numpy ensemble, which flies it.
+- A batch records which path flew each run, and its table is the numpy ensemble's.
+
+Skipped where numba is not installed (the default test install): the numpy ensemble flies
+every run there, and tests/test_ensemble.py tests it.
+"""
+
+from __future__ import annotations
+
+import copy
+import csv
+import json
+
+import numpy as np
+import pytest
+
+pytest.importorskip("numba")
+
+from conftest import PAPER_FILES, paper_dict, write_yaml  # noqa: E402
+from uavform.config.scenario import scenario_from_dict  # noqa: E402
+from uavform.config.study import load_study  # noqa: E402
+from uavform.laws.wang_xin_2013 import WangXin2013  # noqa: E402
+from uavform.setup import resolve  # noqa: E402
+from uavform.sim import compiled  # noqa: E402
+from uavform.sim.ensemble import EnsembleSimulation, simulate_ensemble  # noqa: E402
+from uavform.sim.loop import simulate  # noqa: E402
+
+MC_A = PAPER_FILES["paper_a"].parent / "studies" / "dispersion_mc_a.yaml"
+
+
+@pytest.fixture(autouse=True)
+def _compiled_on(monkeypatch):
+    monkeypatch.setenv(compiled.ENV, "1")
+
+
+def _mc_setups(tmp_path, level: str, samples: int):
+    """2 x ``samples`` runs of paper_a's Monte Carlo (its dispersion, two gust seeds, 100 s)."""
+    data = {"name": "mc", "base": str(PAPER_FILES["paper_a"]), "levels": [level], "seeds": {"count": 2, "start": 1},
+            "samples": {"count": samples, "seed": 2013, "position_sigma_m": 20.0, "speed_sigma_mps": 2.0}}
+    runs = load_study(write_yaml(tmp_path / "mc.yaml", data)).runs
+    return [resolve(scenario_from_dict(r.scenario, r.source), level, r.seed) for r in runs]
+
+
+def _departure(a, b) -> str | None:
+    """Where run ``a``'s result departs from ``b``'s (None: the same to 1e-6, the discrete
+    quantities exactly)."""
+    if (a.status, a.status_reason, a.fault_uav, len(a.history["t"])) != (
+            b.status, b.status_reason, b.fault_uav, len(b.history["t"])):
+        return f"status {a.status} ({a.status_reason}, {len(a.history['t'])} ticks) vs {b.status} " \
+               f"({b.status_reason}, {len(b.history['t'])} ticks)"
+    if abs(a.end_time_s - b.end_time_s) > 1e-9:
+        return f"end time {a.end_time_s} vs {b.end_time_s}"
+    if set(a.history) != set(b.history):
+        return f"history keys {sorted(set(a.history) ^ set(b.history))}"
+    for key, x in b.history.items():
+        y = a.history[key]
+        if x.shape != y.shape:
+            return f"{key} shape {y.shape} vs {x.shape}"
+        if x.dtype == bool:
+            if (x != y).any():
+                return f"{key} differs first at t = {a.history['t'][np.flatnonzero((x != y).reshape(len(x), -1).any(1))[0]]}"
+        elif (np.isnan(x) != np.isnan(y)).any() or np.nanmax(np.abs(x - y), initial=0.0) > 1e-6:
+            return f"{key} departs by {np.nanmax(np.abs(x - y), initial=0.0):.3g}"
+    same = [c.as_dict(range(99), range(99)) for c in a.collisions] == [c.as_dict(range(99), range(99))
+                                                                       for c in b.collisions]
+    return None if same else "collisions differ"
+
+
+@pytest.mark.parametrize("level", ["point-mass", "double-integrator"])
+def test_the_compiled_runs_equal_the_numpy_ensembles_and_the_runs_flown_alone(level, tmp_path):
+    setups = _mc_setups(tmp_path, level, 100)
+    assert len(setups) == 200 and compiled.unsupported(setups[0]) is None
+    flown = []
+    fast = compiled.simulate_chunk(setups, on_result=lambda i, result, how: flown.append(how) or result)
+    assert flown == [compiled.FLOWN] * 200
+    numpy_runs = EnsembleSimulation(setups).run()
+    departures = [(s.seed, why) for s, a, b in zip(setups, fast, numpy_runs) if (why := _departure(a, b))]
+    assert departures == []
+    largest = max(np.abs(a.history["p"] - b.history["p"]).max() for a, b in zip(fast, numpy_runs))
+    assert largest <= 1e-6
+    for setup, a in list(zip(setups, fast))[:3]:  # the numpy ensemble's own reference: the run alone
+        assert _departure(a, simulate(setup.scenario, level, setup.seed, setup=setup)) is None
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("level", ["point-mass", "double-integrator"])
+def test_a_thousand_compiled_runs_equal_the_numpy_ensembles(level, tmp_path):
+    """1,000 runs of paper_a's Monte Carlo (500 samples x 2 gust seeds, 100 s), through
+    simulate_ensemble's chunks: each within 1e-6 of the numpy ensemble's; a run beyond is
+    listed with where it departs."""
+    setups = _mc_setups(tmp_path, level, 500)
+    flown = {}
+    fast = simulate_ensemble(setups, on_result=lambda i, result, how: flown.setdefault(how, []).append(i) or result)
+    assert set(flown) == {compiled.FLOWN}
+    numpy_runs = EnsembleSimulation(setups).run()
+    departures = [(s.seed, s.scenario.uavs[0].position_m, why)
+                  for s, a, b in zip(setups, fast, numpy_runs) if (why := _departure(a, b))]
+    assert departures == []
+
+
+def _setup(data, level="point-mass", seed=None):
+    return resolve(scenario_from_dict(data, "test"), level, seed)
+
+
+@pytest.mark.parametrize("level", ["point-mass", "double-integrator"])
+def test_a_run_that_reaches_the_ground_ends_as_in_the_numpy_ensemble(level):
+    base = paper_dict("paper_a")
+    base["timing"]["duration_s"] = 20.0
+    dive = copy.deepcopy(base)  # UAV 1 starts low and diving: ground contact within seconds
+    dive["uavs"][0].update(position_m=[0.0, -200.0, 8.0], gamma_deg=-20.0)
+    if level == "double-integrator":  # no gravity: it has to start with a sink rate
+        dive["uavs"][0].update(position_m=[0.0, -200.0, 3.0], gamma_deg=-30.0)
+    setups = [_setup(base, level), _setup(dive, level), _setup(base, level, seed=5)]
+    fast = compiled.simulate_chunk(setups)
+    numpy_runs = EnsembleSimulation(setups).run()
+    assert [r.status for r in fast] == ["ok", "ground_contact", "ok"]
+    assert fast[1].end_time_s < 20.0
+    assert [_departure(a, b) for a, b in zip(fast, numpy_runs)] == [None] * 3
+
+
+def test_a_collision_ends_the_run_as_in_the_numpy_ensemble():
+    base = paper_dict("paper_a")
+    base["timing"]["duration_s"] = 10.0
+    close = copy.deepcopy(base)  # UAV 3 overtakes UAV 2 from 8 m behind at its side: they collide
+    close["uavs"][2].update(position_m=[-8.0, -60.0, 80.0], speed_mps=70.0)
+    setups = [_setup(base), _setup(close)]
+    fast = compiled.simulate_chunk(setups)
+    numpy_runs = EnsembleSimulation(setups).run()
+    assert [r.status for r in fast] == ["ok", "collision"]
+    assert len(fast[1].collisions) == 1 and fast[1].end_time_s < 10.0
+    assert len(fast[1].history["t"]) < len(fast[0].history["t"])
+    assert [_departure(a, b) for a, b in zip(fast, numpy_runs)] == [None, None]
+
+
+@pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning")  # the run flown alone: the law's own
+def test_a_run_whose_law_output_is_not_finite_is_flown_alone_as_in_the_numpy_ensemble():
+    base = paper_dict("paper_a")
+    base["timing"]["duration_s"] = 2.0
+    wild = copy.deepcopy(base)  # 1 / (2 w_c^2) = 5e307: the tracking term overflows to infinity
+    wild["weights"].update(w_c=1e-154)
+    setups = [_setup(wild), _setup(wild, seed=4)]
+    flown = []
+    fast = compiled.simulate_chunk(setups, on_result=lambda i, result, how: flown.append(how) or result)
+    assert flown == ["run by run: its law's output was not finite"] * 2
+    assert [r.status for r in fast] == ["law_error"] * 2
+    assert [_departure(a, b) for a, b in zip(fast, EnsembleSimulation(setups).run())] == [None, None]
+
+
+@pytest.mark.parametrize("change, why", [
+    (lambda d: d.update(readings={**d["readings"], "tangent_side": "mirrored"}), "readings.tangent_side mirrored"),
+    (lambda d: d.update(readings={**d["readings"], "saturation": "lift_first"}), "readings.saturation lift_first"),
+    (lambda d: d.update(faults={"on_collision": "continue"}), "faults.on_collision continue"),
+    (lambda d: d.update(law={"name": "consensus_apf"}), "law consensus_apf"),
+    (lambda d: d.update(law={"name": "test_compiled:Subclass"}), "law test_compiled:Subclass"),
+    (lambda d: d.update(communication={"enabled": True, "update_rate_hz": 10.0}), "modelled communication"),
+])
+def test_what_the_kernel_cannot_fly_it_names_and_the_numpy_ensemble_flies(change, why):
+    data = paper_dict("paper_a")
+    data["timing"]["duration_s"] = 1.0
+    change(data)
+    setup = _setup(data)
+    assert compiled.unsupported(setup).startswith(why)
+    assert compiled.simulate_chunk([setup, setup]) is None
+    if why != "modelled communication":  # (that one the numpy ensemble does not fly either)
+        flown = []
+        simulate_ensemble([setup, setup], on_result=lambda i, result, how: flown.append(how) or result)
+        assert flown == ["ensemble", "ensemble"]
+
+
+class Subclass(WangXin2013):
+    """A user's law built on the paper's: any term may differ, so the kernel leaves it."""
+
+
+def test_the_jsbsim_level_and_a_switched_off_kernel_are_named(monkeypatch):
+    data = paper_dict("paper_a")
+    assert compiled.unsupported(_setup(data, "jsbsim")).startswith("level jsbsim")
+    monkeypatch.setenv(compiled.ENV, "0")
+    assert compiled.unsupported(_setup(data)) == f"${compiled.ENV} is 0"
+    assert compiled.simulate_chunk([_setup(data)]) is None
+
+
+def test_a_batch_records_the_compiled_path_and_writes_the_numpy_ensembles_table(tmp_path, monkeypatch):
+    from uavform.sim.batch import run_batch
+
+    study = load_study(write_yaml(tmp_path / "mc.yaml", {
+        "name": "mc", "base": str(PAPER_FILES["paper_a"]), "levels": ["double-integrator", "point-mass"],
+        "seeds": {"count": 2, "start": 1}, "overrides": {"timing": {"duration_s": 8.0}},
+        "samples": {"count": 9, "seed": 3, "position_sigma_m": 20.0, "speed_sigma_mps": 2.0}}))
+    fast = run_batch(study, tmp_path / "fast", workers=1)
+    monkeypatch.setenv(compiled.ENV, "0")
+    slow = run_batch(study, tmp_path / "numpy", workers=1)
+    assert fast["ensemble"] == {"in_ensembles": 36, "run_by_run": {}, "compiled": 36}
+    assert slow["ensemble"] == {"in_ensembles": 36, "run_by_run": {}}
+    records = [json.loads(p.read_text()) for p in (tmp_path / "fast" / "runs").glob("*.json")]
+    assert {r["flown"] for r in records} == {compiled.FLOWN}
+    rows = [list(csv.DictReader((tmp_path / name / "results.csv").open())) for name in ("fast", "numpy")]
+    assert len(rows[0]) == len(rows[1]) == 36
+    for a, b in zip(*rows):
+        assert a.keys() == b.keys()
+        for key in a:
+            try:
+                x, y = float(a[key]), float(b[key])
+            except ValueError:
+                assert a[key] == b[key], key
+                continue
+            assert x == pytest.approx(y, rel=1e-9, abs=1e-6, nan_ok=True), key
+    from uavform.reporting.study import write_report
+    text = write_report(tmp_path / "fast", plots=False).read_text()
+    assert "36 of them by the compiled kernel (`uavform.sim.compiled`)." in text
