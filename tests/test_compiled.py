@@ -1,8 +1,9 @@
 """The compiled ensemble (uavform.sim.compiled, the optional ``compiled`` extra: numba).
 
 - Every run it flies equals the same run in the numpy ensemble (and so the run flown alone)
-  to 1e-6 m over the paper's 100 s, every logged quantity to 1e-6, the discrete ones (the
-  detection mask, the saturation flags, the status, the collisions) exactly: on 200 runs of
+  to 1e-6 m over the paper's 100 s (velocities to 1e-6 m/s, the other logged quantities to
+  1e-6 of their size), the discrete ones (the detection mask, the saturation flags, the
+  status, the collisions) exactly: on 200 runs of
   paper_a's Monte Carlo per level here, 1,000 in the slow suite.
 - A run that ends early (ground contact, a collision) ends where and as it ends in the numpy
   ensemble; a run whose law's output is not finite is flown alone, as there.
@@ -67,8 +68,14 @@ def _departure(a, b) -> str | None:
         if x.dtype == bool:
             if (x != y).any():
                 return f"{key} differs first at t = {a.history['t'][np.flatnonzero((x != y).reshape(len(x), -1).any(1))[0]]}"
-        elif (np.isnan(x) != np.isnan(y)).any() or np.nanmax(np.abs(x - y), initial=0.0) > 1e-6:
-            return f"{key} departs by {np.nanmax(np.abs(x - y), initial=0.0):.3g}"
+        elif (np.isnan(x) != np.isnan(y)).any():
+            return f"{key} is NaN in one only"
+        else:  # positions, velocities, distances to 1e-6 (m, m/s); the rest (accelerations of
+            # 1e9 m/s^2 at a collision region's edge, thrusts, angles) to 1e-6 of their size
+            scale = 1.0 if key in ("p", "v", "distance") else np.maximum(1.0, np.abs(np.nan_to_num(x)))
+            excess = np.nanmax(np.abs(x - y) / scale, initial=0.0)
+            if excess > 1e-6:
+                return f"{key} departs by {excess:.3g} (of 1e-6)"
     same = [c.as_dict(range(99), range(99)) for c in a.collisions] == [c.as_dict(range(99), range(99))
                                                                        for c in b.collisions]
     return None if same else "collisions differ"

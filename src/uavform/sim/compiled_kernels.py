@@ -46,40 +46,64 @@ def _minimum(a, b):
 
 
 @njit(**_OPTIONS)
-def _unit(gamma, chi, out):
-    """Unit velocities (n,3) from flight-path angles and headings, as the ensemble's _unit."""
-    for i in range(gamma.shape[0]):
-        cg = math.cos(gamma[i])
-        out[i, 0] = cg * math.cos(chi[i])
-        out[i, 1] = cg * math.sin(chi[i])
-        out[i, 2] = math.sin(gamma[i])
-
-
-@njit(**_OPTIONS)
-def _wind_along(gust_on, shear_gain, shear_base, hold, direction, turbulence, t, h, unit, out):
-    """V_w (n,) at time t of one run (its turbulence (K,n)), altitudes h, unit velocities (n,3)."""
+def _shear(gust_on, shear_gain, shear_base, h, out):
+    """The gust's mean wind (n,) at altitudes h: the part of V_w that depends on the state only."""
     if not gust_on:
         out[:] = 0.0
         return
-    k = int(math.floor(t / hold + 1e-9))
     for i in range(h.shape[0]):
-        shear = shear_gain * math.log10(_maximum(h[i], 1.0)) + shear_base
-        speed = shear + turbulence[k, i]
+        out[i] = shear_gain * math.log10(_maximum(h[i], 1.0)) + shear_base
+
+
+@njit(**_OPTIONS)
+def _interval(t, hold):
+    """The turbulence's hold interval that contains t."""
+    return int(math.floor(t / hold + 1e-9))
+
+
+@njit(**_OPTIONS)
+def _wind_along(gust_on, hold, direction, turbulence, t, shear, unit, out):
+    """V_w (n,) at time t of one run (its turbulence (K,n)), from the mean wind at the UAVs'
+    altitudes (:func:`_shear`) and their unit velocities (n,3)."""
+    if not gust_on:
+        out[:] = 0.0
+        return
+    k = _interval(t, hold)
+    for i in range(shear.shape[0]):
+        speed = shear[i] + turbulence[k, i]
         out[i] = speed * ((unit[i, 0] * direction[0] + unit[i, 1] * direction[1]) + unit[i, 2] * direction[2])
 
 
 @njit(**_OPTIONS)
-def _derivatives(y, wind, n_cos_phi, lateral, c1_n_g2, thrust, c0, g, mass, out):
-    """dy/dt (6,n) of the point mass (4) with the tick's held controls."""
+def _trigonometry(y, trig, unit):
+    """cos gamma, sin gamma, cos chi, sin chi (4,n) of the state rows y (6,n), and the unit
+    velocities (n,3) they make, as the ensemble's _unit forms them."""
     for i in range(y.shape[1]):
-        speed, gamma, chi = y[3, i], y[4, i], y[5, i]
-        cg, sg = math.cos(gamma), math.sin(gamma)
+        cg, sg = math.cos(y[4, i]), math.sin(y[4, i])
+        cc, sc = math.cos(y[5, i]), math.sin(y[5, i])
+        trig[0, i], trig[1, i], trig[2, i], trig[3, i] = cg, sg, cc, sc
+        unit[i, 0] = cg * cc
+        unit[i, 1] = cg * sc
+        unit[i, 2] = sg
+
+
+@njit(**_OPTIONS)
+def _derivatives(y, trig, have_trig, wind, n_cos_phi, lateral, c1_n_g2, thrust, c0, g, mass, out):
+    """dy/dt (6,n) of the point mass (4) with the tick's held controls; ``trig``: y's
+    :func:`_trigonometry` when ``have_trig``."""
+    for i in range(y.shape[1]):
+        speed = y[3, i]
+        if have_trig:
+            cg, sg, cc, sc = trig[0, i], trig[1, i], trig[2, i], trig[3, i]
+        else:
+            cg, sg = math.cos(y[4, i]), math.sin(y[4, i])
+            cc, sc = math.cos(y[5, i]), math.sin(y[5, i])
         va = speed - wind[i]
         va2 = va * va
         d = c0 * va2 + c1_n_g2[i] / va2
         vh = speed * cg
-        out[0, i] = vh * math.cos(chi)
-        out[1, i] = vh * math.sin(chi)
+        out[0, i] = vh * cc
+        out[1, i] = vh * sc
         out[2, i] = speed * sg
         out[3, i] = (thrust[i] - d) / mass - g * sg
         out[4, i] = (g / speed) * (n_cos_phi[i] - cg)
@@ -140,19 +164,27 @@ def fly(point_mass, dt, n_ticks, n_steps, h_step, min_speed, max_gamma,
     k3 = np.empty((6, n))
     k4 = np.empty((6, n))
     stage = np.empty((6, n))
-    wind_rk = np.empty(n)
+    # of the current state: the mean wind at the UAVs' altitudes and, at the point mass, the
+    # trigonometry and unit velocities of its angles (the next step's start reuses them)
+    shear_s = np.empty(n)
+    trig_s = np.empty((4, n))
+    unit_s = np.empty((n, 3))
+    altitude = np.empty(n)
     n_min, n_max, bank_max, t_min, t_max = limits[0], limits[1], limits[2], limits[3], limits[4]
     half, sixth = h_step / 2, h_step / 6
+    wind_interval = -1  # the hold interval of wind_state's time
     for r in range(R):
         turb = turbulence[r]
         if point_mass:
             y[:, :] = y0[r]
-            _unit(y[4], y[5], unit)
+            _trigonometry(y, trig_s, unit_s)
+            _shear(gust_on, shear_gain, shear_base, y[2], shear_s)
             for i in range(n):
                 p[i, 0], p[i, 1], p[i, 2] = y[0, i], y[1, i], y[2, i]
                 for a in range(3):
-                    v[i, a] = y[3, i] * unit[i, a]
-            _wind_along(gust_on, shear_gain, shear_base, hold, direction, turb, 0.0, y[2], unit, wind_state)
+                    v[i, a] = y[3, i] * unit_s[i, a]
+            _wind_along(gust_on, hold, direction, turb, 0.0, shear_s, unit_s, wind_state)
+            wind_interval = _interval(0.0, hold)
         else:
             p[:, :] = p0[r]
             v[:, :] = v0[r]
@@ -171,25 +203,34 @@ def fly(point_mass, dt, n_ticks, n_steps, h_step, min_speed, max_gamma,
                     chi[i] = 0.0
                     sin_gamma = 0.0
                 gamma[i] = math.asin(_minimum(_maximum(sin_gamma, -1.0), 1.0))
-            # --- sight: the lines of sight to every object (the UAVs, then the obstacles)
+            # --- sight: the lines of sight to every object (the UAVs, then the obstacles); a
+            #     UAV pair's lengths once; sqrt(x^2 + y^2) for numpy's hypot (within an ulp, at
+            #     a fifth of the libm call's cost)
             for i in range(n):
                 for o in range(m):
-                    if o < n:
-                        rx, ry, rz = p[o, 0] - p[i, 0], p[o, 1] - p[i, 1], p[o, 2] - p[i, 2]
+                    if o < i:
+                        d_xy[i, o], d3[i, o] = d_xy[o, i], d3[o, i]
                     else:
-                        rx = obstacles[o - n, 0] - p[i, 0]
-                        ry = obstacles[o - n, 1] - p[i, 1]
-                        rz = obstacles[o - n, 2] - p[i, 2]
-                    dxy = math.hypot(rx, ry)
-                    d_xy[i, o] = dxy
-                    d3[i, o] = math.hypot(dxy, rz)
+                        if o < n:
+                            rx, ry, rz = p[o, 0] - p[i, 0], p[o, 1] - p[i, 1], p[o, 2] - p[i, 2]
+                        else:
+                            rx = obstacles[o - n, 0] - p[i, 0]
+                            ry = obstacles[o - n, 1] - p[i, 1]
+                            rz = obstacles[o - n, 2] - p[i, 2]
+                        dxy = math.sqrt(rx * rx + ry * ry)
+                        d_xy[i, o] = dxy
+                        d3[i, o] = math.sqrt(dxy * dxy + rz * rz)
                     visible[i, o] = d3[i, o] <= sensor[o] and not_self[i, o]
             # --- the wind along each velocity, as the guidance sees it
             for i in range(n):
                 scale = _maximum(speed[i], 1e-9)
                 for a in range(3):
                     unit[i, a] = v[i, a] / scale
-            _wind_along(gust_on, shear_gain, shear_base, hold, direction, turb, t, p[:, 2], unit, wind_g)
+            if not point_mass:  # (the point mass's state has it: its altitudes are p's)
+                for i in range(n):
+                    altitude[i] = p[i, 2]
+                _shear(gust_on, shear_gain, shear_base, altitude, shear_s)
+            _wind_along(gust_on, hold, direction, turb, t, shear_s, unit, wind_g)
             # --- the law (43): consensus, tracking, avoidance summed over the acting pairs
             finite = True
             for i in range(n):
@@ -247,8 +288,15 @@ def fly(point_mass, dt, n_ticks, n_steps, h_step, min_speed, max_gamma,
             # --- the inverse map (6) (bank_branch atan, the true airspeed, the raw load's drag)
             #     and the independent saturation
             for i in range(n):
-                cc, sc = math.cos(chi[i]), math.sin(chi[i])
-                cg, sg = math.cos(gamma[i]), math.sin(gamma[i])
+                # cos and sin of chi = atan2(vy, vx) and gamma = asin(vz / V) from the velocity
+                # itself (the same values within an ulp or two, without four libm calls)
+                if speed[i] >= 1e-3:
+                    vh = math.sqrt(v[i, 0] * v[i, 0] + v[i, 1] * v[i, 1])
+                    cc, sc = (v[i, 0] / vh, v[i, 1] / vh) if vh > 0 else (1.0, 0.0)
+                    sg = _minimum(_maximum(v[i, 2] / speed[i], -1.0), 1.0)
+                    cg = math.sqrt(1.0 - sg * sg)
+                else:
+                    cc, sc, cg, sg = 1.0, 0.0, 1.0, 0.0
                 ax, ay, ah = accel[i, 0], accel[i, 1], accel[i, 2]
                 along_h = ax * cc + ay * sc
                 lateral = ay * cc - ax * sc
@@ -256,7 +304,8 @@ def fly(point_mass, dt, n_ticks, n_steps, h_step, min_speed, max_gamma,
                 vertical = cg * lift - sg * along_h
                 sign = 1.0 if vertical >= 0.0 else -1.0
                 phi_raw = math.atan2(lateral * sign, abs(vertical))
-                n_raw = sign * math.hypot(lateral, vertical) / g
+                hyp = math.sqrt(lateral * lateral + vertical * vertical)
+                n_raw = sign * hyp / g
                 airspeed = speed[i] - wind_g[i]
                 va2 = airspeed * airspeed
                 drag = c0 * va2 + c1 * (n_raw * n_raw) / va2 if va2 > 0 else c0 * va2 + math.inf
@@ -294,39 +343,46 @@ def fly(point_mass, dt, n_ticks, n_steps, h_step, min_speed, max_gamma,
                     n_cos_phi[i] = n_cmd[i] * math.cos(phi_cmd[i])
                     lateral_c[i] = g * n_cmd[i] * math.sin(phi_cmd[i])
                     c1_n_g2[i] = c1 * (n_cmd[i] * n_cmd[i])
-                for _ in range(n_steps):
-                    _unit(y[4], y[5], unit)
-                    _wind_along(gust_on, shear_gain, shear_base, hold, direction, turb, tk, y[2], unit, wind_rk)
-                    _derivatives(y, wind_rk, n_cos_phi, lateral_c, c1_n_g2, t_cmd, c0, g, mass, k1)
+                for step in range(n_steps):
+                    # the wind sampled once per step (at its start) and held over its stages;
+                    # at a tick's first step the state's, sampled at the tick's end before
+                    if not (step == 0 and _interval(tk, hold) == wind_interval):
+                        _wind_along(gust_on, hold, direction, turb, tk, shear_s, unit_s, wind_state)
+                    _derivatives(y, trig_s, True, wind_state, n_cos_phi, lateral_c, c1_n_g2, t_cmd, c0, g, mass, k1)
                     for a in range(6):
                         for i in range(n):
                             stage[a, i] = k1[a, i] * half + y[a, i]
-                    _derivatives(stage, wind_rk, n_cos_phi, lateral_c, c1_n_g2, t_cmd, c0, g, mass, k2)
+                    _derivatives(stage, trig_s, False, wind_state, n_cos_phi, lateral_c, c1_n_g2, t_cmd, c0, g, mass,
+                                 k2)
                     for a in range(6):
                         for i in range(n):
                             stage[a, i] = k2[a, i] * half + y[a, i]
-                    _derivatives(stage, wind_rk, n_cos_phi, lateral_c, c1_n_g2, t_cmd, c0, g, mass, k3)
+                    _derivatives(stage, trig_s, False, wind_state, n_cos_phi, lateral_c, c1_n_g2, t_cmd, c0, g, mass,
+                                 k3)
                     for a in range(6):
                         for i in range(n):
                             stage[a, i] = k3[a, i] * h_step + y[a, i]
-                    _derivatives(stage, wind_rk, n_cos_phi, lateral_c, c1_n_g2, t_cmd, c0, g, mass, k4)
+                    _derivatives(stage, trig_s, False, wind_state, n_cos_phi, lateral_c, c1_n_g2, t_cmd, c0, g, mass,
+                                 k4)
                     for a in range(6):
                         for i in range(n):
                             y[a, i] = y[a, i] + (((k1[a, i] + 2 * k2[a, i]) + 2 * k3[a, i]) + k4[a, i]) * sixth
                     tk += h_step
+                    _trigonometry(y, trig_s, unit_s)
+                    _shear(gust_on, shear_gain, shear_base, y[2], shear_s)
                     if _outside(y, min_speed, max_gamma):  # the run stops where it left the envelope
                         faulted = True
                         fate[r] = PLANT_FAULT
                         fault_time[r] = tk
                         fault_y[r] = y
                         break
-                _unit(y[4], y[5], unit)
-                _wind_along(gust_on, shear_gain, shear_base, hold, direction, turb,
-                            fault_time[r] if faulted else tk, y[2], unit, wind_state)
+                t_end = fault_time[r] if faulted else tk
+                _wind_along(gust_on, hold, direction, turb, t_end, shear_s, unit_s, wind_state)
+                wind_interval = _interval(t_end, hold)
                 for i in range(n):
                     p[i, 0], p[i, 1], p[i, 2] = y[0, i], y[1, i], y[2, i]
                     for a in range(3):
-                        v[i, a] = y[3, i] * unit[i, a]
+                        v[i, a] = y[3, i] * unit_s[i, a]
             else:
                 ok = True
                 for i in range(n):
