@@ -1,0 +1,208 @@
+"""Throughput of the compiled ensemble (uavform.sim.compiled, the ``compiled`` extra) on
+paper_a's Monte Carlo, against the numpy ensemble; and what compiling the kernel costs.
+
+    pip install -c constraints.txt -e '.[compiled]'
+    python benchmarks/compiled_throughput.py --level point-mass --runs 2000
+    python benchmarks/compiled_throughput.py --level point-mass --runs 2000 --numpy   # the same batch, numpy
+    python benchmarks/compiled_throughput.py --compile                                # the JIT's cost
+    python benchmarks/compiled_throughput.py --level point-mass --split               # in-process, CPU
+
+The study is scenarios/studies/dispersion_mc_a.yaml (paper_a, 20 m / 2 m/s dispersion, two
+gust seeds, 100 s) at one level with RUNS runs. Figures, each a JSON line:
+
+- the whole batch (default): ``run_batch`` with WORKERS processes as ``uavform batch`` flies it,
+  from the study's expansion to results.csv; run-seconds per wall second (runs x 100 s / wall
+  time) and per CPU second of the driver and its workers, the peak RSS (sampled every 0.1 s),
+  the load average before and after (the machine is shared). The kernel is compiled before
+  the batch (numba's cache), so the batch pays only loading it, once per worker.
+- ``--split``: one chunk of 64 runs in this process, CPU ms per run of the kernel's flight
+  (compiled earlier: the marginal cost) and of each run's record (its metrics, as a batch
+  forms them), against the numpy ensemble's flight of the same chunk.
+- ``--compile``: in a fresh process with an empty numba cache, the first chunk's wall time
+  less the second's (the compile), and in a second fresh process the same from the cache
+  (the load every later process pays).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import resource
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+STUDY = ROOT / "scenarios" / "studies" / "dispersion_mc_a.yaml"
+
+
+def _study_file(folder: Path, level: str, runs: int) -> Path:
+    data = yaml.safe_load(STUDY.read_text())
+    data.update(name=f"mc_a_{level}_{runs}", base=str(STUDY.parent / data["base"]), levels=[level])
+    data["samples"] = {**data["samples"], "count": max(1, runs // 2)}
+    path = folder / "study.yaml"
+    path.write_text(yaml.safe_dump(data))
+    return path
+
+
+def _setups(level: str, runs: int):
+    from uavform.config.scenario import scenario_from_dict
+    from uavform.config.study import load_study
+    from uavform.setup import resolve
+
+    with tempfile.TemporaryDirectory() as tmp:
+        specs = load_study(_study_file(Path(tmp), level, runs)).runs
+    return [resolve(scenario_from_dict(r.scenario, r.source), level, r.seed) for r in specs]
+
+
+def _load() -> str:
+    return subprocess.run(["uptime"], capture_output=True, text=True).stdout.split("load average:")[-1].strip()
+
+
+def _cpu() -> float:
+    me, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
+    return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
+
+
+class _PeakRSS:
+    """The largest sum of RSS over this process and its children, sampled in a thread."""
+
+    def __init__(self, every_s: float = 0.1):
+        import psutil
+
+        self.peak, self._stop, self._every, self._me = 0, threading.Event(), every_s, psutil.Process()
+        self._error = psutil.Error
+
+    def _sample(self):
+        while not self._stop.is_set():
+            total = 0
+            for p in [self._me, *self._me.children(recursive=True)]:
+                try:
+                    total += p.memory_info().rss
+                except self._error:
+                    pass
+            self.peak = max(self.peak, total)
+            self._stop.wait(self._every)
+
+    def __enter__(self):
+        self._thread = threading.Thread(target=self._sample, daemon=True)
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc):
+        self._stop.set()
+        self._thread.join()
+
+
+def batch(level: str, runs: int, workers: int, numpy_only: bool) -> dict:
+    """The whole batch, compiled (the kernel compiled beforehand) or numpy only."""
+    from uavform.config.study import load_study
+    from uavform.sim import compiled
+    from uavform.sim.batch import run_batch
+
+    if numpy_only:
+        os.environ[compiled.ENV] = "0"
+    else:
+        if compiled.available() is not None:
+            sys.exit(f"the compiled kernel cannot be used here: {compiled.available()}")
+        compiled.simulate_chunk(_setups(level, 2))  # compiled (or loaded) into numba's cache before timing
+    with tempfile.TemporaryDirectory() as tmp:
+        study = load_study(_study_file(Path(tmp), level, runs))
+        load_before = _load()
+        cpu0, t0 = _cpu(), time.perf_counter()
+        with _PeakRSS() as rss:
+            summary = run_batch(study, Path(tmp) / "out", workers=workers, force=True)
+        wall, cpu = time.perf_counter() - t0, _cpu() - cpu0
+    run_seconds = len(study.runs) * study.runs[0].scenario["timing"]["duration_s"]
+    return {"figure": "whole batch", "level": level, "runs": len(study.runs), "workers": workers,
+            "path": "numpy ensemble" if numpy_only else "compiled", "ensemble": summary.get("ensemble"),
+            "ok": summary["ok"], "faulted": summary["faulted"], "failed": summary["failed"],
+            "wall_s": round(wall, 2), "cpu_s": round(cpu, 2),
+            "run_seconds_per_wall_second": round(run_seconds / wall),
+            "run_seconds_per_cpu_second": round(run_seconds / cpu), "peak_rss_mb": round(rss.peak / 2**20),
+            "load_before": load_before, "load_after": _load()}
+
+
+def split(level: str) -> dict:
+    """CPU ms per run of one chunk of 64: the compiled flight, the records, the numpy flight."""
+    from uavform.sim import compiled
+    from uavform.sim.batch import chunk_record
+    from uavform.sim.ensemble import DEFAULT_CHUNK, EnsembleSimulation
+
+    setups = _setups(level, DEFAULT_CHUNK)
+    compiled.simulate_chunk(setups[:2])  # compiled (or loaded) before timing
+    best = float("inf")
+    for _ in range(3):  # the least-disturbed of three
+        c0 = time.process_time()
+        results = compiled.simulate_chunk(setups)
+        best = min(best, time.process_time() - c0)
+    c1 = time.process_time()
+    shared: dict = {}
+    for result in results:
+        chunk_record(result, shared)
+    c2 = time.process_time()
+    EnsembleSimulation(setups).run()
+    c3 = time.process_time()
+    per = 1000.0 / len(setups)
+    duration = setups[0].scenario.timing.duration_s
+    return {"figure": "split", "level": level, "chunk": len(setups),
+            "compiled_flight_ms_per_run": round(best * per, 2), "record_ms_per_run": round((c2 - c1) * per, 2),
+            "numpy_flight_ms_per_run": round((c3 - c2) * per, 2),
+            "compiled_flight_run_seconds_per_cpu_second": round(duration / (best * per / 1000.0)),
+            "uav_ticks_per_cpu_second": round(len(setups) * setups[0].scenario.n_uav * setups[0].n_ticks / best),
+            "load": _load()}
+
+
+_FIRST_TWO = """
+import json, sys, time
+sys.path.insert(0, {here!r})
+from compiled_throughput import _setups
+from uavform.sim import compiled
+setups = _setups("point-mass", 8)
+t0 = time.perf_counter(); compiled.simulate_chunk(setups); t1 = time.perf_counter()
+compiled.simulate_chunk(setups); t2 = time.perf_counter()
+print(json.dumps({{"first_s": t1 - t0, "second_s": t2 - t1}}))
+"""
+
+
+def compile_cost() -> dict:
+    """The kernel's compile (an empty cache) and its load from the cache, each in a fresh process."""
+    out = {"figure": "compile", "load_before": _load()}
+    with tempfile.TemporaryDirectory() as cache:
+        env = {**os.environ, "NUMBA_CACHE_DIR": cache}
+        env.pop("UAVFORM_COMPILED", None)
+        for name in ("cold", "cached"):
+            proc = subprocess.run([sys.executable, "-c", _FIRST_TWO.format(here=str(Path(__file__).parent))],
+                                  env=env, capture_output=True, text=True, check=True)
+            t = json.loads(proc.stdout.strip().splitlines()[-1])
+            out[f"{name}_first_chunk_s"] = round(t["first_s"], 2)
+            out[f"{name}_extra_s"] = round(t["first_s"] - t["second_s"], 2)  # the first call's cost beyond a flight
+    out["load_after"] = _load()
+    return out
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--level", default="point-mass", choices=["point-mass", "double-integrator"])
+    ap.add_argument("--runs", type=int, default=2000)
+    ap.add_argument("--workers", type=int, default=2)
+    ap.add_argument("--numpy", action="store_true", help="the same batch with the numpy ensemble only")
+    ap.add_argument("--split", action="store_true", help="CPU per run of one chunk, in this process")
+    ap.add_argument("--compile", action="store_true", help="the kernel's compile and cache-load time")
+    args = ap.parse_args()
+    if args.compile:
+        print(json.dumps(compile_cost()))
+    elif args.split:
+        print(json.dumps(split(args.level)))
+    else:
+        print(json.dumps(batch(args.level, args.runs, args.workers, args.numpy)))
+
+
+if __name__ == "__main__":
+    main()
