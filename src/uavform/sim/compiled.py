@@ -112,16 +112,25 @@ def simulate_chunk(setups: list[RunSetup], on_result=None) -> list | None:
         return None
     from uavform.sim import compiled_kernels  # noqa: PLC0415 (numba is optional and takes ~0.5 s to import)
 
-    wall0 = time.perf_counter()
-    chunk = _Chunk(setups, law)
-    out = chunk.fly(compiled_kernels)
     results: list = [None] * len(setups)
-    for r in range(len(setups)):
-        result, flown = chunk.result(r, out, compiled_kernels)
-        if flown == FLOWN:
-            result.wall_time_s = (time.perf_counter() - wall0) / len(setups)  # the run's share, as the ensemble's
-        results[r] = result if on_result is None else on_result(r, result, flown)
+    for start in range(0, len(setups), KERNEL_RUNS):
+        wall0 = time.perf_counter()
+        part = setups[start:start + KERNEL_RUNS]
+        chunk = _Chunk(part, law)
+        out = chunk.fly(compiled_kernels)
+        for r in range(len(part)):
+            result, flown = chunk.result(r, out, compiled_kernels)
+            if flown == FLOWN:
+                result.wall_time_s = (time.perf_counter() - wall0) / len(part)  # the run's share, as the ensemble's
+            results[start + r] = result if on_result is None else on_result(start + r, result, flown)
+        del chunk, out  # (the histories live on only in the results the caller keeps)
     return results
+
+
+# runs per kernel call: a call's histories are held until its runs are delivered (~2 MB per
+# 100 s run), so a batch worker holds 32 MB of them beside numba's ~120 MB rather than a whole
+# chunk's 130 MB; the kernel's cost per call is a few microseconds
+KERNEL_RUNS = 16
 
 
 class _Chunk:
