@@ -48,9 +48,12 @@ def reference_run():
     return get
 
 
-@pytest.fixture(autouse=True)
-def _numpy_ensembles(monkeypatch):
+@pytest.fixture(scope="session", autouse=True)
+def _numpy_ensembles():
     """Every test flies the numpy ensemble, whether or not the compiled extra is installed (the
     suite is the same on either install); tests/test_compiled.py turns the compiled kernel on
-    where it tests it. The variable is inherited by a batch's worker processes."""
-    monkeypatch.setenv("UAVFORM_COMPILED", "0")
+    where it tests it. Session-wide, so that module fixtures see it too; a batch's worker
+    processes and the commands a test starts inherit it."""
+    with pytest.MonkeyPatch.context() as patch:
+        patch.setenv("UAVFORM_COMPILED", "0")
+        yield
