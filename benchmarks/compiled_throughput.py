@@ -6,6 +6,7 @@ paper_a's Monte Carlo, against the numpy ensemble; and what compiling the kernel
     python benchmarks/compiled_throughput.py --level point-mass --runs 2000 --numpy   # the same batch, numpy
     python benchmarks/compiled_throughput.py --compile                                # the JIT's cost
     python benchmarks/compiled_throughput.py --level point-mass --split               # in-process, CPU
+    python benchmarks/compiled_throughput.py --level point-mass --runs 200 --agreement
 
 The study is scenarios/studies/dispersion_mc_a.yaml (paper_a, 20 m / 2 m/s dispersion, two
 gust seeds, 100 s) at one level with RUNS runs. Figures, each a JSON line:
@@ -18,6 +19,8 @@ gust seeds, 100 s) at one level with RUNS runs. Figures, each a JSON line:
 - ``--split``: one chunk of 64 runs in this process, CPU ms per run of the kernel's flight
   (compiled earlier: the marginal cost) and of each run's record (its metrics, as a batch
   forms them), against the numpy ensemble's flight of the same chunk.
+- ``--agreement``: the largest position difference (m) of RUNS compiled runs from the same
+  runs in the numpy ensemble (tests/test_compiled.py asserts 1e-6 m).
 - ``--compile``: in a fresh process with an empty numba cache, the first chunk's wall time
   less the second's (the compile), and in a second fresh process the same from the cache
   (the load every later process pays).
@@ -159,6 +162,21 @@ def split(level: str) -> dict:
             "load": _load()}
 
 
+def agreement(level: str, runs: int) -> dict:
+    """The largest position difference (m) between the compiled and the numpy ensemble's runs."""
+    import numpy as np
+
+    from uavform.sim import compiled
+    from uavform.sim.ensemble import EnsembleSimulation
+
+    setups = _setups(level, runs)
+    fast, numpy_runs = compiled.simulate_chunk(setups), EnsembleSimulation(setups).run()
+    same = all(a.status == b.status and len(a.history["t"]) == len(b.history["t"]) for a, b in zip(fast, numpy_runs))
+    return {"figure": "agreement", "level": level, "runs": len(setups), "same_status_and_length": same,
+            "largest_position_difference_m": max(float(np.abs(a.history["p"] - b.history["p"]).max())
+                                                 for a, b in zip(fast, numpy_runs))}
+
+
 _FIRST_TWO = """
 import json, sys, time
 sys.path.insert(0, {here!r})
@@ -195,8 +213,11 @@ def main() -> None:
     ap.add_argument("--numpy", action="store_true", help="the same batch with the numpy ensemble only")
     ap.add_argument("--split", action="store_true", help="CPU per run of one chunk, in this process")
     ap.add_argument("--compile", action="store_true", help="the kernel's compile and cache-load time")
+    ap.add_argument("--agreement", action="store_true", help="the largest position difference from numpy's runs")
     args = ap.parse_args()
-    if args.compile:
+    if args.agreement:
+        print(json.dumps(agreement(args.level, args.runs)))
+    elif args.compile:
         print(json.dumps(compile_cost()))
     elif args.split:
         print(json.dumps(split(args.level)))
