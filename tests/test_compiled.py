@@ -113,6 +113,21 @@ def test_a_thousand_compiled_runs_equal_the_numpy_ensembles(level, tmp_path):
     assert departures == []
 
 
+@pytest.mark.parametrize("level", ["point-mass", "double-integrator"])
+def test_still_air_and_an_obstacle_on_the_path_fly_as_in_the_numpy_ensemble(level):
+    """The gust off, a second obstacle ahead of the formation (its avoidance acting), and
+    guidance at 10 Hz with two RK4 steps per tick at the point mass."""
+    data = paper_dict("paper_a")
+    data["timing"].update(duration_s=30.0, guidance_rate_hz=10.0)
+    data["gust"]["enabled"] = False
+    data["obstacles"].append({"center_m": [900.0, -20.0, 80.0], "radius_m": 20.0})
+    setups = [_setup(data, level, seed=s) for s in (1, 2, 3)]
+    fast = compiled.simulate_chunk(setups)
+    numpy_runs = EnsembleSimulation(setups).run()
+    assert np.abs(fast[0].history["accel_avoid"]).max() > 0.1  # the avoidance acted
+    assert [_departure(a, b) for a, b in zip(fast, numpy_runs)] == [None] * 3
+
+
 def _setup(data, level="point-mass", seed=None):
     return resolve(scenario_from_dict(data, "test"), level, seed)
 

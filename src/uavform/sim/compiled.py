@@ -18,18 +18,22 @@ exact information (no modelled communication or sensing), no scripted faults, th
 ``faults.on_collision: stop``.
 
 The kernel (:mod:`uavform.sim.compiled_kernels`) flies each run through its whole duration
-with the numpy ensemble's operations in their order, stopping it where its plant leaves the
+with the numpy ensemble's formulas in their order, stopping it where its plant leaves the
 envelope or its law's output is not finite; what it does not decide is decided here, as the
 numpy ensemble decides it: collisions by the collision tracker on the ticks where a pair can
 reach its collision radius (from the logged distances and speeds: the same prefilter), the
 fault messages from the state where the plant stopped, and a run whose law's output is not
 finite (or whose collision and plant fault fall within one tick, collision first) is flown
 again alone (:func:`uavform.sim.loop.simulate`). The metrics are computed from the
-histories as for any run. Agreement with the numpy ensemble: to the last bits of numpy's
-own arctan2, arcsin and log10 (tests/test_compiled.py checks 1e-6 m over 100 s).
+histories as for any run. Agreement with the numpy ensemble: to the last bits of the floats
+(libm's arctan2, arcsin and log10 against numpy's SIMD ones, a few calls replaced by cheaper
+equivalents: the kernel's docstring); tests/test_compiled.py checks 1e-6 m over 100 s, and
+2e-11 m is the largest difference on 200 runs of paper_a's Monte Carlo
+(``python benchmarks/compiled_throughput.py --runs 200 --agreement``).
 
-Compiling the kernel takes some seconds once per machine: numba's cache (``cache=True``, in
-``__pycache__`` beside the module, or numba's own cache folder) keeps it for later processes.
+Compiling the kernel takes 15-30 s once per machine (``benchmarks/compiled_throughput.py
+--compile``): numba's cache (``cache=True``, in ``__pycache__`` beside the module, or numba's
+own cache folder) keeps it for later processes, which load it in about a second.
 """
 
 from __future__ import annotations
@@ -152,6 +156,7 @@ class _Chunk:
         self.on_collision = sc.faults.on_collision
         self.law = law
         params = first.airframe.constants
+        c0, c1 = drag_coefficients(params)
         limits = first.limits
         self.shared = dict(
             offsets=law.offsets, laplacian=law.laplacian, access=law.reference_mask, ref_start=law.ref_start,
@@ -159,7 +164,7 @@ class _Chunk:
             k_p=law.k_p, k_v=law.k_v, k_g=law.k_g, position_gain=law._position_gain, velocity_gain=law._velocity_gain,
             acts=law.acts, detection=law.detection_radius, collision=law.collision_radius, safe=law.safe_radius,
             sensor=objects.sensor_radius, not_self=objects.not_self,
-            g=params.g_mps2, mass=params.mass_kg, c0=drag_coefficients(params)[0], c1=drag_coefficients(params)[1],
+            g=params.g_mps2, mass=params.mass_kg, c0=c0, c1=c1,
             limits=np.array([limits.n_g_min, limits.n_g_max, limits.bank_max_rad, limits.thrust_min_n,
                              limits.thrust_max_n]))
         # the wind: each run's turbulence drawn up front over every hold interval a run can

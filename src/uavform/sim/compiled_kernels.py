@@ -3,9 +3,13 @@
 One call flies R runs of one shape, run after run, tick after tick, in one compiled loop:
 the sight of the objects, the wind, the paper's law (43), the inverse map (6), the saturation
 and the plant (the double integrator, or the point mass (4) by RK4), each written as a loop
-over UAVs with the operations of the numpy ensemble (:mod:`uavform.sim.ensemble`) in their
-order, so that the floats are the same up to the last bits of numpy's own arctan2, arcsin and
-log10 (its SIMD versions differ from the C library's, which numba calls, by an ulp or two).
+over UAVs with the formulas of the numpy ensemble (:mod:`uavform.sim.ensemble`) in their
+order, so that the floats are the same up to their last bits: numpy's SIMD arctan2, arcsin
+and log10 differ from the C library's (which numba calls) by an ulp or two, and the kernel
+takes sqrt(x^2 + y^2) for hypot and the inverse map's cos and sin of the flight angles from
+the velocity (within an ulp or two, at a fraction of the calls' cost). What is formed once
+per state (the mean wind at the UAVs' altitudes, the angles' trigonometry, a UAV pair's
+distances) is reused where numpy forms it again: the same floats.
 
 What the kernel does not decide, the caller does from its outputs: collisions (from the
 logged distances and positions, by the collision tracker), the fault messages (from the
