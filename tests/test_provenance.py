@@ -171,3 +171,15 @@ def test_an_edited_law_flies_in_the_same_process(tmp_path, law_folder):
     half = uavform.simulate(sc, "double-integrator")
     assert half.history["accel_cmd"][0] == pytest.approx(0.5 * one.history["accel_cmd"][0])
     assert half.metrics["provenance"]["law"]["source_sha256"] != one.metrics["provenance"]["law"]["source_sha256"]
+
+
+def test_versions_say_whether_the_compiled_kernel_flies(monkeypatch):
+    """Its last bits differ from numpy's: the fingerprint tells the two installs apart."""
+    from uavform.sim import provenance  # noqa: PLC0415 (the cache is cleared around the change)
+
+    provenance.versions.cache_clear()
+    try:
+        monkeypatch.setenv("UAVFORM_COMPILED", "0")
+        assert provenance.versions()["compiled"] == "off"
+    finally:
+        provenance.versions.cache_clear()

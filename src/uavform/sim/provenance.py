@@ -10,7 +10,7 @@ The parts (each a small JSON-able record, all in ``metrics.json`` under ``proven
 * ``airframe``: the 6-DOF airframe's name and a digest of every file of its folder (the XML,
   the engine, the autopilot system, the parameter file), whatever the level (the point-mass
   constants the scenario leaves unset follow the airframe);
-* ``versions``: of uavform, numpy and jsbsim.
+* ``versions``: of uavform, numpy and jsbsim, and whether the compiled kernel is used.
 
 A batch (:mod:`uavform.sim.batch`) computes the fingerprint of each run before flying and
 records it with the run; a later batch in the same folder re-flies a run whose fingerprint
@@ -31,6 +31,7 @@ import numpy
 from uavform import __version__
 from uavform.laws.base import DEFAULT_LAW, law_identity
 from uavform.plants.jsbsim.properties import aircraft_root
+from uavform.sim.compiled import available as compiled_available
 
 PARTS = ("scenario_sha256", "law", "airframe", "versions")
 
@@ -48,7 +49,11 @@ def versions() -> dict:
         except metadata.PackageNotFoundError:
             return "not installed"
 
-    return {"uavform": __version__, "numpy": numpy.__version__, "jsbsim": version("jsbsim")}
+    # the compiled kernel's last bits differ from numpy's (~1e-11 m): a batch resumed under the
+    # other install flies its runs again rather than mixing the two in one table
+    compiled = "numba " + version("numba") if compiled_available() is None else "off"
+    return {"uavform": __version__, "numpy": numpy.__version__, "jsbsim": version("jsbsim"),
+            "compiled": compiled}
 
 
 def _airframe_folder(name: str) -> Path:
