@@ -237,3 +237,19 @@ def test_a_float_step_that_would_raise_falls_back_to_numpys_path(monkeypatch):
     monkeypatch.setattr(inverse_map_module, "FLOAT_UAVS", 10**9)
     monkeypatch.setattr(InverseMap, "floats", lambda *_: 1.0 / 0.0)
     assert same_bytes(mapping(accel, v, 2.0).thrust_n, on_arrays.thrust_n)
+
+
+def test_the_wind_asked_again_at_the_same_time_and_altitudes_is_the_wind_computed_afresh():
+    """GustField keeps its last speeds for along_track and vector (the guidance and the plant ask
+    at the same t and altitudes each tick): the same floats as a fresh field's, and an array
+    changed in place, another time or another dtype is computed afresh."""
+    sc = load_scenario(SCENARIOS / "paper_a.yaml")
+    kept, fresh = GustField(sc.gust, sc.n_uav, 4), GustField(sc.gust, sc.n_uav, 4)
+    h = sc.initial_positions()[:, 2].copy()
+    unit = np.tile([0.6, 0.8, 0.0], (sc.n_uav, 1))
+    for t in (0.0, 0.0, 0.05, 0.05, 0.37):
+        assert same_bytes(kept.along_track(t, h, unit), fresh.speed(t, h) * (unit @ fresh.direction))
+        assert same_bytes(kept.vector(t, h.copy()), fresh.speed(t, h)[:, None] * fresh.direction)
+        h += 0.5 if t else 0.0  # the same array, changed in place
+    assert same_bytes(kept.vector(0.37, h.astype(np.float32)), fresh.speed(0.37, h.astype(np.float32))[:, None]
+                      * fresh.direction)

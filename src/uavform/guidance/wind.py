@@ -24,6 +24,7 @@ from uavform import streams
 from uavform.config.scenario import Gust
 
 _BLOCK = 1024
+_FLOAT = np.dtype(float)
 
 
 class GustField:
@@ -42,6 +43,9 @@ class GustField:
         # the shear's two products, formed as speed() formed them each call (left to right)
         self._shear_gain, self._shear_base = 0.215 * self.v_m, 0.285 * self.v_m
         self._held = (None, None)  # (k, turbulence) of the latest hold interval speed() used
+        # the last (t, altitudes' bytes, speeds) of along_track and vector: within a tick the
+        # guidance and the plant ask at the same time and the same altitudes (the state's)
+        self._last = (None, None, None)
 
     def turbulence(self, t: float) -> np.ndarray:
         """The turbulence (n,) m/s held over the hold interval that contains ``t``."""
@@ -67,10 +71,23 @@ class GustField:
             self._held = (k, self.sigma * self._sample(k))
         return shear + self._held[1]
 
+    def _speed_again(self, t: float, altitude) -> np.ndarray:
+        """speed(t, altitude), the last one's array when asked again at the same t and altitudes
+        (float64 arrays; anything else is computed afresh). Not handed out: its callers make new arrays of it."""
+        if altitude.__class__ is not np.ndarray or altitude.dtype != _FLOAT:
+            return self.speed(t, altitude)
+        key = altitude.tobytes()
+        last_t, last_key, last = self._last
+        if t == last_t and key == last_key:
+            return last
+        speed = self.speed(t, altitude)
+        self._last = (t, key, speed)
+        return speed
+
     def vector(self, t: float, altitude: np.ndarray) -> np.ndarray:
         """Wind vectors (n,3) [north, east, up] at the UAVs."""
-        return self.speed(t, altitude)[:, None] * self.direction
+        return self._speed_again(t, altitude)[:, None] * self.direction
 
     def along_track(self, t: float, altitude: np.ndarray, unit_velocity: np.ndarray) -> np.ndarray:
         """V_w of (66): the wind component along each UAV's velocity."""
-        return self.speed(t, altitude) * (unit_velocity @ self.direction)
+        return self._speed_again(t, altitude) * (unit_velocity @ self.direction)

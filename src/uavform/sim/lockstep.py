@@ -93,11 +93,11 @@ class _SixDofEnsemble(EnsembleSimulation):
         def saturate_and_log(raw):  # the tick's command, kept for the plants; the state's extras logged
             cmd = self._command = saturate(raw)
             self._command_runs = self._live.copy()
-            k, hist = self.k, self._hist
-            for r in self._live:
-                extras = self._states[r].extras
-                for name in self._extra_names:
-                    hist[name][k, r] = extras[name]
+            k, hist, live = self.k, self._hist, self._live
+            extras = [self._states[r].extras for r in live.tolist()]
+            rows = slice(None) if len(live) == self.R else live  # every run flying: the whole row at once
+            for name in self._extra_names:
+                hist[name][k, rows] = [e[name] for e in extras]
             return cmd
 
         self._saturate = saturate_and_log
@@ -119,9 +119,9 @@ class _SixDofEnsemble(EnsembleSimulation):
             if fault is not None:
                 faults[j] = fault
         faults = dict(sorted(faults.items()))  # in run order, whichever order they were flown in
-        p = np.stack([self._states[r].p for r in self._live])
-        v = np.stack([self._states[r].v for r in self._live])
-        return p, v, faults
+        states = [self._states[r] for r in live]
+        # (K, n, 3) copies of the states' arrays, as np.stack makes them, without its checks
+        return np.array([st.p for st in states]), np.array([st.v for st in states]), faults
 
     def _deliver(self, r: int, result: RunResult, flown: str = "ensemble") -> None:
         setup = self.six_dof[r]
