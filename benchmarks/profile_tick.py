@@ -3,12 +3,19 @@ setup (spread over the run's ticks: JSBSim's load and trim at the 6-DOF level) a
 (the loop, logging, the collision prefilter), per level on one scenario; prints one JSON line.
 
     PYTHONPATH=<tree>/src python benchmarks/profile_tick.py SCENARIO [REPEAT]
+    PYTHONPATH=<tree>/src python benchmarks/profile_tick.py SCENARIO REPEAT --lockstep K [DURATION_S]
 
 The three parts are timed in-process with ``time.process_time`` around the methods (the
 rest is the run's CPU time minus them), the least-disturbed of REPEAT runs per level. The
 timing wrapper's own cost outside the timed interval (a call, a timer read: about 0.5 us per
 wrapped call on a shared 2-core machine, where a timer read is a system call) is measured on
 a no-op and taken out of the rest, so that "loop, logging, collisions" is the loop's own work.
+
+``--lockstep K``: the same split of K runs of SCENARIO (seeds 1..K, DURATION_S, default 30 s)
+flown in lockstep with one vectorised guidance (uavform.sim.lockstep.Lockstep), per
+aircraft-tick: the plants' advance (JSBSim's steps with the monitors, commands, wind and
+readback) and state, the rest (the ensemble's guidance, logging and collision test); beside
+them bare JSBSim's same steps, stepped aircraft by aircraft and in Lockstep's order.
 """
 
 from __future__ import annotations
@@ -36,6 +43,7 @@ def profile(path: str, repeat: int = 3) -> dict:
                 return inner(*args, **kwargs)
             finally:
                 spent[part] = spent.get(part, 0.0) + time.process_time() - c0
+        wrapper.__wrapped__ = inner
         setattr(cls, method, wrapper)
 
     class _NoOp:
@@ -92,7 +100,34 @@ def profile(path: str, repeat: int = 3) -> dict:
     if hasattr(JSBSimPlant, "_read"):
         out["jsbsim"]["the boundary alone: writes, steps with monitors, reads (not in the total)"] = min(
             _boundary_steps(sc) for _ in range(repeat)) / ticks * 1e6
+    # the plant's own advance and state, tick after tick with nothing between them: what they
+    # cost in the run beyond this is JSBSim's state pushed out of the caches by the tick's other work
+    advance, state = min(_plant_alone(sc, JSBSimPlant) for _ in range(repeat))
+    out["jsbsim"]["plant advance alone, nothing between the ticks (not in the total)"] = advance / ticks * 1e6
+    out["jsbsim"]["plant state alone (not in the total)"] = state / ticks * 1e6
     return out
+
+
+def _plant_alone(sc, plant_class) -> tuple[float, float]:
+    """CPU s of the plant's ``advance`` and ``state`` over the run's ticks, the trimmed commands
+    held and nothing else done between the ticks (the classes' methods unwrapped)."""
+    import numpy as np
+    from uavform.guidance.wind import GustField
+    from uavform.plants.base import Command
+    plant = plant_class(sc, GustField(sc.gust, sc.n_uav, sc.seed), sc.seed)
+    n_g, phi, thrust = (np.array(x) for x in zip(*(a.autopilot.achieved() for a in plant.aircraft)))
+    command = Command(np.zeros((sc.n_uav, 3)), n_g, phi, thrust)
+    advance, state = plant_class.advance.__wrapped__, plant_class.state.__wrapped__
+    dt = 1.0 / sc.timing.guidance_rate_hz
+    spent_advance = spent_state = 0.0
+    for k in range(round(sc.timing.duration_s * sc.timing.guidance_rate_hz)):
+        c0 = time.process_time()
+        if advance(plant, command, k * dt, dt) is not None:
+            raise RuntimeError("the held trim left the envelope")
+        c1 = time.process_time()
+        state(plant)
+        spent_advance, spent_state = spent_advance + c1 - c0, spent_state + time.process_time() - c1
+    return spent_advance, spent_state
 
 
 def _bare_steps(sc) -> float:
@@ -142,5 +177,74 @@ def _boundary_steps(sc) -> float:
     return time.process_time() - c0
 
 
+def profile_lockstep(path: str, runs: int, repeat: int = 3, duration_s: float = 30.0) -> dict:
+    """CPU us per aircraft-tick of K runs in vectorised lockstep, by part (module docstring)."""
+    from uavform.config.scenario import load_scenario
+    from uavform.plants.jsbsim.plant import JSBSimPlant
+    from uavform.sim.lockstep import Lockstep, tick_order
+
+    spent: dict[str, float] = {}
+    for method, part in (("advance", "plant advance"), ("state", "plant state")):
+        inner = getattr(JSBSimPlant, method)
+
+        def wrapper(*args, _inner=inner, _part=part, **kwargs):
+            c0 = time.process_time()
+            try:
+                return _inner(*args, **kwargs)
+            finally:
+                spent[_part] = spent.get(_part, 0.0) + time.process_time() - c0
+        setattr(JSBSimPlant, method, wrapper)
+    sc = load_scenario(path).with_changes(timing={"duration_s": duration_s})
+    best = None
+    for _ in range(repeat):
+        lock = Lockstep.of_seeds(sc, range(1, runs + 1), "jsbsim", vectorised=True).reset()
+        spent.clear()
+        c0, ticks = time.process_time(), 0
+        while not lock.step():
+            ticks += 1
+        total = time.process_time() - c0
+        if any(r.status != "ok" for r in lock.results):
+            raise SystemExit("a run ended early: the split would be of fewer aircraft")
+        per = 1e6 / (ticks * runs * sc.n_uav)
+        parts = {k: v * per for k, v in spent.items()}
+        parts["rest (guidance, logging, collisions)"] = total * per - sum(parts.values())
+        parts["total"] = total * per
+        if best is None or parts["total"] < best["total"]:
+            best = parts
+    plants = [JSBSimPlant(sc, _wind(sc), seed) for seed in range(1, runs + 1)]
+    per_tick = round(sc.timing.jsbsim_rate_hz / sc.timing.guidance_rate_hz)
+    runs_of = [[a.airframe.fdm.run for a in plant.aircraft] for plant in plants]
+    ticks = round(duration_s * sc.timing.guidance_rate_hz)
+    c0 = time.process_time()
+    for steppers in runs_of:
+        for run in steppers:
+            for _ in range(ticks * per_tick):
+                run()
+    best["bare JSBSim, aircraft by aircraft (not in the total)"] = (time.process_time() - c0) * 1e6 / (
+        ticks * runs * sc.n_uav)
+    plants = [JSBSimPlant(sc, _wind(sc), seed) for seed in range(1, runs + 1)]
+    runs_of = [[a.airframe.fdm.run for a in plant.aircraft] for plant in plants]
+    c0 = time.process_time()
+    for k in range(ticks):
+        for r in tick_order(runs, k):
+            for run in runs_of[r]:
+                for _ in range(per_tick):
+                    run()
+    best["bare JSBSim, Lockstep's order (not in the total)"] = (time.process_time() - c0) * 1e6 / (
+        ticks * runs * sc.n_uav)
+    return best
+
+
+def _wind(sc):
+    from uavform.guidance.wind import GustField
+    return GustField(sc.gust, sc.n_uav, sc.seed)
+
+
 if __name__ == "__main__":
-    print(json.dumps(profile(sys.argv[1], int(sys.argv[2]) if len(sys.argv) > 2 else 3)))
+    if "--lockstep" in sys.argv:
+        at = sys.argv.index("--lockstep")
+        extra = sys.argv[at + 2:at + 3]
+        print(json.dumps(profile_lockstep(sys.argv[1], int(sys.argv[at + 1]), int(sys.argv[2]),
+                                          *(float(x) for x in extra))))
+    else:
+        print(json.dumps(profile(sys.argv[1], int(sys.argv[2]) if len(sys.argv) > 2 else 3)))
