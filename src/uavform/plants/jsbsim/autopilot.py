@@ -56,6 +56,7 @@ def wind_axis_bank_of_rows(angles: np.ndarray) -> np.ndarray:
     sine and one cosine call for all four columns, the products on plain floats (a handful
     per row, where numpy would pay a call per product): the same floats as the arrays."""
     sin_mu_cos_gamma, cos_mu_cos_gamma = [], []
+    angles = np.ascontiguousarray(angles)  # a block of columns: sin and cos at half the cost of strided
     for (sa, sb, st, sp), (ca, cb, ct, cp) in zip(np.sin(angles).tolist(), np.cos(angles).tolist()):
         sin_mu_cos_gamma.append(ca * sb * st + cb * sp * ct - sa * sb * cp * ct)
         cos_mu_cos_gamma.append(sa * st + ca * cp * ct)
