@@ -18,7 +18,7 @@ of a fresh process flying K runs of SCENARIO for 100 s minus the same for 10 s, 
 * ``bare-alternating``: the same, the runs stepped forward and backward in turn tick by tick
   (``uavform.sim.lockstep.tick_order``, the order Lockstep keeps).
 
-``--before TREE``: the kinds that fly the package (single, lockstep, simulations) are also
+``--before TREE``: the kinds that fly the package's runs (single, lockstep) are also
 measured with TREE's ``src`` (a checkout of an earlier commit, ``git worktree add TREE
 COMMIT``), interleaved with this checkout's, as ``<kind>@before``.
 
@@ -189,9 +189,12 @@ def main(argv=None) -> None:
     flown = (lambda *kinds: kinds + tuple(k + BEFORE for k in kinds)) if b else (lambda *kinds: kinds)
     load0, t0 = os.getloadavg()[0], time.time()
     single = measure(args.scenario, 1, args.repeat, n_uav, flown("single") + ("bare",), b)
-    rows = [measure(args.scenario, k, args.repeat, n_uav,
-                    flown("lockstep", "simulations") + ("bare", "bare-lockstep", "bare-alternating"), b)
-            for k in args.runs]
+    print(json.dumps({"single": single}), flush=True)  # each measurement as it ends: a long run keeps its parts
+    rows = []
+    for k in args.runs:
+        rows.append(measure(args.scenario, k, args.repeat, n_uav,
+                            flown("lockstep") + ("simulations", "bare", "bare-lockstep", "bare-alternating"), b))
+        print(json.dumps({"row": rows[-1]}), flush=True)
     g = guidance_us(args.scenario)
     g_before = guidance_us(args.scenario, Path(b)) if b else None
     load1 = os.getloadavg()[0]
@@ -208,11 +211,12 @@ def main(argv=None) -> None:
     print("|---|---|---|---|---|---|---|---|---|---|")
     for r in rows:
         for tag in ("",) + ((BEFORE,) if b else ()):
+            sims = _fmt(r['simulations']['us'], 0) if not tag else "-"
             print(f"| {r['runs']} x {n_uav} | {'before' if tag else 'this'} | {_fmt(r['lockstep' + tag]['us'], 0)} "
-                  f"| {_fmt(r['simulations' + tag]['us'], 0)} | {_fmt(r['bare']['us'], 0)} "
+                  f"| {sims} | {_fmt(r['bare']['us'], 0)} "
                   f"| {_fmt(r['bare-lockstep']['us'], 0)} | {_fmt(r['bare-alternating']['us'], 0)} "
                   f"| {ratio(r, 'lockstep' + tag, 'bare')} | {ratio(r, 'lockstep' + tag, 'bare-lockstep')} "
-                  f"| {ratio(r, 'simulations' + tag, 'bare')} |")
+                  f"| {ratio(r, 'simulations', 'bare') if not tag else '-'} |")
     print(f"\nguidance pipeline per tick at n = 4 (least-disturbed): {g:.1f} us (target 25 us)"
           + (f"; before {g_before:.1f} us" if b else ""))
 
