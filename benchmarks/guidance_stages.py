@@ -75,11 +75,15 @@ def stages(n: int):
         raw = inverse_map(accel, v, *args, **kwargs)
         saturation = ("saturate", lambda: saturate(raw, g.limits, g.readings.saturation))
     inp = law_input()
+    ticks = iter(range(10**9))  # the whole tick and the wind at successive ticks' times, as in a run
+
+    def at_next_tick(call):
+        return lambda: call(next(ticks) * g.dt)
     return [
-        ("whole tick (Guidance.__call__, probe.py's figure)", lambda: g(t, p, v, wind)),
+        ("whole tick (Guidance.__call__, probe.py's figure)", at_next_tick(lambda tk: g(tk, p, v, wind))),
         measure,
         ("flight_angles (the loop passes them in)", lambda: flight_angles(v)),
-        ("wind along the track", lambda: wind.along_track(t, p[:, 2], unit_v)),
+        ("wind along the track", at_next_tick(lambda tk: wind.along_track(tk, p[:, 2], unit_v))),
         ("law_input (LawInput)", law_input),
         ("law_input + law (a fresh input: its views unread)", lambda: law(law_input())),
         avoidance,

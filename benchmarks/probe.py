@@ -54,7 +54,7 @@ def rtf(level: str, path: str, repeat: str) -> dict:
 def guidance(path: str, n_uav: str, repeat: str) -> dict:
     """CPU microseconds per call of the whole guidance pipeline (law, flight angles, wind along
     the track, inverse map, saturation) at the initial states of SCENARIO scaled to ``n_uav``
-    (its obstacles kept), each repeat ``number`` calls."""
+    (its obstacles kept), each repeat ``number`` calls at the times of successive ticks."""
     import numpy as np
     from uavform.config.scenario import load_scenario, scenario_from_dict
     from uavform.config.generators import scaled_scenario
@@ -66,11 +66,12 @@ def guidance(path: str, n_uav: str, repeat: str) -> dict:
     g, wind = Guidance(sc, sc.seed), GustField(sc.gust, sc.n_uav, sc.seed)
     p, v = sc.initial_positions(), sc.initial_velocities()
     number = max(50, 20000 // n)
+    dt = g.dt
     per = []
     for _ in range(int(repeat)):
         c0 = time.process_time()
-        for _ in range(number):
-            g(1.0, p, v, wind)
+        for k in range(number):  # a new time every call, as the ticks of a run (nothing repeats a tick's wind)
+            g(k * dt, p, v, wind)
         per.append((time.process_time() - c0) / number * 1e6)
     return {"us_per_tick": per, "n": n, "finite": bool(np.isfinite(g(1.0, p, v, wind).command.thrust_n).all())}
 
