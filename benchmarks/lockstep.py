@@ -15,8 +15,9 @@ of a fresh process flying K runs of SCENARIO for 100 s minus the same for 10 s, 
 * ``bare-lockstep``: the same aircraft stepped in lockstep order, tick by tick, each aircraft's
   steps of the tick in turn: the order every lockstep driver must keep, whose K x n aircraft
   no longer stay in the CPU's caches between their steps as one aircraft at a time does;
-* ``bare-alternating``: the same, the runs stepped forward and backward in turn tick by tick
-  (``uavform.sim.lockstep.tick_order``, the order Lockstep keeps).
+* ``bare-alternating``: the same, the runs stepped forward at even ticks and backward at odd
+  ones, so that the runs stepped last in one tick, still in the caches, go first in the next:
+  an order Lockstep could keep, measured to see whether it saves anything.
 
 ``--before TREE``: the kinds that fly the package's runs (single, lockstep) are also
 measured with TREE's ``src`` (a checkout of an earlier commit, ``git worktree add TREE
@@ -95,7 +96,7 @@ def child_bare(scenario: str, runs: int, duration_s: float, lockstep_order: bool
         n = len(sc.uavs)
         runs_of = [steppers[r * n:(r + 1) * n] for r in range(runs)]
         for k in range(steps // per_tick):
-            # each run's aircraft in their order; the runs forward, or in Lockstep's alternation
+            # each run's aircraft in their order; the runs forward, or forward and backward in turn
             for r in (range(runs - 1, -1, -1) if alternating and k % 2 else range(runs)):
                 for run in runs_of[r]:
                     for _ in range(per_tick):

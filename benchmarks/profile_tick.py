@@ -15,7 +15,7 @@ a no-op and taken out of the rest, so that "loop, logging, collisions" is the lo
 flown in lockstep with one vectorised guidance (uavform.sim.lockstep.Lockstep), per
 aircraft-tick: the plants' advance (JSBSim's steps with the monitors, commands, wind and
 readback) and state, the rest (the ensemble's guidance, logging and collision test); beside
-them bare JSBSim's same steps, stepped aircraft by aircraft and in Lockstep's order.
+them bare JSBSim's same steps, stepped aircraft by aircraft and in lockstep order.
 """
 
 from __future__ import annotations
@@ -181,7 +181,7 @@ def profile_lockstep(path: str, runs: int, repeat: int = 3, duration_s: float = 
     """CPU us per aircraft-tick of K runs in vectorised lockstep, by part (module docstring)."""
     from uavform.config.scenario import load_scenario
     from uavform.plants.jsbsim.plant import JSBSimPlant
-    from uavform.sim.lockstep import Lockstep, tick_order
+    from uavform.sim.lockstep import Lockstep
 
     spent: dict[str, float] = {}
     for method, part in (("advance", "plant advance"), ("state", "plant state")):
@@ -225,12 +225,12 @@ def profile_lockstep(path: str, runs: int, repeat: int = 3, duration_s: float = 
     plants = [JSBSimPlant(sc, _wind(sc), seed) for seed in range(1, runs + 1)]
     runs_of = [[a.airframe.fdm.run for a in plant.aircraft] for plant in plants]
     c0 = time.process_time()
-    for k in range(ticks):
-        for r in tick_order(runs, k):
-            for run in runs_of[r]:
+    for _ in range(ticks):
+        for steppers in runs_of:
+            for run in steppers:
                 for _ in range(per_tick):
                     run()
-    best["bare JSBSim, Lockstep's order (not in the total)"] = (time.process_time() - c0) * 1e6 / (
+    best["bare JSBSim, lockstep order (not in the total)"] = (time.process_time() - c0) * 1e6 / (
         ticks * runs * sc.n_uav)
     return best
 

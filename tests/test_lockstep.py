@@ -11,7 +11,7 @@ import pytest
 from uavform.config.scenario import load_scenario
 from uavform.errors import UavformError
 from uavform.setup import resolve
-from uavform.sim.lockstep import Lockstep, tick_order
+from uavform.sim.lockstep import Lockstep
 from uavform.sim.loop import simulate
 
 SCENARIO = "scenarios/paper_a.yaml"
@@ -49,9 +49,9 @@ def test_six_dof_runs_in_lockstep_equal_the_runs_flown_alone(vectorised):
 @pytest.mark.parametrize("vectorised", [True, False])
 def test_six_dof_runs_drawing_random_numbers_in_lockstep_equal_the_runs_flown_alone(vectorised):
     """Each JSBSim instance draws its Dryden turbulence and its autopilot's sensor noise from its
-    own generator: stepped interleaved with other runs' instances (in the order that alternates
-    tick by tick, sim.lockstep.tick_order) a run is the same run as alone. Sensing (which the
-    vectorised guidance does not take) only on the runs that are each their own Simulation."""
+    own generator: stepped interleaved with other runs' instances a run is the same run as
+    alone. Sensing (which the vectorised guidance does not take) only on the runs that are each
+    their own Simulation."""
     sc = load_scenario(SCENARIO).with_changes(turbulence={"wind_at_20ft_mps": 7.7}, timing={"duration_s": 3.0})
     if not vectorised:
         sc = sc.with_changes(sensing={"enabled": True, "attitude_sigma_deg": 0.5, "rate_sigma_dps": 0.5})
@@ -61,11 +61,6 @@ def test_six_dof_runs_drawing_random_numbers_in_lockstep_equal_the_runs_flown_al
     for seed, result in zip(seeds, together):
         _assert_same_run(simulate(sc, "jsbsim", seed=seed), result)
     assert not np.array_equal(together[0].history["alpha"], together[1].history["alpha"])
-
-
-def test_the_runs_are_stepped_forward_and_backward_in_turn():
-    assert list(tick_order(3, 0)) == [0, 1, 2] and list(tick_order(3, 1)) == [2, 1, 0]
-    assert list(tick_order(3, 2)) == [0, 1, 2] and list(tick_order(0, 5)) == []
 
 
 @pytest.mark.slow

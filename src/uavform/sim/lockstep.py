@@ -41,15 +41,6 @@ from uavform.sim.loop import RunResult, Simulation, simulate
 VECTORISED_LEVEL = "jsbsim"
 
 
-def tick_order(count: int, k: int) -> range:
-    """The order the runs' JSBSim aircraft are stepped in at tick ``k``: forward at even ticks,
-    backward at odd ones, so that the runs stepped last in one tick, whose aircraft are still
-    in the CPU's caches, are the first of the next (in one order every tick each aircraft has
-    left the caches when its turn comes again). The runs share no state: any order flies the
-    same runs (reports/benchmarks.md, "Lockstep 6-DOF", measures what the order saves)."""
-    return range(count - 1, -1, -1) if k % 2 else range(count)
-
-
 def _shape(setup: RunSetup) -> tuple:
     """What runs flown in lockstep must share: UAV count, guidance period, tick count."""
     return setup.scenario.n_uav, setup.dt, setup.n_ticks
@@ -104,21 +95,18 @@ class _SixDofEnsemble(EnsembleSimulation):
         return self
 
     def _advance_double_integrator(self, accel, t, dt):
-        """The JSBSim plants of the live runs over the tick (the double integrator's slot), in
-        :func:`tick_order`."""
+        """The JSBSim plants of the live runs over the tick (the double integrator's slot)."""
         cmd, rows = self._command, self._command_runs
         at = {int(r): j for j, r in enumerate(rows)}
         faults = {}
         live = self._live.tolist()
-        for j in tick_order(len(live), self.k):
-            r = live[j]
+        for j, r in enumerate(live):
             i = at[r]
             plant = self.plants[r]
             fault = plant.advance(Command(accel[j], cmd.n_g[i], cmd.phi_rad[i], cmd.thrust_n[i]), t, dt)
             self._states[r] = plant.state()
             if fault is not None:
                 faults[j] = fault
-        faults = dict(sorted(faults.items()))  # in run order, whichever order they were flown in
         states = [self._states[r] for r in live]
         # (K, n, 3) copies of the states' arrays, as np.stack makes them, without its checks
         return np.array([st.p for st in states]), np.array([st.v for st in states]), faults
@@ -152,7 +140,6 @@ class Lockstep:
         self.vectorised = self.why_not_vectorised is None if vectorised is None else bool(vectorised)
         self.ensemble = _SixDofEnsemble(setups) if self.vectorised else None
         self.sims = [] if self.vectorised else [Simulation(setup) for setup in setups]
-        self._ticks = 0
 
     @classmethod
     def of_seeds(cls, scenario: Scenario, seeds: Sequence[int], level: str = "jsbsim",
@@ -192,7 +179,6 @@ class Lockstep:
             self.ensemble.reset()
         for sim in self.sims:
             sim.reset()
-        self._ticks = 0  # the ticks stepped (the order of the Simulations' steps alternates with it)
         return self
 
     def step(self) -> bool:
@@ -200,11 +186,9 @@ class Lockstep:
         if self.ensemble is not None:
             return self.ensemble.step()
         all_done = True
-        sims = self.sims
-        for j in tick_order(len(sims), self._ticks):
-            if not sims[j].done:
-                all_done = sims[j].step() and all_done
-        self._ticks += 1
+        for sim in self.sims:
+            if not sim.done:
+                all_done = sim.step() and all_done
         return all_done
 
     @property
