@@ -154,7 +154,10 @@ class WangXin2013(Law):
         """The pairs (uav, obj), (k,) each, that the law acts on and that the UAV sees, in
         row-major order (np.nonzero's, from the flat indices: a fraction of its cost)."""
         acting = self.acts if visible is None else self.acts & visible
-        return np.divmod(acting.ravel().nonzero()[0], acting.shape[1])
+        flat = acting.ravel().nonzero()[0]
+        if not len(flat):  # none (most ticks of a formation): the empty indices as they are
+            return flat, flat
+        return np.divmod(flat, acting.shape[1])
 
     def _lines(self, p, seen, sight, uav, obj):
         """(rel (k,3), d, d_xy (k,)) of pairs, as :meth:`_geometry`."""
@@ -233,6 +236,8 @@ class WangXin2013(Law):
         uav, obj = self._candidates(visible)
         n = len(v)
         grad = np.zeros(v.shape)
+        if not len(uav):  # nothing acted on is seen: no pair can act (the zeros either path leaves)
+            return (np.zeros(n) if with_penalty else None), grad
         if len(uav) <= self.float_pairs:
             try:
                 return self._avoidance_floats(p, v, seen, sight, uav, obj, grad, with_penalty)
