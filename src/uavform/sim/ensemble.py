@@ -54,6 +54,13 @@ from uavform.sim.loop import RunResult, _allocate, object_labels, simulate
 from uavform.guidance.wind import GustField
 
 ENSEMBLE_LEVELS = ("double-integrator", "point-mass")
+# the history an ensemble logs at every tick: what the metrics read (sim/metrics.py, the swarm
+# metrics, the escape bound's first sight) beside DERIVED; the rest of a run's history is
+# logged only as asked (``history``: every tick, every K-th, or not at all)
+EVERY_TICK = ("t", "p", "v", "accel_cmd", "saturated", "thrust", "wind_along", "airspeed_mps")
+# recomputed from a run's p and v as it ends (the same floats as at the tick): never stored
+DERIVED = ("V", "gamma", "chi", "distance", "in_detection")
+METRIC_KEYS = EVERY_TICK + DERIVED
 EXTRA_NAMES = {"double-integrator": (), "point-mass": ("airspeed_mps", "wind_along_mps")}
 # the scenario fields the runs of one ensemble may differ in (everything else is shared)
 VARYING_UAV_FIELDS = ("position_m", "speed_mps", "gamma_deg", "chi_deg")
@@ -130,15 +137,32 @@ def shape_key(scenario: dict, level: str) -> str:
     return json.dumps({"level": level, "scenario": data}, sort_keys=True, default=str)
 
 
+@dataclass
+class EnsembleRunResult(RunResult):
+    """A run of an ensemble flown with ``history`` other than 1: ``history`` holds the arrays
+    the metrics read (:data:`METRIC_KEYS`) at every tick, ``sparse`` the rest of the history
+    at the ticks 0, K, 2K, ... (``history`` K), or None (``history`` None)."""
+
+    sparse: dict | None = None
+    every: int | None = None
+
+
 class EnsembleSimulation:
     """R runs of one shape as a stepper (module docstring). ``setups``: the runs' resolved
     setups (one level, one shape); the first one's scenario gives the shared parts."""
 
-    def __init__(self, setups: list[RunSetup], on_result=None):
+    def __init__(self, setups: list[RunSetup], on_result=None, history: int | None = 1):
         """``on_result(i, result, flown)``, if given, is called as run ``i`` ends (``flown``:
         ``"ensemble"``, or why the run was flown alone) (its history can be
         reduced to metrics at once: the ensemble then holds one run's copy at a time) and its
-        return value is kept in ``results`` in place of the RunResult."""
+        return value is kept in ``results`` in place of the RunResult. ``history``: 1 (the
+        default) each run's whole history at every tick, as the run flown alone logs it; K > 1
+        the arrays the metrics read at every tick and the others every K-th tick; None only
+        the arrays the metrics read (:class:`EnsembleRunResult`): a batch that keeps no
+        histories holds about 40% of the memory per run."""
+        if history is not None and (not isinstance(history, int) or history < 1):
+            raise ValueError(f"history must be None or a whole number >= 1, got {history!r}")
+        self._every = history
         self._on_result = on_result
         if not setups:
             raise ValueError("an ensemble needs at least one run")
@@ -223,6 +247,7 @@ class EnsembleSimulation:
             gamma = np.radians([[u.gamma_deg for u in sp.uavs] for sp in specs])
             chi = np.radians([[u.chi_deg for u in sp.uavs] for sp in specs])
             self._y = np.stack([p[..., 0], p[..., 1], p[..., 2], speed, gamma, chi])  # (6,R,n)
+            self._trig = None  # (cos, sin) of the state's gamma and chi, once computed
             unit = _unit(gamma, chi)
             self._wind_state = self._wind_along(np.zeros(R), p[..., 2], unit, np.arange(R))
             v = speed[..., None] * unit
@@ -233,9 +258,10 @@ class EnsembleSimulation:
         self._top_speed = self._angles[0].max(axis=1)
         self._live = np.arange(R)
         self._fault: list[Fault | None] = [None] * R
+        self._any_fault = False  # until a run faults, no tick looks at the runs one by one
         self._extra_names = EXTRA_NAMES[self.level]
-        self._hist = _allocate_ensemble(self._n_ticks, R, n, m, self._extra_names)
-        self._active_hist = None
+        self._hist, self._sparse, self._order = _allocate_ensemble(self._n_ticks, R, n, m, self._extra_names,
+                                                                   self._every)
         return self
 
     def _wind_along(self, t, h, unit, runs):
@@ -257,11 +283,15 @@ class EnsembleSimulation:
         k = self.k = self.k + 1
         live, dt = self._live, self._dt
         all_live = len(live) == self.R
-        faults = [self._fault[r] for r in live]
         t = np.full(len(live), k * dt)
-        for j, f in enumerate(faults):  # a plant stops where it faulted
-            if f is not None and f.status != "collision":
-                t[j] = f.time_s
+        if self._any_fault:
+            faults = [self._fault[r] for r in live]
+            for j, f in enumerate(faults):  # a plant stops where it faulted
+                if f is not None and f.status != "collision":
+                    t[j] = f.time_s
+            fault_free = np.array([f is None for f in faults], dtype=bool)
+        else:
+            fault_free = np.ones(len(live), dtype=bool)
         p, v, angles = self._p, self._v, self._angles
         speed, chi, gamma = angles
         # --- guidance: sight, wind, law, inverse map, saturation
@@ -279,7 +309,6 @@ class EnsembleSimulation:
             bad = np.ones(len(live), dtype=bool)
         if bad is None:
             bad = np.ones(len(live), dtype=bool)
-        fault_free = np.array([f is None for f in faults])
         alone = bad & fault_free  # at a state a plant fault reached the output is logged, not judged
         if alone.any():  # the single-run path decides these runs' outcome (law_error)
             for j in np.flatnonzero(alone):
@@ -295,35 +324,34 @@ class EnsembleSimulation:
         with np.errstate(all="ignore"):
             raw = self._inverse_map(accel, v, wind_along, angles)
             cmd = self._saturate(raw)
-        # --- log
+        # --- log (the DERIVED arrays are recomputed as a run ends)
         h = self._hist
         rows = slice(None) if all_live else live
         h["t"][k, rows] = t
         h["p"][k, rows] = p
         h["v"][k, rows] = v
-        h["V"][k, rows] = speed
-        h["gamma"][k, rows] = gamma
-        h["chi"][k, rows] = chi
         h["accel_cmd"][k, rows] = accel
-        if out.avoidance_accel is not None:
-            h["accel_avoid"][k, rows] = out.avoidance_accel
-        if getattr(out, "active", None) is not None:
-            if self._active_hist is None:
-                self._active_hist = h["law_active"] = np.zeros(h["in_detection"].shape, dtype=bool)
-            self._active_hist[k, rows] = out.active
-        h["n_g_raw"][k, rows] = raw.n_g
-        h["phi_raw"][k, rows] = raw.phi_rad
-        h["thrust_raw"][k, rows] = raw.thrust_n
-        h["n_g"][k, rows] = cmd.n_g
-        h["phi"][k, rows] = cmd.phi_rad
         h["thrust"][k, rows] = cmd.thrust_n
         h["saturated"][k, rows] = cmd.saturated
         h["wind_along"][k, rows] = wind_along
-        h["distance"][k, rows] = d3
-        h["in_detection"][k, rows] = visible
         if self.level == "point-mass":
             h["airspeed_mps"][k, rows] = self._y[3] - self._wind_state
-            h["wind_along_mps"][k, rows] = self._wind_state
+        s = self._sparse
+        if s is not None and k % self._every == 0:
+            ks = k // self._every
+            if out.avoidance_accel is not None:
+                s["accel_avoid"][ks, rows] = out.avoidance_accel
+            if getattr(out, "active", None) is not None:
+                if "law_active" not in s:
+                    s["law_active"] = np.zeros(s["accel_avoid"].shape[:3] + (self._m,), dtype=bool)
+                s["law_active"][ks, rows] = out.active
+            s["n_g_raw"][ks, rows] = raw.n_g
+            s["phi_raw"][ks, rows] = raw.phi_rad
+            s["thrust_raw"][ks, rows] = raw.thrust_n
+            s["n_g"][ks, rows] = cmd.n_g
+            s["phi"][ks, rows] = cmd.phi_rad
+            if self.level == "point-mass":
+                s["wind_along_mps"][ks, rows] = self._wind_state
         # --- the runs that end at this tick
         ending = ~fault_free | (k == self._n_ticks - 1)
         if ending.any():
@@ -363,6 +391,7 @@ class EnsembleSimulation:
                 plant_faults[j] = collision
         for j, fault in plant_faults.items():
             self._fault[int(live[j])] = fault
+            self._any_fault = True
         self._p, self._v = new_p, new_v
         return False
 
@@ -405,18 +434,19 @@ class EnsembleSimulation:
             faults[int(j)] = kinematic_fault(p[j], v[j], t + dt, self._uav_ids)
         return p, v, faults
 
-    def _derivatives(self, y, wind_along, ctl):
-        """dy/dt of the point mass (4) for every live run (the plant's formulas), (6,R,n)."""
+    def _derivatives(self, y, wind_along, ctl, trig=None):
+        """dy/dt of the point mass (4) for every live run (the plant's formulas), (6,R,n).
+        ``trig``: (cos gamma, sin gamma, cos chi, sin chi) of ``y``, when computed already."""
         n_cos_phi, lateral, c1_n_g2, thrust = ctl
         g, mass = self._params.g_mps2, self._params.mass_kg
-        speed, gamma, chi = y[3], y[4], y[5]
-        cg, sg = np.cos(gamma), np.sin(gamma)
+        speed = y[3]
+        cg, sg, cc, sc = _trig(y) if trig is None else trig
         va2 = np.square(speed - wind_along)
         d = self._c0 * va2 + c1_n_g2 / va2
         vh = speed * cg
         out = np.empty_like(y)
-        out[0] = vh * np.cos(chi)
-        out[1] = vh * np.sin(chi)
+        out[0] = vh * cc
+        out[1] = vh * sc
         out[2] = speed * sg
         out[3] = (thrust - d) / mass - g * sg
         out[4] = (g / speed) * (n_cos_phi - cg)
@@ -435,10 +465,13 @@ class EnsembleSimulation:
         stopped = np.zeros(len(live), dtype=bool)
         end_y = None
         tk = t
-        for _ in range(n_steps):
-            unit = _unit(y[4], y[5])
+        trig = self._trig if self._trig is not None else _trig(y)  # the last step's end is this one's start
+        for step in range(n_steps):
+            if step:
+                trig = _trig(y)
+            unit = _unit_of(trig)
             wind = self._wind_along(np.full(len(live), tk), y[2], unit, live)
-            k1 = self._derivatives(y, wind, ctl)
+            k1 = self._derivatives(y, wind, ctl, trig)
             k2 = self._derivatives(k1 * half + y, wind, ctl)
             k3 = self._derivatives(k2 * half + y, wind, ctl)
             k4 = self._derivatives(k3 * h_step + y, wind, ctl)
@@ -455,7 +488,8 @@ class EnsembleSimulation:
                 stopped |= new
                 end_y = y.copy() if end_y is None else np.where(new[None, :, None], y, end_y)
         self._y = y
-        unit = _unit(y[4], y[5])
+        self._trig = trig = _trig(y)
+        unit = _unit_of(trig)
         t_end = np.full(len(live), tk)
         for j, f in faults.items():
             t_end[j] = f.time_s
@@ -485,12 +519,35 @@ class EnsembleSimulation:
         if self.level == "point-mass":
             self._y = self._y[:, keep]
             self._wind_state = self._wind_state[keep]
+            if self._trig is not None:
+                self._trig = tuple(a[keep] for a in self._trig)
+
+    def _derived(self, p: np.ndarray, v: np.ndarray) -> dict[str, np.ndarray]:
+        """The DERIVED arrays of one run's positions and velocities (K,n,3): the ticks taken as
+        the runs of :meth:`_sight` and ``flight_angles``, the same floats as at each tick."""
+        speed, chi, gamma = flight_angles(v)
+        _, _, d3, visible, _ = self._sight(p)
+        return {"V": speed, "gamma": gamma, "chi": chi, "distance": d3, "in_detection": visible}
 
     def _finish(self, r: int, logged: int) -> None:
         setup = self.setups[r]
-        hist = {key: np.ascontiguousarray(value[:logged, r]) for key, value in self._hist.items()}
-        result = RunResult(setup.scenario, setup.level, setup.seed, hist, extra_names=self._extra_names, info={},
-                           collisions=self._trackers[r].episodes, end_time_s=float(hist["t"][-1]), setup=setup)
+        every = self._every
+        full = {key: np.ascontiguousarray(value[:logged, r]) for key, value in self._hist.items()}
+        full.update(self._derived(full["p"], full["v"]))
+        sparse = None
+        if self._sparse is not None:
+            rows = -(-logged // every)  # the ticks 0, K, 2K, ... before the run's end
+            sparse = {key: np.ascontiguousarray(value[:rows, r]) for key, value in self._sparse.items()}
+        if every == 1:
+            full.update(sparse)
+            hist = {key: full[key] for key in self._order if key in full}
+            hist.update((key, value) for key, value in full.items() if key not in hist)  # a subclass's own
+            result = RunResult(setup.scenario, setup.level, setup.seed, hist, extra_names=self._extra_names, info={},
+                               collisions=self._trackers[r].episodes, end_time_s=float(hist["t"][-1]), setup=setup)
+        else:
+            result = EnsembleRunResult(setup.scenario, setup.level, setup.seed, full, extra_names=self._extra_names,
+                                       info={}, collisions=self._trackers[r].episodes,
+                                       end_time_s=float(full["t"][-1]), setup=setup, sparse=sparse, every=every)
         fault = self._fault[r]
         if fault is not None:
             result.status, result.status_reason, result.fault_uav = fault.status, fault.reason, fault.uav
@@ -504,7 +561,7 @@ class EnsembleSimulation:
 
     def _end(self) -> None:
         self.done = True
-        self._hist = {}  # the runs hold their own copies
+        self._hist, self._sparse = {}, None  # the runs hold their own copies
 
     def run(self) -> list[RunResult]:
         """Step to the end (from a fresh :meth:`reset`); the results in the order of ``setups``."""
@@ -520,24 +577,48 @@ def _unit(gamma, chi):
     return np.stack([cg * np.cos(chi), cg * np.sin(chi), np.sin(gamma)], axis=-1)
 
 
-def _allocate_ensemble(n_ticks, R, n, m, extra_names) -> dict[str, np.ndarray]:
-    """The history arrays of R runs, tick-major (n_ticks, R, ...), with the loop's _allocate's
-    keys and dtypes. Left unfilled: every tick a run logs writes its row of each (a run's
-    history is cut at its last tick), except the optional ``accel_avoid``, NaN until written."""
+def _trig(y):
+    """(cos gamma, sin gamma, cos chi, sin chi) of point-mass states (6,R,n)."""
+    return np.cos(y[4]), np.sin(y[4]), np.cos(y[5]), np.sin(y[5])
+
+
+def _unit_of(trig):
+    """:func:`_unit` from :func:`_trig`'s values (the same floats)."""
+    cg, sg, cc, sc = trig
+    out = np.empty((*cg.shape, 3))
+    np.multiply(cg, cc, out=out[..., 0])
+    np.multiply(cg, sc, out=out[..., 1])
+    out[..., 2] = sg
+    return out
+
+
+def _allocate_ensemble(n_ticks, R, n, m, extra_names, every: int | None = 1):
+    """The history arrays of R runs, tick-major, with the loop's _allocate's keys and dtypes:
+    (the :data:`EVERY_TICK` arrays (n_ticks, R, ...), the others (ceil(n_ticks / every), R, ...)
+    or None when ``every`` is None, the keys in the loop's order). Left unfilled: every tick a
+    run logs writes its row of each (a run's history is cut at its last tick), except the
+    optional ``accel_avoid``, NaN until written."""
     one = _allocate(0, n, m, extra_names)
-    hist = {key: np.empty((n_ticks, R, *value.shape[1:]), dtype=value.dtype) for key, value in one.items()}
-    hist["accel_avoid"].fill(np.nan)
-    return hist
+    hist = {key: np.empty((n_ticks, R, *value.shape[1:]), dtype=value.dtype) for key, value in one.items()
+            if key in EVERY_TICK}
+    sparse = None
+    if every is not None:
+        rows = -(-n_ticks // every)
+        sparse = {key: np.empty((rows, R, *value.shape[1:]), dtype=value.dtype) for key, value in one.items()
+                  if key not in EVERY_TICK and key not in DERIVED}
+        sparse["accel_avoid"].fill(np.nan)
+    return hist, sparse, list(one)
 
 
 def simulate_ensemble(setups: list[RunSetup], chunk: int | None = None, notes: list | None = None,
-                      on_result=None) -> list:
+                      on_result=None, history: int | None = 1) -> list:
     """Fly ``setups`` (resolved runs; any mix): those that can share an ensemble together, in
     ensembles of at most ``chunk`` runs (default :data:`DEFAULT_CHUNK`), the others alone.
     Returns their results in the order given. ``notes``, if a list, receives one line per
     group of runs flown alone, saying why. ``on_result(i, result, flown)``, if given, is
     called as run ``i`` ends (``flown``: ``"ensemble"``, or why it was flown alone) and its
-    return value is kept in place of the result (:class:`EnsembleSimulation`)."""
+    return value is kept in place of the result; ``history`` as :class:`EnsembleSimulation`
+    takes it (a run flown alone has its whole history)."""
     chunk = chunk or DEFAULT_CHUNK
     results: list = [None] * len(setups)
     groups: dict[str, list[int]] = {}
@@ -561,7 +642,7 @@ def simulate_ensemble(setups: list[RunSetup], chunk: int | None = None, notes: l
     for idx in groups.values():
         for start in range(0, len(idx), chunk):
             part = idx[start:start + chunk]
-            EnsembleSimulation([setups[i] for i in part],
+            EnsembleSimulation([setups[i] for i in part], history=history,
                                on_result=lambda j, result, flown, part=part: deliver(part[j], result, flown)).run()
     return results
 

@@ -127,12 +127,24 @@ def _cosines(v: np.ndarray) -> np.ndarray:
         return dot / (speed[:, :, None] * speed[:, None, :])
 
 
+def _graph_patterns(adjacency: np.ndarray, active: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The distinct (adjacency, active) pairs of K ticks: (their adjacencies (U,n,n), their
+    active masks (U,n), each tick's index into them (K,)). A formation's neighbour graph
+    takes few shapes over a run, so the graph's own quantities are computed once per shape."""
+    k_ticks, n = active.shape
+    bits = np.packbits(np.concatenate([adjacency.reshape(k_ticks, n * n), active], axis=1), axis=1)
+    keys = np.ascontiguousarray(bits).view(np.dtype((np.void, bits.shape[1]))).ravel()
+    _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
+    return adjacency[first], active[first], inverse.ravel()
+
+
 def swarmlab_series(dist: np.ndarray, v: np.ndarray, active: np.ndarray, r: float, collision_radius,
-                    max_neighbours: int | None = None) -> dict[str, np.ndarray]:
+                    max_neighbours: int | None = None, cos: np.ndarray | None = None) -> dict[str, np.ndarray]:
     """SwarmLab's safety, order, union and connectivity per tick (K,), over the ``active``
     (K,n) UAVs, from the UAV-UAV centre distances ``dist`` (K,n,n) and velocities ``v``
     (K,n,3); neighbours within ``r`` (and among the ``max_neighbours`` nearest), a pair in
-    collision closer than ``collision_radius`` (n,) of its second UAV (r + r_k: 2 r)."""
+    collision closer than ``collision_radius`` (n,) of its second UAV (r + r_k: 2 r).
+    ``cos``: the velocities' pairwise cosines (:func:`_cosines`), when computed already."""
     n = active.shape[1]
     n_act = active.sum(axis=1)
     pair = active[:, :, None] & active[:, None, :] & ~np.eye(n, dtype=bool)[None]
@@ -141,15 +153,17 @@ def swarmlab_series(dist: np.ndarray, v: np.ndarray, active: np.ndarray, r: floa
         colliding = pair & (dist < np.asarray(collision_radius, dtype=float)[None, None, :])
         safety = np.where(n_pairs > 0, 1.0 - colliding.sum(axis=(1, 2)) / np.maximum(n_pairs, 1), np.nan)
         m = neighbourhood(dist, active, r, max_neighbours)
-        cos = _cosines(v)
+        cos = _cosines(v) if cos is None else cos
         nn = m.sum(axis=1)  # neighbours of each UAV j (column j)
         # a UAV without neighbours counts as ordered (1), as SwarmLab counts it
         per_uav = np.where(nn > 0, np.nansum(np.where(m, cos, 0.0), axis=1) / np.maximum(nn, 1), 1.0)
         order = np.where(n_act > 0, np.where(active, per_uav, 0.0).sum(axis=1) / np.maximum(n_act, 1), np.nan)
         sym = m | np.swapaxes(m, 1, 2)
-        comps = component_count(sym, active)
+        # the components and the eigenvalue depend on the graph alone: once per distinct graph
+        shapes, shape_active, which = _graph_patterns(sym, active)
+        comps = component_count(shapes, shape_active)[which]
         union = np.where(n_act >= 2, (n_act - comps) / np.maximum(n_act - 1, 1), np.nan)
-        connectivity = algebraic_connectivity(sym, active) / np.where(n_act > 0, n_act, np.nan)
+        connectivity = algebraic_connectivity(shapes, shape_active)[which] / np.where(n_act > 0, n_act, np.nan)
     return {"swarm_safety": safety, "swarm_order": order, "swarm_union": union, "swarm_connectivity": connectivity}
 
 
@@ -219,8 +233,8 @@ def _block_arrays(scenario, history: dict, level: str, fault_events) -> dict[str
     with np.errstate(invalid="ignore", divide="ignore"):
         # --- SwarmLab ----------------------------------------------------------------------
         r = cluster_range_m(sc.offsets())
-        out.update(swarmlab_series(uav_d, v, active, r, radius[:n], MAX_NEIGHBOURS))
         cos = _cosines(v)
+        out.update(swarmlab_series(uav_d, v, active, r, radius[:n], MAX_NEIGHBOURS, cos))
         collision_ratio = 1.0 - out["swarm_safety"]
         n_obs = len(sc.obstacles)
         if n_obs:
