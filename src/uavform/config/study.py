@@ -21,7 +21,7 @@
       uniform_offsets:               # uniform draws added to scenario fields (paths as in grid)
         obstacles.0.center_m: [[-250, 250], [-40, 40], [0, 0]]   # a vector: a range per component
         obstacles.0.radius_m: [-5, 10]
-    keep_history: false
+    keep_history: false              # true: every run's record; {every: 10}: every 10th tick of it
     refine: {metric: min_obstacle_distance_m, worst: 20, level: jsbsim}   # the worst re-flown
 
 Runs = levels x seeds x grid points x cases x samples (one "sample" when there is no ``samples``).
@@ -113,6 +113,12 @@ def worst_direction(metric: str) -> str:
     return "lowest" if any(word in metric for word in LOW_IS_WORST_WORDS) else "highest"
 
 
+class KeepHistory(_Strict):
+    """``keep_history: {every: K}``: every run's record kept with every K-th tick of its
+    history (the ticks 0, K, 2K, ...); its metrics are still those of every tick."""
+    every: Annotated[int, Field(ge=1, le=100000)]
+
+
 class StudyFile(_Strict):
     """The schema of a study file (see docs/studies.md)."""
     name: Annotated[str, Field(min_length=1, pattern=r"^[A-Za-z0-9_.-]+$")]
@@ -128,7 +134,7 @@ class StudyFile(_Strict):
     # values are names (a list of fault events reads badly as a table cell)
     cases: dict[Annotated[str, Field(min_length=1)], dict] = {}
     samples: Samples | None = None
-    keep_history: bool = False
+    keep_history: bool | KeepHistory = False
     refine: Refine | None = None
 
 
@@ -145,6 +151,7 @@ class RunSpec:
     source: str
     keep_history: bool
     inputs: dict = field(default_factory=dict)  # derived from the params (sample offset sizes)
+    history_every: int = 1  # the kept history's ticks: every one, or every K-th (keep_history: {every: K})
 
     def digest(self) -> str:
         """What the run computes: a folder whose runs have other digests holds another study
@@ -370,6 +377,8 @@ def load_study(path) -> Study:
             grid_scenarios.append((where, data))
 
     runs = []
+    keep = spec.keep_history
+    every = keep.every if isinstance(keep, KeepHistory) else 1
     sample_ids = range(spec.samples.count) if spec.samples else [None]
     for level, seed, (params, data), sample in itertools.product(spec.levels, seeds, grid_scenarios, sample_ids):
         run_params = dict(params)
@@ -380,5 +389,5 @@ def load_study(path) -> Study:
         scenario = {**scenario, "seed": seed}
         runs.append(RunSpec(index=len(runs), run_id=_run_id(level, seed, run_params), level=level,
                             seed=seed, params=run_params, scenario=scenario, source=source,
-                            keep_history=spec.keep_history, inputs=inputs))
+                            keep_history=bool(keep), inputs=inputs, history_every=every))
     return Study(name=spec.name, path=path, runs=runs, refine=spec.refine)

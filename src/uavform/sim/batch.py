@@ -79,7 +79,7 @@ from uavform.sim import loop  # loop.simulate looked up at each run (a test may 
 from uavform.sim.ensemble import DEFAULT_CHUNK, ENSEMBLE_LEVELS, shape_key, simulate_ensemble, unsupported
 from uavform.sim.metrics import compute_metrics
 from uavform.sim.provenance import changed_parts, fingerprint, provenance, scenario_digest, spec_provenance
-from uavform.sim.record import FAILED_STATUSES, Run, csv_table, flatten_metrics, write_files
+from uavform.sim.record import FAILED_STATUSES, Run, csv_table, decimated_history, flatten_metrics, write_files
 from uavform.sim.swarm_metrics import history_arrays
 
 FIRST_COLUMNS = ["index", "run_id", "level", "seed"]
@@ -121,11 +121,21 @@ def _outcome(spec: RunSpec, result, t0: float, wall_time_s: float | None = None,
     """A flown run's outcome for the driver: its table row, wall time and (kept) history.
     ``shared``: the provenance parts the runs of a chunk share (:func:`chunk_record`)."""
     run = Run.from_result(result) if shared is None else chunk_record(result, shared)
-    history = run.files() if spec.keep_history else None  # plain bytes: the driver writes the run folder
+    history = _kept_files(run, result, spec) if spec.keep_history else None  # bytes: the driver writes them
     out = _row_of(spec, run.metrics, history, time.perf_counter() - t0 if wall_time_s is None else wall_time_s)
     if flown is not None:
         out["flown"] = flown
     return out
+
+
+def _kept_files(run: Run, result, spec: RunSpec) -> dict[str, bytes]:
+    """The run folder's files of a run whose study keeps its history: every tick, or every
+    K-th (``keep_history: {every: K}``; an ensemble logged the arrays the metrics do not read
+    at those ticks only)."""
+    every = getattr(spec, "history_every", 1)
+    if every == 1 and getattr(result, "sparse", None) is None:
+        return run.files()
+    return replace(run, history=decimated_history(run.history, every, getattr(result, "sparse", None))).files()
 
 
 def _failed(spec: RunSpec, exc: Exception, t0: float) -> dict:
@@ -195,8 +205,11 @@ def run_chunk(specs: list[RunSpec]) -> list[dict]:
         i = where[j]
         outcomes[i] = _outcome(specs[i], result, t0, wall_time_s=result.wall_time_s, flown=flown, shared=shared)
 
+    # what each run's history must hold as it ends: the metrics' arrays only, unless the study keeps it
+    keep = [spec.history_every for spec in specs if spec.keep_history]
+    history = None if not keep else min(keep)
     try:
-        simulate_ensemble(setups, chunk=len(setups), on_result=finished)
+        simulate_ensemble(setups, chunk=len(setups), on_result=finished, history=history)
     except Exception as exc:  # noqa: BLE001 (the ensemble's own failure: its runs are flown alone)
         if _caused_by_interrupt(exc):
             raise KeyboardInterrupt from exc

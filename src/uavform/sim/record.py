@@ -457,6 +457,18 @@ def load_run(folder) -> Run:
     return Run(scenario, level, int(metrics.get("seed", scenario.seed)), history, metrics)
 
 
+def decimated_history(history: dict[str, np.ndarray], every: int, sparse: dict | None = None) -> dict[str, np.ndarray]:
+    """Every ``every``-th tick of a run's history (the ticks 0, K, 2K, ...: ``t`` says which),
+    in the schema's order; ``sparse``: arrays logged at those ticks only, added as they are
+    (an ensemble's, :class:`uavform.sim.ensemble.EnsembleRunResult`)."""
+    ticks = len(history["t"])
+    out = {key: value[::every] if isinstance(value, np.ndarray) and value.ndim and len(value) == ticks else value
+           for key, value in history.items()}
+    out.update(sparse or {})
+    order = {key: k for k, key in enumerate(("t", *HISTORY_SCHEMA))}
+    return dict(sorted(out.items(), key=lambda item: order.get(item[0], len(order))))
+
+
 def write_files(folder, files: dict[str, bytes]) -> None:
     """Write a run folder from :meth:`Run.files` atomically (replacing a previous one)."""
     with atomic.staged_folder(folder, force=True) as staging:
