@@ -298,3 +298,86 @@ def test_ctrl_c_keeps_the_finished_ensemble_chunks_and_the_same_command_resumes(
                               "--workers", "2"], capture_output=True, text=True)
     assert resumed.returncode == 0, resumed.stderr
     assert (out / "results.csv").read_text() == (tmp_path / "whole" / "results.csv").read_text()
+
+
+def _same_arrays(a: dict, b: dict) -> None:
+    assert list(a) == list(b)
+    for key, x in a.items():
+        assert x.dtype == b[key].dtype and x.shape == b[key].shape, key
+        assert np.array_equal(x, b[key], equal_nan=x.dtype.kind == "f"), key
+
+
+@pytest.mark.parametrize("paper,level,duration", [("paper_a", "point-mass", 10.0), ("paper_a", "double-integrator", 10.0),
+                                                  ("paper_b", "point-mass", 30.0)])
+def test_an_ensemble_logging_only_the_metrics_arrays_gives_each_run_the_metrics_it_gets_alone(paper, level, duration,
+                                                                                              tmp_path):
+    """A batch's ensembles log at every tick only what the metrics read (history None), or
+    the rest every K-th tick (history K): every run's metrics equal, to the bit, those of the
+    run flown alone with its whole history (paper_b: an obstacle reached, its escape bound
+    from the first sight), and its history every K-th tick is the alone run's."""
+    from uavform.sim.batch import chunk_record
+    from uavform.sim.ensemble import METRIC_KEYS
+    from uavform.sim.record import Run, decimated_history
+
+    study = write_yaml(tmp_path / "mc.yaml", {
+        "name": "mc", "base": str(PAPER_FILES[paper]), "levels": [level], "seeds": [1, 2],
+        "overrides": {"timing": {"duration_s": duration}},
+        "samples": {"count": 2, "seed": 5, "position_sigma_m": 20.0, "speed_sigma_mps": 2.0}})
+    setups = _setups(study, level, 4)
+    alone = [simulate(s.scenario, level, s.seed, setup=s) for s in setups]
+    for result in alone:
+        result.wall_time_s = 0.0
+    records = [Run.from_result(result) for result in alone]
+    if paper == "paper_b":
+        assert any(o["escape_bound_clearance_m"] is not None
+                   for r in records for o in r.metrics["obstacle_distances_m"])
+    for history in (None, 7):
+        results = EnsembleSimulation(setups, history=history).run()
+        for ens, one, record in zip(results, alone, records):
+            assert set(ens.history) == set(METRIC_KEYS) & set(one.history)
+            ens.wall_time_s = 0.0
+            got = chunk_record(ens, {})
+            assert json.dumps(got.metrics, sort_keys=True) == json.dumps(record.metrics, sort_keys=True)
+            if history is None:
+                assert ens.sparse is None
+                continue
+            _same_arrays(decimated_history(got.history, 7, ens.sparse), decimated_history(record.history, 7))
+            assert len(ens.sparse["n_g"]) == len(one.history["t"][::7])
+
+
+def test_a_study_keeping_every_tenth_tick_keeps_the_runs_flown_alone_every_tenth_tick(tmp_path):
+    """``keep_history: {every: 10}``: each kept history.npz holds the ticks 0, 10, 20, ... of
+    the run's whole history (flown in ensembles or alone, the same arrays), its metrics.json
+    is the one of every tick, and the table is the one of a batch keeping whole histories."""
+    from uavform.sim.batch import run_batch
+    from uavform.sim.record import load_run
+
+    base = {"name": "keep", "base": str(PAPER_FILES["paper_a"]), "levels": ["point-mass"],
+            "overrides": {"timing": {"duration_s": 4.0}}, "seeds": {"count": 16, "start": 1}}
+    whole = load_study(write_yaml(tmp_path / "whole.yaml", {**base, "keep_history": True}))
+    tenth = load_study(write_yaml(tmp_path / "tenth.yaml", {**base, "keep_history": {"every": 10}}))
+    assert {(r.keep_history, r.history_every) for r in tenth.runs} == {(True, 10)}
+    run_batch(whole, tmp_path / "whole", workers=1, ensemble=False)
+    ens = run_batch(tenth, tmp_path / "ens", workers=1)
+    run_batch(tenth, tmp_path / "alone", workers=1, ensemble=False)
+    assert ens["ensemble"]["in_ensembles"] == 16
+    for out in ("ens", "alone"):
+        assert (tmp_path / out / "results.csv").read_text() == (tmp_path / "whole" / "results.csv").read_text()
+    for spec in tenth.runs:
+        full = load_run(tmp_path / "whole" / "histories" / spec.run_id)
+        for out in ("ens", "alone"):
+            kept = load_run(tmp_path / out / "histories" / spec.run_id)
+            assert len(kept.history["t"]) == 9 and np.array_equal(kept.history["t"], full.history["t"][::10])
+            _same_arrays(kept.history, {k: v[::10] for k, v in full.history.items()})
+            assert {**kept.metrics, "wall_time_s": 0} == {**full.metrics, "wall_time_s": 0}
+
+
+def test_a_keep_history_that_is_neither_a_flag_nor_every_k_ticks_is_one_line_naming_the_field(tmp_path):
+    from uavform.errors import InputError
+    for value, expected in (({"every": 0}, "greater than or equal to 1"), ("yes", "a valid boolean")):
+        path = write_yaml(tmp_path / "bad.yaml", {"name": "bad", "base": str(PAPER_FILES["paper_a"]),
+                                                  "levels": ["point-mass"], "keep_history": value})
+        with pytest.raises(InputError) as err:
+            load_study(path)
+        assert "keep_history" in str(err.value) and expected in str(err.value) and str(path) in str(err.value)
+        assert "\n" not in str(err.value)

@@ -215,3 +215,25 @@ def test_the_arrays_are_in_every_run_record_with_units(paper_a, tmp_path):
     di = uavform.simulate(sc, "double-integrator")
     assert "swarm_propulsive_power_w" not in di.history
     assert di.metrics["swarm"]["propulsive_energy_j"] is None
+
+
+def test_the_graph_quantities_computed_once_per_distinct_graph_are_those_of_every_tick():
+    """swarmlab_series computes the components and the algebraic connectivity once per
+    distinct (neighbour graph, flying UAVs): the same floats as computing them tick by tick."""
+    rng = np.random.default_rng(4)
+    k, n = 400, 5
+    pos = rng.uniform(0.0, 80.0, (k, n, 3))
+    vel = rng.normal(0.0, 1.0, (k, n, 3)) + [1.0, 0.0, 0.0]
+    active = rng.random((k, n)) > 0.15
+    dist = np.linalg.norm(pos[:, :, None] - pos[:, None], axis=-1)
+    r = 40.0
+    got = sm.swarmlab_series(dist, vel, active, r, np.full(n, 3.0))
+    m = sm.neighbourhood(dist, active, r)
+    sym = m | np.swapaxes(m, 1, 2)
+    n_act = active.sum(axis=1)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        want = sm.algebraic_connectivity(sym, active) / np.where(n_act > 0, n_act, np.nan)
+        union = np.where(n_act >= 2, (n_act - sm.component_count(sym, active)) / np.maximum(n_act - 1, 1), np.nan)
+    assert np.array_equal(got["swarm_connectivity"], want, equal_nan=True)
+    assert np.array_equal(got["swarm_union"], union, equal_nan=True)
+    assert len(np.unique(np.round(want[np.isfinite(want)], 9))) > 3  # graphs of several shapes

@@ -76,7 +76,7 @@ from uavform.config.study import RunSpec, Study, _run_id
 from uavform.laws.base import DEFAULT_LAW, get_law, local_sources
 from uavform.setup import resolve
 from uavform.sim import loop  # loop.simulate looked up at each run (a test may stand in for it)
-from uavform.sim.ensemble import DEFAULT_CHUNK, ENSEMBLE_LEVELS, shape_key, simulate_ensemble, unsupported
+from uavform.sim.ensemble import ENSEMBLE_LEVELS, chunk_size, shape_key, simulate_ensemble, unsupported
 from uavform.sim.metrics import compute_metrics
 from uavform.sim.provenance import changed_parts, fingerprint, provenance, scenario_digest, spec_provenance
 from uavform.sim.record import FAILED_STATUSES, Run, csv_table, decimated_history, flatten_metrics, write_files
@@ -224,7 +224,8 @@ def ensemble_chunks(todo: list[RunSpec], workers: int, ensemble: bool = True,
                     why: dict | None = None) -> list[list[RunSpec]]:
     """The todo runs as tasks: the runs of one level and one scenario shape (they differ only
     in initial state and seed, ``uavform.sim.ensemble.shape_key``) in chunks of at most
-    ``DEFAULT_CHUNK`` and about ``len / (ENSEMBLE_SPLIT x workers)``, so that every worker has
+    ``chunk_size`` (the memory of the chunk's histories: the metrics' arrays only unless the study
+    keeps histories) and about ``len / (ENSEMBLE_SPLIT x workers)``, so that every worker has
     tasks; a chunk smaller than ``MIN_ENSEMBLE`` (a small study), a level the ensemble does not
     fly, or ``ensemble`` False: one run per task, as without ensembles. A shape the ensemble
     cannot fly (a law without an ensemble form, modelled links, ...: judged on its first run)
@@ -238,7 +239,7 @@ def ensemble_chunks(todo: list[RunSpec], workers: int, ensemble: bool = True,
         groups.setdefault(key, []).append(spec)
     tasks = []
     for group in groups.values():
-        size = min(DEFAULT_CHUNK, -(-len(group) // (ENSEMBLE_SPLIT * max(1, workers))))
+        size = min(_chunk_size(group[0]), -(-len(group) // (ENSEMBLE_SPLIT * max(1, workers))))
         reason = _not_an_ensemble(group[0]) if size >= MIN_ENSEMBLE else None
         if size < MIN_ENSEMBLE or reason is not None:
             tasks.extend([spec] for spec in group)
@@ -247,6 +248,18 @@ def ensemble_chunks(todo: list[RunSpec], workers: int, ensemble: bool = True,
             continue
         tasks.extend(group[k:k + size] for k in range(0, len(group), size))
     return sorted(tasks, key=lambda task: task[0].index)
+
+
+def _chunk_size(spec: RunSpec) -> int:
+    """Runs per ensemble chunk of ``spec``'s shape (``uavform.sim.ensemble.chunk_size``), from
+    its scenario's timing, UAVs and obstacles and the history its study keeps."""
+    try:  # a study's scenarios have every default filled in
+        timing, n = spec.scenario["timing"], len(spec.scenario["uavs"])
+        n_ticks = int(round(timing["duration_s"] * timing["guidance_rate_hz"])) + 1
+        m = n + len(spec.scenario.get("obstacles") or [])
+    except (KeyError, TypeError, ValueError):  # a bad input: its worker says so, run by run
+        return 1
+    return chunk_size(n_ticks, max(1, n), max(1, m), spec.level, spec.history_every if spec.keep_history else None)
 
 
 def _not_an_ensemble(spec: RunSpec) -> str | None:

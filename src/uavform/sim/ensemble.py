@@ -236,7 +236,9 @@ class EnsembleSimulation:
             w0._shear_gain, w0._shear_base, w0.hold, w0.direction)
         if self._gust_on:
             last = w0._interval(sc.timing.duration_s + 2 * self._dt) + 1  # every interval a run can reach
-            self._turbulence = np.stack([w.sigma * np.array([w._sample(k) for k in range(last)]) for w in winds])
+            for w in winds:
+                w._sample(last - 1)  # its blocks drawn up to the last interval: sample k is row k of them
+            self._turbulence = np.stack([w.sigma * np.concatenate(w._blocks)[:last] for w in winds])
         # the initial states
         specs = [s.plant_spec for s in setups]
         p = np.stack([sp.initial_positions() for sp in specs])
@@ -613,13 +615,12 @@ def _allocate_ensemble(n_ticks, R, n, m, extra_names, every: int | None = 1):
 def simulate_ensemble(setups: list[RunSetup], chunk: int | None = None, notes: list | None = None,
                       on_result=None, history: int | None = 1) -> list:
     """Fly ``setups`` (resolved runs; any mix): those that can share an ensemble together, in
-    ensembles of at most ``chunk`` runs (default :data:`DEFAULT_CHUNK`), the others alone.
+    ensembles of at most ``chunk`` runs (default :func:`chunk_size`'s), the others alone.
     Returns their results in the order given. ``notes``, if a list, receives one line per
     group of runs flown alone, saying why. ``on_result(i, result, flown)``, if given, is
     called as run ``i`` ends (``flown``: ``"ensemble"``, or why it was flown alone) and its
     return value is kept in place of the result; ``history`` as :class:`EnsembleSimulation`
     takes it (a run flown alone has its whole history)."""
-    chunk = chunk or DEFAULT_CHUNK
     results: list = [None] * len(setups)
     groups: dict[str, list[int]] = {}
     alone: dict[str, list[int]] = {}
@@ -640,16 +641,32 @@ def simulate_ensemble(setups: list[RunSetup], chunk: int | None = None, notes: l
             deliver(i, simulate(setups[i].scenario, setups[i].level, setups[i].seed, setup=setups[i]),
                     f"run by run: {why}")
     for idx in groups.values():
-        for start in range(0, len(idx), chunk):
-            part = idx[start:start + chunk]
+        first = setups[idx[0]]
+        size = chunk or chunk_size(first.n_ticks, first.scenario.n_uav, len(object_labels(first.scenario)), first.level,
+                                   history)
+        for start in range(0, len(idx), size):
+            part = idx[start:start + size]
             EnsembleSimulation([setups[i] for i in part], history=history,
                                on_result=lambda j, result, flown, part=part: deliver(part[j], result, flown)).run()
     return results
 
 
-# runs per ensemble: ~2 MB of history per 100 s run at 20 Hz keeps a chunk ~130 MB, so that two
-# workers and a 10,000-run study's driver stay under 1 GB (128 reached 1.09 GB)
-DEFAULT_CHUNK = 64
+# runs per ensemble at most, and the history arrays of one ensemble at most: a chunk's memory, so
+# that two workers and a 10,000-run study's driver stay under 1 GB (chunks of 128 runs holding
+# ~250 MB of history each reached 1.09 GB; 64 runs, ~125 MB, 833 MB)
+DEFAULT_CHUNK = 256
+CHUNK_BYTES = 128 * 2**20
+
+
+def chunk_size(n_ticks: int, n: int, m: int, level: str, history: int | None = 1) -> int:
+    """Runs per ensemble of runs of ``n_ticks`` ticks, n UAVs and m objects at ``level``
+    (``history`` as :class:`EnsembleSimulation` takes it): as many as keep the ensemble's
+    history arrays within :data:`CHUNK_BYTES`, at most :data:`DEFAULT_CHUNK`, at least 1."""
+    every_tick, sparse, _ = _allocate_ensemble(1, 1, n, m, EXTRA_NAMES[level], history)
+    per_tick = sum(a.nbytes for a in every_tick.values())
+    if sparse is not None:
+        per_tick += sum(a.nbytes for a in sparse.values()) / history
+    return int(max(1, min(DEFAULT_CHUNK, CHUNK_BYTES // max(1.0, per_tick * n_ticks))))
 
 
 def compare_alone(ensemble: RunResult, alone: RunResult | None = None) -> dict:
