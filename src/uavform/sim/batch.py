@@ -61,7 +61,7 @@ import sys
 import threading
 import time
 import traceback
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from contextlib import contextmanager
 from dataclasses import replace
@@ -253,6 +253,8 @@ def ensemble_chunks(todo: list[RunSpec], workers: int, ensemble: bool = True,
 def _chunk_size(spec: RunSpec) -> int:
     """Runs per ensemble chunk of ``spec``'s shape (``uavform.sim.ensemble.chunk_size``), from
     its scenario's timing, UAVs and obstacles and the history its study keeps."""
+    if spec.level not in ENSEMBLE_LEVELS:
+        return 1
     try:  # a study's scenarios have every default filled in
         timing, n = spec.scenario["timing"], len(spec.scenario["uavs"])
         n_ticks = int(round(timing["duration_s"] * timing["guidance_rate_hz"])) + 1
@@ -338,6 +340,23 @@ def _prepare_folder(study: Study, out: Path, force: bool) -> None:
     atomic.write_json(existing, manifest)
 
 
+# runs of a chunk committed at once: concurrent fsyncs share the file system's journal commits
+# (one run file at a time costs the driver a disk flush each, ~6 ms here: a ceiling of ~160 runs/s)
+COMMIT_THREADS = 16
+
+
+def _commit_all(out: Path, pairs: list, provenance: dict) -> None:
+    """:func:`_commit` of the (spec, result) ``pairs`` of a task, each atomic and flushed as
+    one alone is, in threads; returns when every file is written (even when interrupted)."""
+    if len(pairs) == 1:
+        _commit(out, *pairs[0], provenance[pairs[0][0].run_id])
+        return
+    with ThreadPoolExecutor(min(COMMIT_THREADS, len(pairs))) as pool:
+        futures = [pool.submit(_commit, out, spec, result, provenance[spec.run_id]) for spec, result in pairs]
+    for future in futures:
+        future.result()  # a write's failure raised here
+
+
 def _commit(out: Path, spec: RunSpec, result: dict, provenance: dict | None = None) -> None:
     if result["history"] is not None:
         write_files(out / "histories" / spec.run_id, result["history"])
@@ -402,9 +421,9 @@ def _stop_pool(pool: ProcessPoolExecutor) -> None:
 def _keep_finished(finished, is_done, on_done) -> None:
     """Commit the runs whose results reached the driver before the interruption but were
     not committed yet; ``finished`` yields (spec, result)."""
-    for spec, result in finished:
-        if not is_done(spec):
-            on_done(spec, result)
+    pairs = [(spec, result) for spec, result in finished if not is_done(spec)]
+    if pairs:
+        on_done(pairs)
 
 
 def _pool_results(futures: dict):
@@ -415,11 +434,11 @@ def _pool_results(futures: dict):
 
 
 def _run_local(todo, workers, on_done, is_done):
-    """Fly the tasks ``todo`` (lists of runs, :func:`ensemble_chunks`)."""
+    """Fly the tasks ``todo`` (lists of runs, :func:`ensemble_chunks`); ``on_done(pairs)``
+    commits a task's (spec, result) pairs."""
     if workers == 1:
         for task in todo:
-            for spec, result in zip(task, run_chunk(task)):
-                on_done(spec, result)
+            on_done(list(zip(task, run_chunk(task))))
         return
     pool = ProcessPoolExecutor(max_workers=workers, initializer=_worker_signals)
     futures = {}
@@ -427,8 +446,7 @@ def _run_local(todo, workers, on_done, is_done):
         for task in todo:
             futures[pool.submit(run_chunk, task)] = task
         for fut in as_completed(futures):
-            for spec, result in zip(futures[fut], fut.result()):
-                on_done(spec, result)
+            on_done(list(zip(futures[fut], fut.result())))
     except BrokenProcessPool:  # a worker died outright (a crash in native code, out of memory)
         _stop_pool(pool)
         raise UavformError("a worker process died; the finished runs are kept: run the same command "
@@ -584,8 +602,7 @@ def _run_dask(todo, workers, scheduler, on_done, is_done):
         # where a KeyboardInterrupt is harmless (see _held_signals)
         completed = dask_completed(list(futures), with_results=True)
         for fut, results in completed:
-            for spec, result in zip(futures[fut], results):
-                on_done(spec, result)
+            on_done(list(zip(futures[fut], results)))
     except KeyboardInterrupt:
         interrupted = True
         if completed is not None:
@@ -773,18 +790,19 @@ def run_batch(study: Study, out, workers: int | None = None, executor: str = "lo
 
     committed: set[str] = {s.run_id for s in study.runs} - {s.run_id for s in todo}
 
-    def on_done(spec, result):
-        _commit(out, spec, result, provenance[spec.run_id])
-        committed.add(spec.run_id)
-        status = result["row"]["status"]
-        counts["ok" if status == "ok" else "failed" if status in FAILED else "faulted"] += 1
-        how = result.setdefault("flown", alone_because.get(spec.run_id)) if spec.run_id in alone_because \
-            else result.get("flown")
-        if how == "ensemble":
-            flown["in_ensembles"] += 1
-        elif how is not None:
-            flown["run_by_run"][how] = flown["run_by_run"].get(how, 0) + 1
-        bar.update(1)
+    def on_done(pairs):  # a task's (spec, result) pairs
+        _commit_all(out, pairs, provenance)
+        for spec, result in pairs:
+            committed.add(spec.run_id)
+            status = result["row"]["status"]
+            counts["ok" if status == "ok" else "failed" if status in FAILED else "faulted"] += 1
+            how = result.setdefault("flown", alone_because.get(spec.run_id)) if spec.run_id in alone_because \
+                else result.get("flown")
+            if how == "ensemble":
+                flown["in_ensembles"] += 1
+            elif how is not None:
+                flown["run_by_run"][how] = flown["run_by_run"].get(how, 0) + 1
+            bar.update(1)
 
     t0 = time.perf_counter()
     interrupted = False

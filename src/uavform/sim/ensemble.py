@@ -159,7 +159,7 @@ class EnsembleSimulation:
         default) each run's whole history at every tick, as the run flown alone logs it; K > 1
         the arrays the metrics read at every tick and the others every K-th tick; None only
         the arrays the metrics read (:class:`EnsembleRunResult`): a batch that keeps no
-        histories holds about 40% of the memory per run."""
+        histories holds about 60% of the memory per run of whole histories."""
         if history is not None and (not isinstance(history, int) or history < 1):
             raise ValueError(f"history must be None or a whole number >= 1, got {history!r}")
         self._every = history
