@@ -30,9 +30,24 @@ line) is the single-run path's.
 Agreement: the ensemble performs the single-run path's operations on arrays with one more
 axis (the sums of the law over objects and the plant's stages are the same formulas), so a
 run's history equals the run flown alone to rounding (tests/test_ensemble.py checks 1e-6 m
-over 100 s); a discrete decision taken at a knife edge (a pair entering the detection range
-at exactly the range) may flip, and :func:`compare_alone` lists such runs with their
-departure.
+over 100 s; on paper_a's Monte Carlo they agree to the bit); a discrete decision taken at a
+knife edge (a pair entering the detection range at exactly the range) may flip, and
+:func:`compare_alone` lists such runs with their departure.
+
+History: the arrays the metrics read (:data:`METRIC_KEYS`) are kept at every tick, V, gamma
+and chi recomputed from the velocities as a run ends; the rest of the history at every tick
+(``history=1``, the default: the run's whole history, as flown alone), every K-th tick
+(``history=K``, :class:`EnsembleRunResult`'s ``sparse``; a study's ``keep_history: {every:
+K}``) or not at all (``history=None``: a batch that keeps no histories). An ensemble holds at
+most :data:`CHUNK_BYTES` of history (:func:`chunk_size`), which sets how many runs it flies.
+
+Per tick, :meth:`EnsembleSimulation.step` is: the sight (:meth:`~EnsembleSimulation._sight`),
+the wind, the law's ensemble form, the inverse map and saturation, the log, then the plant
+(``_advance_point_mass`` / ``_advance_double_integrator``: state arrays in, (p, v, faults)
+out) and the collision screen. A compiled kernel (an optional extra) plugs in at the plant
+methods (the point mass's state ``_y`` (6,R,n) and its RK4 stages) or, for a whole tick, in
+place of ``step`` between the law input and the log, keeping the log's arrays and the runs'
+ends as they are.
 """
 
 from __future__ import annotations
@@ -403,14 +418,16 @@ class EnsembleSimulation:
         return self.step()
 
     def _sight(self, p):
-        """(rel_xy, d_xy, d3, visible, centers) of every live run: the lines of sight (R,n,m)."""
+        """(rel, d_xy, d3, visible, centers) of every live run: the lines of sight (R,n,m), with
+        rel their x, y and h components (three (R,n,m) arrays)."""
         R = len(p)
         centers = np.empty((R, self._m, 3))
         centers[:, : self.n] = p
         centers[:, self.n:] = self._obstacles
-        rel = centers[:, None, :, :] - p[:, :, None, :]  # (R,n,m,3)
-        d_xy = np.hypot(rel[..., 0], rel[..., 1])
-        d3 = np.hypot(d_xy, rel[..., 2])
+        # component by component: the same differences as (R,n,m,3) at once, in fewer passes
+        rel = tuple(centers[:, None, :, a] - p[:, :, None, a] for a in range(3))
+        d_xy = np.hypot(rel[0], rel[1])
+        d3 = np.hypot(d_xy, rel[2])
         visible = ((d_xy if self._horizontal else d3) <= self._sensor_radius) & self._not_self
         return rel, d_xy, d3, visible, centers
 
@@ -431,6 +448,8 @@ class EnsembleSimulation:
         p = self._p + self._v * dt + 0.5 * a * dt * dt
         v = self._v + a * dt
         faults = {}
+        if np.isfinite(p).all() and np.isfinite(v).all() and (p[..., 2] > 0.0).all():  # every run in the air
+            return p, v, faults
         bad = ~(np.isfinite(p).all(axis=(1, 2)) & np.isfinite(v).all(axis=(1, 2)) & (p[..., 2] > 0.0).all(axis=1))
         for j in np.flatnonzero(bad):
             faults[int(j)] = kinematic_fault(p[j], v[j], t + dt, self._uav_ids)
@@ -481,6 +500,9 @@ class EnsembleSimulation:
             if end_y is not None:  # a run that faulted at an earlier step stays where it stopped
                 y = np.where(stopped[None, :, None], end_y, y)
             tk += h_step
+            if (np.isfinite(y).all() and (y[2] > 0).all() and (y[3] >= MIN_SPEED_MPS).all()
+                    and (np.abs(y[4]) < MAX_ABS_GAMMA_RAD).all()):  # every run inside the envelope
+                continue
             outside = ~(np.isfinite(y).all(axis=0).all(axis=1) & (y[2] > 0).all(axis=1)
                         & (y[3] >= MIN_SPEED_MPS).all(axis=1) & (np.abs(y[4]) < MAX_ABS_GAMMA_RAD).all(axis=1))
             new = outside & ~stopped
@@ -515,6 +537,7 @@ class EnsembleSimulation:
     def _keep(self, keep: np.ndarray) -> None:
         """Drop the live runs where ``keep`` is False from the state arrays."""
         self._live = self._live[keep]
+        self._any_fault = any(self._fault[r] is not None for r in self._live)
         self._p, self._v = self._p[keep], self._v[keep]
         self._angles = tuple(a[keep] for a in self._angles)
         self._top_speed = self._top_speed[keep]
