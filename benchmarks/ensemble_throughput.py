@@ -17,9 +17,13 @@ with the load average (``uptime``) before and after, since the machine is shared
     python benchmarks/ensemble_throughput.py --level point-mass --runs 200 --run-by-run
     python benchmarks/ensemble_throughput.py --level point-mass --breakdown   # in-process, CPU
 
-``--breakdown`` flies one chunk of ``DEFAULT_CHUNK`` runs in this process and splits its CPU
-time per run between the ensemble's stepping and the per-run record (the metrics, the swarm
-metrics' arrays and the provenance, as a batch forms them), against one run flown alone.
+``--breakdown`` flies one task of the RUNS-run batch (its first ensemble chunk) in this
+process, warm, and splits its CPU time per run between the ensemble's stepping and the rest of
+the task (each run's record: the metrics, the swarm metrics' arrays, the provenance and the
+row; the setups), against one run flown alone. It uses only what every version with
+ensembles has: ``PYTHONPATH=<an older checkout>/src python benchmarks/ensemble_throughput.py
+--breakdown`` measures that version with the same script, and alternating the two gives
+interleaved pairs under the same load.
 """
 
 from __future__ import annotations
@@ -85,33 +89,48 @@ def _cpu() -> float:
     return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
 
 
-def breakdown(level: str) -> dict:
-    """CPU ms per run: a chunk's ensemble stepping, its records, and one run flown alone."""
+def breakdown(level: str, runs: int = 2000, workers: int = 2) -> dict:
+    """CPU ms per run of one task of a ``runs``-run batch on ``workers`` workers, in this
+    process, warm (the task before it flown first): the worker's whole task (``run_chunk``:
+    setup, stepping, each run's record and row), its ensemble stepping alone, and one run
+    flown alone with its record. Uses only what every version with ensembles has, so that
+    the same command measures an older checkout (``PYTHONPATH=<checkout>/src``)."""
+    import dataclasses
+
+    import uavform
     from uavform.config.scenario import scenario_from_dict
     from uavform.setup import resolve
-    from uavform.sim.batch import chunk_record
-    from uavform.sim.ensemble import DEFAULT_CHUNK, EnsembleSimulation
+    from uavform.sim.batch import ensemble_chunks, run_chunk
+    from uavform.sim.ensemble import EnsembleSimulation
     from uavform.sim.loop import simulate
     from uavform.sim.record import Run
 
     with tempfile.TemporaryDirectory() as tmp:
-        runs = load_study(_study_file(Path(tmp), level, DEFAULT_CHUNK)).runs
-    setups = [resolve(scenario_from_dict(r.scenario, r.source), level, r.seed) for r in runs]
+        study = load_study(_study_file(Path(tmp), level, runs))
+    tasks = ensemble_chunks(study.runs, workers)
+    task = tasks[0]
+    run_chunk(tasks[1])  # warm: the worker's memory and caches as after its first task
     c0 = time.process_time()
-    results = EnsembleSimulation(setups).run()
+    run_chunk(task)
     c1 = time.process_time()
-    shared: dict = {}
-    for result in results:
-        chunk_record(result, shared)
+    first = resolve(scenario_from_dict(task[0].scenario, task[0].source), level, task[0].seed)
+    setups = [dataclasses.replace(first, scenario=scenario_from_dict(r.scenario, r.source), seed=r.seed) for r in task]
+    try:  # the history a batch that keeps none logs (versions that have the choice)
+        sim = EnsembleSimulation(setups, on_result=lambda *_: None, history=None)
+    except TypeError:
+        sim = EnsembleSimulation(setups, on_result=lambda *_: None)
     c2 = time.process_time()
-    alone = simulate(setups[0].scenario, level, setups[0].seed, setup=setups[0])
+    sim.run()
     c3 = time.process_time()
-    Run.from_result(alone)
+    alone = simulate(setups[0].scenario, level, setups[0].seed, setup=setups[0])
     c4 = time.process_time()
-    per = 1000.0 / len(setups)
-    return {"level": level, "chunk": len(setups), "ensemble_step_ms_per_run": round((c1 - c0) * per, 2),
-            "record_ms_per_run": round((c2 - c1) * per, 2), "alone_flight_ms": round((c3 - c2) * 1000, 2),
-            "alone_record_ms": round((c4 - c3) * 1000, 2),
+    Run.from_result(alone)
+    c5 = time.process_time()
+    per = 1000.0 / len(task)
+    return {"level": level, "package": str(Path(uavform.__file__).parents[2]), "chunk": len(task),
+            "task_ms_per_run": round((c1 - c0) * per, 2), "ensemble_step_ms_per_run": round((c3 - c2) * per, 2),
+            "rest_of_task_ms_per_run": round(((c1 - c0) - (c3 - c2)) * per, 2),
+            "alone_flight_ms": round((c4 - c3) * 1000, 2), "alone_record_ms": round((c5 - c4) * 1000, 2),
             "load": subprocess.run(["uptime"], capture_output=True, text=True).stdout.split("load average:")[-1].strip()}
 
 
@@ -121,10 +140,10 @@ def main() -> None:
     ap.add_argument("--runs", type=int, default=2000)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--run-by-run", action="store_true", help="fly each run alone (the path before ensembles)")
-    ap.add_argument("--breakdown", action="store_true", help="CPU per run of one chunk, in this process")
+    ap.add_argument("--breakdown", action="store_true", help="CPU per run of one task of the batch, in this process")
     args = ap.parse_args()
     if args.breakdown:
-        print(json.dumps(breakdown(args.level)))
+        print(json.dumps(breakdown(args.level, args.runs, args.workers)))
         return
     with tempfile.TemporaryDirectory() as tmp:
         study = load_study(_study_file(Path(tmp), args.level, args.runs))
