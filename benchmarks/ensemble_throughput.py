@@ -15,7 +15,9 @@ with the load average (``uptime``) before and after, since the machine is shared
 
     python benchmarks/ensemble_throughput.py --level point-mass --runs 2000
     python benchmarks/ensemble_throughput.py --level point-mass --runs 200 --run-by-run
+    python benchmarks/ensemble_throughput.py --level point-mass --runs 10000 --keep-every 10
     python benchmarks/ensemble_throughput.py --level point-mass --breakdown   # in-process, CPU
+    python benchmarks/ensemble_throughput.py --escape-bounds wang_xin_2013    # paper_b: the bounds' share
 
 ``--breakdown`` flies one task of the RUNS-run batch (its first ensemble chunk) in this
 process, warm, and splits its CPU time per run between the ensemble's stepping and the rest of
@@ -47,9 +49,11 @@ from uavform.sim.batch import run_batch
 STUDY = Path(__file__).resolve().parents[1] / "scenarios" / "studies" / "dispersion_mc_a.yaml"
 
 
-def _study_file(folder: Path, level: str, runs: int) -> Path:
+def _study_file(folder: Path, level: str, runs: int, keep_every: int | None = None) -> Path:
     data = yaml.safe_load(STUDY.read_text())
     data.update(name=f"mc_a_{level}_{runs}", base=str(STUDY.parent / data["base"]), levels=[level])
+    if keep_every is not None:
+        data["keep_history"] = {"every": keep_every}
     data["samples"] = {**data["samples"], "count": max(1, runs // 2)}
     path = folder / "study.yaml"
     path.write_text(yaml.safe_dump(data))
@@ -134,34 +138,83 @@ def breakdown(level: str, runs: int = 2000, workers: int = 2) -> dict:
             "load": subprocess.run(["uptime"], capture_output=True, text=True).stdout.split("load average:")[-1].strip()}
 
 
+def escape_bound_share(law: str, runs: int = 32) -> dict:
+    """CPU ms per run of one ensemble task of paper_b at the point mass (``runs`` runs: 2 gust
+    seeds x runs/2 samples of 20 m / 2 m/s, 140 s) and the part of it spent in the escape
+    bounds of the runs' encounters (``sim.metrics._escape_bounds``, timed around each call)."""
+    from uavform.sim import batch, metrics
+
+    study_file = STUDY.parent.parent / "paper_b.yaml"
+    spent = {"cpu": 0.0, "bounds": 0}
+    bounds = metrics._escape_bounds
+
+    def timed(result, per_obs):
+        c0 = time.process_time()
+        bounds(result, per_obs)
+        spent["cpu"] += time.process_time() - c0
+        spent["bounds"] += sum(o["escape_bound_clearance_m"] is not None for o in per_obs)
+
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "study.yaml"
+        path.write_text(yaml.safe_dump({"name": "escape_share", "base": str(study_file), "levels": ["point-mass"],
+                                        "seeds": [1, 2], "overrides": {"law": {"name": law}},
+                                        "samples": {"count": max(1, runs // 2), "seed": 3, "position_sigma_m": 20.0,
+                                                    "speed_sigma_mps": 2.0}}))
+        specs = load_study(path).runs
+    metrics._escape_bounds = timed  # this process only, restored below
+    try:
+        c0 = time.process_time()
+        outcomes = batch.run_chunk(specs)
+        task = time.process_time() - c0
+    finally:
+        metrics._escape_bounds = bounds
+    statuses: dict = {}
+    for o in outcomes:
+        statuses[o["row"]["status"]] = statuses.get(o["row"]["status"], 0) + 1
+    per = 1000.0 / len(specs)
+    return {"scenario": "paper_b", "level": "point-mass", "law": law, "runs": len(specs),
+            "flown": sorted({o.get("flown") or "run by run" for o in outcomes}), "statuses": statuses,
+            "task_ms_per_run": round(task * per, 1), "escape_bounds_ms_per_run": round(spent["cpu"] * per, 1),
+            "bounds": spent["bounds"], "ms_per_bound": round(spent["cpu"] * 1000 / max(1, spent["bounds"]), 1),
+            "load": subprocess.run(["uptime"], capture_output=True, text=True).stdout.split("load average:")[-1].strip()}
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--level", default="point-mass", choices=["point-mass", "double-integrator"])
     ap.add_argument("--runs", type=int, default=2000)
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--run-by-run", action="store_true", help="fly each run alone (the path before ensembles)")
+    ap.add_argument("--keep-every", type=int, default=None, metavar="K",
+                    help="the study keeps every run's history, every K-th tick (keep_history: {every: K})")
     ap.add_argument("--breakdown", action="store_true", help="CPU per run of one task of the batch, in this process")
+    ap.add_argument("--escape-bounds", metavar="LAW", default=None,
+                    help="paper_b at the point mass, one ensemble task: the escape bounds' share of its CPU")
     args = ap.parse_args()
+    if args.escape_bounds:
+        print(json.dumps(escape_bound_share(args.escape_bounds)))
+        return
     if args.breakdown:
         print(json.dumps(breakdown(args.level, args.runs, args.workers)))
         return
     with tempfile.TemporaryDirectory() as tmp:
-        study = load_study(_study_file(Path(tmp), args.level, args.runs))
+        study = load_study(_study_file(Path(tmp), args.level, args.runs, args.keep_every))
         load_before = subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip()
         cpu0, t0 = _cpu(), time.perf_counter()
         with _PeakRSS() as rss:
             summary = run_batch(study, Path(tmp) / "out", workers=args.workers, force=True,
                                 ensemble=not args.run_by_run)
         wall, cpu = time.perf_counter() - t0, _cpu() - cpu0
+        kept = sum(f.stat().st_size for f in (Path(tmp) / "out" / "histories").rglob("*") if f.is_file())
         load_after = subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip()
     run_seconds = len(study.runs) * study.runs[0].scenario["timing"]["duration_s"]
     print(json.dumps({
         "level": args.level, "runs": len(study.runs), "workers": args.workers,
-        "path": "run by run" if args.run_by_run else "ensembles",
+        "path": "run by run" if args.run_by_run else "ensembles", "keep_every": args.keep_every,
         "ok": summary["ok"], "faulted": summary["faulted"], "failed": summary["failed"],
         "ensemble": summary.get("ensemble"), "wall_s": round(wall, 2), "cpu_s": round(cpu, 2),
         "run_seconds_per_wall_second": round(run_seconds / wall), "run_seconds_per_cpu_second": round(run_seconds / cpu),
-        "peak_rss_mb": round(rss.peak / 2**20), "cpus": os.cpu_count(),
+        "peak_rss_mb": round(rss.peak / 2**20), "kept_histories_mb": round(kept / 2**20), "cpus": os.cpu_count(),
         "load_before": load_before.split("load average:")[-1].strip(),
         "load_after": load_after.split("load average:")[-1].strip()}))
 
