@@ -447,6 +447,7 @@ def _run_local(todo, workers, on_done, is_done):
             futures[pool.submit(run_chunk, task)] = task
         for fut in as_completed(futures):
             on_done(list(zip(futures[fut], fut.result())))
+            del futures[fut]  # its results (a kept history's files among them) are on disk: let them go
     except BrokenProcessPool:  # a worker died outright (a crash in native code, out of memory)
         _stop_pool(pool)
         raise UavformError("a worker process died; the finished runs are kept: run the same command "
@@ -603,6 +604,7 @@ def _run_dask(todo, workers, scheduler, on_done, is_done):
         completed = dask_completed(list(futures), with_results=True)
         for fut, results in completed:
             on_done(list(zip(futures[fut], results)))
+            del futures[fut]  # the cluster may release its results
     except KeyboardInterrupt:
         interrupted = True
         if completed is not None:
