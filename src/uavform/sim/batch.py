@@ -341,7 +341,8 @@ def _prepare_folder(study: Study, out: Path, force: bool) -> None:
 
 
 # runs of a chunk committed at once: concurrent fsyncs share the file system's journal commits
-# (one run file at a time costs the driver a disk flush each, ~6 ms here: a ceiling of ~160 runs/s)
+# (one run file at a time costs the driver a disk flush each: milliseconds per run, a ceiling on
+# a batch's runs per second)
 COMMIT_THREADS = 16
 
 
