@@ -61,7 +61,7 @@ import sys
 import threading
 import time
 import traceback
-from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor, as_completed
 from concurrent.futures.process import BrokenProcessPool
 from contextlib import contextmanager
 from dataclasses import replace
@@ -77,10 +77,10 @@ from uavform.laws.base import DEFAULT_LAW, get_law, local_sources
 from uavform.setup import resolve
 from uavform.sim import loop  # loop.simulate looked up at each run (a test may stand in for it)
 from uavform.sim.compiled import FLOWN as COMPILED_FLOWN
-from uavform.sim.ensemble import DEFAULT_CHUNK, ENSEMBLE_LEVELS, shape_key, simulate_ensemble, unsupported
+from uavform.sim.ensemble import ENSEMBLE_LEVELS, chunk_size, shape_key, simulate_ensemble, unsupported
 from uavform.sim.metrics import compute_metrics
 from uavform.sim.provenance import changed_parts, fingerprint, provenance, scenario_digest, spec_provenance
-from uavform.sim.record import FAILED_STATUSES, Run, csv_table, flatten_metrics, write_files
+from uavform.sim.record import FAILED_STATUSES, Run, csv_table, decimated_history, flatten_metrics, write_files
 from uavform.sim.swarm_metrics import history_arrays
 
 FIRST_COLUMNS = ["index", "run_id", "level", "seed"]
@@ -122,11 +122,21 @@ def _outcome(spec: RunSpec, result, t0: float, wall_time_s: float | None = None,
     """A flown run's outcome for the driver: its table row, wall time and (kept) history.
     ``shared``: the provenance parts the runs of a chunk share (:func:`chunk_record`)."""
     run = Run.from_result(result) if shared is None else chunk_record(result, shared)
-    history = run.files() if spec.keep_history else None  # plain bytes: the driver writes the run folder
+    history = _kept_files(run, result, spec) if spec.keep_history else None  # bytes: the driver writes them
     out = _row_of(spec, run.metrics, history, time.perf_counter() - t0 if wall_time_s is None else wall_time_s)
     if flown is not None:
         out["flown"] = flown
     return out
+
+
+def _kept_files(run: Run, result, spec: RunSpec) -> dict[str, bytes]:
+    """The run folder's files of a run whose study keeps its history: every tick, or every
+    K-th (``keep_history: {every: K}``; an ensemble logged the arrays the metrics do not read
+    at those ticks only)."""
+    every = getattr(spec, "history_every", 1)
+    if every == 1 and getattr(result, "sparse", None) is None:
+        return run.files()
+    return replace(run, history=decimated_history(run.history, every, getattr(result, "sparse", None))).files()
 
 
 def _failed(spec: RunSpec, exc: Exception, t0: float) -> dict:
@@ -196,8 +206,11 @@ def run_chunk(specs: list[RunSpec]) -> list[dict]:
         i = where[j]
         outcomes[i] = _outcome(specs[i], result, t0, wall_time_s=result.wall_time_s, flown=flown, shared=shared)
 
+    # what each run's history must hold as it ends: the metrics' arrays only, unless the study keeps it
+    keep = [spec.history_every for spec in specs if spec.keep_history]
+    history = None if not keep else min(keep)
     try:
-        simulate_ensemble(setups, chunk=len(setups), on_result=finished)
+        simulate_ensemble(setups, chunk=len(setups), on_result=finished, history=history)
     except Exception as exc:  # noqa: BLE001 (the ensemble's own failure: its runs are flown alone)
         if _caused_by_interrupt(exc):
             raise KeyboardInterrupt from exc
@@ -212,7 +225,8 @@ def ensemble_chunks(todo: list[RunSpec], workers: int, ensemble: bool = True,
                     why: dict | None = None) -> list[list[RunSpec]]:
     """The todo runs as tasks: the runs of one level and one scenario shape (they differ only
     in initial state and seed, ``uavform.sim.ensemble.shape_key``) in chunks of at most
-    ``DEFAULT_CHUNK`` and about ``len / (ENSEMBLE_SPLIT x workers)``, so that every worker has
+    ``chunk_size`` (the memory of the chunk's histories: the metrics' arrays only unless the study
+    keeps histories) and about ``len / (ENSEMBLE_SPLIT x workers)``, so that every worker has
     tasks; a chunk smaller than ``MIN_ENSEMBLE`` (a small study), a level the ensemble does not
     fly, or ``ensemble`` False: one run per task, as without ensembles. A shape the ensemble
     cannot fly (a law without an ensemble form, modelled links, ...: judged on its first run)
@@ -226,7 +240,7 @@ def ensemble_chunks(todo: list[RunSpec], workers: int, ensemble: bool = True,
         groups.setdefault(key, []).append(spec)
     tasks = []
     for group in groups.values():
-        size = min(DEFAULT_CHUNK, -(-len(group) // (ENSEMBLE_SPLIT * max(1, workers))))
+        size = min(_chunk_size(group[0]), -(-len(group) // (ENSEMBLE_SPLIT * max(1, workers))))
         reason = _not_an_ensemble(group[0]) if size >= MIN_ENSEMBLE else None
         if size < MIN_ENSEMBLE or reason is not None:
             tasks.extend([spec] for spec in group)
@@ -235,6 +249,20 @@ def ensemble_chunks(todo: list[RunSpec], workers: int, ensemble: bool = True,
             continue
         tasks.extend(group[k:k + size] for k in range(0, len(group), size))
     return sorted(tasks, key=lambda task: task[0].index)
+
+
+def _chunk_size(spec: RunSpec) -> int:
+    """Runs per ensemble chunk of ``spec``'s shape (``uavform.sim.ensemble.chunk_size``), from
+    its scenario's timing, UAVs and obstacles and the history its study keeps."""
+    if spec.level not in ENSEMBLE_LEVELS:
+        return 1
+    try:  # a study's scenarios have every default filled in
+        timing, n = spec.scenario["timing"], len(spec.scenario["uavs"])
+        n_ticks = int(round(timing["duration_s"] * timing["guidance_rate_hz"])) + 1
+        m = n + len(spec.scenario.get("obstacles") or [])
+    except (KeyError, TypeError, ValueError):  # a bad input: its worker says so, run by run
+        return 1
+    return chunk_size(n_ticks, max(1, n), max(1, m), spec.level, spec.history_every if spec.keep_history else None)
 
 
 def _not_an_ensemble(spec: RunSpec) -> str | None:
@@ -313,6 +341,24 @@ def _prepare_folder(study: Study, out: Path, force: bool) -> None:
     atomic.write_json(existing, manifest)
 
 
+# runs of a chunk committed at once: concurrent fsyncs share the file system's journal commits
+# (one run file at a time costs the driver a disk flush each: milliseconds per run, a ceiling on
+# a batch's runs per second)
+COMMIT_THREADS = 16
+
+
+def _commit_all(out: Path, pairs: list, provenance: dict) -> None:
+    """:func:`_commit` of the (spec, result) ``pairs`` of a task, each atomic and flushed as
+    one alone is, in threads; returns when every file is written (even when interrupted)."""
+    if len(pairs) == 1:
+        _commit(out, *pairs[0], provenance[pairs[0][0].run_id])
+        return
+    with ThreadPoolExecutor(min(COMMIT_THREADS, len(pairs))) as pool:
+        futures = [pool.submit(_commit, out, spec, result, provenance[spec.run_id]) for spec, result in pairs]
+    for future in futures:
+        future.result()  # a write's failure raised here
+
+
 def _commit(out: Path, spec: RunSpec, result: dict, provenance: dict | None = None) -> None:
     if result["history"] is not None:
         write_files(out / "histories" / spec.run_id, result["history"])
@@ -377,9 +423,9 @@ def _stop_pool(pool: ProcessPoolExecutor) -> None:
 def _keep_finished(finished, is_done, on_done) -> None:
     """Commit the runs whose results reached the driver before the interruption but were
     not committed yet; ``finished`` yields (spec, result)."""
-    for spec, result in finished:
-        if not is_done(spec):
-            on_done(spec, result)
+    pairs = [(spec, result) for spec, result in finished if not is_done(spec)]
+    if pairs:
+        on_done(pairs)
 
 
 def _pool_results(futures: dict):
@@ -390,11 +436,11 @@ def _pool_results(futures: dict):
 
 
 def _run_local(todo, workers, on_done, is_done):
-    """Fly the tasks ``todo`` (lists of runs, :func:`ensemble_chunks`)."""
+    """Fly the tasks ``todo`` (lists of runs, :func:`ensemble_chunks`); ``on_done(pairs)``
+    commits a task's (spec, result) pairs."""
     if workers == 1:
         for task in todo:
-            for spec, result in zip(task, run_chunk(task)):
-                on_done(spec, result)
+            on_done(list(zip(task, run_chunk(task))))
         return
     pool = ProcessPoolExecutor(max_workers=workers, initializer=_worker_signals)
     futures = {}
@@ -402,8 +448,8 @@ def _run_local(todo, workers, on_done, is_done):
         for task in todo:
             futures[pool.submit(run_chunk, task)] = task
         for fut in as_completed(futures):
-            for spec, result in zip(futures[fut], fut.result()):
-                on_done(spec, result)
+            on_done(list(zip(futures[fut], fut.result())))
+            del futures[fut]  # its results (a kept history's files among them) are on disk: let them go
     except BrokenProcessPool:  # a worker died outright (a crash in native code, out of memory)
         _stop_pool(pool)
         raise UavformError("a worker process died; the finished runs are kept: run the same command "
@@ -559,8 +605,8 @@ def _run_dask(todo, workers, scheduler, on_done, is_done):
         # where a KeyboardInterrupt is harmless (see _held_signals)
         completed = dask_completed(list(futures), with_results=True)
         for fut, results in completed:
-            for spec, result in zip(futures[fut], results):
-                on_done(spec, result)
+            on_done(list(zip(futures[fut], results)))
+            del futures[fut]  # the cluster may release its results
     except KeyboardInterrupt:
         interrupted = True
         if completed is not None:
@@ -748,20 +794,21 @@ def run_batch(study: Study, out, workers: int | None = None, executor: str = "lo
 
     committed: set[str] = {s.run_id for s in study.runs} - {s.run_id for s in todo}
 
-    def on_done(spec, result):
-        _commit(out, spec, result, provenance[spec.run_id])
-        committed.add(spec.run_id)
-        status = result["row"]["status"]
-        counts["ok" if status == "ok" else "failed" if status in FAILED else "faulted"] += 1
-        how = result.setdefault("flown", alone_because.get(spec.run_id)) if spec.run_id in alone_because \
-            else result.get("flown")
-        if how in ("ensemble", COMPILED_FLOWN):
-            flown["in_ensembles"] += 1
-            if how == COMPILED_FLOWN:  # of those, by the compiled kernel (uavform.sim.compiled)
-                flown["compiled"] = flown.get("compiled", 0) + 1
-        elif how is not None:
-            flown["run_by_run"][how] = flown["run_by_run"].get(how, 0) + 1
-        bar.update(1)
+    def on_done(pairs):  # a task's (spec, result) pairs
+        _commit_all(out, pairs, provenance)
+        for spec, result in pairs:
+            committed.add(spec.run_id)
+            status = result["row"]["status"]
+            counts["ok" if status == "ok" else "failed" if status in FAILED else "faulted"] += 1
+            how = result.setdefault("flown", alone_because.get(spec.run_id)) if spec.run_id in alone_because \
+                else result.get("flown")
+            if how in ("ensemble", COMPILED_FLOWN):
+                flown["in_ensembles"] += 1
+                if how == COMPILED_FLOWN:  # of those, by the compiled kernel (uavform.sim.compiled)
+                    flown["compiled"] = flown.get("compiled", 0) + 1
+            elif how is not None:
+                flown["run_by_run"][how] = flown["run_by_run"].get(how, 0) + 1
+            bar.update(1)
 
     t0 = time.perf_counter()
     interrupted = False
