@@ -7,10 +7,12 @@ that flies in the same process too."""
 from __future__ import annotations
 
 import csv
+import importlib.util
 import json
 import os
 import subprocess
 import sys
+from importlib import metadata
 from pathlib import Path
 
 import pytest
@@ -175,11 +177,10 @@ def test_an_edited_law_flies_in_the_same_process(tmp_path, law_folder):
 
 def test_versions_say_whether_the_compiled_kernel_flies(monkeypatch):
     """Its last bits differ from numpy's: the fingerprint tells the two installs apart."""
-    from uavform.sim import provenance  # noqa: PLC0415 (the cache is cleared around the change)
+    from uavform.sim import provenance  # noqa: PLC0415 (one test's import)
 
-    provenance.versions.cache_clear()
-    try:
-        monkeypatch.setenv("UAVFORM_COMPILED", "0")
-        assert provenance.versions()["compiled"] == "off"
-    finally:
-        provenance.versions.cache_clear()
+    monkeypatch.setenv("UAVFORM_COMPILED", "0")
+    assert provenance.versions()["compiled"] == "off"
+    monkeypatch.setenv("UAVFORM_COMPILED", "1")   # asked each time, not kept from the first call
+    assert provenance.versions()["compiled"] == ("off" if importlib.util.find_spec("numba") is None
+                                                 else "numba " + metadata.version("numba"))

@@ -41,19 +41,25 @@ def _sha(data: bytes) -> str:
 
 
 @lru_cache(maxsize=1)
-def versions() -> dict:
-    """The versions of the package and of the libraries whose numerics a run depends on."""
+def _library_versions() -> dict:
     def version(dist: str) -> str:
         try:
             return metadata.version(dist)
         except metadata.PackageNotFoundError:
             return "not installed"
 
+    return {"uavform": __version__, "numpy": numpy.__version__, "jsbsim": version("jsbsim"),
+            "numba": version("numba")}
+
+
+def versions() -> dict:
+    """The versions of the package and of the libraries whose numerics a run depends on, and
+    whether the compiled kernel flies (asked each time: ``UAVFORM_COMPILED`` may change)."""
+    libs = _library_versions()
     # the compiled kernel's last bits differ from numpy's (~1e-11 m): a batch resumed under the
     # other install flies its runs again rather than mixing the two in one table
-    compiled = "numba " + version("numba") if compiled_available() is None else "off"
-    return {"uavform": __version__, "numpy": numpy.__version__, "jsbsim": version("jsbsim"),
-            "compiled": compiled}
+    compiled = "numba " + libs["numba"] if compiled_available() is None else "off"
+    return {"uavform": libs["uavform"], "numpy": libs["numpy"], "jsbsim": libs["jsbsim"], "compiled": compiled}
 
 
 def _airframe_folder(name: str) -> Path:
