@@ -92,9 +92,11 @@ def test_mass_properties_are_the_buildup(trimmed):
     assert cg[0] == pytest.approx(total["x_cg_m"], abs=1e-3)
     assert cg[2] == pytest.approx(total["z_cg_m"], abs=1e-3)
     read = trimmed.inertia_kgm2()
-    for key in ("ixx", "iyy", "izz", "ixz"):
-        assert _si(f"mass_balance/{key}") == pytest.approx(total[key], rel=2e-3), key
-        assert read[key] == pytest.approx(total[key], rel=2e-3), key
+    # JSBSim's <ixz> and inertia/ixz-slugs_ft2 are its inertia matrix's element J13, minus the
+    # product of inertia (FGMassBalance: the equations of motion take Ixz = -J13)
+    for key, sign in (("ixx", 1), ("iyy", 1), ("izz", 1), ("ixz", -1)):
+        assert _si(f"mass_balance/{key}") == pytest.approx(sign * total[key], rel=2e-3), key
+        assert read[key] == pytest.approx(sign * total[key], rel=2e-3), key
     assert trimmed.get(props.MASS) == pytest.approx(20.0)
 
 

@@ -1,12 +1,10 @@
 """Airframes generated from their parameter files: no drift between a committed XML and what
 its file generates, the uav20 regenerated equal to the hand-written model it replaced
-(tests/data/uav20_baseline.json, written by tests/airframe_baseline.py before the change),
-and bad parameter files refused with one line naming the field."""
+trims that satisfy steady flight and the polar, and bad parameter files refused with one line
+naming the field."""
 
 from __future__ import annotations
 
-import dataclasses
-import json
 import math
 import shutil
 from pathlib import Path
@@ -18,11 +16,8 @@ from uavform.errors import InputError
 from uavform.plants.jsbsim.airframe import Airframe, aircraft_root, shipped_airframes, trim_condition
 from uavform.plants.jsbsim.build import build, generate, stale_files
 from uavform.plants.jsbsim.params import PARAMETER_FILE, derive, helmbold, load_params
-from uavform.plants.jsbsim.step_response import Case, fly, step_metrics
-from uavform.reporting.airframe_sheet import dynamic_modes
 
 AIRCRAFT = aircraft_root() / "aircraft"
-BASELINE = json.loads((Path(__file__).parent / "data" / "uav20_baseline.json").read_text())
 
 
 @pytest.mark.parametrize("name", shipped_airframes())
@@ -50,65 +45,30 @@ def test_an_edited_xml_is_detected(tmp_path, capsys):
     assert stale_files(folder) == []
 
 
-# Today's hand-written coefficients carried 3-4 significant digits; the generated ones are the
-# formulas' values to 5. The differences below are that rounding. The one exception: C_l_p,
-# written -0.457 where its quoted parts (-0.428 - 0.023 - 0.004) sum to -0.455; the roll root
-# moves by the same 0.4 %, and the near-neutral spiral root (a small difference of products of
-# lateral derivatives) by up to 1 %.
-TRIM_ANGLE_TOL_DEG = 2e-3
-TRIM_FORCE_REL = 1e-5
+# Trims checked against the equations of steady flight and the airframe's one drag law
+# (the model replaced the hand-written XML in its first version and has since moved on
+# deliberately: the Ixz sign, the corrected derivatives; docs/airframes.md). Thrust acts along
+# body x, so T cos(alpha) = D + W sin(gamma) and L + T sin(alpha) = W cos(gamma) / cos(phi)
+# in a steady coordinated level turn or straight climb; D = qbar S (C_D0 + k C_L^2) with C_L the
+# lift's own coefficient. The tolerance is the trim's residual acceleration (JSBSim's trim
+# stops at 1e-3 g-level residuals).
+TRIM_POINTS = [(35.0, 0.0, 0.0), (55.0, 0.0, 0.0), (75.0, 0.0, 0.0), (55.0, 5.0, 0.0),
+               (40.0, 0.0, 45.0), (70.0, 0.0, 60.0)]
+TRIM_REL = 2e-3
 
 
-@pytest.mark.parametrize("point", BASELINE["trims"], ids=lambda t: f"{t['speed_mps']:g}-{t['gamma_deg']:g}-{t['bank_deg']:g}")
-def test_regenerated_uav20_trims_as_the_hand_written_one(point):
-    r = dataclasses.asdict(trim_condition(point["speed_mps"], gamma_deg=point["gamma_deg"], bank_deg=point["bank_deg"]))
-    for key in ("alpha_deg", "theta_deg", "elevator_deg", "aileron_deg", "rudder_deg", "phi_deg"):
-        assert r[key] == pytest.approx(point[key], abs=TRIM_ANGLE_TOL_DEG), key
-    for key in ("thrust_n", "drag_n", "lift_n"):
-        assert r[key] == pytest.approx(point[key], rel=TRIM_FORCE_REL), key
-
-
-MODE_REL = {"short period": 5e-4, "phugoid": 5e-4, "roll": 5e-3, "Dutch roll": 5e-3, "spiral": 1.5e-2}
-
-
-@pytest.mark.parametrize("speed", [40.0, 55.0, 70.0])
-def test_regenerated_uav20_modes_as_the_hand_written_one(speed):
-    for mode in dynamic_modes(speed):
-        old = next(m for m in BASELINE["modes"] if m["speed_mps"] == speed and m["mode"] == mode.name)
-        before = complex(old["real"], old["imag"])
-        assert abs(mode.eigenvalue - before) <= MODE_REL[mode.name] * abs(before), mode.name
-
-
-# The hand-tuned gains of the hand-written autopilot.xml: with them, the generated model must
-# fly the baseline's steps (the shipped uav20 now flies designed gains, tested in test_autopilot).
-HAND_GAINS = {"ng_ff": -0.038, "ng_model_length_m": 9.144, "ng_kp": -0.03, "ng_ki": -0.3,
-              "pitch_damp": 0.03, "bank_kp": 4.0, "roll_rate_max_rps": 2.6, "roll_kp": 0.15,
-              "bank_ki": 1.0, "bank_integ_window_rad": 0.05, "yaw_damp": 0.3, "beta_kp": -1.0,
-              "beta_ki": -4.0}
-
-
-@pytest.fixture(scope="module")
-def hand_tuned_uav20(tmp_path_factory):
-    import yaml
-
-    from uavform.config.scenario import validate_file_model
-    from uavform.plants.jsbsim.params import AirframeParams
-
-    data = yaml.safe_load((AIRCRAFT / "uav20" / PARAMETER_FILE).read_text())
-    params = validate_file_model(AirframeParams, {**data, "autopilot": HAND_GAINS}, "test", "airframe")
-    folder = tmp_path_factory.mktemp("hand") / "uav20"
-    build(AIRCRAFT / "uav20", params, out=folder)
-    return folder
-
-
-@pytest.mark.parametrize("row", BASELINE["steps"], ids=lambda s: f"{s['channel']}-{s['speed_mps']:g}")
-def test_regenerated_uav20_steps_as_the_hand_written_one(row, hand_tuned_uav20):
-    case = Case(**{k: row[k] for k in ("channel", "speed_mps", "start", "end", "duration_s",
-                                        "trim_bank_deg", "turbulence", "sensor_noise", "seed")})
-    m = step_metrics(case, fly(case, airframe=hand_tuned_uav20))
-    assert m["rise_time_s"] == pytest.approx(row["rise_time_s"], abs=1.01 / 120)   # one FDM step
-    assert m["overshoot_pct"] == pytest.approx(row["overshoot_pct"], abs=0.1)
-    assert m["max_abs_beta_deg"] == pytest.approx(row["max_abs_beta_deg"], abs=0.01)
+@pytest.mark.parametrize("point", TRIM_POINTS, ids=lambda t: f"{t[0]:g}-{t[1]:g}-{t[2]:g}")
+def test_uav20_trims_satisfy_steady_flight_and_the_polar(point):
+    speed, gamma, bank = point
+    r = trim_condition(speed, gamma_deg=gamma, bank_deg=bank)
+    a, g, phi = math.radians(r.alpha_deg), math.radians(gamma), math.radians(r.phi_deg)
+    assert r.phi_deg == pytest.approx(bank, abs=0.05)
+    assert r.thrust_n * math.cos(a) == pytest.approx(r.drag_n + r.weight_n * math.sin(g), rel=TRIM_REL)
+    assert r.lift_n + r.thrust_n * math.sin(a) == pytest.approx(
+        r.weight_n * math.cos(g) / math.cos(phi), rel=TRIM_REL)
+    aero = load_params(AIRCRAFT / "uav20" / PARAMETER_FILE).aerodynamics
+    qs = 0.5 * r.rho_kgm3 * speed**2 * 1.37
+    assert r.drag_n == pytest.approx(qs * (aero.cd0 + aero.k * (r.lift_n / qs) ** 2), rel=1e-4)
 
 
 def test_derivation_against_hand_formulas():

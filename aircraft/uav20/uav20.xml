@@ -112,8 +112,10 @@
       recovery chute     1.00   1.100   0.050   0.0039  0.1501  0.1486   0.0148
       battery (LiPo)     5.40   0.720  -0.020   0.0145  0.0485  0.0470   0.0001
       total            20.00   0.7204 0.0109  1.7126  4.1426  5.6629   0.2291
-    Ixz = sum m dx dz (positive: the fin sits aft and above the CG); JSBSim's ixz takes
-    this positive-integral convention. Radii of gyration 2k_x/b = 0.24, 2k_y/L = 0.46,
+    Ixz = sum m dx dz (positive: the fin sits aft and above the CG). JSBSim reads <ixz> as
+    the inertia matrix's off-diagonal element, the NEGATIVE of this integral (FGMassBalance:
+    J(1,3) = ixz, and its equations of motion take Ixz = -J(1,3)), so -0.2291 is written.
+    Radii of gyration 2k_x/b = 0.24, 2k_y/L = 0.46,
     2k_z/((b+L)/2) = 0.48 (Roskam part V light aircraft: about 0.25, 0.35-0.4, 0.4-0.47).
   -->
   <mass_balance>
@@ -121,7 +123,7 @@
     <iyy unit="KG*M2"> 4.1426 </iyy>
     <izz unit="KG*M2"> 5.6629 </izz>
     <ixy unit="KG*M2"> 0.0 </ixy>
-    <ixz unit="KG*M2"> 0.2291 </ixz>
+    <ixz unit="KG*M2"> -0.2291 </ixz>
     <iyz unit="KG*M2"> 0.0 </iyz>
     <emptywt unit="KG"> 20 </emptywt>
     <location name="CG" unit="M">

@@ -106,8 +106,10 @@
       recovery chute     0.40   0.700   0.030   0.0007  0.0264  0.0261   0.0026
       battery (LiPo)     1.83   0.454  -0.015   0.0021  0.0073  0.0071  -0.0002
       total             7.00   0.4480 0.0046  0.2935  0.5418  0.8086   0.0312
-    Ixz = sum m dx dz (positive: the fin sits aft and above the CG); JSBSim's ixz takes
-    this positive-integral convention. Radii of gyration 2k_x/b = 0.23, 2k_y/L = 0.46,
+    Ixz = sum m dx dz (positive: the fin sits aft and above the CG). JSBSim reads <ixz> as
+    the inertia matrix's off-diagonal element, the NEGATIVE of this integral (FGMassBalance:
+    J(1,3) = ixz, and its equations of motion take Ixz = -J(1,3)), so -0.0312 is written.
+    Radii of gyration 2k_x/b = 0.23, 2k_y/L = 0.46,
     2k_z/((b+L)/2) = 0.45 (Roskam part V light aircraft: about 0.25, 0.35-0.4, 0.4-0.47).
   -->
   <mass_balance>
@@ -115,7 +117,7 @@
     <iyy unit="KG*M2"> 0.5418 </iyy>
     <izz unit="KG*M2"> 0.8086 </izz>
     <ixy unit="KG*M2"> 0.0 </ixy>
-    <ixz unit="KG*M2"> 0.0312 </ixz>
+    <ixz unit="KG*M2"> -0.0312 </ixz>
     <iyz unit="KG*M2"> 0.0 </iyz>
     <emptywt unit="KG"> 7 </emptywt>
     <location name="CG" unit="M">

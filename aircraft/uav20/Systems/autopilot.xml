@@ -224,9 +224,9 @@
         <table>
           <independentVar>ap/sensed/qbar-psf</independentVar>
           <tableData>
-            20.311 0.1128
-            38.401 0.1752
-            62.203 0.2569
+            20.311 0.1137
+            38.401 0.176
+            62.203 0.2577
           </tableData>
         </table>
       </function>
@@ -236,9 +236,9 @@
         <table>
           <independentVar>ap/sensed/qbar-psf</independentVar>
           <tableData>
-            20.311 0.4512
-            38.401 0.7007
-            62.203 1.028
+            20.311 0.4547
+            38.401 0.7038
+            62.203 1.031
           </tableData>
         </table>
       </function>
@@ -248,8 +248,8 @@
         <table>
           <independentVar>ap/sensed/qbar-psf</independentVar>
           <tableData>
-            20.311 0.1855
-            38.401 0.3346
+            20.311 0.2146
+            38.401 1.146
             62.203 1.856
           </tableData>
         </table>
@@ -260,9 +260,9 @@
         <table>
           <independentVar>ap/sensed/qbar-psf</independentVar>
           <tableData>
-            20.311 -1.04
-            38.401 -1.967
-            62.203 -3.186
+            20.311 -0.8025
+            38.401 -1.517
+            62.203 -2.458
           </tableData>
         </table>
       </function>
@@ -272,9 +272,9 @@
         <table>
           <independentVar>ap/sensed/qbar-psf</independentVar>
           <tableData>
-            20.311 -4.161
-            38.401 -7.866
-            62.203 -12.74
+            20.311 -3.21
+            38.401 -6.069
+            62.203 -9.831
           </tableData>
         </table>
       </function>

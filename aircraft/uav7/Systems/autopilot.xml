@@ -224,9 +224,9 @@
         <table>
           <independentVar>ap/sensed/qbar-psf</independentVar>
           <tableData>
-            7.312 0.1052
-            13.824 0.1366
-            22.393 0.1775
+            7.312 0.1065
+            13.824 0.1377
+            22.393 0.1785
           </tableData>
         </table>
       </function>
@@ -236,9 +236,9 @@
         <table>
           <independentVar>ap/sensed/qbar-psf</independentVar>
           <tableData>
-            7.312 0.6734
-            13.824 0.8742
-            22.393 1.136
+            7.312 0.6819
+            13.824 0.881
+            22.393 1.142
           </tableData>
         </table>
       </function>
@@ -248,9 +248,9 @@
         <table>
           <independentVar>ap/sensed/qbar-psf</independentVar>
           <tableData>
-            7.312 0.2101
-            13.824 0.2962
-            22.393 0.3905
+            7.312 0.2319
+            13.824 0.326
+            22.393 0.4351
           </tableData>
         </table>
       </function>
@@ -260,9 +260,9 @@
         <table>
           <independentVar>ap/sensed/qbar-psf</independentVar>
           <tableData>
-            7.312 -1.086
-            13.824 -2.054
-            22.393 -3.327
+            7.312 -0.903
+            13.824 -1.707
+            22.393 -2.766
           </tableData>
         </table>
       </function>
@@ -272,9 +272,9 @@
         <table>
           <independentVar>ap/sensed/qbar-psf</independentVar>
           <tableData>
-            7.312 -4.345
-            13.824 -8.215
-            22.393 -13.31
+            7.312 -3.612
+            13.824 -6.829
+            22.393 -11.06
           </tableData>
         </table>
       </function>

@@ -162,7 +162,8 @@ def model_xml(d: Derived) -> str:
         "kz": f"{kz:.2f}",
         "ixx_note": f"{ixx_note}",
         "ixx": f"{v['ixx']:.4f}",
-        "ixz_2": f"{v['ixz']:.4f}",
+        # JSBSim's <ixz> is minus the product of inertia (model_template.xml's MASS comment)
+        "ixz_2": f"{-v['ixz']:.4f}",
         "mo_x_m": f"{mo.x_m:g}",
         "envelope_xml_p": f"{envelope_xml(p)}",
         "s_servo_tau_s": f"{s.servo.tau_s:g}",

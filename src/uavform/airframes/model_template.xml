@@ -94,8 +94,10 @@ ${refs}
       component        m [kg]  x [m]   z [m]    Ixx     Iyy     Izz     Ixz
 ${mass_rows}
       total            ${mass_2}   ${x_cg} ${z_cg}  ${ixx_buildup}  ${iyy}  ${izz}  ${ixz}
-    Ixz = sum m dx dz (positive: the fin sits aft and above the CG); JSBSim's ixz takes
-    this positive-integral convention. Radii of gyration 2k_x/b = ${kx}, 2k_y/L = ${ky},
+    Ixz = sum m dx dz (positive: the fin sits aft and above the CG). JSBSim reads <ixz> as
+    the inertia matrix's off-diagonal element, the NEGATIVE of this integral (FGMassBalance:
+    J(1,3) = ixz, and its equations of motion take Ixz = -J(1,3)), so ${ixz_2} is written.
+    Radii of gyration 2k_x/b = ${kx}, 2k_y/L = ${ky},
     2k_z/((b+L)/2) = ${kz} (Roskam part V light aircraft: about 0.25, 0.35-0.4, 0.4-0.47).${ixx_note}
   -->
   <mass_balance>

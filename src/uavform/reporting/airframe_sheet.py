@@ -271,8 +271,9 @@ def write_report(out_dir: Path, airframe="uav20", plots: bool = True) -> Path:
                      for r in rows]
                     + [["**total**", f"{tot['mass_kg']:.2f}", f"{tot['x_cg_m']:.4f}", f"{tot['z_cg_m']:.4f}",
                         f"{tot['ixx']:.3f}", f"{tot['iyy']:.3f}", f"{tot['izz']:.3f}", f"{tot['ixz']:.3f}"],
-                       ["JSBSim reads", "", "", "", f"{inertia['ixx']:.3f}", f"{inertia['iyy']:.3f}",
-                        f"{inertia['izz']:.3f}", f"{inertia['ixz']:.3f}"]]),
+                       # JSBSim's inertia/ixz is its matrix element, minus the product of inertia
+                       ["JSBSim reads (Ixz: −J₁₃)", "", "", "", f"{inertia['ixx']:.3f}", f"{inertia['iyy']:.3f}",
+                        f"{inertia['izz']:.3f}", f"{-inertia['ixz']:.3f}"]]),
           "Inertias in kg m². Components are point masses plus their own inertia (wing and "
           "tails as thin plates, fuselage as a solid cylinder, the rest as boxes)"
           + ("." if p.mass.ixx_factor == 1.0 else
