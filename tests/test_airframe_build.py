@@ -175,7 +175,7 @@ def test_steady_roll_surfaces_are_the_coefficients_moment_balance():
     half_span_over_v = d["b"] / 2 / lin.speed_mps
     p_hat, r_hat = (half_span_over_v * f(lin.alpha_rad) for f in (np.cos, np.sin))
     roll = np.array([[v["Cl_da"], v["Cl_dr"]], [v["Cn_da_per_CL"] * cl, v["Cn_dr"]]])
-    rates = np.array([v["Cl_p"] * p_hat + (v["Cl_r_fin"] + cl / 4) * r_hat,
+    rates = np.array([v["Cl_p"] * p_hat + (v["Cl_r_0"] + v["Cl_r_per_CL"] * cl) * r_hat,
                       v["Cn_p_per_CL"] * cl * p_hat + v["Cn_r"] * r_hat])
     expected = np.linalg.solve(roll, -rates)
     # the trim's C_L is the lift's, the thrust carrying a little of the weight: 0.5 % of C_L

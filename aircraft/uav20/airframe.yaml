@@ -39,8 +39,7 @@ geometry:
   fuselage:
     length_m: 2.0
     diameter_m: 0.22
-    volume_fraction: 0.8      # body volume / enclosing cylinder
-    cm_alpha_kf_per_deg: 0.012   # Raymer eq. 16.25 K_f at the wing's quarter-chord position
+    volume_fraction: 0.8      # body volume / enclosing cylinder (its Cm_alpha: Munk's slender body)
 
 mass:
   # Point masses plus their own inertia. shape: wing / horizontal_tail / vertical_tail take

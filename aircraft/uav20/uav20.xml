@@ -51,23 +51,24 @@
       Lifting line gives a_w = 3.95/rad against Helmbold's below.
     Horizontal tail: V_H = S_h l_h /(S c) = 0.5 with l_h = 1.2 m from the wing ac:
       S_h = 0.3259 m2, AR_h = 4 (b_h = 1.142 m, c_h = 0.285 m),
-      ac at x = 1.893 m, arm from the CG l_t = 1.172 m.
+      ac at x = 1.893 m, arm from the CG l_t = 1.159 m.
       V_H = 0.50 as Raymer table 6.4 gives for homebuilts and sailplanes (0.4-0.6 for small
       UAVs).
     Vertical tail: V_V = S_v l_v /(S b) = 0.05 with l_v = 1.2 m from the wing ac:
       S_v = 0.1370 m2, AR_v = 1.5 (h_v = 0.453 m, c_v = 0.302 m),
-      arm from the CG 1.172 m, ac 0.243 m above the CG.
+      arm from the CG 1.159 m, ac 0.243 m above the CG.
     Fuselage: 2 m long, 0.22 m diameter.
 
     NEUTRAL POINT and STATIC MARGIN
       a_w = 3.853/rad (Helmbold, AR 4.20, airfoil efficiency 0.95)
-      a_h = 3.773/rad (Helmbold, AR 4); downwash de/da = 2 a_w/(pi AR) = 0.583;
+      a_h = 3.773/rad (Helmbold, AR 4); downwash at the tail de/da = 0.481
+      (DATCOM 4.4.1: 4.44 (K_A K_lambda K_H)^1.19 from AR, taper and the tail's arm and height);
       tail efficiency eta_h = 0.9
-      C_L_alpha = a_w + eta_h (S_h/S) a_h (1 - de/da) = 4.189/rad
-      fuselage Cm_alpha = +K_f w_f^2 L_f /(c S) (Raymer eq. 16.25, K_f = 0.012/deg) = +0.085/rad
+      C_L_alpha = a_w + eta_h (S_h/S) a_h (1 - de/da) = 4.272/rad
+      fuselage Cm_alpha = +2 (k2 - k1) Vol_f /(c S) (Munk's slender body, k2 - k1 = 0.930 at fineness 9.09) = +0.145/rad
       h_n = [a_w h_ac + eta_h (S_h/S) a_h (1 - de/da) (x_ac,h - x_le)/c - Cm_alpha,f] / C_L_alpha
-          = 0.399 c  ->  x_np = 0.7775 m
-      CG at 0.299 c (x = 0.7204 m): static margin 10 % MAC
+          = 0.422 c  ->  x_np = 0.7911 m
+      CG at 0.322 c (x = 0.7340 m): static margin 10 % MAC
       (the battery position is solved for it).
     CG, aerodynamic reference point and thrust line coincide in x-z at the CG height, so
     thrust makes no pitching moment and every derivative below is about the CG.
@@ -77,11 +78,11 @@
     <wingspan unit="M"> 2.4 </wingspan>
     <chord unit="M"> 0.5708 </chord>
     <htailarea unit="M2"> 0.3259 </htailarea>
-    <htailarm unit="M"> 1.1723 </htailarm>
+    <htailarm unit="M"> 1.1587 </htailarm>
     <vtailarea unit="M2"> 0.1370 </vtailarea>
-    <vtailarm unit="M"> 1.1723 </vtailarm>
+    <vtailarm unit="M"> 1.1587 </vtailarm>
     <location name="AERORP" unit="M">
-      <x> 0.7204 </x>
+      <x> 0.7340 </x>
       <y> 0.0 </y>
       <z> 0.0109 </z>
     </location>
@@ -102,32 +103,32 @@
     the CG, body axes (kg m2); components as point masses plus their own inertia (wing
     and tails as thin plates, fuselage as a solid cylinder, the rest as boxes):
       component        m [kg]  x [m]   z [m]    Ixx     Iyy     Izz     Ixz
-      wing               3.20   0.778   0.100   1.5614  0.1230  1.6336   0.0165
-      fuselage           3.60   0.850   0.000   0.0222  1.2718  1.2713  -0.0051
-      horizontal tail    0.45   1.936   0.050   0.0496  0.6685  0.7167   0.0214
-      vertical tail      0.35   1.923   0.240   0.0244  0.5334  0.5090   0.0966
-      motor+prop+ESC     1.60   0.060   0.000   0.0029  0.7007  0.7005   0.0115
-      payload (gimbal)   3.00   0.300  -0.050   0.0311  0.5614  0.5502   0.0768
-      avionics+servos    1.40   0.950   0.000   0.0026  0.0852  0.0860  -0.0035
-      recovery chute     1.00   1.100   0.050   0.0039  0.1501  0.1486   0.0148
-      battery (LiPo)     5.40   0.720  -0.020   0.0145  0.0485  0.0470   0.0001
-      total            20.00   0.7204 0.0109  1.7126  4.1426  5.6629   0.2291
+      wing               3.20   0.778   0.100   1.5614  0.1186  1.6292   0.0126
+      fuselage           3.60   0.850   0.000   0.0222  1.2597  1.2593  -0.0046
+      horizontal tail    0.45   1.936   0.050   0.0496  0.6537  0.7018   0.0211
+      vertical tail      0.35   1.923   0.240   0.0244  0.5220  0.4976   0.0955
+      motor+prop+ESC     1.60   0.060   0.000   0.0029  0.7298  0.7296   0.0118
+      payload (gimbal)   3.00   0.300  -0.050   0.0311  0.5963  0.5851   0.0793
+      avionics+servos    1.40   0.950   0.000   0.0026  0.0767  0.0775  -0.0033
+      recovery chute     1.00   1.100   0.050   0.0039  0.1400  0.1385   0.0143
+      battery (LiPo)     5.40   0.770  -0.020   0.0145  0.0557  0.0541  -0.0061
+      total            20.00   0.7340 0.0109  1.7126  4.1524  5.6727   0.2207
     Ixz = sum m dx dz (positive: the fin sits aft and above the CG). JSBSim reads <ixz> as
     the inertia matrix's off-diagonal element, the NEGATIVE of this integral (FGMassBalance:
-    J(1,3) = ixz, and its equations of motion take Ixz = -J(1,3)), so -0.2291 is written.
+    J(1,3) = ixz, and its equations of motion take Ixz = -J(1,3)), so -0.2207 is written.
     Radii of gyration 2k_x/b = 0.24, 2k_y/L = 0.46,
     2k_z/((b+L)/2) = 0.48 (Roskam part V light aircraft: about 0.25, 0.35-0.4, 0.4-0.47).
   -->
   <mass_balance>
     <ixx unit="KG*M2"> 1.7126 </ixx>
-    <iyy unit="KG*M2"> 4.1426 </iyy>
-    <izz unit="KG*M2"> 5.6629 </izz>
+    <iyy unit="KG*M2"> 4.1524 </iyy>
+    <izz unit="KG*M2"> 5.6727 </izz>
     <ixy unit="KG*M2"> 0.0 </ixy>
-    <ixz unit="KG*M2"> -0.2291 </ixz>
+    <ixz unit="KG*M2"> -0.2207 </ixz>
     <iyz unit="KG*M2"> 0.0 </iyz>
     <emptywt unit="KG"> 20 </emptywt>
     <location name="CG" unit="M">
-      <x> 0.7204 </x>
+      <x> 0.7340 </x>
       <y> 0.0 </y>
       <z> 0.0109 </z>
     </location>
@@ -297,7 +298,7 @@
     <function name="aero/function/CL">
       <description>Total lift coefficient</description>
       <sum>
-        <!-- C_L(alpha): C_L0 = 0.1, slope C_L_alpha = 4.189/rad (see NEUTRAL POINT) over
+        <!-- C_L(alpha): C_L0 = 0.1, slope C_L_alpha = 4.272/rad (see NEUTRAL POINT) over
              -11..12 deg; stall and post-stall values beyond (airframe.yaml stall_lift).
              C_L0 from the airfoil's zero-lift angle (-2 deg) and the tail incidence; C_Lmax
              = 1.05 at 14 deg (Raymer fig. 12.10 trend for low-AR unswept wings), post-stall
@@ -312,8 +313,8 @@
              -0.3491   -0.6000
              -0.2793   -0.7000
              -0.2269   -0.7600
-             -0.1920   -0.7043
-              0.2094    0.9774
+             -0.1920   -0.7201
+              0.2094    0.9947
               0.2443    1.0500
               0.2793    1.0000
               0.3491    0.8500
@@ -323,17 +324,18 @@
               1.5708    0.0000
           </tableData>
         </table>
-        <!-- C_L_q = 2 eta_h V_H a_h = 3.317 (Nelson 2.7; V_H about the CG = 0.488) -->
+        <!-- C_L_q = 6.574: tail 2 eta_h V_H a_h = 3.279 (Nelson 2.7; V_H about the CG = 0.483),
+             wing 2 a_w (x_3c/4 - x_cg)/c = 3.295 (three-quarter-chord point, Pistolesi) -->
         <product>
           <property>aero/ci2vel</property>
           <property>velocities/q-aero-rad_sec</property>
-          <value>3.3172</value>
+          <value>6.5737</value>
         </product>
-        <!-- C_L_alphadot = 2 eta_h V_H a_h de/da = 1.935 (Nelson 2.7) -->
+        <!-- C_L_alphadot = 2 eta_h V_H a_h de/da = 1.577 (Nelson 2.7) -->
         <product>
           <property>aero/ci2vel</property>
           <property>aero/alphadot-rad_sec</property>
-          <value>1.9352</value>
+          <value>1.5772</value>
         </product>
         <!-- C_L_de = eta_h (S_h/S) a_h tau_e = 0.444, tau_e = 0.55 -->
         <product>
@@ -409,11 +411,11 @@
               <property>velocities/p-aero-rad_sec</property>
               <value>-0.042031</value>
             </product>
-            <!-- C_Y_r = -2 (l_v/b) C_Y_beta,v = 0.203 (Etkin) -->
+            <!-- C_Y_r = -2 (l_v/b) C_Y_beta,v = 0.2 (Etkin) -->
             <product>
               <property>aero/bi2vel</property>
               <property>velocities/r-aero-rad_sec</property>
-              <value>0.20271</value>
+              <value>0.20035</value>
             </product>
             <!-- C_Y_dr = eta_v (S_v/S) a_v tau_r = 0.104, tau_r = 0.5 -->
             <product>
@@ -444,12 +446,12 @@
           <property>metrics/Sw-sqft</property>
           <property>metrics/bw-ft</property>
           <sum>
-            <!-- C_l_beta = -0.0902: wing dihedral 3 deg, -a_w Gamma/4 = -0.0504
-                 (strip theory, rectangular wing); wing height -1.2 sqrt(AR) (z_w/b)(2 d_f/b) =
+            <!-- C_l_beta = -0.0766: wing dihedral 3 deg, -0.702 Gamma = -0.0368
+                 (lifting line, the antisymmetric step in angle of attack); wing height -1.2 sqrt(AR) (z_w/b)(2 d_f/b) =
                  -0.0188 (Raymer 16.52); fin C_Y_beta,v z_v/b = -0.021 -->
             <product>
               <property>aero/beta-rad</property>
-              <value>-0.090244</value>
+              <value>-0.076566</value>
             </product>
             <!-- C_l_p = -0.455: wing -0.428 (lifting line for this planform),
                  tailplane -0.023, fin 2 (z_v/b)^2 C_Y_beta,v = -0.0043 -->
@@ -458,15 +460,17 @@
               <property>velocities/p-aero-rad_sec</property>
               <value>-0.45526</value>
             </product>
-            <!-- C_l_r = C_L/4 (wing, strip theory, rectangular) + 0.0205 (fin,
-                 -2 (z_v/b)(l_v/b) C_Y_beta,v) -->
+            <!-- C_l_r = 0.0286 + 0.153 C_L in body axes: fin -2 (z_v/b)(l_v/b) C_Y_beta,v = 0.0203;
+                 wing 0.236 C_L in stability axes (lifting line: C_L/8 from the yaw rate's
+                 dynamic pressure, -C_l_p,wing C_L/a_w from its angle of attack); rotated to body
+                 axes, + (C_l_p - C_n_r) alpha with alpha = (C_L - C_L0)/C_L_alpha -->
             <product>
               <property>aero/bi2vel</property>
               <property>velocities/r-aero-rad_sec</property>
               <sum>
-                <value>0.02053</value>
+                <value>0.028567</value>
                 <product>
-                  <value>0.25</value>
+                  <value>0.15333</value>
                   <property>aero/function/CL</property>
                 </product>
               </sum>
@@ -497,32 +501,32 @@
             <!-- C_m0 = SM (C_L,0e - C_L0) = 0.005: set by the tail incidence so that the elevator
                  trims at zero deflection for C_L = 0.15 -->
             <value>0.005</value>
-            <!-- C_m_alpha = -C_L_alpha x static margin = -4.189 x 0.1 = -0.4189/rad
+            <!-- C_m_alpha = -C_L_alpha x static margin = -4.272 x 0.1 = -0.4272/rad
                  in the attached range, held beyond +-30 deg -->
             <table>
               <independentVar lookup="row">aero/alpha-rad</independentVar>
               <tableData>
-                -0.5236   0.21935
-                 0.5236  -0.21935
+                -0.5236   0.22368
+                 0.5236  -0.22368
               </tableData>
             </table>
-            <!-- C_m_q = -2 eta_h V_H a_h (l_t/c) x 1.1 = -7.494 (Nelson 2.7; the
+            <!-- C_m_q = -2 eta_h V_H a_h (l_t/c) x 1.1 = -7.321 (Nelson 2.7; the
                  factor for wing and fuselage, Roskam part VI) -->
             <product>
               <property>aero/ci2vel</property>
               <property>velocities/q-aero-rad_sec</property>
-              <value>-7.4937</value>
+              <value>-7.3206</value>
             </product>
-            <!-- C_m_alphadot = -2 eta_h V_H a_h de/da (l_t/c) = -3.974 (Nelson 2.7) -->
+            <!-- C_m_alphadot = -2 eta_h V_H a_h de/da (l_t/c) = -3.201 (Nelson 2.7) -->
             <product>
               <property>aero/ci2vel</property>
               <property>aero/alphadot-rad_sec</property>
-              <value>-3.9742</value>
+              <value>-3.2014</value>
             </product>
-            <!-- C_m_de = -eta_h V_H a_h tau_e = -0.912 (Nelson 2.7) -->
+            <!-- C_m_de = -eta_h V_H a_h tau_e = -0.902 (Nelson 2.7) -->
             <product>
               <property>fcs/elevator-pos-rad</property>
-              <value>-0.91223</value>
+              <value>-0.90164</value>
             </product>
           </sum>
         </product>
@@ -537,11 +541,11 @@
           <property>metrics/Sw-sqft</property>
           <property>metrics/bw-ft</property>
           <sum>
-            <!-- C_n_beta = 0.0773: fin eta_v V_V a_v = 0.101 (V_V about the CG = 0.0488);
+            <!-- C_n_beta = 0.0761: fin eta_v V_V a_v = 0.1 (V_V about the CG = 0.0483);
                  fuselage -1.3 Vol_f/(S b) = -0.024 (Raymer 16.47 simplified, Vol_f = 0.0608 m3) -->
             <product>
               <property>aero/beta-rad</property>
-              <value>0.077307</value>
+              <value>0.07613</value>
             </product>
             <!-- C_n_p = -C_L/8 (wing, strip theory; the fin term vanishes at small alpha) -->
             <product>
@@ -550,11 +554,11 @@
               <property>aero/function/CL</property>
               <value>-0.125</value>
             </product>
-            <!-- C_n_r = -2 eta_v V_V (l_v/b) a_v + -0.005 (wing profile drag) = -0.104 -->
+            <!-- C_n_r = -2 eta_v V_V (l_v/b) a_v + -0.005 (wing profile drag) = -0.102 -->
             <product>
               <property>aero/bi2vel</property>
               <property>velocities/r-aero-rad_sec</property>
-              <value>-0.10401</value>
+              <value>-0.10173</value>
             </product>
             <!-- C_n_da = 2 K C_L C_l_da, K = -0.15 (Nelson/Perkins adverse yaw) = -0.0588 C_L -->
             <product>
@@ -562,10 +566,10 @@
               <property>aero/function/CL</property>
               <value>-0.0588</value>
             </product>
-            <!-- C_n_dr = -eta_v V_V a_v tau_r = -0.0507 -->
+            <!-- C_n_dr = -eta_v V_V a_v tau_r = -0.0501 -->
             <product>
               <property>fcs/rudder-pos-rad</property>
-              <value>-0.050677</value>
+              <value>-0.050089</value>
             </product>
           </sum>
         </product>

@@ -18,7 +18,7 @@ geometry:
   wing: {area_m2: 0.55, span_m: 1.80, x_le_m: 0.35, z_m: 0.06, dihedral_deg: 3.0, airfoil_efficiency: 0.95}
   horizontal_tail: {volume: 0.50, arm_m: 0.75, aspect_ratio: 4.0, efficiency: 0.9}
   vertical_tail: {volume: 0.05, arm_m: 0.75, aspect_ratio: 1.5, end_plate_factor: 1.55, ac_z_m: 0.19}
-  fuselage: {length_m: 1.2, diameter_m: 0.14, volume_fraction: 0.8, cm_alpha_kf_per_deg: 0.012}
+  fuselage: {length_m: 1.2, diameter_m: 0.14, volume_fraction: 0.8}   # Cm_alpha: Munk's slender body
 
 mass:
   components:

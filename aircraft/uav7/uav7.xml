@@ -47,21 +47,22 @@
       k = 0.072 = 1/(pi e AR) gives Oswald's e = 0.75 at this AR.
     Horizontal tail: V_H = S_h l_h /(S c) = 0.5 with l_h = 0.75 m from the wing ac:
       S_h = 0.1120 m2, AR_h = 4 (b_h = 0.669 m, c_h = 0.167 m),
-      ac at x = 1.176 m, arm from the CG l_t = 0.728 m.
+      ac at x = 1.176 m, arm from the CG l_t = 0.724 m.
     Vertical tail: V_V = S_v l_v /(S b) = 0.05 with l_v = 0.75 m from the wing ac:
       S_v = 0.0660 m2, AR_v = 1.5 (h_v = 0.315 m, c_v = 0.210 m),
-      arm from the CG 0.728 m, ac 0.185 m above the CG.
+      arm from the CG 0.724 m, ac 0.185 m above the CG.
     Fuselage: 1.2 m long, 0.14 m diameter.
 
     NEUTRAL POINT and STATIC MARGIN
       a_w = 4.347/rad (Helmbold, AR 5.89, airfoil efficiency 0.95)
-      a_h = 3.773/rad (Helmbold, AR 4); downwash de/da = 2 a_w/(pi AR) = 0.470;
+      a_h = 3.773/rad (Helmbold, AR 4); downwash at the tail de/da = 0.386
+      (DATCOM 4.4.1: 4.44 (K_A K_lambda K_H)^1.19 from AR, taper and the tail's arm and height);
       tail efficiency eta_h = 0.9
-      C_L_alpha = a_w + eta_h (S_h/S) a_h (1 - de/da) = 4.713/rad
-      fuselage Cm_alpha = +K_f w_f^2 L_f /(c S) (Raymer eq. 16.25, K_f = 0.012/deg) = +0.096/rad
+      C_L_alpha = a_w + eta_h (S_h/S) a_h (1 - de/da) = 4.771/rad
+      fuselage Cm_alpha = +2 (k2 - k1) Vol_f /(c S) (Munk's slender body, k2 - k1 = 0.924 at fineness 8.57) = +0.162/rad
       h_n = [a_w h_ac + eta_h (S_h/S) a_h (1 - de/da) (x_ac,h - x_le)/c - Cm_alpha,f] / C_L_alpha
-          = 0.421 c  ->  x_np = 0.4785 m
-      CG at 0.321 c (x = 0.4480 m): static margin 10 % MAC
+          = 0.434 c  ->  x_np = 0.4827 m
+      CG at 0.334 c (x = 0.4521 m): static margin 10 % MAC
       (the battery position is solved for it).
     CG, aerodynamic reference point and thrust line coincide in x-z at the CG height, so
     thrust makes no pitching moment and every derivative below is about the CG.
@@ -71,11 +72,11 @@
     <wingspan unit="M"> 1.8 </wingspan>
     <chord unit="M"> 0.3056 </chord>
     <htailarea unit="M2"> 0.1120 </htailarea>
-    <htailarm unit="M"> 0.7284 </htailarm>
+    <htailarm unit="M"> 0.7242 </htailarm>
     <vtailarea unit="M2"> 0.0660 </vtailarea>
-    <vtailarm unit="M"> 0.7284 </vtailarm>
+    <vtailarm unit="M"> 0.7242 </vtailarm>
     <location name="AERORP" unit="M">
-      <x> 0.4480 </x>
+      <x> 0.4521 </x>
       <y> 0.0 </y>
       <z> 0.0046 </z>
     </location>
@@ -96,32 +97,32 @@
     the CG, body axes (kg m2); components as point masses plus their own inertia (wing
     and tails as thin plates, fuselage as a solid cylinder, the rest as boxes):
       component        m [kg]  x [m]   z [m]    Ixx     Iyy     Izz     Ixz
-      wing               1.00   0.472   0.060   0.2731  0.0114  0.2784   0.0013
-      fuselage           1.10   0.550   0.000   0.0027  0.1448  0.1448  -0.0005
-      horizontal tail    0.15   1.202   0.030   0.0057  0.0857  0.0912   0.0029
-      vertical tail      0.12   1.197   0.162   0.0040  0.0717  0.0678   0.0141
-      motor+prop+ESC     0.60   0.040   0.000   0.0005  0.1004  0.1003   0.0011
-      payload (camera)   1.20   0.200  -0.030   0.0043  0.0781  0.0767   0.0103
-      avionics+servos    0.60   0.600   0.000   0.0005  0.0160  0.0162  -0.0004
-      recovery chute     0.40   0.700   0.030   0.0007  0.0264  0.0261   0.0026
-      battery (LiPo)     1.83   0.454  -0.015   0.0021  0.0073  0.0071  -0.0002
-      total             7.00   0.4480 0.0046  0.2935  0.5418  0.8086   0.0312
+      wing               1.00   0.472   0.060   0.2731  0.0112  0.2782   0.0011
+      fuselage           1.10   0.550   0.000   0.0027  0.1439  0.1439  -0.0005
+      horizontal tail    0.15   1.202   0.030   0.0057  0.0848  0.0903   0.0029
+      vertical tail      0.12   1.197   0.162   0.0040  0.0710  0.0670   0.0141
+      motor+prop+ESC     0.60   0.040   0.000   0.0005  0.1024  0.1024   0.0011
+      payload (camera)   1.20   0.200  -0.030   0.0043  0.0806  0.0792   0.0105
+      avionics+servos    0.60   0.600   0.000   0.0005  0.0153  0.0154  -0.0004
+      recovery chute     0.40   0.700   0.030   0.0007  0.0255  0.0253   0.0025
+      battery (LiPo)     1.83   0.470  -0.015   0.0021  0.0078  0.0077  -0.0006
+      total             7.00   0.4521 0.0046  0.2935  0.5425  0.8093   0.0306
     Ixz = sum m dx dz (positive: the fin sits aft and above the CG). JSBSim reads <ixz> as
     the inertia matrix's off-diagonal element, the NEGATIVE of this integral (FGMassBalance:
-    J(1,3) = ixz, and its equations of motion take Ixz = -J(1,3)), so -0.0312 is written.
+    J(1,3) = ixz, and its equations of motion take Ixz = -J(1,3)), so -0.0306 is written.
     Radii of gyration 2k_x/b = 0.23, 2k_y/L = 0.46,
     2k_z/((b+L)/2) = 0.45 (Roskam part V light aircraft: about 0.25, 0.35-0.4, 0.4-0.47).
   -->
   <mass_balance>
     <ixx unit="KG*M2"> 0.2935 </ixx>
-    <iyy unit="KG*M2"> 0.5418 </iyy>
-    <izz unit="KG*M2"> 0.8086 </izz>
+    <iyy unit="KG*M2"> 0.5425 </iyy>
+    <izz unit="KG*M2"> 0.8093 </izz>
     <ixy unit="KG*M2"> 0.0 </ixy>
-    <ixz unit="KG*M2"> -0.0312 </ixz>
+    <ixz unit="KG*M2"> -0.0306 </ixz>
     <iyz unit="KG*M2"> 0.0 </iyz>
     <emptywt unit="KG"> 7 </emptywt>
     <location name="CG" unit="M">
-      <x> 0.4480 </x>
+      <x> 0.4521 </x>
       <y> 0.0 </y>
       <z> 0.0046 </z>
     </location>
@@ -291,7 +292,7 @@
     <function name="aero/function/CL">
       <description>Total lift coefficient</description>
       <sum>
-        <!-- C_L(alpha): C_L0 = 0.1, slope C_L_alpha = 4.713/rad (see NEUTRAL POINT) over
+        <!-- C_L(alpha): C_L0 = 0.1, slope C_L_alpha = 4.771/rad (see NEUTRAL POINT) over
              -11..12 deg; stall and post-stall values beyond (airframe.yaml stall_lift). -->
         <table>
           <independentVar lookup="row">aero/alpha-rad</independentVar>
@@ -303,8 +304,8 @@
              -0.3491   -0.6000
              -0.2793   -0.7000
              -0.2269   -0.7800
-             -0.1920   -0.8049
-              0.2094    1.0872
+             -0.1920   -0.8160
+              0.2094    1.0992
               0.2443    1.1000
               0.2793    1.0200
               0.3491    0.8500
@@ -314,17 +315,18 @@
               1.5708    0.0000
           </tableData>
         </table>
-        <!-- C_L_q = 2 eta_h V_H a_h = 3.298 (Nelson 2.7; V_H about the CG = 0.486) -->
+        <!-- C_L_q = 6.893: tail 2 eta_h V_H a_h = 3.279 (Nelson 2.7; V_H about the CG = 0.483),
+             wing 2 a_w (x_3c/4 - x_cg)/c = 3.614 (three-quarter-chord point, Pistolesi) -->
         <product>
           <property>aero/ci2vel</property>
           <property>velocities/q-aero-rad_sec</property>
-          <value>3.298</value>
+          <value>6.8928</value>
         </product>
-        <!-- C_L_alphadot = 2 eta_h V_H a_h de/da = 1.549 (Nelson 2.7) -->
+        <!-- C_L_alphadot = 2 eta_h V_H a_h de/da = 1.267 (Nelson 2.7) -->
         <product>
           <property>aero/ci2vel</property>
           <property>aero/alphadot-rad_sec</property>
-          <value>1.5492</value>
+          <value>1.2671</value>
         </product>
         <!-- C_L_de = eta_h (S_h/S) a_h tau_e = 0.38, tau_e = 0.55 -->
         <product>
@@ -400,11 +402,11 @@
               <property>velocities/p-aero-rad_sec</property>
               <value>-0.055212</value>
             </product>
-            <!-- C_Y_r = -2 (l_v/b) C_Y_beta,v = 0.217 (Etkin) -->
+            <!-- C_Y_r = -2 (l_v/b) C_Y_beta,v = 0.216 (Etkin) -->
             <product>
               <property>aero/bi2vel</property>
               <property>velocities/r-aero-rad_sec</property>
-              <value>0.21697</value>
+              <value>0.21573</value>
             </product>
             <!-- C_Y_dr = eta_v (S_v/S) a_v tau_r = 0.134, tau_r = 0.5 -->
             <product>
@@ -435,12 +437,12 @@
           <property>metrics/Sw-sqft</property>
           <property>metrics/bw-ft</property>
           <sum>
-            <!-- C_l_beta = -0.0996: wing dihedral 3 deg, -a_w Gamma/4 = -0.0569
-                 (strip theory, rectangular wing); wing height -1.2 sqrt(AR) (z_w/b)(2 d_f/b) =
+            <!-- C_l_beta = -0.0857: wing dihedral 3 deg, -0.821 Gamma = -0.043
+                 (lifting line, the antisymmetric step in angle of attack); wing height -1.2 sqrt(AR) (z_w/b)(2 d_f/b) =
                  -0.0151 (Raymer 16.52); fin C_Y_beta,v z_v/b = -0.0276 -->
             <product>
               <property>aero/beta-rad</property>
-              <value>-0.099605</value>
+              <value>-0.085688</value>
             </product>
             <!-- C_l_p = -0.526: wing -0.5 (lifting line for this planform),
                  tailplane -0.02, fin 2 (z_v/b)^2 C_Y_beta,v = -0.0057 -->
@@ -449,15 +451,17 @@
               <property>velocities/p-aero-rad_sec</property>
               <value>-0.52569</value>
             </product>
-            <!-- C_l_r = C_L/4 (wing, strip theory, rectangular) + 0.0223 (fin,
-                 -2 (z_v/b)(l_v/b) C_Y_beta,v) -->
+            <!-- C_l_r = 0.0313 + 0.149 C_L in body axes: fin -2 (z_v/b)(l_v/b) C_Y_beta,v = 0.0222;
+                 wing 0.24 C_L in stability axes (lifting line: C_L/8 from the yaw rate's
+                 dynamic pressure, -C_l_p,wing C_L/a_w from its angle of attack); rotated to body
+                 axes, + (C_l_p - C_n_r) alpha with alpha = (C_L - C_L0)/C_L_alpha -->
             <product>
               <property>aero/bi2vel</property>
               <property>velocities/r-aero-rad_sec</property>
               <sum>
-                <value>0.022343</value>
+                <value>0.031309</value>
                 <product>
-                  <value>0.25</value>
+                  <value>0.14909</value>
                   <property>aero/function/CL</property>
                 </product>
               </sum>
@@ -488,32 +492,32 @@
             <!-- C_m0 = SM (C_L,0e - C_L0) = 0.015: set by the tail incidence so that the elevator
                  trims at zero deflection for C_L = 0.25 -->
             <value>0.015</value>
-            <!-- C_m_alpha = -C_L_alpha x static margin = -4.713 x 0.1 = -0.4713/rad
+            <!-- C_m_alpha = -C_L_alpha x static margin = -4.771 x 0.1 = -0.4771/rad
                  in the attached range, held beyond +-30 deg -->
             <table>
               <independentVar lookup="row">aero/alpha-rad</independentVar>
               <tableData>
-                -0.5236   0.24679
-                 0.5236  -0.24679
+                -0.5236   0.24981
+                 0.5236  -0.24981
               </tableData>
             </table>
-            <!-- C_m_q = -2 eta_h V_H a_h (l_t/c) x 1.1 = -8.648 (Nelson 2.7; the
+            <!-- C_m_q = -2 eta_h V_H a_h (l_t/c) x 1.1 = -8.549 (Nelson 2.7; the
                  factor for wing and fuselage, Roskam part VI) -->
             <product>
               <property>aero/ci2vel</property>
               <property>velocities/q-aero-rad_sec</property>
-              <value>-8.6484</value>
+              <value>-8.5492</value>
             </product>
-            <!-- C_m_alphadot = -2 eta_h V_H a_h de/da (l_t/c) = -3.693 (Nelson 2.7) -->
+            <!-- C_m_alphadot = -2 eta_h V_H a_h de/da (l_t/c) = -3.003 (Nelson 2.7) -->
             <product>
               <property>aero/ci2vel</property>
               <property>aero/alphadot-rad_sec</property>
-              <value>-3.6931</value>
+              <value>-3.0032</value>
             </product>
-            <!-- C_m_de = -eta_h V_H a_h tau_e = -0.907 (Nelson 2.7) -->
+            <!-- C_m_de = -eta_h V_H a_h tau_e = -0.902 (Nelson 2.7) -->
             <product>
               <property>fcs/elevator-pos-rad</property>
-              <value>-0.90694</value>
+              <value>-0.90172</value>
             </product>
           </sum>
         </product>
@@ -528,11 +532,11 @@
           <property>metrics/Sw-sqft</property>
           <property>metrics/bw-ft</property>
           <sum>
-            <!-- C_n_beta = 0.0891: fin eta_v V_V a_v = 0.108 (V_V about the CG = 0.0486);
+            <!-- C_n_beta = 0.0885: fin eta_v V_V a_v = 0.108 (V_V about the CG = 0.0483);
                  fuselage -1.3 Vol_f/(S b) = -0.0194 (Raymer 16.47 simplified, Vol_f = 0.0148 m3) -->
             <product>
               <property>aero/beta-rad</property>
-              <value>0.089082</value>
+              <value>0.088458</value>
             </product>
             <!-- C_n_p = -C_L/8 (wing, strip theory; the fin term vanishes at small alpha) -->
             <product>
@@ -541,11 +545,11 @@
               <property>aero/function/CL</property>
               <value>-0.125</value>
             </product>
-            <!-- C_n_r = -2 eta_v V_V (l_v/b) a_v + -0.005 (wing profile drag) = -0.0928 -->
+            <!-- C_n_r = -2 eta_v V_V (l_v/b) a_v + -0.005 (wing profile drag) = -0.0918 -->
             <product>
               <property>aero/bi2vel</property>
               <property>velocities/r-aero-rad_sec</property>
-              <value>-0.092806</value>
+              <value>-0.091799</value>
             </product>
             <!-- C_n_da = 2 K C_L C_l_da, K = -0.15 (Nelson/Perkins adverse yaw) = -0.075 C_L -->
             <product>
@@ -553,10 +557,10 @@
               <property>aero/function/CL</property>
               <value>-0.075</value>
             </product>
-            <!-- C_n_dr = -eta_v V_V a_v tau_r = -0.0542 -->
+            <!-- C_n_dr = -eta_v V_V a_v tau_r = -0.0539 -->
             <product>
               <property>fcs/rudder-pos-rad</property>
-              <value>-0.054244</value>
+              <value>-0.053932</value>
             </product>
           </sum>
         </product>

@@ -644,8 +644,8 @@
       </function>
     </fcs_function>
 
-    <!-- Steady-turn aileron feed-forward: the roll from yaw rate C_l_r = 0.121 + C_L / 4 (per
-         r b / 2V; fin and wing) against the aileron power C_l_da = 0.17, at the reference yaw
+    <!-- Steady-turn aileron feed-forward: the roll from yaw rate C_l_r = 0.121 + 0.25 C_L
+         (per r b / 2V, body axes; fin and wing) against the aileron power C_l_da = 0.17, at the reference yaw
          rate ap/yaw-rate-ref (the yaw channel's, one step old): aileron = -(C_l_r / C_l_da)(b / 2V) r,
          normalised: (-7.741 + -16.01 C_L) ft x r / V. A turn at high C_L needs aileron against its
          overbanking; the bank integrator would otherwise have to find it (a reversal: twice).

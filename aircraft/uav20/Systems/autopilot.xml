@@ -103,8 +103,8 @@
 
   <property value="26.2">ap/gain/roll-ff-length-ft</property>
   <property value="0.05">ap/gain/bank-integ-window</property>  <!-- rad -->
-  <property value="-18.5">ap/gain/yaw-ff-length-ft</property>
-  <property value="-0.93">ap/gain/ari</property>          <!-- rudder per aileron per C_L -->
+  <property value="-18.3">ap/gain/yaw-ff-length-ft</property>
+  <property value="-0.94">ap/gain/ari</property>          <!-- rudder per aileron per C_L -->
 
   <channel name="ap-sensors">
     <fcs_function name="ap/sensed/phi-rad"><function><sum><property>attitude/phi-rad</property><property>ap/sensor/phi-bias-rad</property><product><property>ap/sensor/attitude-sigma-rad</property><random/></product></sum></function></fcs_function>
@@ -140,9 +140,9 @@
         <table>
           <independentVar>ap/sensed/qbar-psf</independentVar>
           <tableData>
-            20.311 -0.03626
-            38.401 -0.03626
-            62.203 -0.03627
+            20.311 -0.03551
+            38.401 -0.03552
+            62.203 -0.03552
           </tableData>
         </table>
       </function>
@@ -152,9 +152,9 @@
         <table>
           <independentVar>ap/sensed/qbar-psf</independentVar>
           <tableData>
-            20.311 26.33
-            38.401 28.8
-            62.203 31.26
+            20.311 26.49
+            38.401 28.95
+            62.203 31.41
           </tableData>
         </table>
       </function>
@@ -164,9 +164,9 @@
         <table>
           <independentVar>ap/sensed/qbar-psf</independentVar>
           <tableData>
-            20.311 -0.02901
-            38.401 -0.02901
-            62.203 -0.02901
+            20.311 -0.02841
+            38.401 -0.02842
+            62.203 -0.02842
           </tableData>
         </table>
       </function>
@@ -176,9 +176,9 @@
         <table>
           <independentVar>ap/sensed/qbar-psf</independentVar>
           <tableData>
-            20.311 -0.1155
-            38.401 -0.1588
-            62.203 -0.2022
+            20.311 -0.1123
+            38.401 -0.1544
+            62.203 -0.1965
           </tableData>
         </table>
       </function>
@@ -224,9 +224,9 @@
         <table>
           <independentVar>ap/sensed/qbar-psf</independentVar>
           <tableData>
-            20.311 0.1137
-            38.401 0.176
-            62.203 0.2577
+            20.311 0.1136
+            38.401 0.1759
+            62.203 0.2576
           </tableData>
         </table>
       </function>
@@ -236,9 +236,9 @@
         <table>
           <independentVar>ap/sensed/qbar-psf</independentVar>
           <tableData>
-            20.311 0.4547
-            38.401 0.7038
-            62.203 1.031
+            20.311 0.4546
+            38.401 0.7036
+            62.203 1.03
           </tableData>
         </table>
       </function>
@@ -248,7 +248,7 @@
         <table>
           <independentVar>ap/sensed/qbar-psf</independentVar>
           <tableData>
-            20.311 0.2146
+            20.311 0.2121
             38.401 1.146
             62.203 1.856
           </tableData>
@@ -260,9 +260,9 @@
         <table>
           <independentVar>ap/sensed/qbar-psf</independentVar>
           <tableData>
-            20.311 -0.8025
-            38.401 -1.517
-            62.203 -2.458
+            20.311 -0.8241
+            38.401 -1.558
+            62.203 -2.524
           </tableData>
         </table>
       </function>
@@ -272,9 +272,9 @@
         <table>
           <independentVar>ap/sensed/qbar-psf</independentVar>
           <tableData>
-            20.311 -3.21
-            38.401 -6.069
-            62.203 -9.831
+            20.311 -3.296
+            38.401 -6.232
+            62.203 -10.1
           </tableData>
         </table>
       </function>
@@ -404,8 +404,8 @@
     </fcs_function>
 
     <!-- Stall protection: the load factor the wing can give at the sensed qbar on its attached-flow
-         branch with a speed margin, qbar S C_L / (m g) with C_L = 0.8078 and -0.582: the ends of
-         the linear lift curve (0.9774 at alpha 12 deg, -0.7043 at -11 deg, uav20.xml) over
+         branch with a speed margin, qbar S C_L / (m g) with C_L = 0.8221 and -0.5952: the ends of
+         the linear lift curve (0.9947 at alpha 12 deg, -0.7201 at -11 deg, uav20.xml) over
          1.1^2 (build.py STALL_SPEED_MARGIN). A command beyond it would pull the wing past
          the stall, where the lift falls as the loop pulls harder and the airframe departs; clipped
          to it, a pull-up that bleeds speed at held thrust sinks instead. It binds only within
@@ -413,7 +413,7 @@
     <fcs_function name="ap/ng-lift-max">
       <function>
         <quotient>
-          <product><property>ap/sensed/qbar-psf</property><property>metrics/Sw-sqft</property><value>0.8078</value></product>
+          <product><property>ap/sensed/qbar-psf</property><property>metrics/Sw-sqft</property><value>0.8221</value></product>
           <product><property>inertia/mass-slugs</property><property>accelerations/gravity-ft_sec2</property></product>
         </quotient>
       </function>
@@ -421,7 +421,7 @@
     <fcs_function name="ap/ng-lift-min">
       <function>
         <quotient>
-          <product><property>ap/sensed/qbar-psf</property><property>metrics/Sw-sqft</property><value>-0.582</value></product>
+          <product><property>ap/sensed/qbar-psf</property><property>metrics/Sw-sqft</property><value>-0.5952</value></product>
           <product><property>inertia/mass-slugs</property><property>accelerations/gravity-ft_sec2</property></product>
         </quotient>
       </function>
@@ -692,7 +692,7 @@
   <!-- coordination: yaw damper on r - r_ref (r_ref: the body yaw rate of a coordinated turn,
        (g/V) n sin(mu) cos(phi), plus p tan(alpha) for rolling about the velocity), PI on
        sideslip, and an aileron-rudder interconnect cancelling the adverse yaw
-       (C_n_da = -0.0588 C_L against C_n_dr = -0.0507: rudder = -0.93 C_L aileron, normalised). -->
+       (C_n_da = -0.0588 C_L against C_n_dr = -0.0501: rudder = -0.94 C_L aileron, normalised). -->
   <channel name="ap-yaw">
     <fcs_function name="ap/yaw-rate-ref">
       <function>
@@ -724,7 +724,7 @@
     </fcs_function>
 
     <!-- Feed-forward of the steady-turn rudder: balances the yaw damping at the reference
-         yaw rate, -(C_n_r / C_n_dr)(b / 2V) r / 25 deg = -18.5 ft / V per rad/s, so the
+         yaw rate, -(C_n_r / C_n_dr)(b / 2V) r / 25 deg = -18.3 ft / V per rad/s, so the
          sideslip integrator does not have to find it (it matches the trimmed turns). As the
          trim rudder already holds a trimmed turn, it acts on the change since engagement
          (reference latched while disengaged). -->

@@ -103,8 +103,8 @@
 
   <property value="14.2">ap/gain/roll-ff-length-ft</property>
   <property value="0.05">ap/gain/bank-integ-window</property>  <!-- rad -->
-  <property value="-11.6">ap/gain/yaw-ff-length-ft</property>
-  <property value="-1.38">ap/gain/ari</property>          <!-- rudder per aileron per C_L -->
+  <property value="-11.5">ap/gain/yaw-ff-length-ft</property>
+  <property value="-1.39">ap/gain/ari</property>          <!-- rudder per aileron per C_L -->
 
   <channel name="ap-sensors">
     <fcs_function name="ap/sensed/phi-rad"><function><sum><property>attitude/phi-rad</property><property>ap/sensor/phi-bias-rad</property><product><property>ap/sensor/attitude-sigma-rad</property><random/></product></sum></function></fcs_function>
@@ -140,9 +140,9 @@
         <table>
           <independentVar>ap/sensed/qbar-psf</independentVar>
           <tableData>
-            7.312 -0.07679
-            13.824 -0.07685
-            22.393 -0.07687
+            7.312 -0.07563
+            13.824 -0.07569
+            22.393 -0.07571
           </tableData>
         </table>
       </function>
@@ -152,9 +152,9 @@
         <table>
           <independentVar>ap/sensed/qbar-psf</independentVar>
           <tableData>
-            7.312 17.97
-            13.824 18.86
-            22.393 19.74
+            7.312 17.73
+            13.824 18.55
+            22.393 19.26
           </tableData>
         </table>
       </function>
@@ -164,9 +164,9 @@
         <table>
           <independentVar>ap/sensed/qbar-psf</independentVar>
           <tableData>
-            7.312 -0.06143
-            13.824 -0.06148
-            22.393 -0.06149
+            7.312 -0.06051
+            13.824 -0.06056
+            22.393 -0.06057
           </tableData>
         </table>
       </function>
@@ -177,8 +177,8 @@
           <independentVar>ap/sensed/qbar-psf</independentVar>
           <tableData>
             7.312 -0.186
-            13.824 -0.2559
-            22.393 -0.3257
+            13.824 -0.257
+            22.393 -0.331
           </tableData>
         </table>
       </function>
@@ -188,9 +188,9 @@
         <table>
           <independentVar>ap/sensed/qbar-psf</independentVar>
           <tableData>
-            7.312 0.0
-            13.824 0.0
-            22.393 0.0
+            7.312 0.004857
+            13.824 0.006888
+            22.393 0.01116
           </tableData>
         </table>
       </function>
@@ -212,8 +212,8 @@
         <table>
           <independentVar>ap/sensed/qbar-psf</independentVar>
           <tableData>
-            7.312 1.461
-            13.824 3.81
+            7.312 1.441
+            13.824 3.785
             22.393 4.189
           </tableData>
         </table>
@@ -225,7 +225,7 @@
           <independentVar>ap/sensed/qbar-psf</independentVar>
           <tableData>
             7.312 0.1065
-            13.824 0.1377
+            13.824 0.1376
             22.393 0.1785
           </tableData>
         </table>
@@ -236,8 +236,8 @@
         <table>
           <independentVar>ap/sensed/qbar-psf</independentVar>
           <tableData>
-            7.312 0.6819
-            13.824 0.881
+            7.312 0.6818
+            13.824 0.8809
             22.393 1.142
           </tableData>
         </table>
@@ -249,8 +249,8 @@
           <independentVar>ap/sensed/qbar-psf</independentVar>
           <tableData>
             7.312 0.2319
-            13.824 0.326
-            22.393 0.4351
+            13.824 0.3237
+            22.393 0.4314
           </tableData>
         </table>
       </function>
@@ -260,9 +260,9 @@
         <table>
           <independentVar>ap/sensed/qbar-psf</independentVar>
           <tableData>
-            7.312 -0.903
-            13.824 -1.707
-            22.393 -2.766
+            7.312 -0.9198
+            13.824 -1.739
+            22.393 -2.817
           </tableData>
         </table>
       </function>
@@ -272,9 +272,9 @@
         <table>
           <independentVar>ap/sensed/qbar-psf</independentVar>
           <tableData>
-            7.312 -3.612
-            13.824 -6.829
-            22.393 -11.06
+            7.312 -3.679
+            13.824 -6.956
+            22.393 -11.27
           </tableData>
         </table>
       </function>
@@ -404,8 +404,8 @@
     </fcs_function>
 
     <!-- Stall protection: the load factor the wing can give at the sensed qbar on its attached-flow
-         branch with a speed margin, qbar S C_L / (m g) with C_L = 0.8985 and -0.6652: the ends of
-         the linear lift curve (1.087 at alpha 12 deg, -0.8049 at -11 deg, uav7.xml) over
+         branch with a speed margin, qbar S C_L / (m g) with C_L = 0.9085 and -0.6744: the ends of
+         the linear lift curve (1.099 at alpha 12 deg, -0.816 at -11 deg, uav7.xml) over
          1.1^2 (build.py STALL_SPEED_MARGIN). A command beyond it would pull the wing past
          the stall, where the lift falls as the loop pulls harder and the airframe departs; clipped
          to it, a pull-up that bleeds speed at held thrust sinks instead. It binds only within
@@ -413,7 +413,7 @@
     <fcs_function name="ap/ng-lift-max">
       <function>
         <quotient>
-          <product><property>ap/sensed/qbar-psf</property><property>metrics/Sw-sqft</property><value>0.8985</value></product>
+          <product><property>ap/sensed/qbar-psf</property><property>metrics/Sw-sqft</property><value>0.9085</value></product>
           <product><property>inertia/mass-slugs</property><property>accelerations/gravity-ft_sec2</property></product>
         </quotient>
       </function>
@@ -421,7 +421,7 @@
     <fcs_function name="ap/ng-lift-min">
       <function>
         <quotient>
-          <product><property>ap/sensed/qbar-psf</property><property>metrics/Sw-sqft</property><value>-0.6652</value></product>
+          <product><property>ap/sensed/qbar-psf</property><property>metrics/Sw-sqft</property><value>-0.6744</value></product>
           <product><property>inertia/mass-slugs</property><property>accelerations/gravity-ft_sec2</property></product>
         </quotient>
       </function>
@@ -644,10 +644,10 @@
       </function>
     </fcs_function>
 
-    <!-- Steady-turn aileron feed-forward: the roll from yaw rate C_l_r = 0.0223 + C_L / 4 (per
-         r b / 2V; fin and wing) against the aileron power C_l_da = 0.25, at the reference yaw
+    <!-- Steady-turn aileron feed-forward: the roll from yaw rate C_l_r = 0.0313 + 0.149 C_L
+         (per r b / 2V, body axes; fin and wing) against the aileron power C_l_da = 0.25, at the reference yaw
          rate ap/yaw-rate-ref (the yaw channel's, one step old): aileron = -(C_l_r / C_l_da)(b / 2V) r,
-         normalised: (-0.605 + -6.77 C_L) ft x r / V. A turn at high C_L needs aileron against its
+         normalised: (-0.848 + -4.04 C_L) ft x r / V. A turn at high C_L needs aileron against its
          overbanking; the bank integrator would otherwise have to find it (a reversal: twice).
          The trim aileron holds a trimmed turn, so it acts on the change since engagement. -->
     <fcs_function name="ap/turn-aileron-ff-now">
@@ -655,8 +655,8 @@
         <quotient>
           <product>
             <sum>
-              <value>-0.605</value>
-              <product><value>-6.77</value><property>aero/function/CL</property></product>
+              <value>-0.848</value>
+              <product><value>-4.04</value><property>aero/function/CL</property></product>
             </sum>
             <property>ap/yaw-rate-ref</property>
           </product>
@@ -722,7 +722,7 @@
   <!-- coordination: yaw damper on r - r_ref (r_ref: the body yaw rate of a coordinated turn,
        (g/V) n sin(mu) cos(phi), plus p tan(alpha) for rolling about the velocity), PI on
        sideslip, and an aileron-rudder interconnect cancelling the adverse yaw
-       (C_n_da = -0.075 C_L against C_n_dr = -0.0542: rudder = -1.38 C_L aileron, normalised). -->
+       (C_n_da = -0.075 C_L against C_n_dr = -0.0539: rudder = -1.39 C_L aileron, normalised). -->
   <channel name="ap-yaw">
     <fcs_function name="ap/yaw-rate-ref">
       <function>
@@ -754,7 +754,7 @@
     </fcs_function>
 
     <!-- Feed-forward of the steady-turn rudder: balances the yaw damping at the reference
-         yaw rate, -(C_n_r / C_n_dr)(b / 2V) r / 25 deg = -11.6 ft / V per rad/s, so the
+         yaw rate, -(C_n_r / C_n_dr)(b / 2V) r / 25 deg = -11.5 ft / V per rad/s, so the
          sideslip integrator does not have to find it (it matches the trimmed turns). As the
          trim rudder already holds a trimmed turn, it acts on the change since engagement
          (reference latched while disengaged). -->
@@ -824,15 +824,15 @@
     </fcs_function>
 
     <!-- Roll-rate rudder feed-forward: the wing's yaw from roll rate C_n_p = -0.125 C_L (per
-         p b / 2V) against the rudder power C_n_dr = -0.0542: rudder = -(C_n_p / C_n_dr)(b / 2V) p,
-         normalised: -15.59 ft x C_L p / V. With the interconnect (adverse aileron yaw) and the
+         p b / 2V) against the rudder power C_n_dr = -0.0539: rudder = -(C_n_p / C_n_dr)(b / 2V) p,
+         normalised: -15.68 ft x C_L p / V. With the interconnect (adverse aileron yaw) and the
          steady-turn rudder (yaw damping at the reference yaw rate) it completes the rudder of a
          coordinated roll, so the sideslip PI does not have to find it through beta. -->
     <fcs_function name="ap/roll-yaw-ff">
       <function>
         <quotient>
           <product>
-            <value>-15.59</value>
+            <value>-15.68</value>
             <property>aero/function/CL</property>
             <property>ap/sensed/p-rad_sec</property>
           </product>

@@ -18,7 +18,7 @@ from string import Template
 from uavform.config.constants import PAPER_LIMITS
 from uavform.plants.jsbsim import properties as props
 from uavform.airframes import published
-from uavform.airframes.params import PARAMETER_FILE, AirframeParams, Derived, derive, load_params
+from uavform.airframes.params import PARAMETER_FILE, AirframeParams, Derived, derive, load_params, munk_k2_minus_k1
 from uavform.plants.jsbsim.properties import M_PER_FT as FT_TO_M
 from uavform.plants.jsbsim.properties import N_PER_LBF as LBF_TO_N
 from uavform.plants.jsbsim.properties import PSF_PER_PA as PA_TO_PSF
@@ -139,7 +139,19 @@ def model_xml(d: Derived) -> str:
         "de_da": f"{v['de_da']:.3f}",
         "ht_efficiency": f"{ht.efficiency:g}",
         "cl_alpha": f"{v['CL_alpha']:.4g}",
-        "fu_cm_alpha_kf_per_deg": f"{fu.cm_alpha_kf_per_deg:g}",
+        "cm_alpha_fus_formula": (
+            f"2 (k2 - k1) Vol_f /(c S) (Munk's slender body, k2 - k1 = "
+            f"{munk_k2_minus_k1(fu.length_m / fu.diameter_m):.3f} at fineness {fu.length_m / fu.diameter_m:.2f})"
+            if fu.cm_alpha_kf_per_deg is None else
+            f"K_f w_f^2 L_f /(c S) (Raymer eq. 16.25, K_f = {fu.cm_alpha_kf_per_deg:g}/deg)"),
+        "cl_q_wing_4": f"{_g(v['CL_q_wing'], 4)}",
+        "cl_q_tail_4": f"{_g(v['CL_q_tail'], 4)}",
+        "cl_r_0_3": f"{_g(v['Cl_r_0'], 3)}",
+        "cl_r_0": f"{_g(v['Cl_r_0'])}",
+        "cl_r_per_cl": f"{_g(v['Cl_r_per_CL'])}",
+        "cl_r_per_cl_3": f"{_g(v['Cl_r_per_CL'], 3)}",
+        "cl_r_wing_per_cl_3": f"{_g(v['Cl_r_wing_per_CL'], 3)}",
+        "cl_beta_dihedral_per_rad_3": f"{_g(v['Cl_beta_dihedral_per_rad'], 3)}",
         "cm_alpha_fus": f"{v['Cm_alpha_fus']:.3f}",
         "h_n": f"{v['h_n']:.3f}",
         "x_np": f"{v['x_np']:.4f}",
@@ -402,8 +414,8 @@ STALL_SPEED_MARGIN = 1.1
 # channel, and the roll-rate rudder, after the aileron-rudder interconnect of its yaw channel.
 TURN_AILERON_FF = """
 
-    <!-- Steady-turn aileron feed-forward: the roll from yaw rate C_l_r = {cl_r_fin} + C_L / 4 (per
-         r b / 2V; fin and wing) against the aileron power C_l_da = {cl_da}, at the reference yaw
+    <!-- Steady-turn aileron feed-forward: the roll from yaw rate C_l_r = {cl_r_0} + {cl_r_per_cl} C_L
+         (per r b / 2V, body axes; fin and wing) against the aileron power C_l_da = {cl_da}, at the reference yaw
          rate ap/yaw-rate-ref (the yaw channel's, one step old): aileron = -(C_l_r / C_l_da)(b / 2V) r,
          normalised: ({k0} + {k1} C_L) ft x r / V. A turn at high C_L needs aileron against its
          overbanking; the bank integrator would otherwise have to find it (a reversal: twice).
@@ -480,8 +492,9 @@ def autopilot_constants(d: Derived, design_folder=None) -> dict[str, str]:
     # C_n_p = Cn_p_per_CL C_L, so dr / dr_max = K C_L p / V, K = -(Cn_p_per_CL / C_n_dr)(b/2) / dr_max
     roll_yaw_ft = -(v["Cn_p_per_CL"] / v["Cn_dr"]) * half_span_ft / dr
     # aileron against the roll from yaw rate: C_l_r r b/2V + C_l_da da = 0 with
-    # C_l_r = Cl_r_fin + C_L / 4, so da / da_max = (K0 + K1 C_L) r / V
-    turn_roll_ft = (-(v["Cl_r_fin"] / v["Cl_da"]) * half_span_ft / da, -(0.25 / v["Cl_da"]) * half_span_ft / da)
+    # C_l_r = Cl_r_0 + Cl_r_per_CL C_L, so da / da_max = (K0 + K1 C_L) r / V
+    turn_roll_ft = (-(v["Cl_r_0"] / v["Cl_da"]) * half_span_ft / da,
+                    -(v["Cl_r_per_CL"] / v["Cl_da"]) * half_span_ft / da)
     cross = s.lift_cross_feedforward
     return {
         "name": p.name,
@@ -507,7 +520,8 @@ def autopilot_constants(d: Derived, design_folder=None) -> dict[str, str]:
                                           cn_dr=_g(v["Cn_dr"], 3)) if cross else "",
         "roll_yaw_ff_input": "\n      <input>ap/roll-yaw-ff</input>" if cross else "",
         "turn_aileron_ff": TURN_AILERON_FF.format(
-            k0=f"{turn_roll_ft[0]:.3f}", k1=f"{turn_roll_ft[1]:.2f}", cl_r_fin=_g(v["Cl_r_fin"], 3),
+            k0=f"{turn_roll_ft[0]:.3f}", k1=f"{turn_roll_ft[1]:.2f}", cl_r_0=_g(v["Cl_r_0"], 3),
+            cl_r_per_cl=_g(v["Cl_r_per_CL"], 3),
             cl_da=_g(v["Cl_da"], 3)) if cross else "",
         "turn_aileron_ff_input": "\n      <input>ap/turn-aileron-ff</input>" if cross else "",
         "cl_p": _g(v["Cl_p"], 3), "cl_da": _g(v["Cl_da"], 3),

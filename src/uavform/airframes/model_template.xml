@@ -51,10 +51,11 @@ ${refs}
 
     NEUTRAL POINT and STATIC MARGIN
       a_w = ${a_w}/rad (Helmbold, AR ${ar}, airfoil efficiency ${w_airfoil_efficiency})
-      a_h = ${a_h}/rad (Helmbold, AR ${ht_aspect_ratio}); downwash de/da = 2 a_w/(pi AR) = ${de_da};
+      a_h = ${a_h}/rad (Helmbold, AR ${ht_aspect_ratio}); downwash at the tail de/da = ${de_da}
+      (DATCOM 4.4.1: 4.44 (K_A K_lambda K_H)^1.19 from AR, taper and the tail's arm and height);
       tail efficiency eta_h = ${ht_efficiency}
       C_L_alpha = a_w + eta_h (S_h/S) a_h (1 - de/da) = ${cl_alpha}/rad
-      fuselage Cm_alpha = +K_f w_f^2 L_f /(c S) (Raymer eq. 16.25, K_f = ${fu_cm_alpha_kf_per_deg}/deg) = +${cm_alpha_fus}/rad
+      fuselage Cm_alpha = +${cm_alpha_fus_formula} = +${cm_alpha_fus}/rad
       h_n = [a_w h_ac + eta_h (S_h/S) a_h (1 - de/da) (x_ac,h - x_le)/c - Cm_alpha,f] / C_L_alpha
           = ${h_n} c  ->  x_np = ${x_np} m
       CG at ${x_cg_c_w_x_le_m_c} c (x = ${x_cg} m): static margin ${x_100_a_static_margin} % MAC
@@ -272,7 +273,8 @@ ${envelope_xml_p}
 ${alpha_table_lift_points}
           </tableData>
         </table>
-        <!-- C_L_q = 2 eta_h V_H a_h = ${cl_q_4} (Nelson 2.7; V_H about the CG = ${v_h_cg}) -->
+        <!-- C_L_q = ${cl_q_4}: tail 2 eta_h V_H a_h = ${cl_q_tail_4} (Nelson 2.7; V_H about the CG = ${v_h_cg}),
+             wing 2 a_w (x_3c/4 - x_cg)/c = ${cl_q_wing_4} (three-quarter-chord point, Pistolesi) -->
         <product>
           <property>aero/ci2vel</property>
           <property>velocities/q-aero-rad_sec</property>
@@ -378,8 +380,8 @@ ${alpha_table_drag_points}
           <property>metrics/Sw-sqft</property>
           <property>metrics/bw-ft</property>
           <sum>
-            <!-- C_l_beta = ${cl_beta_3}: wing dihedral ${w_dihedral_deg} deg, -a_w Gamma/4 = ${cl_beta_dihedral_3}
-                 (strip theory, rectangular wing); wing height -1.2 sqrt(AR) (z_w/b)(2 d_f/b) =
+            <!-- C_l_beta = ${cl_beta_3}: wing dihedral ${w_dihedral_deg} deg, ${cl_beta_dihedral_per_rad_3} Gamma = ${cl_beta_dihedral_3}
+                 (lifting line, the antisymmetric step in angle of attack); wing height -1.2 sqrt(AR) (z_w/b)(2 d_f/b) =
                  ${cl_beta_wing_position_3} (Raymer 16.52); fin C_Y_beta,v z_v/b = ${cl_beta_fin_3} -->
             <product>
               <property>aero/beta-rad</property>
@@ -392,15 +394,17 @@ ${alpha_table_drag_points}
               <property>velocities/p-aero-rad_sec</property>
               <value>${cl_p}</value>
             </product>
-            <!-- C_l_r = C_L/4 (wing, strip theory, rectangular) + ${cl_r_fin_3} (fin,
-                 -2 (z_v/b)(l_v/b) C_Y_beta,v) -->
+            <!-- C_l_r = ${cl_r_0_3} + ${cl_r_per_cl_3} C_L in body axes: fin -2 (z_v/b)(l_v/b) C_Y_beta,v = ${cl_r_fin_3};
+                 wing ${cl_r_wing_per_cl_3} C_L in stability axes (lifting line: C_L/8 from the yaw rate's
+                 dynamic pressure, -C_l_p,wing C_L/a_w from its angle of attack); rotated to body
+                 axes, + (C_l_p - C_n_r) alpha with alpha = (C_L - C_L0)/C_L_alpha -->
             <product>
               <property>aero/bi2vel</property>
               <property>velocities/r-aero-rad_sec</property>
               <sum>
-                <value>${cl_r_fin}</value>
+                <value>${cl_r_0}</value>
                 <product>
-                  <value>0.25</value>
+                  <value>${cl_r_per_cl}</value>
                   <property>aero/function/CL</property>
                 </product>
               </sum>

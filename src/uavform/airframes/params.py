@@ -71,11 +71,12 @@ class VerticalTail(Strict):
 
 
 class Fuselage(Strict):
-    """The fuselage's size, for its destabilising pitch moment and its inertia."""
+    """The fuselage's size, for its destabilising pitch moment and its inertia. Its Cm_alpha is
+    Munk's slender-body moment unless ``cm_alpha_kf_per_deg`` gives Raymer's empirical K_f."""
     length_m: Positive
     diameter_m: Positive
     volume_fraction: Fraction = 0.8
-    cm_alpha_kf_per_deg: Annotated[float, Field(ge=0, allow_inf_nan=False)] = 0.012
+    cm_alpha_kf_per_deg: Annotated[float, Field(ge=0, allow_inf_nan=False)] | None = None
 
 
 class Geometry(Strict):
@@ -400,6 +401,53 @@ def helmbold(aspect_ratio: float, efficiency: float) -> float:
     return 2 * math.pi * a / (2 + math.sqrt((a / efficiency) ** 2 + 4))
 
 
+def lifting_line_roll(aspect_ratio: float, efficiency: float, alpha_of_eta, n: int = 40) -> float:
+    """Rolling moment coefficient (per S b, positive right wing down) of an untapered, unswept
+    wing whose sections see the angle of attack ``alpha_of_eta(eta)`` [rad] at eta = 2y/b
+    (y right): Prandtl's lifting line solved by Glauert's series collocated at ``n`` stations
+    (Anderson, Fundamentals of Aerodynamics, sec. 5.3; section slope 2 pi ``efficiency``).
+    A linear twist 2y/b gives the wing's roll damping C_l_p; a step sign(y) the dihedral
+    effect per radian of dihedral and sideslip."""
+    import numpy as np  # noqa: PLC0415 (numpy only for the derivation)
+
+    theta = (np.arange(1, n + 1) - 0.5) * math.pi / n
+    eta = np.cos(theta)                                        # right tip at theta = 0
+    mu = 2 * math.pi * efficiency / (4 * aspect_ratio)         # a0 c / (4 b)
+    k = np.arange(1, n + 1)
+    m = np.sin(np.outer(theta, k)) * (np.sin(theta)[:, None] + k[None, :] * mu)
+    coef = np.linalg.solve(m, mu * np.asarray(alpha_of_eta(eta), dtype=float) * np.sin(theta))
+    # rolling moment -int rho V Gamma y dy over q S b: the series' second term alone
+    return float(-math.pi * aspect_ratio * coef[1] / 4)
+
+
+def datcom_downwash(aspect_ratio: float, tail_arm_m: float, tail_height_m: float, span_m: float,
+                    taper: float = 1.0) -> float:
+    """Downwash gradient at the horizontal tail of an unswept wing, low speed (USAF DATCOM
+    sec. 4.4.1, Roskam Airplane Design part VI eq. 8.45): 4.44 (K_A K_lambda K_H)^1.19 with
+    K_A = 1/A - 1/(1 + A^1.7), K_lambda = (10 - 3 lambda)/7, K_H = (1 - |h_H/b|) / (2 l_H/b)^(1/3);
+    l_H the tail's arm from the wing's quarter chord, h_H its height above the wing's chord plane."""
+    k_a = 1 / aspect_ratio - 1 / (1 + aspect_ratio**1.7)
+    k_l = (10 - 3 * taper) / 7
+    k_h = (1 - abs(tail_height_m / span_m)) / (2 * tail_arm_m / span_m) ** (1 / 3)
+    return 4.44 * (k_a * k_l * k_h) ** 1.19
+
+
+def munk_k2_minus_k1(fineness: float) -> float:
+    """Munk's apparent-mass factor k2 - k1 of a prolate spheroid of length/diameter ``fineness``
+    (Lamb, Hydrodynamics, ch. VI; the factor Nelson sec. 2.4 plots for Multhopp's method)."""
+    e = math.sqrt(1 - 1 / fineness**2)
+    log = math.log((1 + e) / (1 - e))
+    alpha0 = 2 * (1 - e * e) / e**3 * (0.5 * log - e)
+    beta0 = 1 / (e * e) - (1 - e * e) / (2 * e**3) * log
+    return beta0 / (2 - beta0) - alpha0 / (2 - alpha0)
+
+
+def tail_height_m(p: "AirframeParams") -> float:
+    """The horizontal tail's height in the structural frame: its mass component's, else the
+    fuselage axis."""
+    return next((c.z_m for c in p.mass.components if c.shape == "horizontal_tail"), 0.0)
+
+
 @dataclass
 class MassRow:
     """One component of the build-up, its inertia about the total CG (body axes)."""
@@ -445,7 +493,8 @@ def derive_published(p: AirframeParams) -> Derived:
     """The values the autopilot and the data sheet read, for a published derivative set: the
     reference geometry, the stated mass properties (CG at the origin) and the derivatives
     under the geometry form's names. The geometry form's cross terms grow with C_L
-    (C_n_da = Cn_da_per_CL C_L, C_n_p = Cn_p_per_CL C_L, C_l_r = Cl_r_fin + C_L/4) and the
+    (C_n_da = Cn_da_per_CL C_L, C_n_p = Cn_p_per_CL C_L, C_l_r = Cl_r_0 + Cl_r_per_CL C_L with
+    Cl_r_per_CL = 1/4 here) and the
     autopilot's feed-forwards scale with it; the published constants are matched, all three
     alike, at the level-flight C_L of the reference speed (``CL_ref``), so the feed-forwards
     are exact there and follow the geometry form's trend elsewhere."""
@@ -462,7 +511,8 @@ def derive_published(p: AirframeParams) -> Derived:
              CY_beta=a.C_Y_beta, CY_p=a.C_Y_p, CY_r=a.C_Y_r, CY_dr=a.C_Y_delta_r,
              Cl_beta=a.C_ell_beta, Cl_p=a.C_ell_p, Cl_da=a.C_ell_delta_a, Cl_dr=a.C_ell_delta_r,
              Cn_beta=a.C_n_beta, Cn_r=a.C_n_r, Cn_dr=a.C_n_delta_r, CL_ref=cl_ref,
-             Cn_da_per_CL=a.C_n_delta_a / cl_ref, Cn_p_per_CL=a.C_n_p / cl_ref, Cl_r_fin=a.C_ell_r - cl_ref / 4)
+             Cn_da_per_CL=a.C_n_delta_a / cl_ref, Cn_p_per_CL=a.C_n_p / cl_ref, Cl_r_fin=a.C_ell_r - cl_ref / 4,
+             Cl_r_per_CL=0.25, Cl_r_0=a.C_ell_r - cl_ref / 4)
     return Derived(p, v, [])
 
 
@@ -491,10 +541,20 @@ def derive(p: AirframeParams) -> Derived:
     a_w = helmbold(ar, w.airfoil_efficiency)
     a_h = helmbold(ht.aspect_ratio, w.airfoil_efficiency)
     a_v = helmbold(vt.aspect_ratio * vt.end_plate_factor, w.airfoil_efficiency)
-    de_da = 2 * a_w / (math.pi * ar)
+    # downwash at the tail from DATCOM's empirical gradient (the elliptic wing's far-field
+    # 2 a_w / (pi AR) overstates it at a tail 1 span behind: 0.58 against a lifting surface's 0.47
+    # for the uav20, docs/airframes.md)
+    de_da = datcom_downwash(ar, ht.arm_m, tail_height_m(p) - w.z_m, b)
     tail_lift = ht.efficiency * (S_h / S) * a_h * (1 - de_da)
     cl_alpha = a_w + tail_lift
-    cm_alpha_f = fu.cm_alpha_kf_per_deg * math.degrees(1.0) * fu.diameter_m**2 * fu.length_m / (c * S)
+    vol_f = fu.volume_fraction * math.pi * (fu.diameter_m / 2) ** 2 * fu.length_m
+    if fu.cm_alpha_kf_per_deg is None:
+        # Munk's slender-body moment 2 (k2 - k1) Vol q alpha (NACA Report 184, 1924): the free
+        # body's; the wing's upwash ahead of it and downwash behind roughly cancel on a body
+        # whose wing sits near its middle
+        cm_alpha_f = 2 * munk_k2_minus_k1(fu.length_m / fu.diameter_m) * vol_f / (S * c)
+    else:
+        cm_alpha_f = fu.cm_alpha_kf_per_deg * math.degrees(1.0) * fu.diameter_m**2 * fu.length_m / (c * S)
     h_n = (a_w * 0.25 + tail_lift * (v["x_ac_h"] - w.x_le_m) / c - cm_alpha_f) / cl_alpha
     x_np = w.x_le_m + h_n * c
     v.update(a_w=a_w, a_h=a_h, a_v=a_v, de_da=de_da, CL_alpha=cl_alpha, Cm_alpha_fus=cm_alpha_f,
@@ -532,8 +592,13 @@ def derive(p: AirframeParams) -> Derived:
     eta = ht.efficiency
     tau_e, tau_r = s.elevator.effectiveness, s.rudder.effectiveness
     # longitudinal
-    v["CL_q"] = 2 * eta * V_H * a_h
-    v["CL_alphadot"] = v["CL_q"] * de_da
+    # pitch-rate lift: the tail's 2 eta V_H a_h and the wing's, whose sections see the rotation's
+    # angle of attack at their three-quarter chord (Pistolesi's theorem, thin-aerofoil theory;
+    # Katz & Plotkin, Low-Speed Aerodynamics sec. 5.3): 2 a_w (x_3c/4 - x_cg) / c
+    v["CL_q_tail"] = 2 * eta * V_H * a_h
+    v["CL_q_wing"] = 2 * a_w * (w.x_le_m + 0.75 * c - x_cg) / c
+    v["CL_q"] = v["CL_q_tail"] + v["CL_q_wing"]
+    v["CL_alphadot"] = v["CL_q_tail"] * de_da
     v["CL_de"] = eta * (S_h / S) * a_h * tau_e
     v["Cm_alpha"] = -cl_alpha * a.static_margin
     v["Cm0"] = a.static_margin * (a.cl_zero_elevator - a.cl0)
@@ -550,7 +615,11 @@ def derive(p: AirframeParams) -> Derived:
     v["CY_r"] = -2 * (l_v / b) * cy_beta_v
     v["CY_dr"] = eta_v * (S_v / S) * a_v * tau_r
     # roll
-    v["Cl_beta_dihedral"] = -a_w * math.radians(w.dihedral_deg) / 4
+    # dihedral: the antisymmetric step sign(y) Gamma beta in angle of attack, by lifting line
+    # (strip theory's -a_w Gamma / 4 ignores the induced angle of the antisymmetric loading:
+    # 1.4 times too large at AR 4.2)
+    v["Cl_beta_dihedral_per_rad"] = lifting_line_roll(ar, w.airfoil_efficiency, lambda e: 2.0 * (e > 0) - 1.0)
+    v["Cl_beta_dihedral"] = v["Cl_beta_dihedral_per_rad"] * math.radians(w.dihedral_deg)
     v["Cl_beta_wing_position"] = -1.2 * math.sqrt(ar) * (w.z_m / b) * (2 * fu.diameter_m / b)
     v["Cl_beta_fin"] = cy_beta_v * z_v / b
     v["Cl_beta"] = v["Cl_beta_dihedral"] + v["Cl_beta_wing_position"] + v["Cl_beta_fin"]
@@ -560,7 +629,6 @@ def derive(p: AirframeParams) -> Derived:
     v["Cl_da"] = a.aileron_roll_power
     v["Cl_dr"] = (z_v / b) * v["CY_dr"]
     # yaw
-    vol_f = fu.volume_fraction * math.pi * v["r_f"] ** 2 * fu.length_m
     v["Cn_beta_fin"] = eta_v * V_V * a_v
     v["Cn_beta_fus"] = -1.3 * vol_f / (S * b)
     v["Cn_beta"] = v["Cn_beta_fin"] + v["Cn_beta_fus"]
@@ -569,4 +637,14 @@ def derive(p: AirframeParams) -> Derived:
     v["Cn_p_per_CL"] = -0.125   # the wing's yaw from roll rate, -C_L/8 (strip theory)
     v["Cn_dr"] = -eta_v * V_V * a_v * tau_r
     v["vol_f"] = vol_f
+    # roll from yaw rate, C_l_r = Cl_r_0 + Cl_r_per_CL C_L in the body axes the XML applies it in.
+    # The wing's in stability axes, lifting line: the yaw rate's dynamic-pressure change on the
+    # elliptic loading, C_L/8, and its angle-of-attack change alpha (2y/b) r b/2V, which the
+    # roll-damping solution answers, -C_l_p,wing alpha with alpha = C_L/a_w. Rotated to body axes
+    # at alpha = (C_L - C_L0)/C_L_alpha it gains (C_l_p - C_n_r) alpha (Etkin & Reid, the axis
+    # transformation of the derivatives): the strip theory's C_L/4 applied in body axes grew
+    # twice as fast with C_L as the lifting surface's.
+    wing_r = 0.125 + (-a.roll_damping_wing) / a_w
+    rot = (v["Cl_p"] - v["Cn_r"]) / cl_alpha
+    v.update(Cl_r_wing_per_CL=wing_r, Cl_r_per_CL=wing_r + rot, Cl_r_0=v["Cl_r_fin"] - rot * a.cl0)
     return Derived(p, v, rows)

@@ -6,9 +6,11 @@ The wing, the horizontal and the vertical tail are panelled as the parameter fil
 derivation size them (rectangular, the wing with its dihedral; the tails' areas, spans and
 arms from their volume coefficients), about the CG, with the wing's S, b and c as references;
 the VLM finds the tail's downwash and the surfaces' interference itself. The fuselage is not
-panelled: its destabilising Cm_alpha (Raymer's K_f term, ``Cm_alpha_fus``) and its side force
-and yaw (``CY_beta_f``, ``Cn_beta_fus``) are added to the VLM's columns as the formulas have
-them, so the comparison is of the lifting surfaces. Rates are per p b/2V, q c/2V, r b/2V.
+panelled: its destabilising Cm_alpha (``Cm_alpha_fus``), its side force and yaw
+(``CY_beta_f``, ``Cn_beta_fus``) and the wing-height roll (``Cl_beta_wing_position``) are added
+to the VLM's columns as the formulas have them, so the comparison is of the lifting surfaces.
+Rates are per p b/2V, q c/2V, r b/2V; moments and rates in body axes (AeroSandbox's, and the
+XML's). C_l_r's growth with C_L is the VLM's between two angles of attack.
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from uavform.airframes.params import Derived
+from uavform.airframes.params import Derived, tail_height_m
 
 # the compared derivatives: (key of the VLM result, key of Derived.values, label)
 COMPARED = (
@@ -30,7 +32,11 @@ COMPARED = (
     ("Cnb", "Cn_beta", "C_n_beta [1/rad]"),
     ("Clp", "Cl_p", "C_l_p"),
     ("Cnr", "Cn_r", "C_n_r"),
+    ("dClr_dCL", "Cl_r_per_CL", "dC_l_r/dC_L (body axes)"),
 )
+
+# the second angle of attack for C_l_r's growth with C_L [deg above the compared one]
+CLR_STEP_DEG = 4.0
 
 
 def available() -> bool:
@@ -66,7 +72,7 @@ def _airplane(d: Derived):
     wing = asb.Wing(name="wing", symmetric=True, xsecs=[
         asb.WingXSec(xyz_le=[w.x_le_m - x0, 0.0, w.z_m - z0], chord=v["c"], airfoil=foil),
         asb.WingXSec(xyz_le=[w.x_le_m - x0, half, w.z_m + rise - z0], chord=v["c"], airfoil=foil)])
-    tail_z = next((c.z_m for c in p.mass.components if c.shape == "horizontal_tail"), 0.0)
+    tail_z = tail_height_m(p)
     x_h = v["x_ac_h"] - v["c_h"] / 4 - x0
     tail_z -= z0
     htail = asb.Wing(name="horizontal tail", symmetric=True, xsecs=[
@@ -88,12 +94,19 @@ def compare(d: Derived, speed_mps: float, alpha_deg: float = 2.0) -> Comparison:
 
     v = d.values
     airplane = _airplane(d)
-    op = asb.OperatingPoint(velocity=speed_mps, alpha=alpha_deg)
-    res = asb.VortexLatticeMethod(airplane, op, spanwise_resolution=12, chordwise_resolution=6).run_with_stability_derivatives()
+
+    def run(alpha):
+        op = asb.OperatingPoint(velocity=speed_mps, alpha=alpha)
+        return asb.VortexLatticeMethod(airplane, op, spanwise_resolution=12,
+                                       chordwise_resolution=6).run_with_stability_derivatives()
+
+    res, res2 = run(alpha_deg), run(alpha_deg + CLR_STEP_DEG)
+    res["dClr_dCL"] = (float(res2["Clr"]) - float(res["Clr"])) / (float(res2["CL"]) - float(res["CL"]))
     lifting = {k: float(res[k]) for k, _, _ in COMPARED}
     lifting["Cma"] += v["Cm_alpha_fus"]
     lifting["CYb"] += v["CY_beta_f"]
     lifting["Cnb"] += v["Cn_beta_fus"]
+    lifting["Clb"] += v["Cl_beta_wing_position"]
     # the neutral point with the fuselage term: x_np moves aft by -Cm_alpha,f c / C_L_alpha
     lifting["x_np"] += v["x_cg"] - v["Cm_alpha_fus"] * v["c"] / lifting["CLa"]   # back to the nose's frame
     rows = tuple((label, float(v[ours]), lifting[key]) for key, ours, label in COMPARED)

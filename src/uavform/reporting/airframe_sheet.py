@@ -192,11 +192,12 @@ def _lifting_surface_section(d) -> list[str]:
         return head + ["Not computed: the optional extra is not installed (`pip install -e '.[vlm]'`).", ""]
     c = vlm.compare(d, v_ref)
     return head + [_vlm_table(c), "",
-                   "Formulas: this sheet's derivation (strip theory, Helmbold, Nelson, Raymer). VLM: "
-                   "AeroSandbox's vortex lattice on the wing and tails as sized here, about the CG, the "
-                   "fuselage's Cm_alpha, C_Y_beta and C_n_beta added as the formulas have them "
+                   "Formulas: this sheet's derivation (Helmbold, DATCOM's downwash, Munk's fuselage, "
+                   "lifting line, Nelson, Raymer; docs/airframes.md). VLM: AeroSandbox's vortex lattice on "
+                   "the wing and tails as sized here, about the CG, body axes, the fuselage's Cm_alpha, "
+                   "C_Y_beta, C_n_beta and the wing-height C_l_beta added as the formulas have them "
                    "(`src/uavform/airframes/vlm.py`). The shipped autopilots are designed on the "
-                   "formulas' column.", ""]
+                   "formulas' column; `tests/test_vlm.py` bounds each ratio.", ""]
 
 
 def write_report(out_dir: Path, airframe="uav20", plots: bool = True) -> Path:
