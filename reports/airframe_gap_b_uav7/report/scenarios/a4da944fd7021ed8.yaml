@@ -1,10 +1,10 @@
-# run d9d95849d487bc67: jsbsim, seed 3, airframe.params.mass.ixx_factor=1.0, law wang_xin_2013
-name: paper_b
+# run a4da944fd7021ed8: point-mass, seed 2, airframe.params.mass.ixx_factor=3.0, law wang_xin_2013
+name: paper_b_uav7
 description: 'Section V.B: rhombus formation, two obstacles on the paths of UAV 3
-  and UAV 1'
-seed: 3
+  and UAV 1 -- scaled to the uav7 (speeds x 0.6, lengths x 0.36)'
+seed: 2
 timing:
-  duration_s: 140.0
+  duration_s: 84.0
   guidance_rate_hz: 20.0
   integration_step_s: 0.05
   jsbsim_rate_hz: 120.0
@@ -12,33 +12,33 @@ uavs:
 - id: 1
   position_m:
   - 0.0
-  - -200.0
-  - 70.0
-  speed_mps: 40.0
+  - -72.0
+  - 76.4
+  speed_mps: 24.0
   gamma_deg: 0.0
   chi_deg: 0.0
 - id: 2
   position_m:
   - 0.0
-  - -60.0
+  - -21.6
   - 80.0
-  speed_mps: 50.0
+  speed_mps: 30.0
   gamma_deg: 0.0
   chi_deg: 0.0
 - id: 3
   position_m:
   - 0.0
-  - 60.0
-  - 90.0
-  speed_mps: 60.0
+  - 21.6
+  - 83.6
+  speed_mps: 36.0
   gamma_deg: 0.0
   chi_deg: 0.0
 - id: 4
   position_m:
   - 0.0
-  - 200.0
-  - 95.0
-  speed_mps: 70.0
+  - 72.0
+  - 85.4
+  speed_mps: 42.0
   gamma_deg: 0.0
   chi_deg: 0.0
 graph:
@@ -52,73 +52,73 @@ graph:
   laplacian: null
 formation_offsets_m:
 - - 0.0
-  - -100.0
-  - 1.0
-- - 100.0
+  - -36.0
+  - 0.36
+- - 36.0
   - 0.0
-  - 1.0
-- - -100.0
+  - 0.36
+- - -36.0
   - 0.0
-  - 1.0
+  - 0.36
 - - 0.0
-  - 100.0
-  - 1.0
+  - 36.0
+  - 0.36
 reference:
   start_m:
   - 0.0
-  - -100.0
+  - -36.0
   - 80.0
   velocity_mps:
-  - 60.0
+  - 36.0
   - 0.0
   - 0.0
   access:
   - 1
 obstacles:
 - center_m:
-  - 1546.0
-  - 23.0
-  - 84.0
-  radius_m: 15.0
+  - 556.56
+  - 8.28
+  - 81.44
+  radius_m: 5.4
 - center_m:
-  - 5519.0
-  - -105.0
+  - 1986.84
+  - -37.8
   - 80.0
-  radius_m: 10.0
+  radius_m: 3.6
 weights:
-  w_p: 0.08
-  w_v: 2.0
-  w_c: 2.0
-  w_tp: 0.04
+  w_p: 0.172133
+  w_v: 2.58199
+  w_c: 1.54919
+  w_tp: 0.0666667
   w_tv: 1.0
 radii:
-  uav_m: 1.5
-  detection_m: 100.0
-  safe_m: 30.0
+  uav_m: 0.54
+  detection_m: 36.0
+  safe_m: 10.8
   sensor_range_m: null
 limits:
-  thrust_max_n: 125.0
+  thrust_max_n: 60.0
   thrust_min_n: 0.0
   n_g_min: -1.5
   n_g_max: 2.0
   bank_max_deg: 80.0
 airframe:
-  jsbsim: uav20
+  jsbsim: uav7
   params:
-    mass.ixx_factor: 1.0
-  mass_kg: 20.0
-  wing_area_m2: 1.37
-  cd0: 0.02
-  k_d: 0.1
+    mass.ixx_factor: 3.0
+  mass_kg: null
+  wing_area_m2: null
+  cd0: null
+  k_d: null
   k_n: 1.0
   rho_kgm3: 1.225
   g_mps2: 9.81
   constants: checked
 gust:
   enabled: true
-  mean_wind_mps: 4.0
-  turbulence_sigma_mps: 0.36
-  turbulence_hold_s: 0.1
+  mean_wind_mps: 2.4
+  turbulence_sigma_mps: 0.216
+  turbulence_hold_s: 0.06
   direction_deg: 0.0
 turbulence:
   wind_at_20ft_mps: 0.0

@@ -1,4 +1,4 @@
-# run e66846b517663229: jsbsim, seed 1, case=lost_1_obstacle, law wang_xin_2013
+# run 210c566d79f544fc: jsbsim, seed 1, case=motor_2, law wang_xin_2013
 name: paper_a
 description: 'Section V.A: rhombus formation, reference tracking, one obstacle off
   the paths'
@@ -158,8 +158,8 @@ law:
   params: {}
 faults:
   on_collision: stop
-  lost_uav: obstacle
+  lost_uav: ignored_below
   events:
   - at_s: 30.0
-    uav: 1
-    kind: uav_lost
+    uav: 2
+    kind: motor_failure

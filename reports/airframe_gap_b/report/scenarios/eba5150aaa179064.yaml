@@ -1,4 +1,4 @@
-# run 3571e6fe524ba161: jsbsim, seed 1, readings.objects_behind=act, readings.tangent_side=literal, law wang_xin_2013
+# run eba5150aaa179064: jsbsim, seed 1, airframe.params.mass.ixx_factor=3.0, law wang_xin_2013
 name: paper_b
 description: 'Section V.B: rhombus formation, two obstacles on the paths of UAV 3
   and UAV 1'
@@ -104,7 +104,8 @@ limits:
   bank_max_deg: 80.0
 airframe:
   jsbsim: uav20
-  params: {}
+  params:
+    mass.ixx_factor: 3.0
   mass_kg: 20.0
   wing_area_m2: 1.37
   cd0: 0.02

@@ -1,10 +1,10 @@
-# run 0987da158d74ab14: jsbsim, seed 1, case=lost_1, law wang_xin_2013
-name: paper_a
-description: 'Section V.A: rhombus formation, reference tracking, one obstacle off
-  the paths'
+# run 56147e3b7918cc49: double-integrator, seed 1, readings.objects_behind=act, readings.tangent_side=literal, law wang_xin_2013
+name: paper_b
+description: 'Section V.B: rhombus formation, two obstacles on the paths of UAV 3
+  and UAV 1'
 seed: 1
 timing:
-  duration_s: 100.0
+  duration_s: 140.0
   guidance_rate_hz: 20.0
   integration_step_s: 0.05
   jsbsim_rate_hz: 120.0
@@ -76,10 +76,15 @@ reference:
   - 1
 obstacles:
 - center_m:
-  - -1000.0
-  - 0.0
-  - 80.0
+  - 1546.0
+  - 23.0
+  - 84.0
   radius_m: 15.0
+- center_m:
+  - 5519.0
+  - -105.0
+  - 80.0
+  radius_m: 10.0
 weights:
   w_p: 0.08
   w_v: 2.0
@@ -159,7 +164,4 @@ law:
 faults:
   on_collision: stop
   lost_uav: ignored_below
-  events:
-  - at_s: 30.0
-    uav: 1
-    kind: uav_lost
+  events: []

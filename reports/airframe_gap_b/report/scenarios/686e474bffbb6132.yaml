@@ -1,10 +1,10 @@
-# run ddb94bf50a12ffe1: jsbsim, seed 1, sensing.attitude_bias_sigma_deg=1.0, sensing.position_sigma_m=0.5, law wang_xin_2013
-name: paper_a
-description: 'Section V.A: rhombus formation, reference tracking, one obstacle off
-  the paths'
-seed: 1
+# run 686e474bffbb6132: jsbsim, seed 3, airframe.params.mass.ixx_factor=3.0, law wang_xin_2013
+name: paper_b
+description: 'Section V.B: rhombus formation, two obstacles on the paths of UAV 3
+  and UAV 1'
+seed: 3
 timing:
-  duration_s: 100.0
+  duration_s: 140.0
   guidance_rate_hz: 20.0
   integration_step_s: 0.05
   jsbsim_rate_hz: 120.0
@@ -76,10 +76,15 @@ reference:
   - 1
 obstacles:
 - center_m:
-  - -1000.0
-  - 0.0
-  - 80.0
+  - 1546.0
+  - 23.0
+  - 84.0
   radius_m: 15.0
+- center_m:
+  - 5519.0
+  - -105.0
+  - 80.0
+  radius_m: 10.0
 weights:
   w_p: 0.08
   w_v: 2.0
@@ -99,7 +104,8 @@ limits:
   bank_max_deg: 80.0
 airframe:
   jsbsim: uav20
-  params: {}
+  params:
+    mass.ixx_factor: 3.0
   mass_kg: 20.0
   wing_area_m2: 1.37
   cd0: 0.02
@@ -130,15 +136,15 @@ communication:
   hold: last
   reference_link: true
 sensing:
-  enabled: true
+  enabled: false
   gnss_rate_hz: 5.0
-  position_sigma_m: 0.5
+  position_sigma_m: 1.5
   vertical_sigma_m: 3.0
   velocity_sigma_mps: 0.1
   object_sigma_m: 0.5
   object_sigma_per_m: 0.01
   attitude_sigma_deg: 0.1
-  attitude_bias_sigma_deg: 1.0
+  attitude_bias_sigma_deg: 0.5
   rate_sigma_dps: 0.1
   airdata_angle_sigma_deg: 0.5
   airspeed_sigma_mps: 0.5

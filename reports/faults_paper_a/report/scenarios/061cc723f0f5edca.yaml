@@ -1,10 +1,10 @@
-# run d288ec16e4154830: jsbsim, seed 2, airframe.params.mass.ixx_factor=1.0, law wang_xin_2013
-name: paper_b
-description: 'Section V.B: rhombus formation, two obstacles on the paths of UAV 3
-  and UAV 1'
-seed: 2
+# run 061cc723f0f5edca: jsbsim, seed 1, case=motor_2_drop1s, law wang_xin_2013 (drop_silent_after_s = 1.0)
+name: paper_a
+description: 'Section V.A: rhombus formation, reference tracking, one obstacle off
+  the paths'
+seed: 1
 timing:
-  duration_s: 140.0
+  duration_s: 100.0
   guidance_rate_hz: 20.0
   integration_step_s: 0.05
   jsbsim_rate_hz: 120.0
@@ -76,15 +76,10 @@ reference:
   - 1
 obstacles:
 - center_m:
-  - 1546.0
-  - 23.0
-  - 84.0
-  radius_m: 15.0
-- center_m:
-  - 5519.0
-  - -105.0
+  - -1000.0
+  - 0.0
   - 80.0
-  radius_m: 10.0
+  radius_m: 15.0
 weights:
   w_p: 0.08
   w_v: 2.0
@@ -104,8 +99,7 @@ limits:
   bank_max_deg: 80.0
 airframe:
   jsbsim: uav20
-  params:
-    mass.ixx_factor: 1.0
+  params: {}
   mass_kg: 20.0
   wing_area_m2: 1.37
   cd0: 0.02
@@ -161,8 +155,12 @@ readings:
   thrust_drag_load: raw
 law:
   name: wang_xin_2013
-  params: {}
+  params:
+    drop_silent_after_s: 1.0
 faults:
   on_collision: stop
   lost_uav: ignored_below
-  events: []
+  events:
+  - at_s: 30.0
+    uav: 2
+    kind: motor_failure
