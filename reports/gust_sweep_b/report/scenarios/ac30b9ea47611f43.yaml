@@ -1,4 +1,4 @@
-# run 66e7cccd47f71592: jsbsim, seed 2, gust.mean_wind_mps=0.0, turbulence.wind_at_20ft_mps=15.433333333333334, law wang_xin_2013
+# run ac30b9ea47611f43: jsbsim, seed 2, gust.mean_wind_mps=4.0, turbulence.wind_at_20ft_mps=7.716666666666667, law wang_xin_2013
 name: paper_b
 description: 'Section V.B: rhombus formation, two obstacles on the paths of UAV 3
   and UAV 1'
@@ -115,12 +115,12 @@ airframe:
   constants: checked
 gust:
   enabled: true
-  mean_wind_mps: 0.0
+  mean_wind_mps: 4.0
   turbulence_sigma_mps: 0.36
   turbulence_hold_s: 0.1
   direction_deg: 0.0
 turbulence:
-  wind_at_20ft_mps: 15.433333333333334
+  wind_at_20ft_mps: 7.716666666666667
 communication:
   enabled: false
   update_rate_hz: 20.0

@@ -1,8 +1,8 @@
-# run d3b853ee3ec2df51: jsbsim, seed 2, gust.mean_wind_mps=8.0, turbulence.wind_at_20ft_mps=7.716666666666667, law wang_xin_2013
+# run 30cb919c8b4ce2f3: double-integrator, seed 1, gust.mean_wind_mps=0.0, turbulence.wind_at_20ft_mps=7.716666666666667, law wang_xin_2013
 name: paper_b
 description: 'Section V.B: rhombus formation, two obstacles on the paths of UAV 3
   and UAV 1'
-seed: 2
+seed: 1
 timing:
   duration_s: 140.0
   guidance_rate_hz: 20.0
@@ -115,7 +115,7 @@ airframe:
   constants: checked
 gust:
   enabled: true
-  mean_wind_mps: 8.0
+  mean_wind_mps: 0.0
   turbulence_sigma_mps: 0.36
   turbulence_hold_s: 0.1
   direction_deg: 0.0

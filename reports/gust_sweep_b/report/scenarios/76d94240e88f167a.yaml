@@ -1,8 +1,8 @@
-# run 366334f490ac9834: jsbsim, seed 3, gust.mean_wind_mps=8.0, turbulence.wind_at_20ft_mps=7.716666666666667, law wang_xin_2013
+# run 76d94240e88f167a: jsbsim, seed 2, gust.mean_wind_mps=4.0, turbulence.wind_at_20ft_mps=15.433333333333334, law wang_xin_2013
 name: paper_b
 description: 'Section V.B: rhombus formation, two obstacles on the paths of UAV 3
   and UAV 1'
-seed: 3
+seed: 2
 timing:
   duration_s: 140.0
   guidance_rate_hz: 20.0
@@ -115,12 +115,12 @@ airframe:
   constants: checked
 gust:
   enabled: true
-  mean_wind_mps: 8.0
+  mean_wind_mps: 4.0
   turbulence_sigma_mps: 0.36
   turbulence_hold_s: 0.1
   direction_deg: 0.0
 turbulence:
-  wind_at_20ft_mps: 7.716666666666667
+  wind_at_20ft_mps: 15.433333333333334
 communication:
   enabled: false
   update_rate_hz: 20.0
