@@ -192,11 +192,12 @@ def _lifting_surface_section(d) -> list[str]:
         return head + ["Not computed: the optional extra is not installed (`pip install -e '.[vlm]'`).", ""]
     c = vlm.compare(d, v_ref)
     return head + [_vlm_table(c), "",
-                   "Formulas: this sheet's derivation (strip theory, Helmbold, Nelson, Raymer). VLM: "
-                   "AeroSandbox's vortex lattice on the wing and tails as sized here, about the CG, the "
-                   "fuselage's Cm_alpha, C_Y_beta and C_n_beta added as the formulas have them "
+                   "Formulas: this sheet's derivation (Helmbold, DATCOM's downwash, Munk's fuselage, "
+                   "lifting line, Nelson, Raymer; docs/airframes.md). VLM: AeroSandbox's vortex lattice on "
+                   "the wing and tails as sized here, about the CG, body axes, the fuselage's Cm_alpha, "
+                   "C_Y_beta, C_n_beta and the wing-height C_l_beta added as the formulas have them "
                    "(`src/uavform/airframes/vlm.py`). The shipped autopilots are designed on the "
-                   "formulas' column.", ""]
+                   "formulas' column; `tests/test_vlm.py` bounds each ratio.", ""]
 
 
 def write_report(out_dir: Path, airframe="uav20", plots: bool = True) -> Path:
@@ -271,8 +272,9 @@ def write_report(out_dir: Path, airframe="uav20", plots: bool = True) -> Path:
                      for r in rows]
                     + [["**total**", f"{tot['mass_kg']:.2f}", f"{tot['x_cg_m']:.4f}", f"{tot['z_cg_m']:.4f}",
                         f"{tot['ixx']:.3f}", f"{tot['iyy']:.3f}", f"{tot['izz']:.3f}", f"{tot['ixz']:.3f}"],
-                       ["JSBSim reads", "", "", "", f"{inertia['ixx']:.3f}", f"{inertia['iyy']:.3f}",
-                        f"{inertia['izz']:.3f}", f"{inertia['ixz']:.3f}"]]),
+                       # JSBSim's inertia/ixz is its matrix element, minus the product of inertia
+                       ["JSBSim reads (Ixz: −J₁₃)", "", "", "", f"{inertia['ixx']:.3f}", f"{inertia['iyy']:.3f}",
+                        f"{inertia['izz']:.3f}", f"{-inertia['ixz']:.3f}"]]),
           "Inertias in kg m². Components are point masses plus their own inertia (wing and "
           "tails as thin plates, fuselage as a solid cylinder, the rest as boxes)"
           + ("." if p.mass.ixx_factor == 1.0 else
