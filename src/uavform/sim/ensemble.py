@@ -23,7 +23,7 @@ otherwise): the idealized levels, exact information (no modelled communication o
 no scripted fault events, and a law with an ensemble form: a method ``ensemble(inp)`` taking
 an :class:`EnsembleLawInput` (the law input with a leading run axis) and returning a
 :class:`~uavform.laws.base.LawOutput` whose arrays have that axis (the built-in
-``wang_xin_2013`` and ``consensus_apf`` have one). A run whose law raises or returns a
+``wang_xin_2013``, ``consensus_apf`` and ``limit_aware`` have one). A run whose law raises or returns a
 non-finite acceleration is flown again alone, so that its outcome (``law_error`` and its
 line) is the single-run path's.
 
@@ -87,6 +87,8 @@ class EnsembleLawInput:
     radii: object
     limits: object
     airframe: object
+    # (R,) the runs' indices into the ensemble's setups: a law that keeps state per run keeps it by these
+    runs: np.ndarray | None = None
 
     @property
     def neighbour_p(self) -> np.ndarray:
@@ -393,7 +395,7 @@ class EnsembleSimulation:
             t=t, dt=self._dt, p=p, v=v, airspeed=airspeed, visible=visible, d_xy=d_xy, d3=d3, object_p=centers,
             object_v=object_v, reference_p=ref_p, reference_v=ref_v, offsets=self._offsets,
             laplacian=self._laplacian, reference_access=self._access, object_radius=self._objects.radius,
-            radii=sc.radii, limits=self._limits, airframe=self._params)
+            radii=sc.radii, limits=self._limits, airframe=self._params, runs=self._live)
 
     # --- the plants, for every live run at once ------------------------------------------
     def _advance_double_integrator(self, a, t, dt):
