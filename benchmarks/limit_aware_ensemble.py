@@ -2,8 +2,9 @@
 the first ``--runs`` runs of scenarios/studies/refine_paper_b.yaml (paper_b, dispersed, 140 s),
 CPU time of the ensemble (``EnsembleSimulation.run``) against the first ``--alone`` of them
 flown alone (``simulate``), and the share of the ensemble's CPU time in the escape
-look-ahead (``LimitAware._rollouts``, timed around each call). No metrics: a batch adds each
-run's (the escape bounds of its encounters, benchmarks/escape_bound_cost.py).
+look-ahead (``LimitAware._rollouts``, timed around each call); then what a batch adds per
+run, its metrics (``compute_metrics``), and of them the escape bounds of its encounters
+(``sim.metrics._escape_bounds``, benchmarks/escape_bound_cost.py).
 
     python benchmarks/limit_aware_ensemble.py [--runs 64] [--alone 4] [--level point-mass]
 """
@@ -20,6 +21,7 @@ from uavform.laws.limit_aware import LimitAware
 from uavform.setup import resolve
 from uavform.sim.ensemble import EnsembleSimulation
 from uavform.sim.loop import simulate
+from uavform.sim import metrics
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -68,6 +70,25 @@ def main() -> None:
           f"{duration * per / ensemble_s:.0f} |")
     print(f"escape look-ahead: {timed.lookahead_s:.2f} s of the ensemble's {ensemble_s:.2f} s "
           f"({100 * timed.lookahead_s / ensemble_s:.0f} %)")
+    bounds = [0.0]
+    plain = metrics._escape_bounds
+
+    def timed_bounds(*a):
+        t0 = time.process_time()
+        try:
+            return plain(*a)
+        finally:
+            bounds[0] += time.process_time() - t0
+
+    metrics._escape_bounds = timed_bounds  # this process only: the benchmark's own timing
+    t0 = time.process_time()
+    for result in sim.results:
+        metrics.compute_metrics(result)
+    metrics_s = (time.process_time() - t0) / per
+    metrics._escape_bounds = plain
+    print(f"metrics per run: {metrics_s:.3f} s CPU, of which the escape bounds {bounds[0] / per:.3f} s; "
+          f"flying and metrics per run {ensemble_s / per + metrics_s:.3f} s, the metrics "
+          f"{100 * metrics_s / (ensemble_s / per + metrics_s):.0f} % of it")
 
 
 if __name__ == "__main__":
