@@ -3,9 +3,10 @@
 # axis and its speed by 2 m/s, 250 samples x 2 gust seeds, the paper's 140 s), then its 20
 # worst runs by obstacle clearance (the lowest clearance to either obstacle) flown again in
 # JSBSim and set beside their point-mass twins (refine.json, the report's last section).
-#   uavform batch scenarios/studies/refine_paper_b_quick.yaml --out reports/refine_paper_b_quick --force \
-#     && uavform report reports/refine_paper_b_quick
-# This is refine_paper_b.yaml with 500 runs (250 samples x 2 seeds): the one kept in reports/.
+#   uavform batch scenarios/studies/refine_paper_b_quick.yaml --out runs/refine_paper_b_quick --force \
+#     && uavform report runs/refine_paper_b_quick
+# This is refine_paper_b.yaml with 500 runs (250 samples x 2 seeds), for a quick try; the kept
+# report is the 10,000-run study's (reports/refine_paper_b).
 name: refine_paper_b_quick
 description: "paper_b, limit_aware: 500-run dispersion at the point mass, the 20 worst by clearance re-flown in JSBSim"
 base: ../paper_b.yaml
