@@ -25,8 +25,7 @@ done
 # only the kept files stay (no run folders)
 for study in readings_paper_a readings_paper_b convergence_paper_a convergence_paper_b comm_sweep_paper_b \
              sensing_sweep_paper_a dispersion_mc_a faults_paper_a airframe_gap_a airframe_gap_a_uav7 \
-             airframe_gap_b airframe_gap_b_uav7 limits_b laws_paper_a laws_paper_b laws_grid16 laws_vee6 \
-             refine_paper_b_quick; do
+             airframe_gap_b airframe_gap_b_uav7 limits_b laws_paper_a laws_paper_b laws_grid16 laws_vee6; do
     uavform batch "scenarios/studies/$study.yaml" --out "runs/regenerate/$study" --force
     mkdir -p "reports/$study"
     for kept in results.csv summary.json study.json timings.csv refine.json; do
@@ -37,6 +36,11 @@ for study in readings_paper_a readings_paper_b convergence_paper_a convergence_p
     done
     uavform report "reports/$study"
 done
+# the 10,000-run refine example: flown and reported in runs/ (its full table is ~24 MB); kept
+# are its report, summary, refine table, the worst runs' rows and a reduced table
+uavform batch scenarios/studies/refine_paper_b.yaml --out runs/refine_paper_b --force
+uavform report runs/refine_paper_b
+python scripts/keep_refine_report.py runs/refine_paper_b reports/refine_paper_b
 uavform offset-study scenarios/studies/offset_paper_b.yaml --out reports/offset_paper_b --force
 rm -rf reports/offset_paper_b/histories reports/offset_paper_b/runs
 uavform placement-study scenarios/studies/placement_paper_b.yaml \

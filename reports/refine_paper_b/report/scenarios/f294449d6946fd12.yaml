@@ -1,4 +1,4 @@
-# run df907601b92acd31: point-mass, seed 2, sample=78, law limit_aware (avoid_uavs = true, bank_roll_in_s = 0.7, clearance_m = 12.0, ground_margin_m = 30.0, horizon_s = 6.0, load_roll_in_s = 0.3, return_damping = 1.0, return_rate_rad_s = 0.4, roll_in_s = 0.65, speed_ceiling_mps = 80.0, speed_floor_mps = 35.0, speed_rate_per_s = 1.0, vertical_load_min = 0.2)
+# run f294449d6946fd12: point-mass, seed 2, sample=3394, law limit_aware (avoid_uavs = true, bank_roll_in_s = 0.7, clearance_m = 12.0, ground_margin_m = 30.0, horizon_s = 6.0, load_roll_in_s = 0.3, return_damping = 1.0, return_rate_rad_s = 0.4, roll_in_s = 0.65, speed_ceiling_mps = 80.0, speed_floor_mps = 35.0, speed_rate_per_s = 1.0, vertical_load_min = 0.2)
 name: paper_b
 description: 'Section V.B: rhombus formation, two obstacles on the paths of UAV 3
   and UAV 1'
@@ -11,34 +11,34 @@ timing:
 uavs:
 - id: 1
   position_m:
-  - 23.81473970343229
-  - -250.18617685777863
-  - 90.11111135971167
-  speed_mps: 38.22573599223
+  - 22.029383013200523
+  - -189.95364064576793
+  - 38.779642786413454
+  speed_mps: 41.250316013687126
   gamma_deg: 0.0
   chi_deg: 0.0
 - id: 2
   position_m:
-  - 36.834644972270254
-  - -47.643293951433144
-  - 70.6128908042402
-  speed_mps: 51.183450640455774
+  - 20.65450312743085
+  - -53.93308586161223
+  - 88.64175743642389
+  speed_mps: 50.11133952614497
   gamma_deg: 0.0
   chi_deg: 0.0
 - id: 3
   position_m:
-  - -7.435520500114704
-  - 73.95875924707099
-  - 82.06291951334836
-  speed_mps: 60.617771902469855
+  - -17.573981302304883
+  - 61.574507016325256
+  - 84.42340358849525
+  speed_mps: 60.312915945254645
   gamma_deg: 0.0
   chi_deg: 0.0
 - id: 4
   position_m:
-  - 4.3309002107728505
-  - 189.54001836094653
-  - 80.64592067386623
-  speed_mps: 67.94048913530929
+  - -53.613145220719225
+  - 208.23335069099156
+  - 99.39668574575079
+  speed_mps: 69.01202126153888
   gamma_deg: 0.0
   chi_deg: 0.0
 graph:

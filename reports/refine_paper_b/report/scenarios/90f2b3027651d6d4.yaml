@@ -1,8 +1,8 @@
-# run 47c4443f63998d8f: point-mass, seed 1, sample=103, law limit_aware (avoid_uavs = true, bank_roll_in_s = 0.7, clearance_m = 12.0, ground_margin_m = 30.0, horizon_s = 6.0, load_roll_in_s = 0.3, return_damping = 1.0, return_rate_rad_s = 0.4, roll_in_s = 0.65, speed_ceiling_mps = 80.0, speed_floor_mps = 35.0, speed_rate_per_s = 1.0, vertical_load_min = 0.2)
+# run 90f2b3027651d6d4: point-mass, seed 2, sample=1634, law limit_aware (avoid_uavs = true, bank_roll_in_s = 0.7, clearance_m = 12.0, ground_margin_m = 30.0, horizon_s = 6.0, load_roll_in_s = 0.3, return_damping = 1.0, return_rate_rad_s = 0.4, roll_in_s = 0.65, speed_ceiling_mps = 80.0, speed_floor_mps = 35.0, speed_rate_per_s = 1.0, vertical_load_min = 0.2)
 name: paper_b
 description: 'Section V.B: rhombus formation, two obstacles on the paths of UAV 3
   and UAV 1'
-seed: 1
+seed: 2
 timing:
   duration_s: 140.0
   guidance_rate_hz: 20.0
@@ -11,34 +11,34 @@ timing:
 uavs:
 - id: 1
   position_m:
-  - 47.5760504675322
-  - -188.20279201291407
-  - 82.38907114854618
-  speed_mps: 43.62223890184433
+  - 19.01246008037105
+  - -210.68634741360458
+  - 42.6465976223097
+  speed_mps: 41.91102898490066
   gamma_deg: 0.0
   chi_deg: 0.0
 - id: 2
   position_m:
-  - -5.434039111373994
-  - -89.00033445630463
-  - 68.85833922968713
-  speed_mps: 51.77622868546002
+  - -12.971538905211663
+  - -28.804446107360548
+  - 92.97235679769017
+  speed_mps: 48.38005163165034
   gamma_deg: 0.0
   chi_deg: 0.0
 - id: 3
   position_m:
-  - -12.875683370459045
-  - 67.69664068959501
-  - 124.70734613362609
-  speed_mps: 62.176442011498985
+  - 8.176837364603884
+  - 17.70696738502282
+  - 90.46911417410934
+  speed_mps: 60.09202136111306
   gamma_deg: 0.0
   chi_deg: 0.0
 - id: 4
   position_m:
-  - 4.628136180283897
-  - 216.6221164622155
-  - 84.27626596832074
-  speed_mps: 70.44488249808674
+  - 16.160755136419134
+  - 185.12343012311433
+  - 70.14123802196441
+  speed_mps: 70.14426501773738
   gamma_deg: 0.0
   chi_deg: 0.0
 graph:

@@ -1,8 +1,8 @@
-# run c814a65f68fb6718: point-mass, seed 1, sample=7, law limit_aware (avoid_uavs = true, bank_roll_in_s = 0.7, clearance_m = 12.0, ground_margin_m = 30.0, horizon_s = 6.0, load_roll_in_s = 0.3, return_damping = 1.0, return_rate_rad_s = 0.4, roll_in_s = 0.65, speed_ceiling_mps = 80.0, speed_floor_mps = 35.0, speed_rate_per_s = 1.0, vertical_load_min = 0.2)
+# run 5d0af0d3f90178cb: point-mass, seed 2, sample=3332, law limit_aware (avoid_uavs = true, bank_roll_in_s = 0.7, clearance_m = 12.0, ground_margin_m = 30.0, horizon_s = 6.0, load_roll_in_s = 0.3, return_damping = 1.0, return_rate_rad_s = 0.4, roll_in_s = 0.65, speed_ceiling_mps = 80.0, speed_floor_mps = 35.0, speed_rate_per_s = 1.0, vertical_load_min = 0.2)
 name: paper_b
 description: 'Section V.B: rhombus formation, two obstacles on the paths of UAV 3
   and UAV 1'
-seed: 1
+seed: 2
 timing:
   duration_s: 140.0
   guidance_rate_hz: 20.0
@@ -11,34 +11,34 @@ timing:
 uavs:
 - id: 1
   position_m:
-  - -20.709962043038974
-  - -187.33452287384634
-  - 43.928779166006116
-  speed_mps: 43.43458760461513
+  - -3.395576730252587
+  - -178.677186219748
+  - 78.89472214096118
+  speed_mps: 40.865660689504494
   gamma_deg: 0.0
   chi_deg: 0.0
 - id: 2
   position_m:
-  - 56.348114763509045
-  - -87.30912456288914
-  - 112.66051970615572
-  speed_mps: 47.36999745103667
+  - -10.552371802712157
+  - -16.697242438786297
+  - 56.600559917199504
+  speed_mps: 47.18600978647532
   gamma_deg: 0.0
   chi_deg: 0.0
 - id: 3
   position_m:
-  - -1.6901085130959315
-  - 80.60760286971619
-  - 97.8609651273387
-  speed_mps: 59.252444983121634
+  - 17.264376987725406
+  - 32.940188728441505
+  - 58.2058010933966
+  speed_mps: 65.09391305930419
   gamma_deg: 0.0
   chi_deg: 0.0
 - id: 4
   position_m:
-  - -8.34810619554411
-  - 208.674000360534
-  - 118.98630433455008
-  speed_mps: 70.15387164669927
+  - 12.402860990135398
+  - 197.96822719446112
+  - 86.36265733232783
+  speed_mps: 72.44553993920515
   gamma_deg: 0.0
   chi_deg: 0.0
 graph:

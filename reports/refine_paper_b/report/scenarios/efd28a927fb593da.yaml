@@ -1,4 +1,4 @@
-# run 26531cd422355f1f: point-mass, seed 1, sample=223, law limit_aware (avoid_uavs = true, bank_roll_in_s = 0.7, clearance_m = 12.0, ground_margin_m = 30.0, horizon_s = 6.0, load_roll_in_s = 0.3, return_damping = 1.0, return_rate_rad_s = 0.4, roll_in_s = 0.65, speed_ceiling_mps = 80.0, speed_floor_mps = 35.0, speed_rate_per_s = 1.0, vertical_load_min = 0.2)
+# run efd28a927fb593da: point-mass, seed 1, sample=281, law limit_aware (avoid_uavs = true, bank_roll_in_s = 0.7, clearance_m = 12.0, ground_margin_m = 30.0, horizon_s = 6.0, load_roll_in_s = 0.3, return_damping = 1.0, return_rate_rad_s = 0.4, roll_in_s = 0.65, speed_ceiling_mps = 80.0, speed_floor_mps = 35.0, speed_rate_per_s = 1.0, vertical_load_min = 0.2)
 name: paper_b
 description: 'Section V.B: rhombus formation, two obstacles on the paths of UAV 3
   and UAV 1'
@@ -11,34 +11,34 @@ timing:
 uavs:
 - id: 1
   position_m:
-  - -24.05263573187633
-  - -192.05229503789758
-  - 35.47962762104348
-  speed_mps: 40.365675410237955
+  - 13.390556224834532
+  - -190.8716738202944
+  - 51.06567268991055
+  speed_mps: 39.229224459887504
   gamma_deg: 0.0
   chi_deg: 0.0
 - id: 2
   position_m:
-  - 12.672823670197626
-  - -41.400878276035144
-  - 83.17290115511308
-  speed_mps: 52.890034122018335
+  - -40.05469406300337
+  - -11.625106806904682
+  - 118.46490644219176
+  speed_mps: 51.18000772572285
   gamma_deg: 0.0
   chi_deg: 0.0
 - id: 3
   position_m:
-  - -8.890338295568794
-  - 86.69108371949262
-  - 83.04241085880659
-  speed_mps: 57.79888111706274
+  - 3.0798469648773614
+  - 47.90695464427085
+  - 102.91271434213085
+  speed_mps: 59.70151567279543
   gamma_deg: 0.0
   chi_deg: 0.0
 - id: 4
   position_m:
-  - 14.499494971484514
-  - 183.33102514977156
-  - 94.92986730203265
-  speed_mps: 71.5292164047682
+  - 3.07813927978224
+  - 187.639795549202
+  - 68.75530217438177
+  speed_mps: 71.47500287602765
   gamma_deg: 0.0
   chi_deg: 0.0
 graph:

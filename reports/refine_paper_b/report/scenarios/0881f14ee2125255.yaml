@@ -1,4 +1,4 @@
-# run 50a7a0b939213bee: point-mass, seed 1, sample=47, law limit_aware (avoid_uavs = true, bank_roll_in_s = 0.7, clearance_m = 12.0, ground_margin_m = 30.0, horizon_s = 6.0, load_roll_in_s = 0.3, return_damping = 1.0, return_rate_rad_s = 0.4, roll_in_s = 0.65, speed_ceiling_mps = 80.0, speed_floor_mps = 35.0, speed_rate_per_s = 1.0, vertical_load_min = 0.2)
+# run 0881f14ee2125255: point-mass, seed 1, sample=1915, law limit_aware (avoid_uavs = true, bank_roll_in_s = 0.7, clearance_m = 12.0, ground_margin_m = 30.0, horizon_s = 6.0, load_roll_in_s = 0.3, return_damping = 1.0, return_rate_rad_s = 0.4, roll_in_s = 0.65, speed_ceiling_mps = 80.0, speed_floor_mps = 35.0, speed_rate_per_s = 1.0, vertical_load_min = 0.2)
 name: paper_b
 description: 'Section V.B: rhombus formation, two obstacles on the paths of UAV 3
   and UAV 1'
@@ -11,34 +11,34 @@ timing:
 uavs:
 - id: 1
   position_m:
-  - 1.9945881268349175
-  - -178.6691976323343
-  - 76.47055701728434
-  speed_mps: 39.87269191848175
+  - 2.093902866044542
+  - -192.74000060055798
+  - 64.20411502203352
+  speed_mps: 38.11471326417559
   gamma_deg: 0.0
   chi_deg: 0.0
 - id: 2
   position_m:
-  - 3.8172433278124167
-  - -18.434034381068614
-  - 88.53712168321387
-  speed_mps: 50.90668329137071
+  - -6.314123472128015
+  - -66.67551440985146
+  - 58.07912056176518
+  speed_mps: 50.71567025357098
   gamma_deg: 0.0
   chi_deg: 0.0
 - id: 3
   position_m:
-  - 19.73632468455348
-  - 22.009197761614764
-  - 80.33806965451016
-  speed_mps: 61.0756802613098
+  - 10.15866768653403
+  - 93.82909592651649
+  - 105.37460500272556
+  speed_mps: 60.295537050444835
   gamma_deg: 0.0
   chi_deg: 0.0
 - id: 4
   position_m:
-  - -6.470793570046248
-  - 183.10512361912447
-  - 107.7088955339131
-  speed_mps: 69.53799012654312
+  - -1.2122272547350201
+  - 193.05676496003443
+  - 95.36768991774613
+  speed_mps: 72.76114181573199
   gamma_deg: 0.0
   chi_deg: 0.0
 graph:

@@ -1,8 +1,8 @@
-# run e40124d5d65fa3dd: point-mass, seed 2, sample=83, law limit_aware (avoid_uavs = true, bank_roll_in_s = 0.7, clearance_m = 12.0, ground_margin_m = 30.0, horizon_s = 6.0, load_roll_in_s = 0.3, return_damping = 1.0, return_rate_rad_s = 0.4, roll_in_s = 0.65, speed_ceiling_mps = 80.0, speed_floor_mps = 35.0, speed_rate_per_s = 1.0, vertical_load_min = 0.2)
+# run 2198d1649a4d85bc: point-mass, seed 1, sample=1634, law limit_aware (avoid_uavs = true, bank_roll_in_s = 0.7, clearance_m = 12.0, ground_margin_m = 30.0, horizon_s = 6.0, load_roll_in_s = 0.3, return_damping = 1.0, return_rate_rad_s = 0.4, roll_in_s = 0.65, speed_ceiling_mps = 80.0, speed_floor_mps = 35.0, speed_rate_per_s = 1.0, vertical_load_min = 0.2)
 name: paper_b
 description: 'Section V.B: rhombus formation, two obstacles on the paths of UAV 3
   and UAV 1'
-seed: 2
+seed: 1
 timing:
   duration_s: 140.0
   guidance_rate_hz: 20.0
@@ -11,34 +11,34 @@ timing:
 uavs:
 - id: 1
   position_m:
-  - 14.503526416213894
-  - -200.0471561102481
-  - 71.73639376624288
-  speed_mps: 37.293023484254505
+  - 19.01246008037105
+  - -210.68634741360458
+  - 42.6465976223097
+  speed_mps: 41.91102898490066
   gamma_deg: 0.0
   chi_deg: 0.0
 - id: 2
   position_m:
-  - -12.356788615700943
-  - -62.27485324077898
-  - 66.79527757991792
-  speed_mps: 51.35277888341673
+  - -12.971538905211663
+  - -28.804446107360548
+  - 92.97235679769017
+  speed_mps: 48.38005163165034
   gamma_deg: 0.0
   chi_deg: 0.0
 - id: 3
   position_m:
-  - -4.03813663794618
-  - 92.29540986975127
-  - 74.80138265924683
-  speed_mps: 58.62469744681224
+  - 8.176837364603884
+  - 17.70696738502282
+  - 90.46911417410934
+  speed_mps: 60.09202136111306
   gamma_deg: 0.0
   chi_deg: 0.0
 - id: 4
   position_m:
-  - 7.706268047767953
-  - 175.0003164917286
-  - 54.66862659086548
-  speed_mps: 70.90447630104029
+  - 16.160755136419134
+  - 185.12343012311433
+  - 70.14123802196441
+  speed_mps: 70.14426501773738
   gamma_deg: 0.0
   chi_deg: 0.0
 graph:

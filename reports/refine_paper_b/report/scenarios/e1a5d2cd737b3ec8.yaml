@@ -1,8 +1,8 @@
-# run 7bc9a40d4319d786: point-mass, seed 1, sample=148, law limit_aware (avoid_uavs = true, bank_roll_in_s = 0.7, clearance_m = 12.0, ground_margin_m = 30.0, horizon_s = 6.0, load_roll_in_s = 0.3, return_damping = 1.0, return_rate_rad_s = 0.4, roll_in_s = 0.65, speed_ceiling_mps = 80.0, speed_floor_mps = 35.0, speed_rate_per_s = 1.0, vertical_load_min = 0.2)
+# run e1a5d2cd737b3ec8: point-mass, seed 2, sample=2226, law limit_aware (avoid_uavs = true, bank_roll_in_s = 0.7, clearance_m = 12.0, ground_margin_m = 30.0, horizon_s = 6.0, load_roll_in_s = 0.3, return_damping = 1.0, return_rate_rad_s = 0.4, roll_in_s = 0.65, speed_ceiling_mps = 80.0, speed_floor_mps = 35.0, speed_rate_per_s = 1.0, vertical_load_min = 0.2)
 name: paper_b
 description: 'Section V.B: rhombus formation, two obstacles on the paths of UAV 3
   and UAV 1'
-seed: 1
+seed: 2
 timing:
   duration_s: 140.0
   guidance_rate_hz: 20.0
@@ -11,34 +11,34 @@ timing:
 uavs:
 - id: 1
   position_m:
-  - -14.67789931141258
-  - -191.4275758990212
-  - 60.77676280973759
-  speed_mps: 39.42758628701628
+  - 2.6537954783576234
+  - -210.08863297701888
+  - 91.99749635069858
+  speed_mps: 37.451404112080304
   gamma_deg: 0.0
   chi_deg: 0.0
 - id: 2
   position_m:
-  - 26.095805768652333
-  - -64.1309170433849
-  - 58.9259808428232
-  speed_mps: 50.88801982264629
+  - -16.62866680503354
+  - -75.22494504984806
+  - 85.63640448166747
+  speed_mps: 46.24455900879847
   gamma_deg: 0.0
   chi_deg: 0.0
 - id: 3
   position_m:
-  - -7.064006755633525
-  - 55.4545021978068
-  - 75.42221285918616
-  speed_mps: 62.50660827683296
+  - -5.91342583693196
+  - 54.00296877672468
+  - 88.57187720105298
+  speed_mps: 59.45349133675395
   gamma_deg: 0.0
   chi_deg: 0.0
 - id: 4
   position_m:
-  - 13.916479983031211
-  - 208.15229297956887
-  - 107.61890956995647
-  speed_mps: 65.52472911917835
+  - 19.989982691644798
+  - 168.72507163514496
+  - 65.56797977579245
+  speed_mps: 70.13212196445978
   gamma_deg: 0.0
   chi_deg: 0.0
 graph:

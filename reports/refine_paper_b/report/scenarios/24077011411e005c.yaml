@@ -1,8 +1,8 @@
-# run 2303eab7a9566382: point-mass, seed 2, sample=47, law limit_aware (avoid_uavs = true, bank_roll_in_s = 0.7, clearance_m = 12.0, ground_margin_m = 30.0, horizon_s = 6.0, load_roll_in_s = 0.3, return_damping = 1.0, return_rate_rad_s = 0.4, roll_in_s = 0.65, speed_ceiling_mps = 80.0, speed_floor_mps = 35.0, speed_rate_per_s = 1.0, vertical_load_min = 0.2)
+# run 24077011411e005c: point-mass, seed 1, sample=384, law limit_aware (avoid_uavs = true, bank_roll_in_s = 0.7, clearance_m = 12.0, ground_margin_m = 30.0, horizon_s = 6.0, load_roll_in_s = 0.3, return_damping = 1.0, return_rate_rad_s = 0.4, roll_in_s = 0.65, speed_ceiling_mps = 80.0, speed_floor_mps = 35.0, speed_rate_per_s = 1.0, vertical_load_min = 0.2)
 name: paper_b
 description: 'Section V.B: rhombus formation, two obstacles on the paths of UAV 3
   and UAV 1'
-seed: 2
+seed: 1
 timing:
   duration_s: 140.0
   guidance_rate_hz: 20.0
@@ -11,34 +11,34 @@ timing:
 uavs:
 - id: 1
   position_m:
-  - 1.9945881268349175
-  - -178.6691976323343
-  - 76.47055701728434
-  speed_mps: 39.87269191848175
+  - -5.464682907046172
+  - -193.42591171446773
+  - 41.07040394771318
+  speed_mps: 41.83964554507739
   gamma_deg: 0.0
   chi_deg: 0.0
 - id: 2
   position_m:
-  - 3.8172433278124167
-  - -18.434034381068614
-  - 88.53712168321387
-  speed_mps: 50.90668329137071
+  - -14.345967728650916
+  - -36.57323780740174
+  - 106.06519602233327
+  speed_mps: 49.043077151408475
   gamma_deg: 0.0
   chi_deg: 0.0
 - id: 3
   position_m:
-  - 19.73632468455348
-  - 22.009197761614764
-  - 80.33806965451016
-  speed_mps: 61.0756802613098
+  - 7.942976976752618
+  - 52.306541949897436
+  - 110.50412637689688
+  speed_mps: 58.22250112431602
   gamma_deg: 0.0
   chi_deg: 0.0
 - id: 4
   position_m:
-  - -6.470793570046248
-  - 183.10512361912447
-  - 107.7088955339131
-  speed_mps: 69.53799012654312
+  - -6.617255008189354
+  - 170.3306855985109
+  - 80.98317098385897
+  speed_mps: 69.64902924784975
   gamma_deg: 0.0
   chi_deg: 0.0
 graph:
