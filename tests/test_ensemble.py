@@ -22,7 +22,7 @@ from uavform.config.scenario import scenario_from_dict
 from uavform.config.study import load_study
 from uavform.guidance.pipeline import perfect_information
 from uavform.laws.wang_xin_2013 import WangXin2013
-from uavform.setup import resolve
+from uavform.setup import load_scenario, resolve
 from uavform.sim.ensemble import EnsembleSimulation, compare_alone, shape_key, simulate_ensemble
 from uavform.sim.loop import simulate
 
@@ -381,3 +381,18 @@ def test_a_keep_history_that_is_neither_a_flag_nor_every_k_ticks_is_one_line_nam
             load_study(path)
         assert "keep_history" in str(err.value) and expected in str(err.value) and str(path) in str(err.value)
         assert "\n" not in str(err.value)
+
+
+def test_a_mixed_formation_is_flown_run_by_run_with_each_uavs_airframe():
+    """The ensemble's inverse map, saturation and plant take one airframe's constants: a mixed
+    formation would silently fly every UAV as the first airframe, so it flies alone (and equals
+    the run flown alone, its UAVs each with their own constants)."""
+    mixed = load_scenario("scenarios/paper_a_mixed.yaml").with_changes(timing={"duration_s": 3.0})
+    setups = [resolve(mixed, "point-mass").with_seed(s) for s in (1, 2)]
+    notes, flown = [], []
+    results = simulate_ensemble(setups, notes=notes, on_result=lambda i, result, how: flown.append(how) or result)
+    assert notes == ["2 runs flown run by run: a mixed formation (each UAV its own airframe or limits)"]
+    assert all(how.startswith("run by run: a mixed formation") for how in flown)
+    for setup, ens in zip(setups, results):
+        _assert_same_run(ens, simulate(setup.scenario, "point-mass", setup.seed, setup=setup), tol=0.0)
+

@@ -140,6 +140,8 @@ def unsupported(setup: RunSetup, law=None) -> str | None:
         return "modelled sensing"
     if FaultSchedule(sc, setup.level, setup.airframe).any:
         return "scripted fault events"
+    if sc.mixed:  # the ensemble's inverse map, saturation and plant take one airframe's constants
+        return "a mixed formation (each UAV its own airframe or limits)"
     if law is None:
         law = setup.law.build(setup.law_context)
     if not has_ensemble_form(law):
