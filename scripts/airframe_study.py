@@ -110,12 +110,25 @@ def properties(name: str) -> dict:
             "n_wing_slow": 0.5 * RHO_KGM3 * v_slow**2 * fit.wing_area_m2 * cl_prot / w, **autopilot_t90s(name, v_ref)}
 
 
+def law_params(law: str, s: float) -> dict:
+    """The params a law flies on an airframe scaled by ``s``: limit_aware's speed band (its
+    defaults are the uav20's, 35-80 m/s) scaled by s as the scenario's speeds are, so that it
+    holds each airframe inside its own speeds (at the uav20's band the uav7 and the aerosonde
+    could not fly their references); the paper's law has no params."""
+    if law != "limit_aware":
+        return {}
+    from uavform.laws.limit_aware import LimitAwareParams
+
+    fields = LimitAwareParams.model_fields
+    return {key: round(fields[key].default * s, 3) for key in ("speed_floor_mps", "speed_ceiling_mps")}
+
+
 def fly(name: str, scenario: str, law: str, level: str) -> dict:
     from uavform.api import simulate
     from uavform.setup import load_scenario
 
     data = yaml.safe_load((ROOT / "scenarios" / scenario).read_text())
-    data["law"] = {"name": law}
+    data["law"] = {"name": law, "params": law_params(law, AIRFRAMES[name][2])}
     path = Path(tempfile.mkdtemp(prefix="airframe_study_")) / f"{name}_{Path(scenario).stem}_{law}.yaml"
     path.write_text(yaml.safe_dump(data))
     run = simulate(load_scenario(path), level=level)
@@ -164,9 +177,10 @@ def chance_of_at_least(rho: float, n: int) -> float:
 
 
 def law_params_lines(results: dict) -> list[str]:
-    """The params each law flew (its defaults: the study sets only the law's name), and where a
-    speed floor it holds is above the scenario's reference speed, so it cannot track it."""
-    out = ["Law params flown (each law's defaults as the runs record them): "]
+    """The params each law flew (:func:`law_params`), and where a speed floor it holds is above
+    the scenario's reference speed, so it cannot track it."""
+    out = ["Law params flown (as the runs record them; limit_aware's speed band is its default, the uav20's, "
+           "scaled by s as the scenario's speeds are): "]
     seen, floors = {}, []
     for (name, scenario, law, level), r in results.items():
         params = (r["law"] or {}).get("params", {})
