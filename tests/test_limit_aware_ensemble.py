@@ -29,9 +29,20 @@ from uavform.sim.loop import simulate
 REFINE = PAPER_FILES["paper_b"].parent / "studies" / "refine_paper_b.yaml"
 
 
-def _setups(level: str, count: int, start: int = 0):
+# The default suite's flights end here: past the first obstacle's encounter and the escape's
+# return (the escapes are what the ensemble form must decide alike); the slow suite flies 140 s.
+SHORT_S = 50.0
+
+
+def _setups(level: str, count: int, start: int = 0, duration_s: float | None = SHORT_S):
     runs = load_study(REFINE).runs[start:start + count]
-    return [resolve(scenario_from_dict(r.scenario, r.source), level, r.seed) for r in runs]
+    out = []
+    for r in runs:
+        data = r.scenario
+        if duration_s is not None:
+            data = {**data, "timing": {**data["timing"], "duration_s": duration_s}}
+        out.append(resolve(scenario_from_dict(data, r.source), level, r.seed))
+    return out
 
 
 def _fly(setups):
@@ -53,12 +64,12 @@ def _assert_bit_identical(ens, alone):
         assert np.array_equal(ens.history[key], a, equal_nan=True), key
 
 
-def _check_runs(level, count, start=0):
-    setups = _setups(level, count, start)
+def _check_runs(level, count, start=0, duration_s=SHORT_S):
+    setups = _setups(level, count, start, duration_s)
     results, escaping = _fly(setups)
     assert escaping > 0  # the look-ahead over the escapes was flown in the ensemble
     for setup, ens in zip(setups, results):
-        assert ens.end_time_s == 140.0
+        assert ens.end_time_s == setup.scenario.timing.duration_s
         _assert_bit_identical(ens, simulate(setup.scenario, level, setup.seed, setup=setup))
 
 
@@ -70,7 +81,7 @@ def test_ensemble_runs_fly_the_commands_of_the_runs_alone(level):
 @pytest.mark.slow
 @pytest.mark.parametrize("level", ["point-mass", "double-integrator"])
 def test_a_larger_ensemble_flies_the_commands_of_its_runs_alone(level):
-    _check_runs(level, 48, start=3)
+    _check_runs(level, 48, start=3, duration_s=None)   # the study's own 140 s
 
 
 def test_a_run_that_ends_early_leaves_the_others_to_fly_as_alone():

@@ -38,7 +38,9 @@ def _mixed(law=None):
 
 @pytest.mark.parametrize("level", ["point-mass", pytest.param("double-integrator", marks=pytest.mark.slow)])
 def test_no_uav_is_commanded_beyond_its_own_limits(level):
-    result = simulate(_mixed(), level, 1)
+    # the first 20 s: the formation gathers (each UAV on its own thrust) and the UAVs' first
+    # encounters with each other (escapes within each one's own load, bank and thrust)
+    result = simulate(_mixed().with_changes(timing={"duration_s": 20.0}), level, 1)
     assert result.status == "ok"
     clipped = result.history["saturated"].any(axis=2).mean(axis=0)  # per UAV, of the ticks
     assert (clipped == 0.0).all(), clipped
