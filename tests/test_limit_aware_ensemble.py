@@ -1,9 +1,10 @@
 """limit_aware's ensemble form (uavform.laws.limit_aware, uavform.sim.ensemble).
 
 - Every run of an ensemble flies the commands of the same run alone, to the bit: dispersed
-  placements of paper_b (refine_paper_b's samples), the paper's 140 s, at the point mass and
-  the double integrator, with the escape look-ahead flown in the ensemble (a few runs here,
-  more in the slow suite).
+  placements of paper_b (refine_paper_b's samples), with the escape look-ahead flown in the
+  ensemble: here two runs at the point mass to 50 s (past the first encounter and the escape's
+  return); in the slow suite also the double integrator, and 48 runs per level over the
+  paper's 140 s.
 - A run that leaves the ensemble early leaves the others' state alone, and a tick asked again
   for some runs (the ensemble drops a run whose law output is not finite and flies the tick
   again) starts from their state before it.
@@ -73,7 +74,7 @@ def _check_runs(level, count, start=0, duration_s=SHORT_S):
         _assert_bit_identical(ens, simulate(setup.scenario, level, setup.seed, setup=setup))
 
 
-@pytest.mark.parametrize("level", ["point-mass", "double-integrator"])
+@pytest.mark.parametrize("level", ["point-mass", pytest.param("double-integrator", marks=pytest.mark.slow)])
 def test_ensemble_runs_fly_the_commands_of_the_runs_alone(level):
     _check_runs(level, 2)
 

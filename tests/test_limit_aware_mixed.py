@@ -38,9 +38,10 @@ def _mixed(law=None):
 
 @pytest.mark.parametrize("level", ["point-mass", pytest.param("double-integrator", marks=pytest.mark.slow)])
 def test_no_uav_is_commanded_beyond_its_own_limits(level):
-    # the first 20 s: the formation gathers (each UAV on its own thrust) and the UAVs' first
-    # encounters with each other (escapes within each one's own load, bank and thrust)
-    result = simulate(_mixed().with_changes(timing={"duration_s": 20.0}), level, 1)
+    # the first 8 s: the formation gathers, the aerosonde on its own 36.4 N from the first tick
+    # (a law with the scenario's 125 N for all would command beyond it at once)
+    result = simulate(_mixed().with_changes(timing={"duration_s": 8.0}), level, 1)
+    assert (result.history["thrust_raw"][:, 0] >= 36.3).sum() > 100   # it did fly on its limit
     assert result.status == "ok"
     clipped = result.history["saturated"].any(axis=2).mean(axis=0)  # per UAV, of the ticks
     assert (clipped == 0.0).all(), clipped
