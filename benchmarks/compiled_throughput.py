@@ -35,7 +35,6 @@ import resource
 import subprocess
 import sys
 import tempfile
-import threading
 import time
 from pathlib import Path
 
@@ -73,34 +72,8 @@ def _cpu() -> float:
     return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
 
 
-class _PeakRSS:
-    """The largest sum of RSS over this process and its children, sampled in a thread."""
-
-    def __init__(self, every_s: float = 0.1):
-        import psutil
-
-        self.peak, self._stop, self._every, self._me = 0, threading.Event(), every_s, psutil.Process()
-        self._error = psutil.Error
-
-    def _sample(self):
-        while not self._stop.is_set():
-            total = 0
-            for p in [self._me, *self._me.children(recursive=True)]:
-                try:
-                    total += p.memory_info().rss
-                except self._error:
-                    pass
-            self.peak = max(self.peak, total)
-            self._stop.wait(self._every)
-
-    def __enter__(self):
-        self._thread = threading.Thread(target=self._sample, daemon=True)
-        self._thread.start()
-        return self
-
-    def __exit__(self, *exc):
-        self._stop.set()
-        self._thread.join()
+# the same sampler as the numpy benchmark's (this folder is on the path when a script runs)
+from ensemble_throughput import _PeakRSS  # noqa: E402
 
 
 def batch(level: str, runs: int, workers: int, numpy_only: bool) -> dict:
