@@ -170,7 +170,7 @@ def test_the_readme_commands_and_ci_install_the_pinned_versions():
     main_job, tests = readme_commands()
     for command in (main_job, tests):
         assert " -c constraints.txt " in command, command
-    assert "uavform compare" in main_job and tests.endswith(".venv/bin/python -m pytest")
+    assert "uavform compare" in main_job and tests.endswith(".venv/bin/python -m pytest -n 2")
     ci = (ROOT / ".ci" / "run").read_text().splitlines()
     assert tests in ci  # the README's test command, verbatim
     assert ".venv/bin/ruff check" in ci[ci.index(tests) + 1:]
