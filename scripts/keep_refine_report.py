@@ -6,8 +6,9 @@ refine batch's tables (``refine/``), and write
 - ``results_worst.csv``: the full rows of the runs flown again (``refine.json``'s pairs), in
   the order of the refine table;
 - ``results_reduced.csv.gz``: every run's row, reduced to the columns a reader of the
-  dispersion needs (identity, inputs, status, clearances and separations, the escape bound
-  of each obstacle's encounter, the formation errors), numbers to 6 significant digits.
+  dispersion needs (index, seed and sample, inputs, status, clearances and separations, the
+  escape bound of each obstacle's encounter, the formation errors), numbers to 4 significant
+  digits (centimetres on a clearance of metres: the worst runs' full rows are the file above).
 
     python scripts/keep_refine_report.py runs/refine_paper_b reports/refine_paper_b
 """
@@ -24,7 +25,7 @@ from pathlib import Path
 
 # the columns kept for every run (those of them the table has), in this order
 REDUCED = [
-    r"index", r"run_id", r"seed", r"param\.sample", r"input\..*", r"status", r"end_time_s",
+    r"index", r"seed", r"param\.sample", r"input\..*", r"status", r"end_time_s",
     r"min_obstacle_distance_m", r"min_separation_m", r"formation_error_final_m", r"tracking_error_final_m",
     r"formation_settle_time_s",
     r"obstacle_distances_m\[\d+\]\.(clearance_m|uav|time_s|escape_bound_clearance_m|escape_bound_manoeuvre)",
@@ -34,11 +35,11 @@ REFINE_TABLES = ["results.csv", "summary.json", "study.json", "timings.csv"]
 
 
 def _short(text: str) -> str:
-    """A float to 6 significant digits (a reduced table, ~1 MB for 10,000 runs); the rest as is."""
+    """A float to 4 significant digits (a reduced table, ~0.3 MB for 10,000 runs); the rest as is."""
     if "." not in text and "e" not in text:
         return text
     try:
-        return f"{float(text):.6g}"
+        return f"{float(text):.4g}"
     except ValueError:
         return text
 
