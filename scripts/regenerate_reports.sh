@@ -46,7 +46,7 @@ rm -rf reports/offset_paper_b/histories reports/offset_paper_b/runs
 uavform placement-study scenarios/studies/placement_paper_b.yaml \
     --runs runs/placement_paper_b --out reports/placement_paper_b
 uavform batch scenarios/studies/gust_sweep_b.yaml --out reports/gust_sweep_b --force
-uavform report reports/gust_sweep_b --plotted 4   # four worst runs drawn: the kept reports stay under 10 MB
+uavform report reports/gust_sweep_b --plotted 3   # three worst runs drawn: the kept reports stay under 10 MB
 rm -rf reports/gust_sweep_b/histories reports/gust_sweep_b/runs
 uavform benchmark wang_xin_2013 limit_aware consensus_apf --out reports/benchmark --batch runs/benchmark --force
 uavform benchmark wang_xin_2013 limit_aware consensus_apf --quick --out reports/benchmark/quick \
