@@ -96,6 +96,8 @@ def test_samples_are_seeded_and_shared_across_levels_and_seeds(tmp_path):
     ({"levels": ["six-dof"]}, "levels[0]", "double-integrator"),
     ({"grid": {"bogus.mean_wind_mps": [1.0]}}, "grid.bogus.mean_wind_mps", "no section 'bogus'"),
     ({"grid": {"gust.bogus_mps": [1.0]}}, "grid.gust.bogus_mps", "Extra inputs"),
+    ({"keep_history": {"evry": 3}}, "keep_history.evry", "Extra inputs"),  # the misspelt key, not 'every' missing
+    ({"keep_history": {"every": 0}}, "keep_history.every", "greater than or equal to 1"),
     ({"grid": {"uavs.speed_mps": [50.0, -3.0]}}, "grid.uavs.speed_mps", "plausible range [5, 100] m/s (got -3.0)"),
     ({"grid": {"gust.mean_wind_mps": [1.0, 1.0]}}, "grid.gust.mean_wind_mps", "distinct values"),
     ({"seeds": [1, 1]}, "seeds", "distinct seeds"),
