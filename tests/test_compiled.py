@@ -32,7 +32,7 @@ from uavform.laws.wang_xin_2013 import WangXin2013  # noqa: E402
 from uavform.setup import resolve  # noqa: E402
 from uavform.sim import compiled  # noqa: E402
 from uavform.sim.ensemble import EnsembleSimulation, simulate_ensemble  # noqa: E402
-from uavform.sim.loop import simulate  # noqa: E402
+from uavform.sim.loop import Simulation  # noqa: E402
 
 MC_A = PAPER_FILES["paper_a"].parent / "studies" / "dispersion_mc_a.yaml"
 
@@ -94,7 +94,7 @@ def test_the_compiled_runs_equal_the_numpy_ensembles_and_the_runs_flown_alone(le
     largest = max(np.abs(a.history["p"] - b.history["p"]).max() for a, b in zip(fast, numpy_runs))
     assert largest <= 1e-6
     for setup, a in list(zip(setups, fast))[:3]:  # the numpy ensemble's own reference: the run alone
-        assert _departure(a, simulate(setup.scenario, level, setup.seed, setup=setup)) is None
+        assert _departure(a, Simulation(setup, compiled=False).run()) is None
 
 
 @pytest.mark.slow

@@ -1,8 +1,9 @@
 """The compiled kernel of :mod:`uavform.sim.compiled`: numba's, imported only when numba is.
 
-One call flies R runs of one shape, run after run, tick after tick, in one compiled loop:
-the sight of the objects, the wind, the paper's law (43), the inverse map (6), the saturation
-and the plant (the double integrator, or the point mass (4) by RK4), each written as a loop
+:func:`fly`: one call flies R runs of one shape, run after run, tick after tick, in one
+compiled loop: the sight of the objects, the wind, the paper's law (43), the inverse map (6),
+the saturation (:func:`guidance`, also called alone for a 6-DOF run's tick:
+:func:`guidance_tick`) and the plant (the double integrator, or the point mass (4) by RK4), each written as a loop
 over UAVs with the formulas of the numpy ensemble (:mod:`uavform.sim.ensemble`) in their
 order, so that the floats are the same up to their last bits: numpy's SIMD arctan2, arcsin
 and log10 differ from the C library's (which numba calls) by an ulp or two, and the kernel
@@ -127,6 +128,145 @@ def _outside(y, min_speed, max_gamma):
 
 
 @njit(**_OPTIONS)
+def guidance(t, p, v, speed, shear, offsets, laplacian, access, ref_start, ref_velocity, obstacles,
+             k_p, k_v, k_g, position_gain, velocity_gain, acts, detection, collision, safe, sensor, not_self,
+             g, mass, c0, c1, limits, gust_on, hold, direction, turb,
+             d_xy, d3, visible, unit, wind_g, accel, avoid, raw, cmd):
+    """One guidance tick of one run's n UAVs at time t, from their positions p (n,3),
+    velocities v (n,3), speeds |v| (n,) and the gust's mean wind at their altitudes
+    (:func:`_shear`): the sight of the objects (m of them: the UAVs, then the obstacles), the
+    wind along each velocity, the paper's law (43), the inverse map (6) and the independent
+    saturation, with the readings and formulas of :func:`fly` (which calls it every tick).
+    Writes the horizontal and 3-D centre distances and the visibility (n,m), the unit
+    velocities (n,3), V_w (n,), the law's accel and its avoidance part (n,3), the command
+    before and after the limits (3,n: n, phi, T). Returns whether the law's accel is finite."""
+    n, m = p.shape[0], acts.shape[1]
+    n_min, n_max, bank_max, t_min, t_max = limits[0], limits[1], limits[2], limits[3], limits[4]
+    # --- sight: the lines of sight to every object (the UAVs, then the obstacles); a
+    #     UAV pair's lengths once; sqrt(x^2 + y^2) for numpy's hypot (within an ulp, at
+    #     a fifth of the libm call's cost)
+    for i in range(n):
+        for o in range(m):
+            if o < i:
+                d_xy[i, o], d3[i, o] = d_xy[o, i], d3[o, i]
+            else:
+                if o < n:
+                    rx, ry, rz = p[o, 0] - p[i, 0], p[o, 1] - p[i, 1], p[o, 2] - p[i, 2]
+                else:
+                    rx = obstacles[o - n, 0] - p[i, 0]
+                    ry = obstacles[o - n, 1] - p[i, 1]
+                    rz = obstacles[o - n, 2] - p[i, 2]
+                dxy = math.sqrt(rx * rx + ry * ry)
+                d_xy[i, o] = dxy
+                d3[i, o] = math.sqrt(dxy * dxy + rz * rz)
+            visible[i, o] = d3[i, o] <= sensor[o] and not_self[i, o]
+    # --- the wind along each velocity, as the guidance sees it
+    for i in range(n):
+        scale = _maximum(speed[i], 1e-9)
+        for a in range(3):
+            unit[i, a] = v[i, a] / scale
+    _wind_along(gust_on, hold, direction, turb, t, shear, unit, wind_g)
+    # --- the law (43): consensus, tracking, avoidance summed over the acting pairs
+    finite = True
+    for i in range(n):
+        gx, gy = 0.0, 0.0
+        vx, vy = v[i, 0], v[i, 1]
+        for o in range(m):
+            if not (acts[i, o] and visible[i, o]):
+                continue
+            d = d3[i, o]
+            if not (d <= detection[o] and d > collision[o]):
+                continue
+            if o < n:
+                rx, ry = p[o, 0] - p[i, 0], p[o, 1] - p[i, 1]
+            else:
+                rx, ry = obstacles[o - n, 0] - p[i, 0], obstacles[o - n, 1] - p[i, 1]
+            d2 = d * d
+            a_ = detection[o] * detection[o] - d2
+            b_ = d2 - collision[o] * collision[o]
+            coef = (a_ * a_) / (b_ * b_)
+            dxy = d_xy[i, o]
+            above = dxy == 0
+            d_safe = 1.0 if above else dxy
+            ux = 1.0 if above else rx / d_safe
+            uy = ry / d_safe
+            sin_d = 1.0 if above else _minimum(safe[o] / d_safe, 1.0)
+            cos_d = math.sqrt(1.0 - sin_d * sin_d)
+            sin_s = 1.0 * sin_d  # tangent_side literal: the side is +1
+            ex = ux * cos_d + sin_s * uy
+            ey = uy * cos_d - sin_s * ux
+            along = ex * vx + ey * vy
+            twice = 2 * coef
+            gx += twice * (vx - along * ex)
+            gy += twice * (vy - along * ey)
+        avoid_x, avoid_y, avoid_z = -k_g * gx, -k_g * gy, -k_g * 0.0
+        avoid[i, 0], avoid[i, 1], avoid[i, 2] = avoid_x, avoid_y, avoid_z
+        for a in range(3):
+            lp, lv = 0.0, 0.0
+            for j in range(n):
+                lp += laplacian[i, j] * (p[j, a] - offsets[j, a])
+                lv += laplacian[i, j] * v[j, a]
+            consensus = -k_p * lp - k_v * lv
+            if access[i]:
+                tracking = (position_gain * (p[i, a] - (ref_start[a] + ref_velocity[a] * t))
+                            + velocity_gain * (v[i, a] - ref_velocity[a]))
+            else:
+                tracking = 0.0
+            part = avoid_x if a == 0 else (avoid_y if a == 1 else avoid_z)
+            accel[i, a] = consensus - k_g * tracking + part
+            if not math.isfinite(accel[i, a]):
+                finite = False
+    # --- the inverse map (6) (bank_branch atan, the true airspeed, the raw load's drag)
+    #     and the independent saturation
+    for i in range(n):
+        # cos and sin of chi = atan2(vy, vx) and gamma = asin(vz / V) from the velocity
+        # itself (the same values within an ulp or two, without four libm calls)
+        if speed[i] >= 1e-3:
+            vh = math.sqrt(v[i, 0] * v[i, 0] + v[i, 1] * v[i, 1])
+            cc, sc = (v[i, 0] / vh, v[i, 1] / vh) if vh > 0 else (1.0, 0.0)
+            sg = _minimum(_maximum(v[i, 2] / speed[i], -1.0), 1.0)
+            cg = math.sqrt(1.0 - sg * sg)
+        else:
+            cc, sc, cg, sg = 1.0, 0.0, 1.0, 0.0
+        ax, ay, ah = accel[i, 0], accel[i, 1], accel[i, 2]
+        along_h = ax * cc + ay * sc
+        lateral = ay * cc - ax * sc
+        lift = ah + g
+        vertical = cg * lift - sg * along_h
+        sign = 1.0 if vertical >= 0.0 else -1.0
+        phi_raw = math.atan2(lateral * sign, abs(vertical))
+        hyp = math.sqrt(lateral * lateral + vertical * vertical)
+        n_raw = sign * hyp / g
+        airspeed = speed[i] - wind_g[i]
+        va2 = airspeed * airspeed
+        drag = c0 * va2 + c1 * (n_raw * n_raw) / va2 if va2 > 0 else c0 * va2 + math.inf
+        thrust_raw = (sg * lift + cg * along_h) * mass + drag
+        n_c = _minimum(_maximum(n_raw, n_min), n_max)
+        phi_c = _minimum(_maximum(phi_raw, -bank_max), bank_max)
+        t_c = _minimum(_maximum(thrust_raw, t_min), t_max)
+        raw[0, i], raw[1, i], raw[2, i] = n_raw, phi_raw, thrust_raw
+        cmd[0, i], cmd[1, i], cmd[2, i] = n_c, phi_c, t_c
+    return finite
+
+
+@njit(**_OPTIONS)
+def guidance_tick(t, p, v, speed, offsets, laplacian, access, ref_start, ref_velocity, obstacles,
+                  k_p, k_v, k_g, position_gain, velocity_gain, acts, detection, collision, safe, sensor, not_self,
+                  g, mass, c0, c1, limits, gust_on, shear_gain, shear_base, hold, direction, turb,
+                  altitude, shear, d_xy, d3, visible, unit, wind_g, accel, avoid, raw, cmd):
+    """:func:`guidance` of one run at any level (the 6-DOF's), the gust's mean wind formed
+    from the altitudes of p as :func:`fly` forms it at the double integrator (``altitude``,
+    ``shear``: (n,) work arrays)."""
+    for i in range(p.shape[0]):
+        altitude[i] = p[i, 2]
+    _shear(gust_on, shear_gain, shear_base, altitude, shear)
+    return guidance(t, p, v, speed, shear, offsets, laplacian, access, ref_start, ref_velocity, obstacles,
+                    k_p, k_v, k_g, position_gain, velocity_gain, acts, detection, collision, safe, sensor, not_self,
+                    g, mass, c0, c1, limits, gust_on, hold, direction, turb,
+                    d_xy, d3, visible, unit, wind_g, accel, avoid, raw, cmd)
+
+
+@njit(**_OPTIONS)
 def fly(point_mass, dt, n_ticks, n_steps, h_step, min_speed, max_gamma,
         offsets, laplacian, access, ref_start, ref_velocity, obstacles,
         k_p, k_v, k_g, position_gain, velocity_gain, acts, detection, collision, safe, sensor, not_self,
@@ -157,6 +297,9 @@ def fly(point_mass, dt, n_ticks, n_steps, h_step, min_speed, max_gamma,
     d3 = np.empty((n, m))
     visible = np.zeros((n, m), dtype=np.bool_)
     accel = np.empty((n, 3))
+    avoid = np.empty((n, 3))
+    raw = np.empty((3, n))
+    cmd = np.empty((3, n))
     n_cmd = np.empty(n)
     phi_cmd = np.empty(n)
     t_cmd = np.empty(n)
@@ -174,7 +317,6 @@ def fly(point_mass, dt, n_ticks, n_steps, h_step, min_speed, max_gamma,
     trig_s = np.empty((4, n))
     unit_s = np.empty((n, 3))
     altitude = np.empty(n)
-    n_min, n_max, bank_max, t_min, t_max = limits[0], limits[1], limits[2], limits[3], limits[4]
     half, sixth = h_step / 2, h_step / 6
     wind_interval = -1  # the hold interval of wind_state's time
     for r in range(R):
@@ -207,118 +349,25 @@ def fly(point_mass, dt, n_ticks, n_steps, h_step, min_speed, max_gamma,
                     chi[i] = 0.0
                     sin_gamma = 0.0
                 gamma[i] = math.asin(_minimum(_maximum(sin_gamma, -1.0), 1.0))
-            # --- sight: the lines of sight to every object (the UAVs, then the obstacles); a
-            #     UAV pair's lengths once; sqrt(x^2 + y^2) for numpy's hypot (within an ulp, at
-            #     a fifth of the libm call's cost)
-            for i in range(n):
-                for o in range(m):
-                    if o < i:
-                        d_xy[i, o], d3[i, o] = d_xy[o, i], d3[o, i]
-                    else:
-                        if o < n:
-                            rx, ry, rz = p[o, 0] - p[i, 0], p[o, 1] - p[i, 1], p[o, 2] - p[i, 2]
-                        else:
-                            rx = obstacles[o - n, 0] - p[i, 0]
-                            ry = obstacles[o - n, 1] - p[i, 1]
-                            rz = obstacles[o - n, 2] - p[i, 2]
-                        dxy = math.sqrt(rx * rx + ry * ry)
-                        d_xy[i, o] = dxy
-                        d3[i, o] = math.sqrt(dxy * dxy + rz * rz)
-                    visible[i, o] = d3[i, o] <= sensor[o] and not_self[i, o]
-            # --- the wind along each velocity, as the guidance sees it
-            for i in range(n):
-                scale = _maximum(speed[i], 1e-9)
-                for a in range(3):
-                    unit[i, a] = v[i, a] / scale
             if not point_mass:  # (the point mass's state has it: its altitudes are p's)
                 for i in range(n):
                     altitude[i] = p[i, 2]
                 _shear(gust_on, shear_gain, shear_base, altitude, shear_s)
-            _wind_along(gust_on, hold, direction, turb, t, shear_s, unit, wind_g)
-            # --- the law (43): consensus, tracking, avoidance summed over the acting pairs
-            finite = True
-            for i in range(n):
-                gx, gy = 0.0, 0.0
-                vx, vy = v[i, 0], v[i, 1]
-                for o in range(m):
-                    if not (acts[i, o] and visible[i, o]):
-                        continue
-                    d = d3[i, o]
-                    if not (d <= detection[o] and d > collision[o]):
-                        continue
-                    if o < n:
-                        rx, ry = p[o, 0] - p[i, 0], p[o, 1] - p[i, 1]
-                    else:
-                        rx, ry = obstacles[o - n, 0] - p[i, 0], obstacles[o - n, 1] - p[i, 1]
-                    d2 = d * d
-                    a_ = detection[o] * detection[o] - d2
-                    b_ = d2 - collision[o] * collision[o]
-                    coef = (a_ * a_) / (b_ * b_)
-                    dxy = d_xy[i, o]
-                    above = dxy == 0
-                    d_safe = 1.0 if above else dxy
-                    ux = 1.0 if above else rx / d_safe
-                    uy = ry / d_safe
-                    sin_d = 1.0 if above else _minimum(safe[o] / d_safe, 1.0)
-                    cos_d = math.sqrt(1.0 - sin_d * sin_d)
-                    sin_s = 1.0 * sin_d  # tangent_side literal: the side is +1
-                    ex = ux * cos_d + sin_s * uy
-                    ey = uy * cos_d - sin_s * ux
-                    along = ex * vx + ey * vy
-                    twice = 2 * coef
-                    gx += twice * (vx - along * ex)
-                    gy += twice * (vy - along * ey)
-                avoid_x, avoid_y, avoid_z = -k_g * gx, -k_g * gy, -k_g * 0.0
-                h_avoid[r, k, i, 0], h_avoid[r, k, i, 1], h_avoid[r, k, i, 2] = avoid_x, avoid_y, avoid_z
-                for a in range(3):
-                    lp, lv = 0.0, 0.0
-                    for j in range(n):
-                        lp += laplacian[i, j] * (p[j, a] - offsets[j, a])
-                        lv += laplacian[i, j] * v[j, a]
-                    consensus = -k_p * lp - k_v * lv
-                    if access[i]:
-                        tracking = (position_gain * (p[i, a] - (ref_start[a] + ref_velocity[a] * t))
-                                    + velocity_gain * (v[i, a] - ref_velocity[a]))
-                    else:
-                        tracking = 0.0
-                    avoid = avoid_x if a == 0 else (avoid_y if a == 1 else avoid_z)
-                    accel[i, a] = consensus - k_g * tracking + avoid
-                    if not math.isfinite(accel[i, a]):
-                        finite = False
+            finite = guidance(t, p, v, speed, shear_s, offsets, laplacian, access, ref_start, ref_velocity,
+                              obstacles, k_p, k_v, k_g, position_gain, velocity_gain, acts, detection, collision,
+                              safe, sensor, not_self, g, mass, c0, c1, limits, gust_on, hold, direction, turb,
+                              d_xy, d3, visible, unit, wind_g, accel, avoid, raw, cmd)
             if not finite and not faulted:  # the single-run path decides this run's outcome
                 fate[r] = NOT_FINITE
                 logged[r] = k
                 break
-            # --- the inverse map (6) (bank_branch atan, the true airspeed, the raw load's drag)
-            #     and the independent saturation
+            # --- log the tick
             for i in range(n):
-                # cos and sin of chi = atan2(vy, vx) and gamma = asin(vz / V) from the velocity
-                # itself (the same values within an ulp or two, without four libm calls)
-                if speed[i] >= 1e-3:
-                    vh = math.sqrt(v[i, 0] * v[i, 0] + v[i, 1] * v[i, 1])
-                    cc, sc = (v[i, 0] / vh, v[i, 1] / vh) if vh > 0 else (1.0, 0.0)
-                    sg = _minimum(_maximum(v[i, 2] / speed[i], -1.0), 1.0)
-                    cg = math.sqrt(1.0 - sg * sg)
-                else:
-                    cc, sc, cg, sg = 1.0, 0.0, 1.0, 0.0
-                ax, ay, ah = accel[i, 0], accel[i, 1], accel[i, 2]
-                along_h = ax * cc + ay * sc
-                lateral = ay * cc - ax * sc
-                lift = ah + g
-                vertical = cg * lift - sg * along_h
-                sign = 1.0 if vertical >= 0.0 else -1.0
-                phi_raw = math.atan2(lateral * sign, abs(vertical))
-                hyp = math.sqrt(lateral * lateral + vertical * vertical)
-                n_raw = sign * hyp / g
-                airspeed = speed[i] - wind_g[i]
-                va2 = airspeed * airspeed
-                drag = c0 * va2 + c1 * (n_raw * n_raw) / va2 if va2 > 0 else c0 * va2 + math.inf
-                thrust_raw = (sg * lift + cg * along_h) * mass + drag
-                n_c = _minimum(_maximum(n_raw, n_min), n_max)
-                phi_c = _minimum(_maximum(phi_raw, -bank_max), bank_max)
-                t_c = _minimum(_maximum(thrust_raw, t_min), t_max)
+                n_raw, phi_raw, thrust_raw = raw[0, i], raw[1, i], raw[2, i]
+                n_c, phi_c, t_c = cmd[0, i], cmd[1, i], cmd[2, i]
                 n_cmd[i], phi_cmd[i], t_cmd[i] = n_c, phi_c, t_c
-                # --- log the tick
+                for a in range(3):
+                    h_avoid[r, k, i, a] = avoid[i, a]
                 h_n_raw[r, k, i], h_phi_raw[r, k, i], h_thrust_raw[r, k, i] = n_raw, phi_raw, thrust_raw
                 h_n[r, k, i], h_phi[r, k, i], h_thrust[r, k, i] = n_c, phi_c, t_c
                 h_saturated[r, k, i, 0] = n_c != n_raw

@@ -60,6 +60,7 @@ class RunResult:
     collisions: list[Collision] = field(default_factory=list)  # every stay inside a collision region
     error: BaseException | None = None  # the LawError of a law_error run (its cause: the law's exception)
     setup: RunSetup | None = None  # the resolved run setup it was flown from
+    flown: str = ""  # "": by numpy; else which compiled path flew it (uavform.sim.compiled's FLOWN names)
 
 
 def object_labels(scenario: Scenario) -> list[str]:
@@ -88,10 +89,18 @@ def _allocate(n_ticks: int, n: int, n_obj: int, extra_names) -> dict[str, np.nda
 class Simulation:
     """One run as a stepper (module docstring). ``plant``: a plant to fly instead of the
     level's own (built from ``setup.plant_spec``); ``progress(t)``, if given, is called every
-    ``progress_every_s`` of simulated time."""
+    ``progress_every_s`` of simulated time.
 
-    def __init__(self, setup: RunSetup, plant=None, progress=None, progress_every_s: float = 1.0):
+    With the optional compiled extra installed (:mod:`uavform.sim.compiled`; ``compiled``
+    False or ``$UAVFORM_COMPILED=0``: never), a run the compiled kernel can fly is flown by it
+    in ``run()`` (the idealized levels: the whole run in one call, ``progress`` told once at
+    its end) and a run whose guidance it can compute gets its guidance tick at the other
+    levels (the 6-DOF); ``result.flown`` says which. Stepping tick by tick flies numpy's loop."""
+
+    def __init__(self, setup: RunSetup, plant=None, progress=None, progress_every_s: float = 1.0,
+                 compiled: bool = True):
         self.setup = setup
+        self._compiled = compiled
         self._given_plant = plant
         self._progress = progress
         self._progress_ticks = max(1, int(round(progress_every_s / setup.dt)))
@@ -137,6 +146,11 @@ class Simulation:
             self.result = RunResult(sc, level, seed, _allocate(0, sc.n_uav, len(labels), ()), exc.status, str(exc),
                                     0.0, None, time.perf_counter() - self._wall0, error=exc, setup=setup)
             return self
+        if self._compiled and level not in _IDEALIZED:  # the compiled guidance tick, where it flies
+            from uavform.sim import compiled_guidance  # noqa: PLC0415 (start-up time: only with the extra)
+
+            guidance = compiled_guidance.for_run(setup, guidance, wind) or guidance
+            self.guidance = guidance
         objects = guidance.objects
         self._dt = setup.dt
         self._n_ticks = setup.n_ticks
@@ -286,7 +300,8 @@ class Simulation:
         result = RunResult(sc, setup.level, setup.seed, hist, extra_names=self._logged, info=info,
                            collisions=self._collisions.episodes,
                            end_time_s=float(hist["t"][-1]) if logged_ticks else 0.0,
-                           wall_time_s=time.perf_counter() - self._wall0, setup=setup)
+                           wall_time_s=time.perf_counter() - self._wall0, setup=setup,
+                           flown=getattr(self.guidance, "flown", ""))
         fault = self._fault
         if law_error is not None:
             result.status, result.status_reason, result.error = law_error.status, str(law_error), law_error
@@ -298,11 +313,54 @@ class Simulation:
         self.done = True
 
     def run(self) -> RunResult:
-        """Step to the end (from a fresh :meth:`reset`) and return the run's result."""
+        """Step to the end (from a fresh :meth:`reset`) and return the run's result; or, where
+        the compiled kernel can fly the whole run, fly it there (class docstring)."""
+        if self._compiled and self._given_plant is None and self.setup.level in _IDEALIZED:
+            result = _compiled_run(self.setup)
+            if result is not None:
+                self.result, self.done, self.k = result, True, len(result.history["t"]) - 1
+                if self._progress is not None:
+                    self._progress(result.end_time_s)
+                return result
         self.reset()
         while not self.done:
             self.step()
         return self.result
+
+
+_IDEALIZED = ("double-integrator", "point-mass")  # the levels the compiled kernel can fly whole
+
+
+def _compiled_run(setup: RunSetup) -> RunResult | None:
+    """The run flown by the compiled kernel as a chunk of one run, or None where it cannot be
+    (not installed or switched off, a shape it does not fly, an outcome the numpy loop decides)."""
+    from uavform.sim import compiled_core  # noqa: PLC0415 (start-up time: numba is optional)
+
+    if compiled_core.available() is not None:
+        return None
+    wall0 = time.perf_counter()
+    law = setup.law.build(setup.law_context)
+    if compiled_core.unsupported(setup, law) is not None:
+        return None
+    from uavform.sim import compiled_kernels  # noqa: PLC0415 (numba: ~0.5 s to import, once)
+
+    chunk = compiled_core.Chunk([setup], law, object_labels(setup.scenario), _allocate)
+    flown, _ = chunk.result(0, chunk.fly(compiled_kernels), compiled_kernels)
+    if flown is None:
+        return None
+    result = compiled_result(setup, flown, chunk.extra_names, compiled_core.FLOWN_ALONE)
+    result.wall_time_s = time.perf_counter() - wall0
+    return result
+
+
+def compiled_result(setup: RunSetup, flown, extra_names, how: str) -> RunResult:
+    """The RunResult of a run the compiled kernel flew (a :class:`uavform.sim.compiled_core.Flown`)."""
+    result = RunResult(setup.scenario, setup.level, setup.seed, flown.history, extra_names=extra_names, info={},
+                       collisions=flown.collisions, end_time_s=flown.end_time_s, setup=setup, flown=how)
+    fault = flown.fault
+    if fault is not None:
+        result.status, result.status_reason, result.fault_uav = fault.status, fault.reason, fault.uav
+    return result
 
 
 def simulate(scenario: Scenario, level: str, seed: int | None = None, plant=None, progress=None,
