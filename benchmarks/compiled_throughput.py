@@ -7,6 +7,7 @@ paper_a's Monte Carlo, against the numpy ensemble; and what compiling the kernel
     python benchmarks/compiled_throughput.py --compile                                # the JIT's cost
     python benchmarks/compiled_throughput.py --level point-mass --split               # in-process, CPU
     python benchmarks/compiled_throughput.py --level point-mass --runs 200 --agreement
+    python benchmarks/compiled_throughput.py --single [--repeat 5]                    # single runs, both paths
 
 The study is scenarios/studies/dispersion_mc_a.yaml (paper_a, 20 m / 2 m/s dispersion, two
 gust seeds, 100 s) at one level with RUNS runs. Figures, each a JSON line:
@@ -23,7 +24,17 @@ gust seeds, 100 s) at one level with RUNS runs. Figures, each a JSON line:
   runs in the numpy ensemble (tests/test_compiled.py asserts 1e-6 m).
 - ``--compile``: in a fresh process with an empty numba cache, the first chunk's wall time
   less the second's (the compile), and in a second fresh process the same from the cache
-  (the load every later process pays).
+  (the load every later process pays); likewise a single point-mass run's (``simulate``, the
+  same kernel) and a 6-DOF run's first guidance tick (the kernel's guidance alone).
+- ``--single``: the single-run figures of issue 29 section 2 with the extra (``compiled``)
+  and without (``numpy``: ``UAVFORM_COMPILED=0``), the two interleaved repeat by repeat in
+  fresh processes, CPU time: the idealized runs' real-time factor on paper_a (100 s;
+  ``benchmarks/probe.py rtf LEVEL scenarios/paper_a.yaml 3``, simulated s per CPU s of
+  ``simulate``, the best of its 3 runs); the 6-DOF run's marginal CPU per aircraft-second
+  against bare JSBSim (``benchmarks/lockstep.py``'s method and children: a 100 s flight less
+  a 10 s one in fresh processes, ``single`` and ``bare``), ratios pair by pair and
+  least-disturbed; the guidance tick at n = 4 (``benchmarks/guidance_stages.py 4``'s whole
+  tick, and its compiled tick).
 """
 
 from __future__ import annotations
@@ -178,6 +189,94 @@ def compile_cost() -> dict:
     return out
 
 
+_FIRST_SINGLE = """
+import json, time
+from uavform.config.scenario import load_scenario
+from uavform.guidance.pipeline import Guidance
+from uavform.guidance.wind import GustField
+from uavform.setup import resolve
+from uavform.sim import compiled_guidance
+from uavform.sim.loop import Simulation
+sc = load_scenario({scenario!r}).with_changes(timing={{"duration_s": 10.0}})
+setup = resolve(sc, "point-mass", 1)
+t0 = time.perf_counter(); a = Simulation(setup).run(); t1 = time.perf_counter(); Simulation(setup).run()
+t2 = time.perf_counter()
+six = resolve(sc, "jsbsim", 1)
+tick = compiled_guidance.for_run(six, Guidance(sc, 1, setup=six), GustField(sc.gust, sc.n_uav, 1))
+p, v = sc.initial_positions(), sc.initial_velocities()
+t3 = time.perf_counter(); tick(0.0, p, v); t4 = time.perf_counter(); tick(0.05, p, v); t5 = time.perf_counter()
+print(json.dumps({{"flown": a.flown, "first_s": t1 - t0, "second_s": t2 - t1, "tick_first_s": t4 - t3,
+                  "tick_second_s": t5 - t4}}))
+"""
+
+
+def compile_single() -> dict:
+    """A new process's first compiled single run and first compiled guidance tick, beyond the
+    second: with an empty numba cache (the compile) and with it filled (the load)."""
+    out = {"figure": "compile, single runs", "load_before": _load()}
+    with tempfile.TemporaryDirectory() as cache:
+        env = {**os.environ, "NUMBA_CACHE_DIR": cache, "PYTHONPATH": str(ROOT / "src")}
+        env.pop("UAVFORM_COMPILED", None)
+        for name in ("cold", "cached"):
+            proc = subprocess.run([sys.executable, "-c", _FIRST_SINGLE.format(scenario=str(ROOT / "scenarios"
+                                                                                           / "paper_a.yaml"))],
+                                  env=env, capture_output=True, text=True, check=True)
+            t = json.loads(proc.stdout.strip().splitlines()[-1])
+            out[f"{name}_flown"] = t["flown"]
+            out[f"{name}_single_run_extra_s"] = round(t["first_s"] - t["second_s"], 2)
+            out[f"{name}_guidance_tick_extra_s"] = round(t["tick_first_s"] - t["tick_second_s"], 2)
+    out["load_after"] = _load()
+    return out
+
+
+def single(repeat: int, scenario: str = "scenarios/paper_a.yaml") -> dict:
+    """The single-run figures with and without the extra, interleaved (module docstring)."""
+    import statistics
+
+    import lockstep  # this folder's: its children and CPU measure
+
+    paths = {"compiled": {**lockstep.ENV, "UAVFORM_COMPILED": "1"}, "numpy": {**lockstep.ENV, "UAVFORM_COMPILED": "0"}}
+    levels = ("double-integrator", "point-mass")
+    rtf = {(path, level): [] for path in paths for level in levels}
+    cpu = {kind: {"long": [], "short": []} for kind in ("compiled", "numpy", "bare")}
+    me = str(ROOT / "benchmarks" / "lockstep.py")
+    load0 = _load()
+    for _ in range(repeat):
+        for path, env in paths.items():
+            for level in levels:
+                proc = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "probe.py"), "rtf", level, scenario,
+                                       "3"], cwd=ROOT, env=env, capture_output=True, text=True, check=True)
+                rtf[(path, level)].append(max(json.loads(proc.stdout)["rtf"]))
+        for kind in ("compiled", "numpy", "bare"):
+            env = paths["numpy" if kind == "bare" else kind]
+            child = "bare" if kind == "bare" else "single"
+            for length, duration in (("long", lockstep.LONG_S), ("short", lockstep.SHORT_S)):
+                cpu[kind][length].append(lockstep.cpu_of([me, "--child", child, "1", str(duration), scenario], env))
+    from uavform.config.scenario import load_scenario
+
+    n_uav = load_scenario(ROOT / scenario).n_uav
+    aircraft_s = (lockstep.LONG_S - lockstep.SHORT_S) * n_uav
+    per = {kind: [(f["long"][i] - f["short"][i]) / aircraft_s * 1e6 for i in range(repeat)] for kind, f in cpu.items()}
+    least = {kind: (min(f["long"]) - min(f["short"])) / aircraft_s * 1e6 for kind, f in cpu.items()}
+    out = {"figure": "single runs", "scenario": scenario, "repeat": repeat, "load_before": load0,
+           "rtf": {f"{path} {level}": [round(x) for x in xs] for (path, level), xs in rtf.items()},
+           "us_per_aircraft_second": {kind: [round(x) for x in xs] for kind, xs in per.items()},
+           "least_us_per_aircraft_second": {kind: round(x) for kind, x in least.items()}}
+    for path in paths:
+        ratios = [a / b for a, b in zip(per[path], per["bare"])]
+        out[f"6dof_over_bare {path}"] = {"median": round(statistics.median(ratios), 3),
+                                         "min": round(min(ratios), 3), "max": round(max(ratios), 3),
+                                         "least_disturbed": round(least[path] / least["bare"], 3)}
+    for path, env in paths.items():
+        text = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "guidance_stages.py"), "4", "--repeat", "5"],
+                              cwd=ROOT, env=env, capture_output=True, text=True, check=True).stdout
+        for line in text.splitlines():
+            if line.strip().startswith(("whole tick", "compiled guidance tick")):
+                out[f"guidance_us_n4 {path}: {line.strip().split(' (')[0]}"] = float(line.split()[-1])
+    out["load_after"] = _load()
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--level", default="point-mass", choices=["point-mass", "double-integrator"])
@@ -187,11 +286,16 @@ def main() -> None:
     ap.add_argument("--split", action="store_true", help="CPU per run of one chunk, in this process")
     ap.add_argument("--compile", action="store_true", help="the kernel's compile and cache-load time")
     ap.add_argument("--agreement", action="store_true", help="the largest position difference from numpy's runs")
+    ap.add_argument("--single", action="store_true", help="single runs with and without the extra, interleaved")
+    ap.add_argument("--repeat", type=int, default=5, help="--single's repeats")
     args = ap.parse_args()
-    if args.agreement:
+    if args.single:
+        print(json.dumps(single(args.repeat)))
+    elif args.agreement:
         print(json.dumps(agreement(args.level, args.runs)))
     elif args.compile:
         print(json.dumps(compile_cost()))
+        print(json.dumps(compile_single()))
     elif args.split:
         print(json.dumps(split(args.level)))
     else:

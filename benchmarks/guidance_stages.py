@@ -8,7 +8,9 @@ the inputs the tick gives it, ``number`` calls a repeat, and the least-disturbed
 of CPU time (``time.process_time``) is printed in microseconds per call, with one numpy call
 on an (n,) array as the yardstick of numpy's fixed cost. It measures this checkout and, for
 comparison, a checkout from before the guidance stages were split (ObjectGeometry without
-``sight``): the stages the two share.
+``sight``): the stages the two share. Where the compiled extra is installed (numba, and
+``$UAVFORM_COMPILED`` not 0), the compiled guidance tick (``uavform.sim.compiled_guidance``,
+what a 6-DOF run flies with it) is measured too, the same inputs as the whole tick's.
 """
 
 from __future__ import annotations
@@ -79,8 +81,24 @@ def stages(n: int):
 
     def at_next_tick(call):
         return lambda: call(next(ticks) * g.dt)
+    fast = []
+    try:
+        from uavform.setup import resolve
+        from uavform.sim import compiled_guidance
+    except ImportError:  # a checkout without the compiled guidance
+        compiled_guidance = None
+    if compiled_guidance is not None:
+        setup = resolve(sc, "jsbsim", sc.seed)
+        tick = compiled_guidance.for_run(setup, Guidance(sc, sc.seed, setup=setup),
+                                         GustField(sc.gust, sc.n_uav, sc.seed))
+        if tick is not None:
+            tick(0.0, p, v, wind, angles)  # numba's cached machine code loaded before the timing
+            steps = iter(range(10**9))
+            fast = [("compiled guidance tick (CompiledGuidance.__call__)",
+                     lambda: tick(next(steps) * g.dt % sc.timing.duration_s, p, v, wind, angles))]
     return [
         ("whole tick (Guidance.__call__, probe.py's figure)", at_next_tick(lambda tk: g(tk, p, v, wind))),
+        *fast,
         measure,
         ("flight_angles (the loop passes them in)", lambda: flight_angles(v)),
         ("wind along the track", at_next_tick(lambda tk: wind.along_track(tk, p[:, 2], unit_v))),

@@ -10,6 +10,10 @@ rest is the run's CPU time minus them), the least-disturbed of REPEAT runs per l
 timing wrapper's own cost outside the timed interval (a call, a timer read: about 0.5 us per
 wrapped call on a shared 2-core machine, where a timer read is a system call) is measured on
 a no-op and taken out of the rest, so that "loop, logging, collisions" is the loop's own work.
+With the compiled extra installed (and ``$UAVFORM_COMPILED`` not 0) the guidance timed is the
+compiled guidance tick where the run flies it (each level's ``flown`` says so: ``uavform.sim.
+compiled``'s names, "" for numpy), and an idealized run flown whole by the kernel has only
+its total (the kernel's flight and the run's result; nothing of it is wrapped).
 
 ``--lockstep K``: the same split of K runs of SCENARIO (seeds 1..K, DURATION_S, default 30 s)
 flown in lockstep with one vectorised guidance (uavform.sim.lockstep.Lockstep), per
@@ -68,6 +72,12 @@ def profile(path: str, repeat: int = 3) -> dict:
         outside = per_call if outside is None else min(outside, per_call)
 
     timed(Guidance, "__call__", "guidance")
+    try:
+        from uavform.sim.compiled_guidance import CompiledGuidance
+    except ImportError:  # a checkout without the compiled guidance tick
+        CompiledGuidance = None
+    if CompiledGuidance is not None:
+        timed(CompiledGuidance, "__call__", "guidance")
     for cls in (double_integrator.DoubleIntegrator, point_mass.PointMass, JSBSimPlant):
         timed(cls, "advance", "plant advance")
         timed(cls, "state", "plant state")
@@ -87,6 +97,7 @@ def profile(path: str, repeat: int = 3) -> dict:
             parts = {k: v / ticks * 1e6 for k, v in spent.items()}
             parts["loop, logging, collisions"] = (total - wrapped_calls * outside) / ticks * 1e6 - sum(parts.values())
             parts["total"] = total / ticks * 1e6
+            parts["flown"] = getattr(r, "flown", "")
             if best is None or parts["total"] < best["total"]:
                 best = parts
         out[level] = best

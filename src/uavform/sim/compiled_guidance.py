@@ -77,15 +77,13 @@ class CompiledGuidance:
         # fresh output arrays every tick: the loop and the plant keep what a tick hands them
         d3, visible, unit = np.empty((n, m)), np.empty((n, m), dtype=bool), np.empty((n, 3))
         wind_along, accel, avoid = np.empty(n), np.empty((n, 3)), np.empty((n, 3))
-        raw, cmd = np.empty((3, n)), np.empty((3, n))
-        with np.errstate(all="ignore"):
-            finite = self._tick(float(t), np.ascontiguousarray(p, dtype=float), np.ascontiguousarray(v, dtype=float),
-                                np.ascontiguousarray(speed, dtype=float), *self._constants, d3, visible, unit,
-                                wind_along, accel, avoid, raw, cmd)
+        raw, cmd, saturated = np.empty((3, n)), np.empty((3, n)), np.empty((n, 3), dtype=bool)
+        # (no np.errstate: the kernel's float errors are IEEE values, never numpy's warnings)
+        finite = self._tick(float(t), np.ascontiguousarray(p, dtype=float), np.ascontiguousarray(v, dtype=float),
+                            np.ascontiguousarray(speed, dtype=float), *self._constants, d3, visible, unit,
+                            wind_along, accel, avoid, raw, cmd, saturated)
         if check and not finite:
             self._numpy._check_finite(accel, t)  # raises the numpy guidance's LawError
-        saturated = np.empty((n, 3), dtype=bool)
-        np.not_equal(cmd, raw, out=saturated.T)
         law_output = LawOutput(accel=accel, avoidance_accel=avoid)
         return GuidanceOutput(law_output, ControlCommand(raw[0], raw[1], raw[2]),
                               SaturatedCommand(cmd[0], cmd[1], cmd[2], saturated), wind_along, None, d3, visible)

@@ -253,17 +253,22 @@ def guidance(t, p, v, speed, shear, offsets, laplacian, access, ref_start, ref_v
 def guidance_tick(t, p, v, speed, offsets, laplacian, access, ref_start, ref_velocity, obstacles,
                   k_p, k_v, k_g, position_gain, velocity_gain, acts, detection, collision, safe, sensor, not_self,
                   g, mass, c0, c1, limits, gust_on, shear_gain, shear_base, hold, direction, turb,
-                  altitude, shear, d_xy, d3, visible, unit, wind_g, accel, avoid, raw, cmd):
+                  altitude, shear, d_xy, d3, visible, unit, wind_g, accel, avoid, raw, cmd, saturated):
     """:func:`guidance` of one run at any level (the 6-DOF's), the gust's mean wind formed
     from the altitudes of p as :func:`fly` forms it at the double integrator (``altitude``,
-    ``shear``: (n,) work arrays)."""
-    for i in range(p.shape[0]):
+    ``shear``: (n,) work arrays), and the saturation flags (n,3) of n, phi and T."""
+    n = p.shape[0]
+    for i in range(n):
         altitude[i] = p[i, 2]
     _shear(gust_on, shear_gain, shear_base, altitude, shear)
-    return guidance(t, p, v, speed, shear, offsets, laplacian, access, ref_start, ref_velocity, obstacles,
-                    k_p, k_v, k_g, position_gain, velocity_gain, acts, detection, collision, safe, sensor, not_self,
-                    g, mass, c0, c1, limits, gust_on, hold, direction, turb,
-                    d_xy, d3, visible, unit, wind_g, accel, avoid, raw, cmd)
+    finite = guidance(t, p, v, speed, shear, offsets, laplacian, access, ref_start, ref_velocity, obstacles,
+                      k_p, k_v, k_g, position_gain, velocity_gain, acts, detection, collision, safe, sensor, not_self,
+                      g, mass, c0, c1, limits, gust_on, hold, direction, turb,
+                      d_xy, d3, visible, unit, wind_g, accel, avoid, raw, cmd)
+    for i in range(n):
+        for a in range(3):
+            saturated[i, a] = cmd[a, i] != raw[a, i]
+    return finite
 
 
 @njit(**_OPTIONS)
