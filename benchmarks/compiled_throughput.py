@@ -34,7 +34,11 @@ gust seeds, 100 s) at one level with RUNS runs. Figures, each a JSON line:
   against bare JSBSim (``benchmarks/lockstep.py``'s method and children: a 100 s flight less
   a 10 s one in fresh processes, ``single`` and ``bare``), ratios pair by pair and
   least-disturbed; the guidance tick at n = 4 (``benchmarks/guidance_stages.py 4``'s whole
-  tick, and its compiled tick).
+  tick, and its compiled tick). ``--single --in-process``: the 6-DOF figure in one process
+  instead (the kernel loaded first), interleaved run by run: CPU of a 100 s run less a 10 s
+  one, ``Simulation(setup).run()`` and ``Simulation(setup, compiled=False).run()``, against
+  bare JSBSim's 90 s of steps (``benchmarks/profile_tick.py``'s, the same airframes built
+  and trimmed by the plant); no process start-up in either of a pair's flights.
 """
 
 from __future__ import annotations
@@ -277,6 +281,47 @@ def single(repeat: int, scenario: str = "scenarios/paper_a.yaml") -> dict:
     return out
 
 
+def single_in_process(repeat: int, scenario: str = "scenarios/paper_a.yaml") -> dict:
+    """The 6-DOF single run's marginal CPU per aircraft-second, both paths and bare JSBSim,
+    interleaved in this process (module docstring)."""
+    import statistics
+
+    from profile_tick import _bare_steps  # this folder's
+
+    from uavform.config.scenario import load_scenario
+    from uavform.setup import resolve
+    from uavform.sim.loop import Simulation
+
+    base = load_scenario(ROOT / scenario)
+    runs = {d: resolve(base.with_changes(timing={"duration_s": d}), "jsbsim", 1) for d in (100.0, 10.0)}
+    flown = Simulation(runs[10.0]).run().flown  # the kernel loaded, JSBSim's caches warm
+    Simulation(runs[10.0], compiled=False).run()
+    per = {"compiled": [], "numpy": [], "bare": []}
+    load0 = _load()
+    for _ in range(repeat):
+        for path in ("compiled", "numpy"):
+            cpu = {}
+            for d, setup in runs.items():
+                c0 = time.process_time()
+                result = Simulation(setup, compiled=path == "compiled").run()
+                cpu[d] = time.process_time() - c0
+                if result.status != "ok":
+                    sys.exit(f"the {d} s run ended early: {result.status}")
+            per[path].append(cpu[100.0] - cpu[10.0])
+        per["bare"].append(_bare_steps(runs[100.0].scenario) - _bare_steps(runs[10.0].scenario))
+    aircraft_s = 90.0 * base.n_uav
+    us = {k: [x / aircraft_s * 1e6 for x in v] for k, v in per.items()}
+    out = {"figure": "single 6-DOF run, in-process", "scenario": scenario, "repeat": repeat, "flown": flown,
+           "load_before": load0, "us_per_aircraft_second": {k: [round(x) for x in v] for k, v in us.items()}}
+    for path in ("compiled", "numpy"):
+        ratios = [a / b for a, b in zip(us[path], us["bare"])]
+        out[f"6dof_over_bare {path}"] = {"median": round(statistics.median(ratios), 3), "min": round(min(ratios), 3),
+                                         "max": round(max(ratios), 3),
+                                         "least_disturbed": round(min(us[path]) / min(us["bare"]), 3)}
+    out["load_after"] = _load()
+    return out
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--level", default="point-mass", choices=["point-mass", "double-integrator"])
@@ -287,9 +332,12 @@ def main() -> None:
     ap.add_argument("--compile", action="store_true", help="the kernel's compile and cache-load time")
     ap.add_argument("--agreement", action="store_true", help="the largest position difference from numpy's runs")
     ap.add_argument("--single", action="store_true", help="single runs with and without the extra, interleaved")
+    ap.add_argument("--in-process", action="store_true", help="--single's 6-DOF figure in one process")
     ap.add_argument("--repeat", type=int, default=5, help="--single's repeats")
     args = ap.parse_args()
-    if args.single:
+    if args.single and args.in_process:
+        print(json.dumps(single_in_process(args.repeat)))
+    elif args.single:
         print(json.dumps(single(args.repeat)))
     elif args.agreement:
         print(json.dumps(agreement(args.level, args.runs)))
