@@ -216,3 +216,12 @@ def test_a_6dof_run_with_the_compiled_guidance_equals_the_numpy_guided_run():
     numpy_run = Simulation(setup, compiled=False).run()
     assert fast.flown == compiled.FLOWN_GUIDANCE and numpy_run.flown == ""
     assert fast.status == "ok" and _departure(fast, numpy_run) is None
+
+
+def test_a_law_that_raises_when_constructed_is_named_by_the_numpy_loop_at_its_level():
+    data = paper_dict("paper_a")
+    data["law"] = {"name": "broken_laws:RaisesInInit"}
+    run = Simulation(_setup(data, "double-integrator")).run()
+    assert run.flown == "" and run.status == "law_error"
+    assert "raised when constructed as Class(scenario, params) (double-integrator): KeyError: 'weights'" \
+        in run.status_reason

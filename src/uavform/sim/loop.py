@@ -339,7 +339,10 @@ def _compiled_run(setup: RunSetup) -> RunResult | None:
     if compiled_core.available() is not None:
         return None
     wall0 = time.perf_counter()
-    law = setup.law.build(setup.law_context)
+    try:
+        law = setup.law.build(setup.law_context)
+    except Exception:  # noqa: BLE001 (the law's own fault: the numpy loop's reset names it, at its level)
+        return None
     if compiled_core.unsupported(setup, law) is not None:
         return None
     from uavform.sim import compiled_kernels  # noqa: PLC0415 (numba: ~0.5 s to import, once)
