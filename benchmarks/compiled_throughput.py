@@ -38,7 +38,9 @@ gust seeds, 100 s) at one level with RUNS runs. Figures, each a JSON line:
   instead (the kernel loaded first), interleaved run by run: CPU of a 100 s run less a 10 s
   one, ``Simulation(setup).run()`` and ``Simulation(setup, compiled=False).run()``, against
   bare JSBSim's 90 s of steps (``benchmarks/profile_tick.py``'s, the same airframes built
-  and trimmed by the plant); no process start-up in either of a pair's flights.
+  and trimmed by the plant); no process start-up in either of a pair's flights. Beside it the
+  idealized runs' real-time factor with the run's record (``uavform.simulate``: the flight,
+  its metrics and provenance), both paths, the best of 3 each.
 """
 
 from __future__ import annotations
@@ -318,6 +320,19 @@ def single_in_process(repeat: int, scenario: str = "scenarios/paper_a.yaml") -> 
         out[f"6dof_over_bare {path}"] = {"median": round(statistics.median(ratios), 3), "min": round(min(ratios), 3),
                                          "max": round(max(ratios), 3),
                                          "least_disturbed": round(min(us[path]) / min(us["bare"]), 3)}
+    import uavform
+
+    for level in ("double-integrator", "point-mass"):
+        for path, env in (("compiled", "1"), ("numpy", "0")):
+            os.environ["UAVFORM_COMPILED"] = env
+            uavform.simulate(base, level)  # imports, caches, the kernel loaded
+            best = 0.0
+            for _ in range(3):
+                c0 = time.process_time()
+                run = uavform.simulate(base, level)
+                best = max(best, run.end_time_s / (time.process_time() - c0))
+            out[f"rtf with the record, {path} {level}"] = round(best)
+    os.environ.pop("UAVFORM_COMPILED")
     out["load_after"] = _load()
     return out
 
