@@ -84,8 +84,11 @@ def _departure(a, b, tol=1e-9) -> str | None:
 @pytest.mark.parametrize("name", ["paper_a", "paper_b"])
 def test_an_idealized_run_is_flown_whole_by_the_kernel_and_equals_the_numpy_loop(name, level):
     setup = _setup(paper_dict(name), level)
-    fast = Simulation(setup).run()
-    numpy_run = Simulation(setup, compiled=False).run()
+    sim = Simulation(setup)
+    fast = sim.run()
+    numpy_sim = Simulation(setup, compiled=False)
+    numpy_run = numpy_sim.run()
+    assert sim.done and sim.t == numpy_sim.t and sim.history is fast.history
     assert fast.flown == compiled.FLOWN_ALONE and numpy_run.flown == ""
     assert _departure(fast, numpy_run) is None
     if name == "paper_b" and level == "point-mass":  # the paper's B ends in a collision at the point mass

@@ -319,6 +319,7 @@ class Simulation:
             result = _compiled_run(self.setup)
             if result is not None:
                 self.result, self.done, self.k = result, True, len(result.history["t"]) - 1
+                self._h_t = result.history["t"]  # (``t`` reads the last tick's time from it)
                 if self._progress is not None:
                     self._progress(result.end_time_s)
                 return result
