@@ -339,33 +339,56 @@ class WangXin2013(Law):
         summed over each UAV's acting pairs in the same order. Arrays (R,n,3)."""
         p, v = inp.p, inp.v
         avoidance = -self.k_g * self.ensemble_avoidance_gradient(p, v, inp.visible, inp.d_xy, inp.d3, inp.object_p)
-        consensus = -self.k_p * (self.laplacian @ (p - self.offsets)) - self.k_v * (self.laplacian @ v)
+        l_p, l_v = self._ensemble_laplacian(p, v)
+        consensus = np.multiply(-self.k_p, l_p, order="C")
+        consensus -= np.multiply(self.k_v, l_v, order="C")
         grad = self._position_gain * (p - inp.reference_p) + self._velocity_gain * (v - inp.reference_v)
         tracking = np.where(self._reference_rows, grad, 0.0)
         return LawOutput(accel=consensus - self.k_g * tracking + avoidance, avoidance_accel=avoidance)
+
+    def _ensemble_laplacian(self, p, v):
+        """L (p - sigma) and L v of R runs, (R,n,3) each (views), as one matrix product of L
+        with every run's columns side by side, (n, 2R x 3): each entry the same sum over the
+        UAVs as the product run by run, at a fraction of the cost of R products."""
+        R, n = p.shape[:2]
+        columns = np.empty((n, 2, R, 3))
+        np.subtract(p.transpose(1, 0, 2), self.offsets[:, None, :], out=columns[:, 0])
+        columns[:, 1] = v.transpose(1, 0, 2)
+        product = (self.laplacian @ columns.reshape(n, -1)).reshape(n, 2, R, 3)
+        return product[:, 0].transpose(1, 0, 2), product[:, 1].transpose(1, 0, 2)
 
     def ensemble_avoidance_gradient(self, p, v, visible, d_xy, d3, object_p):
         """dg_a/dv (R,n,3) of R runs: the pairs each UAV acts on and sees, their lines of sight
         from the exact centres ``object_p`` (R,m,3) and the measured lengths (R,n,m)."""
         R, n = p.shape[:2]
+        m = visible.shape[2]
         grad = np.zeros((R * n, 3))
-        run, uav, obj = (self.acts & visible).nonzero()
-        if not len(run):
+        d_all = d3 if self.readings.avoidance_distance == "3d" else d_xy
+        # the regions of _acts_on on the whole (R,n,m) arrays first: few pairs are ever in one,
+        # and the rest is formed for those only, in the same row-major order
+        acting = self.acts & visible
+        acting &= d_all <= self.detection_radius
+        if self.hold_distance is None:
+            acting &= d_all > self.collision_radius
+        flat = acting.ravel().nonzero()[0]
+        if not len(flat):
             return grad.reshape(R, n, 3)
-        d = (d3 if self.readings.avoidance_distance == "3d" else d_xy)[run, uav, obj]
+        row, obj = np.divmod(flat, m)
+        run, uav = np.divmod(row, n)
+        d = d_all.ravel()[flat]
         rel_x = object_p[run, obj, 0] - p[run, uav, 0]
         rel_y = object_p[run, obj, 1] - p[run, uav, 1]
         vx, vy = v[run, uav, 0], v[run, uav, 1]
-        _, active = self._acts_on(d, rel_x, rel_y, self.detection_radius[obj], self.collision_radius[obj], vx, vy)
-        if not active.any():
-            return grad.reshape(R, n, 3)
-        run, uav, obj = run[active], uav[active], obj[active]
-        vx, vy = vx[active], vy[active]
+        if self.readings.objects_behind == "ignore":
+            ahead = rel_x * vx + rel_y * vy > 0
+            if not ahead.any():
+                return grad.reshape(R, n, 3)
+            row, obj, d, rel_x, rel_y, vx, vy = (x[ahead] for x in (row, obj, d, rel_x, rel_y, vx, vy))
+            flat = flat[ahead]
         coef, perp_x, perp_y = self._pair_terms(
-            elementwise.ARRAY, d[active], rel_x[active], rel_y[active], d_xy[run, uav, obj],
+            elementwise.ARRAY, d, rel_x, rel_y, d_xy.ravel()[flat],
             self.detection_radius[obj], self.collision_radius[obj], self.safe_radius[obj],
             None if self.hold_distance is None else self.hold_distance[obj], vx, vy)
-        row = run * n + uav
         twice = 2 * coef
         grad[:, 0] = np.bincount(row, twice * perp_x, R * n)
         grad[:, 1] = np.bincount(row, twice * perp_y, R * n)

@@ -269,9 +269,13 @@ class EnsembleSimulation:
             gamma = np.radians([[u.gamma_deg for u in sp.uavs] for sp in specs])
             chi = np.radians([[u.chi_deg for u in sp.uavs] for sp in specs])
             self._y = np.stack([p[..., 0], p[..., 1], p[..., 2], speed, gamma, chi])  # (6,R,n)
-            self._trig = None  # (cos, sin) of the state's gamma and chi, once computed
-            unit = _unit(gamma, chi)
-            self._wind_state = self._wind_along(np.zeros(R), p[..., 2], unit, np.arange(R))
+            self._trig = None  # (4,R,n) _trig of the state, once computed; _unit its unit velocities
+            self._unit = unit = _unit(gamma, chi)
+            # the shear at the state's altitudes: the guidance's wind, the plant's and the next end's share it
+            self._shear = self._shear_of(p[..., 2])
+            self._wind_state = self._wind_along(0.0, p[..., 2], unit, np.arange(R), self._shear)
+            self._wind_k = self._interval(0.0)  # the hold interval _wind_state was sampled in
+            self._rk4 = None  # the RK4 stages' buffers, for the live runs' shape
             v = speed[..., None] * unit
         else:
             v = np.stack([sp.initial_velocities() for sp in specs])
@@ -286,14 +290,31 @@ class EnsembleSimulation:
                                                                    self._every)
         return self
 
-    def _wind_along(self, t, h, unit, runs):
-        """V_w (R',n) of the runs ``runs`` at times ``t`` (R',), altitudes h and unit velocities."""
+    def _wind_along(self, t, h, unit, runs, shear=None):
+        """V_w (R',n) of the runs ``runs`` at times ``t`` (R',) or one time for all (a float),
+        altitudes h and unit velocities; ``shear``: :meth:`_shear_of` h, when formed already."""
         if not self._gust_on:
             return np.zeros(h.shape)
-        shear = self._shear_gain * np.log10(np.maximum(h, 1.0)) + self._shear_base
-        k = np.floor(t / self._hold + 1e-9).astype(int)
-        speed = shear + self._turbulence[runs, k]
-        return speed * (unit @ self._direction)
+        if shear is None:
+            shear = self._shear_of(h)
+        if np.ndim(t) == 0:  # one hold interval for every run: its column of the draws
+            turbulence = self._turbulence[:, self._interval(t)]
+            speed = shear + (turbulence if len(runs) == self.R else turbulence[runs])
+        else:
+            k = np.floor(t / self._hold + 1e-9).astype(int)
+            speed = shear + self._turbulence[runs, k]
+        # the product with the direction over the (R'n,3) rows at once: the same dot products
+        return speed * (unit.reshape(-1, 3) @ self._direction).reshape(h.shape)
+
+    def _shear_of(self, h):
+        """The shear term of the gust's speed at altitudes h (None without gust)."""
+        if not self._gust_on:
+            return None
+        return self._shear_gain * np.log10(np.maximum(h, 1.0)) + self._shear_base
+
+    def _interval(self, t: float) -> int:
+        """The hold interval of time ``t`` (a float), as GustField._interval counts them."""
+        return math.floor(t / self._hold + 1e-9) if self._gust_on else 0
 
     def step(self) -> bool:
         """Fly one guidance tick of every live run: log, then advance (module docstring).
@@ -431,16 +452,46 @@ class EnsembleSimulation:
         centers[:, self.n:] = self._obstacles
         # component by component: the same differences as (R,n,m,3) at once, in fewer passes
         rel = tuple(centers[:, None, :, a] - p[:, :, None, a] for a in range(3))
-        d_xy = np.hypot(rel[0], rel[1])
-        d3 = np.hypot(d_xy, rel[2])
+        # hypot once per pair: UAV i seen from UAV j is the line of j seen from i negated (a - b
+        # is -(b - a) exactly, inf and NaN alike) and hypot takes magnitudes, so both lengths are
+        # the same floats; a UAV's line to itself is x - x, 0 or NaN, whose hypot is its sum
+        pairs, diagonal, spread = self._pair_index()
+        lines = [r.reshape(R, -1).take(pairs, axis=1) for r in rel]
+        ends = [r.reshape(R, -1).take(diagonal, axis=1) for r in rel]
+        lengths = np.empty((2, R, len(pairs) + len(diagonal)))
+        np.hypot(lines[0], lines[1], out=lengths[0, :, : len(pairs)])
+        np.hypot(lengths[0, :, : len(pairs)], lines[2], out=lengths[1, :, : len(pairs)])
+        np.add(ends[0], ends[1], out=lengths[0, :, len(pairs):])
+        np.add(lengths[0, :, len(pairs):], ends[2], out=lengths[1, :, len(pairs):])
+        d_xy, d3 = lengths.take(spread, axis=2).reshape(2, R, self.n, self._m)
         visible = ((d_xy if self._horizontal else d3) <= self._sensor_radius) & self._not_self
         return rel, d_xy, d3, visible, centers
 
+    def _pair_index(self):
+        """Flat indices into (n,m) of the pairs (i, k > i) and of the diagonal (i, i), and for
+        every (i, k) the column of its length among the pairs' then the diagonal's."""
+        if getattr(self, "_pairs", None) is None or self._pairs[0] != (self.n, self._m):
+            n, m = self.n, self._m
+            pairs = [(i, k) for i in range(n) for k in range(i + 1, m)]
+            column = {pair: c for c, pair in enumerate(pairs)}
+            spread = [column[(i, k)] if k > i else len(pairs) + i if k == i else column[(k, i)]
+                      for i in range(n) for k in range(m)]
+            self._pairs = ((n, m), np.array([i * m + k for i, k in pairs], dtype=np.intp),
+                           np.array([i * m + i for i in range(n)], dtype=np.intp), np.array(spread, dtype=np.intp))
+        return self._pairs[1:]
+
     def _law_input(self, t, p, v, airspeed, visible, d_xy, d3, centers) -> EnsembleLawInput:
-        access = self._access[None, :, None]
-        ref_p = np.where(access, self._ref_start + self._ref_velocity * t[:, None, None], np.nan)
-        ref_v = np.where(access, np.broadcast_to(self._ref_velocity, p.shape), np.nan)
-        object_v = np.concatenate([v, np.zeros((len(v), self._m - self.n, 3))], axis=1)
+        access = self._access[:, None]
+        # the reference is the same for every run at one time: one (n,3) row each, broadcast
+        # over the runs (read-only views; the laws only read them)
+        if not self._any_fault and len(t):  # every run at the tick's time
+            ref_p = np.broadcast_to(np.where(access, self._ref_start + self._ref_velocity * float(t[0]), np.nan),
+                                    p.shape)
+        else:  # a faulted run is logged at its fault's time
+            ref_p = np.where(access[None], self._ref_start + self._ref_velocity * t[:, None, None], np.nan)
+        ref_v = np.broadcast_to(np.where(access, self._ref_velocity, np.nan), p.shape)
+        object_v = np.zeros((len(v), self._m, 3))
+        object_v[:, : self.n] = v
         sc = self.setups[0].scenario
         return EnsembleLawInput(
             t=t, dt=self._dt, p=p, v=v, airspeed=airspeed, visible=visible, d_xy=d_xy, d3=d3, object_p=centers,
@@ -453,31 +504,48 @@ class EnsembleSimulation:
         p = self._p + self._v * dt + 0.5 * a * dt * dt
         v = self._v + a * dt
         faults = {}
-        if np.isfinite(p).all() and np.isfinite(v).all() and (p[..., 2] > 0.0).all():  # every run in the air
+        # one sum and one minimum for the whole ensemble: a sum is finite only if every term is
+        # (an overflow of finite terms would only send it to the run-by-run look below)
+        if math.isfinite(p.sum() + v.sum()) and p[..., 2].min() > 0.0:  # every run in the air
             return p, v, faults
         bad = ~(np.isfinite(p).all(axis=(1, 2)) & np.isfinite(v).all(axis=(1, 2)) & (p[..., 2] > 0.0).all(axis=1))
         for j in np.flatnonzero(bad):
             faults[int(j)] = kinematic_fault(p[j], v[j], t + dt, self._uav_ids)
         return p, v, faults
 
-    def _derivatives(self, y, wind_along, ctl, trig=None):
-        """dy/dt of the point mass (4) for every live run (the plant's formulas), (6,R,n).
-        ``trig``: (cos gamma, sin gamma, cos chi, sin chi) of ``y``, when computed already."""
+    def _derivatives(self, y, wind_along, ctl, trig=None, out=None):
+        """dy/dt of the point mass (4) for every live run (the plant's formulas, in its order),
+        (6,R,n), into ``out`` if given. ``trig``: :func:`_trig` of ``y``, when computed already."""
         n_cos_phi, lateral, c1_n_g2, thrust = ctl
         g, mass = self._params.g_mps2, self._params.mass_kg
+        bufs = self._buffers(y.shape)
+        if trig is None:
+            trig = _trig(y, bufs["trig"])
+        if out is None:
+            out = np.empty_like(y)
+        cg, sg = trig[0], trig[3]
         speed = y[3]
-        cg, sg, cc, sc = _trig(y) if trig is None else trig
-        va2 = np.square(speed - wind_along)
-        d = self._c0 * va2 + c1_n_g2 / va2
-        vh = speed * cg
-        out = np.empty_like(y)
-        out[0] = vh * cc
-        out[1] = vh * sc
-        out[2] = speed * sg
-        out[3] = (thrust - d) / mass - g * sg
-        out[4] = (g / speed) * (n_cos_phi - cg)
-        out[5] = lateral / vh
+        va2, induced = bufs["scratch"]
+        np.square(np.subtract(speed, wind_along, out=va2), out=va2)
+        np.divide(c1_n_g2, va2, out=induced)
+        d = np.add(np.multiply(self._c0, va2, out=va2), induced, out=va2)  # c0 Va^2 + c1 n^2 / Va^2
+        vh = np.multiply(speed, cg, out=out[5])
+        np.multiply(vh, trig[1:3], out=out[0:2])  # V cos g (cos c, sin c)
+        np.multiply(speed, sg, out=out[2])
+        np.divide(np.subtract(thrust, d, out=out[3]), mass, out=out[3])
+        np.subtract(out[3], np.multiply(g, sg, out=induced), out=out[3])  # (T - D) / m - g sin g
+        np.multiply(np.divide(g, speed, out=out[4]), np.subtract(n_cos_phi, cg, out=induced), out=out[4])
+        np.divide(lateral, vh, out=out[5])
         return out
+
+    def _buffers(self, shape) -> dict:
+        """The RK4 stages' arrays for states of ``shape`` (6,R,n), rewritten at every step
+        (made afresh when runs leave)."""
+        if self._rk4 is None or self._rk4["shape"] != shape:
+            self._rk4 = {"shape": shape, "stages": np.empty((4, *shape)), "stage": np.empty(shape),
+                         "increment": np.empty(shape), "trig": np.empty((4, *shape[1:])),
+                         "scratch": np.empty((2, *shape[1:]))}
+        return self._rk4
 
     def _advance_point_mass(self, n_g, phi, thrust, t, dt):
         y = self._y
@@ -491,22 +559,42 @@ class EnsembleSimulation:
         stopped = np.zeros(len(live), dtype=bool)
         end_y = None
         tk = t
-        trig = self._trig if self._trig is not None else _trig(y)  # the last step's end is this one's start
+        bufs = self._buffers(y.shape)
+        k1, k2, k3, k4 = bufs["stages"]
+        stage, acc = bufs["stage"], bufs["increment"]
+        if self._trig is None:
+            self._trig = _trig(y)
+            self._unit = _unit_of(self._trig)
+        # the last step's end is this one's start: its trigonometry, unit velocities, shear and
+        # (within the hold interval it was sampled in) its wind
+        trig, unit = self._trig, self._unit
         for step in range(n_steps):
             if step:
                 trig = _trig(y)
-            unit = _unit_of(trig)
-            wind = self._wind_along(np.full(len(live), tk), y[2], unit, live)
-            k1 = self._derivatives(y, wind, ctl, trig)
-            k2 = self._derivatives(k1 * half + y, wind, ctl)
-            k3 = self._derivatives(k2 * half + y, wind, ctl)
-            k4 = self._derivatives(k3 * h_step + y, wind, ctl)
-            y = y + (k1 + 2 * k2 + 2 * k3 + k4) * sixth
+                unit = _unit_of(trig)
+                wind = self._wind_along(tk, y[2], unit, live)
+            elif self._wind_k is not None and self._wind_k == self._interval(tk):
+                wind = self._wind_state
+            else:
+                wind = self._wind_along(tk, y[2], unit, live, self._shear)
+            self._derivatives(y, wind, ctl, trig, out=k1)
+            # each stage input y + c k as (c k) + y and the sum of y + h/6 (k1 + 2 k2 + 2 k3 + k4)
+            # in its order: IEEE sums and products commute, the floats are the same
+            np.add(np.multiply(k1, half, out=stage), y, out=stage)
+            self._derivatives(stage, wind, ctl, out=k2)
+            np.add(np.multiply(k2, half, out=stage), y, out=stage)
+            self._derivatives(stage, wind, ctl, out=k3)
+            np.add(np.multiply(k3, h_step, out=stage), y, out=stage)
+            self._derivatives(stage, wind, ctl, out=k4)
+            np.add(k1, np.multiply(k2, 2, out=acc), out=acc)
+            acc += np.multiply(k3, 2, out=stage)
+            acc += k4
+            acc *= sixth
+            y = y + acc
             if end_y is not None:  # a run that faulted at an earlier step stays where it stopped
                 y = np.where(stopped[None, :, None], end_y, y)
             tk += h_step
-            if (np.isfinite(y).all() and (y[2] > 0).all() and (y[3] >= MIN_SPEED_MPS).all()
-                    and (np.abs(y[4]) < MAX_ABS_GAMMA_RAD).all()):  # every run inside the envelope
+            if _inside_envelope(y):  # every run
                 continue
             outside = ~(np.isfinite(y).all(axis=0).all(axis=1) & (y[2] > 0).all(axis=1)
                         & (y[3] >= MIN_SPEED_MPS).all(axis=1) & (np.abs(y[4]) < MAX_ABS_GAMMA_RAD).all(axis=1))
@@ -518,11 +606,15 @@ class EnsembleSimulation:
                 end_y = y.copy() if end_y is None else np.where(new[None, :, None], y, end_y)
         self._y = y
         self._trig = trig = _trig(y)
-        unit = _unit_of(trig)
-        t_end = np.full(len(live), tk)
-        for j, f in faults.items():
-            t_end[j] = f.time_s
-        self._wind_state = self._wind_along(t_end, y[2], unit, live)
+        self._unit = unit = _unit_of(trig)
+        self._shear = self._shear_of(y[2])
+        if faults:  # a faulted run's wind at its fault's time (it leaves at the next tick)
+            t_end = np.full(len(live), tk)
+            for j, f in faults.items():
+                t_end[j] = f.time_s
+            self._wind_state, self._wind_k = self._wind_along(t_end, y[2], unit, live, self._shear), None
+        else:
+            self._wind_state, self._wind_k = self._wind_along(tk, y[2], unit, live, self._shear), self._interval(tk)
         p = np.stack([y[0], y[1], y[2]], axis=-1)
         v = y[3][..., None] * unit
         return p, v, faults
@@ -549,8 +641,10 @@ class EnsembleSimulation:
         if self.level == "point-mass":
             self._y = self._y[:, keep]
             self._wind_state = self._wind_state[keep]
+            if self._shear is not None:
+                self._shear = self._shear[keep]
             if self._trig is not None:
-                self._trig = tuple(a[keep] for a in self._trig)
+                self._trig, self._unit = self._trig[:, keep], self._unit[keep]
 
     def _derived(self, p: np.ndarray, v: np.ndarray) -> dict[str, np.ndarray]:
         """The DERIVED arrays of one run's positions and velocities (K,n,3): the ticks taken as
@@ -607,19 +701,40 @@ def _unit(gamma, chi):
     return np.stack([cg * np.cos(chi), cg * np.sin(chi), np.sin(gamma)], axis=-1)
 
 
-def _trig(y):
-    """(cos gamma, sin gamma, cos chi, sin chi) of point-mass states (6,R,n)."""
-    return np.cos(y[4]), np.sin(y[4]), np.cos(y[5]), np.sin(y[5])
+def _trig(y, out=None):
+    """(cos gamma, cos chi, sin chi, sin gamma) of point-mass states (6,R,n), (4,R,n), into
+    ``out`` if given: one cos and one sin call on the adjacent (gamma, chi) rows (the same
+    floats as a call each), the sines written in reverse so that (cos chi, sin chi) are adjacent
+    rows, as the single-run plant forms them."""
+    trig = np.empty((4, *y.shape[1:])) if out is None else out
+    np.cos(y[4:6], out=trig[0:2])
+    np.sin(y[4:6], out=trig[3:1:-1])
+    return trig
 
 
 def _unit_of(trig):
-    """:func:`_unit` from :func:`_trig`'s values (the same floats)."""
-    cg, sg, cc, sc = trig
-    out = np.empty((*cg.shape, 3))
-    np.multiply(cg, cc, out=out[..., 0])
-    np.multiply(cg, sc, out=out[..., 1])
-    out[..., 2] = sg
+    """:func:`_unit` from :func:`_trig`'s rows (the same floats): (cos g cos c, cos g sin c, sin g)."""
+    out = np.empty((*trig.shape[1:], 3))
+    np.multiply(trig[0][..., None], np.moveaxis(trig[1:3], 0, -1), out=out[..., 0:2])
+    out[..., 2] = trig[3]
     return out
+
+
+# the point-mass envelope as bounds on each row of the state (x, y, h, V, gamma, chi), each
+# finite: h > 0, V >= MIN_SPEED_MPS, |gamma| < MAX_ABS_GAMMA_RAD (the plant's bounds)
+_FLOAT_MAX = float(np.finfo(float).max)
+_ENVELOPE_LOW = (-_FLOAT_MAX, -_FLOAT_MAX, math.nextafter(0.0, 1.0), MIN_SPEED_MPS,
+                 math.nextafter(-MAX_ABS_GAMMA_RAD, 0.0), -_FLOAT_MAX)
+_ENVELOPE_HIGH = (_FLOAT_MAX, _FLOAT_MAX, _FLOAT_MAX, _FLOAT_MAX, math.nextafter(MAX_ABS_GAMMA_RAD, 0.0), _FLOAT_MAX)
+
+
+def _inside_envelope(y) -> bool:
+    """Whether every run's state rows (6,R,n) are inside the envelope: one minimum and one
+    maximum per row (NaN propagates through both and fails the comparison)."""
+    rows = y.reshape(len(y), -1)
+    low, high = np.minimum.reduce(rows, axis=1).tolist(), np.maximum.reduce(rows, axis=1).tolist()
+    return (all(x >= b for x, b in zip(low, _ENVELOPE_LOW))
+            and all(x <= b for x, b in zip(high, _ENVELOPE_HIGH)))
 
 
 def _allocate_ensemble(n_ticks, R, n, m, extra_names, every: int | None = 1):
