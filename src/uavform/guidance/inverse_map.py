@@ -70,13 +70,18 @@ def flight_angles(velocity: np.ndarray):
         angles = _flight_angles_floats(velocity)
         if angles is not None:
             return angles
-    # np.linalg.norm's own sum for real vectors along one axis, without its dispatch cost
-    speed = np.sqrt(np.add.reduce(velocity * velocity, axis=-1))
-    moving = speed >= MIN_SPEED_FOR_ANGLES
-    if moving.all():  # the common case: the unmasked quotients, the same floats as the masked ones
+    # np.linalg.norm's own sum for real vectors along one axis, without its dispatch cost:
+    # add.reduce over three elements sums (x^2 + y^2) + z^2, written as two passes over the
+    # rows (a reduction along an axis of 3 runs its loop once per vector)
+    square = velocity * velocity
+    speed = square[..., 0] + square[..., 1]
+    speed = np.sqrt(speed + square[..., 2])
+    if speed.min(initial=math.inf) >= MIN_SPEED_FOR_ANGLES:  # the common case (NaN fails it): the unmasked
+        # quotients, the same floats as the masked ones
         chi = np.arctan2(velocity[..., 1], velocity[..., 0])
         sin_gamma = velocity[..., 2] / speed
     else:
+        moving = speed >= MIN_SPEED_FOR_ANGLES
         chi = np.where(moving, np.arctan2(velocity[..., 1], velocity[..., 0]), 0.0)
         sin_gamma = np.divide(velocity[..., 2], speed, out=np.zeros_like(speed), where=moving)
     gamma = np.arcsin(np.minimum(np.maximum(sin_gamma, -1.0), 1.0))
@@ -115,7 +120,7 @@ def drag(airspeed, n_g, params: AirframeConstants):
 def drag_from(c0: float, c1: float, airspeed, n_g):
     """:func:`drag` from its coefficients (:func:`drag_coefficients`)."""
     va2 = np.square(airspeed)
-    if (va2 > 0).all():  # the common case: the plain quotient, the same floats as the masked one
+    if np.min(va2, initial=math.inf) > 0:  # the common case (NaN fails it): the plain quotient, the same floats as the masked one
         return c0 * va2 + c1 * np.square(n_g) / va2
     induced = np.divide(c1 * np.square(n_g), va2, out=np.full_like(va2, np.inf), where=va2 > 0)
     return c0 * va2 + induced
@@ -278,11 +283,16 @@ class Saturation:
         n_g, phi = cmd.n_g, cmd.phi_rad
         thrust = cmd.thrust_n
         if (self.rule == "independent" and isinstance(n_g, np.ndarray) and isinstance(phi, np.ndarray)
-                and isinstance(thrust, np.ndarray) and n_g.ndim == 1 and n_g.shape == phi.shape == thrust.shape):
-            # the three clipped at once: the same element-wise minimum and maximum
+                and isinstance(thrust, np.ndarray) and n_g.ndim >= 1 and n_g.shape == phi.shape == thrust.shape):
+            # the three clipped at once: the same element-wise minimum and maximum (an ensemble's
+            # (R,n) arrays with the bounds as (3,1,1))
             raw = np.array((n_g, phi, thrust))
-            out = np.minimum(np.maximum(raw, self._low), self._high)
-            return SaturatedCommand(n_g=out[0], phi_rad=out[1], thrust_n=out[2], saturated=(out != raw).T)
+            low, high = (self._low, self._high) if n_g.ndim == 1 else (
+                self._low.reshape(3, *[1] * n_g.ndim), self._high.reshape(3, *[1] * n_g.ndim))
+            out = np.minimum(np.maximum(raw, low), high)
+            flags = out != raw
+            return SaturatedCommand(n_g=out[0], phi_rad=out[1], thrust_n=out[2],
+                                    saturated=flags.transpose(*range(1, flags.ndim), 0))
         if self.rule == "lift_first":
             n_clipped = np.clip(n_g, limits.n_g_min, limits.n_g_max)
             vertical = n_g * np.cos(phi)

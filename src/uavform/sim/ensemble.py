@@ -340,20 +340,29 @@ class EnsembleSimulation:
         # --- guidance: sight, wind, law, inverse map, saturation
         rel_xy, d_xy, d3, visible, centers = self._sight(p)
         unit_v = v / np.maximum(speed, 1e-9)[..., None]
-        wind_along = self._wind_along(t, p[..., 2], unit_v, live)
+        # one time for every run unless one is logged at its fault's time; the point mass's shear at
+        # its state's altitudes formed as the last tick ended
+        wind_along = self._wind_along(k * dt if not self._any_fault else t, p[..., 2], unit_v, live,
+                                      self._shear if self.level == "point-mass" else None)
         airspeed = speed - wind_along
         inp = self._law_input(t, p, v, airspeed, visible, d_xy, d3, centers)
         try:
             with np.errstate(all="ignore"):
                 out = self.law.ensemble(inp)
             accel = np.asarray(out.accel, dtype=float)
-            bad = ~np.isfinite(accel).reshape(len(live), -1).all(axis=1) if accel.shape == p.shape else None
+            if accel.shape != p.shape:
+                bad = None
+            elif math.isfinite(accel.sum()):  # one sum: finite only if every term is (an overflow looks run by run)
+                bad = False
+            else:
+                bad = ~np.isfinite(accel).reshape(len(live), -1).all(axis=1)
         except Exception:  # noqa: BLE001 (the single-run path names the law's fault: each run is flown alone)
             bad = np.ones(len(live), dtype=bool)
         if bad is None:
             bad = np.ones(len(live), dtype=bool)
-        alone = bad & fault_free  # at a state a plant fault reached the output is logged, not judged
-        if alone.any():  # the single-run path decides these runs' outcome (law_error)
+        # at a state a plant fault reached the output is logged, not judged
+        alone = None if bad is False else bad & fault_free
+        if alone is not None and alone.any():  # the single-run path decides these runs' outcome (law_error)
             for j in np.flatnonzero(alone):
                 r = int(live[j])
                 self._deliver(r, simulate(self.setups[r].scenario, self.level, self.setups[r].seed,
@@ -446,26 +455,32 @@ class EnsembleSimulation:
     def _sight(self, p):
         """(rel, d_xy, d3, visible, centers) of every live run: the lines of sight (R,n,m), with
         rel their x, y and h components (three (R,n,m) arrays)."""
-        R = len(p)
-        centers = np.empty((R, self._m, 3))
-        centers[:, : self.n] = p
-        centers[:, self.n:] = self._obstacles
-        # component by component: the same differences as (R,n,m,3) at once, in fewer passes
-        rel = tuple(centers[:, None, :, a] - p[:, :, None, a] for a in range(3))
+        R, n, m = len(p), self.n, self._m
+        # run-major: the components (3, objects, R), so that each pass runs along the runs
+        p_t = np.ascontiguousarray(p.transpose(2, 1, 0))
+        centers = np.empty((3, m, R))
+        centers[:, :n] = p_t
+        centers[:, n:] = self._obstacles.T[:, :, None]
+        rel = centers[:, None, :, :] - p_t[:, :, None, :]  # (3,n,m,R): the differences of (R,n,m,3)
         # hypot once per pair: UAV i seen from UAV j is the line of j seen from i negated (a - b
         # is -(b - a) exactly, inf and NaN alike) and hypot takes magnitudes, so both lengths are
         # the same floats; a UAV's line to itself is x - x, 0 or NaN, whose hypot is its sum
         pairs, diagonal, spread = self._pair_index()
-        lines = [r.reshape(R, -1).take(pairs, axis=1) for r in rel]
-        ends = [r.reshape(R, -1).take(diagonal, axis=1) for r in rel]
-        lengths = np.empty((2, R, len(pairs) + len(diagonal)))
-        np.hypot(lines[0], lines[1], out=lengths[0, :, : len(pairs)])
-        np.hypot(lengths[0, :, : len(pairs)], lines[2], out=lengths[1, :, : len(pairs)])
-        np.add(ends[0], ends[1], out=lengths[0, :, len(pairs):])
-        np.add(lengths[0, :, len(pairs):], ends[2], out=lengths[1, :, len(pairs):])
-        d_xy, d3 = lengths.take(spread, axis=2).reshape(2, R, self.n, self._m)
+        k = len(pairs)
+        flat = rel.reshape(3, n * m, R)
+        lines, ends = flat.take(pairs, axis=1), flat.take(diagonal, axis=1)
+        lengths = np.empty((2, k + n, R))
+        np.hypot(lines[0], lines[1], out=lengths[0, :k])
+        np.hypot(lengths[0, :k], lines[2], out=lengths[1, :k])
+        np.add(ends[0], ends[1], out=lengths[0, k:])
+        np.add(lengths[0, k:], ends[2], out=lengths[1, k:])
+        d_xy, d3 = np.ascontiguousarray(lengths.take(spread, axis=1).transpose(0, 2, 1)).reshape(2, R, n, m)
         visible = ((d_xy if self._horizontal else d3) <= self._sensor_radius) & self._not_self
-        return rel, d_xy, d3, visible, centers
+        # the centres (R,m,3) in the layout the laws had them in (a law's sums may follow the layout)
+        object_p = np.empty((R, m, 3))
+        object_p[:, :n] = p
+        object_p[:, n:] = self._obstacles
+        return tuple(r.transpose(2, 0, 1) for r in rel), d_xy, d3, visible, object_p
 
     def _pair_index(self):
         """Flat indices into (n,m) of the pairs (i, k > i) and of the diagonal (i, i), and for
@@ -615,7 +630,8 @@ class EnsembleSimulation:
             self._wind_state, self._wind_k = self._wind_along(t_end, y[2], unit, live, self._shear), None
         else:
             self._wind_state, self._wind_k = self._wind_along(tk, y[2], unit, live, self._shear), self._interval(tk)
-        p = np.stack([y[0], y[1], y[2]], axis=-1)
+        p = np.empty(unit.shape)  # (R,n,3) from the rows, component by component (np.stack's floats)
+        p[..., 0], p[..., 1], p[..., 2] = y[0], y[1], y[2]
         v = y[3][..., None] * unit
         return p, v, faults
 
@@ -715,7 +731,8 @@ def _trig(y, out=None):
 def _unit_of(trig):
     """:func:`_unit` from :func:`_trig`'s rows (the same floats): (cos g cos c, cos g sin c, sin g)."""
     out = np.empty((*trig.shape[1:], 3))
-    np.multiply(trig[0][..., None], np.moveaxis(trig[1:3], 0, -1), out=out[..., 0:2])
+    np.multiply(trig[0], trig[1], out=out[..., 0])  # a pass per component: along the runs, not along 3
+    np.multiply(trig[0], trig[2], out=out[..., 1])
     out[..., 2] = trig[3]
     return out
 
