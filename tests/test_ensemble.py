@@ -65,6 +65,39 @@ def test_ensemble_runs_equal_the_runs_flown_alone(level):
         alone = simulate(setup.scenario, level, setup.seed, setup=setup)
         assert ens.end_time_s == 100.0
         _assert_same_run(ens, alone)
+        _assert_same_bits(ens, alone)
+
+
+def _assert_same_bits(ens, alone):
+    """Every history array equal to the bit: the ensemble performs the single-run path's
+    floating-point operations, in its order, with a leading run axis."""
+    for key, a in alone.history.items():
+        assert np.array_equal(ens.history[key], a, equal_nan=a.dtype.kind == "f"), key
+
+
+@pytest.mark.parametrize("paper", ["paper_a", "paper_b"])
+@pytest.mark.parametrize("steps, gust", [(1, False), (4, True)])
+def test_several_rk4_steps_per_tick_and_still_air_keep_each_run_as_flown_alone(paper, steps, gust):
+    """The point mass's stages, the trigonometry, shear and wind it carries from one step to
+    the next, with one RK4 step per tick or four, in the gust or in still air: each run's
+    history equal to the bit to the run flown alone (paper_b: obstacles in the way, so the
+    avoidance acts)."""
+    data = paper_dict(paper)
+    data["timing"] = {**data["timing"], "duration_s": 15.0,
+                      "integration_step_s": 1.0 / data["timing"]["guidance_rate_hz"] / steps}
+    data["gust"] = {**data.get("gust", {}), "enabled": gust}
+    setups = []
+    for r in range(3):
+        run = copy.deepcopy(data)
+        run["seed"] = 1 + r
+        for i, u in enumerate(run["uavs"]):
+            u["position_m"] = [x + 3.0 * r * (i + 1 - 2 * k) for k, x in enumerate(u["position_m"])]
+            u["speed_mps"] = u["speed_mps"] + 0.5 * r
+        setups.append(resolve(scenario_from_dict(run, paper), "point-mass", run["seed"]))
+    for setup, ens in zip(setups, EnsembleSimulation(setups).run()):
+        alone = simulate(setup.scenario, "point-mass", setup.seed, setup=setup)
+        _assert_same_run(ens, alone)
+        _assert_same_bits(ens, alone)
 
 
 @pytest.mark.slow
