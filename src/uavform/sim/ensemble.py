@@ -240,6 +240,7 @@ class EnsembleSimulation:
         self._access = sc.reference_mask()
         self._ref_start = np.array(sc.reference.start_m, dtype=float)
         self._ref_velocity = np.array(sc.reference.velocity_mps, dtype=float)
+        self._ref_v = None  # the reference velocity as the UAVs know it, broadcast over the live runs
         self._limits = first.limits
         self._params = first.airframe.constants
         rd = sc.readings
@@ -404,9 +405,9 @@ class EnsembleSimulation:
             s["phi"][ks, rows] = cmd.phi_rad
             if self.level == "point-mass":
                 s["wind_along_mps"][ks, rows] = self._wind_state
-        # --- the runs that end at this tick
-        ending = ~fault_free | (k == self._n_ticks - 1)
-        if ending.any():
+        # --- the runs that end at this tick (none, most ticks: no faulted run, not the last tick)
+        ending = ~fault_free | (k == self._n_ticks - 1) if self._any_fault or k == self._n_ticks - 1 else None
+        if ending is not None and ending.any():
             for j in np.flatnonzero(ending):
                 self._finish(int(live[j]), k + 1)
             keep = ~ending
@@ -504,7 +505,9 @@ class EnsembleSimulation:
                                     p.shape)
         else:  # a faulted run is logged at its fault's time
             ref_p = np.where(access[None], self._ref_start + self._ref_velocity * t[:, None, None], np.nan)
-        ref_v = np.broadcast_to(np.where(access, self._ref_velocity, np.nan), p.shape)
+        if self._ref_v is None or self._ref_v.shape != p.shape:  # (made afresh as runs leave)
+            self._ref_v = np.broadcast_to(np.where(access, self._ref_velocity, np.nan), p.shape)
+        ref_v = self._ref_v
         object_v = np.zeros((len(v), self._m, 3))
         object_v[:, : self.n] = v
         sc = self.setups[0].scenario
