@@ -541,19 +541,19 @@ class EnsembleSimulation:
             trig = _trig(y, bufs["trig"])
         if out is None:
             out = np.empty_like(y)
-        cg, sg = trig[0], trig[3]
+        sg, cg = trig[0], trig[1]
         speed = y[3]
         va2, induced = bufs["scratch"]
         np.square(np.subtract(speed, wind_along, out=va2), out=va2)
         np.divide(c1_n_g2, va2, out=induced)
         d = np.add(np.multiply(self._c0, va2, out=va2), induced, out=va2)  # c0 Va^2 + c1 n^2 / Va^2
-        vh = np.multiply(speed, cg, out=out[5])
-        np.multiply(vh, trig[1:3], out=out[0:2])  # V cos g (cos c, sin c)
-        np.multiply(speed, sg, out=out[2])
+        # (V sin g, V cos g) at once: h' and, until V' is written over it, the horizontal speed
+        vh = np.multiply(speed, trig[0:2], out=out[2:4])[1]
+        np.multiply(vh, trig[2:4], out=out[0:2])  # V cos g (cos c, sin c)
+        np.divide(lateral, vh, out=out[5])
         np.divide(np.subtract(thrust, d, out=out[3]), mass, out=out[3])
         np.subtract(out[3], np.multiply(g, sg, out=induced), out=out[3])  # (T - D) / m - g sin g
         np.multiply(np.divide(g, speed, out=out[4]), np.subtract(n_cos_phi, cg, out=induced), out=out[4])
-        np.divide(lateral, vh, out=out[5])
         return out
 
     def _buffers(self, shape) -> dict:
@@ -721,22 +721,22 @@ def _unit(gamma, chi):
 
 
 def _trig(y, out=None):
-    """(cos gamma, cos chi, sin chi, sin gamma) of point-mass states (6,R,n), (4,R,n), into
+    """(sin gamma, cos gamma, cos chi, sin chi) of point-mass states (6,R,n), (4,R,n), into
     ``out`` if given: one cos and one sin call on the adjacent (gamma, chi) rows (the same
-    floats as a call each), the sines written in reverse so that (cos chi, sin chi) are adjacent
-    rows, as the single-run plant forms them."""
+    floats as a call each), laid out so that the products of the derivatives and the unit
+    velocities take adjacent rows: V (sin g, cos g), V cos g (cos c, sin c)."""
     trig = np.empty((4, *y.shape[1:])) if out is None else out
-    np.cos(y[4:6], out=trig[0:2])
-    np.sin(y[4:6], out=trig[3:1:-1])
+    np.cos(y[4:6], out=trig[1:3])
+    np.sin(y[4:6], out=trig[0::3])
     return trig
 
 
 def _unit_of(trig):
     """:func:`_unit` from :func:`_trig`'s rows (the same floats): (cos g cos c, cos g sin c, sin g)."""
     out = np.empty((*trig.shape[1:], 3))
-    np.multiply(trig[0], trig[1], out=out[..., 0])  # a pass per component: along the runs, not along 3
-    np.multiply(trig[0], trig[2], out=out[..., 1])
-    out[..., 2] = trig[3]
+    np.multiply(trig[1], trig[2], out=out[..., 0])  # a pass per component: along the runs, not along 3
+    np.multiply(trig[1], trig[3], out=out[..., 1])
+    out[..., 2] = trig[0]
     return out
 
 
