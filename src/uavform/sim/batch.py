@@ -78,10 +78,9 @@ from uavform.setup import resolve
 from uavform.sim import loop  # loop.simulate looked up at each run (a test may stand in for it)
 from uavform.sim.compiled import FLOWN as COMPILED_FLOWN
 from uavform.sim.ensemble import ENSEMBLE_LEVELS, chunk_size, shape_key, simulate_ensemble, unsupported
-from uavform.sim.metrics import compute_metrics
+from uavform.sim.metrics import compute_metrics_many
 from uavform.sim.provenance import changed_parts, fingerprint, provenance, scenario_digest, spec_provenance
 from uavform.sim.record import FAILED_STATUSES, Run, csv_table, decimated_history, flatten_metrics, write_files
-from uavform.sim.swarm_metrics import history_arrays
 
 FIRST_COLUMNS = ["index", "run_id", "level", "seed"]
 RESULT_COLUMNS = ["status", "status_reason", "end_time_s"]
@@ -118,10 +117,12 @@ def run_spec(spec: RunSpec) -> dict:
 
 
 def _outcome(spec: RunSpec, result, t0: float, wall_time_s: float | None = None, flown: str | None = None,
-             shared: dict | None = None) -> dict:
+             shared: dict | None = None, run: Run | None = None) -> dict:
     """A flown run's outcome for the driver: its table row, wall time and (kept) history.
-    ``shared``: the provenance parts the runs of a chunk share (:func:`chunk_record`)."""
-    run = Run.from_result(result) if shared is None else chunk_record(result, shared)
+    ``shared``: the provenance parts the runs of a chunk share (:func:`chunk_record`);
+    ``run``: the run's record when formed already (:func:`chunk_records`)."""
+    if run is None:
+        run = Run.from_result(result) if shared is None else chunk_record(result, shared)
     history = _kept_files(run, result, spec) if spec.keep_history else None  # bytes: the driver writes them
     out = _row_of(spec, run.metrics, history, time.perf_counter() - t0 if wall_time_s is None else wall_time_s)
     if flown is not None:
@@ -165,16 +166,25 @@ def chunk_record(result, shared: dict) -> Run:
     """``Run.from_result(result)`` for a run of an ensemble chunk: the same record, with the
     provenance parts every run of the chunk shares (the law's, whose source digest parses the
     law's files, ~14 ms; the airframe's; the versions) formed once, in ``shared``."""
+    return chunk_records([result], shared)[0]
 
 
-    sc = result.scenario
-    events = result.info.get("faults", {}).get("events")
-    history = {**result.history, **history_arrays(sc, result.history, result.level, events)}
-    metrics = compute_metrics(replace(result, history=history))
-    if not shared:
-        shared.update(provenance(sc, result.level, result.seed))
-    metrics["provenance"] = {**shared, "scenario_sha256": scenario_digest(sc.to_dict(), result.level, result.seed)}
-    return Run(sc, result.level, result.seed, history, metrics, getattr(result, "error", None))
+def chunk_records(results: list, shared: dict, provenance_of=None) -> list[Run]:
+    """:func:`chunk_record` of each of ``results`` (runs of one scenario shape, as an ensemble
+    chunk's), their metrics reduced together (``uavform.sim.metrics.compute_metrics_many``).
+    ``provenance_of``: which runs' records carry their provenance (a bool per run; default
+    all): a batch that keeps no history writes no metrics.json, and its table has none."""
+    runs = []
+    for q, (result, (metrics, arrays)) in enumerate(zip(results, compute_metrics_many(results))):
+        sc = result.scenario
+        if provenance_of is None or provenance_of[q]:
+            if not shared:
+                shared.update(provenance(sc, result.level, result.seed))
+            metrics["provenance"] = {**shared,
+                                     "scenario_sha256": scenario_digest(sc.to_dict(), result.level, result.seed)}
+        runs.append(Run(sc, result.level, result.seed, {**result.history, **arrays}, metrics,
+                        getattr(result, "error", None)))
+    return runs
 
 
 def run_chunk(specs: list[RunSpec]) -> list[dict]:
@@ -201,24 +211,44 @@ def run_chunk(specs: list[RunSpec]) -> list[dict]:
         except Exception as exc:  # noqa: BLE001 (a failed row, as run_spec records it)
             outcomes[i] = _failed(spec, exc, t0)
     shared: dict = {}
+    pending: list = []  # (spec index, result, flown) of the runs delivered together, not yet recorded
 
-    def finished(j, result, flown):  # streamed: the history becomes metrics (and files) at once
-        i = where[j]
-        outcomes[i] = _outcome(specs[i], result, t0, wall_time_s=result.wall_time_s, flown=flown, shared=shared)
+    def record():  # the pending runs' records formed at once, their histories then let go
+        if not pending:
+            return
+        runs = chunk_records([result for _, result, _ in pending], shared,
+                             [specs[i].keep_history for i, _, _ in pending])
+        for (i, result, flown), run in zip(pending, runs):
+            outcomes[i] = _outcome(specs[i], result, t0, wall_time_s=result.wall_time_s, flown=flown, run=run)
+        pending.clear()
+
+    def finished(j, result, flown):  # streamed: a group of runs that ended together becomes records at once
+        if pending and not _delivered_together(pending[-1][1], result):
+            record()
+        pending.append((where[j], result, flown))
 
     # what each run's history must hold as it ends: the metrics' arrays only, unless the study keeps it
     keep = [spec.history_every for spec in specs if spec.keep_history]
     history = None if not keep else min(keep)
     try:
         simulate_ensemble(setups, chunk=len(setups), on_result=finished, history=history)
+        record()
     except Exception as exc:  # noqa: BLE001 (the ensemble's own failure: its runs are flown alone)
         if _caused_by_interrupt(exc):
             raise KeyboardInterrupt from exc
+        pending.clear()
         for i, spec in enumerate(specs):
             if outcomes[i] is None:
                 outcomes[i] = run_spec(spec)
                 outcomes[i]["flown"] = f"run by run: the ensemble failed ({type(exc).__name__}: {exc})"
     return outcomes
+
+
+def _delivered_together(a, b) -> bool:
+    """Whether two runs' histories are rows of one block of memory (an ensemble delivers the
+    runs that end at one tick so, in groups): their records are then formed together."""
+    ta, tb = a.history.get("t"), b.history.get("t")
+    return ta is not None and tb is not None and ta.base is not None and ta.base is tb.base
 
 
 def ensemble_chunks(todo: list[RunSpec], workers: int, ensemble: bool = True,

@@ -553,43 +553,82 @@ class EnsembleSimulation:
                 self._trig = tuple(a[keep] for a in self._trig)
 
     def _derived(self, p: np.ndarray, v: np.ndarray) -> dict[str, np.ndarray]:
-        """The DERIVED arrays of one run's positions and velocities (K,n,3): the ticks taken as
-        the runs of :meth:`_sight` and ``flight_angles``, the same floats as at each tick."""
-        speed, chi, gamma = flight_angles(v)
-        _, _, d3, visible, _ = self._sight(p)
-        return {"V": speed, "gamma": gamma, "chi": chi, "distance": d3, "in_detection": visible}
+        """The DERIVED arrays of positions and velocities (...,K,n,3) (one run's, or a group's
+        with a leading run axis): every tick taken as a run of :meth:`_sight` and
+        ``flight_angles``, the same floats as at each tick."""
+        lead, n = p.shape[:-2], p.shape[-2]
+        speed, chi, gamma = flight_angles(v.reshape(-1, n, 3))
+        _, _, d3, visible, _ = self._sight(p.reshape(-1, n, 3))
+        return {key: a.reshape(*lead, *a.shape[1:]) for key, a in
+                (("V", speed), ("gamma", gamma), ("chi", chi), ("distance", d3), ("in_detection", visible))}
 
     def _finish(self, r: int, logged: int) -> None:
-        setup = self.setups[r]
+        """Run ``r`` ended with ``logged`` ticks. The runs that end at one tick are formed
+        together once the last of them is named (:meth:`_finish_group`), so that the copies
+        and the DERIVED arrays are computed over arrays with a run axis, not run by run."""
+        ending = getattr(self, "_ending", None)
+        if ending is not None and ending[0] != logged:  # (never: a tick's runs end together)
+            self._flush_ending()
+            ending = None
+        if ending is None:
+            live = self._live  # the runs that end at this tick: every live run at the last tick, else the faulted
+            expected = len(live) if logged == self._n_ticks else sum(self._fault[q] is not None for q in live)
+            ending = self._ending = (logged, max(1, expected), [])
+        ending[2].append(r)
+        if len(ending[2]) >= ending[1]:
+            self._flush_ending()
+
+    def _flush_ending(self) -> None:
+        ending = getattr(self, "_ending", None)
+        self._ending = None
+        if ending:
+            self._finish_group(ending[2], ending[0])
+
+    def _finish_group(self, runs: list[int], logged: int) -> None:
+        """Form the results of ``runs``, ended with ``logged`` ticks each, and deliver them in
+        order: in groups of at most :data:`FINISH_GROUP` runs, each array of a group copied
+        once, run-major ((G, logged, ...): each run's rows contiguous), each run's history its
+        row of them (views: a consumer may reduce a group's runs at once, see
+        ``uavform.sim.metrics.compute_metrics_many``)."""
         every = self._every
-        full = {key: np.ascontiguousarray(value[:logged, r]) for key, value in self._hist.items()}
-        full.update(self._derived(full["p"], full["v"]))
-        sparse = None
-        if self._sparse is not None:
-            rows = -(-logged // every)  # the ticks 0, K, 2K, ... before the run's end
-            sparse = {key: np.ascontiguousarray(value[:rows, r]) for key, value in self._sparse.items()}
-        if every == 1:
-            full.update(sparse)
-            hist = {key: full[key] for key in self._order if key in full}
-            hist.update((key, value) for key, value in full.items() if key not in hist)  # a subclass's own
-            result = RunResult(setup.scenario, setup.level, setup.seed, hist, extra_names=self._extra_names, info={},
-                               collisions=self._trackers[r].episodes, end_time_s=float(hist["t"][-1]), setup=setup)
-        else:
-            result = EnsembleRunResult(setup.scenario, setup.level, setup.seed, full, extra_names=self._extra_names,
+        rows = -(-logged // every) if self._sparse is not None else 0  # the ticks 0, K, 2K, ... before the end
+        wall = (time.perf_counter() - self._wall0) / self.R  # each run's share of the ensemble's wall time so far
+        order = np.asarray(runs)
+        for a in range(0, len(order), FINISH_GROUP):
+            part = order[a:a + FINISH_GROUP]
+            full = {key: np.swapaxes(value[:logged], 0, 1)[part] for key, value in self._hist.items()}
+            full.update(self._derived(full["p"], full["v"]))
+            sparse = None
+            if self._sparse is not None:
+                sparse = {key: np.swapaxes(value[:rows], 0, 1)[part] for key, value in self._sparse.items()}
+            for g, r in enumerate(part.tolist()):
+                setup = self.setups[r]
+                one = {key: value[g] for key, value in full.items()}
+                kept = None if sparse is None else {key: value[g] for key, value in sparse.items()}
+                if every == 1:
+                    one.update(kept)
+                    hist = {key: one[key] for key in self._order if key in one}
+                    hist.update((key, value) for key, value in one.items() if key not in hist)  # a subclass's own
+                    result = RunResult(setup.scenario, setup.level, setup.seed, hist, extra_names=self._extra_names,
                                        info={}, collisions=self._trackers[r].episodes,
-                                       end_time_s=float(full["t"][-1]), setup=setup, sparse=sparse, every=every)
-        fault = self._fault[r]
-        if fault is not None:
-            result.status, result.status_reason, result.fault_uav = fault.status, fault.reason, fault.uav
-            result.end_time_s = float(fault.time_s)
-        # the run's share of the ensemble's wall time so far
-        result.wall_time_s = (time.perf_counter() - self._wall0) / self.R
-        self._deliver(r, result)
+                                       end_time_s=float(hist["t"][-1]), setup=setup)
+                else:
+                    result = EnsembleRunResult(setup.scenario, setup.level, setup.seed, one,
+                                               extra_names=self._extra_names, info={},
+                                               collisions=self._trackers[r].episodes,
+                                               end_time_s=float(one["t"][-1]), setup=setup, sparse=kept, every=every)
+                fault = self._fault[r]
+                if fault is not None:
+                    result.status, result.status_reason, result.fault_uav = fault.status, fault.reason, fault.uav
+                    result.end_time_s = float(fault.time_s)
+                result.wall_time_s = wall
+                self._deliver(r, result)
 
     def _deliver(self, r: int, result: RunResult, flown: str = "ensemble") -> None:
         self.results[r] = result if self._on_result is None else self._on_result(r, result, flown)
 
     def _end(self) -> None:
+        self._flush_ending()  # (the last tick's runs are delivered as its last one is named)
         self.done = True
         self._hist, self._sparse = {}, None  # the runs hold their own copies
 
@@ -685,6 +724,9 @@ def simulate_ensemble(setups: list[RunSetup], chunk: int | None = None, notes: l
 # ~250 MB of history each reached 1.09 GB; 64 runs, ~125 MB, 833 MB)
 DEFAULT_CHUNK = 256
 CHUNK_BYTES = 128 * 2**20
+# runs formed together at most as they end (EnsembleSimulation._finish_group): their run-major
+# copies and the DERIVED arrays (and a consumer's reductions over them) stay a few tens of MB
+FINISH_GROUP = 32
 
 
 def chunk_size(n_ticks: int, n: int, m: int, level: str, history: int | None = 1) -> int:

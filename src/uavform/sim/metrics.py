@@ -28,6 +28,9 @@ They say only what the run measured:
 
 from __future__ import annotations
 
+import warnings
+from dataclasses import replace
+
 import numpy as np
 
 from uavform import geometry
@@ -43,9 +46,12 @@ FORMATION_SETTLE_VELOCITY_MPS = 1.0
 
 def formation_errors(hist, offsets):
     """Per tick: max over UAVs of |(p_i - s_i) - mean_j(p_j - s_j)|, and of |v_i - mean v|."""
+    # numpy's mean, norm and max, the same floats, summed column by column (swarm_metrics._sum_last)
     rel = hist["p"] - offsets[None]
-    pos_err = np.linalg.norm(rel - rel.mean(axis=1, keepdims=True), axis=-1).max(axis=1)
-    vel_spread = np.linalg.norm(hist["v"] - hist["v"].mean(axis=1, keepdims=True), axis=-1).max(axis=1)
+    v = np.asarray(hist["v"])
+    n = rel.shape[1]
+    pos_err = swarm_metrics._fold_last(np.maximum, swarm_metrics._norm_last(rel - swarm_metrics._sum_axis1(rel)[:, None] / n))
+    vel_spread = swarm_metrics._fold_last(np.maximum, swarm_metrics._norm_last(v - swarm_metrics._sum_axis1(v)[:, None] / n))
     return pos_err, vel_spread
 
 
@@ -335,4 +341,198 @@ def resilience(result: RunResult) -> list[dict]:
             others = members if rec["uav"] is None else members & (np.arange(n) != index[rec["uav"]])
             entry["others_connected_during_blackout"] = rec["uav"] is not None and _connected(laplacian, others)
         out.append(entry)
+    return out
+
+
+# runs reduced together at most (compute_metrics_many): their (G,K,...) temporaries stay a few tens of MB
+MANY_RUNS = 32
+
+
+def compute_metrics_many(results: list[RunResult]) -> list[tuple[dict, dict]]:
+    """:func:`compute_metrics` of each of ``results`` and its swarm metrics' per-tick arrays
+    (``swarm_metrics.history_arrays``), for the runs of one scenario shape (one level; the same
+    UAVs, graph, obstacles, readings, law and timing: they differ in initial state and seed,
+    as an ensemble chunk's runs do). The runs of one length are reduced together, over arrays
+    with a run axis; each run's metrics equal, to the bit, those :func:`compute_metrics`
+    gives it alone (minima, maxima, first crossings and settle times are exact in any order;
+    the means and integrals over time reduce each run's contiguous row, which numpy sums as
+    it sums the run's own array). A run with what the run-axis form does not cover (fault
+    events, modelled sensing, no tick logged, the 6-DOF level) is computed alone."""
+    out: list = [None] * len(results)
+    groups: dict[int, list[int]] = {}
+    for q, result in enumerate(results):
+        hist = result.history
+        if (result.level not in ("double-integrator", "point-mass") or "faults" in result.info
+                or "nav_error_m" in hist or "swarm_safety" in hist or len(hist["t"]) == 0):
+            events = result.info.get("faults", {}).get("events")
+            arrays = swarm_metrics.history_arrays(result.scenario, hist, result.level, events)
+            out[q] = (compute_metrics(replace(result, history={**hist, **arrays})), arrays)
+        else:
+            groups.setdefault(len(hist["t"]), []).append(q)
+    for members in groups.values():
+        for a in range(0, len(members), MANY_RUNS):
+            part = members[a:a + MANY_RUNS]
+            for q, pair in zip(part, _metrics_of_runs([results[q] for q in part])):
+                out[q] = pair
+    return out
+
+
+# the history arrays the metrics of a run read (beside the level's airspeed)
+_READ = ("t", "p", "v", "V", "accel_cmd", "thrust", "saturated", "distance", "in_detection", "airspeed_mps")
+
+
+def _stacked(arrays: list[np.ndarray]) -> np.ndarray:
+    """The arrays (each (K,...)) as one (G,K,...) array: the block they are rows of, when they
+    are consecutive rows of one (an ensemble delivers a group's runs so), else a copy."""
+    a0 = arrays[0]
+    base, size = a0.base, a0.nbytes
+    if base is not None and a0.flags.c_contiguous and all(a.base is base and a.shape == a0.shape for a in arrays):
+        start = a0.__array_interface__["data"][0]
+        if all(a.__array_interface__["data"][0] == start + g * size for g, a in enumerate(arrays)):
+            return np.lib.stride_tricks.as_strided(a0, (len(arrays), *a0.shape), (size, *a0.strides),
+                                                   writeable=False)
+    return np.stack(arrays)
+
+
+def _metrics_of_runs(results: list[RunResult]) -> list[tuple[dict, dict]]:
+    """compute_metrics_many of G runs of one shape and one length K >= 1."""
+    first = results[0]
+    sc, level = first.scenario, first.level
+    h = {key: _stacked([r.history[key] for r in results]) for key in _READ if key in first.history}
+    t = h["t"]
+    g_runs, k_ticks = t.shape
+    ids = [u.id for u in sc.uavs]
+    labels = object_labels(sc)
+    n, n_obs = sc.n_uav, len(sc.obstacles)
+    eye = np.arange(n)
+    rows = np.arange(g_runs)
+    # --- what every run of the shape shares, formed once
+    laws: dict = {}
+    readings, timing = sc.readings.model_dump(), sc.timing.model_dump()
+    sensor_range = sc.sensor_range_m()
+    duration, rate = sc.timing.duration_s, sc.timing.guidance_rate_hz
+    communication = "perfect" if not sc.communication.enabled else "modelled"
+    sensing = "exact" if not sc.sensing.enabled else "modelled"
+    collision_radius = geometry.collision_radii(sc)
+    horizontal = sc.readings.avoidance_distance == "horizontal"
+    # --- the per-tick and per-run reductions, every run at once
+    dist = h["distance"]
+    uav_d = dist[..., :n].copy()
+    uav_d[:, :, eye, eye] = np.inf
+    sep_at = np.argmin(uav_d.reshape(g_runs, -1), axis=1)  # the first minimum, as over the run's own
+    sep = uav_d.reshape(g_runs, -1)[rows, sep_at].tolist()
+    sep_k, sep_ij = np.divmod(sep_at, n * n)
+    sep_time = t[rows, sep_k].tolist()
+    sep_ij = sep_ij.tolist()
+    obs_d = dist[..., n:]
+    if horizontal:  # the law's reading decides "in range"
+        obs_d = np.linalg.norm(h["p"][:, :, :, None, :2] - sc.obstacle_centers()[None, None, None, :, :2], axis=-1)
+    approaches = []
+    for m in range(obs_d.shape[3]):
+        d = obs_d[..., m]
+        detection = sc.radii.detection_m + sc.obstacles[m].radius_m
+        at = np.argmin(d.reshape(g_runs, -1), axis=1)
+        kk, ii = np.divmod(at, n)
+        approaches.append((np.any(d <= detection, axis=(1, 2)).tolist(), d.reshape(g_runs, -1)[rows, at].tolist(),
+                           ii.tolist(), t[rows, kk].tolist(), d[:, -1].min(axis=1).tolist(), detection))
+    others = dist.copy()
+    others[:, :, eye, eye] = np.inf  # a UAV is not its own collision object
+    touched = np.any(others <= collision_radius, axis=(1, 2, 3)).tolist()
+    offsets = sc.offsets()
+    p, v = h["p"], h["v"]
+    pos_err, vel_spread = formation_errors({"p": p.reshape(-1, n, 3), "v": v.reshape(-1, n, 3)}, offsets)
+    pos_err, vel_spread = pos_err.reshape(g_runs, k_ticks), vel_spread.reshape(g_runs, k_ticks)
+    ok = (pos_err < FORMATION_SETTLE_POSITION_M) & (vel_spread < FORMATION_SETTLE_VELOCITY_MPS)
+    bad = ~ok
+    last_bad = k_ticks - 1 - np.argmax(bad[:, ::-1], axis=1)
+    settle = np.where(bad.any(axis=1), t[rows, np.minimum(last_bad + 1, k_ticks - 1)], t[:, 0])
+    settle = [float(x) if y else None for x, y in zip(settle.tolist(), ok[:, -1].tolist())]
+    mask = sc.reference_mask()
+    ref_v = np.array(sc.reference.velocity_mps)
+    p_ref = np.array(sc.reference.start_m)[None] + ref_v[None] * t[:, -1, None]
+    tracking = np.linalg.norm(p[:, -1][:, mask] - p_ref[:, None], axis=-1).max(axis=1).tolist()
+    tracking_v = np.linalg.norm(v[:, -1][:, mask] - ref_v, axis=-1).max(axis=1).tolist()
+    final_h, final_v = p[:, -1, :, 2].tolist(), v[:, -1].tolist()
+    with warnings.catch_warnings():  # an all-NaN column is NaN, as the run's own nanmin gives it
+        warnings.simplefilter("ignore", RuntimeWarning)
+        min_speed = np.nanmin(h["V"], axis=1).tolist()
+        min_air = np.nanmin(h["airspeed_mps"] if "airspeed_mps" in h else h["V"], axis=1).tolist()
+        min_h = np.nanmin(p[..., 2], axis=1).tolist()
+    sat = h["saturated"].mean(axis=1).tolist()
+    det = h["in_detection"]
+    first_hit = np.argmax(det, axis=1)  # (G,n,m): the first tick in range
+    hit_g, hit_i, hit_m = np.nonzero(det.any(axis=1))
+    hit_t = t[hit_g, first_hit[hit_g, hit_i, hit_m]].tolist()
+    events: list[list] = [[] for _ in range(g_runs)]
+    for g, i, m, when in zip(hit_g.tolist(), hit_i.tolist(), hit_m.tolist(), hit_t):
+        events[g].append({"uav": ids[i], "object": labels[m], "time_s": when})
+    arrays = swarm_metrics.history_arrays_many(sc, h, level)
+    swarms = swarm_metrics.summarize_many(sc, h, level, arrays)
+    # --- each run's record
+    sids = [str(u) for u in ids]
+    out = []
+    for g, result in enumerate(results):
+        rsc = result.scenario
+        law = laws.get(id(result.setup.law)) if result.setup is not None else None
+        if law is None:
+            law = result.setup.law.record() if result.setup is not None else law_record(rsc)
+            if result.setup is not None:
+                laws[id(result.setup.law)] = law
+        m_out = {
+            "scenario": rsc.name, "model": result.level, "seed": result.seed, "status": result.status,
+            "status_reason": result.status_reason, "end_time_s": result.end_time_s,
+            "fault_uav": None if result.fault_uav is None else ids[result.fault_uav], "duration_s": duration,
+            "law": law, "readings": dict(readings), "sensor_range_m": sensor_range, "timing": dict(timing),
+            "wall_time_s": result.wall_time_s, "communication": communication, "sensing": sensing, **result.info,
+        }
+        end = float(t[g, -1])
+        m_out["final_time_s"] = end
+        m_out["ended_early"] = bool(end < duration - 0.5 / rate)
+        deepest = _deepest_points(result, collision_radius) if result.collisions else {}
+        inside_at_end = {c.obj for c in result.collisions if c.exit_time_s is None}
+        d_sep, when_sep = sep[g], sep_time[g]
+        i, j = divmod(sep_ij[g], n)
+        for obj, (d, uav, when) in deepest.items():
+            if obj < n and d < d_sep:  # a UAV pair's collision, deeper between the ticks
+                d_sep, when_sep, i, j = d, when, uav, obj
+        m_out["min_separation_m"] = d_sep if n > 1 else None
+        m_out["min_separation_pair"] = sorted([ids[i], ids[j]]) if n > 1 else None
+        m_out["min_separation_time_s"] = when_sep if n > 1 else None
+        per_obs = []
+        for m, (reached, d_min, uav, when, nearest, detection) in enumerate(approaches):
+            r_obs = sc.obstacles[m].radius_m
+            d_min, uav, when = d_min[g], uav[g], when[g]
+            if n + m in deepest and deepest[n + m][0] < d_min:
+                d_min, uav, when = deepest[n + m]
+            entry = {"obstacle": m + 1, "reached": reached[g], "min_distance_m": d_min, "uav": ids[uav],
+                     "time_s": when, "clearance_m": d_min - r_obs - sc.radii.uav_m,
+                     "inside_at_end": n + m in inside_at_end}
+            if m_out["ended_early"] and not reached[g]:
+                entry.update(min_distance_m=None, uav=None, time_s=None, clearance_m=None,
+                             not_measured=f"not reached: the run ended at {end:.2f} s before any UAV came within "
+                                          f"its detection range R + r_k = {detection:g} m "
+                                          f"(nearest then {nearest[g]:.0f} m)")
+            per_obs.append(entry)
+        _escape_bounds(result, per_obs)
+        m_out["obstacle_distances_m"] = per_obs
+        measured = [o["min_distance_m"] for o in per_obs if o["min_distance_m"] is not None]
+        m_out["min_obstacle_distance_m"] = min(measured) if measured else None
+        m_out["collision"] = bool(result.status == "collision" or result.collisions or touched[g])
+        m_out["on_collision"] = sc.faults.on_collision
+        m_out["collisions"] = [{**c.as_dict(ids, labels), "penetration_complete": c.exit_time_s is not None}
+                               for c in result.collisions]
+        m_out["formation_error_final_m"] = float(pos_err[g, -1])
+        m_out["formation_velocity_spread_final_mps"] = float(vel_spread[g, -1])
+        m_out["formation_settle_time_s"] = settle[g]
+        m_out["tracking_error_final_m"] = tracking[g]
+        m_out["tracking_velocity_error_final_mps"] = tracking_v[g]
+        m_out["final_altitude_m"] = dict(zip(sids, final_h[g]))
+        m_out["final_velocity_mps"] = dict(zip(sids, final_v[g]))
+        m_out["min_speed_mps"] = dict(zip(sids, min_speed[g]))
+        m_out["min_airspeed_mps"] = dict(zip(sids, min_air[g]))
+        m_out["min_altitude_m"] = dict(zip(sids, min_h[g]))
+        m_out["saturation_fraction"] = {u: {"n_g": s[0], "phi": s[1], "thrust": s[2]} for u, s in zip(sids, sat[g])}
+        m_out["detection_events"] = sorted(events[g], key=lambda e: (e["time_s"], e["uav"]))
+        m_out["swarm"] = swarms[g]
+        out.append((m_out, {name: a[g] for name, a in arrays.items()}))
     return out

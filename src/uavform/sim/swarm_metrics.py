@@ -21,6 +21,8 @@ and a reason in ``not_applicable`` where a metric has no meaning for the run.
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
 from uavform import geometry
@@ -53,6 +55,100 @@ ARRAYS: dict[str, tuple[str, str]] = {
 }
 NO_PROPULSION = ("the double integrator is driven by acceleration directly: it has no thrust and no "
                  "airspeed, so no propulsive power")
+
+
+# numpy reduces many short rows slowly (~50 ns a row): a row of at most this many elements is
+# reduced column by column instead, in numpy's own order (the same floats: _pairwise)
+_COLUMNS = 32
+
+
+def _pairwise(x: np.ndarray, lo: int, count: int) -> np.ndarray:
+    """numpy's pairwise summation (its ``pairwise_sum``: in order below 8 elements, 8
+    accumulators up to 128, halves above) of the columns lo .. lo + count of x's last axis."""
+    if count < 8:
+        res = x[..., lo]
+        for i in range(lo + 1, lo + count):
+            res = res + x[..., i]
+        return res
+    if count <= 128:
+        r = [x[..., lo + j] for j in range(8)]
+        i = 8
+        while i < count - count % 8:
+            r = [r[j] + x[..., lo + i + j] for j in range(8)]
+            i += 8
+        res = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
+        for k in range(i, count):
+            res = res + x[..., lo + k]
+        return res
+    half = count // 2
+    half -= half % 8
+    return _pairwise(x, lo, half) + _pairwise(x, lo + half, count - half)
+
+
+def _sum_last(x: np.ndarray) -> np.ndarray:
+    """``np.sum(x, axis=-1)`` of floats, the same floats (numpy adds a row to its identity 0.0)."""
+    count = x.shape[-1]
+    if count == 0 or count > _COLUMNS:
+        return np.sum(x, axis=-1)
+    return 0.0 + _pairwise(x, 0, count)
+
+
+def _sum_axis1(x: np.ndarray) -> np.ndarray:
+    """``np.sum(x, axis=1)`` of floats (x at least 3-D), the same floats: numpy adds the slices
+    of an axis that is not the last one in order, to its identity 0.0."""
+    count = x.shape[1]
+    if count == 0 or count > _COLUMNS or x.ndim < 3:
+        return np.sum(x, axis=1)
+    res = 0.0 + x[:, 0]
+    for i in range(1, count):
+        res = res + x[:, i]
+    return res
+
+
+def _count_last(mask: np.ndarray) -> np.ndarray:
+    """``mask.sum(axis=-1)``: the True values of each row (whole numbers: any order)."""
+    count = mask.shape[-1]
+    if count == 0 or count > _COLUMNS:
+        return mask.sum(axis=-1)
+    res = mask[..., 0].astype(np.int64)
+    for i in range(1, count):
+        res += mask[..., i]
+    return res
+
+
+def _fold_last(op, x: np.ndarray) -> np.ndarray:
+    """``op.reduce(x, axis=-1)`` for an exact ``op`` (minimum, maximum, logical and/or: any order)."""
+    count = x.shape[-1]
+    if count == 0 or count > _COLUMNS:
+        return op.reduce(x, axis=-1)
+    res = x[..., 0]
+    for i in range(1, count):
+        res = op(res, x[..., i])
+    return res
+
+
+def _norm_last(x: np.ndarray) -> np.ndarray:
+    """``np.linalg.norm(x, axis=-1)`` of real x, the same floats (sqrt of the sum of squares)."""
+    return np.sqrt(_sum_last(x * x))
+
+
+def _nanmean_last(a: np.ndarray) -> np.ndarray:
+    """``np.nanmean(a, axis=-1)``, the same floats (NaN where a row is all NaN, without a warning)."""
+    mask = np.isnan(a)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        return _sum_last(np.where(mask, 0.0, a)) / _count_last(~mask)
+
+
+def _nanstd_last(a: np.ndarray) -> np.ndarray:
+    """``np.nanstd(a, axis=-1)``, the same floats (numpy's _nanvar: the mean, the squared
+    deviations with NaN as 0, their sum over the count; NaN where a row is all NaN)."""
+    mask = np.isnan(a)
+    cnt = _count_last(~mask)
+    arr = np.where(mask, 0.0, a)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        dev = np.where(mask, 0.0, arr - (_sum_last(arr) / cnt)[..., None])
+        var = _sum_last(dev * dev) / cnt
+    return np.sqrt(np.where(cnt <= 0, np.nan, var))
 
 
 def cluster_range_m(offsets: np.ndarray) -> float:
@@ -120,10 +216,12 @@ def algebraic_connectivity(adjacency: np.ndarray, active: np.ndarray) -> np.ndar
 
 
 def _cosines(v: np.ndarray) -> np.ndarray:
-    """cos of the angle between every pair of velocities (K,n,n); NaN where a speed is 0."""
-    speed = np.linalg.norm(v, axis=-1)
+    """cos of the angle between every pair of velocities (K,n,n); NaN where a speed is 0. The
+    dot products summed as numpy's einsum("kia,kja->kij") sums them (z, then x, then y)."""
+    speed = _norm_last(v)
+    x, y, z = v[..., 0], v[..., 1], v[..., 2]
     with np.errstate(invalid="ignore", divide="ignore"):
-        dot = np.einsum("kia,kja->kij", v, v)
+        dot = (z[:, :, None] * z[:, None, :] + x[:, :, None] * x[:, None, :]) + y[:, :, None] * y[:, None, :]
         return dot / (speed[:, :, None] * speed[:, None, :])
 
 
@@ -133,7 +231,12 @@ def _graph_patterns(adjacency: np.ndarray, active: np.ndarray) -> tuple[np.ndarr
     takes few shapes over a run, so the graph's own quantities are computed once per shape."""
     k_ticks, n = active.shape
     bits = np.packbits(np.concatenate([adjacency.reshape(k_ticks, n * n), active], axis=1), axis=1)
-    keys = np.ascontiguousarray(bits).view(np.dtype((np.void, bits.shape[1]))).ravel()
+    if bits.shape[1] <= 8:  # a key of at most 64 bits: one integer per tick, sorted fast
+        padded = np.zeros((k_ticks, 8), dtype=np.uint8)
+        padded[:, : bits.shape[1]] = bits
+        keys = padded.view(np.uint64).ravel()
+    else:
+        keys = np.ascontiguousarray(bits).view(np.dtype((np.void, bits.shape[1]))).ravel()
     _, first, inverse = np.unique(keys, return_index=True, return_inverse=True)
     return adjacency[first], active[first], inverse.ravel()
 
@@ -145,19 +248,20 @@ def swarmlab_series(dist: np.ndarray, v: np.ndarray, active: np.ndarray, r: floa
     (K,n,3); neighbours within ``r`` (and among the ``max_neighbours`` nearest), a pair in
     collision closer than ``collision_radius`` (n,) of its second UAV (r + r_k: 2 r).
     ``cos``: the velocities' pairwise cosines (:func:`_cosines`), when computed already."""
-    n = active.shape[1]
-    n_act = active.sum(axis=1)
+    k_ticks, n = active.shape
+    n_act = _count_last(active)
     pair = active[:, :, None] & active[:, None, :] & ~np.eye(n, dtype=bool)[None]
-    n_pairs = pair.sum(axis=(1, 2))  # ordered pairs: N (N - 1), each unordered one twice
+    n_pairs = _count_last(pair.reshape(k_ticks, n * n))  # ordered pairs: N (N - 1), each unordered one twice
     with np.errstate(invalid="ignore", divide="ignore"):
         colliding = pair & (dist < np.asarray(collision_radius, dtype=float)[None, None, :])
-        safety = np.where(n_pairs > 0, 1.0 - colliding.sum(axis=(1, 2)) / np.maximum(n_pairs, 1), np.nan)
+        safety = np.where(n_pairs > 0, 1.0 - _count_last(colliding.reshape(k_ticks, n * n)) / np.maximum(n_pairs, 1),
+                          np.nan)
         m = neighbourhood(dist, active, r, max_neighbours)
         cos = _cosines(v) if cos is None else cos
-        nn = m.sum(axis=1)  # neighbours of each UAV j (column j)
-        # a UAV without neighbours counts as ordered (1), as SwarmLab counts it
-        per_uav = np.where(nn > 0, np.nansum(np.where(m, cos, 0.0), axis=1) / np.maximum(nn, 1), 1.0)
-        order = np.where(n_act > 0, np.where(active, per_uav, 0.0).sum(axis=1) / np.maximum(n_act, 1), np.nan)
+        nn = _count_last(np.swapaxes(m, 1, 2))  # neighbours of each UAV j (column j)
+        # a UAV without neighbours counts as ordered (1), as SwarmLab counts it (nansum: NaN as 0)
+        per_uav = np.where(nn > 0, _sum_axis1(np.where(m & ~np.isnan(cos), cos, 0.0)) / np.maximum(nn, 1), 1.0)
+        order = np.where(n_act > 0, _sum_last(np.where(active, per_uav, 0.0)) / np.maximum(n_act, 1), np.nan)
         sym = m | np.swapaxes(m, 1, 2)
         # the components and the eigenvalue depend on the graph alone: once per distinct graph
         shapes, shape_active, which = _graph_patterns(sym, active)
@@ -221,13 +325,14 @@ def _block_arrays(scenario, history: dict, level: str, fault_events) -> dict[str
         dist_all = np.where(np.isinf(dist_all), np.inf,
                             np.linalg.norm(p[:, :, None, :2] - centers[:, None, :, :2], axis=-1))
     uav_d = dist_all[:, :, :n]
-    off = ~np.eye(n, dtype=bool)[None]
-    active = np.isfinite(p).all(axis=-1)
+    eye = np.eye(n, dtype=bool)[None]
+    off = ~eye
+    active = _fold_last(np.logical_and, np.isfinite(p))
     if n > 1:  # a retired UAV's distances to every other UAV are inf
-        active &= ~np.isinf(np.where(off, uav_d, np.inf)).all(axis=2)
-    n_act = active.sum(axis=1)
+        active &= ~_fold_last(np.logical_and, np.isinf(uav_d) | eye)
+    n_act = _count_last(active)
     pair = active[:, :, None] & active[:, None, :] & off
-    n_pairs = pair.sum(axis=(1, 2))  # ordered pairs: N (N - 1)
+    n_pairs = _count_last(pair.reshape(k_ticks, n * n))  # ordered pairs: N (N - 1)
     radius = geometry.collision_radii(sc)
     out = {}
     with np.errstate(invalid="ignore", divide="ignore"):
@@ -241,31 +346,36 @@ def _block_arrays(scenario, history: dict, level: str, fault_events) -> dict[str
             obs_d = dist_all[:, :, n:]
             obs_r = radius[None, None, n:]
             hit = active[:, :, None] & (obs_d < obs_r)
-            out["swarm_obstacle_safety"] = np.where(n_act > 0, 1.0 - hit.sum(axis=(1, 2)) / (n_act * n_obs), np.nan)
-            clearance = np.where(active[:, :, None], obs_d - obs_r, np.inf).min(axis=(1, 2))
+            out["swarm_obstacle_safety"] = np.where(
+                n_act > 0, 1.0 - _count_last(hit.reshape(k_ticks, -1)) / (n_act * n_obs), np.nan)
+            clearance = _fold_last(np.minimum, np.where(active[:, :, None], obs_d - obs_r, np.inf).reshape(k_ticks, -1))
             out["swarm_obstacle_clearance_m"] = np.where(np.isfinite(clearance), clearance, np.nan)
         else:
             out["swarm_obstacle_safety"] = np.full(k_ticks, np.nan)
             out["swarm_obstacle_clearance_m"] = np.full(k_ticks, np.nan)
-        # --- Vásárhelyi et al. -------------------------------------------------------------
+        # --- Vásárhelyi et al. (the sums with NaN as 0, as nansum takes them) -----------------
         out["swarm_velocity_correlation"] = np.where(
-            n_pairs > 0, np.nansum(np.where(pair, cos, 0.0), axis=(1, 2)) / np.maximum(n_pairs, 1), np.nan)
+            n_pairs > 0, _sum_last(np.where(pair & ~np.isnan(cos), cos, 0.0).reshape(k_ticks, n * n))
+            / np.maximum(n_pairs, 1), np.nan)
         out["swarm_collision_ratio"] = collision_ratio
-        lonely = active & ~(pair & (uav_d <= r)).any(axis=2)
-        out["swarm_disconnected_fraction"] = np.where(n_act >= 2, lonely.sum(axis=1) / np.maximum(n_act, 1), np.nan)
-        closest = np.where(pair, uav_d, np.inf).min(axis=(1, 2)) if n > 1 else np.full(k_ticks, np.inf)
+        lonely = active & ~_fold_last(np.logical_or, pair & (uav_d <= r))
+        out["swarm_disconnected_fraction"] = np.where(n_act >= 2, _count_last(lonely) / np.maximum(n_act, 1), np.nan)
+        closest = (_fold_last(np.minimum, np.where(pair, uav_d, np.inf).reshape(k_ticks, n * n)) if n > 1
+                   else np.full(k_ticks, np.inf))
         out["swarm_min_distance_m"] = np.where(np.isfinite(closest), closest, np.nan)
-        speed = np.where(active, np.linalg.norm(v, axis=-1), np.nan)
-        out["swarm_speed_mean_mps"] = np.nanmean(speed, axis=1) if n else np.full(k_ticks, np.nan)
-        out["swarm_speed_std_mps"] = np.nanstd(speed, axis=1) if n else np.full(k_ticks, np.nan)
+        speed = np.where(active, _norm_last(v), np.nan)
+        out["swarm_speed_mean_mps"] = _nanmean_last(speed) if n else np.full(k_ticks, np.nan)
+        out["swarm_speed_std_mps"] = _nanstd_last(speed) if n else np.full(k_ticks, np.nan)
         # --- effort and energy ---------------------------------------------------------------
         accel = np.asarray(history["accel_cmd"], dtype=float)
-        out["swarm_effort_rate"] = np.nansum(np.where(active[:, :, None], accel * accel, 0.0), axis=(1, 2))
+        squared = accel * accel
+        out["swarm_effort_rate"] = _sum_last(
+            np.where(active[:, :, None] & ~np.isnan(squared), squared, 0.0).reshape(k_ticks, -1))
         thrust = _delivered_thrust(sc, history, level, fault_events)
         if thrust is not None and "airspeed_mps" in history:
-            power = np.where(active, thrust * np.asarray(history["airspeed_mps"], dtype=float), 0.0)
-            out["swarm_propulsive_power_w"] = np.nansum(power, axis=1)
-    return {name: out[name].astype(np.float64) for name in ARRAYS if name in out}
+            power = thrust * np.asarray(history["airspeed_mps"], dtype=float)
+            out["swarm_propulsive_power_w"] = _sum_last(np.where(active & ~np.isnan(power), power, 0.0))
+    return {name: np.asarray(out[name], dtype=np.float64) for name in ARRAYS if name in out}
 
 
 def _integral_held(values: np.ndarray, t: np.ndarray) -> float:
@@ -347,3 +457,102 @@ def summarize(scenario, history: dict, level: str, fault_events=None, arrays: di
         out["propulsive_energy_per_uav_j"] = dict(zip(ids, energy))
     out["not_applicable"] = why
     return out
+
+
+def history_arrays_many(scenario, history: dict, level: str) -> dict[str, np.ndarray]:
+    """:func:`history_arrays` of G runs of one scenario shape and one length at once:
+    ``history``'s arrays have a leading run axis (G,K,...) and so have the series returned
+    (G,K). Every tick is computed on its own, so the runs' ticks are taken as one run's
+    (G*K ticks): each value the same float as the run's own (no fault events: an ensemble's)."""
+    g_runs, k_ticks = np.shape(history["t"])[:2]
+    flat = {k: v.reshape(g_runs * k_ticks, *v.shape[2:]) for k, v in history.items()
+            if isinstance(v, np.ndarray) and v.shape[:2] == (g_runs, k_ticks)}
+    return {name: a.reshape(g_runs, k_ticks) for name, a in history_arrays(scenario, flat, level).items()}
+
+
+def summarize_many(scenario, history: dict, level: str, arrays: dict) -> list[dict]:
+    """:func:`summarize` of G runs of one scenario shape and one length K >= 1 at once
+    (``history`` and ``arrays`` (G,K,...), :func:`history_arrays_many`), one dict per run,
+    equal to the bit to each run's own: the minima and maxima are exact in any order, and
+    the means and integrals over time reduce each run's contiguous row (numpy's pairwise
+    summation of a row is that of the run's own array)."""
+    sc = scenario
+    t = np.asarray(history["t"], dtype=float)
+    g_runs, k_ticks = t.shape
+    ids = [str(u.id) for u in sc.uavs]
+    cluster = cluster_range_m(sc.offsets())
+    outs: list[dict] = [{"cluster_range_m": cluster} for _ in range(g_runs)]
+    whys: list[dict] = [{} for _ in range(g_runs)]
+    last = lambda a, axis: a[:, -1]  # noqa: E731
+
+    def stat(key, name, fn, reason):
+        a = arrays.get(name)
+        if a is None or k_ticks == 0:
+            values, empty = [None] * g_runs, [True] * g_runs
+        else:
+            with warnings.catch_warnings():  # a row all NaN is None (the run's own never reduces it)
+                warnings.simplefilter("ignore", RuntimeWarning)
+                values, empty = fn(a, axis=1).tolist(), np.isnan(a).all(axis=1).tolist()
+        for out, why, x, none in zip(outs, whys, values, empty):
+            value = None if none else _value(x)
+            out[key] = value
+            if value is None:
+                why[key] = reason
+
+    few = "fewer than two UAVs flying"
+    stat("safety_min", "swarm_safety", np.nanmin, few)
+    stat("safety_mean", "swarm_safety", np.nanmean, few)
+    stat("order_mean", "swarm_order", np.nanmean, "no UAV flying")
+    stat("order_final", "swarm_order", last, "no UAV flying at the last tick")
+    stat("union_min", "swarm_union", np.nanmin, few)
+    stat("union_mean", "swarm_union", np.nanmean, few)
+    stat("connectivity_min", "swarm_connectivity", np.nanmin, few)
+    stat("connectivity_mean", "swarm_connectivity", np.nanmean, few)
+    no_obs = "the scenario has no obstacles"
+    stat("obstacle_safety_min", "swarm_obstacle_safety", np.nanmin, no_obs)
+    stat("obstacle_clearance_min_m", "swarm_obstacle_clearance_m", np.nanmin, no_obs)
+    stat("velocity_correlation_mean", "swarm_velocity_correlation", np.nanmean, few)
+    stat("velocity_correlation_final", "swarm_velocity_correlation", last, few + " at the last tick")
+    stat("collision_ratio_mean", "swarm_collision_ratio", np.nanmean, few)
+    stat("disconnected_fraction_mean", "swarm_disconnected_fraction", np.nanmean, few)
+    stat("disconnected_fraction_max", "swarm_disconnected_fraction", np.nanmax, few)
+    stat("min_distance_m", "swarm_min_distance_m", np.nanmin, few)
+    stat("speed_mean_mps", "swarm_speed_mean_mps", np.nanmean, "no UAV flying")
+    stat("speed_std_mps", "swarm_speed_std_mps", np.nanmean, "no UAV flying")
+    speed = np.asarray(history["V"], dtype=float).reshape(g_runs, -1)
+    none = (np.isnan(speed).all(axis=1) if speed.shape[1] else np.ones(g_runs, dtype=bool)).tolist()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)
+        lo, hi = np.nanmin(speed, axis=1).tolist(), np.nanmax(speed, axis=1).tolist()
+    for out, x, y, skip in zip(outs, lo, hi, none):
+        out["speed_min_mps"] = None if skip else _value(x)
+        out["speed_max_mps"] = None if skip else _value(y)
+
+    dt = np.diff(t, axis=1)[:, None, :]  # (G,1,K-1)
+    if k_ticks < 2:
+        effort = np.zeros((g_runs, len(ids)))
+    else:  # the integrals of each UAV's row over time: (G,n,K-1), contiguous along time
+        accel = np.asarray(history["accel_cmd"], dtype=float)
+        rate = np.ascontiguousarray(np.moveaxis(np.nan_to_num(np.sum(accel ** 2, axis=-1)), 2, 1))
+        effort = np.sum(rate[..., :-1] * dt, axis=-1)
+    for out, per_uav in zip(outs, effort.tolist()):
+        out["control_effort_m2ps3"] = float(sum(per_uav))
+        out["control_effort_per_uav_m2ps3"] = dict(zip(ids, per_uav))
+    thrust = _delivered_thrust(sc, history, level, None) if k_ticks else None
+    if thrust is None or "airspeed_mps" not in history:
+        reason = NO_PROPULSION if level == "double-integrator" else "no thrust or airspeed logged"
+        for out, why in zip(outs, whys):
+            out["propulsive_energy_j"] = None
+            out["propulsive_energy_per_uav_j"] = None
+            why["propulsive_energy_j"] = reason
+    else:
+        power = np.ascontiguousarray(np.moveaxis(
+            np.nan_to_num(thrust * np.asarray(history["airspeed_mps"], dtype=float)), 2, 1))
+        energy = (np.sum(0.5 * (power[..., 1:] + power[..., :-1]) * dt, axis=-1) if k_ticks >= 2
+                  else np.zeros((g_runs, len(ids))))
+        for out, per_uav in zip(outs, energy.tolist()):
+            out["propulsive_energy_j"] = float(sum(per_uav))
+            out["propulsive_energy_per_uav_j"] = dict(zip(ids, per_uav))
+    for out, why in zip(outs, whys):
+        out["not_applicable"] = why
+    return outs
