@@ -76,8 +76,10 @@ from uavform.config.study import RunSpec, Study, _run_id
 from uavform.laws.base import DEFAULT_LAW, get_law, local_sources
 from uavform.setup import resolve
 from uavform.sim import loop  # loop.simulate looked up at each run (a test may stand in for it)
+from uavform.sim import compiled
 from uavform.sim.compiled import FLOWN as COMPILED_FLOWN
-from uavform.sim.ensemble import ENSEMBLE_LEVELS, chunk_size, shape_key, simulate_ensemble, unsupported
+from uavform.sim.ensemble import (ENSEMBLE_LEVELS, VARYING_UAV_FIELDS, EnsembleSimulation, chunk_size, shape_key,
+                                  simulate_ensemble, unsupported)
 from uavform.sim.metrics import compute_metrics_many
 from uavform.sim.provenance import changed_parts, fingerprint, provenance, scenario_digest, spec_provenance
 from uavform.sim.record import FAILED_STATUSES, Run, csv_table, decimated_history, flatten_metrics, write_files
@@ -231,7 +233,7 @@ def run_chunk(specs: list[RunSpec]) -> list[dict]:
     keep = [spec.history_every for spec in specs if spec.keep_history]
     history = None if not keep else min(keep)
     try:
-        simulate_ensemble(setups, chunk=len(setups), on_result=finished, history=history)
+        _fly_chunk([specs[i] for i in where], setups, finished, history)
         record()
     except Exception as exc:  # noqa: BLE001 (the ensemble's own failure: its runs are flown alone)
         if _caused_by_interrupt(exc):
@@ -242,6 +244,35 @@ def run_chunk(specs: list[RunSpec]) -> list[dict]:
                 outcomes[i] = run_spec(spec)
                 outcomes[i]["flown"] = f"run by run: the ensemble failed ({type(exc).__name__}: {exc})"
     return outcomes
+
+
+def _fly_chunk(specs: list[RunSpec], setups: list, on_result, history) -> None:
+    """``simulate_ensemble`` of one task's runs: a task of :func:`ensemble_chunks` is one level
+    and one scenario shape, so what decides whether and how its runs share an ensemble is
+    asked once, not run by run (the law built, the shape's key formed); runs of several shapes
+    go to ``simulate_ensemble`` as they are."""
+    first = specs[0]
+    if not all(spec.level == first.level and _same_shape(spec.scenario, first.scenario) for spec in specs[1:]):
+        simulate_ensemble(setups, chunk=len(setups), on_result=on_result, history=history)
+        return
+    why = unsupported(setups[0])
+    if why is not None:
+        for j, setup in enumerate(setups):
+            on_result(j, loop.simulate(setup.scenario, setup.level, setup.seed, setup=setup), f"run by run: {why}")
+    elif compiled.simulate_chunk(setups, on_result) is None:  # None: numpy flies it
+        EnsembleSimulation(setups, history=history, on_result=on_result).run()
+
+
+def _same_shape(a: dict, b: dict) -> bool:
+    """Whether two scenarios (plain dicts) share an ensemble's shape (``shape_key``'s test,
+    without forming the keys): equal but for the seed and the UAVs' initial states."""
+    if a.keys() != b.keys() or len(a.get("uavs") or ()) != len(b.get("uavs") or ()):
+        return False
+    if any(a[k] != b[k] for k in a if k not in ("seed", "uavs")):
+        return False
+    return all({k: v for k, v in ua.items() if k not in VARYING_UAV_FIELDS}
+               == {k: v for k, v in ub.items() if k not in VARYING_UAV_FIELDS}
+               for ua, ub in zip(a.get("uavs") or (), b.get("uavs") or ()))
 
 
 def _delivered_together(a, b) -> bool:

@@ -62,35 +62,42 @@ NO_PROPULSION = ("the double integrator is driven by acceleration directly: it h
 _COLUMNS = 32
 
 
-def _pairwise(x: np.ndarray, lo: int, count: int) -> np.ndarray:
+def _pairwise(rows, lo: int, count: int) -> np.ndarray:
     """numpy's pairwise summation (its ``pairwise_sum``: in order below 8 elements, 8
-    accumulators up to 128, halves above) of the columns lo .. lo + count of x's last axis."""
+    accumulators up to 128, halves above) of the arrays rows[lo], ..., rows[lo + count - 1]."""
     if count < 8:
-        res = x[..., lo]
+        res = rows[lo]
         for i in range(lo + 1, lo + count):
-            res = res + x[..., i]
+            res = res + rows[i]
         return res
     if count <= 128:
-        r = [x[..., lo + j] for j in range(8)]
+        r = [rows[lo + j] for j in range(8)]
         i = 8
         while i < count - count % 8:
-            r = [r[j] + x[..., lo + i + j] for j in range(8)]
+            r = [r[j] + rows[lo + i + j] for j in range(8)]
             i += 8
         res = ((r[0] + r[1]) + (r[2] + r[3])) + ((r[4] + r[5]) + (r[6] + r[7]))
         for k in range(i, count):
-            res = res + x[..., lo + k]
+            res = res + rows[lo + k]
         return res
     half = count // 2
     half -= half % 8
-    return _pairwise(x, lo, half) + _pairwise(x, lo + half, count - half)
+    return _pairwise(rows, lo, half) + _pairwise(rows, lo + half, count - half)
+
+
+def _columns(x: np.ndarray) -> np.ndarray:
+    """x's last axis first, contiguous: each column one contiguous row (the short rows reduced
+    across these rows, element by element, in one pass each)."""
+    return np.ascontiguousarray(np.moveaxis(x, -1, 0))
 
 
 def _sum_last(x: np.ndarray) -> np.ndarray:
-    """``np.sum(x, axis=-1)`` of floats, the same floats (numpy adds a row to its identity 0.0)."""
+    """``np.sum(x, axis=-1)`` of floats, the same floats (numpy adds a row's pairwise sum to
+    its identity 0.0)."""
     count = x.shape[-1]
     if count == 0 or count > _COLUMNS:
         return np.sum(x, axis=-1)
-    return 0.0 + _pairwise(x, 0, count)
+    return 0.0 + _pairwise(_columns(x), 0, count)
 
 
 def _sum_axis1(x: np.ndarray) -> np.ndarray:
@@ -107,24 +114,16 @@ def _sum_axis1(x: np.ndarray) -> np.ndarray:
 
 def _count_last(mask: np.ndarray) -> np.ndarray:
     """``mask.sum(axis=-1)``: the True values of each row (whole numbers: any order)."""
-    count = mask.shape[-1]
-    if count == 0 or count > _COLUMNS:
+    if mask.shape[-1] == 0 or mask.shape[-1] > _COLUMNS:
         return mask.sum(axis=-1)
-    res = mask[..., 0].astype(np.int64)
-    for i in range(1, count):
-        res += mask[..., i]
-    return res
+    return np.add.reduce(_columns(mask), axis=0, dtype=np.int64)
 
 
 def _fold_last(op, x: np.ndarray) -> np.ndarray:
     """``op.reduce(x, axis=-1)`` for an exact ``op`` (minimum, maximum, logical and/or: any order)."""
-    count = x.shape[-1]
-    if count == 0 or count > _COLUMNS:
+    if x.shape[-1] == 0 or x.shape[-1] > _COLUMNS:
         return op.reduce(x, axis=-1)
-    res = x[..., 0]
-    for i in range(1, count):
-        res = op(res, x[..., i])
-    return res
+    return op.reduce(_columns(x), axis=0)
 
 
 def _norm_last(x: np.ndarray) -> np.ndarray:
@@ -217,12 +216,20 @@ def algebraic_connectivity(adjacency: np.ndarray, active: np.ndarray) -> np.ndar
 
 def _cosines(v: np.ndarray) -> np.ndarray:
     """cos of the angle between every pair of velocities (K,n,n); NaN where a speed is 0. The
-    dot products summed as numpy's einsum("kia,kja->kij") sums them (z, then x, then y)."""
-    speed = _norm_last(v)
-    x, y, z = v[..., 0], v[..., 1], v[..., 2]
+    dot products summed as numpy's einsum("kia,kja->kij") sums them (z, then x, then y), each
+    pair once (the matrix is symmetric to the bit: the products commute)."""
+    k_ticks, n = v.shape[:2]
+    comp = np.ascontiguousarray(np.moveaxis(v, 0, -1))  # (n,3,K)
+    speed = np.sqrt(0.0 + _pairwise((comp * comp).transpose(1, 0, 2), 0, 3))  # (n,K): np.linalg.norm's floats
+    i, j = np.triu_indices(n)  # the pairs i <= j (the diagonal too)
     with np.errstate(invalid="ignore", divide="ignore"):
-        dot = (z[:, :, None] * z[:, None, :] + x[:, :, None] * x[:, None, :]) + y[:, :, None] * y[:, None, :]
-        return dot / (speed[:, :, None] * speed[:, None, :])
+        a, b = comp[i], comp[j]
+        dot = (a[:, 2] * b[:, 2] + a[:, 0] * b[:, 0]) + a[:, 1] * b[:, 1]
+        cos = (dot / (speed[i] * speed[j])).T  # (K,P)
+    out = np.empty((k_ticks, n, n))
+    out[:, i, j] = cos
+    out[:, j, i] = cos
+    return out
 
 
 def _graph_patterns(adjacency: np.ndarray, active: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
