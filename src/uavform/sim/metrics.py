@@ -46,12 +46,27 @@ FORMATION_SETTLE_VELOCITY_MPS = 1.0
 
 def formation_errors(hist, offsets):
     """Per tick: max over UAVs of |(p_i - s_i) - mean_j(p_j - s_j)|, and of |v_i - mean v|."""
-    # numpy's mean, norm and max, the same floats, summed column by column (swarm_metrics._sum_last)
-    rel = hist["p"] - offsets[None]
-    v = np.asarray(hist["v"])
-    n = rel.shape[1]
-    pos_err = swarm_metrics._fold_last(np.maximum, swarm_metrics._norm_last(rel - swarm_metrics._sum_axis1(rel)[:, None] / n))
-    vel_spread = swarm_metrics._fold_last(np.maximum, swarm_metrics._norm_last(v - swarm_metrics._sum_axis1(v)[:, None] / n))
+    # numpy's mean, norm and max, the same floats, on contiguous rows of the ticks (one per UAV
+    # and axis: numpy reduces short rows slowly), each sum in the order numpy's reductions take it
+    n = np.shape(hist["p"])[1]
+    if n == 0 or n > swarm_metrics._COLUMNS:
+        rel = hist["p"] - offsets[None]
+        pos_err = np.linalg.norm(rel - rel.mean(axis=1, keepdims=True), axis=-1).max(axis=1)
+        vel_spread = np.linalg.norm(hist["v"] - hist["v"].mean(axis=1, keepdims=True), axis=-1).max(axis=1)
+        return pos_err, vel_spread
+
+    def spread(x):  # max over UAVs of |x_i - mean_j x_j|, x (n,3,K)
+        centre = [(0.0 + swarm_metrics._pairwise_in_order(x[:, a])) / n for a in range(3)]
+        far = None
+        for i in range(n):
+            d = [x[i, a] - centre[a] for a in range(3)]
+            norm = np.sqrt(0.0 + ((d[0] * d[0] + d[1] * d[1]) + d[2] * d[2]))
+            far = norm if far is None else np.maximum(far, norm)
+        return far
+
+    rel = np.ascontiguousarray(np.moveaxis(hist["p"] - offsets[None], 0, -1))  # (n,3,K)
+    pos_err = spread(rel)
+    vel_spread = spread(np.ascontiguousarray(np.moveaxis(np.asarray(hist["v"]), 0, -1)))
     return pos_err, vel_spread
 
 

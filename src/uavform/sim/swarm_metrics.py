@@ -112,6 +112,15 @@ def _sum_axis1(x: np.ndarray) -> np.ndarray:
     return res
 
 
+def _pairwise_in_order(rows) -> np.ndarray:
+    """rows[0] + rows[1] + ... in order: numpy's sum over an axis that is not the last (add
+    0.0 first for its identity)."""
+    res = rows[0]
+    for i in range(1, len(rows)):
+        res = res + rows[i]
+    return res
+
+
 def _count_last(mask: np.ndarray) -> np.ndarray:
     """``mask.sum(axis=-1)``: the True values of each row (whole numbers: any order)."""
     if mask.shape[-1] == 0 or mask.shape[-1] > _COLUMNS:
@@ -332,6 +341,11 @@ def _block_arrays(scenario, history: dict, level: str, fault_events) -> dict[str
         dist_all = np.where(np.isinf(dist_all), np.inf,
                             np.linalg.norm(p[:, :, None, :2] - centers[:, None, :, :2], axis=-1))
     uav_d = dist_all[:, :, :n]
+    if (2 <= n and n * n <= _COLUMNS and MAX_NEIGHBOURS is None and np.isfinite(p).all() and np.isfinite(v).all()
+            and not np.isinf(uav_d).any()):  # every UAV flies at every tick (an ensemble's runs)
+        out = _flying_arrays(sc, history, level, fault_events, v, dist_all)
+        if out is not None:
+            return out
     eye = np.eye(n, dtype=bool)[None]
     off = ~eye
     active = _fold_last(np.logical_and, np.isfinite(p))
@@ -382,6 +396,98 @@ def _block_arrays(scenario, history: dict, level: str, fault_events) -> dict[str
         if thrust is not None and "airspeed_mps" in history:
             power = thrust * np.asarray(history["airspeed_mps"], dtype=float)
             out["swarm_propulsive_power_w"] = _sum_last(np.where(active & ~np.isnan(power), power, 0.0))
+    return {name: np.asarray(out[name], dtype=np.float64) for name in ARRAYS if name in out}
+
+
+def _flying_arrays(sc, history: dict, level: str, fault_events, v: np.ndarray, dist_all: np.ndarray):
+    """:func:`_block_arrays` of ticks where every UAV flies with a speed above 0, on contiguous
+    rows of K (one per UAV, pair of UAVs or component: numpy reduces short rows slowly), each
+    value the same float (each sum taken in the order :func:`_block_arrays`' takes it); None
+    where a speed is 0 (its cosines are NaN: :func:`_block_arrays` decides)."""
+    n, k_ticks = sc.n_uav, len(v)
+    comp = np.ascontiguousarray(np.moveaxis(v, 0, -1))  # (n,3,K)
+    speed = np.sqrt(0.0 + _pairwise((comp * comp).transpose(1, 0, 2), 0, 3))  # (n,K): np.linalg.norm's floats
+    if not (speed > 0).all():
+        return None
+    iu, ju = np.triu_indices(n, 1)
+    a, b = comp[iu], comp[ju]
+    cos_pairs = ((a[:, 2] * b[:, 2] + a[:, 0] * b[:, 0]) + a[:, 1] * b[:, 1]) / (speed[iu] * speed[ju])  # _cosines
+    cos = {}
+    for q, (i, j) in enumerate(zip(iu.tolist(), ju.tolist())):
+        cos[i, j] = cos[j, i] = cos_pairs[q]
+    d = _columns(dist_all[:, :, :n].reshape(k_ticks, n * n))  # d[i n + j]: UAV i to UAV j
+    radius = geometry.collision_radii(sc)
+    r = cluster_range_m(sc.offsets())
+    others = [(i, j) for i in range(n) for j in range(n) if i != j]
+    n_pairs = len(others)  # ordered pairs: N (N - 1)
+    zero = np.zeros(k_ticks)
+    out = {}
+    colliding = np.zeros(k_ticks, dtype=np.int64)
+    near = {}  # (i, j) -> UAV i is a neighbour of UAV j (within the cluster range)
+    for i, j in others:
+        colliding += d[i * n + j] < radius[j]
+        near[i, j] = d[i * n + j] <= r
+    out["swarm_safety"] = 1.0 - colliding / n_pairs
+    per_uav = []
+    for j in range(n):
+        total, count = 0.0, 0  # the column's sum in order from numpy's identity, as _sum_axis1 takes it
+        for i in range(n):
+            if i == j:
+                total = total + zero
+            else:
+                total = total + np.where(near[i, j], cos[i, j], 0.0)
+                count = count + near[i, j]
+        per_uav.append(np.where(count > 0, total / np.maximum(count, 1), 1.0))
+    out["swarm_order"] = (0.0 + _pairwise(per_uav, 0, n)) / n
+    adjacency = np.zeros((n * n, k_ticks), dtype=bool)
+    for i, j in others:
+        adjacency[i * n + j] = near[i, j] | near[j, i]
+    shapes, shape_active, which = _graph_patterns(adjacency.T.reshape(k_ticks, n, n), np.ones((k_ticks, n), dtype=bool))
+    out["swarm_union"] = (n - component_count(shapes, shape_active)[which]) / (n - 1)
+    out["swarm_connectivity"] = algebraic_connectivity(shapes, shape_active)[which] / n
+    collision_ratio = 1.0 - out["swarm_safety"]
+    n_obs = len(sc.obstacles)
+    if n_obs:
+        obs = _columns(dist_all[:, :, n:].reshape(k_ticks, n * n_obs))  # obs[i m + k]: UAV i to obstacle k
+        hit = np.zeros(k_ticks, dtype=np.int64)
+        clearance = None
+        for q in range(n * n_obs):
+            r_k = radius[n + q % n_obs]
+            hit += obs[q] < r_k
+            gap = obs[q] - r_k
+            clearance = gap if clearance is None else np.minimum(clearance, gap)
+        out["swarm_obstacle_safety"] = 1.0 - hit / (n * n_obs)
+        out["swarm_obstacle_clearance_m"] = np.where(np.isfinite(clearance), clearance, np.nan)
+    else:
+        out["swarm_obstacle_safety"] = np.full(k_ticks, np.nan)
+        out["swarm_obstacle_clearance_m"] = np.full(k_ticks, np.nan)
+    out["swarm_velocity_correlation"] = (0.0 + _pairwise(
+        [cos[i, j] if i != j else zero for i in range(n) for j in range(n)], 0, n * n)) / n_pairs
+    out["swarm_collision_ratio"] = collision_ratio
+    lonely = np.zeros(k_ticks, dtype=np.int64)
+    closest = None
+    for i in range(n):
+        any_near = None
+        for j in range(n):
+            if j != i:
+                within = d[i * n + j] <= r
+                any_near = within if any_near is None else any_near | within
+                closest = d[i * n + j] if closest is None else np.minimum(closest, d[i * n + j])
+        lonely += ~any_near
+    out["swarm_disconnected_fraction"] = lonely / n
+    out["swarm_min_distance_m"] = np.where(np.isfinite(closest), closest, np.nan)
+    speeds = list(speed)
+    mean = (0.0 + _pairwise(speeds, 0, n)) / n
+    out["swarm_speed_mean_mps"] = mean
+    deviation = [x - mean for x in speeds]  # np.nanstd's: the squared deviations' mean
+    out["swarm_speed_std_mps"] = np.sqrt((0.0 + _pairwise([x * x for x in deviation], 0, n)) / n)
+    accel = np.ascontiguousarray(np.moveaxis(np.asarray(history["accel_cmd"], dtype=float), 0, -1))  # (n,3,K)
+    squared = (accel * accel).reshape(n * 3, k_ticks)
+    out["swarm_effort_rate"] = 0.0 + _pairwise(list(np.where(np.isnan(squared), 0.0, squared)), 0, n * 3)
+    thrust = _delivered_thrust(sc, history, level, fault_events)
+    if thrust is not None and "airspeed_mps" in history:
+        power = _columns(thrust * np.asarray(history["airspeed_mps"], dtype=float))
+        out["swarm_propulsive_power_w"] = 0.0 + _pairwise(list(np.where(np.isnan(power), 0.0, power)), 0, n)
     return {name: np.asarray(out[name], dtype=np.float64) for name in ARRAYS if name in out}
 
 
