@@ -228,6 +228,8 @@ def run_chunk(specs: list[RunSpec]) -> list[dict]:
         if pending and not _delivered_together(pending[-1][1], result):
             record()
         pending.append((where[j], result, flown))
+        if _last_of_block(result):  # the group is whole: its records formed, its arrays let go
+            record()
 
     # what each run's history must hold as it ends: the metrics' arrays only, unless the study keeps it
     keep = [spec.history_every for spec in specs if spec.keep_history]
@@ -280,6 +282,17 @@ def _delivered_together(a, b) -> bool:
     runs that end at one tick so, in groups): their records are then formed together."""
     ta, tb = a.history.get("t"), b.history.get("t")
     return ta is not None and tb is not None and ta.base is not None and ta.base is tb.base
+
+
+def _last_of_block(result) -> bool:
+    """Whether a run's history is the last row of the block of memory its group's histories are
+    rows of (:func:`_delivered_together`): no later run of its group follows."""
+    t = result.history.get("t")
+    base = None if t is None else t.base
+    if base is None or base.ndim != 2 or not base.flags.c_contiguous:
+        return False
+    row = (t.__array_interface__["data"][0] - base.__array_interface__["data"][0]) // base.strides[0]
+    return row == base.shape[0] - 1
 
 
 def ensemble_chunks(todo: list[RunSpec], workers: int, ensemble: bool = True,

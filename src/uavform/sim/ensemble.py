@@ -555,12 +555,18 @@ class EnsembleSimulation:
     def _derived(self, p: np.ndarray, v: np.ndarray) -> dict[str, np.ndarray]:
         """The DERIVED arrays of positions and velocities (...,K,n,3) (one run's, or a group's
         with a leading run axis): every tick taken as a run of :meth:`_sight` and
-        ``flight_angles``, the same floats as at each tick."""
+        ``flight_angles``, the same floats as at each tick, :data:`DERIVED_TICKS` at a time (the
+        lines of sight of a group's every tick at once would hold tens of MB)."""
         lead, n = p.shape[:-2], p.shape[-2]
-        speed, chi, gamma = flight_angles(v.reshape(-1, n, 3))
-        _, _, d3, visible, _ = self._sight(p.reshape(-1, n, 3))
-        return {key: a.reshape(*lead, *a.shape[1:]) for key, a in
-                (("V", speed), ("gamma", gamma), ("chi", chi), ("distance", d3), ("in_detection", visible))}
+        p, v = p.reshape(-1, n, 3), v.reshape(-1, n, 3)
+        ticks = len(p)
+        out = {"V": np.empty((ticks, n)), "gamma": np.empty((ticks, n)), "chi": np.empty((ticks, n)),
+               "distance": np.empty((ticks, n, self._m)), "in_detection": np.empty((ticks, n, self._m), dtype=bool)}
+        for a in range(0, ticks, DERIVED_TICKS):
+            part = slice(a, a + DERIVED_TICKS)
+            out["V"][part], out["chi"][part], out["gamma"][part] = flight_angles(v[part])
+            _, _, out["distance"][part], out["in_detection"][part], _ = self._sight(p[part])
+        return {key: a.reshape(*lead, *a.shape[1:]) for key, a in out.items()}
 
     def _finish(self, r: int, logged: int) -> None:
         """Run ``r`` ended with ``logged`` ticks. The runs that end at one tick are formed
@@ -623,6 +629,7 @@ class EnsembleSimulation:
                     result.end_time_s = float(fault.time_s)
                 result.wall_time_s = wall
                 self._deliver(r, result)
+            full = sparse = one = kept = hist = result = None  # this group's arrays go before the next one's come
 
     def _deliver(self, r: int, result: RunResult, flown: str = "ensemble") -> None:
         self.results[r] = result if self._on_result is None else self._on_result(r, result, flown)
@@ -725,8 +732,11 @@ def simulate_ensemble(setups: list[RunSetup], chunk: int | None = None, notes: l
 DEFAULT_CHUNK = 256
 CHUNK_BYTES = 128 * 2**20
 # runs formed together at most as they end (EnsembleSimulation._finish_group): their run-major
-# copies and the DERIVED arrays (and a consumer's reductions over them) stay a few tens of MB
-FINISH_GROUP = 32
+# copies, the DERIVED arrays and a batch's reductions over them add ~25 MB to a worker's peak
+# (16 runs: ~40 MB), and a group's Python costs ~0.1 ms per run
+FINISH_GROUP = 8
+# ticks of a group whose DERIVED arrays are computed at once (EnsembleSimulation._derived)
+DERIVED_TICKS = 4096
 
 
 def chunk_size(n_ticks: int, n: int, m: int, level: str, history: int | None = 1) -> int:

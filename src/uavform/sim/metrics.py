@@ -359,8 +359,8 @@ def resilience(result: RunResult) -> list[dict]:
     return out
 
 
-# runs reduced together at most (compute_metrics_many): their (G,K,...) temporaries stay a few tens of MB
-MANY_RUNS = 32
+# runs reduced together at most (compute_metrics_many): their temporaries stay within ~10 MB (100 s runs)
+MANY_RUNS = 8
 
 
 def compute_metrics_many(results: list[RunResult]) -> list[tuple[dict, dict]]:
@@ -450,9 +450,10 @@ def _metrics_of_runs(results: list[RunResult]) -> list[tuple[dict, dict]]:
         kk, ii = np.divmod(at, n)
         approaches.append((np.any(d <= detection, axis=(1, 2)).tolist(), d.reshape(g_runs, -1)[rows, at].tolist(),
                            ii.tolist(), t[rows, kk].tolist(), d[:, -1].min(axis=1).tolist(), detection))
-    others = dist.copy()
-    others[:, :, eye, eye] = np.inf  # a UAV is not its own collision object
-    touched = np.any(others <= collision_radius, axis=(1, 2, 3)).tolist()
+    inside = dist <= collision_radius
+    inside[:, :, eye, eye] = False  # a UAV is not its own collision object
+    touched = np.any(inside, axis=(1, 2, 3)).tolist()
+    del uav_d, inside
     offsets = sc.offsets()
     p, v = h["p"], h["v"]
     pos_err, vel_spread = formation_errors({"p": p.reshape(-1, n, 3), "v": v.reshape(-1, n, 3)}, offsets)
