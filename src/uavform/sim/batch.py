@@ -191,7 +191,8 @@ def chunk_records(results: list, shared: dict, provenance_of=None) -> list[Run]:
 
 def run_chunk(specs: list[RunSpec]) -> list[dict]:
     """Worker: fly the runs of one ensemble chunk (one level, one scenario shape) together
-    (:mod:`uavform.sim.ensemble`), each run's metrics computed as it ends; never raises. A run
+    (:mod:`uavform.sim.ensemble`), the records of the runs that end together formed together
+    (:func:`chunk_records`) as they end; never raises. A run
     the ensemble cannot fly is flown alone (its outcome says why, ``flown``); a run with bad
     input is its own failed row. Returns one outcome per spec, in order."""
     if len(specs) == 1:

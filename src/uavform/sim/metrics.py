@@ -1,4 +1,6 @@
-"""Metrics of one run, computed from its history (``metrics.json``).
+"""Metrics of one run, computed from its history (``metrics.json``); :func:`compute_metrics_many`
+gives the same metrics, to the bit, for the runs of an ensemble chunk at once (over arrays
+with a run axis: what a batch's worker does).
 
 They say only what the run measured:
 

@@ -16,7 +16,11 @@ Every per-tick series is a ``(K,)`` array over the UAVs still flying at that tic
 retired by a fault, whose distances the loop sets to inf, is out of the swarm from then on).
 :func:`history_arrays` gives them (they go into the run's history, ``swarm_*``);
 :func:`summarize` aggregates them into the ``swarm`` section of metrics.json, with ``None``
-and a reason in ``not_applicable`` where a metric has no meaning for the run.
+and a reason in ``not_applicable`` where a metric has no meaning for the run;
+:func:`history_arrays_many` and :func:`summarize_many` do both for the runs of an ensemble
+chunk at once (the same floats). The per-tick reductions over a few UAVs are taken over
+contiguous rows of ticks in numpy's own summation order (:func:`_pairwise`): numpy reduces
+many short rows slowly, and a sum in another order would differ in its last bits.
 """
 
 from __future__ import annotations
