@@ -573,21 +573,24 @@ class EnsembleSimulation:
         together once the last of them is named (:meth:`_finish_group`), so that the copies
         and the DERIVED arrays are computed over arrays with a run axis, not run by run."""
         ending = getattr(self, "_ending", None)
+        if ending is not None and ending[3] is not self._hist:  # left by a flight that a reset() abandoned
+            ending = self._ending = None
         if ending is not None and ending[0] != logged:  # (never: a tick's runs end together)
             self._flush_ending()
             ending = None
         if ending is None:
             live = self._live  # the runs that end at this tick: every live run at the last tick, else the faulted
             expected = len(live) if logged == self._n_ticks else sum(self._fault[q] is not None for q in live)
-            ending = self._ending = (logged, max(1, expected), [])
+            ending = self._ending = (logged, max(1, expected), [], self._hist)
         ending[2].append(r)
         if len(ending[2]) >= ending[1]:
             self._flush_ending()
 
     def _flush_ending(self) -> None:
+        """Form and deliver the runs named by :meth:`_finish` and not delivered yet."""
         ending = getattr(self, "_ending", None)
         self._ending = None
-        if ending:
+        if ending and ending[3] is self._hist:
             self._finish_group(ending[2], ending[0])
 
     def _finish_group(self, runs: list[int], logged: int) -> None:
