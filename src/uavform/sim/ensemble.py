@@ -174,7 +174,8 @@ class EnsembleSimulation:
     def __init__(self, setups: list[RunSetup], on_result=None, history: int | None = 1):
         """``on_result(i, result, flown)``, if given, is called as run ``i`` ends (``flown``:
         ``"ensemble"``, or why the run was flown alone) (its history can be
-        reduced to metrics at once: the ensemble then holds one run's copy at a time) and its
+        reduced to metrics at once: the ensemble then holds the copies of at most one group of
+        :data:`FINISH_GROUP` runs that end at the same tick) and its
         return value is kept in ``results`` in place of the RunResult. ``history``: 1 (the
         default) each run's whole history at every tick, as the run flown alone logs it; K > 1
         the arrays the metrics read at every tick and the others every K-th tick; None only
