@@ -430,16 +430,18 @@ class EscapeBound3D:
 def lift_toward(w_chi, w_gamma, limits: ControlLimits, g: float):
     """The admissible lift (L_chi, L_gamma) [m/s^2] maximising w.L for the direction w (its
     components on e_chi, e_gamma), and the (n, phi) that give it."""
-    out = []
-    for sign in (1.0, -1.0):  # lift up the e_gamma side (n > 0 best) or down (n < 0 best)
-        phi = np.clip(np.arctan2(sign * w_chi, sign * w_gamma), -limits.bank_max_rad, limits.bank_max_rad)
-        c = w_gamma * np.cos(phi) + w_chi * np.sin(phi)
-        n = np.where(c >= 0, limits.n_g_max, limits.n_g_min)
-        out.append((n * c, n, phi))
-    (v1, n1, p1), (v2, n2, p2) = out
-    first = v1 >= v2
-    n, phi = np.where(first, n1, n2), np.where(first, p1, p2)
-    return g * n * np.sin(phi), g * n * np.cos(phi), n, phi
+    # lift up the e_gamma side (n > 0 best) or down (n < 0 best): both at once, on two rows
+    w_chi, w_gamma = np.asarray(w_chi, dtype=float), np.asarray(w_gamma, dtype=float)
+    phi = np.arctan2(np.stack([w_chi, -w_chi]), np.stack([w_gamma, -w_gamma]))
+    phi = np.minimum(np.maximum(phi, -limits.bank_max_rad), limits.bank_max_rad)
+    sin_phi, cos_phi = np.sin(phi), np.cos(phi)
+    c = w_gamma * cos_phi + w_chi * sin_phi
+    n = np.where(c >= 0, limits.n_g_max, limits.n_g_min)
+    reach = n * c
+    first = reach[0] >= reach[1]
+    n, phi = np.where(first, n[0], n[1]), np.where(first, phi[0], phi[1])
+    gn = g * n
+    return gn * np.where(first, sin_phi[0], sin_phi[1]), gn * np.where(first, cos_phi[0], cos_phi[1]), n, phi
 
 
 # Height kept in hand by the pull-out [m]: the bound's, and a law's flying the extremal at a
@@ -459,10 +461,16 @@ def pull_out_height(speed, gamma, roll_in_s, limits: ControlLimits, g: float, fa
     flight-path angle ``gamma`` < 0: the sink while the lift builds up to (0, g n_max) over
     the roll-in, then the arc at the least vertical acceleration g (n_max - 1), at a speed
     raised by what the descent can add (10 %), scaled by ``factor``, plus ``margin_m``."""
-    sink = np.maximum(-np.sin(gamma), 0.0) * speed
+    return _pull_out(speed, np.sin(gamma), np.cos(np.minimum(gamma, 0.0)), roll_in_s, limits, g, factor, margin_m)
+
+
+def _pull_out(speed, sin_gamma, cos_low, roll_in_s, limits: ControlLimits, g: float, factor, margin_m):
+    """:func:`pull_out_height` from sin(gamma) and cos(min(gamma, 0)), which the 3-D
+    integration has at hand."""
+    sink = np.maximum(-sin_gamma, 0.0) * speed
     tau = roll_in_s
     v_arc = 1.1 * speed
-    arc = v_arc * v_arc * (1.0 - np.cos(np.minimum(gamma, 0.0))) / (g * max(limits.n_g_max - 1.0, 1e-3))
+    arc = v_arc * v_arc * (1.0 - cos_low) / (g * max(limits.n_g_max - 1.0, 1e-3))
     return factor * (1.2 * (sink * tau + 0.5 * g * tau * tau) + 1.1 * arc) + margin_m
 
 
@@ -472,135 +480,242 @@ def _fly_3d(speed, gamma0, obj, side, beta, level, limits, airframe, roll_in_s, 
     (bool), ``factor`` of the pull-out trigger) from first sight, vectorised: (miss, lowest
     altitude, time of the closest approach, first n, first phi, ground violated). The lift is
     the moving average of the commanded lift over ``roll_in_s``, or with ``load_roll_in_s``
-    the load factor and the bank each the moving average of its command over its own time."""
+    the load factor and the bank each the moving average of its command over its own time.
+    One encounter's candidates: :func:`_fly_3d_many` with one encounter."""
+    k = len(side)
+    return _fly_3d_many(np.zeros(k, dtype=int), np.array([float(speed)]), np.array([float(gamma0)]),
+                        np.asarray(obj, dtype=float).reshape(1, 3), np.array([float(altitude)]),
+                        np.array([float(wind_along)]), np.asarray(side, dtype=float), np.asarray(beta, dtype=float),
+                        np.asarray(level, dtype=bool), np.ones(k) if factor is None else np.asarray(factor, dtype=float),
+                        limits, airframe, roll_in_s, speed_floor, min_altitude, horizontal, load_roll_in_s)
+
+
+def _fly_3d_many(enc, speed, gamma0, obj, altitude, wind_along, side, beta, level, factor, limits, airframe,
+                 roll_in_s, speed_floor, min_altitude, horizontal, load_roll_in_s=None):
+    """:func:`_fly_3d` for the candidates of many encounters at once: candidate j flies from
+    encounter ``enc[j]``'s first sight (``speed``, ``gamma0``, ``obj`` (E, 3), ``altitude``,
+    ``wind_along``: one entry per encounter), with the limits, airframe, roll-in, speed floor,
+    floor altitude and reading that all of them share. Each candidate's arithmetic is the
+    same, operation for operation, whatever else is flown beside it, so a batch returns what
+    each encounter flown alone returns, to the bit (tests/test_escape_bound_3d.py); what
+    couples candidates (the step lengthened once all are past their closest approach, a
+    candidate closer than a finished one dropped, the end of the time span) is per encounter.
+
+    Why it is laid out so: the cost is numpy's per-call overhead on short arrays, times the
+    steps, so the state is one (6, K) array (one call per RK4 stage, not six), the sines and
+    cosines of (gamma, chi) are taken once per state on both rows and reused by the rates,
+    the lift and the pull-out test, a lift held over the step has its drag term formed once,
+    and a finished candidate leaves the arrays."""
     g, m = airframe.g_mps2, airframe.mass_kg
     c0, c1 = drag_coefficients(airframe)
     k = len(side)
-    factor = np.ones(k) if factor is None else factor
+    n_enc = len(speed)
     a_lvl = level_turn_accel(limits, g)
+    n_max, thrust_min, thrust_max = limits.n_g_max, limits.thrust_min_n, limits.thrust_max_n
     channels = load_roll_in_s is not None
     if channels:
-        dt = ESCAPE_3D_STEP_S
-        lag, lag_n, lag_phi = 0, max(int(round(load_roll_in_s / dt)), 1), max(int(round(roll_in_s / dt)), 1)
+        step = ESCAPE_3D_STEP_S
+        lag, lag_n, lag_phi = 0, max(int(round(load_roll_in_s / step)), 1), max(int(round(roll_in_s / step)), 1)
     else:
-        dt = roll_in_s / math.ceil(roll_in_s / ESCAPE_3D_STEP_S) if roll_in_s > 0 else ESCAPE_3D_STEP_S
-        lag = int(round(roll_in_s / dt))  # the moving average's length in steps
-    x, y, h = np.zeros(k), np.zeros(k), np.full(k, 0.0)
-    v, gam, chi = np.full(k, float(speed)), np.full(k, float(gamma0)), np.zeros(k)
-    l_chi, l_gam = np.zeros(k), np.full(k, g * math.cos(gamma0))  # trimmed, wings level
-    w_y, w_z = side * np.cos(beta), -np.sin(beta)  # the escape direction (0, w_y, w_z)
-    mode = np.where(level, 1, 0)  # 0 directed, 1 level turn, 2 pull-out, 3 fly on (after abeam)
-    ground = np.isfinite(altitude)
-    h0 = float(altitude) if ground else 0.0
-    miss, lowest = np.full(k, np.inf), np.full(k, h0)
-    t_close, done, violated = np.zeros(k), np.zeros(k, dtype=bool), np.zeros(k, dtype=bool)
-    first_n, first_phi = np.full(k, np.nan), np.full(k, np.nan)
-    commanded = [(l_chi, l_gam)] * lag  # the lift commanded over the last t_r (trim before sight)
-    if channels:  # (n, phi) commanded over the last t_n, t_phi (trim before sight)
-        n_avg, phi_avg = np.full(k, math.cos(gamma0)), np.zeros(k)
-        n_hist, phi_hist = [n_avg] * lag_n, [phi_avg] * lag_phi
-    t, t_end = 0.0, 4.0 * float(np.linalg.norm(obj[:2])) / speed + 10.0
-    step, since3 = dt, np.zeros(k, dtype=int)
+        step = roll_in_s / math.ceil(roll_in_s / ESCAPE_3D_STEP_S) if roll_in_s > 0 else ESCAPE_3D_STEP_S
+        lag = int(round(roll_in_s / step))  # the moving average's length in steps
     lag_max = max(lag_n, lag_phi) if channels else lag
-    ox, oy, oz = (float(c) for c in obj)
+    dims = 2 if horizontal else 3  # the distance's components: a cylinder's axis has no height
+    gg = g * g
+    # per encounter
+    ground_e = np.isfinite(altitude)
+    h0_e = np.where(ground_e, altitude, 0.0)
+    t_end = np.array([4.0 * float(np.linalg.norm(obj[e, :2])) / float(speed[e]) + 10.0 for e in range(n_enc)])
+    trim_e = np.array([math.cos(float(g0)) for g0 in gamma0])  # n of the trimmed glide before sight
+    t_e, floor_e = np.zeros(n_enc), np.full(n_enc, -np.inf)
+    # per candidate (the working rows; finished ones leave them)
+    ids = np.arange(k)
+    rows = np.asarray(enc, dtype=int)
+    s = np.zeros((6, k))  # x, y, h, v, gamma, chi
+    s[3], s[4] = speed[rows], gamma0[rows]
+    l_chi, l_gam = np.zeros(k), (g * trim_e)[rows]  # trimmed, wings level
+    w_y, w_z = side * np.cos(beta), -np.sin(beta)  # the escape direction (0, w_y, w_z)
+    side_a = side * a_lvl
+    mode = np.where(level, 1, 0)  # 0 directed, 1 level turn, 2 pull-out, 3 fly on (after abeam)
+    ground, h0, wind, target = ground_e[rows], h0_e[rows], wind_along[rows], obj[rows].T[:dims].copy()
+    any_ground = bool(ground.any())
+    miss, lowest = np.full(k, np.inf), h0.copy()
+    t_close, violated, since3 = np.zeros(k), np.zeros(k, dtype=bool), np.zeros(k, dtype=int)
+    out = [np.full(k, np.inf), h0.copy(), np.zeros(k), np.full(k, np.nan), np.full(k, np.nan), np.zeros(k, dtype=bool)]
+    fac = factor
+    ring = 0  # the moving averages' windows, oldest at ``ring`` (modulo their length)
+    if channels:  # (n, phi) commanded over the last t_n, t_phi (trim before sight)
+        n_avg, phi_avg = trim_e[rows].copy(), np.zeros(k)
+        n_hist, phi_hist = np.tile(n_avg, (lag_n, 1)), np.zeros((lag_phi, k))
+    elif lag:  # the lift commanded over the last t_r (trim before sight)
+        c_hist, g_hist = np.zeros((lag, k)), np.tile(l_gam, (lag, 1))
+    sn, cs = np.sin(s[4:6]), np.cos(s[4:6])  # (sin gamma, sin chi), (cos gamma, cos chi)
+    rel = target - s[:dims]
+    first = True
 
-    def rates(v, gam, chi, lc, lg):
-        va2 = np.square(v - wind_along)
-        d = c0 * va2 + c1 * (lc * lc + lg * lg) / (g * g) / va2
-        sg, cg = np.sin(gam), np.cos(gam)
-        thrust = limits.thrust_min_n if speed_floor <= 0 else np.where(
-            v > speed_floor, limits.thrust_min_n, np.clip(d + m * g * sg, limits.thrust_min_n, limits.thrust_max_n))
-        return (v * cg * np.cos(chi), v * cg * np.sin(chi), v * sg, (thrust - d) / m - g * sg,
-                (lg - g * cg) / v, lc / (v * cg))
+    def rates(st, sn, cs, lc, lg, q):
+        v = st[3]
+        va2 = np.square(v - wind)
+        d = c0 * va2 + q / va2  # (66), q = c1 (L / g)^2
+        sg, cg = sn[0], cs[0]
+        thrust = thrust_min if speed_floor <= 0 else np.where(
+            v > speed_floor, thrust_min, np.clip(d + m * g * sg, thrust_min, thrust_max))
+        vcg = v * cg
+        r = np.empty_like(st)
+        np.multiply(vcg, cs[1], out=r[0])
+        np.multiply(vcg, sn[1], out=r[1])
+        np.multiply(v, sg, out=r[2])
+        r[3] = (thrust - d) / m - g * sg
+        r[4] = (lg - g * cg) / v
+        np.divide(lc, vcg, out=r[5])
+        return r
 
-    while t < t_end and not done.all():
-        sg, cg, sc, cc = np.sin(gam), np.cos(gam), np.sin(chi), np.cos(chi)
+    while len(ids):
+        sg, cg, sc, cc = sn[0], cs[0], sn[1], cs[1]
+        gam, v, h = s[4], s[3], s[2]
         # w . e_chi and w . e_gamma, e_chi = (-sin chi, cos chi, 0), e_gamma = (-sin g cos chi, -sin g sin chi, cos g)
         tc, tg, n_cmd, phi_cmd = lift_toward(w_y * cc, w_z * cg - w_y * sg * sc, limits, g)
         # the level turn: the largest lateral acceleration with n cos(phi) = cos(gamma)
-        tc = np.where(mode == 1, side * a_lvl, tc)
-        tg = np.where(mode == 1, g * cg, tg)
-        if ground:  # the ground: pull out, wings level, in time
-            need = (h0 + h - min_altitude) <= pull_out_height(v, gam, roll_in_s, limits, g, factor)
+        gcg = g * cg
+        is_level = mode == 1
+        tc = np.where(is_level, side_a, tc)
+        tg = np.where(is_level, gcg, tg)
+        if any_ground:  # the ground: pull out, wings level, in time
+            low = np.where(gam < 0, cg, 1.0)  # cos(min(gamma, 0))
+            need = ground & ((h0 + h - min_altitude) <= _pull_out(v, sg, low, roll_in_s, limits, g, fac,
+                                                                   PULL_OUT_MARGIN_M))
             mode = np.where((mode == 0) & (gam < 0) & need, 2, mode)
             levelled = (mode == 2) & (gam >= 0)
             mode = np.where(levelled, 1, mode)  # at the floor: the level turn, same side
-            tc = np.where(levelled, side * a_lvl, tc)
-            tg = np.where(levelled, g * cg, tg)
-        pull = (mode == 2) | ((mode == 3) & (gam < 0))
-        tc = np.where(pull, 0.0, np.where(mode == 3, 0.0, tc))
-        tg = np.where(pull, g * limits.n_g_max, np.where(mode == 3, g * cg, tg))
-        if t == 0.0:
-            first_n = np.where(mode == 1, math.hypot(1.0, a_lvl / g), n_cmd)
-            first_phi = np.where(mode == 1, side * math.atan(a_lvl / g), phi_cmd)
-        # past the closest approach every live candidate holds its pull-out command (or has ended):
-        # once the lift has converged onto it, a longer step checks the rest of the pull-out
-        coast = bool((since3[~done] > lag_max).all())
-        since3 = np.where(mode == 3, since3 + 1, 0)
-        dt = ESCAPE_3D_COAST_STEP_S if coast else step
-        if coast:
+            tc = np.where(levelled, side_a, tc)
+            tg = np.where(levelled, gcg, tg)
+        flying_on = mode == 3
+        pull = (mode == 2) | (flying_on & (gam < 0))
+        tc = np.where(pull | flying_on, 0.0, tc)
+        tg = np.where(pull, g * n_max, np.where(flying_on, gcg, tg))
+        if first:  # every candidate still flies: rows are the candidates in order
+            out[3] = np.where(mode == 1, math.hypot(1.0, a_lvl / g), n_cmd)
+            out[4] = np.where(mode == 1, side * math.atan(a_lvl / g), phi_cmd)
+            first = False
+        # past the closest approach every live candidate of an encounter holds its pull-out
+        # command (or has ended): once the lift has converged onto it, a longer step checks the
+        # rest of the pull-out
+        settled = since3 > lag_max
+        if n_enc == 1:
+            coast_e = np.array([bool(settled.all())])
+        else:
+            coast_e = np.ones(n_enc, dtype=bool)
+            coast_e[rows[~settled]] = False
+        since3 = np.where(flying_on, since3 + 1, 0)
+        coast_all, coast_none = bool(coast_e[rows].all()), not coast_e[rows].any()
+        if coast_all or coast_none:
+            dt = ESCAPE_3D_COAST_STEP_S if coast_all else step
+        else:
+            coast = coast_e[rows]
+            dt = np.where(coast, ESCAPE_3D_COAST_STEP_S, step)
+        held = coast_all or not (channels or lag)  # the lift holds over the step
+        if held:
             l_chi, l_gam = lc1, lg1 = tc, tg
-        elif channels:
-            n_c = np.where(tg >= 0, 1.0, -1.0) * np.hypot(tc, tg) / g
-            phi_c = np.arctan2(tc / n_c, tg / n_c)
-            n_hist.append(n_c)
-            phi_hist.append(phi_c)
-            n_avg = n_avg + (n_c - n_hist.pop(0)) / lag_n
-            phi_avg = phi_avg + (phi_c - phi_hist.pop(0)) / lag_phi
-            lc1, lg1 = g * n_avg * np.sin(phi_avg), g * n_avg * np.cos(phi_avg)
-        elif lag:  # the moving average moves by (new command - the one leaving the window) / lag
-            old_c, old_g = commanded.pop(0)
-            commanded.append((tc, tg))
-            lc1, lg1 = l_chi + (tc - old_c) / lag, l_gam + (tg - old_g) / lag
-        else:  # controls that act at once
-            l_chi, l_gam = lc1, lg1 = tc, tg
-        state = (x, y, h, v, gam, chi)
-
-        def at(f, s):
-            return tuple(a + f * b for a, b in zip(state, s))
-
-        r1 = rates(v, gam, chi, l_chi, l_gam)
-        mc, mg = 0.5 * (l_chi + lc1), 0.5 * (l_gam + lg1)
-        s2 = at(dt / 2, r1)
-        r2 = rates(s2[3], s2[4], s2[5], mc, mg)
-        s3 = at(dt / 2, r2)
-        r3 = rates(s3[3], s3[4], s3[5], mc, mg)
-        s4 = at(dt, r3)
-        r4 = rates(s4[3], s4[4], s4[5], lc1, lg1)
-        new = [a + dt / 6 * (b + 2 * c + 2 * d_ + e) for a, b, c, d_, e in zip(state, r1, r2, r3, r4)]
-        live = ~done
+        else:
+            if channels:
+                n_c = np.where(tg >= 0, 1.0, -1.0) * np.hypot(tc, tg) / g
+                phi_c = np.arctan2(tc / n_c, tg / n_c)
+                i_n, i_p = ring % lag_n, ring % lag_phi
+                n_avg = n_avg + (n_c - n_hist[i_n]) / lag_n
+                phi_avg = phi_avg + (phi_c - phi_hist[i_p]) / lag_phi
+                n_hist[i_n], phi_hist[i_p] = n_c, phi_c
+                lc1, lg1 = g * n_avg * np.sin(phi_avg), g * n_avg * np.cos(phi_avg)
+            else:  # the moving average moves by (new command - the one leaving the window) / lag
+                i_c = ring % lag
+                lc1, lg1 = l_chi + (tc - c_hist[i_c]) / lag, l_gam + (tg - g_hist[i_c]) / lag
+                c_hist[i_c], g_hist[i_c] = tc, tg
+            ring += 1
+            if not coast_none:  # an encounter past its closest approach: its lift jumps to the command
+                lc1, lg1 = np.where(coast, tc, lc1), np.where(coast, tg, lg1)
+                l_chi, l_gam = np.where(coast, tc, l_chi), np.where(coast, tg, l_gam)
+        half, sixth = (dt / 2, dt / 6) if isinstance(dt, float) else ((dt / 2)[None], (dt / 6)[None])
+        q1 = c1 * (l_chi * l_chi + l_gam * l_gam) / gg
+        r1 = rates(s, sn, cs, l_chi, l_gam, q1)
+        if held:  # 0.5 (a + a) = a: the mid-step lift is the held one
+            mc, mg, q2, q4 = l_chi, l_gam, q1, q1
+        else:
+            mc, mg = 0.5 * (l_chi + lc1), 0.5 * (l_gam + lg1)
+            q2, q4 = c1 * (mc * mc + mg * mg) / gg, c1 * (lc1 * lc1 + lg1 * lg1) / gg
+        s2 = s + half * r1
+        r2 = rates(s2, np.sin(s2[4:6]), np.cos(s2[4:6]), mc, mg, q2)
+        s3 = s + half * r2
+        r3 = rates(s3, np.sin(s3[4:6]), np.cos(s3[4:6]), mc, mg, q2)
+        s4 = s + (dt if isinstance(dt, float) else dt[None]) * r3
+        r4 = rates(s4, np.sin(s4[4:6]), np.cos(s4[4:6]), lc1, lg1, q4)
+        new = s + sixth * (r1 + 2 * r2 + 2 * r3 + r4)
         # the closest approach on the step's segment
-        rx, ry, rz = ox - x, oy - y, (oz - h) if not horizontal else 0.0
-        dx, dy, dz = x - new[0], y - new[1], (h - new[2]) if not horizontal else 0.0
-        dr2 = dx * dx + dy * dy + dz * dz
-        s = np.clip(np.divide(-(rx * dx + ry * dy + rz * dz), dr2, out=np.zeros(k), where=dr2 > 0), 0.0, 1.0)
-        d_seg = np.sqrt((rx + s * dx) ** 2 + (ry + s * dy) ** 2 + (rz + s * dz) ** 2)
-        closer = live & (d_seg < miss)
+        seg = s[:dims] - new[:dims]
+        sq = seg * seg
+        dr2 = sq[0] + sq[1] + sq[2] if dims == 3 else sq[0] + sq[1]
+        dot = rel * seg
+        dot = dot[0] + dot[1] + dot[2] if dims == 3 else dot[0] + dot[1]
+        frac = np.divide(-dot, dr2, out=np.zeros(len(ids)), where=dr2 > 0)
+        frac = np.minimum(np.maximum(frac, 0.0), 1.0)
+        near = rel + frac * seg
+        near = near * near
+        d_seg = np.sqrt(near[0] + near[1] + near[2] if dims == 3 else near[0] + near[1])
+        closer = d_seg < miss
         miss = np.where(closer, d_seg, miss)
-        t_close = np.where(closer, t + s * dt, t_close)
-        x, y, h, v, gam, chi = (np.where(live, a, b) for a, b in zip(new, state))
-        l_chi, l_gam = np.where(live, lc1, l_chi), np.where(live, lg1, l_gam)
-        lowest = np.where(live, np.minimum(lowest, h0 + h), lowest)
-        violated |= live & ground & (h0 + h < min_altitude - 1e-6)
-        cg = np.cos(gam)
-        rx, ry, rz = ox - x, oy - y, (oz - h) if not horizontal else 0.0
-        ahead = rx * cg * np.cos(chi) + ry * cg * np.sin(chi) + rz * np.sin(gam)  # per unit speed
-        mode = np.where(live & (ahead <= 0.0), 3, mode)  # abeam: fly on, pulling out of a descent
+        t_row = t_e[0] if n_enc == 1 else t_e[rows]
+        t_close = np.where(closer, t_row + frac * dt, t_close)
+        s, l_chi, l_gam = new, lc1, lg1
+        gam, v, h = s[4], s[3], s[2]
+        height = h0 + h
+        lowest = np.minimum(lowest, height)
+        if any_ground:
+            violated |= ground & (height < min_altitude - 1e-6)
+        sn, cs = np.sin(s[4:6]), np.cos(s[4:6])
+        sg, cg = sn[0], cs[0]
+        rel = target - s[:dims]
+        ahead = rel[0] * cg * cs[1] + rel[1] * cg * sn[1]  # per unit speed
+        if dims == 3:
+            ahead = ahead + rel[2] * sg
+        abeam = ahead <= 0.0
+        mode = np.where(abeam, 3, mode)  # abeam: fly on, pulling out of a descent
         # ended: abeam and level (straight on only opens the distance), or abeam, 20 m beyond
         # the closest approach (a pull-out arc, radius > 100 m, does not bring it back) and
         # high enough for the rest of the pull-out (its lowest point estimated)
-        dist = np.sqrt(rx * rx + ry * ry + rz * rz)
-        rest = pull_out_height(v, gam, 0.0, limits, g, 1.0, 0.0) if ground else np.zeros(k)
-        away = (dist > miss + 20.0) & (~ground | (h0 + h - min_altitude > rest + PULL_OUT_MARGIN_M))
-        ended = live & (mode == 3) & (ahead <= 0.0) & ((gam >= -1e-9) | away)
-        lowest = np.where(ended & (gam < 0), np.minimum(lowest, h0 + h - rest), lowest)
-        finished = done | ended
-        if finished.any():  # a candidate already closer than a finished one cannot be the bound
-            floor = np.max(np.where(finished & ~violated, miss, -np.inf))
-            ended |= miss < floor
-        done |= ended
-        t += dt
-    return miss, lowest, t_close, first_n, first_phi, violated
+        dist = rel * rel
+        dist = np.sqrt(dist[0] + dist[1] + dist[2] if dims == 3 else dist[0] + dist[1])
+        if any_ground:
+            rest = np.where(ground, _pull_out(v, sg, np.where(gam < 0, cg, 1.0), 0.0, limits, g, 1.0, 0.0), 0.0)
+            away = (dist > miss + 20.0) & (~ground | (height - min_altitude > rest + PULL_OUT_MARGIN_M))
+        else:
+            rest, away = 0.0, dist > miss + 20.0
+        ended = abeam & ((gam >= -1e-9) | away)  # mode 3 now holds wherever abeam does
+        lowest = np.where(ended & (gam < 0), np.minimum(lowest, height - rest), lowest)
+        fine = ended & ~violated
+        if fine.any():  # a candidate already closer than a finished one cannot be the bound
+            if n_enc == 1:
+                floor_e[0] = max(floor_e[0], float(miss[fine].max()))
+            else:
+                np.maximum.at(floor_e, rows[fine], miss[fine])
+        if np.isfinite(floor_e).any():
+            ended |= miss < (floor_e[0] if n_enc == 1 else floor_e[rows])
+        t_e += dt if isinstance(dt, float) else np.where(coast_e, ESCAPE_3D_COAST_STEP_S, step)
+        over = t_e >= t_end
+        leaving = ended | over[rows] if over.any() else ended
+        if leaving.any():
+            gone = ids[leaving]
+            for col, val in zip(out[:3], (miss, lowest, t_close)):
+                col[gone] = val[leaving]
+            out[5][gone] = violated[leaving]
+            keep = ~leaving
+            ids, rows = ids[keep], rows[keep]
+            s, sn, cs, rel = s[:, keep], sn[:, keep], cs[:, keep], rel[:, keep]
+            l_chi, l_gam, w_y, w_z, side, side_a, mode = (a[keep] for a in (l_chi, l_gam, w_y, w_z, side, side_a, mode))
+            miss, lowest, t_close, violated, since3, fac = (a[keep] for a in (miss, lowest, t_close, violated, since3, fac))
+            ground, h0, wind, target = ground[keep], h0[keep], wind[keep], target[:, keep]
+            if channels:
+                n_avg, phi_avg, n_hist, phi_hist = n_avg[keep], phi_avg[keep], n_hist[:, keep], phi_hist[:, keep]
+            elif lag:
+                c_hist, g_hist = c_hist[:, keep], g_hist[:, keep]
+    return tuple(out)
 
 
 def _name(level, n, phi):
@@ -633,55 +748,106 @@ def escape_bound_3d(speed: float, offset_m: float, start_distance_m: float, vert
     moving average of its command over ``roll_in_s`` (the planar bound's ramp), or, with
     ``load_roll_in_s``, the load factor over that time and the bank over ``roll_in_s`` (an
     airframe whose pitch is faster than its roll: :data:`UAV20_LOAD_ROLL_IN_S`)."""
-    if not speed > 0:
-        raise ValueError(f"escape_bound_3d: speed must be positive, got {speed}")
-    limits = limits or ControlLimits()
-    airframe = airframe or AirframeConstants()
-    planar = escape_bound(speed, offset_m, start_distance_m, limits, airframe, roll_in_s, wind_along,
-                          speed_floor_mps)
-    planar_miss = planar.miss_m if horizontal else math.hypot(planar.miss_m, vertical_offset_m)
-    if abs(offset_m) >= start_distance_m:  # never ahead: the straight path's closest approach
-        return EscapeBound3D(planar_miss, "none", "none", math.nan, 1.0, 0.0, altitude_m, math.nan, planar_miss)
-    if not math.isfinite(altitude_m):
-        altitude_m = math.inf
-    ox, oy = _object_ahead(abs(offset_m), start_distance_m)
-    obj = np.array([ox, oy, float(vertical_offset_m)])
+    return escape_bounds_3d([speed], [offset_m], [start_distance_m], [vertical_offset_m], limits, airframe, roll_in_s,
+                            [wind_along], speed_floor_mps, [altitude_m], min_altitude_m, horizontal, [gamma_rad],
+                            load_roll_in_s)[0]
 
-    def fly(side, beta, level, factor):
-        res = _fly_3d(speed, gamma_rad, obj, side, np.nan_to_num(beta), level, limits, airframe, roll_in_s,
-                      wind_along, speed_floor_mps, altitude_m, min_altitude_m, horizontal, factor, load_roll_in_s)
-        return [side, beta, level, factor, *res]
 
+def _grid_3d(ground: bool):
+    """The first batch of candidates (side, beta, level, factor): every direction at the first
+    pull-out trigger, the descending ones (beta >= 0, where the ground may bind) at every
+    trigger (with a ground to bind), the side toward, the level turns."""
     away, toward = np.radians(ESCAPE_3D_BETA_AWAY_DEG), np.radians(ESCAPE_3D_BETA_TOWARD_DEG)
-    # one batch: every direction at the first pull-out trigger, the descending ones (beta >= 0,
-    # where the ground may bind) at every trigger, the side toward, the level turns; then one
-    # batch around the best
-    f_grid = np.array(PULL_OUT_FACTORS[1:] if math.isfinite(altitude_m) else ())
+    f_grid = np.array(PULL_OUT_FACTORS[1:] if ground else ())
     b_low, f_low = (a.ravel() for a in np.meshgrid(away[away >= 0], f_grid))
     sides = np.concatenate([np.full(len(away) + len(b_low), -1.0), np.full(len(toward), 1.0), [-1.0, 1.0]])
     betas = np.concatenate([away, b_low, toward, [np.nan, np.nan]])
     levels = np.concatenate([np.zeros(len(betas) - 2, dtype=bool), [True, True]])
     factors = np.concatenate([np.full(len(away), PULL_OUT_FACTORS[0]), f_low, np.ones(len(toward) + 2)])
-    cols = fly(sides, betas, levels, factors)
-    best = int(np.argmax(np.where(cols[9], -np.inf, cols[4])))
-    if not math.isnan(cols[1][best]):  # refine the directed escape around the best of the grid
-        fb, ff = (a.ravel() for a in np.meshgrid(np.radians(np.array((0.0,) + ESCAPE_3D_REFINE_DEG)) + cols[1][best],
-                                                  cols[3][best] + np.array([0.0, -0.05, 0.05])))
-        keep = ((fb != cols[1][best]) | (ff != cols[3][best])) & (ff > 0)
-        fb, ff = fb[keep], ff[keep]
-        fine = fly(np.full(len(fb), cols[0][best]), np.clip(fb, -math.pi / 2, math.pi / 2),
-                   np.zeros(len(fb), dtype=bool), ff)
-        cols = [np.concatenate([a, b]) for a, b in zip(cols, fine)]
-    side_a, beta_a, level_a, factor_a, miss_a, lowest_a, close_a, n_a, phi_a, bad_a = cols
-    score = np.where(bad_a, -np.inf, miss_a)
-    if not np.isfinite(score).any():  # seen already too low or diving: no escape keeps above it;
-        score = miss_a  # the bound then ignores the ground (its lowest altitude shows it)
-    j = int(np.argmax(score))
-    n_j, phi_j = float(n_a[j]), float(phi_a[j])
-    turn = "away" if side_a[j] < 0 else "toward"
-    if offset_m == 0.0:
-        turn = "away"  # the two sides tie
-    return EscapeBound3D(float(miss_a[j]), _name(bool(level_a[j]), n_j, phi_j), turn,
-                         float(math.degrees(beta_a[j])), n_j, float(math.degrees(abs(phi_j))),
-                         float(lowest_a[j]) if math.isfinite(altitude_m) else math.nan, float(close_a[j]),
-                         planar_miss, float(factor_a[j]))
+    return sides, betas, levels, factors
+
+
+def _refine_3d(side, beta, factor):
+    """The second batch around the grid's best directed escape (side, beta, factor): beta
+    moved by ESCAPE_3D_REFINE_DEG, the trigger by +-0.05, the best itself left out."""
+    fb, ff = (a.ravel() for a in np.meshgrid(np.radians(np.array((0.0,) + ESCAPE_3D_REFINE_DEG)) + beta,
+                                              factor + np.array([0.0, -0.05, 0.05])))
+    keep = ((fb != beta) | (ff != factor)) & (ff > 0)
+    fb, ff = fb[keep], ff[keep]
+    return np.full(len(fb), side), np.clip(fb, -math.pi / 2, math.pi / 2), np.zeros(len(fb), dtype=bool), ff
+
+
+def escape_bounds_3d(speed, offset_m, start_distance_m, vertical_offset_m=0.0, limits: ControlLimits | None = None,
+                     airframe: AirframeConstants | None = None, roll_in_s: float = 0.0, wind_along=0.0,
+                     speed_floor_mps: float = 0.0, altitude_m=math.inf, min_altitude_m: float = 0.0,
+                     horizontal: bool = False, gamma_rad=0.0, load_roll_in_s: float | None = None) -> list[EscapeBound3D]:
+    """:func:`escape_bound_3d` of many encounters at once, one bound per encounter: ``speed``,
+    ``offset_m``, ``start_distance_m``, ``vertical_offset_m``, ``wind_along``, ``altitude_m`` and
+    ``gamma_rad`` give one value per encounter (sequences of one length; a scalar is every
+    encounter's), the limits, airframe, roll-ins, speed floor, floor altitude and reading are
+    shared. The candidates of every encounter fly in one integration per pass (the grid, then
+    the refinement around each encounter's best), so the Python-level steps are paid once for
+    the batch, not once per encounter; each bound is, to the bit, the one of its encounter
+    alone (tests/test_escape_bound_3d.py)."""
+    limits = limits or ControlLimits()
+    airframe = airframe or AirframeConstants()
+    columns = np.broadcast_arrays(*(np.atleast_1d(np.asarray(a, dtype=float)) for a in
+                                    (speed, offset_m, start_distance_m, vertical_offset_m, wind_along, altitude_m,
+                                     gamma_rad)))
+    encounters = [tuple(float(c[i]) for c in columns) for i in range(len(columns[0]))]
+    out: list[EscapeBound3D | None] = [None] * len(encounters)
+    flown = []  # (index, altitude, obj) of the encounters whose candidates fly
+    planars = []
+    for i, (v, offset, start, dh, wind, altitude, gamma) in enumerate(encounters):
+        if not v > 0:
+            raise ValueError(f"escape_bound_3d: speed must be positive, got {v}")
+        planar = escape_bound(v, offset, start, limits, airframe, roll_in_s, wind, speed_floor_mps)
+        planar_miss = planar.miss_m if horizontal else math.hypot(planar.miss_m, dh)
+        planars.append(planar_miss)
+        if abs(offset) >= start:  # never ahead: the straight path's closest approach
+            out[i] = EscapeBound3D(planar_miss, "none", "none", math.nan, 1.0, 0.0, altitude, math.nan, planar_miss)
+            continue
+        ox, oy = _object_ahead(abs(offset), start)
+        flown.append((i, altitude if math.isfinite(altitude) else math.inf, np.array([ox, oy, dh])))
+    if not flown:
+        return out
+
+    def fly(batches):
+        """Fly [(encounter index in ``flown``, (side, beta, level, factor))]: the columns per batch."""
+        side, beta, level, factor = (np.concatenate([c[k] for _, c in batches]) for k in range(4))
+        sel = [flown[e] for e, _ in batches]  # each batch its own coupling group (as flown alone)
+        res = _fly_3d_many(np.repeat(np.arange(len(batches)), [len(c[0]) for _, c in batches]),
+                           np.array([encounters[i][0] for i, _, _ in sel]), np.array([encounters[i][6] for i, _, _ in sel]),
+                           np.array([o for _, _, o in sel]), np.array([a for _, a, _ in sel]),
+                           np.array([encounters[i][4] for i, _, _ in sel]), side, np.nan_to_num(beta), level, factor,
+                           limits, airframe, roll_in_s, speed_floor_mps, min_altitude_m, horizontal, load_roll_in_s)
+        cols, at = [], 0
+        for _, c in batches:
+            n = len(c[0])
+            cols.append([*c, *(r[at:at + n] for r in res)])
+            at += n
+        return cols
+
+    grids = fly([(e, _grid_3d(math.isfinite(a))) for e, (_, a, _) in enumerate(flown)])
+    refine = []
+    for e, cols in enumerate(grids):
+        best = int(np.argmax(np.where(cols[9], -np.inf, cols[4])))
+        if not math.isnan(cols[1][best]):  # refine the directed escape around the best of the grid
+            refine.append((e, _refine_3d(cols[0][best], cols[1][best], cols[3][best])))
+    for (e, _), fine in zip(refine, fly(refine) if refine else []):
+        grids[e] = [np.concatenate([a, b]) for a, b in zip(grids[e], fine)]
+    for e, (i, altitude, _) in enumerate(flown):
+        side_a, beta_a, level_a, factor_a, miss_a, lowest_a, close_a, n_a, phi_a, bad_a = grids[e]
+        score = np.where(bad_a, -np.inf, miss_a)
+        if not np.isfinite(score).any():  # seen already too low or diving: no escape keeps above it;
+            score = miss_a  # the bound then ignores the ground (its lowest altitude shows it)
+        j = int(np.argmax(score))
+        n_j, phi_j = float(n_a[j]), float(phi_a[j])
+        turn = "away" if side_a[j] < 0 else "toward"
+        if encounters[i][1] == 0.0:
+            turn = "away"  # the two sides tie
+        out[i] = EscapeBound3D(float(miss_a[j]), _name(bool(level_a[j]), n_j, phi_j), turn,
+                               float(math.degrees(beta_a[j])), n_j, float(math.degrees(abs(phi_j))),
+                               float(lowest_a[j]) if math.isfinite(altitude) else math.nan, float(close_a[j]),
+                               planars[i], float(factor_a[j]))
+    return out
