@@ -319,3 +319,60 @@ def test_under_the_horizontal_reading_clearance_and_bounds_are_horizontal():
     assert bound_for(seen, sc, 0.0).miss_m == pytest.approx(planar.miss_m)
     b3 = bound_for_3d(seen, sc, 0.0)
     assert b3.manoeuvre == "descending" and o["escape_bound_clearance_m"] == pytest.approx(b3.clearance(16.5))
+
+
+# --- many encounters in one integration -------------------------------------------------------
+# (speed, offset, horizontal start distance, vertical offset, altitude, flight-path angle, wind):
+# GEOMETRIES' encounters and others that take other paths through the integration: no ground
+# (infinite altitude), a climb and a descent at first sight, a tail and a head wind, an object
+# dead ahead (the sides tie), one off to the side and never ahead, one seen 12 m above the ground.
+ENCOUNTERS = [(58.5, 2.9, 112.2, 4.0, 80.0, 0.0, 0.0), (57.0, 10.0, 115.0, 0.0, 80.0, 0.0, 0.0),
+              (50.0, 0.0, 115.0, -5.0, 35.0, 0.0, 0.0), (62.0, 25.0, 115.0, 8.0, math.inf, 0.05, 2.0),
+              (45.0, -6.0, 100.0, -20.0, 12.0, -0.08, -1.5), (58.0, 130.0, 115.0, 4.0, 80.0, 0.0, 0.0),
+              (59.0, -1.0, 114.0, 30.0, 90.0, -0.02, 1.0)]
+
+
+def _same(a, b) -> bool:
+    """Two bounds equal field by field, to the bit (NaN equal to NaN)."""
+    import dataclasses
+
+    return all(x == y or (isinstance(x, float) and math.isnan(x) and math.isnan(y))
+               for x, y in zip(dataclasses.astuple(a), dataclasses.astuple(b)))
+
+
+@pytest.mark.parametrize("roll_in,load_roll_in", [(0.0, None), (0.65, None), (0.7, 0.3)])
+@pytest.mark.parametrize("horizontal", [False, True])
+def test_a_batch_of_encounters_gives_each_the_bound_it_has_alone(roll_in, load_roll_in, horizontal):
+    """escape_bounds_3d flies every encounter's candidates in one integration; what couples
+    candidates (the coast step, the pruning, the time span) is per encounter, so each bound is
+    the one escape_bound_3d gives that encounter alone, to the bit, whatever flies beside it
+    (here the encounters in two orders)."""
+    cols = [list(c) for c in zip(*ENCOUNTERS)]
+    speed, offset, start, dh, alt, gamma, wind = cols
+    alone = [escape_bound_3d(*e[:4], roll_in_s=roll_in, wind_along=e[6], altitude_m=e[4], horizontal=horizontal,
+                             gamma_rad=e[5], load_roll_in_s=load_roll_in) for e in ENCOUNTERS]
+    together = escape.escape_bounds_3d(speed, offset, start, dh, roll_in_s=roll_in, wind_along=wind, altitude_m=alt,
+                                       horizontal=horizontal, gamma_rad=gamma, load_roll_in_s=load_roll_in)
+    assert len(together) == len(ENCOUNTERS) and all(_same(a, b) for a, b in zip(alone, together))
+    backwards = escape.escape_bounds_3d(speed[::-1], offset[::-1], start[::-1], dh[::-1], roll_in_s=roll_in,
+                                        wind_along=wind[::-1], altitude_m=alt[::-1], horizontal=horizontal,
+                                        gamma_rad=gamma[::-1], load_roll_in_s=load_roll_in)
+    assert all(_same(a, b) for a, b in zip(alone, backwards[::-1]))
+    paths = {(b.manoeuvre, None if math.isnan(b.elevation_deg) else b.elevation_deg, b.pull_out_factor) for b in alone}
+    assert len(paths) >= 4  # not one path through the integration for all
+
+
+def test_the_bounds_of_many_flown_encounters_are_each_encounters_own():
+    """bound_for_3d_many: encounters of scenarios with different limits and readings and of
+    different roll-ins, interleaved, are grouped into batches of shared constants and come
+    back in their order, each bound_for_3d's of its encounter."""
+    sc = scenario_from_dict(paper_dict("paper_b"))
+    data = paper_dict("paper_b")
+    data["readings"]["avoidance_distance"] = "horizontal"
+    data["limits"]["n_g_max"] = 2.5
+    other = scenario_from_dict(data)
+    encounters = [escape.Encounter(0.0, e[0] * math.cos(e[5]), e[1], e[2], e[3], e[6], e[4], e[5]) for e in ENCOUNTERS]
+    items = [(e, (sc, other)[j % 2], (0.0, 0.65)[j % 3 == 0], None) for j, e in enumerate(encounters)]
+    many = escape.bound_for_3d_many(items)
+    assert all(_same(b, bound_for_3d(e, s, r, load_roll_in_s=lr)) for b, (e, s, r, lr) in zip(many, items))
+    assert escape.bound_for_3d_many([]) == []

@@ -22,14 +22,14 @@ import json
 import math
 
 from uavform.laws.escape import (UAV20_BANK_ROLL_IN_S, UAV20_LOAD_ROLL_IN_S, UAV20_ROLL_IN_S, Encounter,
-                                 EscapeBound, EscapeBound3D, bound_for, bound_for_3d, constant_speed_miss,
-                                 escape_bound, escape_bound_3d, first_sight, level_turn_accel, roll_in_3d_for,
-                                 roll_in_for, turn_radius)
+                                 EscapeBound, EscapeBound3D, bound_for, bound_for_3d, bound_for_3d_many,
+                                 constant_speed_miss, escape_bound, escape_bound_3d, escape_bounds_3d, first_sight,
+                                 level_turn_accel, roll_in_3d_for, roll_in_for, turn_radius)
 
 __all__ = ["UAV20_BANK_ROLL_IN_S", "UAV20_LOAD_ROLL_IN_S", "UAV20_ROLL_IN_S", "Encounter", "EscapeBound",
-           "EscapeBound3D", "bound_for", "bound_for_3d", "bounds", "constant_speed_miss", "encounter_bounds",
-           "encounter_roll_ins",
-           "escape_bound", "escape_bound_3d", "first_sight", "level_turn_accel", "roll_in_3d_for", "roll_in_for",
+           "EscapeBound3D", "bound_for", "bound_for_3d", "bound_for_3d_many", "bounds", "constant_speed_miss",
+           "encounter_bounds", "encounter_roll_ins",
+           "escape_bound", "escape_bound_3d", "escape_bounds_3d", "first_sight", "level_turn_accel", "roll_in_3d_for", "roll_in_for",
            "text", "turn_radius"]
 
 

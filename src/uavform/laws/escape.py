@@ -296,6 +296,38 @@ def bound_for_3d(encounter: Encounter, scenario, roll_in_s: float = 0.0, speed_f
                            e.gamma_rad, load_roll_in_s)
 
 
+def bound_for_3d_many(items, speed_floor_mps: float = 0.0,
+                      min_altitude_m: float = ESCAPE_MIN_ALTITUDE_M) -> list[EscapeBound3D]:
+    """:func:`bound_for_3d` of many flown encounters at once: ``items`` is a sequence of
+    (encounter, scenario, roll_in_s, load_roll_in_s), the scenario as the encounter's UAV flies
+    it (``Scenario.as_flown_by``) and its roll-ins (:func:`roll_in_3d_for`). Encounters that
+    share limits, airframe, roll-ins and reading, from one run or from many, are integrated in
+    one batch (:func:`escape_bounds_3d`): the more of them, the less each costs. The bounds in
+    the items' order, each the one-encounter form's to the bit."""
+    groups: dict[tuple, list[int]] = {}
+    shared = []
+    for j, (_, scenario, roll_in_s, load_roll_in_s) in enumerate(items):
+        key = (scenario.limits.to_control_limits(), airframe_constants(scenario.airframe), float(roll_in_s),
+               None if load_roll_in_s is None else float(load_roll_in_s), _horizontal(scenario))
+        if key not in groups:
+            groups[key] = []
+            shared.append(key)
+        groups[key].append(j)
+    out: list[EscapeBound3D | None] = [None] * len(items)
+    for key in shared:
+        limits, airframe, roll_in_s, load_roll_in_s, horizontal = key
+        members = [items[j][0] for j in groups[key]]
+        bounds = escape_bounds_3d([e.speed_mps / math.cos(e.gamma_rad) for e in members],
+                                  [e.offset_m for e in members], [e.start_distance_m for e in members],
+                                  [e.vertical_offset_m for e in members], limits, airframe, roll_in_s,
+                                  [e.wind_along_mps for e in members], speed_floor_mps,
+                                  [e.altitude_m for e in members], min_altitude_m, horizontal,
+                                  [e.gamma_rad for e in members], load_roll_in_s)
+        for j, b in zip(groups[key], bounds):
+            out[j] = b
+    return out
+
+
 def roll_in_3d_for(scenario, level: str) -> tuple[float, float | None]:
     """(bank roll-in, load-factor roll-in or None) of ``level`` for the 3-D bound: none for the
     idealized plants; the uav20's two channels at the 6-DOF level; for another airframe its

@@ -33,7 +33,7 @@ import numpy as np
 from uavform import geometry
 from uavform.laws import law_record
 from uavform.analyses.escape_bound import encounter_roll_ins
-from uavform.laws.escape import bound_for, bound_for_3d, first_sight
+from uavform.laws.escape import bound_for, bound_for_3d_many, first_sight
 from uavform.sim.loop import RunResult, object_labels
 from uavform.sim import swarm_metrics
 
@@ -116,9 +116,11 @@ def _escape_bounds(result: RunResult, per_obs: list[dict]) -> None:
     (``escape_bound_clearance_m``, ``escape_bound_manoeuvre``: what no law could beat) and the
     planar, level-turn one (``escape_bound_planar_clearance_m``), with that UAV's airframe,
     limits and roll-in at the level (``encounter_roll_ins``). Null
-    on the double integrator (no limits to bound) and for an obstacle its UAV never saw."""
+    on the double integrator (no limits to bound) and for an obstacle its UAV never saw. The
+    3-D bounds of the run's encounters are integrated in one batch (``bound_for_3d_many``)."""
     sc, hist = result.scenario, result.history
     index = sc.uav_index()
+    seen_by = []  # (entry, encounter, the scenario as its UAV flies it, roll-ins, collision distance)
     for o in per_obs:
         o.update(escape_bound_clearance_m=None, escape_bound_manoeuvre=None, escape_bound_planar_clearance_m=None,
                  escape_bound_first_sight_s=None)
@@ -129,9 +131,10 @@ def _escape_bounds(result: RunResult, per_obs: list[dict]) -> None:
         if seen is None:
             continue
         # the closest UAV's own airframe, limits and roll-in (a mixed formation's differ)
-        flown, rolls = sc.as_flown_by(i), encounter_roll_ins(sc, result.level, i)
-        collision = sc.radii.uav_m + sc.obstacles[k].radius_m
-        bound = bound_for_3d(seen, flown, rolls[1][0], load_roll_in_s=rolls[1][1])
+        seen_by.append((o, seen, sc.as_flown_by(i), encounter_roll_ins(sc, result.level, i),
+                        sc.radii.uav_m + sc.obstacles[k].radius_m))
+    bounds = bound_for_3d_many([(seen, flown, rolls[1][0], rolls[1][1]) for _, seen, flown, rolls, _ in seen_by])
+    for (o, seen, flown, rolls, collision), bound in zip(seen_by, bounds):
         o.update(escape_bound_clearance_m=bound.clearance(collision), escape_bound_manoeuvre=bound.manoeuvre,
                  escape_bound_planar_clearance_m=bound_for(seen, flown, rolls[0]).clearance(collision),
                  escape_bound_first_sight_s=seen.time_s)
