@@ -376,3 +376,20 @@ def test_the_bounds_of_many_flown_encounters_are_each_encounters_own():
     many = escape.bound_for_3d_many(items)
     assert all(_same(b, bound_for_3d(e, s, r, load_roll_in_s=lr)) for b, (e, s, r, lr) in zip(many, items))
     assert escape.bound_for_3d_many([]) == []
+
+
+def test_a_guessed_refinement_is_the_refinement(monkeypatch):
+    """A batch of few encounters flies, beside the grid, the refinements around recent grid
+    bests; one that turns out to be around this grid's best is used as its refinement. The bound
+    is the same whether the guess hits (the encounter bounded again), misses (no recent bests,
+    or only others') or none is flown."""
+    geometry = dict(roll_in_s=0.0, altitude_m=80.0)
+    monkeypatch.setattr(escape, "_RECENT_BESTS", [])
+    missed = escape_bound_3d(58.5, 2.9, 112.2, 4.0, **geometry)
+    assert len(escape._RECENT_BESTS) == 1  # its grid's best, refined after the grid
+    hit = escape_bound_3d(58.5, 2.9, 112.2, 4.0, **geometry)
+    monkeypatch.setattr(escape, "_RECENT_BESTS", [(-1.0, math.radians(30.0), 0.5), (1.0, 0.0, 1.0)])
+    others = escape_bound_3d(58.5, 2.9, 112.2, 4.0, **geometry)
+    monkeypatch.setattr(escape, "ESCAPE_3D_GUESSES", 0)
+    none = escape_bound_3d(58.5, 2.9, 112.2, 4.0, **geometry)
+    assert missed.manoeuvre == "push-over" and _same(missed, hit) and _same(missed, others) and _same(missed, none)

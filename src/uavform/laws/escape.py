@@ -785,6 +785,14 @@ def escape_bound_3d(speed: float, offset_m: float, start_distance_m: float, vert
                             load_roll_in_s)[0]
 
 
+# The refinements flown beside the grid, in a batch of at most ESCAPE_3D_GUESS_ENCOUNTERS
+# encounters: around the grid bests of the last ESCAPE_3D_GUESSES encounters bounded in this
+# process (most recent first). A guess changes what a bound costs, never what it is.
+ESCAPE_3D_GUESSES = 6
+ESCAPE_3D_GUESS_ENCOUNTERS = 2
+_RECENT_BESTS: list[tuple[float, float, float]] = []
+
+
 def _grid_3d(ground: bool):
     """The first batch of candidates (side, beta, level, factor): every direction at the first
     pull-out trigger, the descending ones (beta >= 0, where the ground may bind) at every
@@ -860,13 +868,29 @@ def escape_bounds_3d(speed, offset_m, start_distance_m, vertical_offset_m=0.0, l
             at += n
         return cols
 
-    grids = fly([(e, _grid_3d(math.isfinite(a))) for e, (_, a, _) in enumerate(flown)])
-    refine = []
+    # A refinement is flown from first sight too, so it waits for the grid's best: a second pass
+    # of as many steps, which few encounters pay for nearly in full (numpy's per-call cost does
+    # not shrink with the arrays). So a batch of few encounters flies, beside the grid, the
+    # refinements around the grid bests of the last encounters bounded (ESCAPE_3D_GUESSES): each
+    # its own group, as it would be flown after the grid, so one whose centre turns out to be
+    # the grid's best is that refinement, to the bit; the others are dropped.
+    grid = [(e, _grid_3d(math.isfinite(a))) for e, (_, a, _) in enumerate(flown)]
+    guesses = list(_RECENT_BESTS) if len(flown) <= ESCAPE_3D_GUESS_ENCOUNTERS else []
+    flights = fly(grid + [(e, _refine_3d(*centre)) for e in range(len(flown)) for centre in guesses])
+    grids, guessed = flights[:len(flown)], flights[len(flown):]
+    refine, found = [], {}
     for e, cols in enumerate(grids):
         best = int(np.argmax(np.where(cols[9], -np.inf, cols[4])))
         if not math.isnan(cols[1][best]):  # refine the directed escape around the best of the grid
-            refine.append((e, _refine_3d(cols[0][best], cols[1][best], cols[3][best])))
-    for (e, _), fine in zip(refine, fly(refine) if refine else []):
+            centre = (float(cols[0][best]), float(cols[1][best]), float(cols[3][best]))
+            if centre in guesses:
+                found[e] = guessed[e * len(guesses) + guesses.index(centre)]
+            else:
+                refine.append((e, _refine_3d(*centre)))
+            # one assignment, so that threads bounding at once cannot break the list
+            _RECENT_BESTS[:] = ([centre] + [c for c in _RECENT_BESTS if c != centre])[:ESCAPE_3D_GUESSES]
+    found.update((e, fine) for (e, _), fine in zip(refine, fly(refine) if refine else []))
+    for e, fine in found.items():
         grids[e] = [np.concatenate([a, b]) for a, b in zip(grids[e], fine)]
     for e, (i, altitude, _) in enumerate(flown):
         side_a, beta_a, level_a, factor_a, miss_a, lowest_a, close_a, n_a, phi_a, bad_a = grids[e]
