@@ -168,20 +168,43 @@ def _integrate(speed, ox, oy, accel, roll_in_s, limits, airframe, wind_along, sp
     c0, c1 = drag_coefficients(airframe)
     thrust_min, thrust_max = limits.thrust_min_n, limits.thrust_max_n
 
-    def rates(t, v, psi):
+    # The rates of one Runge-Kutta stage, written out: the same operations in the same order as
+    # (v cos psi, v sin psi, (T - D) / m, -a / v) with D of (66), without a call per stage (the
+    # bound is a few hundred steps of pure Python). The lift term c1 (1 + (a/g)^2) is formed once
+    # per lateral acceleration: once per step at most (k2 and k3 share their time).
+    def lift_term(t):
         a = accel if roll_in_s <= 0 else accel * min(1.0, t / roll_in_s)
+        return a, c1 * (1.0 + (a / g) ** 2)
+
+    held = lift_term(0.0) if roll_in_s <= 0 else None
+
+    def dv(v, q):
         va2 = (v - wind_along) ** 2
-        d = c0 * va2 + c1 * (1.0 + (a / g) ** 2) / va2 if va2 > 0 else math.inf  # (66) in a level turn
+        d = c0 * va2 + q / va2 if va2 > 0 else math.inf  # (66) in a level turn
         thrust = thrust_min if v > speed_floor else min(max(d, thrust_min), thrust_max)
-        return v * math.cos(psi), v * math.sin(psi), (thrust - d) / m, -a / v
+        return (thrust - d) / m
 
     def step(t, state, h):  # one classical Runge-Kutta step; x and y do not feed back
         x, y, v, psi = state
-        k1 = rates(t, v, psi)
-        k2 = rates(t + h / 2, v + h / 2 * k1[2], psi + h / 2 * k1[3])
-        k3 = rates(t + h / 2, v + h / 2 * k2[2], psi + h / 2 * k2[3])
-        k4 = rates(t + h, v + h * k3[2], psi + h * k3[3])
-        return tuple(s + h / 6 * (a + 2 * b + 2 * c + d) for s, a, b, c, d in zip(state, k1, k2, k3, k4))
+        a1, q1 = held or lift_term(t)
+        a2, q2 = held or lift_term(t + h / 2)
+        a4, q4 = held or lift_term(t + h)
+        half = h / 2
+        v1, p1 = dv(v, q1), -a1 / v
+        w2 = v + half * v1
+        s2 = psi + half * p1
+        v2, p2 = dv(w2, q2), -a2 / w2
+        w3 = v + half * v2
+        s3 = psi + half * p2
+        v3, p3 = dv(w3, q2), -a2 / w3
+        w4 = v + h * v3
+        s4 = psi + h * p3
+        v4, p4 = dv(w4, q4), -a4 / w4
+        sixth = h / 6
+        cos_, sin_ = math.cos, math.sin
+        return (x + sixth * (v * cos_(psi) + 2 * (w2 * cos_(s2)) + 2 * (w3 * cos_(s3)) + w4 * cos_(s4)),
+                y + sixth * (v * sin_(psi) + 2 * (w2 * sin_(s2)) + 2 * (w3 * sin_(s3)) + w4 * sin_(s4)),
+                v + sixth * (v1 + 2 * v2 + 2 * v3 + v4), psi + sixth * (p1 + 2 * p2 + 2 * p3 + p4))
 
     def ahead(state):  # line of sight . velocity: > 0 while the object is ahead
         return (ox - state[0]) * math.cos(state[3]) + (oy - state[1]) * math.sin(state[3])
