@@ -629,17 +629,28 @@ def _fly_3d_many(enc, speed, gamma0, obj, altitude, wind_along, side, beta, leve
         sg, cg, sc, cc = sn[0], cs[0], sn[1], cs[1]
         gam, v, h = s[4], s[3], s[2]
         # w . e_chi and w . e_gamma, e_chi = (-sin chi, cos chi, 0), e_gamma = (-sin g cos chi, -sin g sin chi, cos g)
-        tc, tg, n_cmd, phi_cmd = lift_toward(w_y * cc, w_z * cg - w_y * sg * sc, limits, g)
+        # (only for the directed candidates: every other one's lift is set below)
+        directed = mode == 0
+        if first or directed.all():
+            tc, tg, n_cmd, phi_cmd = lift_toward(w_y * cc, w_z * cg - w_y * sg * sc, limits, g)
+        elif directed.any():
+            j = np.flatnonzero(directed)
+            tc, tg = np.zeros(len(ids)), np.zeros(len(ids))
+            tc[j], tg[j], _, _ = lift_toward(w_y[j] * cc[j], w_z[j] * cg[j] - w_y[j] * sg[j] * sc[j], limits, g)
+        else:
+            tc = tg = np.zeros(len(ids))
         # the level turn: the largest lateral acceleration with n cos(phi) = cos(gamma)
         gcg = g * cg
         is_level = mode == 1
         tc = np.where(is_level, side_a, tc)
         tg = np.where(is_level, gcg, tg)
         if any_ground:  # the ground: pull out, wings level, in time
-            low = np.where(gam < 0, cg, 1.0)  # cos(min(gamma, 0))
-            need = ground & ((h0 + h - min_altitude) <= _pull_out(v, sg, low, roll_in_s, limits, g, fac,
-                                                                   PULL_OUT_MARGIN_M))
-            mode = np.where((mode == 0) & (gam < 0) & need, 2, mode)
+            diving = directed & (gam < 0)
+            if diving.any():
+                low = np.where(gam < 0, cg, 1.0)  # cos(min(gamma, 0))
+                need = ground & ((h0 + h - min_altitude) <= _pull_out(v, sg, low, roll_in_s, limits, g, fac,
+                                                                       PULL_OUT_MARGIN_M))
+                mode = np.where(diving & need, 2, mode)
             levelled = (mode == 2) & (gam >= 0)
             mode = np.where(levelled, 1, mode)  # at the floor: the level turn, same side
             tc = np.where(levelled, side_a, tc)
@@ -737,7 +748,7 @@ def _fly_3d_many(enc, speed, gamma0, obj, altitude, wind_along, side, beta, leve
         # high enough for the rest of the pull-out (its lowest point estimated)
         dist = rel * rel
         dist = np.sqrt(dist[0] + dist[1] + dist[2] if dims == 3 else dist[0] + dist[1])
-        if any_ground:
+        if any_ground and (abeam & (gam < 0)).any():  # (else each abeam one ends, none lower than it is)
             rest = np.where(ground, _pull_out(v, sg, np.where(gam < 0, cg, 1.0), 0.0, limits, g, 1.0, 0.0), 0.0)
             away = (dist > miss + 20.0) & (~ground | (height - min_altitude > rest + PULL_OUT_MARGIN_M))
         else:
