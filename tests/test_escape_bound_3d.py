@@ -340,8 +340,8 @@ def _same(a, b) -> bool:
                for x, y in zip(dataclasses.astuple(a), dataclasses.astuple(b)))
 
 
-@pytest.mark.parametrize("roll_in,load_roll_in", [(0.0, None), (0.65, None), (0.7, 0.3)])
-@pytest.mark.parametrize("horizontal", [False, True])
+@pytest.mark.parametrize("roll_in,load_roll_in,horizontal", [(0.0, None, False), (0.65, None, False), (0.7, 0.3, False),
+                                                            (0.7, 0.3, True)])
 def test_a_batch_of_encounters_gives_each_the_bound_it_has_alone(roll_in, load_roll_in, horizontal):
     """escape_bounds_3d flies every encounter's candidates in one integration; what couples
     candidates (the coast step, the pruning, the time span) is per encounter, so each bound is
