@@ -583,9 +583,17 @@ def _fly_3d_many(enc, speed, gamma0, obj, altitude, wind_along, side, beta, leve
     t_end = np.array([4.0 * float(np.linalg.norm(obj[e, :2])) / float(speed[e]) + 10.0 for e in range(n_enc)])
     trim_e = np.array([math.cos(float(g0)) for g0 in gamma0])  # n of the trimmed glide before sight
     t_e, floor_e = np.zeros(n_enc), np.full(n_enc, -np.inf)
-    # per candidate (the working rows; finished ones leave them)
-    ids = np.arange(k)
-    rows = np.asarray(enc, dtype=int)
+    # The working rows: candidates that differ only in their pull-out trigger fly the same path
+    # until one of them pulls out (the trigger is their only difference), so they share a row
+    # until then; ``member`` is each candidate's row. A row that reaches the end leaves.
+    bits = np.asarray(beta, dtype=float).view(np.int64)  # (bit for bit: -0.0 is not 0.0 here)
+    _, first_of, member = np.unique(np.stack([np.asarray(enc, dtype=np.int64), np.asarray(side).view(np.int64), bits,
+                                              np.asarray(level, dtype=np.int64)]), axis=1, return_index=True,
+                                    return_inverse=True)
+    member, pending = member.ravel(), np.ones(k, dtype=bool)
+    side, beta, level = side[first_of], beta[first_of], level[first_of]
+    rows = np.asarray(enc, dtype=int)[first_of]
+    k = len(first_of)
     s = np.zeros((6, k))  # x, y, h, v, gamma, chi
     s[3], s[4] = speed[rows], gamma0[rows]
     l_chi, l_gam = np.zeros(k), (g * trim_e)[rows]  # trimmed, wings level
@@ -596,8 +604,9 @@ def _fly_3d_many(enc, speed, gamma0, obj, altitude, wind_along, side, beta, leve
     any_ground = bool(ground.any())
     miss, lowest = np.full(k, np.inf), h0.copy()
     t_close, violated, since3 = np.zeros(k), np.zeros(k, dtype=bool), np.zeros(k, dtype=int)
-    out = [np.full(k, np.inf), h0.copy(), np.zeros(k), np.full(k, np.nan), np.full(k, np.nan), np.zeros(k, dtype=bool)]
-    fac = factor
+    n_cand = len(member)
+    out = [np.full(n_cand, np.inf), np.zeros(n_cand), np.zeros(n_cand), np.full(n_cand, np.nan),
+           np.full(n_cand, np.nan), np.zeros(n_cand, dtype=bool)]
     ring = 0  # the moving averages' windows, oldest at ``ring`` (modulo their length)
     if channels:  # (n, phi) commanded over the last t_n, t_phi (trim before sight)
         n_avg, phi_avg = trim_e[rows].copy(), np.zeros(k)
@@ -607,6 +616,11 @@ def _fly_3d_many(enc, speed, gamma0, obj, altitude, wind_along, side, beta, leve
     sn, cs = np.sin(s[4:6]), np.cos(s[4:6])  # (sin gamma, sin chi), (cos gamma, cos chi)
     rel = target - s[:dims]
     first = True
+
+    def per_row():  # every array with one entry (column) per row, in the order the loop unpacks them
+        hist = (n_avg, phi_avg, n_hist, phi_hist) if channels else (c_hist, g_hist) if lag else ()
+        return (s, sn, cs, rel, target, l_chi, l_gam, w_y, w_z, side, side_a, mode, miss, lowest, t_close, violated,
+                since3, ground, h0, wind, rows, *hist)
 
     def rates(st, sn, cs, lc, lg, q):
         v = st[3]
@@ -625,32 +639,58 @@ def _fly_3d_many(enc, speed, gamma0, obj, altitude, wind_along, side, beta, leve
         np.divide(lc, vcg, out=r[5])
         return r
 
-    while len(ids):
-        sg, cg, sc, cc = sn[0], cs[0], sn[1], cs[1]
+    while len(mode):
         gam, v, h = s[4], s[3], s[2]
+        directed = mode == 0
+        pulls = None  # the rows whose candidates start their pull-out now
+        if any_ground:  # the ground: pull out, wings level, in time (each candidate at its own trigger)
+            diving = directed & (gam < 0)
+            if diving.any():
+                low = np.where(gam < 0, cs[0], 1.0)  # cos(min(gamma, 0))
+                c = np.flatnonzero(pending & diving[member])
+                r = member[c]
+                need = ground[r] & ((h0[r] + h[r] - min_altitude)
+                                    <= _pull_out(v[r], sn[0][r], low[r], roll_in_s, limits, g, factor[c],
+                                                 PULL_OUT_MARGIN_M))
+                if need.any():
+                    count, needing = np.bincount(r, minlength=len(mode)), np.bincount(r[need], minlength=len(mode))
+                    split = np.flatnonzero((needing > 0) & (needing < count))
+                    if len(split):  # those that pull out leave their row for a copy of it
+                        moved = c[need & (needing < count)[r]]
+                        renamed = np.full(len(mode), -1)
+                        renamed[split] = len(mode) + np.arange(len(split))
+                        member[moved] = renamed[member[moved]]
+                        take = np.concatenate([np.arange(len(mode)), split])
+                        (s, sn, cs, rel, target, l_chi, l_gam, w_y, w_z, side, side_a, mode, miss, lowest, t_close,
+                         violated, since3, ground, h0, wind, rows, *hist) = (a[..., take] for a in per_row())
+                        if channels:
+                            n_avg, phi_avg, n_hist, phi_hist = hist
+                        elif lag:
+                            c_hist, g_hist = hist
+                        gam, v, h = s[4], s[3], s[2]
+                        directed = mode == 0
+                    pulls = np.zeros(len(mode), dtype=bool)
+                    pulls[member[c[need]]] = True
+        sg, cg, sc, cc = sn[0], cs[0], sn[1], cs[1]
+        n_rows = len(mode)
         # w . e_chi and w . e_gamma, e_chi = (-sin chi, cos chi, 0), e_gamma = (-sin g cos chi, -sin g sin chi, cos g)
         # (only for the directed candidates: every other one's lift is set below)
-        directed = mode == 0
         if first or directed.all():
             tc, tg, n_cmd, phi_cmd = lift_toward(w_y * cc, w_z * cg - w_y * sg * sc, limits, g)
         elif directed.any():
             j = np.flatnonzero(directed)
-            tc, tg = np.zeros(len(ids)), np.zeros(len(ids))
+            tc, tg = np.zeros(n_rows), np.zeros(n_rows)
             tc[j], tg[j], _, _ = lift_toward(w_y[j] * cc[j], w_z[j] * cg[j] - w_y[j] * sg[j] * sc[j], limits, g)
         else:
-            tc = tg = np.zeros(len(ids))
+            tc = tg = np.zeros(n_rows)
         # the level turn: the largest lateral acceleration with n cos(phi) = cos(gamma)
         gcg = g * cg
         is_level = mode == 1
         tc = np.where(is_level, side_a, tc)
         tg = np.where(is_level, gcg, tg)
-        if any_ground:  # the ground: pull out, wings level, in time
-            diving = directed & (gam < 0)
-            if diving.any():
-                low = np.where(gam < 0, cg, 1.0)  # cos(min(gamma, 0))
-                need = ground & ((h0 + h - min_altitude) <= _pull_out(v, sg, low, roll_in_s, limits, g, fac,
-                                                                       PULL_OUT_MARGIN_M))
-                mode = np.where(diving & need, 2, mode)
+        if any_ground:
+            if pulls is not None:
+                mode = np.where(pulls, 2, mode)
             levelled = (mode == 2) & (gam >= 0)
             mode = np.where(levelled, 1, mode)  # at the floor: the level turn, same side
             tc = np.where(levelled, side_a, tc)
@@ -659,9 +699,9 @@ def _fly_3d_many(enc, speed, gamma0, obj, altitude, wind_along, side, beta, leve
         pull = (mode == 2) | (flying_on & (gam < 0))
         tc = np.where(pull | flying_on, 0.0, tc)
         tg = np.where(pull, g * n_max, np.where(flying_on, gcg, tg))
-        if first:  # every candidate still flies: rows are the candidates in order
-            out[3] = np.where(mode == 1, math.hypot(1.0, a_lvl / g), n_cmd)
-            out[4] = np.where(mode == 1, side * math.atan(a_lvl / g), phi_cmd)
+        if first:  # every candidate still flies
+            out[3] = np.where(mode == 1, math.hypot(1.0, a_lvl / g), n_cmd)[member]
+            out[4] = np.where(mode == 1, side * math.atan(a_lvl / g), phi_cmd)[member]
             first = False
         # past the closest approach every live candidate of an encounter holds its pull-out
         # command (or has ended): once the lift has converged onto it, a longer step checks the
@@ -720,7 +760,7 @@ def _fly_3d_many(enc, speed, gamma0, obj, altitude, wind_along, side, beta, leve
         dr2 = sq[0] + sq[1] + sq[2] if dims == 3 else sq[0] + sq[1]
         dot = rel * seg
         dot = dot[0] + dot[1] + dot[2] if dims == 3 else dot[0] + dot[1]
-        frac = np.divide(-dot, dr2, out=np.zeros(len(ids)), where=dr2 > 0)
+        frac = np.divide(-dot, dr2, out=np.zeros(n_rows), where=dr2 > 0)
         frac = np.minimum(np.maximum(frac, 0.0), 1.0)
         near = rel + frac * seg
         near = near * near
@@ -767,20 +807,20 @@ def _fly_3d_many(enc, speed, gamma0, obj, altitude, wind_along, side, beta, leve
         over = t_e >= t_end
         leaving = ended | over[rows] if over.any() else ended
         if leaving.any():
-            gone = ids[leaving]
+            gone = np.flatnonzero(pending & leaving[member])
+            r = member[gone]
             for col, val in zip(out[:3], (miss, lowest, t_close)):
-                col[gone] = val[leaving]
-            out[5][gone] = violated[leaving]
+                col[gone] = val[r]
+            out[5][gone] = violated[r]
+            pending[gone] = False
             keep = ~leaving
-            ids, rows = ids[keep], rows[keep]
-            s, sn, cs, rel = s[:, keep], sn[:, keep], cs[:, keep], rel[:, keep]
-            l_chi, l_gam, w_y, w_z, side, side_a, mode = (a[keep] for a in (l_chi, l_gam, w_y, w_z, side, side_a, mode))
-            miss, lowest, t_close, violated, since3, fac = (a[keep] for a in (miss, lowest, t_close, violated, since3, fac))
-            ground, h0, wind, target = ground[keep], h0[keep], wind[keep], target[:, keep]
+            member = np.where(pending, np.cumsum(keep)[member] - 1, 0)
+            (s, sn, cs, rel, target, l_chi, l_gam, w_y, w_z, side, side_a, mode, miss, lowest, t_close, violated,
+             since3, ground, h0, wind, rows, *hist) = (a[..., keep] for a in per_row())
             if channels:
-                n_avg, phi_avg, n_hist, phi_hist = n_avg[keep], phi_avg[keep], n_hist[:, keep], phi_hist[:, keep]
+                n_avg, phi_avg, n_hist, phi_hist = hist
             elif lag:
-                c_hist, g_hist = c_hist[:, keep], g_hist[:, keep]
+                c_hist, g_hist = hist
     return tuple(out)
 
 
