@@ -560,7 +560,8 @@ def _fly_3d_many(enc, speed, gamma0, obj, altitude, wind_along, side, beta, leve
     steps, so the state is one (6, K) array (one call per RK4 stage, not six), the sines and
     cosines of (gamma, chi) are taken once per state on both rows and reused by the rates,
     the lift and the pull-out test, a lift held over the step has its drag term formed once,
-    and a finished candidate leaves the arrays."""
+    candidates that differ only in their pull-out trigger share a row until it fires, and a
+    finished row leaves the arrays."""
     g, m = airframe.g_mps2, airframe.mass_kg
     c0, c1 = drag_coefficients(airframe)
     k = len(side)
@@ -587,7 +588,8 @@ def _fly_3d_many(enc, speed, gamma0, obj, altitude, wind_along, side, beta, leve
     # until one of them pulls out (the trigger is their only difference), so they share a row
     # until then; ``member`` is each candidate's row. A row that reaches the end leaves.
     bits = np.asarray(beta, dtype=float).view(np.int64)  # (bit for bit: -0.0 is not 0.0 here)
-    _, first_of, member = np.unique(np.stack([np.asarray(enc, dtype=np.int64), np.asarray(side).view(np.int64), bits,
+    _, first_of, member = np.unique(np.stack([np.asarray(enc, dtype=np.int64),
+                                              np.asarray(side, dtype=float).view(np.int64), bits,
                                               np.asarray(level, dtype=np.int64)]), axis=1, return_index=True,
                                     return_inverse=True)
     member, pending = member.ravel(), np.ones(k, dtype=bool)
