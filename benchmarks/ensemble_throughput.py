@@ -141,18 +141,27 @@ def breakdown(level: str, runs: int = 2000, workers: int = 2) -> dict:
 def escape_bound_share(law: str, runs: int = 32) -> dict:
     """CPU ms per run of one ensemble task of paper_b at the point mass (``runs`` runs: 2 gust
     seeds x runs/2 samples of 20 m / 2 m/s, 140 s) and the part of it spent in the escape
-    bounds of the runs' encounters (``sim.metrics._escape_bounds``, timed around each call)."""
+    bounds of the runs' encounters (``sim.metrics._escape_bounds`` and ``apply_escape_bounds``,
+    timed around each call: the task's encounters are bounded in one batch at its end)."""
     from uavform.sim import batch, metrics
 
     study_file = STUDY.parent.parent / "paper_b.yaml"
-    spent = {"cpu": 0.0, "bounds": 0}
-    bounds = metrics._escape_bounds
+    spent = {"cpu": 0.0, "bounds": 0, "depth": 0}
+    gather, apply_to = metrics._escape_bounds, metrics.apply_escape_bounds
 
-    def timed(result, per_obs):
-        c0 = time.process_time()
-        bounds(result, per_obs)
-        spent["cpu"] += time.process_time() - c0
-        spent["bounds"] += sum(o["escape_bound_clearance_m"] is not None for o in per_obs)
+    def timed(fn, count):  # fn timed where no timed call encloses it (a run's bounds apply inside its gather)
+        def wrapper(*args):
+            spent["depth"] += 1
+            c0 = time.process_time()
+            try:
+                return fn(*args)
+            finally:
+                spent["depth"] -= 1
+                if spent["depth"] == 0:
+                    spent["cpu"] += time.process_time() - c0
+                if count:
+                    spent["bounds"] += sum(o["escape_bound_clearance_m"] is not None for o, *_ in args[0])
+        return wrapper
 
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "study.yaml"
@@ -161,13 +170,16 @@ def escape_bound_share(law: str, runs: int = 32) -> dict:
                                         "samples": {"count": max(1, runs // 2), "seed": 3, "position_sigma_m": 20.0,
                                                     "speed_sigma_mps": 2.0}}))
         specs = load_study(path).runs
-    metrics._escape_bounds = timed  # this process only, restored below
+    # this process only, restored below: the encounters gathered as each run's metrics form, and
+    # bounded (one run's at a time, or the whole task's at its end: sim.batch.run_chunk)
+    metrics._escape_bounds = timed(gather, False)
+    metrics.apply_escape_bounds = batch.apply_escape_bounds = timed(apply_to, True)
     try:
         c0 = time.process_time()
         outcomes = batch.run_chunk(specs)
         task = time.process_time() - c0
     finally:
-        metrics._escape_bounds = bounds
+        metrics._escape_bounds, metrics.apply_escape_bounds, batch.apply_escape_bounds = gather, apply_to, apply_to
     statuses: dict = {}
     for o in outcomes:
         statuses[o["row"]["status"]] = statuses.get(o["row"]["status"], 0) + 1

@@ -23,7 +23,7 @@ from uavform.sim import swarm_metrics as sm
 from uavform.sim.batch import chunk_records
 from uavform.sim.ensemble import EnsembleSimulation
 from uavform.sim.loop import simulate
-from uavform.sim.metrics import compute_metrics_many
+from uavform.sim.metrics import apply_escape_bounds, compute_metrics_many
 from uavform.sim.record import Run
 
 
@@ -36,12 +36,20 @@ def _alone_records(setups):
     return records
 
 
-def _assert_records_equal(results, records):
+def _assert_records_equal(results, records, defer=False):
     """The chunk's metrics are the alone runs' (json text: every float's bits and the keys'
-    order, which is the table's column order), and so are the swarm arrays."""
+    order, which is the table's column order), and so are the swarm arrays. ``defer``: the
+    escape bounds of all the runs' encounters gathered and bounded in one batch afterwards, as
+    a batch's chunk that keeps no histories does."""
     for result in results:
         result.wall_time_s = 0.0
-    for (metrics, arrays), record in zip(compute_metrics_many(results), records):
+    deferred = [] if defer else None
+    many = compute_metrics_many(results, deferred)
+    if defer:
+        assert deferred, "no encounter was gathered"
+        assert all(o["escape_bound_clearance_m"] is None for o, *_ in deferred)  # filled in below
+        apply_escape_bounds(deferred)
+    for (metrics, arrays), record in zip(many, records):
         alone = dict(record.metrics)
         alone.pop("provenance")
         assert json.dumps(metrics) == json.dumps(alone)
@@ -92,6 +100,7 @@ def test_paper_b_runs_with_obstacles_and_escape_bounds_get_the_metrics_they_get_
     assert any(r.metrics["ended_early"] for r in records) and any(not r.metrics["ended_early"] for r in records)
     results = EnsembleSimulation(setups, history=None).run()
     _assert_records_equal(results, records)
+    _assert_records_equal(results, records, defer=True)  # every run's encounters bounded in one batch
     # histories held as copies (not rows of one block) give the same metrics
     copies = [copy.copy(r) for r in results]
     for r in copies:

@@ -429,3 +429,24 @@ def test_a_mixed_formation_is_flown_run_by_run_with_each_uavs_airframe():
     for setup, ens in zip(setups, results):
         _assert_same_run(ens, simulate(setup.scenario, "point-mass", setup.seed, setup=setup), tol=0.0)
 
+
+
+def test_a_batch_of_paper_b_ensembles_bounds_every_encounter_as_the_runs_flown_one_by_one(tmp_path):
+    """A chunk that keeps no histories bounds its runs' obstacle encounters in one batch at its
+    end (``sim.batch.run_chunk``): the table, escape bounds included, is the run-by-run one."""
+    from uavform.sim.batch import run_batch
+
+    study_file = write_yaml(tmp_path / "mc.yaml", {
+        "name": "mcb", "base": str(PAPER_FILES["paper_b"]), "levels": ["point-mass"],
+        "seeds": {"count": 2, "start": 1}, "overrides": {"timing": {"duration_s": 35.0}},
+        "samples": {"count": 8, "seed": 5, "position_sigma_m": 20.0, "speed_sigma_mps": 2.0}})
+    study = load_study(study_file)
+    ens = run_batch(study, tmp_path / "ens", workers=1)
+    alone = run_batch(study, tmp_path / "alone", workers=1, ensemble=False)
+    assert ens["ensemble"]["in_ensembles"] == 16
+    table = (tmp_path / "ens" / "results.csv").read_text()
+    assert table == (tmp_path / "alone" / "results.csv").read_text()
+    header = table.splitlines()[0].split(",")
+    bound = [k for k, name in enumerate(header) if name.endswith("escape_bound_clearance_m")]
+    assert bound and any(row.split(",")[k] not in ("", "None")
+                         for row in table.splitlines()[1:] for k in bound)  # encounters were bounded

@@ -80,7 +80,7 @@ from uavform.sim import compiled
 from uavform.sim.compiled import FLOWN as COMPILED_FLOWN
 from uavform.sim.ensemble import (ENSEMBLE_LEVELS, VARYING_UAV_FIELDS, EnsembleSimulation, chunk_size, shape_key,
                                   simulate_ensemble, unsupported)
-from uavform.sim.metrics import compute_metrics_many
+from uavform.sim.metrics import apply_escape_bounds, compute_metrics_many
 from uavform.sim.provenance import changed_parts, fingerprint, provenance, scenario_digest, spec_provenance
 from uavform.sim.record import FAILED_STATUSES, Run, csv_table, decimated_history, flatten_metrics, write_files
 
@@ -171,13 +171,15 @@ def chunk_record(result, shared: dict) -> Run:
     return chunk_records([result], shared)[0]
 
 
-def chunk_records(results: list, shared: dict, provenance_of=None) -> list[Run]:
+def chunk_records(results: list, shared: dict, provenance_of=None, deferred_bounds: list | None = None) -> list[Run]:
     """:func:`chunk_record` of each of ``results`` (runs of one scenario shape, as an ensemble
     chunk's), their metrics reduced together (``uavform.sim.metrics.compute_metrics_many``).
     ``provenance_of``: which runs' records carry their provenance (a bool per run; default
-    all): a batch that keeps no history writes no metrics.json, and its table has none."""
+    all): a batch that keeps no history writes no metrics.json, and its table has none.
+    ``deferred_bounds``: gathers the runs' escape-bound encounters, their bounds filled in
+    later (``uavform.sim.metrics.apply_escape_bounds``)."""
     runs = []
-    for q, (result, (metrics, arrays)) in enumerate(zip(results, compute_metrics_many(results))):
+    for q, (result, (metrics, arrays)) in enumerate(zip(results, compute_metrics_many(results, deferred_bounds))):
         sc = result.scenario
         if provenance_of is None or provenance_of[q]:
             if not shared:
@@ -215,15 +217,37 @@ def run_chunk(specs: list[RunSpec]) -> list[dict]:
             outcomes[i] = _failed(spec, exc, t0)
     shared: dict = {}
     pending: list = []  # (spec index, result, flown) of the runs delivered together, not yet recorded
+    # what each run's history must hold as it ends: the metrics' arrays only, unless the study keeps it
+    keep = [spec.history_every for spec in specs if spec.keep_history]
+    history = None if not keep else min(keep)
+    # A chunk whose rows are all its runs leave (no history kept) bounds the escapes of all its
+    # runs' encounters in one batch at its end: a batch of a whole task's encounters costs a
+    # fraction of one bound's integration per encounter (docs/laws.md, 4b), and only the
+    # metrics dicts wait for it, not the histories.
+    deferred: list | None = [] if not keep else None
+    waiting: list = []  # (spec index, metrics, wall time, flown) of rows that wait for their bounds
 
     def record():  # the pending runs' records formed at once, their histories then let go
         if not pending:
             return
         runs = chunk_records([result for _, result, _ in pending], shared,
-                             [specs[i].keep_history for i, _, _ in pending])
+                             [specs[i].keep_history for i, _, _ in pending], deferred)
         for (i, result, flown), run in zip(pending, runs):
-            outcomes[i] = _outcome(specs[i], result, t0, wall_time_s=result.wall_time_s, flown=flown, run=run)
+            if deferred is not None:
+                waiting.append((i, run.metrics, result.wall_time_s, flown))
+            else:
+                outcomes[i] = _outcome(specs[i], result, t0, wall_time_s=result.wall_time_s, flown=flown, run=run)
         pending.clear()
+
+    def bound_and_row():  # the waiting rows' escape bounds in one batch, then their rows
+        if deferred:
+            apply_escape_bounds(deferred)
+        for i, metrics, wall_time_s, flown in waiting:
+            outcomes[i] = _row_of(specs[i], metrics, None, wall_time_s)
+            if flown is not None:
+                outcomes[i]["flown"] = flown
+        deferred.clear()
+        waiting.clear()
 
     def finished(j, result, flown):  # streamed: a group of runs that ended together becomes records at once
         if pending and not _delivered_together(pending[-1][1], result):
@@ -232,16 +256,16 @@ def run_chunk(specs: list[RunSpec]) -> list[dict]:
         if _last_of_block(result):  # the group is whole: its records formed, its arrays let go
             record()
 
-    # what each run's history must hold as it ends: the metrics' arrays only, unless the study keeps it
-    keep = [spec.history_every for spec in specs if spec.keep_history]
-    history = None if not keep else min(keep)
     try:
         _fly_chunk([specs[i] for i in where], setups, finished, history)
         record()
+        if deferred is not None:
+            bound_and_row()
     except Exception as exc:  # noqa: BLE001 (the ensemble's own failure: its runs are flown alone)
         if _caused_by_interrupt(exc):
             raise KeyboardInterrupt from exc
         pending.clear()
+        waiting.clear()
         for i, spec in enumerate(specs):
             if outcomes[i] is None:
                 outcomes[i] = run_spec(spec)

@@ -133,14 +133,17 @@ def _obstacle_approaches(sc, hist, ids, ended_early: bool, deepest: dict, inside
     return per_obs
 
 
-def _escape_bounds(result: RunResult, per_obs: list[dict]) -> None:
+def _escape_bounds(result: RunResult, per_obs: list[dict], deferred: list | None = None) -> None:
     """Add to each obstacle's entry the escape bounds of its closest UAV's encounter, from that
     UAV's first sight of it (``uavform.laws.escape``): the 3-D bound's clearance and manoeuvre
     (``escape_bound_clearance_m``, ``escape_bound_manoeuvre``: what no law could beat) and the
     planar, level-turn one (``escape_bound_planar_clearance_m``), with that UAV's airframe,
     limits and roll-in at the level (``encounter_roll_ins``). Null
     on the double integrator (no limits to bound) and for an obstacle its UAV never saw. The
-    3-D bounds of the run's encounters are integrated in one batch (``bound_for_3d_many``)."""
+    3-D bounds of the run's encounters are integrated in one batch (``bound_for_3d_many``).
+    ``deferred``: a list to which the run's encounters are added instead (their entries' bounds
+    left None until :func:`apply_escape_bounds` of the list fills them in), so that the
+    encounters of many runs are bounded in one batch."""
     sc, hist = result.scenario, result.history
     index = sc.uav_index()
     seen_by = []  # (entry, encounter, the scenario as its UAV flies it, roll-ins, collision distance)
@@ -156,8 +159,19 @@ def _escape_bounds(result: RunResult, per_obs: list[dict]) -> None:
         # the closest UAV's own airframe, limits and roll-in (a mixed formation's differ)
         seen_by.append((o, seen, sc.as_flown_by(i), encounter_roll_ins(sc, result.level, i),
                         sc.radii.uav_m + sc.obstacles[k].radius_m))
-    bounds = bound_for_3d_many([(seen, flown, rolls[1][0], rolls[1][1]) for _, seen, flown, rolls, _ in seen_by])
-    for (o, seen, flown, rolls, collision), bound in zip(seen_by, bounds):
+    if deferred is not None:
+        deferred.extend(seen_by)
+    else:
+        apply_escape_bounds(seen_by)
+
+
+def apply_escape_bounds(encounters: list) -> None:
+    """Fill in the escape bounds of the obstacle entries ``encounters`` (gathered by
+    :func:`_escape_bounds` with ``deferred``, of any number of runs): the 3-D bounds in one
+    batch (each equal to the bit to its encounter's bound alone: tests/test_escape_bound_3d.py),
+    the planar ones one by one."""
+    bounds = bound_for_3d_many([(seen, flown, rolls[1][0], rolls[1][1]) for _, seen, flown, rolls, _ in encounters])
+    for (o, seen, flown, rolls, collision), bound in zip(encounters, bounds):
         o.update(escape_bound_clearance_m=bound.clearance(collision), escape_bound_manoeuvre=bound.manoeuvre,
                  escape_bound_planar_clearance_m=bound_for(seen, flown, rolls[0]).clearance(collision),
                  escape_bound_first_sight_s=seen.time_s)
@@ -368,7 +382,7 @@ def resilience(result: RunResult) -> list[dict]:
 MANY_RUNS = 8
 
 
-def compute_metrics_many(results: list[RunResult]) -> list[tuple[dict, dict]]:
+def compute_metrics_many(results: list[RunResult], deferred_bounds: list | None = None) -> list[tuple[dict, dict]]:
     """:func:`compute_metrics` of each of ``results`` and its swarm metrics' per-tick arrays
     (``swarm_metrics.history_arrays``), for the runs of one scenario shape (one level; the same
     UAVs, graph, obstacles, readings, law and timing: they differ in initial state and seed,
@@ -377,7 +391,9 @@ def compute_metrics_many(results: list[RunResult]) -> list[tuple[dict, dict]]:
     gives it alone (minima, maxima, first crossings and settle times are exact in any order;
     the means and integrals over time reduce each run's contiguous row, which numpy sums as
     it sums the run's own array). A run with what the run-axis form does not cover (fault
-    events, modelled sensing, no tick logged, the 6-DOF level) is computed alone."""
+    events, modelled sensing, no tick logged, the 6-DOF level) is computed alone.
+    ``deferred_bounds``: a list that gathers the run-axis runs' escape-bound encounters, their
+    bounds left None until :func:`apply_escape_bounds` of it (``_escape_bounds``)."""
     out: list = [None] * len(results)
     groups: dict[int, list[int]] = {}
     for q, result in enumerate(results):
@@ -392,7 +408,7 @@ def compute_metrics_many(results: list[RunResult]) -> list[tuple[dict, dict]]:
     for members in groups.values():
         for a in range(0, len(members), MANY_RUNS):
             part = members[a:a + MANY_RUNS]
-            for q, pair in zip(part, _metrics_of_runs([results[q] for q in part])):
+            for q, pair in zip(part, _metrics_of_runs([results[q] for q in part], deferred_bounds)):
                 out[q] = pair
     return out
 
@@ -414,7 +430,7 @@ def _stacked(arrays: list[np.ndarray]) -> np.ndarray:
     return np.stack(arrays)
 
 
-def _metrics_of_runs(results: list[RunResult]) -> list[tuple[dict, dict]]:
+def _metrics_of_runs(results: list[RunResult], deferred_bounds: list | None = None) -> list[tuple[dict, dict]]:
     """compute_metrics_many of G runs of one shape and one length K >= 1."""
     first = results[0]
     sc, level = first.scenario, first.level
@@ -534,7 +550,7 @@ def _metrics_of_runs(results: list[RunResult]) -> list[tuple[dict, dict]]:
                                           f"its detection range R + r_k = {detection:g} m "
                                           f"(nearest then {nearest[g]:.0f} m)")
             per_obs.append(entry)
-        _escape_bounds(result, per_obs)
+        _escape_bounds(result, per_obs, deferred_bounds)
         m_out["obstacle_distances_m"] = per_obs
         measured = [o["min_distance_m"] for o in per_obs if o["min_distance_m"] is not None]
         m_out["min_obstacle_distance_m"] = min(measured) if measured else None
