@@ -442,7 +442,7 @@ def test_a_batch_of_paper_b_ensembles_bounds_every_encounter_as_the_runs_flown_o
         "samples": {"count": 8, "seed": 5, "position_sigma_m": 20.0, "speed_sigma_mps": 2.0}})
     study = load_study(study_file)
     ens = run_batch(study, tmp_path / "ens", workers=1)
-    alone = run_batch(study, tmp_path / "alone", workers=1, ensemble=False)
+    run_batch(study, tmp_path / "alone", workers=1, ensemble=False)
     assert ens["ensemble"]["in_ensembles"] == 16
     table = (tmp_path / "ens" / "results.csv").read_text()
     assert table == (tmp_path / "alone" / "results.csv").read_text()

@@ -439,7 +439,7 @@ def _metrics_of_runs(results: list[RunResult], deferred_bounds: list | None = No
     g_runs, k_ticks = t.shape
     ids = [u.id for u in sc.uavs]
     labels = object_labels(sc)
-    n, n_obs = sc.n_uav, len(sc.obstacles)
+    n = sc.n_uav
     eye = np.arange(n)
     rows = np.arange(g_runs)
     # --- what every run of the shape shares, formed once
