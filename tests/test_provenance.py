@@ -184,3 +184,18 @@ def test_versions_say_whether_the_compiled_kernel_flies(monkeypatch):
     monkeypatch.setenv("UAVFORM_COMPILED", "1")   # asked each time, not kept from the first call
     assert provenance.versions()["compiled"] == ("off" if importlib.util.find_spec("numba") is None
                                                  else "numba " + metadata.version("numba"))
+
+
+def test_a_plans_shared_cache_keeps_each_airframe_and_its_params_apart():
+    """One plan reads each airframe's files once (``spec_provenance``'s cache) and still gives
+    every run its own airframe's identity, params included."""
+    from uavform.sim.provenance import airframe_identity, spec_provenance
+
+    cache: dict = {}
+    runs = [{"airframe": {"jsbsim": "uav20"}}, {"airframe": {"jsbsim": "uav7"}},
+            {"airframe": {"jsbsim": "uav20", "params": {"mass_kg": 21.0}}}, {}]
+    parts = [spec_provenance(d, "jsbsim", 1, cache)["airframe"] for d in runs]
+    assert parts == [airframe_identity("uav20"), airframe_identity("uav7"),
+                     airframe_identity("uav20", {"mass_kg": 21.0}), airframe_identity("uav20")]
+    assert parts[0]["files_sha256"] != parts[1]["files_sha256"] and parts[2]["params"] == {"mass_kg": 21.0}
+    assert spec_provenance(runs[1], "jsbsim", 1, cache)["airframe"] is parts[1]  # read once
