@@ -38,6 +38,7 @@ from __future__ import annotations
 
 import math
 import sys
+from itertools import chain
 from pathlib import Path
 
 import numpy as np
@@ -53,6 +54,7 @@ from uavform.plants.jsbsim.autopilot import Autopilot, wind_axis_bank_of_rows
 ORIGIN_LAT_RAD = 0.0
 WGS84_E2 = 6.69437999014e-3  # JSBSim's default ellipsoid, used in its geodetic latitude
 
+_chain = chain.from_iterable
 _FLOAT_MAX = sys.float_info.max  # -_FLOAT_MAX <= x: x is not -inf (nor NaN)
 OVERSPEED_MPS = 90.0  # 1.2 x the top of the 35-75 m/s design envelope
 LOSS_OF_CONTROL_PHI_RAD = math.radians(110.0)  # 25 deg past the largest bank an airframe takes (85)
@@ -179,6 +181,10 @@ class JSBSimPlant:
         self.alpha_max = self.aircraft[0].airframe.get(props.ALPHA_MAX)
         self._alpha_limits = [(a.airframe.get(props.ALPHA_MIN), a.airframe.get(props.ALPHA_MAX)) for a in self.aircraft]
         self._alpha_data = [model_alpha_data(a.airframe) for a in self.aircraft]
+        # each aircraft's tick in one tuple, unpacked at once: its wind and command writers, its
+        # stepper, the per-step monitors' readers and limits, and its row reader
+        self._io = [(a.wind_n, a.wind_e, a.wind_d, a.set_ng, a.set_bank, a.set_thrust, a.run, a.h, a.alpha,
+                     lo, hi, a.read) for a, (lo, hi) in zip(self.aircraft, self._alpha_limits)]
         # the per-step monitor compares JSBSim's altitude with the ground converted once
         self.ground_raw = props.ALTITUDE.to_jsbsim(0.0)
         # the catalog's conversions as plain floats for the per-tick readout and wind
@@ -190,6 +196,8 @@ class JSBSimPlant:
         self._raw_offset = np.array([ORIGIN_LAT_RAD] + [0.0] * 12)
         self._raw_to_si = np.array([r, r * math.cos(ORIGIN_LAT_RAD), self._h_si, *self._v_si[:2], -self._v_si[2],
                                     1.0, 1.0, 1.0, 1.0, self._vt_si, 1.0, self._thrust_si])
+        # the same for all rows at once, flat (state() converts one flat array of every row)
+        self._raw_offsets, self._raw_to_si_flat = np.tile(self._raw_offset, spec.n), np.tile(self._raw_to_si, spec.n)
         # [north, east, up] in SI -> [north, east, down] in JSBSim's unit
         self._wind_to_jsbsim = np.array([props.WIND_NORTH.from_si, props.WIND_EAST.from_si,
                                          -props.WIND_DOWN.from_si])
@@ -265,28 +273,37 @@ class JSBSimPlant:
 
         Each aircraft as of its last JSBSim step (read right after it): a property written
         into an airframe between :meth:`advance` and this call shows from its next step on."""
-        si = self._read()
-        # one subtraction and one product convert every column in place (x - 0 is x, x * 1 is
-        # x, and v_d * -f is -(v_d * f)): the same floats as converting value by value
+        rows = self._rows
+        if None in rows:  # an aircraft not stepped since its row was dropped: read it now
+            rows = [row if row is not None else a.read() for a, row in zip(self.aircraft, rows)]
+        n = len(rows)
+        # one flat array of every row and one product convert every value in place (x - 0 is x,
+        # x * 1 is x, and v_d * -f is -(v_d * f)): the same floats as converting value by value
+        si = np.fromiter(_chain(rows), float, 13 * n)
         if ORIGIN_LAT_RAD != 0.0:
-            si -= self._raw_offset
-        si *= self._raw_to_si
+            si -= self._raw_offsets
+        si *= self._raw_to_si_flat
+        si = si.reshape(n, 13)
         p = si[:, 0:3].copy()
         v = si[:, 3:6].copy()
         if self.retired:  # a retired aircraft is no longer stepped: it is down
             v[self.frozen] = 0.0
         self._altitude_m = p[:, 2].copy()  # the wind at the next advance is set at these altitudes
-        extras = {"n_g_achieved": si[:, 11], "phi_achieved": wind_axis_bank_of_rows(si[:, 6:10]),
-                  "thrust_achieved": si[:, 12], "alpha": si[:, 6], "beta": si[:, 7], "theta": si[:, 8],
-                  "euler_phi": si[:, 9], "airspeed_mps": si[:, 10]}
+        col = si.T  # its rows: the columns of si, as views
+        extras = {"n_g_achieved": col[11], "phi_achieved": wind_axis_bank_of_rows(si[:, 6:10]),
+                  "thrust_achieved": col[12], "alpha": col[6], "beta": col[7], "theta": col[8],
+                  "euler_phi": col[9], "airspeed_mps": col[10]}
         return PlantState(p=p, v=v, extras=extras)
 
-    def _set_wind(self, t: float) -> None:
+    def _winds(self, t: float) -> list:
+        """The wind at each aircraft at ``t``, [north, east, down] in JSBSim's unit, as floats."""
         altitude = self._altitude_m
         if altitude is None:  # stepped since the last state(): read the altitudes afresh
             altitude = np.array([a.h() for a in self.aircraft]) * self._h_si
-        w = self.wind.vector(t, altitude) * self._wind_to_jsbsim  # [north, east, up] -> NED, JSBSim's unit
-        for a, (wn, we, wd) in zip(self.aircraft, w.tolist()):
+        return (self.wind.vector(t, altitude) * self._wind_to_jsbsim).tolist()  # [north, east, up] -> NED
+
+    def _set_wind(self, t: float) -> None:
+        for a, (wn, we, wd) in zip(self.aircraft, self._winds(t)):
             a.wind_n(wn)
             a.wind_e(we)
             a.wind_d(wd)
@@ -294,52 +311,87 @@ class JSBSimPlant:
     def advance(self, command: Command, t: float, dt: float) -> Fault | None:
         """Set the wind and the autopilot commands and step every airframe to t + dt; a fault
         if an envelope monitor trips."""
-        self._set_wind(t)
+        winds = self._winds(t)
         self._altitude_m = None
         target = int(round((t + dt) / self.dt))
-        n_steps = target - self._steps_done
-        steps = range(n_steps)
+        steps = range(target - self._steps_done)
+        thrust_cmd = command.thrust_n * self.thrust_fraction if self._motor_failed else command.thrust_n
+        n_g, phi, thrust = command.n_g.tolist(), command.phi_rad.tolist(), thrust_cmd.tolist()
+        if self.retired or self._driving:  # an aircraft frozen or a surface being driven: the general path
+            fault = self._advance_each(winds, n_g, phi, thrust, t, dt, steps)
+            if fault is None:
+                self._steps_done = target
+            return fault
+        ground, vt_si, rows = self.ground_raw, self._vt_si, self._rows
+        # every aircraft flying and no surface driven: each aircraft's whole tick written out, so
+        # that the Python around its JSBSim steps is a handful of bare calls (the monitors and the
+        # writes are those of _advance_each, in the same order within each aircraft)
+        for i, (io, (wn, we, wd), n_g_i, phi_i, thrust_i) in enumerate(zip(self._io, winds, n_g, phi, thrust)):
+            wind_n, wind_e, wind_d, set_ng, set_bank, set_thrust, run, h, alpha, alpha_min, alpha_max, read = io
+            wind_n(wn)
+            wind_e(we)
+            wind_d(wd)
+            set_ng(n_g_i)
+            set_bank(phi_i)
+            set_thrust(thrust_i)
+            for k in steps:  # the per-step monitors: ground contact and stall
+                run()
+                if h() <= ground or not alpha_min <= alpha() <= alpha_max:
+                    rows[i] = None
+                    fault = self._step_fault(i, t + (k + 1) * self.dt)
+                    break
+            else:
+                # the tick's monitors (within_tick_envelope, written out) on the row state() reads;
+                # any NaN fails a comparison and takes the full test, which names it
+                row = rows[i] = read()
+                if (abs(row[9]) <= LOSS_OF_CONTROL_PHI_RAD and abs(row[8]) <= LOSS_OF_CONTROL_THETA_RAD
+                        and -_FLOAT_MAX <= row[10] * vt_si <= OVERSPEED_MPS):
+                    continue
+                fault = self._attitude_fault(i, t + dt)
+                if fault is None:  # (within_tick_envelope fails exactly where it finds a fault)
+                    continue
+            if not self.expendable[i]:
+                return fault
+            self._retire(fault)  # expected of a failed UAV: the others fly on
+        self._steps_done = target
+        return None
+
+    def _advance_each(self, winds, n_g, phi, thrust, t, dt, steps) -> Fault | None:
+        """:meth:`advance` with aircraft retired (not stepped) or a surface being driven to its
+        stuck deflection (within the tick, step by step)."""
+        for a, (wn, we, wd) in zip(self.aircraft, winds):
+            a.wind_n(wn)
+            a.wind_e(we)
+            a.wind_d(wd)
         ground, alpha_limits = self.ground_raw, self._alpha_limits
         vt_si = self._vt_si
-        thrust_cmd = command.thrust_n * self.thrust_fraction if self._motor_failed else command.thrust_n
-        commands = zip(command.n_g.tolist(), command.phi_rad.tolist(), thrust_cmd.tolist())
-        frozen = self.frozen.tolist() if self.retired else None
+        frozen = self.frozen.tolist()
         driving, rows = self._driving, self._rows
-        for i, (a, (n_g, phi, thrust)) in enumerate(zip(self.aircraft, commands)):
-            if frozen and frozen[i]:
+        for i, (a, n_g_i, phi_i, thrust_i) in enumerate(zip(self.aircraft, n_g, phi, thrust)):
+            if frozen[i]:
                 continue
-            a.set_ng(n_g)  # Autopilot.command, its writers bound once
-            a.set_bank(phi)
-            a.set_thrust(thrust)
+            a.set_ng(n_g_i)  # Autopilot.command, its writers bound once
+            a.set_bank(phi_i)
+            a.set_thrust(thrust_i)
             run, h, alpha = a.run, a.h, a.alpha
             alpha_min, alpha_max = alpha_limits[i]
             rows[i] = None
             fault = None
-            if driving:  # a surface is being driven to its stuck deflection: it may end within the tick
-                for k in steps:
-                    if i in driving:
-                        self._drive_surface(i)
-                    run()
-                    if h() <= ground or not alpha_min <= alpha() <= alpha_max:
-                        fault = self._step_fault(i, t + (k + 1) * self.dt)
-                        break
-            else:
-                for k in steps:  # the per-step monitors: ground contact and stall
-                    run()
-                    if h() <= ground or not alpha_min <= alpha() <= alpha_max:
-                        fault = self._step_fault(i, t + (k + 1) * self.dt)
-                        break
+            for k in steps:
+                if i in driving:  # a surface is being driven to its stuck deflection: it may end within the tick
+                    self._drive_surface(i)
+                run()
+                if h() <= ground or not alpha_min <= alpha() <= alpha_max:
+                    fault = self._step_fault(i, t + (k + 1) * self.dt)
+                    break
             if fault is None:
-                # the tick's monitors (attitude, airspeed, finite) on the row state() reads; any
-                # NaN fails a comparison and takes the full test, which names it
                 row = rows[i] = a.read()
                 if not within_tick_envelope(row[9], row[8], row[10] * vt_si):
                     fault = self._attitude_fault(i, t + dt)
             if fault:
                 if not self.expendable[i]:
                     return fault
-                self._retire(fault)  # expected of a failed UAV: the others fly on
-        self._steps_done = target
+                self._retire(fault)
         return None
 
     def _step_fault(self, i: int, t: float) -> Fault:
