@@ -81,6 +81,27 @@ def within_tick_envelope(phi: float, theta: float, airspeed_mps: float) -> bool:
             and -_FLOAT_MAX <= airspeed_mps <= OVERSPEED_MPS)
 
 
+def wind_axis_bank_of_read_rows(rows) -> np.ndarray:
+    """:func:`~uavform.plants.jsbsim.autopilot.wind_axis_bank_of_rows` of the plant's read rows
+    (sequences of floats with alpha, beta, theta, phi at 6..9, see :meth:`_Aircraft.read`): the
+    sines and cosines by ``math``, which calls the C library's as numpy's float64 ``sin`` and
+    ``cos`` loops do, the products on the same floats in the same order, and numpy's
+    ``arctan2`` (whose SIMD loop differs from the C library's ``atan2``): the same floats, with
+    no array made before the last call."""
+    sin, cos = math.sin, math.cos
+    sin_mu_cos_gamma, cos_mu_cos_gamma = [], []
+    try:
+        for row in rows:
+            a, b, t, p = row[6], row[7], row[8], row[9]
+            sa, sb, st, sp = sin(a), sin(b), sin(t), sin(p)
+            ca, cb, ct, cp = cos(a), cos(b), cos(t), cos(p)
+            sin_mu_cos_gamma.append(ca * sb * st + cb * sp * ct - sa * sb * cp * ct)
+            cos_mu_cos_gamma.append(sa * st + ca * cp * ct)
+    except ValueError:  # an infinite angle, whose sine math refuses (numpy's is NaN)
+        return wind_axis_bank_of_rows(np.array([row[6:10] for row in rows]))
+    return np.arctan2(sin_mu_cos_gamma, cos_mu_cos_gamma)
+
+
 # each surface's servo malfunction, position, pilot input, the other inputs of its summer, and
 # the gain that scales the summed command to radians (its full-scale deflection, in the XML)
 SURFACES = props.SURFACES
@@ -290,7 +311,7 @@ class JSBSimPlant:
             v[self.frozen] = 0.0
         self._altitude_m = p[:, 2].copy()  # the wind at the next advance is set at these altitudes
         col = si.T  # its rows: the columns of si, as views
-        extras = {"n_g_achieved": col[11], "phi_achieved": wind_axis_bank_of_rows(si[:, 6:10]),
+        extras = {"n_g_achieved": col[11], "phi_achieved": wind_axis_bank_of_read_rows(rows),
                   "thrust_achieved": col[12], "alpha": col[6], "beta": col[7], "theta": col[8],
                   "euler_phi": col[9], "airspeed_mps": col[10]}
         return PlantState(p=p, v=v, extras=extras)
