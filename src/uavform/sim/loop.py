@@ -159,6 +159,10 @@ class Simulation:
         self._horizontal = sc.readings.avoidance_distance == "horizontal"  # the 3-D prefilter does not apply
         self._collisions = CollisionTracker(objects, self._uav_ids, labels, sc.faults.on_collision)
         self._collision_radius = objects.collision_radius
+        # the prefilter's first, scalar test: the closest UAV-object pair but (i, i) (inf added on
+        # the diagonal) against the largest radius; R_k + reach <= max R + reach, rounding being monotonic
+        self._radius_max = float(np.max(objects.collision_radius))
+        self._off_self = np.where(self._not_self, 0.0, np.inf)
         try:
             plant = self._given_plant or make_plant(level, setup.plant_spec, wind, seed)
         except Exception as exc:  # load/trim failures are run outcomes, not crashes
@@ -268,19 +272,22 @@ class Simulation:
         # Only pairs that can close to the collision radius within the tick need the segment test.
         # (angles[0] is np.linalg.norm(new_state.v, axis=1), the same sum and square root)
         new_top_speed = np.maximum.reduce(angles[0])
+        reach = (self._top_speed + new_top_speed) * dt
+        self._top_speed = new_top_speed
         if self._horizontal:  # the 3-D prefilter does not apply
             near = self._not_self
+        elif np.minimum.reduce(g.centre_distance + self._off_self, None) > self._radius_max + reach:
+            near = None  # no pair can close to its radius: the pairwise test below would find none (a NaN takes it)
         else:
-            near = (g.centre_distance <= self._collision_radius + (self._top_speed + new_top_speed) * dt) & self._not_self
-        self._top_speed = new_top_speed
+            near = (g.centre_distance <= self._collision_radius + reach) & self._not_self
         if any_faults:
             for end in faults.collect_retired(plant):  # expected: a failed UAV came down
                 self._failed_ends.append({"uav": self._uav_ids[end.uav], "status": end.status, "reason": end.reason,
                                           "time_s": float(end.time_s), "expected": True})
-            if faults.retired.any():  # out of the flight: nothing left to collide with
+            if near is not None and faults.retired.any():  # out of the flight: nothing left to collide with
                 near = near & ~faults.retired[:, None]
                 near[:, : sc.n_uav] &= ~faults.retired[None, :]
-        if near.any():
+        if near is not None and near.any():
             collision = self._collisions.update(p, new_state.p, near, t, dt)
             if collision and (fault is None or collision.time_s < fault.time_s):
                 fault = collision
