@@ -105,6 +105,9 @@ def profile(path: str, repeat: int = 3) -> dict:
     # run() (benchmarks/bare_jsbsim.py in-process), per tick of the run; not part of its total
     out["jsbsim"]["bare JSBSim, the same steps (not in the total)"] = min(
         _bare_steps(sc) for _ in range(repeat)) / ticks * 1e6
+    # the same steps in the order a run must keep: each aircraft's steps of a tick, then the next
+    out["jsbsim"]["bare JSBSim in tick order (not in the total)"] = min(
+        _bare_steps(sc, tick_order=True) for _ in range(repeat)) / ticks * 1e6
     # the floor of any Python driver of these airframes: the same steps with only the values that
     # must cross JSBSim's boundary each tick (not in the total); it drives the plant's bound node
     # readers and writers, which a checkout from before them lacks
@@ -141,18 +144,27 @@ def _plant_alone(sc, plant_class) -> tuple[float, float]:
     return spent_advance, spent_state
 
 
-def _bare_steps(sc) -> float:
+def _bare_steps(sc, tick_order: bool = False) -> float:
     """CPU s of stepping the scenario's airframes, built, trimmed and engaged by the plant as a run
-    builds them, for the run's steps with nothing around ``run()``."""
+    builds them, for the run's steps with nothing around ``run()``: each aircraft through the whole
+    flight in turn, or (``tick_order``) tick by tick, each aircraft's steps of the tick in turn."""
     from uavform.guidance.wind import GustField
     from uavform.plants.jsbsim.plant import JSBSimPlant
     plant = JSBSimPlant(sc, GustField(sc.gust, sc.n_uav, sc.seed), sc.seed)
     runs = [a.airframe.fdm.run for a in plant.aircraft]
     steps = round(sc.timing.duration_s * sc.timing.jsbsim_rate_hz)
+    per_tick = round(sc.timing.jsbsim_rate_hz / sc.timing.guidance_rate_hz)
     c0 = time.process_time()
-    for run in runs:
-        for _ in range(steps):
-            run()
+    if tick_order:
+        tick = range(per_tick)
+        for _ in range(steps // per_tick):
+            for run in runs:
+                for _ in tick:
+                    run()
+    else:
+        for run in runs:
+            for _ in range(steps):
+                run()
     return time.process_time() - c0
 
 
