@@ -4,6 +4,7 @@ setup (spread over the run's ticks: JSBSim's load and trim at the 6-DOF level) a
 
     PYTHONPATH=<tree>/src python benchmarks/profile_tick.py SCENARIO [REPEAT]
     PYTHONPATH=<tree>/src python benchmarks/profile_tick.py SCENARIO REPEAT --lockstep K [DURATION_S]
+    python benchmarks/profile_tick.py SCENARIO REPEAT --plant-ab TREE
 
 The three parts are timed in-process with ``time.process_time`` around the methods (the
 rest is the run's CPU time minus them), the least-disturbed of REPEAT runs per level. The
@@ -20,6 +21,10 @@ flown in lockstep with one vectorised guidance (uavform.sim.lockstep.Lockstep), 
 aircraft-tick: the plants' advance (JSBSim's steps with the monitors, commands, wind and
 readback) and state, the rest (the ensemble's guidance, logging and collision test); beside
 them bare JSBSim's same steps, stepped aircraft by aircraft and in lockstep order.
+
+``--plant-ab TREE``: the 6-DOF plant's advance and state with nothing between the ticks, this
+checkout's against TREE's (a checkout of an earlier commit, ``git worktree add TREE COMMIT``),
+alternated REPEAT times in one process (:func:`plant_ab`).
 """
 
 from __future__ import annotations
@@ -258,13 +263,46 @@ def profile_lockstep(path: str, runs: int, repeat: int = 3, duration_s: float = 
     return best
 
 
+def plant_ab(path: str, tree: str, repeat: int = 8, duration_s: float = 30.0) -> dict:
+    """The 6-DOF plant's ``advance`` and ``state`` alone (``_plant_alone``'s flight: SCENARIO's
+    aircraft, the trimmed commands held, DURATION_S), this checkout's class against the one in
+    TREE's ``src/uavform/plants/jsbsim/plant.py`` (loaded beside it, its imports this checkout's),
+    alternated REPEAT times in this process; us per tick (process time), least-disturbed and median."""
+    import importlib.util
+    import statistics
+
+    from uavform.config.scenario import load_scenario
+    from uavform.plants.jsbsim.plant import JSBSimPlant
+
+    spec = importlib.util.spec_from_file_location("plant_before", f"{tree}/src/uavform/plants/jsbsim/plant.py")
+    before = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(before)
+    sc = load_scenario(path).with_changes(timing={"duration_s": duration_s})
+    ticks = round(duration_s * sc.timing.guidance_rate_hz)
+    kinds = {"this checkout": JSBSimPlant, f"before ({tree})": before.JSBSimPlant}
+    for cls in kinds.values():  # _plant_alone calls the methods as unwrapped
+        for method in ("advance", "state"):
+            getattr(cls, method).__wrapped__ = getattr(cls, method)
+    got = {name: ([], []) for name in kinds}
+    for _ in range(repeat):
+        for name, cls in kinds.items():
+            advance, state = _plant_alone(sc, cls)
+            got[name][0].append(advance / ticks * 1e6)
+            got[name][1].append(state / ticks * 1e6)
+    return {f"{name}: {part}": {"least": round(min(v), 1), "median": round(statistics.median(v), 1)}
+            for name, (adv, st) in got.items() for part, v in (("advance", adv), ("state", st))}
+
+
 def _wind(sc):
     from uavform.guidance.wind import GustField
     return GustField(sc.gust, sc.n_uav, sc.seed)
 
 
 if __name__ == "__main__":
-    if "--lockstep" in sys.argv:
+    if "--plant-ab" in sys.argv:
+        at = sys.argv.index("--plant-ab")
+        print(json.dumps(plant_ab(sys.argv[1], sys.argv[at + 1], int(sys.argv[2]))))
+    elif "--lockstep" in sys.argv:
         at = sys.argv.index("--lockstep")
         extra = sys.argv[at + 2:at + 3]
         print(json.dumps(profile_lockstep(sys.argv[1], int(sys.argv[at + 1]), int(sys.argv[2]),
