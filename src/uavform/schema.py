@@ -81,12 +81,14 @@ def _first_error(exc: ValidationError, source, model=None) -> InputError:
     best, candidates = 0, [0]
     if union_at is not None:
         # a value that fits no member of a union gets one error per member: report the member
-        # it came closest to (the deepest location), with the alternatives at that location;
-        # at equal depth an unknown key first: a misspelt key is also reported as its correct
-        # spelling missing, and the misspelling is what the user has to find
+        # it came closest to (the deepest location), with the alternatives at that location
         root = locs[0][:union_at]
         candidates = [k for k, loc in enumerate(locs) if loc[:union_at] == root]
-        best = max(candidates, key=lambda k: (len(locs[k]), errors[k]["type"] == "extra_forbidden"))
+        best = max(candidates, key=lambda k: len(locs[k]))
+        if errors[best]["type"] == "missing":  # a misspelt key is also its right spelling missing:
+            # the misspelling beside it is what the user has to find
+            best = next((k for k in candidates if errors[k]["type"] == "extra_forbidden"
+                         and locs[k][:-1] == locs[best][:-1]), best)
     err, loc = errors[best], locs[best]
     same = [errors[k]["msg"] for k in candidates if locs[k] == loc and errors[k]["msg"] != err["msg"]]
     msg = " or ".join([err["msg"]] + [m.removeprefix("Input should be ") for m in same])
