@@ -509,6 +509,34 @@ def _integral_sampled(values: np.ndarray, t: np.ndarray) -> float:
     return float(np.sum(0.5 * (values[1:] + values[:-1]) * np.diff(t)))
 
 
+_FEW = "fewer than two UAVs flying"
+_NO_OBS = "the scenario has no obstacles"
+# the swarm section's statistics of the per-tick series, in the section's (and the table's)
+# order: (metric, series, reduction over the run's ticks, why it is null when no tick has a value)
+SERIES_STATS = (
+    ("safety_min", "swarm_safety", "min", _FEW),
+    ("safety_mean", "swarm_safety", "mean", _FEW),
+    ("order_mean", "swarm_order", "mean", "no UAV flying"),
+    ("order_final", "swarm_order", "last", "no UAV flying at the last tick"),
+    ("union_min", "swarm_union", "min", _FEW),
+    ("union_mean", "swarm_union", "mean", _FEW),
+    ("connectivity_min", "swarm_connectivity", "min", _FEW),
+    ("connectivity_mean", "swarm_connectivity", "mean", _FEW),
+    ("obstacle_safety_min", "swarm_obstacle_safety", "min", _NO_OBS),
+    ("obstacle_clearance_min_m", "swarm_obstacle_clearance_m", "min", _NO_OBS),
+    ("velocity_correlation_mean", "swarm_velocity_correlation", "mean", _FEW),
+    ("velocity_correlation_final", "swarm_velocity_correlation", "last", _FEW + " at the last tick"),
+    ("collision_ratio_mean", "swarm_collision_ratio", "mean", _FEW),
+    ("disconnected_fraction_mean", "swarm_disconnected_fraction", "mean", _FEW),
+    ("disconnected_fraction_max", "swarm_disconnected_fraction", "max", _FEW),
+    ("min_distance_m", "swarm_min_distance_m", "min", _FEW),
+    ("speed_mean_mps", "swarm_speed_mean_mps", "mean", "no UAV flying"),
+    ("speed_std_mps", "swarm_speed_std_mps", "mean", "no UAV flying"),
+)
+# the reductions of SERIES_STATS on one run's series (summarize_many takes them along its rows)
+_REDUCE = {"min": np.nanmin, "mean": np.nanmean, "max": np.nanmax, "last": lambda a: a[-1]}
+
+
 def _value(x) -> float | None:
     x = float(x)
     return x if np.isfinite(x) else None
@@ -534,26 +562,8 @@ def summarize(scenario, history: dict, level: str, fault_events=None, arrays: di
         if value is None:
             why[key] = reason
 
-    few = "fewer than two UAVs flying"
-    stat("safety_min", "swarm_safety", np.nanmin, few)
-    stat("safety_mean", "swarm_safety", np.nanmean, few)
-    stat("order_mean", "swarm_order", np.nanmean, "no UAV flying")
-    stat("order_final", "swarm_order", lambda a: a[-1], "no UAV flying at the last tick")
-    stat("union_min", "swarm_union", np.nanmin, few)
-    stat("union_mean", "swarm_union", np.nanmean, few)
-    stat("connectivity_min", "swarm_connectivity", np.nanmin, few)
-    stat("connectivity_mean", "swarm_connectivity", np.nanmean, few)
-    no_obs = "the scenario has no obstacles"
-    stat("obstacle_safety_min", "swarm_obstacle_safety", np.nanmin, no_obs)
-    stat("obstacle_clearance_min_m", "swarm_obstacle_clearance_m", np.nanmin, no_obs)
-    stat("velocity_correlation_mean", "swarm_velocity_correlation", np.nanmean, few)
-    stat("velocity_correlation_final", "swarm_velocity_correlation", lambda a: a[-1], few + " at the last tick")
-    stat("collision_ratio_mean", "swarm_collision_ratio", np.nanmean, few)
-    stat("disconnected_fraction_mean", "swarm_disconnected_fraction", np.nanmean, few)
-    stat("disconnected_fraction_max", "swarm_disconnected_fraction", np.nanmax, few)
-    stat("min_distance_m", "swarm_min_distance_m", np.nanmin, few)
-    stat("speed_mean_mps", "swarm_speed_mean_mps", np.nanmean, "no UAV flying")
-    stat("speed_std_mps", "swarm_speed_std_mps", np.nanmean, "no UAV flying")
+    for key, name, reduce, reason in SERIES_STATS:
+        stat(key, name, _REDUCE[reduce], reason)
     speed = np.asarray(history["V"], dtype=float) if len(t) else np.zeros((0, len(ids)))
     out["speed_min_mps"] = _value(np.nanmin(speed)) if speed.size and not np.all(np.isnan(speed)) else None
     out["speed_max_mps"] = _value(np.nanmax(speed)) if speed.size and not np.all(np.isnan(speed)) else None
@@ -616,26 +626,8 @@ def summarize_many(scenario, history: dict, level: str, arrays: dict) -> list[di
             if value is None:
                 why[key] = reason
 
-    few = "fewer than two UAVs flying"
-    stat("safety_min", "swarm_safety", np.nanmin, few)
-    stat("safety_mean", "swarm_safety", np.nanmean, few)
-    stat("order_mean", "swarm_order", np.nanmean, "no UAV flying")
-    stat("order_final", "swarm_order", last, "no UAV flying at the last tick")
-    stat("union_min", "swarm_union", np.nanmin, few)
-    stat("union_mean", "swarm_union", np.nanmean, few)
-    stat("connectivity_min", "swarm_connectivity", np.nanmin, few)
-    stat("connectivity_mean", "swarm_connectivity", np.nanmean, few)
-    no_obs = "the scenario has no obstacles"
-    stat("obstacle_safety_min", "swarm_obstacle_safety", np.nanmin, no_obs)
-    stat("obstacle_clearance_min_m", "swarm_obstacle_clearance_m", np.nanmin, no_obs)
-    stat("velocity_correlation_mean", "swarm_velocity_correlation", np.nanmean, few)
-    stat("velocity_correlation_final", "swarm_velocity_correlation", last, few + " at the last tick")
-    stat("collision_ratio_mean", "swarm_collision_ratio", np.nanmean, few)
-    stat("disconnected_fraction_mean", "swarm_disconnected_fraction", np.nanmean, few)
-    stat("disconnected_fraction_max", "swarm_disconnected_fraction", np.nanmax, few)
-    stat("min_distance_m", "swarm_min_distance_m", np.nanmin, few)
-    stat("speed_mean_mps", "swarm_speed_mean_mps", np.nanmean, "no UAV flying")
-    stat("speed_std_mps", "swarm_speed_std_mps", np.nanmean, "no UAV flying")
+    for key, name, reduce, reason in SERIES_STATS:
+        stat(key, name, last if reduce == "last" else _REDUCE[reduce], reason)
     speed = np.asarray(history["V"], dtype=float).reshape(g_runs, -1)
     none = (np.isnan(speed).all(axis=1) if speed.shape[1] else np.ones(g_runs, dtype=bool)).tolist()
     with warnings.catch_warnings():
