@@ -450,3 +450,43 @@ def test_a_batch_of_paper_b_ensembles_bounds_every_encounter_as_the_runs_flown_o
     bound = [k for k, name in enumerate(header) if name.endswith("escape_bound_clearance_m")]
     assert bound and any(row.split(",")[k] not in ("", "None")
                          for row in table.splitlines()[1:] for k in bound)  # encounters were bounded
+
+
+@pytest.mark.parametrize("paper", ["paper_a", "paper_b"])
+def test_double_integrator_commands_formed_as_runs_end_are_the_runs_alone_to_the_bit(paper):
+    """At the double integrator the plant flies the acceleration, and the ensemble forms the
+    logged commands (thrust, saturated, n_g_raw, phi_raw, thrust_raw, n_g, phi) over a run's
+    ticks as it ends: every key of every run, whole (history 1) or every 3rd tick (history 3),
+    equal to the bit to the run flown alone, for runs ending together and one ending early
+    (ground contact) at its own tick."""
+    base = paper_dict(paper)
+    base["timing"]["duration_s"] = 12.0
+    runs = []
+    for r in range(3):
+        run = copy.deepcopy(base)
+        run["seed"] = 1 + r
+        for i, u in enumerate(run["uavs"]):
+            u["position_m"] = [x + 4.0 * r * (i + 1 - 2 * k) for k, x in enumerate(u["position_m"])]
+        runs.append(run)
+    dive = copy.deepcopy(base)  # UAV 1 low and diving: ground contact within seconds
+    dive["uavs"][0].update(position_m=[0.0, -200.0, 8.0], gamma_deg=-20.0)
+    runs.insert(1, dive)
+    setups = [resolve(scenario_from_dict(run, paper), "double-integrator", run.get("seed", 0)) for run in runs]
+    alone = [simulate(s.scenario, "double-integrator", s.seed, setup=s) for s in setups]
+    assert alone[1].status == "ground_contact" and alone[1].end_time_s < 12.0
+    assert all(a.status == "ok" for i, a in enumerate(alone) if i != 1)
+    assert alone[0].history["saturated"].any()  # the saturation acts: its flags are not all False
+    for ens, one in zip(EnsembleSimulation(setups, history=1).run(), alone):
+        _assert_same_run(ens, one, tol=0.0)
+        _assert_same_bits(ens, one)
+    commands = ("thrust", "saturated", "n_g_raw", "phi_raw", "thrust_raw", "n_g", "phi")
+    for ens, one in zip(EnsembleSimulation(setups, history=3).run(), alone):
+        assert (ens.status, ens.end_time_s) == (one.status, one.end_time_s)
+        assert {"thrust", "saturated"} <= set(ens.history) and set(commands[2:]) <= set(ens.sparse)
+        for key, value in ens.history.items():  # every tick
+            assert np.array_equal(value, one.history[key], equal_nan=value.dtype.kind == "f"), key
+        assert set(ens.history) | set(ens.sparse) == set(one.history)
+        for key, value in ens.sparse.items():  # the ticks 0, 3, 6, ...
+            expected = one.history[key][::3]
+            assert value.shape == expected.shape, key
+            assert np.array_equal(value, expected, equal_nan=value.dtype.kind == "f"), key

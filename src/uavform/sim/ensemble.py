@@ -42,7 +42,9 @@ K}``) or not at all (``history=None``: a batch that keeps no histories). An ense
 most :data:`CHUNK_BYTES` of history (:func:`chunk_size`), which sets how many runs it flies.
 
 Per tick, :meth:`EnsembleSimulation.step` is: the sight (:meth:`~EnsembleSimulation._sight`),
-the wind, the law's ensemble form, the inverse map and saturation, the log, then the plant
+the wind, the law's ensemble form, the inverse map and saturation (at the point mass; the
+double integrator flies the acceleration, and the commands it logs are formed over a run's
+ticks as the run ends, the same floats), the log, then the plant
 (``_advance_point_mass`` / ``_advance_double_integrator``: state arrays in, (p, v, faults)
 out) and the collision screen. A compiled kernel (an optional extra) plugs in at the plant
 methods (the point mass's state ``_y`` (6,R,n) and its RK4 stages) or, for a whole tick, in
@@ -77,6 +79,9 @@ EVERY_TICK = ("t", "p", "v", "accel_cmd", "saturated", "thrust", "wind_along", "
 # recomputed from a run's p and v as it ends (the same floats as at the tick): never stored
 DERIVED = ("V", "gamma", "chi", "distance", "in_detection")
 METRIC_KEYS = EVERY_TICK + DERIVED
+# the inverse map's and saturation's logs (the every-tick ones first): at the double integrator,
+# formed as a run ends (EnsembleSimulation._commands), since its plant flies the acceleration
+COMMAND_KEYS = ("thrust", "saturated", "n_g_raw", "phi_raw", "thrust_raw", "n_g", "phi")
 EXTRA_NAMES = {"double-integrator": (), "point-mass": ("airspeed_mps", "wind_along_mps")}
 # the scenario fields the runs of one ensemble may differ in (everything else is shared)
 VARYING_UAV_FIELDS = ("position_m", "speed_mps", "gamma_deg", "chi_deg")
@@ -290,6 +295,16 @@ class EnsembleSimulation:
         self._extra_names = EXTRA_NAMES[self.level]
         self._hist, self._sparse, self._order = _allocate_ensemble(self._n_ticks, R, n, m, self._extra_names,
                                                                    self._every)
+        # the double integrator flies the acceleration: the inverse map and saturation only make
+        # the logged commands, formed over a run's ticks as it ends (:meth:`_commands`), unless a
+        # subclass's plant in its slot flies the commands (the lockstep JSBSim plants)
+        self._deferred = (self.level == "double-integrator"
+                          and type(self)._advance_double_integrator is EnsembleSimulation._advance_double_integrator)
+        if self._deferred:
+            for key in COMMAND_KEYS:
+                self._hist.pop(key, None)
+                if self._sparse is not None:
+                    self._sparse.pop(key, None)
         return self
 
     def _wind_along(self, t, h, unit, runs, shear=None):
@@ -375,9 +390,12 @@ class EnsembleSimulation:
                 self._end()
                 return True
             return self._continue_after_drop(k)
-        with np.errstate(all="ignore"):
-            raw = self._inverse_map(accel, v, wind_along, angles)
-            cmd = self._saturate(raw)
+        if self._deferred:  # formed as the runs end (:meth:`_commands`)
+            raw = cmd = None
+        else:
+            with np.errstate(all="ignore"):
+                raw = self._inverse_map(accel, v, wind_along, angles)
+                cmd = self._saturate(raw)
         # --- log (the DERIVED arrays are recomputed as a run ends)
         h = self._hist
         rows = slice(None) if all_live else live
@@ -385,8 +403,9 @@ class EnsembleSimulation:
         h["p"][k, rows] = p
         h["v"][k, rows] = v
         h["accel_cmd"][k, rows] = accel
-        h["thrust"][k, rows] = cmd.thrust_n
-        h["saturated"][k, rows] = cmd.saturated
+        if cmd is not None:
+            h["thrust"][k, rows] = cmd.thrust_n
+            h["saturated"][k, rows] = cmd.saturated
         h["wind_along"][k, rows] = wind_along
         if self.level == "point-mass":
             h["airspeed_mps"][k, rows] = self._y[3] - self._wind_state
@@ -399,11 +418,12 @@ class EnsembleSimulation:
                 if "law_active" not in s:
                     s["law_active"] = np.zeros(s["accel_avoid"].shape[:3] + (self._m,), dtype=bool)
                 s["law_active"][ks, rows] = out.active
-            s["n_g_raw"][ks, rows] = raw.n_g
-            s["phi_raw"][ks, rows] = raw.phi_rad
-            s["thrust_raw"][ks, rows] = raw.thrust_n
-            s["n_g"][ks, rows] = cmd.n_g
-            s["phi"][ks, rows] = cmd.phi_rad
+            if cmd is not None:
+                s["n_g_raw"][ks, rows] = raw.n_g
+                s["phi_raw"][ks, rows] = raw.phi_rad
+                s["thrust_raw"][ks, rows] = raw.thrust_n
+                s["n_g"][ks, rows] = cmd.n_g
+                s["phi"][ks, rows] = cmd.phi_rad
             if self.level == "point-mass":
                 s["wind_along_mps"][ks, rows] = self._wind_state
         # --- the runs that end at this tick (none, most ticks: no faulted run, not the last tick)
@@ -418,10 +438,11 @@ class EnsembleSimulation:
                 return True
             # the ending runs' rows dropped from this tick's arrays
             p, v, accel, d3 = p[keep], v[keep], accel[keep], d3[keep]
-            cmd_n, cmd_phi, cmd_t = cmd.n_g[keep], cmd.phi_rad[keep], cmd.thrust_n[keep]
+            if cmd is not None:
+                cmd_n, cmd_phi, cmd_t = cmd.n_g[keep], cmd.phi_rad[keep], cmd.thrust_n[keep]
             self._keep(keep)
             live = self._live
-        else:
+        elif cmd is not None:
             cmd_n, cmd_phi, cmd_t = cmd.n_g, cmd.phi_rad, cmd.thrust_n
         # --- advance the plant over the tick
         tk = k * dt
@@ -666,21 +687,44 @@ class EnsembleSimulation:
             if self._trig is not None:
                 self._trig, self._unit = self._trig[:, keep], self._unit[keep]
 
-    def _derived(self, p: np.ndarray, v: np.ndarray) -> dict[str, np.ndarray]:
+    def _derived(self, p: np.ndarray, v: np.ndarray, accel: np.ndarray | None = None,
+                 wind_along: np.ndarray | None = None, commands: tuple = ()) -> dict[str, np.ndarray]:
         """The DERIVED arrays of positions and velocities (...,K,n,3) (one run's, or a group's
         with a leading run axis): every tick taken as a run of :meth:`_sight` and
         ``flight_angles``, the same floats as at each tick, :data:`DERIVED_TICKS` at a time (the
-        lines of sight of a group's every tick at once would hold tens of MB)."""
+        lines of sight of a group's every tick at once would hold tens of MB). ``commands``:
+        the :data:`COMMAND_KEYS` to form too, from the ticks' ``accel`` and ``wind_along``
+        (:meth:`_commands`)."""
         lead, n = p.shape[:-2], p.shape[-2]
         p, v = p.reshape(-1, n, 3), v.reshape(-1, n, 3)
         ticks = len(p)
         out = {"V": np.empty((ticks, n)), "gamma": np.empty((ticks, n)), "chi": np.empty((ticks, n)),
                "distance": np.empty((ticks, n, self._m)), "in_detection": np.empty((ticks, n, self._m), dtype=bool)}
+        if commands:
+            accel, wind_along = accel.reshape(-1, n, 3), wind_along.reshape(-1, n)
+            out.update((key, np.empty((ticks, n, 3) if key == "saturated" else (ticks, n),
+                                      dtype=bool if key == "saturated" else float)) for key in commands)
         for a in range(0, ticks, DERIVED_TICKS):
             part = slice(a, a + DERIVED_TICKS)
-            out["V"][part], out["chi"][part], out["gamma"][part] = flight_angles(v[part])
+            angles = out["V"][part], out["chi"][part], out["gamma"][part] = flight_angles(v[part])
             _, _, out["distance"][part], out["in_detection"][part], _ = self._sight(p[part])
+            if commands:
+                formed = self._commands(accel[part], v[part], wind_along[part], angles)
+                for key in commands:
+                    out[key][part] = formed[key]
         return {key: a.reshape(*lead, *a.shape[1:]) for key, a in out.items()}
+
+    def _commands(self, accel, v, wind_along, angles) -> dict[str, np.ndarray]:
+        """The :data:`COMMAND_KEYS` of ticks (K,n): the inverse map and saturation of the ticks'
+        accelerations, as :meth:`step` forms them at the point mass. Every step of both is
+        element by element (their array paths: ufuncs, and the branches on a minimum decided
+        by each element's own value), so (K,n) arrays of a run's ticks give the floats that
+        (R,n) arrays of the tick's runs give."""
+        with np.errstate(all="ignore"):
+            raw = self._inverse_map(accel, v, wind_along, angles)
+            cmd = self._saturate(raw)
+        return {"thrust": cmd.thrust_n, "saturated": cmd.saturated, "n_g_raw": raw.n_g, "phi_raw": raw.phi_rad,
+                "thrust_raw": raw.thrust_n, "n_g": cmd.n_g, "phi": cmd.phi_rad}
 
     def _finish(self, r: int, logged: int) -> None:
         """Run ``r`` ended with ``logged`` ticks. The runs that end at one tick are formed
@@ -720,10 +764,14 @@ class EnsembleSimulation:
         for a in range(0, len(order), FINISH_GROUP):
             part = order[a:a + FINISH_GROUP]
             full = {key: np.swapaxes(value[:logged], 0, 1)[part] for key, value in self._hist.items()}
-            full.update(self._derived(full["p"], full["v"]))
+            commands = () if not self._deferred else COMMAND_KEYS if self._sparse is not None else COMMAND_KEYS[:2]
+            full.update(self._derived(full["p"], full["v"], full["accel_cmd"], full["wind_along"], commands))
             sparse = None
             if self._sparse is not None:
                 sparse = {key: np.swapaxes(value[:rows], 0, 1)[part] for key, value in self._sparse.items()}
+                for key in commands[2:]:  # the ticks 0, K, 2K, ... of the commands formed at every tick
+                    formed = full.pop(key)
+                    sparse[key] = formed if every == 1 else np.ascontiguousarray(formed[:, ::every])
             for g, r in enumerate(part.tolist()):
                 setup = self.setups[r]
                 one = {key: value[g] for key, value in full.items()}
