@@ -27,6 +27,9 @@ import numpy as np
 from numba import njit
 
 _OPTIONS = {"cache": True, "error_model": "numpy", "nogil": True}
+# the per-tick helpers inlined into their callers by numba (an out-of-line call passes every array
+# as a dozen scalars and counts its references: ~80 ns per UAV-tick at n = 4; the same floats)
+_INLINE = {**_OPTIONS, "inline": "always"}
 
 # the run's fate, one integer per run (the caller's codes: uavform.sim.compiled)
 FLEW = 0          # logged every tick of the duration
@@ -34,7 +37,7 @@ PLANT_FAULT = 1   # left the envelope while advancing the last tick but one it l
 NOT_FINITE = 2    # the law's output was not finite at the tick after the last logged
 
 
-@njit(**_OPTIONS)
+@njit(**_INLINE)
 def _maximum(a, b):
     """np.maximum of two floats: NaN if either is."""
     if a != a or b != b:
@@ -42,7 +45,7 @@ def _maximum(a, b):
     return a if a >= b else b
 
 
-@njit(**_OPTIONS)
+@njit(**_INLINE)
 def _minimum(a, b):
     """np.minimum of two floats: NaN if either is."""
     if a != a or b != b:
@@ -50,7 +53,7 @@ def _minimum(a, b):
     return a if a <= b else b
 
 
-@njit(**_OPTIONS)
+@njit(**_INLINE)
 def _shear(gust_on, shear_gain, shear_base, h, out):
     """The gust's mean wind (n,) at altitudes h: the part of V_w that depends on the state only."""
     if not gust_on:
@@ -60,13 +63,13 @@ def _shear(gust_on, shear_gain, shear_base, h, out):
         out[i] = shear_gain * math.log10(_maximum(h[i], 1.0)) + shear_base
 
 
-@njit(**_OPTIONS)
+@njit(**_INLINE)
 def _interval(t, hold):
     """The turbulence's hold interval that contains t."""
     return int(math.floor(t / hold + 1e-9))
 
 
-@njit(**_OPTIONS)
+@njit(**_INLINE)
 def _wind_along(gust_on, hold, direction, turbulence, t, shear, unit, out):
     """V_w (n,) at time t of one run (its turbulence (K,n)), from the mean wind at the UAVs'
     altitudes (:func:`_shear`) and their unit velocities (n,3)."""
@@ -79,7 +82,7 @@ def _wind_along(gust_on, hold, direction, turbulence, t, shear, unit, out):
         out[i] = speed * ((unit[i, 0] * direction[0] + unit[i, 1] * direction[1]) + unit[i, 2] * direction[2])
 
 
-@njit(**_OPTIONS)
+@njit(**_INLINE)
 def _trigonometry(y, trig, unit):
     """cos gamma, sin gamma, cos chi, sin chi (4,n) of the state rows y (6,n), and the unit
     velocities (n,3) they make, as the ensemble's _unit forms them."""
@@ -92,7 +95,7 @@ def _trigonometry(y, trig, unit):
         unit[i, 2] = sg
 
 
-@njit(**_OPTIONS)
+@njit(**_INLINE)
 def _derivatives(y, trig, have_trig, wind, n_cos_phi, lateral, c1_n_g2, thrust, c0, g, mass, out):
     """dy/dt (6,n) of the point mass (4) with the tick's held controls; ``trig``: y's
     :func:`_trigonometry` when ``have_trig``."""
@@ -115,7 +118,7 @@ def _derivatives(y, trig, have_trig, wind, n_cos_phi, lateral, c1_n_g2, thrust, 
         out[5, i] = lateral[i] / vh
 
 
-@njit(**_OPTIONS)
+@njit(**_INLINE)
 def _outside(y, min_speed, max_gamma):
     """Whether any UAV's state rows (6,n) are outside the point mass's envelope."""
     for i in range(y.shape[1]):
