@@ -143,6 +143,23 @@ def guidance(t, p, v, speed, shear, offsets, laplacian, access, ref_start, ref_v
     Writes the horizontal and 3-D centre distances and the visibility (n,m), the unit
     velocities (n,3), V_w (n,), the law's accel and its avoidance part (n,3), the command
     before and after the limits (3,n: n, phi, T). Returns whether the law's accel is finite."""
+    return _guidance(t, p, v, speed, shear,
+                     (offsets, laplacian, access, ref_start, ref_velocity, obstacles, k_p, k_v, k_g, position_gain,
+                      velocity_gain, acts, detection, collision, safe, sensor, not_self),
+                     (g, mass, c0, c1, limits), (gust_on, hold, direction, turb),
+                     (d_xy, d3, visible, unit, wind_g, accel, avoid, raw, cmd))
+
+
+@njit(**_INLINE)
+def _guidance(t, p, v, speed, shear, law, plant, gust, work):
+    """:func:`guidance` with its constants and work arrays in four tuples (law, plant, gust,
+    work, in :func:`guidance`'s order): a call of fewer than 30 arguments, which numba can
+    inline into :func:`fly` (Python passes a longer call's arguments as *args)."""
+    (offsets, laplacian, access, ref_start, ref_velocity, obstacles, k_p, k_v, k_g, position_gain, velocity_gain,
+     acts, detection, collision, safe, sensor, not_self) = law
+    g, mass, c0, c1, limits = plant
+    gust_on, hold, direction, turb = gust
+    d_xy, d3, visible, unit, wind_g, accel, avoid, raw, cmd = work
     n, m = p.shape[0], acts.shape[1]
     n_min, n_max, bank_max, t_min, t_max = limits[0], limits[1], limits[2], limits[3], limits[4]
     # --- sight: the lines of sight to every object (the UAVs, then the obstacles); a
@@ -326,6 +343,10 @@ def fly(point_mass, dt, n_ticks, n_steps, h_step, min_speed, max_gamma,
     unit_s = np.empty((n, 3))
     altitude = np.empty(n)
     half, sixth = h_step / 2, h_step / 6
+    law_c = (offsets, laplacian, access, ref_start, ref_velocity, obstacles, k_p, k_v, k_g, position_gain,
+             velocity_gain, acts, detection, collision, safe, sensor, not_self)
+    plant_c = (g, mass, c0, c1, limits)
+    work = (d_xy, d3, visible, unit, wind_g, accel, avoid, raw, cmd)
     wind_interval = -1  # the hold interval of wind_state's time
     for r in range(R):
         turb = turbulence[r]
@@ -361,10 +382,7 @@ def fly(point_mass, dt, n_ticks, n_steps, h_step, min_speed, max_gamma,
                 for i in range(n):
                     altitude[i] = p[i, 2]
                 _shear(gust_on, shear_gain, shear_base, altitude, shear_s)
-            finite = guidance(t, p, v, speed, shear_s, offsets, laplacian, access, ref_start, ref_velocity,
-                              obstacles, k_p, k_v, k_g, position_gain, velocity_gain, acts, detection, collision,
-                              safe, sensor, not_self, g, mass, c0, c1, limits, gust_on, hold, direction, turb,
-                              d_xy, d3, visible, unit, wind_g, accel, avoid, raw, cmd)
+            finite = _guidance(t, p, v, speed, shear_s, law_c, plant_c, (gust_on, hold, direction, turb), work)
             if not finite and not faulted:  # the single-run path decides this run's outcome
                 fate[r] = NOT_FINITE
                 logged[r] = k
