@@ -291,7 +291,6 @@ def guidance_tick(t, p, v, speed, offsets, laplacian, access, ref_start, ref_vel
     return finite
 
 
-@njit(**_OPTIONS)
 def fly(point_mass, dt, n_ticks, n_steps, h_step, min_speed, max_gamma,
         offsets, laplacian, access, ref_start, ref_velocity, obstacles,
         k_p, k_v, k_g, position_gain, velocity_gain, acts, detection, collision, safe, sensor, not_self,
@@ -307,6 +306,9 @@ def fly(point_mass, dt, n_ticks, n_steps, h_step, min_speed, max_gamma,
     (R,6,n) (point mass) and turbulence (R,K,n). Writes each run's history rows (R,T,...),
     ``logged`` (ticks), ``fate`` (FLEW, PLANT_FAULT, NOT_FINITE), the fault's time and, at
     the point mass, the state rows (6,n) where the plant left its envelope."""
+    # the work arrays allocated here, so that the compiled loop (_fly) runs without numba's
+    # reference counting: inlined into the loop, every helper's array arguments were counted
+    # in and out at each call, ~30% of the flight's time
     R, n = p0.shape[0], p0.shape[1]
     m = acts.shape[1]
     p = np.empty((n, 3))
@@ -342,6 +344,31 @@ def fly(point_mass, dt, n_ticks, n_steps, h_step, min_speed, max_gamma,
     trig_s = np.empty((4, n))
     unit_s = np.empty((n, 3))
     altitude = np.empty(n)
+    _fly(point_mass, dt, n_ticks, n_steps, h_step, min_speed, max_gamma, offsets, laplacian, access, ref_start,
+         ref_velocity, obstacles, k_p, k_v, k_g, position_gain, velocity_gain, acts, detection, collision, safe,
+         sensor, not_self, g, mass, c0, c1, limits, gust_on, shear_gain, shear_base, hold, direction, turbulence,
+         p0, v0, y0, h_t, h_p, h_v, h_speed, h_gamma, h_chi, h_accel, h_avoid, h_n_raw, h_phi_raw, h_thrust_raw,
+         h_n, h_phi, h_thrust, h_saturated, h_wind, h_distance, h_detection, h_airspeed, h_wind_state, logged,
+         fate, fault_time, fault_y,
+         (p, v, y, unit, speed, chi, gamma, wind_g, wind_state, d_xy, d3, visible, accel, avoid, raw, cmd, n_cmd,
+         phi_cmd, t_cmd, n_cos_phi, lateral_c, c1_n_g2, k1, k2, k3, k4, stage, shear_s, trig_s, unit_s, altitude))
+
+
+@njit(**_OPTIONS, _nrt=False)  # no allocation inside: its arrays are the caller's
+def _fly(point_mass, dt, n_ticks, n_steps, h_step, min_speed, max_gamma,
+         offsets, laplacian, access, ref_start, ref_velocity, obstacles,
+         k_p, k_v, k_g, position_gain, velocity_gain, acts, detection, collision, safe, sensor, not_self,
+         g, mass, c0, c1, limits,
+         gust_on, shear_gain, shear_base, hold, direction, turbulence,
+         p0, v0, y0,
+         h_t, h_p, h_v, h_speed, h_gamma, h_chi, h_accel, h_avoid, h_n_raw, h_phi_raw, h_thrust_raw,
+         h_n, h_phi, h_thrust, h_saturated, h_wind, h_distance, h_detection, h_airspeed, h_wind_state,
+         logged, fate, fault_time, fault_y, scratch):
+    """:func:`fly`'s loop, its work arrays (``scratch``, in :func:`fly`'s order) given."""
+    R, n = p0.shape[0], p0.shape[1]
+    m = acts.shape[1]
+    (p, v, y, unit, speed, chi, gamma, wind_g, wind_state, d_xy, d3, visible, accel, avoid, raw, cmd, n_cmd,
+     phi_cmd, t_cmd, n_cos_phi, lateral_c, c1_n_g2, k1, k2, k3, k4, stage, shear_s, trig_s, unit_s, altitude) = scratch
     half, sixth = h_step / 2, h_step / 6
     law_c = (offsets, laplacian, access, ref_start, ref_velocity, obstacles, k_p, k_v, k_g, position_gain,
              velocity_gain, acts, detection, collision, safe, sensor, not_self)
@@ -351,7 +378,9 @@ def fly(point_mass, dt, n_ticks, n_steps, h_step, min_speed, max_gamma,
     for r in range(R):
         turb = turbulence[r]
         if point_mass:
-            y[:, :] = y0[r]
+            for a in range(6):  # (element by element: an array's assignment needs numba's runtime)
+                for i in range(n):
+                    y[a, i] = y0[r, a, i]
             _trigonometry(y, trig_s, unit_s)
             _shear(gust_on, shear_gain, shear_base, y[2], shear_s)
             for i in range(n):
@@ -361,8 +390,9 @@ def fly(point_mass, dt, n_ticks, n_steps, h_step, min_speed, max_gamma,
             _wind_along(gust_on, hold, direction, turb, 0.0, shear_s, unit_s, wind_state)
             wind_interval = _interval(0.0, hold)
         else:
-            p[:, :] = p0[r]
-            v[:, :] = v0[r]
+            for i in range(n):
+                for a in range(3):
+                    p[i, a], v[i, a] = p0[r, i, a], v0[r, i, a]
         faulted = False
         fate[r] = FLEW
         for k in range(n_ticks):
@@ -453,7 +483,9 @@ def fly(point_mass, dt, n_ticks, n_steps, h_step, min_speed, max_gamma,
                         faulted = True
                         fate[r] = PLANT_FAULT
                         fault_time[r] = tk
-                        fault_y[r] = y
+                        for a in range(6):
+                            for i in range(n):
+                                fault_y[r, a, i] = y[a, i]
                         break
                 t_end = fault_time[r] if faulted else tk
                 _wind_along(gust_on, hold, direction, turb, t_end, shear_s, unit_s, wind_state)
