@@ -6,6 +6,7 @@ paper_a's Monte Carlo, against the numpy ensemble; and what compiling the kernel
     python benchmarks/compiled_throughput.py --level point-mass --runs 2000 --numpy   # the same batch, numpy
     python benchmarks/compiled_throughput.py --compile                                # the JIT's cost
     python benchmarks/compiled_throughput.py --level point-mass --split               # in-process, CPU
+    python benchmarks/compiled_throughput.py --level point-mass --kernel              # the kernel's flight alone
     python benchmarks/compiled_throughput.py --level point-mass --runs 200 --agreement
     python benchmarks/compiled_throughput.py --single [--repeat 5]                    # single runs, both paths
 
@@ -20,6 +21,10 @@ gust seeds, 100 s) at one level with RUNS runs. Figures, each a JSON line:
 - ``--split``: one chunk of 64 runs in this process, CPU ms per run of the kernel's flight
   (compiled earlier: the marginal cost) and of each run's record (its metrics, as a batch
   forms them), against the numpy ensemble's flight of the same chunk.
+- ``--kernel``: the kernel's flight alone (``compiled_kernels.fly`` on one call's chunk of
+  KERNEL_RUNS runs, compiled earlier), CPU ns per UAV-tick (runs x UAVs x ticks) and ms per
+  run, the least of five calls: what the per-tick work costs without the chunk's setup and
+  each run's collisions, record and metrics.
 - ``--agreement``: the largest position difference (m) of RUNS compiled runs from the same
   runs in the numpy ensemble (tests/test_compiled.py asserts 1e-6 m).
 - ``--compile``: in a fresh process with an empty numba cache, the first chunk's wall time
@@ -149,6 +154,27 @@ def split(level: str) -> dict:
             "numpy_flight_ms_per_run": round((c3 - c2) * per, 2),
             "compiled_flight_run_seconds_per_cpu_second": round(duration / (best * per / 1000.0)),
             "uav_ticks_per_cpu_second": round(len(setups) * setups[0].scenario.n_uav * setups[0].n_ticks / best),
+            "load": _load()}
+
+
+def kernel(level: str, repeat: int = 5) -> dict:
+    """CPU per UAV-tick of the kernel's flight of one call's chunk (module docstring)."""
+    from uavform.sim import compiled_kernels
+    from uavform.sim.compiled_core import KERNEL_RUNS, Chunk
+    from uavform.sim.loop import _allocate, object_labels
+
+    setups = _setups(level, KERNEL_RUNS)
+    first = setups[0]
+    chunk = Chunk(setups, first.law.build(first.law_context), object_labels(first.scenario), _allocate)
+    chunk.fly(compiled_kernels)  # compiled (or loaded) before timing
+    best = float("inf")
+    for _ in range(repeat):
+        c0 = time.process_time()
+        chunk.fly(compiled_kernels)
+        best = min(best, time.process_time() - c0)
+    uav_ticks = chunk.R * chunk.n * chunk.n_ticks
+    return {"figure": "kernel", "level": level, "runs": chunk.R, "n_uav": chunk.n, "ticks": chunk.n_ticks,
+            "ns_per_uav_tick": round(best / uav_ticks * 1e9, 1), "ms_per_run": round(best / chunk.R * 1e3, 3),
             "load": _load()}
 
 
@@ -345,6 +371,7 @@ def main() -> None:
     ap.add_argument("--numpy", action="store_true", help="the same batch with the numpy ensemble only")
     ap.add_argument("--split", action="store_true", help="CPU per run of one chunk, in this process")
     ap.add_argument("--compile", action="store_true", help="the kernel's compile and cache-load time")
+    ap.add_argument("--kernel", action="store_true", help="CPU per UAV-tick of the kernel's flight alone")
     ap.add_argument("--agreement", action="store_true", help="the largest position difference from numpy's runs")
     ap.add_argument("--single", action="store_true", help="single runs with and without the extra, interleaved")
     ap.add_argument("--in-process", action="store_true", help="--single's 6-DOF figure in one process")
@@ -361,6 +388,8 @@ def main() -> None:
         print(json.dumps(compile_single()))
     elif args.split:
         print(json.dumps(split(args.level)))
+    elif args.kernel:
+        print(json.dumps(kernel(args.level)))
     else:
         print(json.dumps(batch(args.level, args.runs, args.workers, args.numpy)))
 

@@ -449,8 +449,9 @@ def _fly(point_mass, dt, n_ticks, n_steps, h_step, min_speed, max_gamma,
             tk = k * dt
             if point_mass:
                 for i in range(n):
-                    n_cos_phi[i] = n_cmd[i] * math.cos(phi_cmd[i])
-                    lateral_c[i] = g * n_cmd[i] * math.sin(phi_cmd[i])
+                    phi_i = phi_cmd[i]  # (one load: its cos and sin then one sincos call)
+                    n_cos_phi[i] = n_cmd[i] * math.cos(phi_i)
+                    lateral_c[i] = g * n_cmd[i] * math.sin(phi_i)
                     c1_n_g2[i] = c1 * (n_cmd[i] * n_cmd[i])
                 for step in range(n_steps):
                     # the wind sampled once per step (at its start) and held over its stages;
