@@ -148,6 +148,23 @@ def test_a_run_that_reaches_the_ground_ends_as_in_the_numpy_ensemble(level):
     assert [_departure(a, b) for a, b in zip(fast, numpy_runs)] == [None] * 3
 
 
+def test_a_run_whose_speed_collapses_ends_as_in_the_numpy_ensemble():
+    """The point mass's envelope left within the first tick (UAV 1 at 5 m/s: the drag of the
+    commanded load stops it), its fault named from the state where the plant stopped (the
+    kernel's copy of it), and the chunk's next run flown from its own start."""
+    base = paper_dict("paper_a")
+    base["timing"]["duration_s"] = 10.0
+    slow = copy.deepcopy(base)
+    slow["uavs"][0].update(speed_mps=5.0)
+    setups = [_setup(base), _setup(slow), _setup(base, seed=5)]
+    fast = compiled.simulate_chunk(setups)
+    numpy_runs = EnsembleSimulation(setups).run()
+    assert [r.status for r in fast] == ["ok", "speed_collapse", "ok"]
+    assert fast[1].status_reason == numpy_runs[1].status_reason
+    assert fast[1].status_reason.startswith("UAV 1 at V = ")
+    assert [_departure(a, b) for a, b in zip(fast, numpy_runs)] == [None] * 3
+
+
 def test_a_collision_ends_the_run_as_in_the_numpy_ensemble():
     base = paper_dict("paper_a")
     base["timing"]["duration_s"] = 10.0
