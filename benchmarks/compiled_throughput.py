@@ -18,9 +18,9 @@ gust seeds, 100 s) at one level with RUNS runs. Figures, each a JSON line:
   time) and per CPU second of the driver and its workers, the peak RSS (sampled every 0.1 s),
   the load average before and after (the machine is shared). The kernel is compiled before
   the batch (numba's cache), so the batch pays only loading it, once per worker.
-- ``--split``: one chunk of 64 runs in this process, CPU ms per run of the kernel's flight
-  (compiled earlier: the marginal cost) and of each run's record (its metrics, as a batch
-  forms them), against the numpy ensemble's flight of the same chunk.
+- ``--split``: one ensemble chunk (``DEFAULT_CHUNK`` runs, 256) in this process, CPU ms per
+  run of the kernel's flight (compiled earlier: the marginal cost) and of each run's record
+  (its metrics, as a batch forms them), against the numpy ensemble's flight of the same chunk.
 - ``--kernel``: the kernel's flight alone (``compiled_kernels.fly`` on one call's chunk of
   KERNEL_RUNS runs, compiled earlier), CPU ns per UAV-tick (runs x UAVs x ticks) and ms per
   run, the least of five calls: what the per-tick work costs without the chunk's setup and
@@ -128,7 +128,7 @@ def batch(level: str, runs: int, workers: int, numpy_only: bool) -> dict:
 
 
 def split(level: str) -> dict:
-    """CPU ms per run of one chunk of 64: the compiled flight, the records, the numpy flight."""
+    """CPU ms per run of one ensemble chunk: the compiled flight, the records, the numpy flight."""
     from uavform.sim import compiled
     from uavform.sim.batch import chunk_record
     from uavform.sim.ensemble import DEFAULT_CHUNK, EnsembleSimulation

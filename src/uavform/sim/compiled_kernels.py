@@ -17,6 +17,12 @@ logged distances and positions, by the collision tracker), the fault messages (f
 state where the plant left its envelope), and a run whose law output is not finite (flown
 again alone). ``error_model="numpy"``: a division by zero is inf or NaN, as on arrays (the
 envelope test then ends the run), never a Python exception.
+
+What keeps the loop cheap (the floats unchanged, no fastmath): every helper and the guidance
+tick are inlined into it by numba (``inline="always"``; an out-of-line call passes each array
+as a dozen scalars), and the loop (``_fly``) is compiled without numba's runtime, so that no
+array's reference count is touched per tick: :func:`fly` allocates its work arrays.
+``python benchmarks/compiled_throughput.py --kernel`` measures its CPU per UAV-tick.
 """
 
 from __future__ import annotations
