@@ -165,6 +165,40 @@ def test_a_run_whose_speed_collapses_ends_as_in_the_numpy_ensemble():
     assert [_departure(a, b) for a, b in zip(fast, numpy_runs)] == [None] * 3
 
 
+def test_a_kernel_call_writes_over_the_last_ones_histories_only_when_no_run_holds_them(tmp_path):
+    """Chunk.fly's ``spare``: reused once no run's history refers to it, and a run's history
+    kept alive is never written over; a chunk of two kernel calls whose results are dropped
+    as they come (reusing) flies the runs as one that keeps them (not reusing)."""
+    from uavform.sim import compiled_kernels
+    from uavform.sim.compiled_core import KERNEL_RUNS, Chunk
+    from uavform.sim.loop import _allocate, object_labels
+
+    setups = _mc_setups(tmp_path, "point-mass", KERNEL_RUNS // 2 + 2)
+    first = setups[0]
+    chunk = Chunk(setups[:KERNEL_RUNS], first.law.build(first.law_context), object_labels(first.scenario), _allocate)
+    out = chunk.fly(compiled_kernels)
+    hist = out["hist"]
+    held, _ = chunk.result(0, out, compiled_kernels)
+    del out
+    kept = held.history["p"].copy()
+    assert chunk.fly(compiled_kernels, hist)["hist"] is not hist  # run 0's history still a view of it
+    assert np.array_equal(held.history["p"], kept)
+    del held
+    again = chunk.fly(compiled_kernels, hist)
+    assert again["hist"] is hist
+    assert np.array_equal(again["hist"]["p"][0, :len(kept)], kept)
+
+    last = {}
+    dropped = compiled.simulate_chunk(setups, on_result=lambda i, result, how: last.setdefault(
+        i, (result.status, result.history["p"][-1].copy(), result.history["distance"].min())) and None)
+    assert dropped == [None] * len(setups) and len(setups) > KERNEL_RUNS
+    kept_runs = compiled.simulate_chunk(setups)
+    for i, result in enumerate(kept_runs):
+        status, end, closest = last[i]
+        assert (status, closest) == (result.status, result.history["distance"].min())
+        assert np.array_equal(end, result.history["p"][-1])
+
+
 def test_a_collision_ends_the_run_as_in_the_numpy_ensemble():
     base = paper_dict("paper_a")
     base["timing"]["duration_s"] = 10.0

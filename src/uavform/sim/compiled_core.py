@@ -17,6 +17,7 @@ from __future__ import annotations
 import importlib.util
 import math
 import os
+import sys
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -133,6 +134,13 @@ class Flown:
     fault: Fault | Collision | None = None
 
 
+def _unreferenced(hist: dict) -> bool:
+    """Whether nothing but ``hist`` refers to its arrays: no run's history (a view of them) is
+    alive. Reusing them saves a new allocation's page faults (~30 MB per kernel call: about
+    1 ms of system time per run, as much as a sixth of a batch's CPU per run)."""
+    return all(sys.getrefcount(hist[key]) == 2 for key in hist)  # the dict's reference and the argument
+
+
 # runs per kernel call: a call's histories are held until its runs are delivered (~2 MB per
 # 100 s run), so a batch worker holds 32 MB of them beside numba's ~120 MB rather than a whole
 # chunk's 130 MB; the kernel's cost per call is a few microseconds
@@ -186,11 +194,19 @@ class Chunk:
             self.v0 = np.stack([sp.initial_velocities() for sp in specs]).astype(float)
         self.h_step = self.dt / self.n_steps
 
-    def fly(self, kernels) -> dict:
-        """Call the kernel; returns its outputs: the histories (R,T,...) and each run's fate."""
+    def fly(self, kernels, spare: dict | None = None) -> dict:
+        """Call the kernel; returns its outputs: the histories (R,T,...) and each run's fate.
+        ``spare``: an earlier call's histories (its output's ``hist``), written over instead of
+        allocating new ones if they have this call's shapes and no run's history refers to
+        them any more (:func:`_unreferenced`)."""
         R, T, n = self.R, self.n_ticks, self.n
         one = self._template
-        hist = {key: np.empty((R, T, *value.shape[1:]), dtype=value.dtype) for key, value in one.items()}
+        shapes = {key: ((R, T, *value.shape[1:]), value.dtype) for key, value in one.items()}
+        if spare is not None and _unreferenced(spare) and all(
+                key in spare and (spare[key].shape, spare[key].dtype) == shape for key, shape in shapes.items()):
+            hist = spare
+        else:
+            hist = {key: np.empty(shape, dtype=dtype) for key, (shape, dtype) in shapes.items()}
         extras = [hist[name] if name in hist else np.empty((0, 0, 0)) for name in ("airspeed_mps", "wind_along_mps")]
         logged = np.zeros(R, dtype=np.int64)
         fate = np.zeros(R, dtype=np.int64)
