@@ -166,7 +166,7 @@ def test_a_run_whose_speed_collapses_ends_as_in_the_numpy_ensemble():
 
 
 def test_a_kernel_call_writes_over_the_last_ones_histories_only_when_no_run_holds_them(tmp_path):
-    """Chunk.fly's ``spare``: reused once no run's history refers to it, and a run's history
+    """Chunk.fly's ``spares``: one reused once no run's history refers to it, and a run's history
     kept alive is never written over; a chunk of two kernel calls whose results are dropped
     as they come (reusing) flies the runs as one that keeps them (not reusing)."""
     from uavform.sim import compiled_kernels
@@ -181,10 +181,10 @@ def test_a_kernel_call_writes_over_the_last_ones_histories_only_when_no_run_hold
     held, _ = chunk.result(0, out, compiled_kernels)
     del out
     kept = held.history["p"].copy()
-    assert chunk.fly(compiled_kernels, hist)["hist"] is not hist  # run 0's history still a view of it
+    assert chunk.fly(compiled_kernels, [hist])["hist"] is not hist  # run 0's history still a view of it
     assert np.array_equal(held.history["p"], kept)
     del held
-    again = chunk.fly(compiled_kernels, hist)
+    again = chunk.fly(compiled_kernels, [hist])
     assert again["hist"] is hist
     assert np.array_equal(again["hist"]["p"][0, :len(kept)], kept)
 

@@ -73,12 +73,15 @@ def simulate_chunk(setups: list[RunSetup], on_result=None) -> list | None:
 
     labels = object_labels(first.scenario)
     results: list = [None] * len(setups)
-    spare = None  # the last call's histories, reused where no result holds them (Chunk.fly)
+    # the last two calls' histories, written over where no result holds them any more
+    # (Chunk.fly): the caller may hold the last call's runs until the next call's first
+    # arrives (a batch forms the records of runs delivered together at once)
+    spares: list[dict] = []
     for start in range(0, len(setups), KERNEL_RUNS):
         wall0 = time.perf_counter()
         part = setups[start:start + KERNEL_RUNS]
         chunk = Chunk(part, law, labels, _allocate)
-        out = chunk.fly(compiled_kernels, spare)
+        out = chunk.fly(compiled_kernels, spares)
         for r, setup in enumerate(part):
             flown, why = chunk.result(r, out, compiled_kernels)
             if flown is None:  # the numpy loop decides this run's outcome
@@ -88,6 +91,6 @@ def simulate_chunk(setups: list[RunSetup], on_result=None) -> list | None:
                 result.wall_time_s = (time.perf_counter() - wall0) / len(part)  # the run's share, as the ensemble's
                 why = FLOWN
             results[start + r] = result if on_result is None else on_result(start + r, result, why)
-        spare = out["hist"]
+        spares = [h for h in spares if h is not out["hist"]][-1:] + [out["hist"]]
         del chunk, out  # (the histories live on only in the results the caller keeps)
     return results

@@ -194,18 +194,18 @@ class Chunk:
             self.v0 = np.stack([sp.initial_velocities() for sp in specs]).astype(float)
         self.h_step = self.dt / self.n_steps
 
-    def fly(self, kernels, spare: dict | None = None) -> dict:
+    def fly(self, kernels, spares: list[dict] = ()) -> dict:
         """Call the kernel; returns its outputs: the histories (R,T,...) and each run's fate.
-        ``spare``: an earlier call's histories (its output's ``hist``), written over instead of
-        allocating new ones if they have this call's shapes and no run's history refers to
-        them any more (:func:`_unreferenced`)."""
+        ``spares``: earlier calls' histories (their outputs' ``hist``); the first with this
+        call's shapes that no run's history refers to any more (:func:`_unreferenced`) is
+        written over instead of allocating new ones."""
         R, T, n = self.R, self.n_ticks, self.n
         one = self._template
         shapes = {key: ((R, T, *value.shape[1:]), value.dtype) for key, value in one.items()}
-        if spare is not None and _unreferenced(spare) and all(
-                key in spare and (spare[key].shape, spare[key].dtype) == shape for key, shape in shapes.items()):
-            hist = spare
-        else:
+        hist = next((spare for spare in spares if spare.keys() == shapes.keys() and all(
+            (spare[key].shape, spare[key].dtype) == shape for key, shape in shapes.items()) and _unreferenced(spare)),
+            None)
+        if hist is None:
             hist = {key: np.empty(shape, dtype=dtype) for key, (shape, dtype) in shapes.items()}
         extras = [hist[name] if name in hist else np.empty((0, 0, 0)) for name in ("airspeed_mps", "wind_along_mps")]
         logged = np.zeros(R, dtype=np.int64)
