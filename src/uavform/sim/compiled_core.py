@@ -142,8 +142,9 @@ def _unreferenced(hist: dict) -> bool:
 
 
 # runs per kernel call: a call's histories are held until its runs are delivered (~2 MB per
-# 100 s run), so a batch worker holds 32 MB of them beside numba's ~120 MB rather than a whole
-# chunk's 130 MB; the kernel's cost per call is a few microseconds
+# 100 s run), so a batch worker holds 32 MB of them per call, and up to two calls' (one
+# delivered, one kept to be written over: simulate_chunk), beside numba's ~120 MB rather than a
+# whole chunk's 130 MB; the kernel's cost per call is a few microseconds
 KERNEL_RUNS = 16
 
 
