@@ -17,6 +17,12 @@ logged distances and positions, by the collision tracker), the fault messages (f
 state where the plant left its envelope), and a run whose law output is not finite (flown
 again alone). ``error_model="numpy"``: a division by zero is inf or NaN, as on arrays (the
 envelope test then ends the run), never a Python exception.
+
+What keeps the loop cheap (the floats unchanged, no fastmath): every helper and the guidance
+tick are inlined into it by numba (``inline="always"``; an out-of-line call passes each array
+as a dozen scalars), and the loop (``_fly``) is compiled without numba's runtime, so that no
+array's reference count is touched per tick: :func:`fly` allocates its work arrays.
+``python benchmarks/compiled_throughput.py --kernel`` measures its CPU per UAV-tick.
 """
 
 from __future__ import annotations
@@ -27,6 +33,9 @@ import numpy as np
 from numba import njit
 
 _OPTIONS = {"cache": True, "error_model": "numpy", "nogil": True}
+# the per-tick helpers inlined into their callers by numba (an out-of-line call passes every array
+# as a dozen scalars and counts its references: ~80 ns per UAV-tick at n = 4; the same floats)
+_INLINE = {**_OPTIONS, "inline": "always"}
 
 # the run's fate, one integer per run (the caller's codes: uavform.sim.compiled)
 FLEW = 0          # logged every tick of the duration
@@ -34,7 +43,7 @@ PLANT_FAULT = 1   # left the envelope while advancing the last tick but one it l
 NOT_FINITE = 2    # the law's output was not finite at the tick after the last logged
 
 
-@njit(**_OPTIONS)
+@njit(**_INLINE)
 def _maximum(a, b):
     """np.maximum of two floats: NaN if either is."""
     if a != a or b != b:
@@ -42,7 +51,7 @@ def _maximum(a, b):
     return a if a >= b else b
 
 
-@njit(**_OPTIONS)
+@njit(**_INLINE)
 def _minimum(a, b):
     """np.minimum of two floats: NaN if either is."""
     if a != a or b != b:
@@ -50,7 +59,7 @@ def _minimum(a, b):
     return a if a <= b else b
 
 
-@njit(**_OPTIONS)
+@njit(**_INLINE)
 def _shear(gust_on, shear_gain, shear_base, h, out):
     """The gust's mean wind (n,) at altitudes h: the part of V_w that depends on the state only."""
     if not gust_on:
@@ -60,13 +69,13 @@ def _shear(gust_on, shear_gain, shear_base, h, out):
         out[i] = shear_gain * math.log10(_maximum(h[i], 1.0)) + shear_base
 
 
-@njit(**_OPTIONS)
+@njit(**_INLINE)
 def _interval(t, hold):
     """The turbulence's hold interval that contains t."""
     return int(math.floor(t / hold + 1e-9))
 
 
-@njit(**_OPTIONS)
+@njit(**_INLINE)
 def _wind_along(gust_on, hold, direction, turbulence, t, shear, unit, out):
     """V_w (n,) at time t of one run (its turbulence (K,n)), from the mean wind at the UAVs'
     altitudes (:func:`_shear`) and their unit velocities (n,3)."""
@@ -79,7 +88,7 @@ def _wind_along(gust_on, hold, direction, turbulence, t, shear, unit, out):
         out[i] = speed * ((unit[i, 0] * direction[0] + unit[i, 1] * direction[1]) + unit[i, 2] * direction[2])
 
 
-@njit(**_OPTIONS)
+@njit(**_INLINE)
 def _trigonometry(y, trig, unit):
     """cos gamma, sin gamma, cos chi, sin chi (4,n) of the state rows y (6,n), and the unit
     velocities (n,3) they make, as the ensemble's _unit forms them."""
@@ -92,7 +101,7 @@ def _trigonometry(y, trig, unit):
         unit[i, 2] = sg
 
 
-@njit(**_OPTIONS)
+@njit(**_INLINE)
 def _derivatives(y, trig, have_trig, wind, n_cos_phi, lateral, c1_n_g2, thrust, c0, g, mass, out):
     """dy/dt (6,n) of the point mass (4) with the tick's held controls; ``trig``: y's
     :func:`_trigonometry` when ``have_trig``."""
@@ -115,7 +124,7 @@ def _derivatives(y, trig, have_trig, wind, n_cos_phi, lateral, c1_n_g2, thrust, 
         out[5, i] = lateral[i] / vh
 
 
-@njit(**_OPTIONS)
+@njit(**_INLINE)
 def _outside(y, min_speed, max_gamma):
     """Whether any UAV's state rows (6,n) are outside the point mass's envelope."""
     for i in range(y.shape[1]):
@@ -140,6 +149,23 @@ def guidance(t, p, v, speed, shear, offsets, laplacian, access, ref_start, ref_v
     Writes the horizontal and 3-D centre distances and the visibility (n,m), the unit
     velocities (n,3), V_w (n,), the law's accel and its avoidance part (n,3), the command
     before and after the limits (3,n: n, phi, T). Returns whether the law's accel is finite."""
+    return _guidance(t, p, v, speed, shear,
+                     (offsets, laplacian, access, ref_start, ref_velocity, obstacles, k_p, k_v, k_g, position_gain,
+                      velocity_gain, acts, detection, collision, safe, sensor, not_self),
+                     (g, mass, c0, c1, limits), (gust_on, hold, direction, turb),
+                     (d_xy, d3, visible, unit, wind_g, accel, avoid, raw, cmd))
+
+
+@njit(**_INLINE)
+def _guidance(t, p, v, speed, shear, law, plant, gust, work):
+    """:func:`guidance` with its constants and work arrays in four tuples (law, plant, gust,
+    work, in :func:`guidance`'s order): a call of fewer than 30 arguments, which numba can
+    inline into :func:`fly` (Python passes a longer call's arguments as *args)."""
+    (offsets, laplacian, access, ref_start, ref_velocity, obstacles, k_p, k_v, k_g, position_gain, velocity_gain,
+     acts, detection, collision, safe, sensor, not_self) = law
+    g, mass, c0, c1, limits = plant
+    gust_on, hold, direction, turb = gust
+    d_xy, d3, visible, unit, wind_g, accel, avoid, raw, cmd = work
     n, m = p.shape[0], acts.shape[1]
     n_min, n_max, bank_max, t_min, t_max = limits[0], limits[1], limits[2], limits[3], limits[4]
     # --- sight: the lines of sight to every object (the UAVs, then the obstacles); a
@@ -271,7 +297,6 @@ def guidance_tick(t, p, v, speed, offsets, laplacian, access, ref_start, ref_vel
     return finite
 
 
-@njit(**_OPTIONS)
 def fly(point_mass, dt, n_ticks, n_steps, h_step, min_speed, max_gamma,
         offsets, laplacian, access, ref_start, ref_velocity, obstacles,
         k_p, k_v, k_g, position_gain, velocity_gain, acts, detection, collision, safe, sensor, not_self,
@@ -287,6 +312,9 @@ def fly(point_mass, dt, n_ticks, n_steps, h_step, min_speed, max_gamma,
     (R,6,n) (point mass) and turbulence (R,K,n). Writes each run's history rows (R,T,...),
     ``logged`` (ticks), ``fate`` (FLEW, PLANT_FAULT, NOT_FINITE), the fault's time and, at
     the point mass, the state rows (6,n) where the plant left its envelope."""
+    # the work arrays allocated here, so that the compiled loop (_fly) runs without numba's
+    # reference counting: inlined into the loop, every helper's array arguments were counted
+    # in and out at each call, ~30% of the flight's time
     R, n = p0.shape[0], p0.shape[1]
     m = acts.shape[1]
     p = np.empty((n, 3))
@@ -322,12 +350,43 @@ def fly(point_mass, dt, n_ticks, n_steps, h_step, min_speed, max_gamma,
     trig_s = np.empty((4, n))
     unit_s = np.empty((n, 3))
     altitude = np.empty(n)
+    _fly(point_mass, dt, n_ticks, n_steps, h_step, min_speed, max_gamma, offsets, laplacian, access, ref_start,
+         ref_velocity, obstacles, k_p, k_v, k_g, position_gain, velocity_gain, acts, detection, collision, safe,
+         sensor, not_self, g, mass, c0, c1, limits, gust_on, shear_gain, shear_base, hold, direction, turbulence,
+         p0, v0, y0, h_t, h_p, h_v, h_speed, h_gamma, h_chi, h_accel, h_avoid, h_n_raw, h_phi_raw, h_thrust_raw,
+         h_n, h_phi, h_thrust, h_saturated, h_wind, h_distance, h_detection, h_airspeed, h_wind_state, logged,
+         fate, fault_time, fault_y,
+         (p, v, y, unit, speed, chi, gamma, wind_g, wind_state, d_xy, d3, visible, accel, avoid, raw, cmd, n_cmd,
+         phi_cmd, t_cmd, n_cos_phi, lateral_c, c1_n_g2, k1, k2, k3, k4, stage, shear_s, trig_s, unit_s, altitude))
+
+
+@njit(**_OPTIONS, _nrt=False)  # no allocation inside: its arrays are the caller's
+def _fly(point_mass, dt, n_ticks, n_steps, h_step, min_speed, max_gamma,
+         offsets, laplacian, access, ref_start, ref_velocity, obstacles,
+         k_p, k_v, k_g, position_gain, velocity_gain, acts, detection, collision, safe, sensor, not_self,
+         g, mass, c0, c1, limits,
+         gust_on, shear_gain, shear_base, hold, direction, turbulence,
+         p0, v0, y0,
+         h_t, h_p, h_v, h_speed, h_gamma, h_chi, h_accel, h_avoid, h_n_raw, h_phi_raw, h_thrust_raw,
+         h_n, h_phi, h_thrust, h_saturated, h_wind, h_distance, h_detection, h_airspeed, h_wind_state,
+         logged, fate, fault_time, fault_y, scratch):
+    """:func:`fly`'s loop, its work arrays (``scratch``, in :func:`fly`'s order) given."""
+    R, n = p0.shape[0], p0.shape[1]
+    m = acts.shape[1]
+    (p, v, y, unit, speed, chi, gamma, wind_g, wind_state, d_xy, d3, visible, accel, avoid, raw, cmd, n_cmd,
+     phi_cmd, t_cmd, n_cos_phi, lateral_c, c1_n_g2, k1, k2, k3, k4, stage, shear_s, trig_s, unit_s, altitude) = scratch
     half, sixth = h_step / 2, h_step / 6
+    law_c = (offsets, laplacian, access, ref_start, ref_velocity, obstacles, k_p, k_v, k_g, position_gain,
+             velocity_gain, acts, detection, collision, safe, sensor, not_self)
+    plant_c = (g, mass, c0, c1, limits)
+    work = (d_xy, d3, visible, unit, wind_g, accel, avoid, raw, cmd)
     wind_interval = -1  # the hold interval of wind_state's time
     for r in range(R):
         turb = turbulence[r]
         if point_mass:
-            y[:, :] = y0[r]
+            for a in range(6):  # (element by element: an array's assignment needs numba's runtime)
+                for i in range(n):
+                    y[a, i] = y0[r, a, i]
             _trigonometry(y, trig_s, unit_s)
             _shear(gust_on, shear_gain, shear_base, y[2], shear_s)
             for i in range(n):
@@ -337,8 +396,9 @@ def fly(point_mass, dt, n_ticks, n_steps, h_step, min_speed, max_gamma,
             _wind_along(gust_on, hold, direction, turb, 0.0, shear_s, unit_s, wind_state)
             wind_interval = _interval(0.0, hold)
         else:
-            p[:, :] = p0[r]
-            v[:, :] = v0[r]
+            for i in range(n):
+                for a in range(3):
+                    p[i, a], v[i, a] = p0[r, i, a], v0[r, i, a]
         faulted = False
         fate[r] = FLEW
         for k in range(n_ticks):
@@ -358,10 +418,7 @@ def fly(point_mass, dt, n_ticks, n_steps, h_step, min_speed, max_gamma,
                 for i in range(n):
                     altitude[i] = p[i, 2]
                 _shear(gust_on, shear_gain, shear_base, altitude, shear_s)
-            finite = guidance(t, p, v, speed, shear_s, offsets, laplacian, access, ref_start, ref_velocity,
-                              obstacles, k_p, k_v, k_g, position_gain, velocity_gain, acts, detection, collision,
-                              safe, sensor, not_self, g, mass, c0, c1, limits, gust_on, hold, direction, turb,
-                              d_xy, d3, visible, unit, wind_g, accel, avoid, raw, cmd)
+            finite = _guidance(t, p, v, speed, shear_s, law_c, plant_c, (gust_on, hold, direction, turb), work)
             if not finite and not faulted:  # the single-run path decides this run's outcome
                 fate[r] = NOT_FINITE
                 logged[r] = k
@@ -398,8 +455,9 @@ def fly(point_mass, dt, n_ticks, n_steps, h_step, min_speed, max_gamma,
             tk = k * dt
             if point_mass:
                 for i in range(n):
-                    n_cos_phi[i] = n_cmd[i] * math.cos(phi_cmd[i])
-                    lateral_c[i] = g * n_cmd[i] * math.sin(phi_cmd[i])
+                    phi_i = phi_cmd[i]  # (one load: its cos and sin then one sincos call)
+                    n_cos_phi[i] = n_cmd[i] * math.cos(phi_i)
+                    lateral_c[i] = g * n_cmd[i] * math.sin(phi_i)
                     c1_n_g2[i] = c1 * (n_cmd[i] * n_cmd[i])
                 for step in range(n_steps):
                     # the wind sampled once per step (at its start) and held over its stages;
@@ -432,7 +490,9 @@ def fly(point_mass, dt, n_ticks, n_steps, h_step, min_speed, max_gamma,
                         faulted = True
                         fate[r] = PLANT_FAULT
                         fault_time[r] = tk
-                        fault_y[r] = y
+                        for a in range(6):
+                            for i in range(n):
+                                fault_y[r, a, i] = y[a, i]
                         break
                 t_end = fault_time[r] if faulted else tk
                 _wind_along(gust_on, hold, direction, turb, t_end, shear_s, unit_s, wind_state)
