@@ -315,7 +315,7 @@ def fly(point_mass, dt, n_ticks, n_steps, h_step, min_speed, max_gamma,
     # the work arrays allocated here, so that the compiled loop (_fly) runs without numba's
     # reference counting: inlined into the loop, every helper's array arguments were counted
     # in and out at each call, ~30% of the flight's time
-    R, n = p0.shape[0], p0.shape[1]
+    n = p0.shape[1]
     m = acts.shape[1]
     p = np.empty((n, 3))
     v = np.empty((n, 3))
