@@ -5,6 +5,7 @@ from __future__ import annotations
 import copy
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
@@ -57,3 +58,40 @@ def _numpy_ensembles():
     with pytest.MonkeyPatch.context() as patch:
         patch.setenv("UAVFORM_COMPILED", "0")
         yield
+
+
+def run_departure(a, b, tol: float, absolute=("p", "v", "distance"), end_time_tol: float = 0.0,
+                  collision_tol: float = 0.0) -> str | None:
+    """Where run result ``a`` departs from ``b`` (None: nowhere). Status, reason, faulted UAV
+    and tick count exactly; the end time to ``end_time_tol``; the history's keys, shapes, flags
+    and NaNs exactly; the keys ``absolute`` (lengths and speeds) to ``tol`` and the rest
+    (accelerations of 1e9 m/s^2 at a collision region's edge, thrusts, angles) to ``tol`` of
+    their size; the collision records' numbers to ``collision_tol``, the rest exactly."""
+    if (a.status, a.status_reason, a.fault_uav, len(a.history["t"])) != (
+            b.status, b.status_reason, b.fault_uav, len(b.history["t"])):
+        return f"status {a.status} ({a.status_reason}, {len(a.history['t'])} ticks) vs {b.status} " \
+               f"({b.status_reason}, {len(b.history['t'])} ticks)"
+    if abs(a.end_time_s - b.end_time_s) > end_time_tol:
+        return f"end time {a.end_time_s} vs {b.end_time_s}"
+    if set(a.history) != set(b.history):
+        return f"history keys {sorted(set(a.history) ^ set(b.history))}"
+    for key, x in b.history.items():
+        y = a.history[key]
+        if x.shape != y.shape:
+            return f"{key} shape {y.shape} vs {x.shape}"
+        if x.dtype == bool:
+            if (x != y).any():
+                return f"{key} differs first at t = {a.history['t'][np.flatnonzero((x != y).reshape(len(x), -1).any(1))[0]]}"
+        elif (np.isnan(x) != np.isnan(y)).any():
+            return f"{key} is NaN in one only"
+        else:
+            scale = 1.0 if key in absolute else np.maximum(1.0, np.abs(np.nan_to_num(x)))
+            excess = np.nanmax(np.abs(x - y) / scale, initial=0.0)
+            if excess > tol:
+                return f"{key} departs by {excess:.3g} (of {tol:g})"
+    ca, cb = ([c.as_dict(range(99), range(99)) for c in r.collisions] for r in (a, b))
+    if len(ca) != len(cb) or any(x.keys() != y.keys() or any(
+            x[k] != y[k] if not isinstance(y[k], float) or collision_tol == 0.0 else abs(x[k] - y[k]) > collision_tol
+            for k in y) for x, y in zip(ca, cb)):
+        return f"collisions differ: {ca} vs {cb}"
+    return None

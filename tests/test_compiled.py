@@ -25,7 +25,7 @@ import pytest
 
 pytest.importorskip("numba")
 
-from conftest import PAPER_FILES, paper_dict, write_yaml  # noqa: E402
+from conftest import PAPER_FILES, paper_dict, run_departure, write_yaml  # noqa: E402
 from uavform.config.scenario import scenario_from_dict  # noqa: E402
 from uavform.config.study import load_study  # noqa: E402
 from uavform.laws.wang_xin_2013 import WangXin2013  # noqa: E402
@@ -53,32 +53,7 @@ def _mc_setups(tmp_path, level: str, samples: int):
 def _departure(a, b) -> str | None:
     """Where run ``a``'s result departs from ``b``'s (None: the same to 1e-6, the discrete
     quantities exactly)."""
-    if (a.status, a.status_reason, a.fault_uav, len(a.history["t"])) != (
-            b.status, b.status_reason, b.fault_uav, len(b.history["t"])):
-        return f"status {a.status} ({a.status_reason}, {len(a.history['t'])} ticks) vs {b.status} " \
-               f"({b.status_reason}, {len(b.history['t'])} ticks)"
-    if abs(a.end_time_s - b.end_time_s) > 1e-9:
-        return f"end time {a.end_time_s} vs {b.end_time_s}"
-    if set(a.history) != set(b.history):
-        return f"history keys {sorted(set(a.history) ^ set(b.history))}"
-    for key, x in b.history.items():
-        y = a.history[key]
-        if x.shape != y.shape:
-            return f"{key} shape {y.shape} vs {x.shape}"
-        if x.dtype == bool:
-            if (x != y).any():
-                return f"{key} differs first at t = {a.history['t'][np.flatnonzero((x != y).reshape(len(x), -1).any(1))[0]]}"
-        elif (np.isnan(x) != np.isnan(y)).any():
-            return f"{key} is NaN in one only"
-        else:  # positions, velocities, distances to 1e-6 (m, m/s); the rest (accelerations of
-            # 1e9 m/s^2 at a collision region's edge, thrusts, angles) to 1e-6 of their size
-            scale = 1.0 if key in ("p", "v", "distance") else np.maximum(1.0, np.abs(np.nan_to_num(x)))
-            excess = np.nanmax(np.abs(x - y) / scale, initial=0.0)
-            if excess > 1e-6:
-                return f"{key} departs by {excess:.3g} (of 1e-6)"
-    same = [c.as_dict(range(99), range(99)) for c in a.collisions] == [c.as_dict(range(99), range(99))
-                                                                       for c in b.collisions]
-    return None if same else "collisions differ"
+    return run_departure(a, b, 1e-6, end_time_tol=1e-9)
 
 
 @pytest.mark.parametrize("level", ["point-mass", "double-integrator"])

@@ -27,7 +27,7 @@ import pytest
 pytest.importorskip("numba")
 
 import uavform  # noqa: E402
-from conftest import paper_dict  # noqa: E402
+from conftest import paper_dict, run_departure  # noqa: E402
 from uavform.config.scenario import scenario_from_dict  # noqa: E402
 from uavform.guidance.inverse_map import flight_angles  # noqa: E402
 from uavform.guidance.pipeline import Guidance  # noqa: E402
@@ -52,32 +52,7 @@ def _setup(data, level, seed=1):
 
 def _departure(a, b, tol=1e-9) -> str | None:
     """Where run ``a`` departs from ``b`` beyond ``tol`` (the discrete quantities: at all)."""
-    if (a.status, a.status_reason, a.fault_uav, a.end_time_s) != (b.status, b.status_reason, b.fault_uav,
-                                                                   b.end_time_s):
-        return f"status {a.status} ({a.status_reason}) at {a.end_time_s} vs {b.status} ({b.status_reason}) " \
-               f"at {b.end_time_s}"
-    if set(a.history) != set(b.history):
-        return f"history keys {sorted(set(a.history) ^ set(b.history))}"
-    for key, x in b.history.items():
-        y = a.history[key]
-        if x.shape != y.shape:
-            return f"{key} shape {y.shape} vs {x.shape}"
-        if x.dtype == bool:
-            if (x != y).any():
-                return f"{key} differs"
-        elif (np.isnan(x) != np.isnan(y)).any():
-            return f"{key} is NaN in one only"
-        else:  # lengths and speeds absolutely; accelerations, thrusts, angles relative to their size
-            scale = 1.0 if key in ("t", "p", "v", "V", "distance") else np.maximum(1.0, np.abs(np.nan_to_num(x)))
-            excess = np.nanmax(np.abs(x - y) / scale, initial=0.0)
-            if excess > tol:
-                return f"{key} departs by {excess:.3g} (of {tol:g})"
-    ca, cb = ([c.as_dict(range(99), range(99)) for c in r.collisions] for r in (a, b))
-    if len(ca) != len(cb) or any(x.keys() != y.keys() or any(
-            x[k] != y[k] if not isinstance(y[k], float) else abs(x[k] - y[k]) > tol for k in y)
-            for x, y in zip(ca, cb)):
-        return f"collisions differ: {ca} vs {cb}"
-    return None
+    return run_departure(a, b, tol, absolute=("t", "p", "v", "V", "distance"), collision_tol=tol)
 
 
 @pytest.mark.parametrize("level", IDEALIZED)
