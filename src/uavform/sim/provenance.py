@@ -118,8 +118,8 @@ def provenance(scenario, level: str, seed: int) -> dict:
 
 def spec_provenance(data: dict, level: str, seed: int, law_cache: dict | None = None) -> dict:
     """The provenance parts of a run given as a scenario dict (a study's expanded run, as
-    validated at load). ``law_cache``: the law parts (by law name) and airframe identities (by
-    airframe and params) shared across the runs of one plan, each read from its files once: a
+    validated at load). ``law_cache``: the law parts (by law name), the airframe identities (by
+    airframe and params) and the versions shared across the runs of one plan, each read from its files once: a
     10,000-run study's plan would otherwise walk the airframe's folder 10,000 times."""
     law = data.get("law") or {}
     name = law.get("name", DEFAULT_LAW)
@@ -130,8 +130,10 @@ def spec_provenance(data: dict, level: str, seed: int, law_cache: dict | None = 
     key = ("airframe", af.get("jsbsim", "uav20"), json.dumps(af.get("params"), sort_keys=True, default=str))
     if key not in cache:
         cache[key] = airframe_identity(key[1], af.get("params"))
+    if "versions" not in cache:  # asked once per plan (whether numba imports: a file system search)
+        cache["versions"] = versions()
     return {"scenario_sha256": scenario_digest(data, level, seed), "law": cache[name],
-            "airframe": cache[key], "versions": versions()}
+            "airframe": cache[key], "versions": cache["versions"]}
 
 
 def fingerprint(parts: dict) -> str:

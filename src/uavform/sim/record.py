@@ -228,8 +228,13 @@ def csv_table(columns: list[str], rows: list[dict]) -> str:
     writer = csv.writer(buf, lineterminator="\n")
     writer.writerow(columns)
     for row in rows:
-        writer.writerow([csv_cell(row.get(c)) for c in columns])
+        writer.writerow([v if type(v) in _WRITTEN_AS_IS else csv_cell(v) for v in map(row.get, columns)])
     return buf.getvalue()
+
+
+# the cells the csv writer itself writes as csv_cell would (floats by repr, None empty): a
+# 10,000-run table has over a million cells
+_WRITTEN_AS_IS = frozenset((float, int, str, type(None)))
 
 
 def csv_cell(value) -> str:
