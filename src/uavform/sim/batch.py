@@ -61,7 +61,7 @@ import sys
 import threading
 import time
 import traceback
-from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor, as_completed
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor, as_completed, wait
 from concurrent.futures.process import BrokenProcessPool
 from contextlib import contextmanager
 from dataclasses import replace
@@ -446,14 +446,21 @@ def _prepare_folder(study: Study, out: Path, force: bool) -> None:
 COMMIT_THREADS = 16
 
 
-def _commit_all(out: Path, pairs: list, provenance: dict) -> None:
+def _commit_all(out: Path, pairs: list, provenance: dict, pool: ThreadPoolExecutor | None = None) -> None:
     """:func:`_commit` of the (spec, result) ``pairs`` of a task, each atomic and flushed as
-    one alone is, in threads; returns when every file is written (even when interrupted)."""
-    if len(pairs) == 1:
-        _commit(out, *pairs[0], provenance[pairs[0][0].run_id])
+    one alone is, in the threads of ``pool`` (one pool for a batch: starting a task's threads
+    anew cost the driver more than its writes); returns when every file is written (even
+    when interrupted)."""
+    if len(pairs) == 1 or pool is None:
+        for spec, result in pairs:
+            _commit(out, spec, result, provenance[spec.run_id])
         return
-    with ThreadPoolExecutor(min(COMMIT_THREADS, len(pairs))) as pool:
-        futures = [pool.submit(_commit, out, spec, result, provenance[spec.run_id]) for spec, result in pairs]
+    futures = []
+    try:
+        for spec, result in pairs:
+            futures.append(pool.submit(_commit, out, spec, result, provenance[spec.run_id]))
+    finally:
+        wait(futures)  # every submitted write ends before the driver goes on, or stops
     for future in futures:
         future.result()  # a write's failure raised here
 
@@ -900,7 +907,7 @@ def run_batch(study: Study, out, workers: int | None = None, executor: str = "lo
     written: dict[str, dict] = {}  # the records committed by this call (assemble reads no file of them)
 
     def on_done(pairs):  # a task's (spec, result) pairs
-        _commit_all(out, pairs, provenance)
+        _commit_all(out, pairs, provenance, committer)
         for spec, result in pairs:
             committed.add(spec.run_id)
             written[spec.run_id] = {"row": result["row"], "wall_time_s": result["wall_time_s"]}
@@ -918,6 +925,7 @@ def run_batch(study: Study, out, workers: int | None = None, executor: str = "lo
 
     t0 = time.perf_counter()
     interrupted = False
+    committer = ThreadPoolExecutor(COMMIT_THREADS, thread_name_prefix="uavform-commit")
     try:
         if executor == "local":
             _run_local(tasks, workers, on_done, is_done)
@@ -930,6 +938,7 @@ def run_batch(study: Study, out, workers: int | None = None, executor: str = "lo
         bar.leave = False  # the progress line goes: the interruption's one line says what is kept
         raise
     finally:
+        committer.shutdown()  # (every task's writes have ended: _commit_all waits for them)
         bar.close()
         rows, missing = assemble(study, out, written)
         summary = {"runs": len(study.runs), "done": counts["ok"] + counts["faulted"] + counts["failed"],
