@@ -192,6 +192,53 @@ def test_a_collision_ends_the_run_as_in_the_numpy_ensemble():
     assert [_departure(a, b) for a, b in zip(fast, numpy_runs)] == [None, None]
 
 
+def test_the_chunks_clear_runs_are_those_no_tick_of_which_passes_the_prefilter():
+    """Chunk._clear, which skips the collision prefilter of a run: True only where no tick
+    passes it (the numpy ensemble's test, formed here as there), on runs with a collision, a
+    pair a little outside its reach and far apart; one pair exactly at its reach, a NaN speed
+    and the diagonal's zeros are not clear, clear and ignored."""
+    from uavform.sim import compiled_kernels
+    from uavform.sim.compiled_core import Chunk
+    from uavform.sim.loop import _allocate, object_labels
+
+    base = paper_dict("paper_a")
+    base["timing"]["duration_s"] = 10.0
+    close = copy.deepcopy(base)  # a collision (above)
+    close["uavs"][2].update(position_m=[-8.0, -60.0, 80.0], speed_mps=70.0)
+    setups = [_setup(base), _setup(close)]
+    chunk = Chunk(setups, setups[0].law.build(setups[0].law_context), object_labels(setups[0].scenario), _allocate)
+    out = chunk.fly(compiled_kernels)
+    hist, objects, dt = out["hist"], chunk.objects, chunk.dt
+
+    def passes(distance, speed):  # Chunk.result's prefilter: the ticks it tracks
+        top = speed.max(axis=1)
+        near = (distance <= objects.collision_radius + ((top[:-1] + top[1:]) * dt)[:, None, None]) & objects.not_self
+        return near.reshape(len(distance), -1).any(axis=1).any()
+
+    cases = []
+    for r in range(2):
+        ticks = int(out["logged"][r])
+        cases.append((hist["distance"][r, :ticks - 1].copy(), hist["V"][r, :ticks].copy()))
+    distance, speed = cases[0]
+    n = speed.shape[1]
+    reach = chunk._radius_max + (speed.max() + speed.max()) * dt
+    j = int(np.argmax(objects.collision_radius))  # the largest radius: reach is its bound
+    i = (j + 1) % n
+    at_top = speed.copy()
+    at_top[7:9, 0] = speed.max()  # the ticks 7 and 8 at the run's top speed: tick 7's reach is the bound
+    for gap in (0.0, 1e-9, 0.5):
+        near = distance.copy()
+        near[7, i, j] = reach + gap
+        cases.append((near, at_top))
+    blurred = speed.copy()
+    blurred[3, 1] = np.nan
+    cases.append((distance, blurred))
+    clear = [chunk._clear(d, v) for d, v in cases]
+    assert clear == [True, False, False, True, True, False]
+    assert all(not passes(d, v) for (d, v), c in zip(cases, clear) if c)
+    assert passes(*cases[1]) and passes(*cases[2])  # the collision; the pair exactly at its reach
+
+
 @pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning")  # the run flown alone: the law's own
 def test_a_run_whose_law_output_is_not_finite_is_flown_alone_as_in_the_numpy_ensemble():
     base = paper_dict("paper_a")

@@ -165,6 +165,7 @@ class Chunk:
         self.R, self.n = len(setups), sc.n_uav
         self.dt, self.n_ticks = first.dt, first.n_ticks
         self.objects = objects = first.geometry
+        self._radius_max = float(np.max(objects.collision_radius))
         self.labels = labels
         self.m = len(self.labels)
         self._template = allocate(0, self.n, self.m, self.extra_names)
@@ -238,7 +239,7 @@ class Chunk:
         tracker = CollisionTracker(self.objects, self.uav_ids, self.labels, self.on_collision)
         hist = out["hist"]
         ticks = logged  # the tick k was advanced to k + 1 for every k < ticks - 1
-        if ticks >= 2:
+        if ticks >= 2 and not self._clear(hist["distance"][r, : ticks - 1], hist["V"][r, :ticks]):
             # the numpy ensemble's prefilter: the pairs that can close to the collision radius
             # within a tick, from the tick's distances and the fastest UAV at both ends
             top = hist["V"][r, :ticks].max(axis=1)
@@ -261,6 +262,20 @@ class Chunk:
         history = {key: np.ascontiguousarray(value[r, :logged]) for key, value in hist.items()}
         end = float(fault.time_s) if fault is not None else float(history["t"][-1])
         return Flown(history, tracker.episodes, end, fault), ""
+
+    def _clear(self, distance: np.ndarray, speed: np.ndarray) -> bool:
+        """Whether no tick of a run passes :meth:`result`'s prefilter, from its distances
+        (K-1,n,m) and speeds (K,n): no pair closer than the largest collision radius plus a
+        tick at twice the run's top speed, which bounds every tick's reach in floats too (each
+        rounding is monotonic); a NaN speed decides nothing. Two passes over the distances
+        instead of the prefilter's five (~0.2 ms per run)."""
+        top = speed.max()
+        if not top <= np.inf:  # NaN
+            return False
+        reach = self._radius_max + (top + top) * self.dt
+        flat = distance.reshape(len(distance), -1)
+        within = np.count_nonzero(flat <= reach) - np.count_nonzero(flat[:, ::distance.shape[2] + 1] <= reach)
+        return within == 0  # (the columns i (m + 1), i < n: each UAV's distance to itself)
 
     def _plant_fault(self, out: dict, r: int, logged: int) -> Fault:
         """The fault where run ``r``'s plant left its envelope, named as the plant names it."""
