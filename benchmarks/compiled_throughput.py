@@ -6,6 +6,7 @@ paper_a's Monte Carlo, against the numpy ensemble; and what compiling the kernel
     python benchmarks/compiled_throughput.py --level point-mass --runs 2000 --numpy   # the same batch, numpy
     python benchmarks/compiled_throughput.py --compile                                # the JIT's cost
     python benchmarks/compiled_throughput.py --level point-mass --split               # in-process, CPU
+    python benchmarks/compiled_throughput.py --level point-mass --tasks [--numpy]     # batch tasks in-process
     python benchmarks/compiled_throughput.py --level point-mass --kernel              # the kernel's flight alone
     python benchmarks/compiled_throughput.py --level point-mass --runs 200 --agreement
     python benchmarks/compiled_throughput.py --single [--repeat 5]                    # single runs, both paths
@@ -21,6 +22,9 @@ gust seeds, 100 s) at one level with RUNS runs. Figures, each a JSON line:
 - ``--split``: one ensemble chunk (``DEFAULT_CHUNK`` runs, 256) in this process, CPU ms per
   run of the kernel's flight (compiled earlier: the marginal cost) and of each run's record
   (its metrics, as a batch forms them), against the numpy ensemble's flight of the same chunk.
+- ``--tasks``: four tasks of the RUNS-run batch (``run_chunk`` of its tasks for 2 workers) in
+  this process after a warm one, user and system CPU ms per run and minor page faults per run
+  (``getrusage``): a task as a batch worker flies it, without the worker's start and the driver.
 - ``--kernel``: the kernel's flight alone (``compiled_kernels.fly`` on one call's chunk of
   KERNEL_RUNS runs, compiled earlier), CPU ns per UAV-tick (runs x UAVs x ticks) and ms per
   run, the least of five calls: what the per-tick work costs without the chunk's setup and
@@ -125,6 +129,31 @@ def batch(level: str, runs: int, workers: int, numpy_only: bool) -> dict:
             "run_seconds_per_wall_second": round(run_seconds / wall),
             "run_seconds_per_cpu_second": round(run_seconds / cpu), "peak_rss_mb": round(rss.peak / 2**20),
             "load_before": load_before, "load_after": _load()}
+
+
+def tasks(level: str, runs: int, numpy_only: bool) -> dict:
+    """User and system CPU ms and minor page faults per run of four batch tasks in this
+    process (``run_chunk`` of the RUNS-run batch's tasks 2-5 for 2 workers), after a warm one."""
+    from uavform.config.study import load_study
+    from uavform.sim import compiled
+    from uavform.sim.batch import ensemble_chunks, run_chunk
+
+    if numpy_only:
+        os.environ[compiled.ENV] = "0"
+    with tempfile.TemporaryDirectory() as tmp:
+        study = load_study(_study_file(Path(tmp), level, runs))
+    chunks = ensemble_chunks(study.runs, 2)
+    run_chunk(chunks[1])  # the kernel loaded, the process warm
+    load_before = _load()
+    t0, f0 = os.times(), resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+    for chunk in chunks[2:6]:
+        run_chunk(chunk)
+    t1, f1 = os.times(), resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+    count = sum(len(chunk) for chunk in chunks[2:6])
+    return {"figure": "tasks", "level": level, "path": "numpy ensemble" if numpy_only else "compiled",
+            "runs": count, "user_ms_per_run": round((t1.user - t0.user) * 1000 / count, 3),
+            "system_ms_per_run": round((t1.system - t0.system) * 1000 / count, 3),
+            "minor_faults_per_run": round((f1 - f0) / count), "load_before": load_before, "load_after": _load()}
 
 
 def split(level: str) -> dict:
@@ -370,6 +399,7 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--numpy", action="store_true", help="the same batch with the numpy ensemble only")
     ap.add_argument("--split", action="store_true", help="CPU per run of one chunk, in this process")
+    ap.add_argument("--tasks", action="store_true", help="CPU and page faults per run of four batch tasks, in-process")
     ap.add_argument("--compile", action="store_true", help="the kernel's compile and cache-load time")
     ap.add_argument("--kernel", action="store_true", help="CPU per UAV-tick of the kernel's flight alone")
     ap.add_argument("--agreement", action="store_true", help="the largest position difference from numpy's runs")
@@ -388,6 +418,8 @@ def main() -> None:
         print(json.dumps(compile_single()))
     elif args.split:
         print(json.dumps(split(args.level)))
+    elif args.tasks:
+        print(json.dumps(tasks(args.level, args.runs, args.numpy)))
     elif args.kernel:
         print(json.dumps(kernel(args.level)))
     else:
