@@ -68,8 +68,8 @@ def _heap_for_temporaries() -> None:
     threshold"). The numpy ensemble frees large group copies and gets there by itself; the
     kernel writes over its spare histories instead, and nothing larger than their ~5 MB arrays
     is freed (at a task's end), so the ~20 MB of temporaries of a batch's records of 8 runs grew
-    the heap and were given back to the kernel at every group: ~250 page faults and 0.5-0.8 ms
-    of system time per run, and twice the records' user time (reports/benchmarks.md).
+    the heap and were given back to the kernel at every group: ~300 page faults and 0.5-0.8 ms
+    of system time per run (reports/benchmarks.md).
     Elsewhere than glibc, or with ``$MALLOC_MMAP_THRESHOLD_`` set, it is an allocation and a
     free of untouched memory."""
     global _heap_ready
