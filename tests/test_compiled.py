@@ -336,7 +336,16 @@ print(sum(rounds[1:]))
 """
 
 
+def _huge_pages_always() -> bool:  # the heap then faults in 2 MB pages: its faults do not count its pages
+    try:
+        with open("/sys/kernel/mm/transparent_hugepage/enabled") as f:
+            return "[always]" in f.read()
+    except OSError:
+        return False
+
+
 @pytest.mark.skipif(platform.libc_ver()[0] != "glibc", reason="glibc's malloc thresholds")
+@pytest.mark.skipif(_huge_pages_always(), reason="transparent huge pages always on: page faults do not count pages")
 def test_the_compiled_chunk_keeps_the_records_temporaries_on_the_heap(tmp_path):
     """simulate_chunk's _heap_for_temporaries: a process that has freed nothing larger than a
     kernel call's history arrays gives ~20 MB of temporaries back to the kernel and faults its
