@@ -19,6 +19,10 @@ from __future__ import annotations
 import copy
 import csv
 import json
+import os
+import platform
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -188,6 +192,53 @@ def test_a_collision_ends_the_run_as_in_the_numpy_ensemble():
     assert [_departure(a, b) for a, b in zip(fast, numpy_runs)] == [None, None]
 
 
+def test_the_chunks_clear_runs_are_those_no_tick_of_which_passes_the_prefilter():
+    """Chunk._clear, which skips the collision prefilter of a run: True only where no tick
+    passes it (the numpy ensemble's test, formed here as there), on runs with a collision, a
+    pair a little outside its reach and far apart; one pair exactly at its reach, a NaN speed
+    and the diagonal's zeros are not clear, clear and ignored."""
+    from uavform.sim import compiled_kernels
+    from uavform.sim.compiled_core import Chunk
+    from uavform.sim.loop import _allocate, object_labels
+
+    base = paper_dict("paper_a")
+    base["timing"]["duration_s"] = 10.0
+    close = copy.deepcopy(base)  # a collision (above)
+    close["uavs"][2].update(position_m=[-8.0, -60.0, 80.0], speed_mps=70.0)
+    setups = [_setup(base), _setup(close)]
+    chunk = Chunk(setups, setups[0].law.build(setups[0].law_context), object_labels(setups[0].scenario), _allocate)
+    out = chunk.fly(compiled_kernels)
+    hist, objects, dt = out["hist"], chunk.objects, chunk.dt
+
+    def passes(distance, speed):  # Chunk.result's prefilter: the ticks it tracks
+        top = speed.max(axis=1)
+        near = (distance <= objects.collision_radius + ((top[:-1] + top[1:]) * dt)[:, None, None]) & objects.not_self
+        return near.reshape(len(distance), -1).any(axis=1).any()
+
+    cases = []
+    for r in range(2):
+        ticks = int(out["logged"][r])
+        cases.append((hist["distance"][r, :ticks - 1].copy(), hist["V"][r, :ticks].copy()))
+    distance, speed = cases[0]
+    n = speed.shape[1]
+    reach = chunk._radius_max + (speed.max() + speed.max()) * dt
+    j = int(np.argmax(objects.collision_radius))  # the largest radius: reach is its bound
+    i = (j + 1) % n
+    at_top = speed.copy()
+    at_top[7:9, 0] = speed.max()  # the ticks 7 and 8 at the run's top speed: tick 7's reach is the bound
+    for gap in (0.0, 1e-9, 0.5):
+        near = distance.copy()
+        near[7, i, j] = reach + gap
+        cases.append((near, at_top))
+    blurred = speed.copy()
+    blurred[3, 1] = np.nan
+    cases.append((distance, blurred))
+    clear = [chunk._clear(d, v) for d, v in cases]
+    assert clear == [True, False, False, True, True, False]
+    assert all(not passes(d, v) for (d, v), c in zip(cases, clear) if c)
+    assert passes(*cases[1]) and passes(*cases[2])  # the collision; the pair exactly at its reach
+
+
 @pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning")  # the run flown alone: the law's own
 def test_a_run_whose_law_output_is_not_finite_is_flown_alone_as_in_the_numpy_ensemble():
     base = paper_dict("paper_a")
@@ -263,3 +314,58 @@ def test_a_batch_records_the_compiled_path_and_writes_the_numpy_ensembles_table(
     from uavform.reporting.study import write_report
     text = write_report(tmp_path / "fast", plots=False).read_text()
     assert "36 of them by the compiled kernel (`uavform.sim.compiled`)." in text
+
+
+_HEAP_PROBE = """
+import resource, sys
+import numpy as np
+from uavform.sim import compiled
+
+def faults():  # a group's records: ~20 MB of temporaries of at most the largest block freed yet
+    f0 = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
+    a = [np.ones((2 << 20) // 8) for _ in range(10)]
+    del a
+    return resource.getrusage(resource.RUSAGE_SELF).ru_minflt - f0
+
+b = np.ones((5 << 20) // 8)  # the largest block a batch of kernel calls frees: a ~5 MB history array
+del b
+if sys.argv[1] == "1":
+    compiled._heap_for_temporaries()
+rounds = [faults() for _ in range(4)]
+print(sum(rounds[1:]))
+"""
+
+
+def _huge_pages_always() -> bool:  # the heap then faults in 2 MB pages: its faults do not count its pages
+    try:
+        with open("/sys/kernel/mm/transparent_hugepage/enabled") as f:
+            return "[always]" in f.read()
+    except OSError:
+        return False
+
+
+@pytest.mark.skipif(platform.libc_ver()[0] != "glibc", reason="glibc's malloc thresholds")
+@pytest.mark.skipif(_huge_pages_always(), reason="transparent huge pages always on: page faults do not count pages")
+def test_the_compiled_chunk_keeps_the_records_temporaries_on_the_heap(tmp_path):
+    """simulate_chunk's _heap_for_temporaries: a process that has freed nothing larger than a
+    kernel call's history arrays gives ~20 MB of temporaries back to the kernel and faults its
+    pages in again each time; after it, the heap keeps them (a fresh process each, its
+    page faults counted by getrusage)."""
+    import resource  # (POSIX only)
+
+    env = {k: v for k, v in os.environ.items() if not k.startswith("MALLOC_")}
+    probe = tmp_path / "probe.py"
+    probe.write_text(_HEAP_PROBE)
+    pages = (20 << 20) // resource.getpagesize()
+    again = [int(subprocess.run([sys.executable, str(probe), flag], env=env, capture_output=True, text=True,
+                                check=True).stdout) for flag in ("0", "1")]
+    assert again[0] >= 3 * pages * 0.9  # without it: every later round faults its pages in anew
+    assert again[1] <= 3 * pages * 0.02
+
+
+def test_a_compiled_chunk_readies_the_heap_before_its_first_kernel_call(tmp_path, monkeypatch):
+    """simulate_chunk readies the heap (_heap_for_temporaries) once a call, before its runs' records."""
+    calls = []
+    monkeypatch.setattr(compiled, "_heap_for_temporaries", lambda: calls.append(len(calls)))
+    results = compiled.simulate_chunk(_mc_setups(tmp_path, "point-mass", 1))
+    assert calls == [0] and [r.flown for r in results] == [compiled.FLOWN] * 2
