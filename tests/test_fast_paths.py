@@ -106,6 +106,30 @@ def test_jsbsim_wind_at_the_read_altitudes_is_the_wind_at_fresh_reads(paper_b):
     assert any(w != 0.0 for row in cached for w in row)
 
 
+def test_jsbsim_winds_on_floats_are_the_vector_times_the_unit_factors(paper_b):
+    """The wind the 6-DOF plant writes, formed on floats, is the array formula's to the bit:
+    GustField.vector (n, 3) times the [north, east, -down] factors, at tick times across many
+    hold intervals, at the altitudes read, and with the gust off (its signed zeros too)."""
+    from uavform.plants.jsbsim.plant import JSBSimPlant
+    sc = paper_b
+    plant = JSBSimPlant(sc, GustField(sc.gust, sc.n_uav, 1), 1)
+    n = sc.n_uav
+    cmd = Command(np.zeros((n, 3)), np.ones(n), np.zeros(n), np.full(n, 30.0))
+    assert plant.advance(cmd, 0.0, 0.05) is None
+    plant.state()
+    altitude = plant._altitude_m
+    calm = GustField(sc.gust.model_copy(update={"enabled": False}), n, 1)
+    for k in range(400):
+        t = 0.05 * k
+        for wind in (plant.wind, calm):
+            plant.wind = wind
+            expected = (wind.vector(t, altitude) * plant._wind_to_jsbsim).tolist()
+            got = plant._winds(t)
+            assert np.array(got).tobytes() == np.array(expected).tobytes()
+    plant.wind = calm
+    assert np.signbit(np.array(plant._winds(0.0))[:, 2]).all()  # 0 up x the negative down factor: -0.0
+
+
 def test_jsbsim_state_is_the_value_by_value_conversion_of_fresh_reads(paper_b):
     """state() converts the rows read after each aircraft's steps with one subtraction and one
     product: the positions, velocities and logged extras of reading and converting each value."""

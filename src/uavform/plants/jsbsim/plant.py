@@ -222,6 +222,9 @@ class JSBSimPlant:
         # [north, east, up] in SI -> [north, east, down] in JSBSim's unit
         self._wind_to_jsbsim = np.array([props.WIND_NORTH.from_si, props.WIND_EAST.from_si,
                                          -props.WIND_DOWN.from_si])
+        # each axis's (gust direction, unit factor) as floats: _winds forms (speed x direction) x
+        # factor, the products GustField.vector and the array conversion form, on floats
+        self._wind_axes = tuple(zip(wind.direction.tolist(), self._wind_to_jsbsim.tolist()))
         self._steps_done = 0
         n = spec.n
         self.thrust_fraction = np.ones(n)
@@ -317,11 +320,15 @@ class JSBSimPlant:
         return PlantState(p=p, v=v, extras=extras)
 
     def _winds(self, t: float) -> list:
-        """The wind at each aircraft at ``t``, [north, east, down] in JSBSim's unit, as floats."""
+        """The wind at each aircraft at ``t``, [north, east, down] in JSBSim's unit, as floats:
+        ``(wind.vector(t, altitude) * [north, east, -down factors]).tolist()``, the same floats
+        with no (n, 3) array made (the speeds of GustField.vector, the same cache: within a
+        tick the numpy guidance has asked at the same time and altitudes)."""
         altitude = self._altitude_m
         if altitude is None:  # stepped since the last state(): read the altitudes afresh
             altitude = np.array([a.h() for a in self.aircraft]) * self._h_si
-        return (self.wind.vector(t, altitude) * self._wind_to_jsbsim).tolist()  # [north, east, up] -> NED
+        (d_n, f_n), (d_e, f_e), (d_u, f_d) = self._wind_axes  # [north, east, up] -> NED
+        return [(s * d_n * f_n, s * d_e * f_e, s * d_u * f_d) for s in self.wind._speed_again(t, altitude).tolist()]
 
     def _set_wind(self, t: float) -> None:
         for a, (wn, we, wd) in zip(self.aircraft, self._winds(t)):
