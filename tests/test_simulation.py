@@ -36,6 +36,35 @@ def test_same_scenario_and_seed_give_a_bit_identical_history(short_a, level):
     assert _same_history(simulate(short_a, level, seed=5).history, simulate(short_a, level, seed=5).history)
 
 
+def test_logged_rows_take_the_row_assignments_for_a_value_to_broadcast(short_a):
+    """A tick's (n,) rows are logged with one copy into their block; a plant extra that is not
+    an (n,) row (here a scalar) takes the rows' own assignments: broadcast over the UAVs, the
+    other histories the block's, and every history handed out contiguous."""
+    from uavform.plants import make_plant
+    from uavform.setup import resolve
+    from uavform.sim.loop import Simulation
+
+    setup = resolve(short_a, "point-mass", 5)
+    inner = make_plant("point-mass", setup.plant_spec, GustField(short_a.gust, short_a.n_uav, 5), 5)
+
+    class ScalarExtra:  # the point mass with one more logged value, a scalar
+        level, extra_names = inner.level, inner.extra_names + ("constant",)
+
+        def __getattr__(self, name):
+            return getattr(inner, name)
+
+        def state(self):
+            state = inner.state()
+            state.extras = {**state.extras, "constant": 2.5}
+            return state
+
+    flown = Simulation(setup, plant=ScalarExtra()).run().history
+    plain = simulate(short_a, "point-mass", seed=5).history
+    assert flown.pop("constant").tolist() == [[2.5] * short_a.n_uav] * len(plain["t"])
+    assert _same_history(flown, plain) and len(plain["t"]) > 100
+    assert all(value.flags.c_contiguous for value in (*flown.values(), *plain.values()))
+
+
 def test_the_seed_changes_the_point_mass_through_the_gust_only(short_a):
     pm5, pm6 = simulate(short_a, "point-mass", seed=5), simulate(short_a, "point-mass", seed=6)
     assert not np.array_equal(pm5.history["wind_along"], pm6.history["wind_along"])

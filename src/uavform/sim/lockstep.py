@@ -24,6 +24,7 @@ scenarios). Costs: reports/benchmarks.md, "Lockstep 6-DOF".
 
 from __future__ import annotations
 
+import operator
 from collections.abc import Sequence
 
 import numpy as np
@@ -75,20 +76,22 @@ class _SixDofEnsemble(EnsembleSimulation):
         self._v = np.stack([st.v for st in self._states])
         self._angles = flight_angles(self._v)
         self._top_speed = self._angles[0].max(axis=1)
-        self._extra_names = JSBSimPlant.extra_names
+        self._extra_names = names = JSBSimPlant.extra_names
         ticks, R, n = self._n_ticks, self.R, self.n
-        for name in self._extra_names:
-            self._hist[name] = np.full((ticks, R, n), np.nan)
+        # every extra of every run side by side, (ticks, R, extra, n), each extra's history a view
+        # of it: a tick logs the live runs' extras with one assignment
+        extras_block = np.full((ticks, R, len(names), n), np.nan)
+        for j, name in enumerate(names):
+            self._hist[name] = extras_block[:, :, j]
+        extras_of = operator.itemgetter(*names)
         saturate = self._saturate
 
         def saturate_and_log(raw):  # the tick's command, kept for the plants; the state's extras logged
             cmd = self._command = saturate(raw)
             self._command_runs = self._live.copy()
-            k, hist, live = self.k, self._hist, self._live
-            extras = [self._states[r].extras for r in live.tolist()]
+            k, live, states = self.k, self._live, self._states
             rows = slice(None) if len(live) == self.R else live  # every run flying: the whole row at once
-            for name in self._extra_names:
-                hist[name][k, rows] = [e[name] for e in extras]
+            extras_block[k, rows] = [extras_of(states[r].extras) for r in live.tolist()]
             return cmd
 
         self._saturate = saturate_and_log

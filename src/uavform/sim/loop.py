@@ -26,6 +26,7 @@ tick before.
 
 from __future__ import annotations
 
+import operator
 import time
 from dataclasses import dataclass, field
 
@@ -177,13 +178,20 @@ class Simulation:
         self.plant = plant
         self._logged = plant.extra_names + (("nav_error_m",) if guidance.navigation is not None else ())
         self._hist = hist = _allocate(self._n_ticks, sc.n_uav, len(labels), self._logged)
-        # every logged array bound once: a tick writes rows, it looks up no key
-        (self._h_t, self._h_p, self._h_v, self._h_speed, self._h_gamma, self._h_chi, self._h_accel, self._h_avoid,
-         self._h_n_g_raw, self._h_phi_raw, self._h_thrust_raw, self._h_n_g, self._h_phi, self._h_thrust,
-         self._h_saturated, self._h_wind_along, self._h_distance, self._h_detection) = (hist[key] for key in (
-            "t", "p", "v", "V", "gamma", "chi", "accel_cmd", "accel_avoid", "n_g_raw", "phi_raw", "thrust_raw",
-            "n_g", "phi", "thrust", "saturated", "wind_along", "distance", "in_detection"))
-        self._h_extras = [(hist[name], name) for name in plant.extra_names]
+        # the tick's (n,) rows (flight angles, commands, wind, the plant's extras) side by side in
+        # one block, each key's history a view of it: a tick logs them with one copy (_log_rows),
+        # _finish hands each key out contiguous
+        self._row_keys = _ROW_KEYS + plant.extra_names
+        block = np.full((self._n_ticks, len(self._row_keys), sc.n_uav), np.nan)
+        for j, key in enumerate(self._row_keys):
+            hist[key] = block[:, j]
+        self._h_rows = block.reshape(self._n_ticks, len(self._row_keys) * sc.n_uav)
+        names = plant.extra_names
+        self._extras_of = operator.itemgetter(*names) if len(names) > 1 else lambda e: tuple(e[x] for x in names)
+        # every other logged array bound once: a tick writes rows, it looks up no key
+        (self._h_t, self._h_p, self._h_v, self._h_accel, self._h_avoid, self._h_saturated, self._h_distance,
+         self._h_detection) = (hist[key] for key in (
+            "t", "p", "v", "accel_cmd", "accel_avoid", "saturated", "distance", "in_detection"))
         self._h_nav = hist.get("nav_error_m")
         self._h_active = None
         self._fault: Fault | None = None
@@ -231,9 +239,8 @@ class Simulation:
         self._h_t[k] = t
         self._h_p[k] = p
         self._h_v[k] = v
-        self._h_speed[k] = speed
-        self._h_gamma[k] = gamma
-        self._h_chi[k] = chi
+        self._log_rows(k, (speed, gamma, chi, raw.n_g, raw.phi_rad, raw.thrust_n, n_g, phi, thrust, g.wind_along,
+                           *self._extras_of(state.extras)))
         self._h_accel[k] = accel
         if out.avoidance_accel is not None:  # optional: NaN when the law does not split it out
             self._h_avoid[k] = out.avoidance_accel
@@ -241,14 +248,7 @@ class Simulation:
             if self._h_active is None:  # allocated on the first tick: only laws that report it
                 self._h_active = self._hist["law_active"] = np.zeros(self._h_detection.shape, dtype=bool)
             self._h_active[k] = out.active
-        self._h_n_g_raw[k] = raw.n_g
-        self._h_phi_raw[k] = raw.phi_rad
-        self._h_thrust_raw[k] = raw.thrust_n
-        self._h_n_g[k] = n_g
-        self._h_phi[k] = phi
-        self._h_thrust[k] = thrust
         self._h_saturated[k] = cmd.saturated
-        self._h_wind_along[k] = g.wind_along
         if g.nav_error_m is not None:
             self._h_nav[k] = g.nav_error_m
         if any_faults and faults.retired.any():  # out of the flight: no longer anyone's neighbour
@@ -257,9 +257,6 @@ class Simulation:
         else:
             self._h_distance[k] = g.centre_distance
         self._h_detection[k] = g.visible
-        extras = state.extras
-        for column, name in self._h_extras:
-            column[k] = extras[name]
         if fault is not None or k == self._n_ticks - 1:
             self._finish(logged_ticks=k + 1)
             return True
@@ -295,11 +292,22 @@ class Simulation:
         self._state = new_state
         return False
 
+    def _log_rows(self, k: int, rows: tuple) -> None:
+        """Log tick ``k``'s (n,) rows, in ``_row_keys`` order, into their block: one copy,
+        the values the rows' own assignments would write (the same float64 conversion); anything
+        else than (n,) rows (a scalar, a shape to broadcast) takes those assignments."""
+        try:
+            np.concatenate(rows, out=self._h_rows[k])
+        except (ValueError, TypeError):
+            hist = self._hist
+            for key, row in zip(self._row_keys, rows, strict=True):
+                hist[key][k] = row
+
     def _finish(self, logged_ticks: int, law_error: LawError | None = None) -> None:
         setup, sc, hist = self.setup, self.setup.scenario, self._hist
         self.k = logged_ticks - 1
-        for key in hist:
-            hist[key] = hist[key][:logged_ticks]
+        for key in hist:  # (a key's rows in the tick block are a strided view: each handed out contiguous)
+            hist[key] = np.ascontiguousarray(hist[key][:logged_ticks])
         info = self.guidance.info()
         if self.faults.any:
             info["faults"] = {"lost_uav": sc.faults.lost_uav, "events": self.faults.records,
@@ -335,6 +343,9 @@ class Simulation:
             self.step()
         return self.result
 
+
+# the (n,) values every tick logs besides the plant's extras, in the order of the tick's block
+_ROW_KEYS = ("V", "gamma", "chi", "n_g_raw", "phi_raw", "thrust_raw", "n_g", "phi", "thrust", "wind_along")
 
 _IDEALIZED = ("double-integrator", "point-mass")  # the levels the compiled kernel can fly whole
 
