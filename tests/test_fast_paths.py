@@ -130,6 +130,36 @@ def test_jsbsim_winds_on_floats_are_the_vector_times_the_unit_factors(paper_b):
     assert np.signbit(np.array(plant._winds(0.0))[:, 2]).all()  # 0 up x the negative down factor: -0.0
 
 
+def test_jsbsim_states_of_many_plants_are_each_plants_own_state(paper_b):
+    """Lockstep's states of all its plants at once (one conversion, the wind-axis bank of every
+    row by the array formula) are each plant's own state() to the bit, the stacked positions
+    and velocities too; a plant with an aircraft not read since its step is asked itself."""
+    from uavform.plants.jsbsim.plant import JSBSimPlant, states_of
+    sc = paper_b
+    n = sc.n_uav
+    plants = [JSBSimPlant(sc, GustField(sc.gust, n, seed), seed) for seed in (1, 2, 3)]
+    for k in range(12):
+        for j, plant in enumerate(plants):
+            cmd = Command(np.zeros((n, 3)), np.full(n, 1.0 + 0.02 * j), np.full(n, 0.1 * k - 0.4), np.full(n, 30.0))
+            assert plant.advance(cmd, 0.05 * k, 0.05) is None
+    own = [plant.state() for plant in plants]
+    altitudes = [plant._altitude_m.copy() for plant in plants]
+
+    def bits(state):
+        return [state.p.tobytes(), state.v.tobytes(), *((name, value.tobytes()) for name, value in state.extras.items())]
+
+    for factors in (None, np.concatenate([plant._raw_to_si_flat for plant in plants])):
+        states, p, v = states_of(plants, factors)
+        assert [bits(st) for st in states] == [bits(st) for st in own]
+        assert p.tobytes() == np.array([st.p for st in own]).tobytes() and p.shape == (3, n, 3)
+        assert v.tobytes() == np.array([st.v for st in own]).tobytes()
+        assert [plant._altitude_m.tobytes() for plant in plants] == [a.tobytes() for a in altitudes]
+    assert np.ptp(p[:, :, 2]) > 0 and np.any(states[0].extras["phi_achieved"] != states[1].extras["phi_achieved"])
+    plants[1]._rows[2] = None  # read afresh by its own state()
+    states, p, _ = states_of(plants)
+    assert [bits(st) for st in states] == [bits(st) for st in own]
+
+
 def test_jsbsim_state_is_the_value_by_value_conversion_of_fresh_reads(paper_b):
     """state() converts the rows read after each aircraft's steps with one subtraction and one
     product: the positions, velocities and logged extras of reading and converting each value."""

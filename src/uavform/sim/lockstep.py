@@ -34,7 +34,7 @@ from uavform.errors import UavformError
 from uavform.guidance.inverse_map import flight_angles
 from uavform.guidance.wind import GustField
 from uavform.plants.base import Command, PlantState
-from uavform.plants.jsbsim.plant import JSBSimPlant
+from uavform.plants.jsbsim.plant import JSBSimPlant, states_of
 from uavform.setup import RunSetup, resolve
 from uavform.sim.ensemble import EnsembleSimulation, unsupported
 from uavform.sim.loop import RunResult, Simulation, simulate
@@ -72,6 +72,8 @@ class _SixDofEnsemble(EnsembleSimulation):
         self.plants = [JSBSimPlant(s.plant_spec, GustField(s.scenario.gust, s.scenario.n_uav, s.seed), s.seed)
                        for s in self.six_dof]
         self._states = [plant.state() for plant in self.plants]
+        # each run's conversion factors of its read rows, (R, 13 n) flat: the live runs' are taken per tick
+        self._si_factors = np.array([plant._raw_to_si_flat for plant in self.plants])
         self._p = np.stack([st.p for st in self._states])
         self._v = np.stack([st.v for st in self._states])
         self._angles = flight_angles(self._v)
@@ -103,16 +105,19 @@ class _SixDofEnsemble(EnsembleSimulation):
         at = {int(r): j for j, r in enumerate(rows)}
         faults = {}
         live = self._live.tolist()
-        for j, r in enumerate(live):
+        plants = [self.plants[r] for r in live]
+        for j, (r, plant) in enumerate(zip(live, plants)):
             i = at[r]
-            plant = self.plants[r]
             fault = plant.advance(Command(accel[j], cmd.n_g[i], cmd.phi_rad[i], cmd.thrust_n[i]), t, dt)
-            self._states[r] = plant.state()
             if fault is not None:
                 faults[j] = fault
-        states = [self._states[r] for r in live]
-        # (K, n, 3) copies of the states' arrays, as np.stack makes them, without its checks
-        return np.array([st.p for st in states]), np.array([st.v for st in states]), faults
+        # every live run's state at once (each plant's own state() to the bit); the ensemble gets
+        # (K, n, 3) copies, the states keep theirs
+        factors = (self._si_factors if len(live) == self.R else self._si_factors[self._live]).reshape(-1)
+        states, p, v = states_of(plants, factors)
+        for r, state in zip(live, states):
+            self._states[r] = state
+        return p.copy(), v.copy(), faults
 
     def _deliver(self, r: int, result: RunResult, flown: str = "ensemble") -> None:
         setup = self.six_dof[r]

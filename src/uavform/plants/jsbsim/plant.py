@@ -102,6 +102,38 @@ def wind_axis_bank_of_read_rows(rows) -> np.ndarray:
     return np.arctan2(sin_mu_cos_gamma, cos_mu_cos_gamma)
 
 
+def states_of(plants: list, factors: np.ndarray | None = None) -> tuple[list[PlantState], np.ndarray, np.ndarray]:
+    """:meth:`JSBSimPlant.state` of each of ``plants`` (of one UAV count), and their positions
+    and velocities stacked (K, n, 3), fresh arrays: the same floats as each plant's own, with
+    one conversion product over every plant's rows and the wind-axis bank of all of them by
+    the array formula (:func:`wind_axis_bank_of_rows`, which the read rows' floats equal to the
+    bit); each state's arrays are views of the stacked ones. ``factors``: the plants'
+    ``_raw_to_si_flat`` concatenated, if the caller keeps them. A plant with an aircraft
+    retired or not read since its last step is asked for its own state, and so are all."""
+    n = len(plants[0].aircraft) if plants else 0
+    if ORIGIN_LAT_RAD != 0.0 or any(plant.retired or None in plant._rows or len(plant._rows) != n
+                                    for plant in plants):
+        states = [plant.state() for plant in plants]
+        return states, np.array([st.p for st in states]), np.array([st.v for st in states])
+    k = len(plants)
+    si = np.fromiter(_chain(_chain(plant._rows for plant in plants)), float, 13 * n * k)
+    si *= np.concatenate([plant._raw_to_si_flat for plant in plants]) if factors is None else factors
+    si = si.reshape(k, n, 13)
+    p = si[:, :, 0:3].copy()
+    v = si[:, :, 3:6].copy()
+    altitude = p[:, :, 2].copy()
+    bank = wind_axis_bank_of_rows(si.reshape(k * n, 13)[:, 6:10]).reshape(k, n)
+    col = si.transpose(2, 0, 1)  # col[c, r]: plant r's column c, as state()'s si.T[c]
+    states = []
+    for r, plant in enumerate(plants):
+        plant._altitude_m = altitude[r]  # the wind at the next advance is set at these altitudes
+        extras = {"n_g_achieved": col[11, r], "phi_achieved": bank[r], "thrust_achieved": col[12, r],
+                  "alpha": col[6, r], "beta": col[7, r], "theta": col[8, r], "euler_phi": col[9, r],
+                  "airspeed_mps": col[10, r]}
+        states.append(PlantState(p=p[r], v=v[r], extras=extras))
+    return states, p, v
+
+
 # each surface's servo malfunction, position, pilot input, the other inputs of its summer, and
 # the gain that scales the summed command to radians (its full-scale deflection, in the XML)
 SURFACES = props.SURFACES
