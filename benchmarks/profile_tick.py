@@ -211,9 +211,16 @@ def profile_lockstep(path: str, runs: int, repeat: int = 3, duration_s: float = 
     from uavform.plants.jsbsim.plant import JSBSimPlant
     from uavform.sim.lockstep import Lockstep
 
+    from uavform.sim import lockstep
+
     spent: dict[str, float] = {}
-    for method, part in (("advance", "plant advance"), ("state", "plant state")):
-        inner = getattr(JSBSimPlant, method)
+    # the plants' states: each plant's state(), or, in a checkout since, every run's at once
+    # (lockstep.states_of), which calls state() itself only where a run needs its own
+    wrapped = [(JSBSimPlant, "advance", "plant advance"), (JSBSimPlant, "state", "plant state")]
+    if hasattr(lockstep, "states_of"):
+        wrapped.append((lockstep, "states_of", "plant state"))
+    for owner, name, part in wrapped:
+        inner = getattr(owner, name)
 
         def wrapper(*args, _inner=inner, _part=part, **kwargs):
             c0 = time.process_time()
@@ -221,7 +228,7 @@ def profile_lockstep(path: str, runs: int, repeat: int = 3, duration_s: float = 
                 return _inner(*args, **kwargs)
             finally:
                 spent[_part] = spent.get(_part, 0.0) + time.process_time() - c0
-        setattr(JSBSimPlant, method, wrapper)
+        setattr(owner, name, wrapper)
     sc = load_scenario(path).with_changes(timing={"duration_s": duration_s})
     best = None
     for _ in range(repeat):
