@@ -24,6 +24,7 @@ scenarios). Costs: reports/benchmarks.md, "Lockstep 6-DOF".
 
 from __future__ import annotations
 
+import operator
 from collections.abc import Sequence
 
 import numpy as np
@@ -33,7 +34,7 @@ from uavform.errors import UavformError
 from uavform.guidance.inverse_map import flight_angles
 from uavform.guidance.wind import GustField
 from uavform.plants.base import Command, PlantState
-from uavform.plants.jsbsim.plant import JSBSimPlant
+from uavform.plants.jsbsim.plant import JSBSimPlant, states_of
 from uavform.setup import RunSetup, resolve
 from uavform.sim.ensemble import EnsembleSimulation, unsupported
 from uavform.sim.loop import RunResult, Simulation, simulate
@@ -71,24 +72,28 @@ class _SixDofEnsemble(EnsembleSimulation):
         self.plants = [JSBSimPlant(s.plant_spec, GustField(s.scenario.gust, s.scenario.n_uav, s.seed), s.seed)
                        for s in self.six_dof]
         self._states = [plant.state() for plant in self.plants]
+        # each run's conversion factors of its read rows, (R, 13 n) flat: the live runs' are taken per tick
+        self._si_factors = np.array([plant._raw_to_si_flat for plant in self.plants])
         self._p = np.stack([st.p for st in self._states])
         self._v = np.stack([st.v for st in self._states])
         self._angles = flight_angles(self._v)
         self._top_speed = self._angles[0].max(axis=1)
-        self._extra_names = JSBSimPlant.extra_names
+        self._extra_names = names = JSBSimPlant.extra_names
         ticks, R, n = self._n_ticks, self.R, self.n
-        for name in self._extra_names:
-            self._hist[name] = np.full((ticks, R, n), np.nan)
+        # every extra of every run side by side, (ticks, R, extra, n), each extra's history a view
+        # of it: a tick logs the live runs' extras with one assignment
+        extras_block = np.full((ticks, R, len(names), n), np.nan)
+        for j, name in enumerate(names):
+            self._hist[name] = extras_block[:, :, j]
+        extras_of = operator.itemgetter(*names)
         saturate = self._saturate
 
         def saturate_and_log(raw):  # the tick's command, kept for the plants; the state's extras logged
             cmd = self._command = saturate(raw)
             self._command_runs = self._live.copy()
-            k, hist, live = self.k, self._hist, self._live
-            extras = [self._states[r].extras for r in live.tolist()]
+            k, live, states = self.k, self._live, self._states
             rows = slice(None) if len(live) == self.R else live  # every run flying: the whole row at once
-            for name in self._extra_names:
-                hist[name][k, rows] = [e[name] for e in extras]
+            extras_block[k, rows] = [extras_of(states[r].extras) for r in live.tolist()]
             return cmd
 
         self._saturate = saturate_and_log
@@ -100,16 +105,19 @@ class _SixDofEnsemble(EnsembleSimulation):
         at = {int(r): j for j, r in enumerate(rows)}
         faults = {}
         live = self._live.tolist()
-        for j, r in enumerate(live):
+        plants = [self.plants[r] for r in live]
+        for j, (r, plant) in enumerate(zip(live, plants)):
             i = at[r]
-            plant = self.plants[r]
             fault = plant.advance(Command(accel[j], cmd.n_g[i], cmd.phi_rad[i], cmd.thrust_n[i]), t, dt)
-            self._states[r] = plant.state()
             if fault is not None:
                 faults[j] = fault
-        states = [self._states[r] for r in live]
-        # (K, n, 3) copies of the states' arrays, as np.stack makes them, without its checks
-        return np.array([st.p for st in states]), np.array([st.v for st in states]), faults
+        # every live run's state at once (each plant's own state() to the bit); the ensemble gets
+        # (K, n, 3) copies, the states keep theirs
+        factors = (self._si_factors if len(live) == self.R else self._si_factors[self._live]).reshape(-1)
+        states, p, v = states_of(plants, factors)
+        for r, state in zip(live, states):
+            self._states[r] = state
+        return p.copy(), v.copy(), faults
 
     def _deliver(self, r: int, result: RunResult, flown: str = "ensemble") -> None:
         setup = self.six_dof[r]

@@ -102,6 +102,38 @@ def wind_axis_bank_of_read_rows(rows) -> np.ndarray:
     return np.arctan2(sin_mu_cos_gamma, cos_mu_cos_gamma)
 
 
+def states_of(plants: list, factors: np.ndarray | None = None) -> tuple[list[PlantState], np.ndarray, np.ndarray]:
+    """:meth:`JSBSimPlant.state` of each of ``plants`` (of one UAV count), and their positions
+    and velocities stacked (K, n, 3), fresh arrays: the same floats as each plant's own, with
+    one conversion product over every plant's rows and the wind-axis bank of all of them by
+    the array formula (:func:`wind_axis_bank_of_rows`, which the read rows' floats equal to the
+    bit); each state's arrays are views of the stacked ones. ``factors``: the plants'
+    ``_raw_to_si_flat`` concatenated, if the caller keeps them. A plant with an aircraft
+    retired or not read since its last step is asked for its own state, and so are all."""
+    n = len(plants[0].aircraft) if plants else 0
+    if ORIGIN_LAT_RAD != 0.0 or any(plant.retired or None in plant._rows or len(plant._rows) != n
+                                    for plant in plants):
+        states = [plant.state() for plant in plants]
+        return states, np.array([st.p for st in states]), np.array([st.v for st in states])
+    k = len(plants)
+    si = np.fromiter(_chain(_chain(plant._rows for plant in plants)), float, 13 * n * k)
+    si *= np.concatenate([plant._raw_to_si_flat for plant in plants]) if factors is None else factors
+    si = si.reshape(k, n, 13)
+    p = si[:, :, 0:3].copy()
+    v = si[:, :, 3:6].copy()
+    altitude = p[:, :, 2].copy()
+    bank = wind_axis_bank_of_rows(si.reshape(k * n, 13)[:, 6:10]).reshape(k, n)
+    col = si.transpose(2, 0, 1)  # col[c, r]: plant r's column c, as state()'s si.T[c]
+    states = []
+    for r, plant in enumerate(plants):
+        plant._altitude_m = altitude[r]  # the wind at the next advance is set at these altitudes
+        extras = {"n_g_achieved": col[11, r], "phi_achieved": bank[r], "thrust_achieved": col[12, r],
+                  "alpha": col[6, r], "beta": col[7, r], "theta": col[8, r], "euler_phi": col[9, r],
+                  "airspeed_mps": col[10, r]}
+        states.append(PlantState(p=p[r], v=v[r], extras=extras))
+    return states, p, v
+
+
 # each surface's servo malfunction, position, pilot input, the other inputs of its summer, and
 # the gain that scales the summed command to radians (its full-scale deflection, in the XML)
 SURFACES = props.SURFACES
@@ -222,6 +254,9 @@ class JSBSimPlant:
         # [north, east, up] in SI -> [north, east, down] in JSBSim's unit
         self._wind_to_jsbsim = np.array([props.WIND_NORTH.from_si, props.WIND_EAST.from_si,
                                          -props.WIND_DOWN.from_si])
+        # each axis's (gust direction, unit factor) as floats: _winds forms (speed x direction) x
+        # factor, the products GustField.vector and the array conversion form, on floats
+        self._wind_axes = tuple(zip(wind.direction.tolist(), self._wind_to_jsbsim.tolist()))
         self._steps_done = 0
         n = spec.n
         self.thrust_fraction = np.ones(n)
@@ -317,11 +352,15 @@ class JSBSimPlant:
         return PlantState(p=p, v=v, extras=extras)
 
     def _winds(self, t: float) -> list:
-        """The wind at each aircraft at ``t``, [north, east, down] in JSBSim's unit, as floats."""
+        """The wind at each aircraft at ``t``, [north, east, down] in JSBSim's unit, as floats:
+        ``(wind.vector(t, altitude) * [north, east, -down factors]).tolist()``, the same floats
+        with no (n, 3) array made (the speeds of GustField.vector, the same cache: within a
+        tick the numpy guidance has asked at the same time and altitudes)."""
         altitude = self._altitude_m
         if altitude is None:  # stepped since the last state(): read the altitudes afresh
             altitude = np.array([a.h() for a in self.aircraft]) * self._h_si
-        return (self.wind.vector(t, altitude) * self._wind_to_jsbsim).tolist()  # [north, east, up] -> NED
+        (d_n, f_n), (d_e, f_e), (d_u, f_d) = self._wind_axes  # [north, east, up] -> NED
+        return [(s * d_n * f_n, s * d_e * f_e, s * d_u * f_d) for s in self.wind._speed_again(t, altitude).tolist()]
 
     def _set_wind(self, t: float) -> None:
         for a, (wn, we, wd) in zip(self.aircraft, self._winds(t)):
