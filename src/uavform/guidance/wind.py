@@ -71,9 +71,10 @@ class GustField:
             self._held = (k, self.sigma * self._sample(k))
         return shear + self._held[1]
 
-    def _speed_again(self, t: float, altitude) -> np.ndarray:
+    def shared_speed(self, t: float, altitude) -> np.ndarray:
         """speed(t, altitude), the last one's array when asked again at the same t and altitudes
-        (float64 arrays; anything else is computed afresh). Not handed out: its callers make new arrays of it."""
+        (float64 arrays; anything else is computed afresh): the array is shared, so its callers
+        read it and make new arrays of it, never write to it."""
         if altitude.__class__ is not np.ndarray or altitude.dtype != _FLOAT:
             return self.speed(t, altitude)
         key = altitude.tobytes()
@@ -86,8 +87,8 @@ class GustField:
 
     def vector(self, t: float, altitude: np.ndarray) -> np.ndarray:
         """Wind vectors (n,3) [north, east, up] at the UAVs."""
-        return self._speed_again(t, altitude)[:, None] * self.direction
+        return self.shared_speed(t, altitude)[:, None] * self.direction
 
     def along_track(self, t: float, altitude: np.ndarray, unit_velocity: np.ndarray) -> np.ndarray:
         """V_w of (66): the wind component along each UAV's velocity."""
-        return self._speed_again(t, altitude) * (unit_velocity @ self.direction)
+        return self.shared_speed(t, altitude) * (unit_velocity @ self.direction)

@@ -360,7 +360,7 @@ class JSBSimPlant:
         if altitude is None:  # stepped since the last state(): read the altitudes afresh
             altitude = np.array([a.h() for a in self.aircraft]) * self._h_si
         (d_n, f_n), (d_e, f_e), (d_u, f_d) = self._wind_axes  # [north, east, up] -> NED
-        return [(s * d_n * f_n, s * d_e * f_e, s * d_u * f_d) for s in self.wind._speed_again(t, altitude).tolist()]
+        return [(s * d_n * f_n, s * d_e * f_e, s * d_u * f_d) for s in self.wind.shared_speed(t, altitude).tolist()]
 
     def _set_wind(self, t: float) -> None:
         for a, (wn, we, wd) in zip(self.aircraft, self._winds(t)):
