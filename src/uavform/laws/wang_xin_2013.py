@@ -43,6 +43,7 @@ Interpretations (each a field of ``Readings``, recorded in every run's output):
 
 from __future__ import annotations
 
+import math
 from typing import Annotated
 
 import numpy as np
@@ -338,13 +339,46 @@ class WangXin2013(Law):
         (exact information): :meth:`__call__`'s formulas with a leading run axis, the avoidance
         summed over each UAV's acting pairs in the same order. Arrays (R,n,3)."""
         p, v = inp.p, inp.v
-        avoidance = -self.k_g * self.ensemble_avoidance_gradient(p, v, inp.visible, inp.d_xy, inp.d3, inp.object_p)
+        grad_a = self._ensemble_avoidance(p, v, inp.visible, inp.d_xy, inp.d3, inp.object_p)
         l_p, l_v = self._ensemble_laplacian(p, v)
-        consensus = np.multiply(-self.k_p, l_p, order="C")
-        consensus -= np.multiply(self.k_v, l_v, order="C")
-        grad = self._position_gain * (p - inp.reference_p) + self._velocity_gain * (v - inp.reference_v)
-        tracking = np.where(self._reference_rows, grad, 0.0)
-        return LawOutput(accel=consensus - self.k_g * tracking + avoidance, avoidance_accel=avoidance)
+        accel = np.multiply(-self.k_p, l_p, order="C")
+        accel -= np.multiply(self.k_v, l_v, order="C")
+        rows = self._ensemble_rows()
+        if rows is None:  # (a k_g for which k_g * 0 is not +0)
+            grad = self._position_gain * (p - inp.reference_p) + self._velocity_gain * (v - inp.reference_v)
+            accel -= self.k_g * np.where(self._reference_rows, grad, 0.0)
+        elif rows:  # the rows with access only: the others' consensus - k_g * 0.0 is their consensus
+            for part in rows:
+                grad = (self._position_gain * (p[:, part] - inp.reference_p[:, part])
+                        + self._velocity_gain * (v[:, part] - inp.reference_v[:, part]))
+                accel[:, part] -= self.k_g * grad
+        if grad_a is None:  # no pair acts: -k_g * 0.0 everywhere, and x + -0.0 is x
+            avoidance = np.full(p.shape, -self.k_g * 0.0)
+            if rows is None:
+                accel += avoidance
+        else:
+            avoidance = -self.k_g * grad_a
+            accel += avoidance
+        return LawOutput(accel=accel, avoidance_accel=avoidance)
+
+    def _ensemble_rows(self):
+        """The UAV rows with reference access as slices of adjacent rows (an empty list: none),
+        or None when k_g * 0.0 is not +0.0 (k_g not finite and positive: every row's tracking
+        term is then subtracted, as :meth:`__call__` does)."""
+        rows = getattr(self, "_access_slices", False)
+        if rows is False:
+            rows = None
+            if math.isfinite(self.k_g) and self.k_g > 0:
+                rows, start = [], None
+                mask = self.reference_mask.tolist() + [False]
+                for i, access in enumerate(mask):
+                    if access and start is None:
+                        start = i
+                    elif not access and start is not None:
+                        rows.append(slice(start, i))
+                        start = None
+            self._access_slices = rows
+        return rows
 
     def _ensemble_laplacian(self, p, v):
         """L (p - sigma) and L v of R runs, (R,n,3) each (views), as one matrix product of L
@@ -360,9 +394,13 @@ class WangXin2013(Law):
     def ensemble_avoidance_gradient(self, p, v, visible, d_xy, d3, object_p):
         """dg_a/dv (R,n,3) of R runs: the pairs each UAV acts on and sees, their lines of sight
         from the exact centres ``object_p`` (R,m,3) and the measured lengths (R,n,m)."""
+        grad = self._ensemble_avoidance(p, v, visible, d_xy, d3, object_p)
+        return np.zeros(p.shape) if grad is None else grad
+
+    def _ensemble_avoidance(self, p, v, visible, d_xy, d3, object_p):
+        """:meth:`ensemble_avoidance_gradient`, or None when no pair acts (the gradient is 0)."""
         R, n = p.shape[:2]
         m = visible.shape[2]
-        grad = np.zeros((R * n, 3))
         d_all = d3 if self.readings.avoidance_distance == "3d" else d_xy
         # the regions of _acts_on on the whole (R,n,m) arrays first: few pairs are ever in one,
         # and the rest is formed for those only, in the same row-major order
@@ -372,7 +410,7 @@ class WangXin2013(Law):
             acting &= d_all > self.collision_radius
         flat = acting.ravel().nonzero()[0]
         if not len(flat):
-            return grad.reshape(R, n, 3)
+            return None
         row, obj = np.divmod(flat, m)
         run, uav = np.divmod(row, n)
         d = d_all.ravel()[flat]
@@ -382,7 +420,7 @@ class WangXin2013(Law):
         if self.readings.objects_behind == "ignore":
             ahead = rel_x * vx + rel_y * vy > 0
             if not ahead.any():
-                return grad.reshape(R, n, 3)
+                return None
             row, obj, d, rel_x, rel_y, vx, vy = (x[ahead] for x in (row, obj, d, rel_x, rel_y, vx, vy))
             flat = flat[ahead]
         coef, perp_x, perp_y = self._pair_terms(
@@ -390,6 +428,7 @@ class WangXin2013(Law):
             self.detection_radius[obj], self.collision_radius[obj], self.safe_radius[obj],
             None if self.hold_distance is None else self.hold_distance[obj], vx, vy)
         twice = 2 * coef
+        grad = np.zeros((R * n, 3))
         grad[:, 0] = np.bincount(row, twice * perp_x, R * n)
         grad[:, 1] = np.bincount(row, twice * perp_y, R * n)
         return grad.reshape(R, n, 3)

@@ -35,7 +35,9 @@ knife edge (a pair entering the detection range at exactly the range) may flip, 
 :func:`compare_alone` lists such runs with their departure.
 
 History: the arrays the metrics read (:data:`METRIC_KEYS`) are kept at every tick, V, gamma
-and chi recomputed from the velocities as a run ends; the rest of the history at every tick
+and chi recomputed from the velocities as a run ends, the distances spread from the 3-D
+lengths of the pairs' lines of sight logged at every tick (:data:`PAIR_LENGTHS`: each line is
+measured once); the rest of the history at every tick
 (``history=1``, the default: the run's whole history, as flown alone), every K-th tick
 (``history=K``, :class:`EnsembleRunResult`'s ``sparse``; a study's ``keep_history: {every:
 K}``) or not at all (``history=None``: a batch that keeps no histories). An ensemble holds at
@@ -79,6 +81,10 @@ EVERY_TICK = ("t", "p", "v", "accel_cmd", "saturated", "thrust", "wind_along", "
 # recomputed from a run's p and v as it ends (the same floats as at the tick): never stored
 DERIVED = ("V", "gamma", "chi", "distance", "in_detection")
 METRIC_KEYS = EVERY_TICK + DERIVED
+# logged at every tick beside EVERY_TICK and never handed over: the 3-D length of each pair's
+# line of sight (i, k > i) as the tick measured it, spread into the DERIVED distances as the run
+# ends (the lines of sight are not measured twice)
+PAIR_LENGTHS = "_pair_d3"
 # the inverse map's and saturation's logs (the every-tick ones first): at the double integrator,
 # formed as a run ends (EnsembleSimulation._commands), since its plant flies the acceleration
 COMMAND_KEYS = ("thrust", "saturated", "n_g_raw", "phi_raw", "thrust_raw", "n_g", "phi")
@@ -293,18 +299,16 @@ class EnsembleSimulation:
         self._fault: list[Fault | None] = [None] * R
         self._any_fault = False  # until a run faults, no tick looks at the runs one by one
         self._extra_names = EXTRA_NAMES[self.level]
-        self._hist, self._sparse, self._order = _allocate_ensemble(self._n_ticks, R, n, m, self._extra_names,
-                                                                   self._every)
         # the double integrator flies the acceleration: the inverse map and saturation only make
         # the logged commands, formed over a run's ticks as it ends (:meth:`_commands`), unless a
         # subclass's plant in its slot flies the commands (the lockstep JSBSim plants)
         self._deferred = (self.level == "double-integrator"
                           and type(self)._advance_double_integrator is EnsembleSimulation._advance_double_integrator)
-        if self._deferred:
-            for key in COMMAND_KEYS:
-                self._hist.pop(key, None)
-                if self._sparse is not None:
-                    self._sparse.pop(key, None)
+        self._hist, self._sparse, self._order = _allocate_ensemble(self._n_ticks, R, n, m, self._extra_names,
+                                                                   self._every, self._deferred)
+        if self._horizontal:  # in_detection reads d_xy: the DERIVED distances measured again (_sight)
+            self._hist.pop(PAIR_LENGTHS)
+        self._centers = None  # _sight's (3,m,R) object centres, the obstacles' columns filled
         return self
 
     def _wind_along(self, t, h, unit, runs, shear=None):
@@ -355,7 +359,7 @@ class EnsembleSimulation:
         p, v, angles = self._p, self._v, self._angles
         speed, chi, gamma = angles
         # --- guidance: sight, wind, law, inverse map, saturation
-        rel_xy, d_xy, d3, visible, centers = self._sight(p)
+        lengths, d_xy, d3, visible, centers = self._sight(p)
         unit_v = v / np.maximum(speed, 1e-9)[..., None]
         # one time for every run unless one is logged at its fault's time; the point mass's shear at
         # its state's altitudes formed as the last tick ended
@@ -407,6 +411,8 @@ class EnsembleSimulation:
             h["thrust"][k, rows] = cmd.thrust_n
             h["saturated"][k, rows] = cmd.saturated
         h["wind_along"][k, rows] = wind_along
+        if PAIR_LENGTHS in h:  # the d3 of each pair, for the DERIVED distances as the run ends
+            h[PAIR_LENGTHS][k, rows] = lengths[1, :-self.n].T
         if self.level == "point-mass":
             h["airspeed_mps"][k, rows] = self._y[3] - self._wind_state
         s = self._sparse
@@ -451,7 +457,10 @@ class EnsembleSimulation:
                 new_p, new_v, plant_faults = self._advance_point_mass(cmd_n, cmd_phi, cmd_t, tk, dt)
             else:
                 new_p, new_v, plant_faults = self._advance_double_integrator(accel, tk, dt)
-        self._angles = angles = flight_angles(new_v)
+        if self._deferred:  # the double integrator's tick reads only the speeds (chi and gamma: DERIVED)
+            self._angles = angles = (_speeds(new_v), None, None)
+        else:
+            self._angles = angles = flight_angles(new_v)
         new_top = angles[0].max(axis=1)
         if self._horizontal:
             near = np.broadcast_to(self._not_self, d3.shape)
@@ -476,46 +485,65 @@ class EnsembleSimulation:
         return self.step()
 
     def _sight(self, p):
-        """(rel, d_xy, d3, visible, centers) of every live run: the lines of sight (R,n,m), with
-        rel their x, y and h components (three (R,n,m) arrays)."""
-        R, n, m = len(p), self.n, self._m
-        # run-major: the components (3, objects, R), so that each pass runs along the runs
-        p_t = np.ascontiguousarray(p.transpose(2, 1, 0))
-        centers = np.empty((3, m, R))
-        centers[:, :n] = p_t
-        centers[:, n:] = self._obstacles.T[:, :, None]
-        rel = centers[:, None, :, :] - p_t[:, :, None, :]  # (3,n,m,R): the differences of (R,n,m,3)
-        # hypot once per pair: UAV i seen from UAV j is the line of j seen from i negated (a - b
-        # is -(b - a) exactly, inf and NaN alike) and hypot takes magnitudes, so both lengths are
-        # the same floats; a UAV's line to itself is x - x, 0 or NaN, whose hypot is its sum
-        pairs, diagonal, spread = self._pair_index()
-        k = len(pairs)
-        flat = rel.reshape(3, n * m, R)
-        lines, ends = flat.take(pairs, axis=1), flat.take(diagonal, axis=1)
+        """(lengths, d_xy, d3, visible, object_p) of every live run: the lengths as computed,
+        run-major (2, pairs + n, R): d_xy then d3 of each pair (i, k > i) once, then of each
+        UAV's line to itself (:meth:`_pair_index`); the horizontal and 3-D lengths of the lines
+        of sight (R,n,m), which objects each UAV sees, and the object centres (R,m,3)."""
+        R, n = len(p), self.n
+        ends_of, spread, k = self._pair_index()
+        # run-major: the components (3, objects, R), so that each pass runs along the runs; the
+        # obstacles' columns written once per set of live runs
+        centers = self._centers
+        if centers is None or centers.shape[2] != R:
+            centers = self._centers = np.empty((3, self._m, R))
+            centers[:, n:] = self._obstacles.T[:, :, None]
+        centers[:, :n] = p.transpose(2, 1, 0)
+        # each pair's line of sight once, far end less near end (the (R,n,m,3) differences' floats):
+        # UAV i seen from UAV j is the line of j seen from i negated (a - b is -(b - a) exactly,
+        # inf and NaN alike) and hypot takes magnitudes, so both lengths are the same floats; a
+        # UAV's line to itself is x - x, 0 or NaN, whose hypot is its sum
+        ends = centers.take(ends_of, axis=1)
+        lines = np.subtract(ends[:, :k + n], ends[:, k + n:], out=ends[:, :k + n])
         lengths = np.empty((2, k + n, R))
-        np.hypot(lines[0], lines[1], out=lengths[0, :k])
-        np.hypot(lengths[0, :k], lines[2], out=lengths[1, :k])
-        np.add(ends[0], ends[1], out=lengths[0, k:])
-        np.add(lengths[0, k:], ends[2], out=lengths[1, k:])
-        d_xy, d3 = np.ascontiguousarray(lengths.take(spread, axis=1).transpose(0, 2, 1)).reshape(2, R, n, m)
+        np.hypot(lines[0, :k], lines[1, :k], out=lengths[0, :k])
+        np.hypot(lengths[0, :k], lines[2, :k], out=lengths[1, :k])
+        np.add(lines[0, k:], lines[1, k:], out=lengths[0, k:])
+        np.add(lengths[0, k:], lines[2, k:], out=lengths[1, k:])
+        d_xy, d3 = np.ascontiguousarray(lengths.take(spread, axis=1).transpose(0, 2, 1)).reshape(2, R, n, self._m)
         visible = ((d_xy if self._horizontal else d3) <= self._sensor_radius) & self._not_self
         # the centres (R,m,3) in the layout the laws had them in (a law's sums may follow the layout)
-        object_p = np.empty((R, m, 3))
+        object_p = np.empty((R, self._m, 3))
         object_p[:, :n] = p
         object_p[:, n:] = self._obstacles
-        return tuple(r.transpose(2, 0, 1) for r in rel), d_xy, d3, visible, object_p
+        return lengths, d_xy, d3, visible, object_p
+
+    def _distances(self, pairs, p, distance, in_detection) -> None:
+        """The DERIVED ``distance`` and ``in_detection`` (T,n,m) of ticks, written in place, from
+        the d3 of their pairs (T, pairs) as :meth:`step` logged them (:meth:`_sight`'s, for the
+        ticks' positions p (T,n,3)) and the lines to themselves formed again: the floats
+        :meth:`_sight` gives, without its hypot calls (3-D readings)."""
+        _, spread, k = self._pair_index()
+        T, n = len(p), self.n
+        lengths = np.empty((T, k + n))
+        lengths[:, :k] = pairs
+        ends = p - p  # each UAV's line to itself, x - x per component, summed as _sight sums it
+        np.add(ends[..., 0], ends[..., 1], out=lengths[:, k:])
+        lengths[:, k:] += ends[..., 2]
+        np.take(lengths, spread, axis=1, out=distance.reshape(T, -1), mode="clip")
+        np.less_equal(distance, self._sensor_radius, out=in_detection)
+        in_detection &= self._not_self
 
     def _pair_index(self):
-        """Flat indices into (n,m) of the pairs (i, k > i) and of the diagonal (i, i), and for
-        every (i, k) the column of its length among the pairs' then the diagonal's."""
+        """For :meth:`_sight`: the columns of the (3,m,R) centres of the far then the near end of
+        each pair (i, k > i) and of each UAV's line to itself (i, i), for every (i, k) the column
+        of its length among those, and the number of pairs."""
         if getattr(self, "_pairs", None) is None or self._pairs[0] != (self.n, self._m):
             n, m = self.n, self._m
-            pairs = [(i, k) for i in range(n) for k in range(i + 1, m)]
+            pairs = [(i, k) for i in range(n) for k in range(i + 1, m)] + [(i, i) for i in range(n)]
             column = {pair: c for c, pair in enumerate(pairs)}
-            spread = [column[(i, k)] if k > i else len(pairs) + i if k == i else column[(k, i)]
-                      for i in range(n) for k in range(m)]
-            self._pairs = ((n, m), np.array([i * m + k for i, k in pairs], dtype=np.intp),
-                           np.array([i * m + i for i in range(n)], dtype=np.intp), np.array(spread, dtype=np.intp))
+            spread = [column[(min(i, k), max(i, k))] for i in range(n) for k in range(m)]
+            ends = [k for _, k in pairs] + [i for i, _ in pairs]
+            self._pairs = ((n, m), np.array(ends, dtype=np.intp), np.array(spread, dtype=np.intp), len(pairs) - n)
         return self._pairs[1:]
 
     def _law_input(self, t, p, v, airspeed, visible, d_xy, d3, centers) -> EnsembleLawInput:
@@ -677,7 +705,7 @@ class EnsembleSimulation:
         self._live = self._live[keep]
         self._any_fault = any(self._fault[r] is not None for r in self._live)
         self._p, self._v = self._p[keep], self._v[keep]
-        self._angles = tuple(a[keep] for a in self._angles)
+        self._angles = tuple(None if a is None else a[keep] for a in self._angles)
         self._top_speed = self._top_speed[keep]
         if self.level == "point-mass":
             self._y = self._y[:, keep]
@@ -688,13 +716,15 @@ class EnsembleSimulation:
                 self._trig, self._unit = self._trig[:, keep], self._unit[keep]
 
     def _derived(self, p: np.ndarray, v: np.ndarray, accel: np.ndarray | None = None,
-                 wind_along: np.ndarray | None = None, commands: tuple = ()) -> dict[str, np.ndarray]:
+                 wind_along: np.ndarray | None = None, commands: tuple = (),
+                 pairs: np.ndarray | None = None) -> dict[str, np.ndarray]:
         """The DERIVED arrays of positions and velocities (...,K,n,3) (one run's, or a group's
         with a leading run axis): every tick taken as a run of :meth:`_sight` and
         ``flight_angles``, the same floats as at each tick, :data:`DERIVED_TICKS` at a time (the
         lines of sight of a group's every tick at once would hold tens of MB). ``commands``:
         the :data:`COMMAND_KEYS` to form too, from the ticks' ``accel`` and ``wind_along``
-        (:meth:`_commands`)."""
+        (:meth:`_commands`). ``pairs``: the d3 of the ticks' pairs as :meth:`step` logged them
+        (:data:`PAIR_LENGTHS`), whose distances are then spread rather than measured again."""
         lead, n = p.shape[:-2], p.shape[-2]
         p, v = p.reshape(-1, n, 3), v.reshape(-1, n, 3)
         ticks = len(p)
@@ -707,7 +737,10 @@ class EnsembleSimulation:
         for a in range(0, ticks, DERIVED_TICKS):
             part = slice(a, a + DERIVED_TICKS)
             angles = out["V"][part], out["chi"][part], out["gamma"][part] = flight_angles(v[part])
-            _, _, out["distance"][part], out["in_detection"][part], _ = self._sight(p[part])
+            if pairs is not None:
+                self._distances(pairs[part], p[part], out["distance"][part], out["in_detection"][part])
+            else:
+                _, _, out["distance"][part], out["in_detection"][part], _ = self._sight(p[part])
             if commands:
                 formed = self._commands(accel[part], v[part], wind_along[part], angles)
                 for key in commands:
@@ -765,7 +798,10 @@ class EnsembleSimulation:
             part = order[a:a + FINISH_GROUP]
             full = {key: np.swapaxes(value[:logged], 0, 1)[part] for key, value in self._hist.items()}
             commands = () if not self._deferred else COMMAND_KEYS if self._sparse is not None else COMMAND_KEYS[:2]
-            full.update(self._derived(full["p"], full["v"], full["accel_cmd"], full["wind_along"], commands))
+            pairs = full.pop(PAIR_LENGTHS, None)
+            if pairs is not None:
+                pairs = pairs.reshape(-1, pairs.shape[-1])
+            full.update(self._derived(full["p"], full["v"], full["accel_cmd"], full["wind_along"], commands, pairs))
             sparse = None
             if self._sparse is not None:
                 sparse = {key: np.swapaxes(value[:rows], 0, 1)[part] for key, value in self._sparse.items()}
@@ -812,6 +848,12 @@ class EnsembleSimulation:
         return self.results
 
 
+def _speeds(v):
+    """The speeds V of velocities (...,3), :func:`flight_angles`'s floats: (x^2 + y^2) + z^2."""
+    square = v * v
+    return np.sqrt(square[..., 0] + square[..., 1] + square[..., 2])
+
+
 def _unit(gamma, chi):
     """Unit velocities (...,3) from flight-path angles and headings."""
     cg = np.cos(gamma)
@@ -855,20 +897,23 @@ def _inside_envelope(y) -> bool:
             and all(x <= b for x, b in zip(high, _ENVELOPE_HIGH)))
 
 
-def _allocate_ensemble(n_ticks, R, n, m, extra_names, every: int | None = 1):
+def _allocate_ensemble(n_ticks, R, n, m, extra_names, every: int | None = 1, deferred: bool = False):
     """The history arrays of R runs, tick-major, with the loop's _allocate's keys and dtypes:
-    (the :data:`EVERY_TICK` arrays (n_ticks, R, ...), the others (ceil(n_ticks / every), R, ...)
-    or None when ``every`` is None, the keys in the loop's order). Left unfilled: every tick a
-    run logs writes its row of each (a run's history is cut at its last tick), except the
-    optional ``accel_avoid``, NaN until written."""
+    (the :data:`EVERY_TICK` arrays (n_ticks, R, ...) and :data:`PAIR_LENGTHS`, the others
+    (ceil(n_ticks / every), R, ...) or None when ``every`` is None, the keys in the loop's
+    order); ``deferred``: without the :data:`COMMAND_KEYS` (the double integrator's, formed as
+    its runs end). Left unfilled: every tick a run logs writes its row of each (a run's history
+    is cut at its last tick), except the optional ``accel_avoid``, NaN until written."""
     one = _allocate(0, n, m, extra_names)
+    dropped = COMMAND_KEYS if deferred else ()
     hist = {key: np.empty((n_ticks, R, *value.shape[1:]), dtype=value.dtype) for key, value in one.items()
-            if key in EVERY_TICK}
+            if key in EVERY_TICK and key not in dropped}
+    hist[PAIR_LENGTHS] = np.empty((n_ticks, R, n * m - n * (n + 1) // 2))  # the pairs (i, k > i)
     sparse = None
     if every is not None:
         rows = -(-n_ticks // every)
         sparse = {key: np.empty((rows, R, *value.shape[1:]), dtype=value.dtype) for key, value in one.items()
-                  if key not in EVERY_TICK and key not in DERIVED}
+                  if key not in EVERY_TICK and key not in DERIVED and key not in dropped}
         sparse["accel_avoid"].fill(np.nan)
     return hist, sparse, list(one)
 
@@ -930,7 +975,7 @@ def chunk_size(n_ticks: int, n: int, m: int, level: str, history: int | None = 1
     """Runs per ensemble of runs of ``n_ticks`` ticks, n UAVs and m objects at ``level``
     (``history`` as :class:`EnsembleSimulation` takes it): as many as keep the ensemble's
     history arrays within :data:`CHUNK_BYTES`, at most :data:`DEFAULT_CHUNK`, at least 1."""
-    every_tick, sparse, _ = _allocate_ensemble(1, 1, n, m, EXTRA_NAMES[level], history)
+    every_tick, sparse, _ = _allocate_ensemble(1, 1, n, m, EXTRA_NAMES[level], history, level == "double-integrator")
     per_tick = sum(a.nbytes for a in every_tick.values())
     if sparse is not None:
         per_tick += sum(a.nbytes for a in sparse.values()) / history
