@@ -318,7 +318,7 @@ class EnsembleSimulation:
             return np.zeros(h.shape)
         if shear is None:
             shear = self._shear_of(h)
-        if np.ndim(t) == 0:  # one hold interval for every run: its column of the draws
+        if not isinstance(t, np.ndarray):  # one hold interval for every run: its column of the draws
             turbulence = self._turbulence[:, self._interval(t)]
             speed = shear + (turbulence if len(runs) == self.R else turbulence[runs])
         else:
@@ -355,12 +355,12 @@ class EnsembleSimulation:
                     t[j] = f.time_s
             fault_free = np.array([f is None for f in faults], dtype=bool)
         else:
-            fault_free = np.ones(len(live), dtype=bool)
+            fault_free = None  # every run
         p, v, angles = self._p, self._v, self._angles
         speed, chi, gamma = angles
         # --- guidance: sight, wind, law, inverse map, saturation
         lengths, d_xy, d3, visible, centers = self._sight(p)
-        unit_v = v / np.maximum(speed, 1e-9)[..., None]
+        unit_v = v / np.maximum(speed, 1e-9)[..., None] if self._gust_on else None  # (still air: no wind to project)
         # one time for every run unless one is logged at its fault's time; the point mass's shear at
         # its state's altitudes formed as the last tick ended
         wind_along = self._wind_along(k * dt if not self._any_fault else t, p[..., 2], unit_v, live,
@@ -382,7 +382,7 @@ class EnsembleSimulation:
         if bad is None:
             bad = np.ones(len(live), dtype=bool)
         # at a state a plant fault reached the output is logged, not judged
-        alone = None if bad is False else bad & fault_free
+        alone = None if bad is False else bad if fault_free is None else bad & fault_free
         if alone is not None and alone.any():  # the single-run path decides these runs' outcome (law_error)
             for j in np.flatnonzero(alone):
                 r = int(live[j])
@@ -433,7 +433,8 @@ class EnsembleSimulation:
             if self.level == "point-mass":
                 s["wind_along_mps"][ks, rows] = self._wind_state
         # --- the runs that end at this tick (none, most ticks: no faulted run, not the last tick)
-        ending = ~fault_free | (k == self._n_ticks - 1) if self._any_fault or k == self._n_ticks - 1 else None
+        last = k == self._n_ticks - 1
+        ending = (~fault_free | last if fault_free is not None else np.full(len(live), last)) if self._any_fault or last else None
         if ending is not None and ending.any():
             for j in np.flatnonzero(ending):
                 self._finish(int(live[j]), k + 1)
