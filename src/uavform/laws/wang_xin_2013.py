@@ -412,11 +412,12 @@ class WangXin2013(Law):
         if not len(flat):
             return None
         row, obj = np.divmod(flat, m)
-        run, uav = np.divmod(row, n)
         d = d_all.ravel()[flat]
-        rel_x = object_p[run, obj, 0] - p[run, uav, 0]
-        rel_y = object_p[run, obj, 1] - p[run, uav, 1]
-        vx, vy = v[run, uav, 0], v[run, uav, 1]
+        # each pair's object centre, UAV position and velocity as rows of the flat (.., 3) arrays
+        rel = object_p.reshape(-1, 3).take(row // n * m + obj, axis=0) - p.reshape(-1, 3).take(row, axis=0)
+        rel_x, rel_y = rel[:, 0], rel[:, 1]
+        vel = v.reshape(-1, 3).take(row, axis=0)
+        vx, vy = vel[:, 0], vel[:, 1]
         if self.readings.objects_behind == "ignore":
             ahead = rel_x * vx + rel_y * vy > 0
             if not ahead.any():
