@@ -35,9 +35,9 @@ knife edge (a pair entering the detection range at exactly the range) may flip, 
 :func:`compare_alone` lists such runs with their departure.
 
 History: the arrays the metrics read (:data:`METRIC_KEYS`) are kept at every tick, V, gamma
-and chi recomputed from the velocities as a run ends, the distances spread from the 3-D
-lengths of the pairs' lines of sight logged at every tick (:data:`PAIR_LENGTHS`: each line is
-measured once); the rest of the history at every tick
+and chi recomputed from the velocities as a run ends, the distances too (at the double
+integrator spread from the 3-D lengths of the pairs' lines of sight logged at every tick,
+:data:`PAIR_LENGTHS`: each line measured once); the rest of the history at every tick
 (``history=1``, the default: the run's whole history, as flown alone), every K-th tick
 (``history=K``, :class:`EnsembleRunResult`'s ``sparse``; a study's ``keep_history: {every:
 K}``) or not at all (``history=None``: a batch that keeps no histories). An ensemble holds at
@@ -83,8 +83,11 @@ DERIVED = ("V", "gamma", "chi", "distance", "in_detection")
 METRIC_KEYS = EVERY_TICK + DERIVED
 # logged at every tick beside EVERY_TICK and never handed over: the 3-D length of each pair's
 # line of sight (i, k > i) as the tick measured it, spread into the DERIVED distances as the run
-# ends (the lines of sight are not measured twice)
+# ends (the lines of sight are not measured twice), at the levels of LOGS_PAIR_LENGTHS. Not at
+# the point mass: its 80 bytes per run and tick shrink paper_a's chunk from 166 runs to 138, and
+# the point mass's fixed cost per tick (its RK4 stages) then outweighs the lengths measured again
 PAIR_LENGTHS = "_pair_d3"
+LOGS_PAIR_LENGTHS = {"double-integrator": True, "point-mass": False}
 # the inverse map's and saturation's logs (the every-tick ones first): at the double integrator,
 # formed as a run ends (EnsembleSimulation._commands), since its plant flies the acceleration
 COMMAND_KEYS = ("thrust", "saturated", "n_g_raw", "phi_raw", "thrust_raw", "n_g", "phi")
@@ -304,10 +307,10 @@ class EnsembleSimulation:
         # subclass's plant in its slot flies the commands (the lockstep JSBSim plants)
         self._deferred = (self.level == "double-integrator"
                           and type(self)._advance_double_integrator is EnsembleSimulation._advance_double_integrator)
-        self._hist, self._sparse, self._order = _allocate_ensemble(self._n_ticks, R, n, m, self._extra_names,
-                                                                   self._every, self._deferred)
-        if self._horizontal:  # in_detection reads d_xy: the DERIVED distances measured again (_sight)
-            self._hist.pop(PAIR_LENGTHS)
+        # (under the horizontal reading in_detection reads d_xy: the DERIVED distances measured again)
+        self._hist, self._sparse, self._order = _allocate_ensemble(
+            self._n_ticks, R, n, m, self._extra_names, self._every, self._deferred,
+            LOGS_PAIR_LENGTHS[self.level] and not self._horizontal)
         self._centers = None  # _sight's (3,m,R) object centres, the obstacles' columns filled
         return self
 
@@ -898,10 +901,11 @@ def _inside_envelope(y) -> bool:
             and all(x <= b for x, b in zip(high, _ENVELOPE_HIGH)))
 
 
-def _allocate_ensemble(n_ticks, R, n, m, extra_names, every: int | None = 1, deferred: bool = False):
+def _allocate_ensemble(n_ticks, R, n, m, extra_names, every: int | None = 1, deferred: bool = False,
+                       pairs: bool = False):
     """The history arrays of R runs, tick-major, with the loop's _allocate's keys and dtypes:
-    (the :data:`EVERY_TICK` arrays (n_ticks, R, ...) and :data:`PAIR_LENGTHS`, the others
-    (ceil(n_ticks / every), R, ...) or None when ``every`` is None, the keys in the loop's
+    (the :data:`EVERY_TICK` arrays (n_ticks, R, ...) and, ``pairs``, :data:`PAIR_LENGTHS`, the
+    others (ceil(n_ticks / every), R, ...) or None when ``every`` is None, the keys in the loop's
     order); ``deferred``: without the :data:`COMMAND_KEYS` (the double integrator's, formed as
     its runs end). Left unfilled: every tick a run logs writes its row of each (a run's history
     is cut at its last tick), except the optional ``accel_avoid``, NaN until written."""
@@ -909,7 +913,8 @@ def _allocate_ensemble(n_ticks, R, n, m, extra_names, every: int | None = 1, def
     dropped = COMMAND_KEYS if deferred else ()
     hist = {key: np.empty((n_ticks, R, *value.shape[1:]), dtype=value.dtype) for key, value in one.items()
             if key in EVERY_TICK and key not in dropped}
-    hist[PAIR_LENGTHS] = np.empty((n_ticks, R, n * m - n * (n + 1) // 2))  # the pairs (i, k > i)
+    if pairs:
+        hist[PAIR_LENGTHS] = np.empty((n_ticks, R, n * m - n * (n + 1) // 2))  # the pairs (i, k > i)
     sparse = None
     if every is not None:
         rows = -(-n_ticks // every)
@@ -976,7 +981,9 @@ def chunk_size(n_ticks: int, n: int, m: int, level: str, history: int | None = 1
     """Runs per ensemble of runs of ``n_ticks`` ticks, n UAVs and m objects at ``level``
     (``history`` as :class:`EnsembleSimulation` takes it): as many as keep the ensemble's
     history arrays within :data:`CHUNK_BYTES`, at most :data:`DEFAULT_CHUNK`, at least 1."""
-    every_tick, sparse, _ = _allocate_ensemble(1, 1, n, m, EXTRA_NAMES[level], history, level == "double-integrator")
+    # (the pair lengths counted under either distance reading: the horizontal one logs none)
+    every_tick, sparse, _ = _allocate_ensemble(1, 1, n, m, EXTRA_NAMES[level], history, level == "double-integrator",
+                                               LOGS_PAIR_LENGTHS[level])
     per_tick = sum(a.nbytes for a in every_tick.values())
     if sparse is not None:
         per_tick += sum(a.nbytes for a in sparse.values()) / history
