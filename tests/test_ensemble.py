@@ -490,3 +490,52 @@ def test_double_integrator_commands_formed_as_runs_end_are_the_runs_alone_to_the
             expected = one.history[key][::3]
             assert value.shape == expected.shape, key
             assert np.array_equal(value, expected, equal_nan=value.dtype.kind == "f"), key
+
+
+@pytest.mark.parametrize("reading", ["3d", "horizontal"])
+def test_double_integrator_distances_spread_from_the_logged_lengths_are_the_runs_alone_to_the_bit(reading):
+    """At the double integrator the lines of sight are measured once: their pairs' lengths are
+    logged at every tick and spread into the distances and the detection mask as a run ends
+    (under the horizontal reading, where the mask reads d_xy, measured again): every run's
+    history, early ground contact included, equal to the bit to the run flown alone, with
+    obstacles and other UAVs in range (paper_b)."""
+    base = paper_dict("paper_b")
+    base["timing"]["duration_s"] = 25.0
+    base["readings"] = {**base.get("readings", {}), "avoidance_distance": reading}
+    runs = []
+    for r in range(3):
+        run = copy.deepcopy(base)
+        run["seed"] = 1 + r
+        for i, u in enumerate(run["uavs"]):
+            u["position_m"] = [x + 5.0 * r * (i + 1 - 2 * k) for k, x in enumerate(u["position_m"])]
+        runs.append(run)
+    runs[1]["uavs"][0].update(position_m=[0.0, -200.0, 8.0], gamma_deg=-20.0)  # ground contact within seconds
+    setups = [resolve(scenario_from_dict(run, "paper_b"), "double-integrator", run["seed"]) for run in runs]
+    alone = [simulate(s.scenario, "double-integrator", s.seed, setup=s) for s in setups]
+    assert alone[1].status == "ground_contact" and alone[0].status == "ok"
+    assert any(a.history["in_detection"][:, :, a.history["in_detection"].shape[1]:].any() for a in alone)
+    for history in (1, None):
+        for ens, one in zip(EnsembleSimulation(setups, history=history).run(), alone):
+            assert (ens.status, ens.end_time_s) == (one.status, one.end_time_s)
+            assert "_pair_d3" not in ens.history
+            for key in ("distance", "in_detection", "p"):
+                assert ens.history[key].tobytes() == one.history[key].tobytes(), key
+
+
+@pytest.mark.parametrize("level", ["double-integrator", "point-mass"])
+def test_chunk_size_holds_the_history_an_ensemble_logs(level):
+    """``chunk_size`` runs of paper_a's shape log at most CHUNK_BYTES of history (what the
+    ensemble allocates: at the double integrator the pairs' lengths, without the commands
+    formed as its runs end), and one more run would exceed it."""
+    from uavform.sim.ensemble import CHUNK_BYTES, chunk_size
+
+    setup = resolve(scenario_from_dict(paper_dict("paper_a"), "paper_a"), level)
+    sc = setup.scenario
+    for history in (None, 1, 10):
+        size = chunk_size(setup.n_ticks, sc.n_uav, sc.n_uav + len(sc.obstacles), level, history)
+        held = []
+        for runs in (size, size + 1):
+            sim = EnsembleSimulation([setup] * runs, history=history).reset()
+            held.append(sum(a.nbytes for a in sim._hist.values())
+                        + sum(a.nbytes for a in (sim._sparse or {}).values()))
+        assert held[0] <= CHUNK_BYTES < held[1] or size == 256, (history, size, held)
