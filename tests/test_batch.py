@@ -18,7 +18,7 @@ import yaml
 from conftest import PAPER_FILES, write_yaml
 from observe import freeze, run_files, start, wait_until
 from uavform import cli
-from uavform.sim.batch import assemble, run_batch
+from uavform.sim.batch import run_batch
 from uavform.errors import InputError
 from uavform.config.study import load_study
 
@@ -195,10 +195,6 @@ def test_failed_runs_are_recorded_and_the_batch_goes_on(tmp_path, monkeypatch):
     assert all(r["status"] in ("error", "invalid_input") for r in errors)
     assert all("RuntimeError: induced failure" in r["status_reason"] for r in errors if r["status"] == "error")
     assert summary["failed"] == len(invalid) + len(errors)
-    # the table formed from the records in memory is the one the run files give back
-    written = (tmp_path / "out" / "results.csv").read_bytes()
-    assemble(load_study(f), tmp_path / "out")
-    assert (tmp_path / "out" / "results.csv").read_bytes() == written
 
 
 def test_dask_local_cluster_matches_local_pool_and_floats_round_trip(tmp_path):

@@ -477,20 +477,15 @@ def _commit(out: Path, spec: RunSpec, result: dict, provenance: dict | None = No
     atomic.write_json(out / "runs" / f"{spec.run_id}.json", record)  # the run is done from here
 
 
-def assemble(study: Study, out: Path, known: dict | None = None) -> tuple[list[dict], int]:
-    """Rebuild results.csv and timings.csv from the finished runs; returns rows, missing.
-    ``known``: run id -> the record this process committed for it (the row and wall time
-    its file holds), so that only the runs of earlier batches are read back."""
+def assemble(study: Study, out: Path) -> tuple[list[dict], int]:
+    """Rebuild results.csv and timings.csv from the finished runs; returns rows, missing."""
     rows, timings, missing = [], [], 0
-    known = known or {}
     for spec in study.runs:
-        record = known.get(spec.run_id)
-        if record is None:
-            f = out / "runs" / f"{spec.run_id}.json"
-            if not f.is_file():
-                missing += 1
-                continue
-            record = json.loads(f.read_text())
+        f = out / "runs" / f"{spec.run_id}.json"
+        if not f.is_file():
+            missing += 1
+            continue
+        record = json.loads(f.read_text())
         rows.append(record["row"])
         timings.append({"index": spec.index, "run_id": spec.run_id, "wall_time_s": record["wall_time_s"]})
     atomic.write_text(out / "results.csv", table_text(rows))
@@ -904,13 +899,11 @@ def run_batch(study: Study, out, workers: int | None = None, executor: str = "lo
         return (out / "runs" / f"{spec.run_id}.json").is_file() and spec.run_id in committed
 
     committed: set[str] = {s.run_id for s in study.runs} - {s.run_id for s in todo}
-    written: dict[str, dict] = {}  # the records committed by this call (assemble reads no file of them)
 
     def on_done(pairs):  # a task's (spec, result) pairs
         _commit_all(out, pairs, provenance, committer)
         for spec, result in pairs:
             committed.add(spec.run_id)
-            written[spec.run_id] = {"row": result["row"], "wall_time_s": result["wall_time_s"]}
             status = result["row"]["status"]
             counts["ok" if status == "ok" else "failed" if status in FAILED else "faulted"] += 1
             how = result.setdefault("flown", alone_because.get(spec.run_id)) if spec.run_id in alone_because \
@@ -940,7 +933,7 @@ def run_batch(study: Study, out, workers: int | None = None, executor: str = "lo
     finally:
         committer.shutdown()  # (every task's writes have ended: _commit_all waits for them)
         bar.close()
-        rows, missing = assemble(study, out, written)
+        rows, missing = assemble(study, out)
         summary = {"runs": len(study.runs), "done": counts["ok"] + counts["faulted"] + counts["failed"],
                    **counts, "skipped": skipped, "reflown": reflown, "reflown_because": again,
                    "missing": missing, "interrupted": interrupted, "failures": _failures(rows),
