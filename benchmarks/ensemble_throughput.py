@@ -8,6 +8,7 @@ study's expansion to results.csv), and reported as
     run-seconds per wall second   runs x 100 s / the batch's wall time
     run-seconds per CPU second    the same over the CPU time of the driver and its workers
                                   (the figure to read on a shared machine)
+    driver CPU s                  the driver's own CPU time (driver_cpu_s: the plan, the commits, the tables)
     peak RSS                      the largest sum of the resident memory of the driver and
                                   its workers, sampled every 0.1 s
 
@@ -89,8 +90,19 @@ class _PeakRSS:
 
 
 def _cpu() -> float:
-    me, kids = resource.getrusage(resource.RUSAGE_SELF), resource.getrusage(resource.RUSAGE_CHILDREN)
-    return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
+    return _driver_cpu() + _workers_cpu()
+
+
+def _driver_cpu() -> float:
+    """CPU s (user + system) of this process: the batch's driver."""
+    me = resource.getrusage(resource.RUSAGE_SELF)
+    return me.ru_utime + me.ru_stime
+
+
+def _workers_cpu() -> float:
+    """CPU s (user + system) of this process's finished children: the pool's workers."""
+    kids = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return kids.ru_utime + kids.ru_stime
 
 
 def breakdown(level: str, runs: int = 2000, workers: int = 2) -> dict:
@@ -212,11 +224,11 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         study = load_study(_study_file(Path(tmp), args.level, args.runs, args.keep_every))
         load_before = subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip()
-        cpu0, t0 = _cpu(), time.perf_counter()
+        cpu0, driver0, t0 = _cpu(), _driver_cpu(), time.perf_counter()
         with _PeakRSS() as rss:
             summary = run_batch(study, Path(tmp) / "out", workers=args.workers, force=True,
                                 ensemble=not args.run_by_run)
-        wall, cpu = time.perf_counter() - t0, _cpu() - cpu0
+        wall, cpu, driver = time.perf_counter() - t0, _cpu() - cpu0, _driver_cpu() - driver0
         kept = sum(f.stat().st_size for f in (Path(tmp) / "out" / "histories").rglob("*") if f.is_file())
         load_after = subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip()
     run_seconds = len(study.runs) * study.runs[0].scenario["timing"]["duration_s"]
@@ -225,6 +237,7 @@ def main() -> None:
         "path": "run by run" if args.run_by_run else "ensembles", "keep_every": args.keep_every,
         "ok": summary["ok"], "faulted": summary["faulted"], "failed": summary["failed"],
         "ensemble": summary.get("ensemble"), "wall_s": round(wall, 2), "cpu_s": round(cpu, 2),
+        "driver_cpu_s": round(driver, 2),
         "run_seconds_per_wall_second": round(run_seconds / wall), "run_seconds_per_cpu_second": round(run_seconds / cpu),
         "peak_rss_mb": round(rss.peak / 2**20), "kept_histories_mb": round(kept / 2**20), "cpus": os.cpu_count(),
         "load_before": load_before.split("load average:")[-1].strip(),
