@@ -189,20 +189,26 @@ def _boundary_steps(sc) -> float:
     steps = range(per_tick)
     c0 = time.process_time()
     for _ in range(ticks):
-        for a, (n_g, phi, thrust) in zip(aircraft, held):
-            a.set_ng(n_g)
-            a.set_bank(phi)
-            a.set_thrust(thrust)
-            a.wind_n(0.0)
-            a.wind_e(0.0)
-            a.wind_d(0.0)
-            run, h, alpha = a.run, a.h, a.alpha
-            for _ in steps:
-                run()
-                if h() <= ground or not alpha_min <= alpha() <= alpha_max:
-                    raise RuntimeError("the held trim left the envelope")
-            a.read()
+        boundary_tick(aircraft, held, steps, ground, alpha_min, alpha_max)
     return time.process_time() - c0
+
+
+def boundary_tick(aircraft, held, steps, ground, alpha_min, alpha_max) -> None:
+    """One guidance tick of :func:`_boundary_steps`' traffic: each aircraft's ``held`` commands
+    and a still wind written, its ``steps`` each followed by the monitors' reads, then read back."""
+    for a, (n_g, phi, thrust) in zip(aircraft, held):
+        a.set_ng(n_g)
+        a.set_bank(phi)
+        a.set_thrust(thrust)
+        a.wind_n(0.0)
+        a.wind_e(0.0)
+        a.wind_d(0.0)
+        run, h, alpha = a.run, a.h, a.alpha
+        for _ in steps:
+            run()
+            if h() <= ground or not alpha_min <= alpha() <= alpha_max:
+                raise RuntimeError("the held trim left the envelope")
+        a.read()
 
 
 def profile_lockstep(path: str, runs: int, repeat: int = 3, duration_s: float = 30.0) -> dict:

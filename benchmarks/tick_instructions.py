@@ -122,20 +122,11 @@ def child(kind: str, ticks: int, runs: int, helper: str, part: str | None = None
             held = [a.autopilot.achieved() for a in aircraft]  # the commands the autopilots were engaged with
             ground, alpha_min, alpha_max = plant.ground_raw, plant.alpha_min, plant.alpha_max
 
+            sys.path.insert(0, str(Path(__file__).resolve().parent))
+            from profile_tick import boundary_tick  # the floor's tick, as profile_tick times it
+
             def step():
-                for a, (n_g, phi, thrust) in zip(aircraft, held):
-                    a.set_ng(n_g)
-                    a.set_bank(phi)
-                    a.set_thrust(thrust)
-                    a.wind_n(0.0)
-                    a.wind_e(0.0)
-                    a.wind_d(0.0)
-                    run, h, alpha = a.run, a.h, a.alpha
-                    for _ in steps:
-                        run()
-                        if h() <= ground or not alpha_min <= alpha() <= alpha_max:
-                            raise RuntimeError("the held trim left the envelope")
-                    a.read()
+                boundary_tick(aircraft, held, steps, ground, alpha_min, alpha_max)
         else:
             stepping = [a.run for a in aircraft]
 
