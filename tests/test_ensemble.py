@@ -40,6 +40,21 @@ def _setups(study_path, level: str, count: int):
     return [resolve(scenario_from_dict(r.scenario, r.source), level, r.seed) for r in runs]
 
 
+def _dispersed(data: dict, count: int, spacing_m: float, speed_step_mps: float = 0.0) -> list[dict]:
+    """``count`` copies of the scenario dict ``data``, run r with seed 1 + r, each UAV i moved
+    by spacing_m * r * (i + 1 - 2 k) along axis k and sped up by speed_step_mps * r."""
+    runs = []
+    for r in range(count):
+        run = copy.deepcopy(data)
+        run["seed"] = 1 + r
+        for i, u in enumerate(run["uavs"]):
+            u["position_m"] = [x + spacing_m * r * (i + 1 - 2 * k) for k, x in enumerate(u["position_m"])]
+            if speed_step_mps:
+                u["speed_mps"] = u["speed_mps"] + speed_step_mps * r
+        runs.append(run)
+    return runs
+
+
 def _assert_same_run(ens, alone, tol=1e-6):
     assert (ens.status, ens.status_reason, ens.end_time_s, ens.fault_uav) == (
         alone.status, alone.status_reason, alone.end_time_s, alone.fault_uav)
@@ -86,14 +101,8 @@ def test_several_rk4_steps_per_tick_and_still_air_keep_each_run_as_flown_alone(p
     data["timing"] = {**data["timing"], "duration_s": 15.0,
                       "integration_step_s": 1.0 / data["timing"]["guidance_rate_hz"] / steps}
     data["gust"] = {**data.get("gust", {}), "enabled": gust}
-    setups = []
-    for r in range(3):
-        run = copy.deepcopy(data)
-        run["seed"] = 1 + r
-        for i, u in enumerate(run["uavs"]):
-            u["position_m"] = [x + 3.0 * r * (i + 1 - 2 * k) for k, x in enumerate(u["position_m"])]
-            u["speed_mps"] = u["speed_mps"] + 0.5 * r
-        setups.append(resolve(scenario_from_dict(run, paper), "point-mass", run["seed"]))
+    setups = [resolve(scenario_from_dict(run, paper), "point-mass", run["seed"])
+              for run in _dispersed(data, 3, 3.0, speed_step_mps=0.5)]
     for setup, ens in zip(setups, EnsembleSimulation(setups).run()):
         alone = simulate(setup.scenario, "point-mass", setup.seed, setup=setup)
         _assert_same_run(ens, alone)
@@ -461,13 +470,7 @@ def test_double_integrator_commands_formed_as_runs_end_are_the_runs_alone_to_the
     (ground contact) at its own tick."""
     base = paper_dict(paper)
     base["timing"]["duration_s"] = 12.0
-    runs = []
-    for r in range(3):
-        run = copy.deepcopy(base)
-        run["seed"] = 1 + r
-        for i, u in enumerate(run["uavs"]):
-            u["position_m"] = [x + 4.0 * r * (i + 1 - 2 * k) for k, x in enumerate(u["position_m"])]
-        runs.append(run)
+    runs = _dispersed(base, 3, 4.0)
     dive = copy.deepcopy(base)  # UAV 1 low and diving: ground contact within seconds
     dive["uavs"][0].update(position_m=[0.0, -200.0, 8.0], gamma_deg=-20.0)
     runs.insert(1, dive)
@@ -502,13 +505,7 @@ def test_double_integrator_distances_spread_from_the_logged_lengths_are_the_runs
     base = paper_dict("paper_b")
     base["timing"]["duration_s"] = 25.0
     base["readings"] = {**base.get("readings", {}), "avoidance_distance": reading}
-    runs = []
-    for r in range(3):
-        run = copy.deepcopy(base)
-        run["seed"] = 1 + r
-        for i, u in enumerate(run["uavs"]):
-            u["position_m"] = [x + 5.0 * r * (i + 1 - 2 * k) for k, x in enumerate(u["position_m"])]
-        runs.append(run)
+    runs = _dispersed(base, 3, 5.0)
     runs[1]["uavs"][0].update(position_m=[0.0, -200.0, 8.0], gamma_deg=-20.0)  # ground contact within seconds
     setups = [resolve(scenario_from_dict(run, "paper_b"), "double-integrator", run["seed"]) for run in runs]
     alone = [simulate(s.scenario, "double-integrator", s.seed, setup=s) for s in setups]
