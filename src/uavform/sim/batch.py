@@ -78,7 +78,7 @@ from uavform.setup import resolve
 from uavform.sim import loop  # loop.simulate looked up at each run (a test may stand in for it)
 from uavform.sim import compiled
 from uavform.sim.compiled import FLOWN as COMPILED_FLOWN
-from uavform.sim.ensemble import (ENSEMBLE_LEVELS, VARYING_UAV_FIELDS, EnsembleSimulation, chunk_size, shape_key,
+from uavform.sim.ensemble import (ENSEMBLE_LEVELS, VARYING_UAV_FIELDS, EnsembleSimulation, HistoryBuffers, chunk_size, shape_key,
                                   simulate_ensemble, unsupported)
 from uavform.sim.metrics import apply_escape_bounds, compute_metrics_many
 from uavform.sim.provenance import changed_parts, fingerprint, provenance, scenario_digest, spec_provenance
@@ -287,7 +287,7 @@ def _fly_chunk(specs: list[RunSpec], setups: list, on_result, history) -> None:
         for j, setup in enumerate(setups):
             on_result(j, loop.simulate(setup.scenario, setup.level, setup.seed, setup=setup), f"run by run: {why}")
     elif compiled.simulate_chunk(setups, on_result) is None:  # None: numpy flies it
-        EnsembleSimulation(setups, history=history, on_result=on_result).run()
+        EnsembleSimulation(setups, history=history, on_result=on_result, buffers=_WORKER_BUFFERS).run()
 
 
 def _same_shape(a: dict, b: dict) -> bool:
@@ -503,10 +503,19 @@ def _progress(total: int, initial: int):
                 disable=None, smoothing=0.1)
 
 
+# the history arrays a pool worker's ensembles hand on from chunk to chunk (HistoryBuffers:
+# not mapped and zeroed afresh each time); made in the pool's workers only (_worker_signals),
+# so that a batch flown in the caller's own process (one worker) leaves nothing held after it
+_WORKER_BUFFERS: HistoryBuffers | None = None
+
+
 def _worker_signals() -> None:
     """Pool worker set-up: SIGINT is the driver's to handle (a Ctrl-C at the terminal
     reaches every process of the group), and SIGTERM, how the driver stops a worker,
-    ends it at once (a forked worker would otherwise inherit the driver's handlers)."""
+    ends it at once (a forked worker would otherwise inherit the driver's handlers); and
+    the worker's :data:`_WORKER_BUFFERS`."""
+    global _WORKER_BUFFERS
+    _WORKER_BUFFERS = HistoryBuffers()
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
 

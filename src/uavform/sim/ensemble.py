@@ -70,6 +70,7 @@ from uavform.setup import RunSetup
 from uavform.sim import compiled
 from uavform.sim.collisions import CollisionTracker
 from uavform.sim.faults import FaultSchedule
+from uavform.sim.heap import heap_for_temporaries
 from uavform.sim.loop import RunResult, _allocate, object_labels, simulate
 from uavform.guidance.wind import GustField
 
@@ -181,11 +182,45 @@ class EnsembleRunResult(RunResult):
     every: int | None = None
 
 
+class HistoryBuffers:
+    """The history arrays of the last ensemble that ended, kept for the next one of the same
+    shape: a batch worker flies chunk after chunk of one shape, and a fresh history (~130 MB,
+    above glibc's largest mmap threshold) is mapped anew each time, every page zeroed by the
+    kernel as the ticks first touch it (0.2-0.5 ms of system time per run at paper_a). An
+    ensemble given one (:class:`EnsembleSimulation`'s ``buffers``) takes its arrays at
+    :meth:`~EnsembleSimulation.reset` and gives them back as it ends; its runs' results are
+    copies, so nothing else holds them. Arrays of another shape are let go before new ones are
+    made, so that a worker never holds two histories."""
+
+    def __init__(self):
+        self._layout: tuple | None = None
+        self._arrays: tuple | None = None
+        # a process whose histories are kept frees no large block: glibc's thresholds are raised
+        # once, or each run's record temporaries would be mapped afresh instead (uavform.sim.heap)
+        heap_for_temporaries()
+
+    def take(self, layout: tuple, allocate):
+        """The arrays of ``layout`` (a hashable description of them): the kept ones when they
+        match it, else ``allocate()``'s, once the kept ones are let go. Taken arrays are no
+        longer kept until :meth:`give` returns them."""
+        arrays, kept = self._arrays, self._layout
+        self._layout = self._arrays = None
+        if arrays is not None and kept == layout:
+            return arrays
+        del arrays  # (the old shape's memory goes before the new one is made)
+        return allocate()
+
+    def give(self, layout: tuple, arrays) -> None:
+        """Keep ``arrays`` (which no one else may use from now on) for the next :meth:`take`."""
+        self._layout, self._arrays = layout, arrays
+
+
 class EnsembleSimulation:
     """R runs of one shape as a stepper (module docstring). ``setups``: the runs' resolved
     setups (one level, one shape); the first one's scenario gives the shared parts."""
 
-    def __init__(self, setups: list[RunSetup], on_result=None, history: int | None = 1):
+    def __init__(self, setups: list[RunSetup], on_result=None, history: int | None = 1,
+                 buffers: HistoryBuffers | None = None):
         """``on_result(i, result, flown)``, if given, is called as run ``i`` ends (``flown``:
         ``"ensemble"``, or why the run was flown alone) (its history can be
         reduced to metrics at once: the ensemble then holds the copies of at most one group of
@@ -194,11 +229,15 @@ class EnsembleSimulation:
         default) each run's whole history at every tick, as the run flown alone logs it; K > 1
         the arrays the metrics read at every tick and the others every K-th tick; None only
         the arrays the metrics read (:class:`EnsembleRunResult`): a batch that keeps no
-        histories holds about 60% of the memory per run of whole histories."""
+        histories holds about 60% of the memory per run of whole histories. ``buffers``: where
+        the history arrays come from and go back to as the flight ends (:class:`HistoryBuffers`);
+        None: made afresh."""
         if history is not None and (not isinstance(history, int) or history < 1):
             raise ValueError(f"history must be None or a whole number >= 1, got {history!r}")
         self._every = history
         self._on_result = on_result
+        self._history_buffers = buffers
+        self._layout = None  # the arrays' description, while they are the buffers'
         if not setups:
             raise ValueError("an ensemble needs at least one run")
         self.setups = list(setups)
@@ -308,9 +347,16 @@ class EnsembleSimulation:
         self._deferred = (self.level == "double-integrator"
                           and type(self)._advance_double_integrator is EnsembleSimulation._advance_double_integrator)
         # (under the horizontal reading in_detection reads d_xy: the DERIVED distances measured again)
-        self._hist, self._sparse, self._order = _allocate_ensemble(
-            self._n_ticks, R, n, m, self._extra_names, self._every, self._deferred,
-            LOGS_PAIR_LENGTHS[self.level] and not self._horizontal)
+        shape = (self._n_ticks, R, n, m, self._extra_names, self._every, self._deferred,
+                 LOGS_PAIR_LENGTHS[self.level] and not self._horizontal)
+        if self._history_buffers is None:
+            self._hist, self._sparse, self._order = _allocate_ensemble(*shape)
+        else:  # (the dicts are this flight's own: a key a tick adds, law_active, stays out of the buffers)
+            self._layout = shape
+            self._pooled = hist, sparse, self._order = self._history_buffers.take(shape, lambda: _allocate_ensemble(*shape))
+            self._hist, self._sparse = dict(hist), None if sparse is None else dict(sparse)
+        if self._sparse is not None:  # NaN until the law gives an avoidance part (the rest is unfilled)
+            self._sparse["accel_avoid"].fill(np.nan)
         self._centers = None  # _sight's (3,m,R) object centres, the obstacles' columns filled
         return self
 
@@ -843,6 +889,9 @@ class EnsembleSimulation:
         self._flush_ending()  # (the last tick's runs are delivered as its last one is named)
         self.done = True
         self._hist, self._sparse = {}, None  # the runs hold their own copies
+        if self._layout is not None:
+            self._history_buffers.give(self._layout, self._pooled)
+            self._layout = self._pooled = None
 
     def run(self) -> list[RunResult]:
         """Step to the end (from a fresh :meth:`reset`); the results in the order of ``setups``."""
@@ -908,7 +957,8 @@ def _allocate_ensemble(n_ticks, R, n, m, extra_names, every: int | None = 1, def
     others (ceil(n_ticks / every), R, ...) or None when ``every`` is None, the keys in the loop's
     order); ``deferred``: without the :data:`COMMAND_KEYS` (the double integrator's, formed as
     its runs end). Left unfilled: every tick a run logs writes its row of each (a run's history
-    is cut at its last tick), except the optional ``accel_avoid``, NaN until written."""
+    is cut at its last tick); the optional ``accel_avoid`` is NaN until written, which
+    :meth:`EnsembleSimulation.reset` fills in."""
     one = _allocate(0, n, m, extra_names)
     dropped = COMMAND_KEYS if deferred else ()
     hist = {key: np.empty((n_ticks, R, *value.shape[1:]), dtype=value.dtype) for key, value in one.items()
@@ -920,7 +970,6 @@ def _allocate_ensemble(n_ticks, R, n, m, extra_names, every: int | None = 1, def
         rows = -(-n_ticks // every)
         sparse = {key: np.empty((rows, R, *value.shape[1:]), dtype=value.dtype) for key, value in one.items()
                   if key not in EVERY_TICK and key not in DERIVED and key not in dropped}
-        sparse["accel_avoid"].fill(np.nan)
     return hist, sparse, list(one)
 
 
@@ -952,6 +1001,7 @@ def simulate_ensemble(setups: list[RunSetup], chunk: int | None = None, notes: l
         for i in idx:
             deliver(i, simulate(setups[i].scenario, setups[i].level, setups[i].seed, setup=setups[i]),
                     f"run by run: {why}")
+    buffers = HistoryBuffers()  # one chunk's arrays serve the next of its shape, and go as this returns
     for idx in groups.values():
         first = setups[idx[0]]
         size = chunk or chunk_size(first.n_ticks, first.scenario.n_uav, len(object_labels(first.scenario)), first.level,
@@ -960,7 +1010,8 @@ def simulate_ensemble(setups: list[RunSetup], chunk: int | None = None, notes: l
             part = idx[start:start + size]
             on_part = lambda j, result, flown, part=part: deliver(part[j], result, flown)  # noqa: E731
             if compiled.simulate_chunk([setups[i] for i in part], on_part) is None:  # None: numpy flies it
-                EnsembleSimulation([setups[i] for i in part], history=history, on_result=on_part).run()
+                EnsembleSimulation([setups[i] for i in part], history=history, on_result=on_part,
+                                   buffers=buffers).run()
     return results
 
 
