@@ -56,20 +56,23 @@ def formation_errors(hist, offsets):
         pos_err = np.linalg.norm(rel - rel.mean(axis=1, keepdims=True), axis=-1).max(axis=1)
         vel_spread = np.linalg.norm(hist["v"] - hist["v"].mean(axis=1, keepdims=True), axis=-1).max(axis=1)
         return pos_err, vel_spread
-
-    def spread(x):  # max over UAVs of |x_i - mean_j x_j|, x (n,3,K)
-        centre = [(0.0 + swarm_metrics._pairwise_in_order(x[:, a])) / n for a in range(3)]
-        far = None
-        for i in range(n):
-            d = [x[i, a] - centre[a] for a in range(3)]
-            norm = np.sqrt(0.0 + ((d[0] * d[0] + d[1] * d[1]) + d[2] * d[2]))
-            far = norm if far is None else np.maximum(far, norm)
-        return far
-
     rel = np.ascontiguousarray(np.moveaxis(hist["p"] - offsets[None], 0, -1))  # (n,3,K)
-    pos_err = spread(rel)
-    vel_spread = spread(np.ascontiguousarray(np.moveaxis(np.asarray(hist["v"]), 0, -1)))
+    pos_err = _spread(rel)
+    vel_spread = _spread(np.ascontiguousarray(np.moveaxis(np.asarray(hist["v"]), 0, -1)))
     return pos_err, vel_spread
+
+
+def _spread(x):
+    """Max over UAVs of |x_i - mean_j x_j| of x (n,3,...) (0 < n <= _COLUMNS), in the order of
+    :func:`formation_errors`' reductions: the ticks' axes are elementwise."""
+    n = len(x)
+    centre = [(0.0 + swarm_metrics._pairwise_in_order(x[:, a])) / n for a in range(3)]
+    far = None
+    for i in range(n):
+        d = [x[i, a] - centre[a] for a in range(3)]
+        norm = np.sqrt(0.0 + ((d[0] * d[0] + d[1] * d[1]) + d[2] * d[2]))
+        far = norm if far is None else np.maximum(far, norm)
+    return far
 
 
 def settle_time(t, ok):
@@ -400,9 +403,7 @@ def compute_metrics_many(results: list[RunResult], deferred_bounds: list | None 
         hist = result.history
         if (result.level not in ("double-integrator", "point-mass") or "faults" in result.info
                 or "nav_error_m" in hist or "swarm_safety" in hist or len(hist["t"]) == 0):
-            events = result.info.get("faults", {}).get("events")
-            arrays = swarm_metrics.history_arrays(result.scenario, hist, result.level, events)
-            out[q] = (compute_metrics(replace(result, history={**hist, **arrays})), arrays)
+            out[q] = _alone(result)
         else:
             groups.setdefault(len(hist["t"]), []).append(q)
     for members in groups.values():
@@ -411,6 +412,13 @@ def compute_metrics_many(results: list[RunResult], deferred_bounds: list | None 
             for q, pair in zip(part, _metrics_of_runs([results[q] for q in part], deferred_bounds)):
                 out[q] = pair
     return out
+
+
+def _alone(result: RunResult) -> tuple[dict, dict]:
+    """compute_metrics_many of one run, computed alone."""
+    events = result.info.get("faults", {}).get("events")
+    arrays = swarm_metrics.history_arrays(result.scenario, result.history, result.level, events)
+    return compute_metrics(replace(result, history={**result.history, **arrays})), arrays
 
 
 # the history arrays the metrics of a run read (beside the level's airspeed)
@@ -428,6 +436,25 @@ def _stacked(arrays: list[np.ndarray]) -> np.ndarray:
             return np.lib.stride_tricks.as_strided(a0, (len(arrays), *a0.shape), (size, *a0.strides),
                                                    writeable=False)
     return np.stack(arrays)
+
+
+def _cols(cols: dict, h: dict, key: str) -> np.ndarray:
+    """``h[key]`` (G,K,...) with the run and tick axes last (``swarm_metrics.ticks_last``), formed once in ``cols``."""
+    if key not in cols:
+        cols[key] = swarm_metrics.ticks_last(h[key])
+    return cols[key]
+
+
+def _least_of_ticks(a: np.ndarray, columns: np.ndarray) -> list:
+    """``np.nanmin(a, axis=1)`` of a (G,K,n) as lists, from its columns (n,G,K): the least of
+    each row; ``np.nanmin`` itself where a least value is NaN or a zero (whose sign the order of
+    a reduction decides)."""
+    least = columns.min(axis=-1).T
+    if np.isnan(least).any() or (least == 0).any():
+        with warnings.catch_warnings():  # an all-NaN column is NaN, as the run's own nanmin gives it
+            warnings.simplefilter("ignore", RuntimeWarning)
+            least = np.nanmin(a, axis=1)
+    return least.tolist()
 
 
 def _metrics_of_runs(results: list[RunResult], deferred_bounds: list | None = None) -> list[tuple[dict, dict]]:
@@ -451,34 +478,65 @@ def _metrics_of_runs(results: list[RunResult], deferred_bounds: list | None = No
     sensing = "exact" if not sc.sensing.enabled else "modelled"
     collision_radius = geometry.collision_radii(sc)
     horizontal = sc.readings.avoidance_distance == "horizontal"
-    # --- the per-tick and per-run reductions, every run at once
-    dist = h["distance"]
-    uav_d = dist[..., :n].copy()
-    uav_d[:, :, eye, eye] = np.inf
-    sep_at = np.argmin(uav_d.reshape(g_runs, -1), axis=1)  # the first minimum, as over the run's own
-    sep = uav_d.reshape(g_runs, -1)[rows, sep_at].tolist()
-    sep_k, sep_ij = np.divmod(sep_at, n * n)
-    sep_time = t[rows, sep_k].tolist()
-    sep_ij = sep_ij.tolist()
-    obs_d = dist[..., n:]
-    if horizontal:  # the law's reading decides "in range"
-        obs_d = np.linalg.norm(h["p"][:, :, :, None, :2] - sc.obstacle_centers()[None, None, None, :, :2], axis=-1)
+    # --- the per-tick and per-run reductions, every run at once, over the arrays with the
+    # run and tick axes last (..., G, K): each reduction over a run's ticks along contiguous rows
+    cols = {"distance": swarm_metrics.ticks_last(h["distance"])}  # (n, objects, G, K)
+    dist = cols["distance"]
+    least = dist.min(axis=-1)  # (n, objects, G): each run's closest approach of each UAV to each object
+    if np.isnan(least).any():  # a NaN distance (np.argmin's first NaN would decide): the runs alone
+        return [_alone(r) for r in results]
+    # the closest UAV pair: the first (tick, i n + j) at the least distance, as np.argmin finds it
+    # over the run's own (K, n, n) (the diagonal inf)
+    uav_least = least[:, :n].reshape(n * n, g_runs).copy()
+    uav_least[eye * (n + 1)] = np.inf
+    sep, sep_time, sep_ij = [], [], []
+    for g, d_min in enumerate(uav_least.min(axis=0).tolist()):
+        best = None
+        for q in np.flatnonzero(uav_least[:, g] == d_min).tolist():
+            i, j = divmod(q, n)
+            k = int(np.argmax(dist[i, j, g] == d_min))
+            if best is None or k < best[0]:
+                best = (k, q)
+        k, q = best
+        i, j = divmod(q, n)
+        sep.append(float(dist[i, j, g, k]) if i != j else np.inf)
+        sep_time.append(float(t[g, k]))
+        sep_ij.append(q)
+    if horizontal and sc.obstacles:  # the law's reading decides "in range"
+        obs_d = cols["horizontal"] = swarm_metrics.horizontal_columns(_cols(cols, h, "p"), sc.obstacle_centers())
+        obs_least = obs_d.min(axis=-1)
+        if np.isnan(obs_least).any():
+            return [_alone(r) for r in results]
+    else:
+        obs_d, obs_least = dist[:, n:], least[:, n:]
     approaches = []
-    for m in range(obs_d.shape[3]):
-        d = obs_d[..., m]
+    for m in range(obs_d.shape[1]):
         detection = sc.radii.detection_m + sc.obstacles[m].radius_m
-        at = np.argmin(d.reshape(g_runs, -1), axis=1)
-        kk, ii = np.divmod(at, n)
-        approaches.append((np.any(d <= detection, axis=(1, 2)).tolist(), d.reshape(g_runs, -1)[rows, at].tolist(),
-                           ii.tolist(), t[rows, kk].tolist(), d[:, -1].min(axis=1).tolist(), detection))
-    inside = dist <= collision_radius
-    inside[:, :, eye, eye] = False  # a UAV is not its own collision object
-    touched = np.any(inside, axis=(1, 2, 3)).tolist()
-    del uav_d, inside
+        d_min = obs_least[:, m].min(axis=0)  # (G,)
+        d_at, uav_at, time_at = [], [], []
+        for g, least_g in enumerate(d_min.tolist()):
+            best = None  # the first (tick, UAV) at the least distance, as np.argmin over the run's (K, n)
+            for i in np.flatnonzero(obs_least[:, m, g] == least_g).tolist():
+                k = int(np.argmax(obs_d[i, m, g] == least_g))
+                if best is None or k < best[0]:
+                    best = (k, i)
+            k, i = best
+            d_at.append(float(obs_d[i, m, g, k]))
+            uav_at.append(i)
+            time_at.append(float(t[g, k]))
+        approaches.append(((d_min <= detection).tolist(), d_at, uav_at, time_at,
+                           obs_d[:, m, :, -1].min(axis=0).tolist(), detection))
+    inside = least <= collision_radius[None, :, None]  # a tick inside: the least distance is inside
+    inside[eye, eye] = False  # a UAV is not its own collision object
+    touched = inside.any(axis=(0, 1)).tolist()
     offsets = sc.offsets()
     p, v = h["p"], h["v"]
-    pos_err, vel_spread = formation_errors({"p": p.reshape(-1, n, 3), "v": v.reshape(-1, n, 3)}, offsets)
-    pos_err, vel_spread = pos_err.reshape(g_runs, k_ticks), vel_spread.reshape(g_runs, k_ticks)
+    if 0 < n <= swarm_metrics._COLUMNS:
+        pc, vc = _cols(cols, h, "p"), _cols(cols, h, "v")  # (n, 3, G, K)
+        pos_err, vel_spread = _spread(pc - offsets[:, :, None, None]), _spread(vc)
+    else:
+        pos_err, vel_spread = formation_errors({"p": p.reshape(-1, n, 3), "v": v.reshape(-1, n, 3)}, offsets)
+        pos_err, vel_spread = pos_err.reshape(g_runs, k_ticks), vel_spread.reshape(g_runs, k_ticks)
     ok = (pos_err < FORMATION_SETTLE_POSITION_M) & (vel_spread < FORMATION_SETTLE_VELOCITY_MPS)
     bad = ~ok
     last_bad = k_ticks - 1 - np.argmax(bad[:, ::-1], axis=1)
@@ -490,21 +548,22 @@ def _metrics_of_runs(results: list[RunResult], deferred_bounds: list | None = No
     tracking = np.linalg.norm(p[:, -1][:, mask] - p_ref[:, None], axis=-1).max(axis=1).tolist()
     tracking_v = np.linalg.norm(v[:, -1][:, mask] - ref_v, axis=-1).max(axis=1).tolist()
     final_h, final_v = p[:, -1, :, 2].tolist(), v[:, -1].tolist()
-    with warnings.catch_warnings():  # an all-NaN column is NaN, as the run's own nanmin gives it
-        warnings.simplefilter("ignore", RuntimeWarning)
-        min_speed = np.nanmin(h["V"], axis=1).tolist()
-        min_air = np.nanmin(h["airspeed_mps"] if "airspeed_mps" in h else h["V"], axis=1).tolist()
-        min_h = np.nanmin(p[..., 2], axis=1).tolist()
-    sat = h["saturated"].mean(axis=1).tolist()
+    min_speed = _least_of_ticks(h["V"], swarm_metrics.ticks_last(h["V"]))
+    air = h["airspeed_mps"] if "airspeed_mps" in h else h["V"]  # the double integrator: still air
+    min_air = min_speed if air is h["V"] else _least_of_ticks(air, swarm_metrics.ticks_last(air))
+    min_h = _least_of_ticks(p[..., 2], _cols(cols, h, "p")[:, 2])
+    # the fraction of ticks each control was clipped: np.mean's count over the ticks, / K
+    sat = (np.ascontiguousarray(np.moveaxis(h["saturated"].view(np.uint8), 1, -1)).sum(axis=-1) / k_ticks).tolist()
     det = h["in_detection"]
-    first_hit = np.argmax(det, axis=1)  # (G,n,m): the first tick in range
-    hit_g, hit_i, hit_m = np.nonzero(det.any(axis=1))
+    first_hit = np.argmax(det, axis=1)  # (G,n,m): the first tick in range (0 if none)
+    hit_g, hit_i, hit_m = np.nonzero(np.take_along_axis(det, first_hit[:, None], axis=1)[:, 0])
     hit_t = t[hit_g, first_hit[hit_g, hit_i, hit_m]].tolist()
     events: list[list] = [[] for _ in range(g_runs)]
     for g, i, m, when in zip(hit_g.tolist(), hit_i.tolist(), hit_m.tolist(), hit_t):
         events[g].append({"uav": ids[i], "object": labels[m], "time_s": when})
-    arrays = swarm_metrics.history_arrays_many(sc, h, level)
-    swarms = swarm_metrics.summarize_many(sc, h, level, arrays)
+    _cols(cols, h, "v")  # the swarm metrics take the velocities' columns too (and add the commands')
+    arrays = swarm_metrics.history_arrays_many(sc, h, level, cols)
+    swarms = swarm_metrics.summarize_many(sc, h, level, arrays, cols)
     # --- each run's record
     sids = [str(u) for u in ids]
     out = []

@@ -410,6 +410,20 @@ def _flying_arrays(sc, history: dict, level: str, fault_events, v: np.ndarray, d
     where a speed is 0 (its cosines are NaN: :func:`_block_arrays` decides)."""
     n, k_ticks = sc.n_uav, len(v)
     comp = np.ascontiguousarray(np.moveaxis(v, 0, -1))  # (n,3,K)
+    d = _columns(dist_all[:, :, :n].reshape(k_ticks, n * n))  # d[i n + j]: UAV i to UAV j
+    obs = _columns(dist_all[:, :, n:].reshape(k_ticks, n * len(sc.obstacles)))  # obs[i m + k]: UAV i to obstacle k
+    accel = np.ascontiguousarray(np.moveaxis(np.asarray(history["accel_cmd"], dtype=float), 0, -1))  # (n,3,K)
+    thrust = _delivered_thrust(sc, history, level, fault_events)
+    power = (_columns(thrust * np.asarray(history["airspeed_mps"], dtype=float))
+             if thrust is not None and "airspeed_mps" in history else None)
+    return _flying_columns(sc, comp, d, obs, accel, power)
+
+
+def _flying_columns(sc, comp, d, obs, accel, power):
+    """:func:`_flying_arrays` of the ticks' columns: ``comp`` (n,3,K) the velocities, ``d[i n + j]``
+    (K,) UAV i to UAV j, ``obs[i m + k]`` (K,) UAV i to obstacle k, ``accel`` (n,3,K) the
+    commands, ``power`` (n,K) thrust x airspeed or None; None where a speed is 0."""
+    n, k_ticks = sc.n_uav, comp.shape[-1]
     speed = np.sqrt(0.0 + _pairwise((comp * comp).transpose(1, 0, 2), 0, 3))  # (n,K): np.linalg.norm's floats
     if not (speed > 0).all():
         return None
@@ -419,7 +433,6 @@ def _flying_arrays(sc, history: dict, level: str, fault_events, v: np.ndarray, d
     cos = {}
     for q, (i, j) in enumerate(zip(iu.tolist(), ju.tolist())):
         cos[i, j] = cos[j, i] = cos_pairs[q]
-    d = _columns(dist_all[:, :, :n].reshape(k_ticks, n * n))  # d[i n + j]: UAV i to UAV j
     radius = geometry.collision_radii(sc)
     r = cluster_range_m(sc.offsets())
     others = [(i, j) for i in range(n) for j in range(n) if i != j]
@@ -428,9 +441,11 @@ def _flying_arrays(sc, history: dict, level: str, fault_events, v: np.ndarray, d
     out = {}
     colliding = np.zeros(k_ticks, dtype=np.int64)
     near = {}  # (i, j) -> UAV i is a neighbour of UAV j (within the cluster range)
+    closest = None
     for i, j in others:
         colliding += d[i * n + j] < radius[j]
         near[i, j] = d[i * n + j] <= r
+        closest = d[i * n + j] if closest is None else np.minimum(closest, d[i * n + j])
     out["swarm_safety"] = 1.0 - colliding / n_pairs
     per_uav = []
     for j in range(n):
@@ -443,16 +458,26 @@ def _flying_arrays(sc, history: dict, level: str, fault_events, v: np.ndarray, d
                 count = count + near[i, j]
         per_uav.append(np.where(count > 0, total / np.maximum(count, 1), 1.0))
     out["swarm_order"] = (0.0 + _pairwise(per_uav, 0, n)) / n
-    adjacency = np.zeros((n * n, k_ticks), dtype=bool)
-    for i, j in others:
-        adjacency[i * n + j] = near[i, j] | near[j, i]
-    shapes, shape_active, which = _graph_patterns(adjacency.T.reshape(k_ticks, n, n), np.ones((k_ticks, n), dtype=bool))
+    # the neighbour graph of each tick as the bits of its pairs i < j (every UAV flies): the
+    # components and the eigenvalue once per distinct graph, as _graph_patterns gives them
+    pairs = list(zip(iu.tolist(), ju.tolist()))
+    bits = np.packbits(np.stack([near[i, j] | near[j, i] for i, j in pairs]), axis=0, bitorder="little")
+    key = bits[0].astype(np.intp)
+    for byte in range(1, len(bits)):
+        key |= bits[byte].astype(np.intp) << (8 * byte)
+    present = np.flatnonzero(np.bincount(key, minlength=1))
+    which = np.zeros(1 << (8 * len(bits)), dtype=np.intp)
+    which[present] = np.arange(len(present))
+    which = which[key]
+    shapes = np.zeros((len(present), n, n), dtype=bool)
+    for q, (i, j) in enumerate(pairs):
+        shapes[:, i, j] = shapes[:, j, i] = (present >> q) & 1
+    shape_active = np.ones((len(present), n), dtype=bool)
     out["swarm_union"] = (n - component_count(shapes, shape_active)[which]) / (n - 1)
     out["swarm_connectivity"] = algebraic_connectivity(shapes, shape_active)[which] / n
     collision_ratio = 1.0 - out["swarm_safety"]
     n_obs = len(sc.obstacles)
     if n_obs:
-        obs = _columns(dist_all[:, :, n:].reshape(k_ticks, n * n_obs))  # obs[i m + k]: UAV i to obstacle k
         hit = np.zeros(k_ticks, dtype=np.int64)
         clearance = None
         for q in range(n * n_obs):
@@ -469,14 +494,11 @@ def _flying_arrays(sc, history: dict, level: str, fault_events, v: np.ndarray, d
         [cos[i, j] if i != j else zero for i in range(n) for j in range(n)], 0, n * n)) / n_pairs
     out["swarm_collision_ratio"] = collision_ratio
     lonely = np.zeros(k_ticks, dtype=np.int64)
-    closest = None
     for i in range(n):
         any_near = None
         for j in range(n):
-            if j != i:
-                within = d[i * n + j] <= r
-                any_near = within if any_near is None else any_near | within
-                closest = d[i * n + j] if closest is None else np.minimum(closest, d[i * n + j])
+            if j != i:  # UAV j within the cluster range of UAV i
+                any_near = near[i, j] if any_near is None else any_near | near[i, j]
         lonely += ~any_near
     out["swarm_disconnected_fraction"] = lonely / n
     out["swarm_min_distance_m"] = np.where(np.isfinite(closest), closest, np.nan)
@@ -485,12 +507,9 @@ def _flying_arrays(sc, history: dict, level: str, fault_events, v: np.ndarray, d
     out["swarm_speed_mean_mps"] = mean
     deviation = [x - mean for x in speeds]  # np.nanstd's: the squared deviations' mean
     out["swarm_speed_std_mps"] = np.sqrt((0.0 + _pairwise([x * x for x in deviation], 0, n)) / n)
-    accel = np.ascontiguousarray(np.moveaxis(np.asarray(history["accel_cmd"], dtype=float), 0, -1))  # (n,3,K)
     squared = (accel * accel).reshape(n * 3, k_ticks)
     out["swarm_effort_rate"] = 0.0 + _pairwise(list(np.where(np.isnan(squared), 0.0, squared)), 0, n * 3)
-    thrust = _delivered_thrust(sc, history, level, fault_events)
-    if thrust is not None and "airspeed_mps" in history:
-        power = _columns(thrust * np.asarray(history["airspeed_mps"], dtype=float))
+    if power is not None:
         out["swarm_propulsive_power_w"] = 0.0 + _pairwise(list(np.where(np.isnan(power), 0.0, power)), 0, n)
     return {name: np.asarray(out[name], dtype=np.float64) for name in ARRAYS if name in out}
 
@@ -533,7 +552,7 @@ SERIES_STATS = (
     ("speed_mean_mps", "swarm_speed_mean_mps", "mean", "no UAV flying"),
     ("speed_std_mps", "swarm_speed_std_mps", "mean", "no UAV flying"),
 )
-# the reductions of SERIES_STATS on one run's series (summarize_many takes them along its rows)
+# the reductions of SERIES_STATS on one run's series (summarize_many takes the same along its rows)
 _REDUCE = {"min": np.nanmin, "mean": np.nanmean, "max": np.nanmax, "last": lambda a: a[-1]}
 
 
@@ -586,23 +605,82 @@ def summarize(scenario, history: dict, level: str, fault_events=None, arrays: di
     return out
 
 
-def history_arrays_many(scenario, history: dict, level: str) -> dict[str, np.ndarray]:
+def history_arrays_many(scenario, history: dict, level: str, columns: dict | None = None) -> dict[str, np.ndarray]:
     """:func:`history_arrays` of G runs of one scenario shape and one length at once:
     ``history``'s arrays have a leading run axis (G,K,...) and so have the series returned
     (G,K). Every tick is computed on its own, so the runs' ticks are taken as one run's
-    (G*K ticks): each value the same float as the run's own (no fault events: an ensemble's)."""
+    (G*K ticks): each value the same float as the run's own (no fault events: an ensemble's).
+    ``columns``: arrays of ``history`` with the run and tick axes last (..., G, K), contiguous
+    (:func:`ticks_last`: ``p``, ``v``, ``distance`` at least), which the ticks' columns are
+    then taken from; others formed are added to it (:func:`summarize_many` takes them)."""
     g_runs, k_ticks = np.shape(history["t"])[:2]
+    if columns is not None and g_runs * k_ticks:
+        out = _flying_many(scenario, history, level, columns)
+        if out is not None:
+            return {name: a.reshape(g_runs, k_ticks) for name, a in out.items()}
     flat = {k: v.reshape(g_runs * k_ticks, *v.shape[2:]) for k, v in history.items()
             if isinstance(v, np.ndarray) and v.shape[:2] == (g_runs, k_ticks)}
     return {name: a.reshape(g_runs, k_ticks) for name, a in history_arrays(scenario, flat, level).items()}
 
 
-def summarize_many(scenario, history: dict, level: str, arrays: dict) -> list[dict]:
+def ticks_last(x: np.ndarray) -> np.ndarray:
+    """A (G,K,...) array of G runs' ticks as (..., G, K), contiguous: a reduction over the
+    ticks then runs along contiguous rows (numpy reduces an axis that is not the last slowly)."""
+    return np.ascontiguousarray(np.moveaxis(np.asarray(x), (0, 1), (-2, -1)))
+
+
+def horizontal_columns(p: np.ndarray, centers: np.ndarray) -> np.ndarray:
+    """Horizontal distances (n, c, G, K) from the UAVs' positions ``p`` (n,3,G,K) to the points
+    ``centers`` (c,3) or (c,3,G,K): ``np.linalg.norm`` of the horizontal difference, the same floats."""
+    if centers.ndim == 2:
+        centers = centers[:, :, None, None]
+    dx = p[:, None, 0] - centers[None, :, 0]
+    dy = p[:, None, 1] - centers[None, :, 1]
+    return np.sqrt(dx * dx + dy * dy)
+
+
+def _power_columns(sc, history: dict, level: str, columns: dict) -> np.ndarray | None:
+    """thrust x airspeed (n, G, K) of G runs without fault events, or None (no propulsion)."""
+    if "power" not in columns:
+        thrust = _delivered_thrust(sc, history, level, None)
+        columns["power"] = (ticks_last(thrust) * ticks_last(np.asarray(history["airspeed_mps"], dtype=float))
+                            if thrust is not None and "airspeed_mps" in history else None)
+    return columns["power"]
+
+
+def _flying_many(sc, history: dict, level: str, columns: dict) -> dict[str, np.ndarray] | None:
+    """:func:`_flying_columns` of G runs' ticks taken as one run's (G*K), from ``columns``; None
+    where :func:`_block_arrays` would not take that path (a UAV not flying, a speed of 0)."""
+    n, n_obs = sc.n_uav, len(sc.obstacles)
+    if not (2 <= n and n * n <= _COLUMNS and MAX_NEIGHBOURS is None):
+        return None
+    p, v, dist = columns["p"], columns["v"], columns["distance"]
+    ticks = p.shape[-2] * p.shape[-1]
+    if not (np.isfinite(p).all() and np.isfinite(v).all()) or np.isinf(dist[:, :n]).any():
+        return None
+    if sc.readings.avoidance_distance == "horizontal":  # the collision regions are cylinders
+        uav_d = horizontal_columns(p, p)
+        obs_d = columns.get("horizontal")
+        if obs_d is None and n_obs:
+            obs_d = columns["horizontal"] = horizontal_columns(p, sc.obstacle_centers())
+    else:
+        uav_d, obs_d = dist, dist[:, n:]
+    d = [uav_d[i, j].reshape(ticks) if i != j else None for i in range(n) for j in range(n)]
+    obs = [obs_d[i, k].reshape(ticks) for i in range(n) for k in range(n_obs)]
+    if "accel_cmd" not in columns:
+        columns["accel_cmd"] = ticks_last(np.asarray(history["accel_cmd"], dtype=float))
+    power = _power_columns(sc, history, level, columns)
+    return _flying_columns(sc, v.reshape(n, 3, ticks), d, obs, columns["accel_cmd"].reshape(n, 3, ticks),
+                           None if power is None else power.reshape(n, ticks))
+
+
+def summarize_many(scenario, history: dict, level: str, arrays: dict, columns: dict | None = None) -> list[dict]:
     """:func:`summarize` of G runs of one scenario shape and one length K >= 1 at once
     (``history`` and ``arrays`` (G,K,...), :func:`history_arrays_many`), one dict per run,
     equal to the bit to each run's own: the minima and maxima are exact in any order, and
     the means and integrals over time reduce each run's contiguous row (numpy's pairwise
-    summation of a row is that of the run's own array)."""
+    summation of a row is that of the run's own array). ``columns``: as
+    :func:`history_arrays_many` takes it (the commands' and the power's columns reused)."""
     sc = scenario
     t = np.asarray(history["t"], dtype=float)
     g_runs, k_ticks = t.shape
@@ -610,16 +688,27 @@ def summarize_many(scenario, history: dict, level: str, arrays: dict) -> list[di
     cluster = cluster_range_m(sc.offsets())
     outs: list[dict] = [{"cluster_range_m": cluster} for _ in range(g_runs)]
     whys: list[dict] = [{} for _ in range(g_runs)]
-    last = lambda a, axis: a[:, -1]  # noqa: E731
+    nans: dict = {}  # series -> (whether any value is NaN, per run whether all are)
 
-    def stat(key, name, fn, reason):
+    def stat(key, name, reduce, reason):
         a = arrays.get(name)
         if a is None or k_ticks == 0:
             values, empty = [None] * g_runs, [True] * g_runs
         else:
-            with warnings.catch_warnings():  # a row all NaN is None (the run's own never reduces it)
-                warnings.simplefilter("ignore", RuntimeWarning)
-                values, empty = fn(a, axis=1).tolist(), np.isnan(a).all(axis=1).tolist()
+            if name not in nans:
+                nan = np.isnan(a)
+                nans[name] = (bool(nan.any()), nan.all(axis=1).tolist())
+            has_nan, empty = nans[name]
+            if reduce == "last":
+                values = a[:, -1].tolist()
+            elif reduce in ("min", "max"):  # np.nanmin's and np.nanmax's own reductions (without their warning)
+                values = (np.fmin if reduce == "min" else np.fmax).reduce(a, axis=1).tolist()
+            elif not has_nan:  # np.nanmean of rows without NaN: the row's sum over its count
+                values = (np.sum(a, axis=1) / k_ticks).tolist()
+            else:
+                with warnings.catch_warnings():  # a row all NaN is None (the run's own never reduces it)
+                    warnings.simplefilter("ignore", RuntimeWarning)
+                    values = np.nanmean(a, axis=1).tolist()
         for out, why, x, none in zip(outs, whys, values, empty):
             value = None if none else _value(x)
             out[key] = value
@@ -627,7 +716,7 @@ def summarize_many(scenario, history: dict, level: str, arrays: dict) -> list[di
                 why[key] = reason
 
     for key, name, reduce, reason in SERIES_STATS:
-        stat(key, name, last if reduce == "last" else _REDUCE[reduce], reason)
+        stat(key, name, reduce, reason)
     speed = np.asarray(history["V"], dtype=float).reshape(g_runs, -1)
     none = (np.isnan(speed).all(axis=1) if speed.shape[1] else np.ones(g_runs, dtype=bool)).tolist()
     with warnings.catch_warnings():
@@ -637,27 +726,38 @@ def summarize_many(scenario, history: dict, level: str, arrays: dict) -> list[di
         out["speed_min_mps"] = None if skip else _value(x)
         out["speed_max_mps"] = None if skip else _value(y)
 
-    dt = np.diff(t, axis=1)[:, None, :]  # (G,1,K-1)
+    dt = np.diff(t, axis=1)  # (G,K-1)
     if k_ticks < 2:
         effort = np.zeros((g_runs, len(ids)))
+    elif columns is not None:  # each UAV's |command|^2 summed in order (np.sum's over 3), (n,G,K)
+        accel = columns.get("accel_cmd")
+        if accel is None:
+            accel = columns["accel_cmd"] = ticks_last(np.asarray(history["accel_cmd"], dtype=float))
+        squared = accel * accel
+        rate = np.nan_to_num((squared[:, 0] + squared[:, 1]) + squared[:, 2])
+        effort = np.sum(rate[..., :-1] * dt, axis=-1).T
     else:  # the integrals of each UAV's row over time: (G,n,K-1), contiguous along time
         accel = np.asarray(history["accel_cmd"], dtype=float)
         rate = np.ascontiguousarray(np.moveaxis(np.nan_to_num(np.sum(accel ** 2, axis=-1)), 2, 1))
-        effort = np.sum(rate[..., :-1] * dt, axis=-1)
+        effort = np.sum(rate[..., :-1] * dt[:, None], axis=-1)
     for out, per_uav in zip(outs, effort.tolist()):
         out["control_effort_m2ps3"] = float(sum(per_uav))
         out["control_effort_per_uav_m2ps3"] = dict(zip(ids, per_uav))
-    thrust = _delivered_thrust(sc, history, level, None) if k_ticks else None
-    if thrust is None or "airspeed_mps" not in history:
+    if columns is not None and k_ticks:
+        power = _power_columns(sc, history, level, columns)  # (n,G,K)
+    else:
+        thrust = _delivered_thrust(sc, history, level, None) if k_ticks else None
+        power = (None if thrust is None or "airspeed_mps" not in history
+                 else ticks_last(thrust * np.asarray(history["airspeed_mps"], dtype=float)))
+    if power is None:
         reason = NO_PROPULSION if level == "double-integrator" else "no thrust or airspeed logged"
         for out, why in zip(outs, whys):
             out["propulsive_energy_j"] = None
             out["propulsive_energy_per_uav_j"] = None
             why["propulsive_energy_j"] = reason
-    else:
-        power = np.ascontiguousarray(np.moveaxis(
-            np.nan_to_num(thrust * np.asarray(history["airspeed_mps"], dtype=float)), 2, 1))
-        energy = (np.sum(0.5 * (power[..., 1:] + power[..., :-1]) * dt, axis=-1) if k_ticks >= 2
+    else:  # each UAV's row over time, contiguous: (n,G,K)
+        power = np.nan_to_num(power)
+        energy = (np.sum(0.5 * (power[..., 1:] + power[..., :-1]) * dt, axis=-1).T if k_ticks >= 2
                   else np.zeros((g_runs, len(ids))))
         for out, per_uav in zip(outs, energy.tolist()):
             out["propulsive_energy_j"] = float(sum(per_uav))
