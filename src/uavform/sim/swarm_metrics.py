@@ -461,20 +461,18 @@ def _flying_columns(sc, comp, d, obs, accel, power):
     # the neighbour graph of each tick as the bits of its pairs i < j (every UAV flies): the
     # components and the eigenvalue once per distinct graph, as _graph_patterns gives them
     pairs = list(zip(iu.tolist(), ju.tolist()))
-    bits = np.packbits(np.stack([near[i, j] | near[j, i] for i, j in pairs]), axis=0, bitorder="little")
-    key = bits[0].astype(np.intp)
-    for byte in range(1, len(bits)):
-        key |= bits[byte].astype(np.intp) << (8 * byte)
+    key = np.zeros(k_ticks, dtype=np.uint16)  # n * n <= _COLUMNS: at most 10 pairs
+    for q, (i, j) in enumerate(pairs):
+        key |= np.left_shift((near[i, j] | near[j, i]).view(np.uint8), q, dtype=np.uint16)
     present = np.flatnonzero(np.bincount(key, minlength=1))
-    which = np.zeros(1 << (8 * len(bits)), dtype=np.intp)
-    which[present] = np.arange(len(present))
-    which = which[key]
     shapes = np.zeros((len(present), n, n), dtype=bool)
     for q, (i, j) in enumerate(pairs):
         shapes[:, i, j] = shapes[:, j, i] = (present >> q) & 1
     shape_active = np.ones((len(present), n), dtype=bool)
-    out["swarm_union"] = (n - component_count(shapes, shape_active)[which]) / (n - 1)
-    out["swarm_connectivity"] = algebraic_connectivity(shapes, shape_active)[which] / n
+    union, connectivity = np.zeros(1 << len(pairs)), np.zeros(1 << len(pairs))  # by key
+    union[present] = (n - component_count(shapes, shape_active)) / (n - 1)
+    connectivity[present] = algebraic_connectivity(shapes, shape_active) / n
+    out["swarm_union"], out["swarm_connectivity"] = union[key], connectivity[key]
     collision_ratio = 1.0 - out["swarm_safety"]
     n_obs = len(sc.obstacles)
     if n_obs:
