@@ -2,9 +2,11 @@
 metrics' history_arrays_many and summarize_many, batch.chunk_records): every run's metrics and
 swarm arrays equal, to the bit and in the same key order, those of the same run flown alone
 and recorded alone (``simulate`` + ``Run.from_result``), for runs that end early (ground
-contact, a collision), for paper_b's runs that reach its obstacles (escape bounds from the
-first sight) and at both idealized levels; and the short-row reductions they use sum in
-numpy's own order.
+contact, a collision), that fly on through a collision, for paper_b's runs that reach its
+obstacles (escape bounds from the first sight; the horizontal reading too), at both idealized
+levels and for histories with a NaN or a zero the run-axis reductions leave to the runs alone;
+the short-row reductions they use sum in numpy's own order; and a chunk's samples validated
+like its first run (``scenario_like``) are the scenarios validated whole.
 """
 
 from __future__ import annotations
@@ -16,7 +18,8 @@ import numpy as np
 import pytest
 
 from conftest import PAPER_FILES, paper_dict, write_yaml
-from uavform.config.scenario import scenario_from_dict
+from uavform.errors import InputError
+from uavform.config.scenario import scenario_from_dict, scenario_like
 from uavform.config.study import load_study
 from uavform.setup import resolve
 from uavform.sim import swarm_metrics as sm
@@ -150,3 +153,102 @@ def test_the_cosines_are_einsums(n):
     with np.errstate(all="ignore"):
         want = np.einsum("kia,kja->kij", v, v) / (speed[:, :, None] * speed[:, None, :])
     assert np.array_equal(sm._cosines(v), want, equal_nan=True)
+
+
+def _study_setups(tmp_path, base, level, overrides, count=2, sigma=20.0):
+    study = write_yaml(tmp_path / "mc.yaml", {
+        "name": "mc", "base": str(PAPER_FILES[base]), "levels": [level], "seeds": [1, 2], "overrides": overrides,
+        "samples": {"count": count, "seed": 5, "position_sigma_m": sigma, "speed_sigma_mps": 2.0}})
+    return [resolve(scenario_from_dict(r.scenario, r.source), r.level, r.seed) for r in load_study(study).runs]
+
+
+def test_obstacles_in_the_horizontal_reading_get_the_metrics_they_get_alone(tmp_path):
+    """Under avoidance_distance: horizontal the obstacles' closest approaches, "reached" and the
+    swarm's distances are horizontal (the collision regions are cylinders), formed from the
+    positions' columns."""
+    setups = _study_setups(tmp_path, "paper_b", "point-mass", {"timing": {"duration_s": 30.0},
+                                                                "readings": {"avoidance_distance": "horizontal"}})
+    records = _alone_records(setups)
+    assert any(o["reached"] for r in records for o in r.metrics["obstacle_distances_m"])
+    _assert_records_equal(EnsembleSimulation(setups, history=None).run(), records)
+
+
+def test_runs_flown_through_a_collision_get_the_metrics_they_get_alone():
+    """``on_collision: continue``: runs whose UAVs pass inside each other's collision regions
+    and fly on ("collision" from the ticks inside, the episode's exit) beside runs that do not."""
+    base = paper_dict("paper_a")
+    base["timing"]["duration_s"] = 10.0
+    base["faults"] = {"on_collision": "continue"}
+    close = copy.deepcopy(base)  # UAV 3 overtakes UAV 2 from 8 m behind at its side: they collide
+    close["uavs"][2].update(position_m=[-8.0, -60.0, 80.0], speed_mps=70.0)
+    setups = _setups_of([base, close, close, base], seeds=[1, 1, 2, 4])
+    records = _alone_records(setups)
+    assert "collision" not in [r.status for r in records]  # flown on (UAV 3's dive ends it on the ground)
+    assert [r.metrics["collision"] for r in records] == [False, True, True, False]
+    assert records[1].metrics["collisions"][0]["exit_time_s"] is not None
+    _assert_records_equal(EnsembleSimulation(setups, history=None).run(), records)
+
+
+@pytest.mark.parametrize("where", ["distance", "V", "p"])
+def test_a_nan_or_a_zero_in_a_runs_history_gets_the_metrics_it_gets_alone(where):
+    """What the run-axis reductions cannot take as they take the others (a NaN distance, which
+    np.argmin would pick first; a NaN or a zero where np.nanmin's sign of zero decides) gives
+    the metrics the run gets alone all the same."""
+    base = paper_dict("paper_a")
+    base["timing"]["duration_s"] = 5.0
+    setups = _setups_of([base, base, base], seeds=[1, 2, 3])
+    results = EnsembleSimulation(setups, history=None).run()
+    results = [copy.copy(r) for r in results]
+    for r in results:
+        r.history = {k: np.array(v) for k, v in r.history.items()}
+        r.wall_time_s = 0.0
+    if where == "distance":
+        results[1].history["distance"][7, 1, 2] = np.nan
+    elif where == "V":
+        results[1].history["V"][3, 0] = np.nan
+        results[2].history["V"][4, 2] = 0.0
+    else:
+        results[1].history["p"][5, 3, 2] = np.nan
+    _assert_records_equal(results, [Run.from_result(r) for r in results])
+
+
+def test_a_chunks_samples_validated_like_the_first_are_the_scenarios_validated_whole(tmp_path):
+    """scenario_like: a sample that differs from the chunk's first run only in its UAVs and
+    seed is the same Scenario as scenario_from_dict gives it; one with a bad start, a bad seed,
+    other UAV ids or another section is validated whole (the error is scenario_from_dict's)."""
+    study = write_yaml(tmp_path / "mc.yaml", {
+        "name": "mc", "base": str(PAPER_FILES["paper_b"]), "levels": ["point-mass"], "seeds": [1, 2],
+        "samples": {"count": 3, "seed": 5, "position_sigma_m": 20.0, "speed_sigma_mps": 2.0}})
+    runs = load_study(study).runs
+    first_data = runs[0].scenario
+    first = scenario_from_dict(first_data, runs[0].source)
+    assert len({json.dumps(r.scenario["uavs"]) for r in runs}) == 3 and len({r.seed for r in runs}) == 2
+    for r in runs:
+        like, whole = scenario_like(r.scenario, r.source, first, first_data), scenario_from_dict(r.scenario, r.source)
+        assert like == whole and like.to_dict() == whole.to_dict() and like.model_fields_set == whole.model_fields_set
+
+    def refused(data):
+        with pytest.raises(InputError) as whole:
+            scenario_from_dict(data, "sample.yaml")
+        with pytest.raises(InputError) as like:
+            scenario_like(data, "sample.yaml", first, first_data)
+        assert str(like.value) == str(whole.value)
+        return str(like.value)
+
+    data = copy.deepcopy(runs[1].scenario)
+    data["uavs"][1]["position_m"] = list(data["uavs"][0]["position_m"])  # inside UAV 1's collision region
+    assert "uavs[1].position_m" in refused(data)
+    data = copy.deepcopy(runs[1].scenario)
+    data["uavs"][2]["speed_mps"] = -3.0
+    assert "speed_mps" in refused(data)
+    data = copy.deepcopy(runs[1].scenario)
+    data["seed"] = -1
+    assert "seed" in refused(data)
+    data = copy.deepcopy(runs[1].scenario)
+    data["uavs"][3]["id"] = data["uavs"][0]["id"]  # another id: the ids' checks again
+    assert "unique UAV ids" in refused(data)
+    data = copy.deepcopy(runs[1].scenario)
+    data["radii"] = {**data["radii"], "detection_m": 0.1}  # another section: validated whole
+    assert "radii.detection_m" in refused(data)
+    data["radii"] = {**first_data["radii"], "uav_m": 2.5}
+    assert scenario_like(data, "sample.yaml", first, first_data) == scenario_from_dict(data, "sample.yaml")

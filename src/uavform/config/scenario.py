@@ -32,7 +32,7 @@ from pathlib import Path
 from typing import Annotated, ClassVar, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, model_serializer, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_serializer, model_validator
 
 from uavform.config.faults import Faults, check_fault_events
 from uavform.config.generators import GRAPHS, SHAPES, generated_structure
@@ -581,6 +581,13 @@ def _check(sc: Scenario, source) -> None:
     if sc.radii.sensor_range_m is not None and sc.radii.sensor_range_m < sc.radii.detection_m:
         raise InputError(source, "radii.sensor_range_m", f"at least radii.detection_m = {sc.radii.detection_m}: "
                          f"a sensor range longer than the detection region, or none (got {sc.radii.sensor_range_m})")
+    _check_start(sc, source)
+
+
+def _check_start(sc: Scenario, source) -> None:
+    """The checks of :func:`_check` that read the UAVs' initial states: each start outside every
+    collision region."""
+    ids = [u.id for u in sc.uavs]
     r = sc.radii.uav_m
     pos = sc.initial_positions()  # above the ground: the schema's altitude range
     # the collision regions as the law reads them: balls, or vertical cylinders for the
@@ -655,6 +662,42 @@ def scenario_from_dict(data, source="<scenario>") -> Scenario:
     sc = validate_file_model(Scenario, expand_formation(data, source), source, "scenario")
     _check(sc, source)
     return sc
+
+
+def scenario_like(data, source, like: Scenario, like_data) -> Scenario:
+    """``scenario_from_dict(data, source)`` of data that differ from ``like_data`` (which
+    validated as ``like``) only in the seed and in their UAVs' fields other than the ids (a
+    Monte Carlo's samples of one study: their initial states): only those are validated (each
+    UAV as the schema's UAV, each start outside every collision region, the seed), every other
+    section is ``like``'s (frozen: shared). Any other data, or data that fail here, are
+    validated whole, so that an error is scenario_from_dict's own."""
+    if _differs_only_in_uavs(data, like_data):
+        try:
+            update = {"uavs": [UAV.model_validate(u) for u in data["uavs"]]}
+            if "seed" in data:
+                update["seed"] = data["seed"]
+            if "seed" not in data or (type(data["seed"]) is int and data["seed"] >= 0):  # the seed's schema
+                sc = like.model_copy(update=update)
+                _check_start(sc, source)
+                return sc
+        except (ValidationError, InputError):
+            pass  # validated whole below: the error as scenario_from_dict words it
+    return scenario_from_dict(data, source)
+
+
+def _differs_only_in_uavs(data, like_data) -> bool:
+    """Whether scenario data equal ``like_data`` but for the seed and the UAVs' fields other
+    than their ids (the same number of UAVs, with the same ids and the same keys)."""
+    if not (isinstance(data, dict) and isinstance(like_data, dict) and "formation" not in data
+            and data.keys() == like_data.keys()):
+        return False
+    uavs, like_uavs = data.get("uavs"), like_data.get("uavs")
+    if not (isinstance(uavs, list) and isinstance(like_uavs, list) and len(uavs) == len(like_uavs)):
+        return False
+    if not all(isinstance(u, dict) and isinstance(w, dict) and u.keys() == w.keys() and "id" in u
+               and type(u["id"]) is type(w["id"]) and u["id"] == w["id"] for u, w in zip(uavs, like_uavs)):
+        return False
+    return all(data[k] == like_data[k] for k in data if k not in ("seed", "uavs"))
 
 
 def resolve_path(path, name, field: str) -> Path:

@@ -71,7 +71,7 @@ from tqdm import tqdm
 
 from uavform.sim import atomic
 from uavform.errors import InputError, UavformError
-from uavform.config.scenario import scenario_from_dict
+from uavform.config.scenario import scenario_from_dict, scenario_like
 from uavform.config.study import RunSpec, Study, _run_id
 from uavform.laws.base import DEFAULT_LAW, get_law, local_sources
 from uavform.setup import resolve
@@ -206,10 +206,12 @@ def run_chunk(specs: list[RunSpec]) -> list[dict]:
     first = None  # the chunk's runs share a law and an airframe: resolved once
     for i, spec in enumerate(specs):
         try:
-            scenario = scenario_from_dict(spec.scenario, spec.source)
             if first is None:
+                scenario = scenario_from_dict(spec.scenario, spec.source)
                 first = setup = resolve(scenario, spec.level, spec.seed)
-            else:
+                like = (scenario, spec.scenario)
+            else:  # a sample of the first's study: its UAVs and seed validated, the rest shared
+                scenario = scenario_like(spec.scenario, spec.source, *like)
                 setup = dataclasses.replace(first, scenario=scenario, seed=spec.seed)
             setups.append(setup)
             where.append(i)
