@@ -252,3 +252,22 @@ def test_a_chunks_samples_validated_like_the_first_are_the_scenarios_validated_w
     assert "radii.detection_m" in refused(data)
     data["radii"] = {**first_data["radii"], "uav_m": 2.5}
     assert scenario_like(data, "sample.yaml", first, first_data) == scenario_from_dict(data, "sample.yaml")
+
+
+@pytest.mark.parametrize("gap", [0.0, 1e-9, -1e-9])
+def test_a_start_at_the_edge_of_a_collision_region_is_decided_by_its_exact_distance(gap):
+    """The starts are screened all at once (a margin for the last bits of a distance taken in
+    another order); one within the margin of a region's edge is decided one by one, as before:
+    at 2r or r + r_k (or inside) refused, beyond it flown."""
+    data = paper_dict("paper_b")
+    r, r_k = data["radii"]["uav_m"], data["obstacles"][0]["radius_m"]
+    data["uavs"][0]["position_m"] = [0.0, 0.0, 100.0]
+    near_uav, near_obstacle = copy.deepcopy(data), copy.deepcopy(data)
+    near_uav["uavs"][1]["position_m"] = [2 * r + gap, 0.0, 100.0]
+    near_obstacle["obstacles"][0]["center_m"] = [0.0, -(r + r_k + gap), 100.0]
+    for case, field in ((near_uav, "uavs[1].position_m"), (near_obstacle, "obstacles[0]")):
+        if gap > 0:
+            scenario_from_dict(case, "edge.yaml")
+        else:
+            with pytest.raises(InputError, match=field.replace("[", r"\[").replace("]", r"\]")):
+                scenario_from_dict(case, "edge.yaml")

@@ -598,15 +598,23 @@ def _check_start(sc: Scenario, source) -> None:
     def distance(a, b):
         return float(np.linalg.norm((a - b)[:2] if horizontal else a - b))
 
-    for i in range(sc.n_uav):
+    centers, radii = sc.obstacle_centers(), sc.obstacle_radii()
+    # every start clear of every region by more than the last bits of a distance (taken here
+    # all at once, in another order): the checks one by one below would not refuse any
+    axes = slice(0, 2) if horizontal else slice(0, 3)
+    i_up, j_up = np.triu_indices(sc.n_uav, 1)
+    pair_d = np.sqrt(np.sum((pos[i_up, axes] - pos[j_up, axes]) ** 2, axis=-1))
+    obstacle_d = np.sqrt(np.sum((pos[:, None, axes] - centers[None, :, axes]) ** 2, axis=-1))
+    clear = (np.all(pair_d > 2 * r * (1 + 1e-9))
+             and np.all(obstacle_d > (r + np.asarray(radii, dtype=float)) * (1 + 1e-9)))
+    for i in range(0 if clear else sc.n_uav):
         for j in range(i + 1, sc.n_uav):
             d = distance(pos[i], pos[j])
             if d <= 2 * r:
                 raise InputError(source, f"uavs[{j}].position_m",
                                  f"a start outside UAV {ids[i]}'s collision region ({kind} {d:.3g} m <= 2r = {2 * r} m)")
-    centers, radii = sc.obstacle_centers(), sc.obstacle_radii()
     for k in range(len(centers)):
-        for i in range(sc.n_uav):
+        for i in range(0 if clear else sc.n_uav):
             d = distance(pos[i], centers[k])
             if d <= r + radii[k]:
                 raise InputError(source, f"obstacles[{k}]",

@@ -549,11 +549,14 @@ def _metrics_of_runs(results: list[RunResult], deferred_bounds: list | None = No
     tracking_v = np.linalg.norm(v[:, -1][:, mask] - ref_v, axis=-1).max(axis=1).tolist()
     final_h, final_v = p[:, -1, :, 2].tolist(), v[:, -1].tolist()
     min_speed = _least_of_ticks(h["V"], swarm_metrics.ticks_last(h["V"]))
-    air = h["airspeed_mps"] if "airspeed_mps" in h else h["V"]  # the double integrator: still air
-    min_air = min_speed if air is h["V"] else _least_of_ticks(air, swarm_metrics.ticks_last(air))
+    # the double integrator: still air (its airspeed is its speed)
+    min_air = _least_of_ticks(h["airspeed_mps"], _cols(cols, h, "airspeed_mps")) if "airspeed_mps" in h else min_speed
     min_h = _least_of_ticks(p[..., 2], _cols(cols, h, "p")[:, 2])
-    # the fraction of ticks each control was clipped: np.mean's count over the ticks, / K
-    sat = (np.ascontiguousarray(np.moveaxis(h["saturated"].view(np.uint8), 1, -1)).sum(axis=-1) / k_ticks).tolist()
+    # the fraction of ticks each control was clipped: np.mean's count over the ticks (whole
+    # numbers, exact in float32 below 2^24 in any order), / K
+    clipped = h["saturated"].astype(np.float32).reshape(g_runs, k_ticks, -1)
+    sat = (np.matmul(np.ones(k_ticks, dtype=np.float32), clipped).astype(np.float64).reshape(g_runs, n, -1)
+           / k_ticks).tolist()
     det = h["in_detection"]
     first_hit = np.argmax(det, axis=1)  # (G,n,m): the first tick in range (0 if none)
     hit_g, hit_i, hit_m = np.nonzero(np.take_along_axis(det, first_hit[:, None], axis=1)[:, 0])

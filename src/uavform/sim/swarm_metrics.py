@@ -25,6 +25,7 @@ many short rows slowly, and a sum in another order would differ in its last bits
 
 from __future__ import annotations
 
+import math
 import warnings
 
 import numpy as np
@@ -556,7 +557,7 @@ _REDUCE = {"min": np.nanmin, "mean": np.nanmean, "max": np.nanmax, "last": lambd
 
 def _value(x) -> float | None:
     x = float(x)
-    return x if np.isfinite(x) else None
+    return x if math.isfinite(x) else None
 
 
 def summarize(scenario, history: dict, level: str, fault_events=None, arrays: dict | None = None) -> dict:
@@ -641,8 +642,12 @@ def _power_columns(sc, history: dict, level: str, columns: dict) -> np.ndarray |
     """thrust x airspeed (n, G, K) of G runs without fault events, or None (no propulsion)."""
     if "power" not in columns:
         thrust = _delivered_thrust(sc, history, level, None)
-        columns["power"] = (ticks_last(thrust) * ticks_last(np.asarray(history["airspeed_mps"], dtype=float))
-                            if thrust is not None and "airspeed_mps" in history else None)
+        if thrust is None or "airspeed_mps" not in history:
+            columns["power"] = None
+        else:
+            if "airspeed_mps" not in columns:
+                columns["airspeed_mps"] = ticks_last(np.asarray(history["airspeed_mps"], dtype=float))
+            columns["power"] = ticks_last(thrust) * columns["airspeed_mps"]
     return columns["power"]
 
 
