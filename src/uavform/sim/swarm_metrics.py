@@ -428,40 +428,38 @@ def _flying_columns(sc, comp, d, obs, accel, power):
     speed = np.sqrt(0.0 + _pairwise((comp * comp).transpose(1, 0, 2), 0, 3))  # (n,K): np.linalg.norm's floats
     if not (speed > 0).all():
         return None
-    iu, ju = np.triu_indices(n, 1)
-    a, b = comp[iu], comp[ju]
-    cos_pairs = ((a[:, 2] * b[:, 2] + a[:, 0] * b[:, 0]) + a[:, 1] * b[:, 1]) / (speed[iu] * speed[ju])  # _cosines
+    pairs = [(i, j) for i in range(n) for j in range(i + 1, n)]
     cos = {}
-    for q, (i, j) in enumerate(zip(iu.tolist(), ju.tolist())):
-        cos[i, j] = cos[j, i] = cos_pairs[q]
+    for i, j in pairs:  # _cosines' floats, pair by pair
+        a, b = comp[i], comp[j]
+        cos[i, j] = cos[j, i] = ((a[2] * b[2] + a[0] * b[0]) + a[1] * b[1]) / (speed[i] * speed[j])
     radius = geometry.collision_radii(sc)
     r = cluster_range_m(sc.offsets())
     others = [(i, j) for i in range(n) for j in range(n) if i != j]
     n_pairs = len(others)  # ordered pairs: N (N - 1)
     zero = np.zeros(k_ticks)
     out = {}
-    colliding = np.zeros(k_ticks, dtype=np.int64)
+    colliding = np.zeros(k_ticks, dtype=np.uint8)  # counts below 32 (n * n <= _COLUMNS)
     near = {}  # (i, j) -> UAV i is a neighbour of UAV j (within the cluster range)
     closest = None
     for i, j in others:
-        colliding += d[i * n + j] < radius[j]
+        colliding += (d[i * n + j] < radius[j]).view(np.uint8)
         near[i, j] = d[i * n + j] <= r
         closest = d[i * n + j] if closest is None else np.minimum(closest, d[i * n + j])
     out["swarm_safety"] = 1.0 - colliding / n_pairs
     per_uav = []
     for j in range(n):
-        total, count = 0.0, 0  # the column's sum in order from numpy's identity, as _sum_axis1 takes it
+        # the column's sum in order from numpy's identity, as _sum_axis1 takes it; its own
+        # term, 0, left out: the running sum is never -0 (it starts at +0), so + 0 changes no bit
+        total, count = 0.0, np.zeros(k_ticks, dtype=np.uint8)
         for i in range(n):
-            if i == j:
-                total = total + zero
-            else:
+            if i != j:
                 total = total + np.where(near[i, j], cos[i, j], 0.0)
-                count = count + near[i, j]
+                count += near[i, j].view(np.uint8)
         per_uav.append(np.where(count > 0, total / np.maximum(count, 1), 1.0))
     out["swarm_order"] = (0.0 + _pairwise(per_uav, 0, n)) / n
     # the neighbour graph of each tick as the bits of its pairs i < j (every UAV flies): the
     # components and the eigenvalue once per distinct graph, as _graph_patterns gives them
-    pairs = list(zip(iu.tolist(), ju.tolist()))
     key = np.zeros(k_ticks, dtype=np.uint16)  # n * n <= _COLUMNS: at most 10 pairs
     for q, (i, j) in enumerate(pairs):
         key |= np.left_shift((near[i, j] | near[j, i]).view(np.uint8), q, dtype=np.uint16)
@@ -492,13 +490,13 @@ def _flying_columns(sc, comp, d, obs, accel, power):
     out["swarm_velocity_correlation"] = (0.0 + _pairwise(
         [cos[i, j] if i != j else zero for i in range(n) for j in range(n)], 0, n * n)) / n_pairs
     out["swarm_collision_ratio"] = collision_ratio
-    lonely = np.zeros(k_ticks, dtype=np.int64)
+    lonely = np.zeros(k_ticks, dtype=np.uint8)
     for i in range(n):
         any_near = None
         for j in range(n):
             if j != i:  # UAV j within the cluster range of UAV i
                 any_near = near[i, j] if any_near is None else any_near | near[i, j]
-        lonely += ~any_near
+        lonely += (~any_near).view(np.uint8)
     out["swarm_disconnected_fraction"] = lonely / n
     out["swarm_min_distance_m"] = np.where(np.isfinite(closest), closest, np.nan)
     speeds = list(speed)
