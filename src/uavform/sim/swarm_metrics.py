@@ -420,6 +420,15 @@ def _flying_arrays(sc, history: dict, level: str, fault_events, v: np.ndarray, d
     return _flying_columns(sc, comp, d, obs, accel, power)
 
 
+def _sum_nan_as_zero(rows: np.ndarray) -> np.ndarray:
+    """``0.0 + _pairwise`` of ``rows`` (R,K) with NaN as 0: summed as they are first (a NaN in
+    a tick's rows makes its sum NaN; none: the same floats), again with NaN as 0 where one was."""
+    total = 0.0 + _pairwise(rows, 0, len(rows))
+    if np.isnan(total).any():
+        total = 0.0 + _pairwise(list(np.where(np.isnan(rows), 0.0, rows)), 0, len(rows))
+    return total
+
+
 def _flying_columns(sc, comp, d, obs, accel, power):
     """:func:`_flying_arrays` of the ticks' columns: ``comp`` (n,3,K) the velocities, ``d[i n + j]``
     (K,) UAV i to UAV j, ``obs[i m + k]`` (K,) UAV i to obstacle k, ``accel`` (n,3,K) the
@@ -505,9 +514,9 @@ def _flying_columns(sc, comp, d, obs, accel, power):
     deviation = [x - mean for x in speeds]  # np.nanstd's: the squared deviations' mean
     out["swarm_speed_std_mps"] = np.sqrt((0.0 + _pairwise([x * x for x in deviation], 0, n)) / n)
     squared = (accel * accel).reshape(n * 3, k_ticks)
-    out["swarm_effort_rate"] = 0.0 + _pairwise(list(np.where(np.isnan(squared), 0.0, squared)), 0, n * 3)
+    out["swarm_effort_rate"] = _sum_nan_as_zero(squared)
     if power is not None:
-        out["swarm_propulsive_power_w"] = 0.0 + _pairwise(list(np.where(np.isnan(power), 0.0, power)), 0, n)
+        out["swarm_propulsive_power_w"] = _sum_nan_as_zero(power)
     return {name: np.asarray(out[name], dtype=np.float64) for name in ARRAYS if name in out}
 
 
@@ -657,7 +666,8 @@ def _flying_many(sc, history: dict, level: str, columns: dict) -> dict[str, np.n
         return None
     p, v, dist = columns["p"], columns["v"], columns["distance"]
     ticks = p.shape[-2] * p.shape[-1]
-    if not (np.isfinite(p).all() and np.isfinite(v).all()) or np.isinf(dist[:, :n]).any():
+    # every value finite: their sums are (a sum that overflows only sends the runs the general way)
+    if not (np.isfinite(np.sum(p)) and np.isfinite(np.sum(v)) and np.isfinite(np.sum(dist[:, :n]))):
         return None
     if sc.readings.avoidance_distance == "horizontal":  # the collision regions are cylinders
         uav_d = horizontal_columns(p, p)
@@ -696,16 +706,20 @@ def summarize_many(scenario, history: dict, level: str, arrays: dict, columns: d
         if a is None or k_ticks == 0:
             values, empty = [None] * g_runs, [True] * g_runs
         else:
-            if name not in nans:
-                nan = np.isnan(a)
-                nans[name] = (bool(nan.any()), nan.all(axis=1).tolist())
-            has_nan, empty = nans[name]
+            if name not in nans:  # a row's sum is NaN where the row holds a NaN (or inf - inf)
+                sums = np.sum(a, axis=1)
+                if np.isnan(sums).any():
+                    nan = np.isnan(a)
+                    nans[name] = (bool(nan.any()), nan.all(axis=1).tolist(), sums)
+                else:
+                    nans[name] = (False, [False] * g_runs, sums)
+            has_nan, empty, sums = nans[name]
             if reduce == "last":
                 values = a[:, -1].tolist()
             elif reduce in ("min", "max"):  # np.nanmin's and np.nanmax's own reductions (without their warning)
                 values = (np.fmin if reduce == "min" else np.fmax).reduce(a, axis=1).tolist()
             elif not has_nan:  # np.nanmean of rows without NaN: the row's sum over its count
-                values = (np.sum(a, axis=1) / k_ticks).tolist()
+                values = (sums / k_ticks).tolist()
             else:
                 with warnings.catch_warnings():  # a row all NaN is None (the run's own never reduces it)
                     warnings.simplefilter("ignore", RuntimeWarning)
