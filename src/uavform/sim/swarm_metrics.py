@@ -457,13 +457,17 @@ def _flying_columns(sc, comp, d, obs, accel, power):
         closest = d[i * n + j] if closest is None else np.minimum(closest, d[i * n + j])
     out["swarm_safety"] = 1.0 - colliding / n_pairs
     per_uav = []
+    # cos x near is where(near, cos, 0) but for the sign of a zero, which no sum from +0 keeps
+    # (x + -0 == x + 0 unless x is -0, and a running sum from +0 is never -0), so long as every
+    # cosine is finite
+    finite = all(np.isfinite(np.sum(cos[i, j])) for i, j in pairs)
     for j in range(n):
         # the column's sum in order from numpy's identity, as _sum_axis1 takes it; its own
-        # term, 0, left out: the running sum is never -0 (it starts at +0), so + 0 changes no bit
+        # term, 0, left out (likewise: + 0 changes no bit of a running sum from +0)
         total, count = 0.0, np.zeros(k_ticks, dtype=np.uint8)
         for i in range(n):
             if i != j:
-                total = total + np.where(near[i, j], cos[i, j], 0.0)
+                total = total + (cos[i, j] * near[i, j] if finite else np.where(near[i, j], cos[i, j], 0.0))
                 count += near[i, j].view(np.uint8)
         per_uav.append(np.where(count > 0, total / np.maximum(count, 1), 1.0))
     out["swarm_order"] = (0.0 + _pairwise(per_uav, 0, n)) / n
