@@ -390,11 +390,13 @@ def compute_metrics_many(results: list[RunResult], deferred_bounds: list | None 
     (``swarm_metrics.history_arrays``), for the runs of one scenario shape (one level; the same
     UAVs, graph, obstacles, readings, law and timing: they differ in initial state and seed,
     as an ensemble chunk's runs do). The runs of one length are reduced together, over arrays
-    with a run axis; each run's metrics equal, to the bit, those :func:`compute_metrics`
+    with a run axis (the run and tick axes last, so that each reduction over a run's ticks
+    runs along a contiguous row); each run's metrics equal, to the bit, those :func:`compute_metrics`
     gives it alone (minima, maxima, first crossings and settle times are exact in any order;
     the means and integrals over time reduce each run's contiguous row, which numpy sums as
     it sums the run's own array). A run with what the run-axis form does not cover (fault
-    events, modelled sensing, no tick logged, the 6-DOF level) is computed alone.
+    events, modelled sensing, no tick logged, the 6-DOF level) is computed alone, and so are
+    the runs of a group with a NaN distance (np.argmin would pick its first NaN).
     ``deferred_bounds``: a list that gathers the run-axis runs' escape-bound encounters, their
     bounds left None until :func:`apply_escape_bounds` of it (``_escape_bounds``)."""
     out: list = [None] * len(results)
