@@ -32,7 +32,7 @@ from pathlib import Path
 from typing import Annotated, ClassVar, Literal
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, model_serializer, model_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_serializer, model_validator
 
 from uavform.config.faults import Faults, check_fault_events
 from uavform.config.generators import GRAPHS, SHAPES, generated_structure
@@ -581,6 +581,13 @@ def _check(sc: Scenario, source) -> None:
     if sc.radii.sensor_range_m is not None and sc.radii.sensor_range_m < sc.radii.detection_m:
         raise InputError(source, "radii.sensor_range_m", f"at least radii.detection_m = {sc.radii.detection_m}: "
                          f"a sensor range longer than the detection region, or none (got {sc.radii.sensor_range_m})")
+    _check_start(sc, source)
+
+
+def _check_start(sc: Scenario, source) -> None:
+    """The checks of :func:`_check` that read the UAVs' initial states: each start outside every
+    collision region."""
+    ids = [u.id for u in sc.uavs]
     r = sc.radii.uav_m
     pos = sc.initial_positions()  # above the ground: the schema's altitude range
     # the collision regions as the law reads them: balls, or vertical cylinders for the
@@ -591,15 +598,23 @@ def _check(sc: Scenario, source) -> None:
     def distance(a, b):
         return float(np.linalg.norm((a - b)[:2] if horizontal else a - b))
 
-    for i in range(sc.n_uav):
+    centers, radii = sc.obstacle_centers(), sc.obstacle_radii()
+    # every start clear of every region by more than the last bits of a distance (taken here
+    # all at once, in another order): the checks one by one below would not refuse any
+    axes = slice(0, 2) if horizontal else slice(0, 3)
+    i_up, j_up = np.triu_indices(sc.n_uav, 1)
+    pair_d = np.sqrt(np.sum((pos[i_up, axes] - pos[j_up, axes]) ** 2, axis=-1))
+    obstacle_d = np.sqrt(np.sum((pos[:, None, axes] - centers[None, :, axes]) ** 2, axis=-1))
+    clear = (np.all(pair_d > 2 * r * (1 + 1e-9))
+             and np.all(obstacle_d > (r + np.asarray(radii, dtype=float)) * (1 + 1e-9)))
+    for i in range(0 if clear else sc.n_uav):
         for j in range(i + 1, sc.n_uav):
             d = distance(pos[i], pos[j])
             if d <= 2 * r:
                 raise InputError(source, f"uavs[{j}].position_m",
                                  f"a start outside UAV {ids[i]}'s collision region ({kind} {d:.3g} m <= 2r = {2 * r} m)")
-    centers, radii = sc.obstacle_centers(), sc.obstacle_radii()
     for k in range(len(centers)):
-        for i in range(sc.n_uav):
+        for i in range(0 if clear else sc.n_uav):
             d = distance(pos[i], centers[k])
             if d <= r + radii[k]:
                 raise InputError(source, f"obstacles[{k}]",
@@ -655,6 +670,42 @@ def scenario_from_dict(data, source="<scenario>") -> Scenario:
     sc = validate_file_model(Scenario, expand_formation(data, source), source, "scenario")
     _check(sc, source)
     return sc
+
+
+def scenario_like(data, source, like: Scenario, like_data) -> Scenario:
+    """``scenario_from_dict(data, source)`` of data that differ from ``like_data`` (which
+    validated as ``like``) only in the seed and in their UAVs' fields other than the ids (a
+    Monte Carlo's samples of one study: their initial states): only those are validated (each
+    UAV as the schema's UAV, each start outside every collision region, the seed), every other
+    section is ``like``'s (frozen: shared). Any other data, or data that fail here, are
+    validated whole, so that an error is scenario_from_dict's own."""
+    if _differs_only_in_uavs(data, like_data):
+        try:
+            update = {"uavs": [UAV.model_validate(u) for u in data["uavs"]]}
+            if "seed" in data:
+                update["seed"] = data["seed"]
+            if "seed" not in data or (type(data["seed"]) is int and data["seed"] >= 0):  # the seed's schema
+                sc = like.model_copy(update=update)
+                _check_start(sc, source)
+                return sc
+        except (ValidationError, InputError):
+            pass  # validated whole below: the error as scenario_from_dict words it
+    return scenario_from_dict(data, source)
+
+
+def _differs_only_in_uavs(data, like_data) -> bool:
+    """Whether scenario data equal ``like_data`` but for the seed and the UAVs' fields other
+    than their ids (the same number of UAVs, with the same ids and the same keys)."""
+    if not (isinstance(data, dict) and isinstance(like_data, dict) and "formation" not in data
+            and data.keys() == like_data.keys()):
+        return False
+    uavs, like_uavs = data.get("uavs"), like_data.get("uavs")
+    if not (isinstance(uavs, list) and isinstance(like_uavs, list) and len(uavs) == len(like_uavs)):
+        return False
+    if not all(isinstance(u, dict) and isinstance(w, dict) and u.keys() == w.keys() and "id" in u
+               and type(u["id"]) is type(w["id"]) and u["id"] == w["id"] for u, w in zip(uavs, like_uavs)):
+        return False
+    return all(data[k] == like_data[k] for k in data if k not in ("seed", "uavs"))
 
 
 def resolve_path(path, name, field: str) -> Path:
