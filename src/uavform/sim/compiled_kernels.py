@@ -350,6 +350,14 @@ def fly(point_mass, dt, n_ticks, n_steps, h_step, min_speed, max_gamma,
     trig_s = np.empty((4, n))
     unit_s = np.empty((n, 3))
     altitude = np.empty(n)
+    # each history (R,T,...) as (R, T x its row's width): a tick's entries at one offset per width
+    # (k n + i, times 1, 3 or m) instead of four indices each, ~5% of the flight at the point mass
+    R = p0.shape[0]
+    (h_p, h_v, h_speed, h_gamma, h_chi, h_accel, h_avoid, h_n_raw, h_phi_raw, h_thrust_raw, h_n, h_phi, h_thrust,
+     h_saturated, h_wind, h_distance, h_detection, h_airspeed, h_wind_state) = [
+        h.reshape(R, -1) if h.size else np.empty((R, 0), dtype=h.dtype) for h in (
+            h_p, h_v, h_speed, h_gamma, h_chi, h_accel, h_avoid, h_n_raw, h_phi_raw, h_thrust_raw, h_n, h_phi,
+            h_thrust, h_saturated, h_wind, h_distance, h_detection, h_airspeed, h_wind_state)]
     _fly(point_mass, dt, n_ticks, n_steps, h_step, min_speed, max_gamma, offsets, laplacian, access, ref_start,
          ref_velocity, obstacles, k_p, k_v, k_g, position_gain, velocity_gain, acts, detection, collision, safe,
          sensor, not_self, g, mass, c0, c1, limits, gust_on, shear_gain, shear_base, hold, direction, turbulence,
@@ -428,25 +436,27 @@ def _fly(point_mass, dt, n_ticks, n_steps, h_step, min_speed, max_gamma,
                 n_raw, phi_raw, thrust_raw = raw[0, i], raw[1, i], raw[2, i]
                 n_c, phi_c, t_c = cmd[0, i], cmd[1, i], cmd[2, i]
                 n_cmd[i], phi_cmd[i], t_cmd[i] = n_c, phi_c, t_c
+                row = k * n + i  # the history rows' offset (fly's flat histories)
+                row3, row_m = row * 3, row * m
                 for a in range(3):
-                    h_avoid[r, k, i, a] = avoid[i, a]
-                h_n_raw[r, k, i], h_phi_raw[r, k, i], h_thrust_raw[r, k, i] = n_raw, phi_raw, thrust_raw
-                h_n[r, k, i], h_phi[r, k, i], h_thrust[r, k, i] = n_c, phi_c, t_c
-                h_saturated[r, k, i, 0] = n_c != n_raw
-                h_saturated[r, k, i, 1] = phi_c != phi_raw
-                h_saturated[r, k, i, 2] = t_c != thrust_raw
-                h_speed[r, k, i], h_gamma[r, k, i], h_chi[r, k, i] = speed[i], gamma[i], chi[i]
-                h_wind[r, k, i] = wind_g[i]
+                    h_avoid[r, row3 + a] = avoid[i, a]
+                h_n_raw[r, row], h_phi_raw[r, row], h_thrust_raw[r, row] = n_raw, phi_raw, thrust_raw
+                h_n[r, row], h_phi[r, row], h_thrust[r, row] = n_c, phi_c, t_c
+                h_saturated[r, row3] = n_c != n_raw
+                h_saturated[r, row3 + 1] = phi_c != phi_raw
+                h_saturated[r, row3 + 2] = t_c != thrust_raw
+                h_speed[r, row], h_gamma[r, row], h_chi[r, row] = speed[i], gamma[i], chi[i]
+                h_wind[r, row] = wind_g[i]
                 for a in range(3):
-                    h_p[r, k, i, a] = p[i, a]
-                    h_v[r, k, i, a] = v[i, a]
-                    h_accel[r, k, i, a] = accel[i, a]
+                    h_p[r, row3 + a] = p[i, a]
+                    h_v[r, row3 + a] = v[i, a]
+                    h_accel[r, row3 + a] = accel[i, a]
                 for o in range(m):
-                    h_distance[r, k, i, o] = d3[i, o]
-                    h_detection[r, k, i, o] = visible[i, o]
+                    h_distance[r, row_m + o] = d3[i, o]
+                    h_detection[r, row_m + o] = visible[i, o]
                 if point_mass:
-                    h_airspeed[r, k, i] = y[3, i] - wind_state[i]
-                    h_wind_state[r, k, i] = wind_state[i]
+                    h_airspeed[r, row] = y[3, i] - wind_state[i]
+                    h_wind_state[r, row] = wind_state[i]
             h_t[r, k] = t
             if faulted or k == n_ticks - 1:
                 logged[r] = k + 1
