@@ -175,6 +175,10 @@ def _guidance(t, p, v, speed, shear, law, plant, gust, work):
         for o in range(m):
             if o < i:
                 d_xy[i, o], d3[i, o] = d_xy[o, i], d3[o, i]
+            elif o == i and math.isfinite(p[i, 0]) and math.isfinite(p[i, 1]) and math.isfinite(p[i, 2]):
+                # a UAV to itself: x - x is +0 for a finite x, and so are both roots (a non-finite
+                # position's NaNs come from the formula below): 8 of a tick's 28 roots at n = 4
+                d_xy[i, o], d3[i, o] = 0.0, 0.0
             else:
                 if o < n:
                     rx, ry, rz = p[o, 0] - p[i, 0], p[o, 1] - p[i, 1], p[o, 2] - p[i, 2]
