@@ -239,6 +239,47 @@ def test_the_chunks_clear_runs_are_those_no_tick_of_which_passes_the_prefilter()
     assert passes(*cases[1]) and passes(*cases[2])  # the collision; the pair exactly at its reach
 
 
+def test_the_sight_puts_a_uav_at_zero_from_itself_only_where_its_position_is_finite():
+    """The kernel's sight (its guidance tick) at paper_a's four UAVs and obstacle: a UAV's
+    horizontal and 3-D distances to itself are +0 where its position is finite and NaN where a
+    coordinate is not (x - x); every other pair's are sqrt(dx^2 + dy^2) and sqrt(dxy^2 + dz^2)
+    of its offsets, as numpy forms them (inf across an infinite coordinate)."""
+    from uavform.guidance.wind import GustField
+    from uavform.sim import compiled_kernels
+    from uavform.sim.compiled_core import gust_constants, law_constants, plant_constants, turbulence
+
+    setup = _setup(paper_dict("paper_a"))
+    sc, objects = setup.scenario, setup.geometry
+    law, plant = law_constants(setup.law.build(setup.law_context)), plant_constants(setup)
+    wind = GustField(sc.gust, sc.n_uav, setup.seed)
+    gust = gust_constants(wind)
+    obstacles = objects.obstacle_centers.reshape(-1, 3)
+    n, m = sc.n_uav, len(objects.radius)
+    for bad in (None, (1, 0, np.inf), (2, 2, np.nan), (3, 1, -np.inf)):
+        p, v = sc.initial_positions().astype(float), sc.initial_velocities().astype(float)
+        if bad is not None:
+            p[bad[0], bad[1]] = bad[2]
+        d_xy, d3, visible = np.full((n, m), 7.0), np.full((n, m), 7.0), np.zeros((n, m), dtype=bool)
+        work = (np.empty((n, 3)), np.empty(n), np.empty((n, 3)), np.empty((n, 3)), np.empty((3, n)), np.empty((3, n)))
+        compiled_kernels.guidance(
+            0.0, p, v, np.sqrt((v * v).sum(axis=1)), np.zeros(n), law["offsets"], law["laplacian"], law["access"],
+            law["ref_start"], law["ref_velocity"], obstacles, law["k_p"], law["k_v"], law["k_g"],
+            law["position_gain"], law["velocity_gain"], law["acts"], law["detection"], law["collision"],
+            law["safe"], objects.sensor_radius, objects.not_self, plant["g"], plant["mass"], plant["c0"],
+            plant["c1"], plant["limits"], gust["gust_on"], gust["hold"], gust["direction"],
+            turbulence(wind, sc.timing.duration_s, setup.dt), d_xy, d3, visible, *work)
+        with np.errstate(invalid="ignore"):
+            offset = np.concatenate([p, obstacles])[None, :, :] - p[:, None, :]  # (n, m, 3): object less UAV
+            flat = np.sqrt(offset[..., 0] ** 2 + offset[..., 1] ** 2)
+            expect = np.sqrt(flat ** 2 + offset[..., 2] ** 2)
+        finite = np.isfinite(p).all(axis=1)
+        self_xy, self_3d = np.diagonal(d_xy), np.diagonal(d3)
+        assert np.all(self_3d[finite] == 0.0) and not np.signbit(self_3d[finite]).any()
+        assert np.isnan(self_3d[~finite]).all()
+        assert np.array_equal(d_xy, flat, equal_nan=True) and np.array_equal(d3, expect, equal_nan=True)
+        assert np.array_equal(self_xy, np.diagonal(flat), equal_nan=True)
+
+
 @pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning")  # the run flown alone: the law's own
 def test_a_run_whose_law_output_is_not_finite_is_flown_alone_as_in_the_numpy_ensemble():
     base = paper_dict("paper_a")
