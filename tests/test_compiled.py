@@ -239,6 +239,21 @@ def test_the_chunks_clear_runs_are_those_no_tick_of_which_passes_the_prefilter()
     assert passes(*cases[1]) and passes(*cases[2])  # the collision; the pair exactly at its reach
 
 
+def test_the_kernel_writes_its_histories_in_place_and_refuses_one_it_could_not():
+    """The kernel writes each history through an (R, T x width) view of it: a view of the same
+    memory, an empty one a (R, 0) stand-in; a non-contiguous history (a reshape would copy it,
+    and the writes would be lost) is refused in one line."""
+    from uavform.sim import compiled_kernels
+
+    history = np.zeros((3, 5, 4, 2))
+    flat = compiled_kernels._flat(history, 3)
+    flat[1, 4 * 2 + 3] = 1.0  # tick 1, UAV 1, column 1
+    assert flat.shape == (3, 40) and history[1, 1, 1, 1] == 1.0 and history.sum() == 1.0
+    assert compiled_kernels._flat(np.empty((0, 0, 0)), 3).shape == (3, 0)
+    with pytest.raises(ValueError, match="not C-contiguous"):
+        compiled_kernels._flat(np.zeros((3, 5, 4, 4))[..., ::2], 3)
+
+
 def test_the_sight_puts_a_uav_at_zero_from_itself_only_where_its_position_is_finite():
     """The kernel's sight (its guidance tick) at paper_a's four UAVs and obstacle: a UAV's
     horizontal and 3-D distances to itself are +0 where its position is finite and NaN where a

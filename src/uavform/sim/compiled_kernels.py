@@ -301,6 +301,16 @@ def guidance_tick(t, p, v, speed, offsets, laplacian, access, ref_start, ref_vel
     return finite
 
 
+def _flat(history: np.ndarray, runs: int) -> np.ndarray:
+    """A history (R,T,...) as an (R, T x row width) view of it (an empty one: (R, 0), never
+    written); a copy would take the kernel's writes, so a non-contiguous one is refused."""
+    if history.size == 0:
+        return np.empty((runs, 0), dtype=history.dtype)
+    if not history.flags.c_contiguous:
+        raise ValueError(f"a history of shape {history.shape} is not C-contiguous: the kernel writes it in place")
+    return history.reshape(runs, -1)
+
+
 def fly(point_mass, dt, n_ticks, n_steps, h_step, min_speed, max_gamma,
         offsets, laplacian, access, ref_start, ref_velocity, obstacles,
         k_p, k_v, k_g, position_gain, velocity_gain, acts, detection, collision, safe, sensor, not_self,
@@ -359,9 +369,9 @@ def fly(point_mass, dt, n_ticks, n_steps, h_step, min_speed, max_gamma,
     R = p0.shape[0]
     (h_p, h_v, h_speed, h_gamma, h_chi, h_accel, h_avoid, h_n_raw, h_phi_raw, h_thrust_raw, h_n, h_phi, h_thrust,
      h_saturated, h_wind, h_distance, h_detection, h_airspeed, h_wind_state) = [
-        h.reshape(R, -1) if h.size else np.empty((R, 0), dtype=h.dtype) for h in (
-            h_p, h_v, h_speed, h_gamma, h_chi, h_accel, h_avoid, h_n_raw, h_phi_raw, h_thrust_raw, h_n, h_phi,
-            h_thrust, h_saturated, h_wind, h_distance, h_detection, h_airspeed, h_wind_state)]
+        _flat(h, R) for h in (h_p, h_v, h_speed, h_gamma, h_chi, h_accel, h_avoid, h_n_raw, h_phi_raw, h_thrust_raw,
+                              h_n, h_phi, h_thrust, h_saturated, h_wind, h_distance, h_detection, h_airspeed,
+                              h_wind_state)]
     _fly(point_mass, dt, n_ticks, n_steps, h_step, min_speed, max_gamma, offsets, laplacian, access, ref_start,
          ref_velocity, obstacles, k_p, k_v, k_g, position_gain, velocity_gain, acts, detection, collision, safe,
          sensor, not_self, g, mass, c0, c1, limits, gust_on, shear_gain, shear_base, hold, direction, turbulence,
