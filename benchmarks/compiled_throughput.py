@@ -8,6 +8,7 @@ paper_a's Monte Carlo, against the numpy ensemble; and what compiling the kernel
     python benchmarks/compiled_throughput.py --level point-mass --split               # in-process, CPU
     python benchmarks/compiled_throughput.py --level point-mass --tasks [--numpy]     # batch tasks in-process
     python benchmarks/compiled_throughput.py --level point-mass --kernel              # the kernel's flight alone
+    python benchmarks/compiled_throughput.py --level point-mass --kernel --instructions [--before TREE]
     python benchmarks/compiled_throughput.py --level point-mass --runs 200 --agreement
     python benchmarks/compiled_throughput.py --single [--repeat 5]                    # single runs, both paths
 
@@ -28,7 +29,11 @@ gust seeds, 100 s) at one level with RUNS runs. Figures, each a JSON line:
 - ``--kernel``: the kernel's flight alone (``compiled_kernels.fly`` on one call's chunk of
   KERNEL_RUNS runs, compiled earlier), CPU ns per UAV-tick (runs x UAVs x ticks) and ms per
   run, the least of five calls: what the per-tick work costs without the chunk's setup and
-  each run's collisions, record and metrics.
+  each run's collisions, record and metrics. ``--kernel --instructions``: instead, the
+  instructions per UAV-tick of one call on two runs (after a first call), counted by valgrind's
+  callgrind in a child process (a figure a busy machine cannot disturb; needs valgrind, its
+  headers and a C compiler, benchmarks/tick_instructions.py's helper; about a minute), with
+  ``--before TREE`` TREE's ``src`` counted first (a checkout of an earlier commit).
 - ``--agreement``: the largest position difference (m) of RUNS compiled runs from the same
   runs in the numpy ensemble (tests/test_compiled.py asserts 1e-6 m).
 - ``--compile``: in a fresh process with an empty numba cache, the first chunk's wall time
@@ -205,6 +210,49 @@ def kernel(level: str, repeat: int = 5) -> dict:
     return {"figure": "kernel", "level": level, "runs": chunk.R, "n_uav": chunk.n, "ticks": chunk.n_ticks,
             "ns_per_uav_tick": round(best / uav_ticks * 1e9, 1), "ms_per_run": round(best / chunk.R * 1e3, 3),
             "load": _load()}
+
+
+def kernel_child(level: str, runs: int, helper: str) -> None:
+    """``--kernel --instructions``'s child, under callgrind: one kernel call of ``runs`` runs
+    counted, after a first (numba's cache loaded, the histories allocated)."""
+    import ctypes
+
+    from uavform.sim import compiled_kernels
+    from uavform.sim.compiled_core import Chunk
+    from uavform.sim.loop import _allocate, object_labels
+
+    lib = ctypes.CDLL(helper)
+    setups = _setups(level, runs)
+    first = setups[0]
+    chunk = Chunk(setups, first.law.build(first.law_context), object_labels(first.scenario), _allocate)
+    out = chunk.fly(compiled_kernels)
+    lib.measure_on()
+    chunk.fly(compiled_kernels, [out["hist"]])
+    lib.measure_off()
+    print(json.dumps({"uav_ticks": chunk.R * chunk.n * chunk.n_ticks}))
+
+
+def kernel_instructions(level: str, before: str | None, runs: int = 2) -> dict:
+    """Instructions per UAV-tick of one kernel call, this tree's and TREE's (module docstring)."""
+    from tick_instructions import _helper  # this folder's: the callgrind toggles
+
+    trees = ([("before", Path(before).resolve() / "src")] if before else []) + [("this tree", ROOT / "src")]
+    result = {"figure": "kernel instructions", "level": level, "runs": runs}
+    with tempfile.TemporaryDirectory() as folder:
+        helper = _helper(folder)
+        for k, (name, src) in enumerate(trees):
+            out = Path(folder) / f"callgrind.{k}"
+            done = subprocess.run(["valgrind", "--tool=callgrind", "--instr-atstart=no", "--collect-atstart=no",
+                                   f"--callgrind-out-file={out}", sys.executable, __file__, "--kernel-child", level,
+                                   str(runs), helper], env=dict(os.environ, PYTHONPATH=str(src)), cwd=ROOT,
+                                  capture_output=True, text=True)
+            if done.returncode != 0:
+                sys.exit(f"the kernel under valgrind failed: {done.stderr.strip().splitlines()[-1:]}")
+            uav_ticks = json.loads(done.stdout.strip().splitlines()[-1])["uav_ticks"]
+            dump = Path(f"{out}.1").read_text().splitlines()  # the dump measure_off() asked for: the call alone
+            total = int(next(line for line in dump if line.startswith("summary:")).split()[1])
+            result[f"instructions_per_uav_tick {name}"] = round(total / uav_ticks, 1)
+    return result
 
 
 def agreement(level: str, runs: int) -> dict:
@@ -402,12 +450,17 @@ def main() -> None:
     ap.add_argument("--tasks", action="store_true", help="CPU and page faults per run of four batch tasks, in-process")
     ap.add_argument("--compile", action="store_true", help="the kernel's compile and cache-load time")
     ap.add_argument("--kernel", action="store_true", help="CPU per UAV-tick of the kernel's flight alone")
+    ap.add_argument("--instructions", action="store_true", help="--kernel's instructions per UAV-tick (valgrind)")
+    ap.add_argument("--before", help="--kernel --instructions: a checkout of an earlier commit, counted too")
+    ap.add_argument("--kernel-child", nargs=3, metavar=("LEVEL", "RUNS", "HELPER"), help=argparse.SUPPRESS)
     ap.add_argument("--agreement", action="store_true", help="the largest position difference from numpy's runs")
     ap.add_argument("--single", action="store_true", help="single runs with and without the extra, interleaved")
     ap.add_argument("--in-process", action="store_true", help="--single's 6-DOF figure in one process")
     ap.add_argument("--repeat", type=int, default=5, help="--single's repeats")
     args = ap.parse_args()
-    if args.single and args.in_process:
+    if args.kernel_child:
+        kernel_child(args.kernel_child[0], int(args.kernel_child[1]), args.kernel_child[2])
+    elif args.single and args.in_process:
         print(json.dumps(single_in_process(args.repeat)))
     elif args.single:
         print(json.dumps(single(args.repeat)))
@@ -420,6 +473,8 @@ def main() -> None:
         print(json.dumps(split(args.level)))
     elif args.tasks:
         print(json.dumps(tasks(args.level, args.runs, args.numpy)))
+    elif args.kernel and args.instructions:
+        print(json.dumps(kernel_instructions(args.level, args.before)))
     elif args.kernel:
         print(json.dumps(kernel(args.level)))
     else:
