@@ -19,10 +19,6 @@ from __future__ import annotations
 import copy
 import csv
 import json
-import os
-import platform
-import subprocess
-import sys
 
 import numpy as np
 import pytest
@@ -372,56 +368,9 @@ def test_a_batch_records_the_compiled_path_and_writes_the_numpy_ensembles_table(
     assert "36 of them by the compiled kernel (`uavform.sim.compiled`)." in text
 
 
-_HEAP_PROBE = """
-import resource, sys
-import numpy as np
-from uavform.sim import compiled
-
-def faults():  # a group's records: ~20 MB of temporaries of at most the largest block freed yet
-    f0 = resource.getrusage(resource.RUSAGE_SELF).ru_minflt
-    a = [np.ones((2 << 20) // 8) for _ in range(10)]
-    del a
-    return resource.getrusage(resource.RUSAGE_SELF).ru_minflt - f0
-
-b = np.ones((5 << 20) // 8)  # the largest block a batch of kernel calls frees: a ~5 MB history array
-del b
-if sys.argv[1] == "1":
-    compiled._heap_for_temporaries()
-rounds = [faults() for _ in range(4)]
-print(sum(rounds[1:]))
-"""
-
-
-def _huge_pages_always() -> bool:  # the heap then faults in 2 MB pages: its faults do not count its pages
-    try:
-        with open("/sys/kernel/mm/transparent_hugepage/enabled") as f:
-            return "[always]" in f.read()
-    except OSError:
-        return False
-
-
-@pytest.mark.skipif(platform.libc_ver()[0] != "glibc", reason="glibc's malloc thresholds")
-@pytest.mark.skipif(_huge_pages_always(), reason="transparent huge pages always on: page faults do not count pages")
-def test_the_compiled_chunk_keeps_the_records_temporaries_on_the_heap(tmp_path):
-    """simulate_chunk's _heap_for_temporaries: a process that has freed nothing larger than a
-    kernel call's history arrays gives ~20 MB of temporaries back to the kernel and faults its
-    pages in again each time; after it, the heap keeps them (a fresh process each, its
-    page faults counted by getrusage)."""
-    import resource  # (POSIX only)
-
-    env = {k: v for k, v in os.environ.items() if not k.startswith("MALLOC_")}
-    probe = tmp_path / "probe.py"
-    probe.write_text(_HEAP_PROBE)
-    pages = (20 << 20) // resource.getpagesize()
-    again = [int(subprocess.run([sys.executable, str(probe), flag], env=env, capture_output=True, text=True,
-                                check=True).stdout) for flag in ("0", "1")]
-    assert again[0] >= 3 * pages * 0.9  # without it: every later round faults its pages in anew
-    assert again[1] <= 3 * pages * 0.02
-
-
 def test_a_compiled_chunk_readies_the_heap_before_its_first_kernel_call(tmp_path, monkeypatch):
-    """simulate_chunk readies the heap (_heap_for_temporaries) once a call, before its runs' records."""
+    """simulate_chunk readies the heap (uavform.sim.heap) once a call, before its runs' records."""
     calls = []
-    monkeypatch.setattr(compiled, "_heap_for_temporaries", lambda: calls.append(len(calls)))
+    monkeypatch.setattr(compiled, "heap_for_temporaries", lambda: calls.append(len(calls)))
     results = compiled.simulate_chunk(_mc_setups(tmp_path, "point-mass", 1))
     assert calls == [0] and [r.flown for r in results] == [compiled.FLOWN] * 2

@@ -48,35 +48,12 @@ from __future__ import annotations
 
 import time
 
-import numpy as np
-
 from uavform.setup import RunSetup
 from uavform.sim.compiled_core import (  # noqa: F401 (this module's names too)
     ENV, FLOWN, FLOWN_ALONE, FLOWN_GUIDANCE, KERNEL_RUNS, LEVELS, READINGS, Chunk, Flown, available,
     guidance_unsupported, unsupported)
+from uavform.sim.heap import heap_for_temporaries
 from uavform.sim.loop import Simulation, _allocate, compiled_result, object_labels
-
-# just under glibc's DEFAULT_MMAP_THRESHOLD_MAX (32 MiB on 64-bit): see _heap_for_temporaries
-_HEAP_BLOCK_BYTES = 31 << 20
-_heap_ready = False
-
-
-def _heap_for_temporaries() -> None:
-    """Free one large untouched block, once per process, so that glibc's malloc keeps the
-    records' temporaries on its heap: its mmap threshold rises to the largest mmapped block
-    freed so far, and its heap's trim threshold to twice that (mallopt(3), "dynamic mmap
-    threshold"). The numpy ensemble frees large group copies and gets there by itself; the
-    kernel writes over its spare histories instead, and nothing larger than their ~5 MB arrays
-    is freed (at a task's end), so the ~20 MB of temporaries of a batch's records of 8 runs grew
-    the heap and were given back to the kernel at every group: ~300 page faults and 0.5-0.8 ms
-    of system time per run (reports/benchmarks.md).
-    Elsewhere than glibc, or with ``$MALLOC_MMAP_THRESHOLD_`` set, it is an allocation and a
-    free of untouched memory."""
-    global _heap_ready
-    if not _heap_ready:
-        _heap_ready = True
-        np.empty(_HEAP_BLOCK_BYTES, dtype=np.uint8)  # never touched: only its address space is mapped
-
 
 
 def simulate_chunk(setups: list[RunSetup], on_result=None) -> list | None:
@@ -95,7 +72,7 @@ def simulate_chunk(setups: list[RunSetup], on_result=None) -> list | None:
         return None
     from uavform.sim import compiled_kernels  # noqa: PLC0415 (numba is optional and takes ~0.5 s to import)
 
-    _heap_for_temporaries()
+    heap_for_temporaries()  # the kernel writes over its spare histories: nothing large is freed
     labels = object_labels(first.scenario)
     results: list = [None] * len(setups)
     # the last two calls' histories, written over where no result holds them any more
