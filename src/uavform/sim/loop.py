@@ -178,20 +178,18 @@ class Simulation:
         self.plant = plant
         self._logged = plant.extra_names + (("nav_error_m",) if guidance.navigation is not None else ())
         self._hist = hist = _allocate(self._n_ticks, sc.n_uav, len(labels), self._logged)
-        # the tick's (n,) rows (flight angles, commands, wind, the plant's extras) side by side in
-        # one block, each key's history a view of it: a tick logs them with one copy (_log_rows),
-        # _finish hands each key out contiguous
-        self._row_keys = _ROW_KEYS + plant.extra_names
-        block = np.full((self._n_ticks, len(self._row_keys), sc.n_uav), np.nan)
-        for j, key in enumerate(self._row_keys):
-            hist[key] = block[:, j]
-        self._h_rows = block.reshape(self._n_ticks, len(self._row_keys) * sc.n_uav)
+        # every float the tick logs but t (its (n,) rows: flight angles, commands, wind, the plant's
+        # extras; then its (n, 3) and (n, m) arrays) side by side in one block, and its two boolean
+        # arrays in another, each key's history a view of its block: a tick logs each block with one
+        # copy (_log_rows), _finish hands each key out contiguous
+        self._row_keys = _ROW_KEYS + plant.extra_names + _ARRAY_KEYS
+        self._h_rows = _blocked(hist, self._n_ticks, sc.n_uav, len(labels), self._row_keys, np.nan)
+        self._h_flags = _blocked(hist, self._n_ticks, sc.n_uav, len(labels), _FLAG_KEYS, False)
+        self._no_avoid = np.full((sc.n_uav, 3), np.nan)  # logged where the law does not split it out
         names = plant.extra_names
         self._extras_of = operator.itemgetter(*names) if len(names) > 1 else lambda e: tuple(e[x] for x in names)
         # every other logged array bound once: a tick writes rows, it looks up no key
-        (self._h_t, self._h_p, self._h_v, self._h_accel, self._h_avoid, self._h_saturated, self._h_distance,
-         self._h_detection) = (hist[key] for key in (
-            "t", "p", "v", "accel_cmd", "accel_avoid", "saturated", "distance", "in_detection"))
+        self._h_t, self._h_detection = hist["t"], hist["in_detection"]
         self._h_nav = hist.get("nav_error_m")
         self._h_active = None
         self._fault: Fault | None = None
@@ -237,26 +235,25 @@ class Simulation:
             return True
 
         self._h_t[k] = t
-        self._h_p[k] = p
-        self._h_v[k] = v
+        avoid = out.avoidance_accel  # optional: NaN when the law does not split it out
+        if avoid is None:
+            avoid = self._no_avoid
+        elif getattr(avoid, "shape", None) != p.shape:  # its assignment's broadcast (or its error)
+            avoid = np.broadcast_to(avoid, p.shape)
+        if any_faults and faults.retired.any():  # out of the flight: no longer anyone's neighbour
+            distance = np.where(faults.retired[:, None], np.inf, g.centre_distance)
+            distance[:, : sc.n_uav][:, faults.retired] = np.inf
+        else:
+            distance = g.centre_distance
         self._log_rows(k, (speed, gamma, chi, raw.n_g, raw.phi_rad, raw.thrust_n, n_g, phi, thrust, g.wind_along,
-                           *self._extras_of(state.extras)))
-        self._h_accel[k] = accel
-        if out.avoidance_accel is not None:  # optional: NaN when the law does not split it out
-            self._h_avoid[k] = out.avoidance_accel
+                           *self._extras_of(state.extras), p, v, accel, avoid, distance))
+        self._log_flags(k, (cmd.saturated, g.visible))
         if out.active is not None:
             if self._h_active is None:  # allocated on the first tick: only laws that report it
                 self._h_active = self._hist["law_active"] = np.zeros(self._h_detection.shape, dtype=bool)
             self._h_active[k] = out.active
-        self._h_saturated[k] = cmd.saturated
         if g.nav_error_m is not None:
             self._h_nav[k] = g.nav_error_m
-        if any_faults and faults.retired.any():  # out of the flight: no longer anyone's neighbour
-            self._h_distance[k] = np.where(faults.retired[:, None], np.inf, g.centre_distance)
-            self._h_distance[k][:, : sc.n_uav][:, faults.retired] = np.inf
-        else:
-            self._h_distance[k] = g.centre_distance
-        self._h_detection[k] = g.visible
         if fault is not None or k == self._n_ticks - 1:
             self._finish(logged_ticks=k + 1)
             return True
@@ -293,15 +290,24 @@ class Simulation:
         return False
 
     def _log_rows(self, k: int, rows: tuple) -> None:
-        """Log tick ``k``'s (n,) rows, in ``_row_keys`` order, into their block: one copy,
-        the values the rows' own assignments would write (the same float64 conversion); anything
-        else than (n,) rows (a scalar, a shape to broadcast) takes those assignments."""
+        """Log tick ``k``'s floats, in ``_row_keys`` order, into their block: one copy, the
+        values the rows' own assignments would write (the same float64 conversion); anything of
+        another size than its key's (a scalar, a shape to broadcast) takes those assignments."""
         try:
-            np.concatenate(rows, out=self._h_rows[k])
+            np.concatenate(rows, axis=None, out=self._h_rows[k])
         except (ValueError, TypeError):
             hist = self._hist
             for key, row in zip(self._row_keys, rows, strict=True):
                 hist[key][k] = row
+
+    def _log_flags(self, k: int, flags: tuple) -> None:
+        """:meth:`_log_rows` of tick ``k``'s boolean arrays (``_FLAG_KEYS``)."""
+        try:
+            np.concatenate(flags, axis=None, out=self._h_flags[k], casting="no")
+        except (ValueError, TypeError):
+            hist = self._hist
+            for key, flag in zip(_FLAG_KEYS, flags, strict=True):
+                hist[key][k] = flag
 
     def _finish(self, logged_ticks: int, law_error: LawError | None = None) -> None:
         setup, sc, hist = self.setup, self.setup.scenario, self._hist
@@ -346,6 +352,27 @@ class Simulation:
 
 # the (n,) values every tick logs besides the plant's extras, in the order of the tick's block
 _ROW_KEYS = ("V", "gamma", "chi", "n_g_raw", "phi_raw", "thrust_raw", "n_g", "phi", "thrust", "wind_along")
+
+# the arrays logged after the rows in the float block, and the boolean block's (each key's per-tick shape: _blocked)
+_ARRAY_KEYS = ("p", "v", "accel_cmd", "accel_avoid", "distance")
+_FLAG_KEYS = ("saturated", "in_detection")
+
+
+def _blocked(hist: dict, n_ticks: int, n: int, m: int, keys: tuple, fill) -> np.ndarray:
+    """One (n_ticks, width) block for ``keys``' histories side by side (each tick's values of a key
+    contiguous: (n,), (n, 3) or (n, m), as :func:`_allocate` shapes it), filled with ``fill``; each
+    key's history in ``hist`` replaced by its view of the block."""
+    shapes = [hist[key].shape[1:] for key in keys]
+    sizes = [int(np.prod(shape)) for shape in shapes]
+    block = np.full((n_ticks, sum(sizes)), fill, dtype=type(fill) if isinstance(fill, bool) else float)
+    at = 0
+    for key, shape, size in zip(keys, shapes, sizes):
+        view = block[:, at:at + size]
+        view.shape = (n_ticks, *shape)  # (raises rather than copy: the view must write into the block)
+        hist[key] = view
+        at += size
+    return block
+
 
 _IDEALIZED = ("double-integrator", "point-mass")  # the levels the compiled kernel can fly whole
 
