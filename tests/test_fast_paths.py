@@ -233,3 +233,28 @@ def test_jsbsim_tick_monitor_chain_is_the_attitude_test(phi, theta, vt_raw):
     stub.phi, stub.theta, stub.vt = (lambda: phi), (lambda: theta), (lambda: vt_raw)
     plant = type("P", (), {"aircraft": [stub], "uav_ids": [1], "_vt_si": vt_si})()
     assert jp.within_tick_envelope(phi, theta, vt_raw * vt_si) == (jp.JSBSimPlant._attitude_fault(plant, 0, 1.0) is None)
+
+
+def test_jsbsim_state_and_angles_are_the_state_and_its_flight_angles(paper_b):
+    """The 6-DOF plant's state with its flight angles formed in the bank's pass over the read
+    rows is state() and flight_angles(state.v) to the bit, tick after tick; a row that is too
+    slow or not finite for the float pass leaves the angles to flight_angles itself."""
+    from uavform.guidance.inverse_map import flight_angles
+    from uavform.plants.jsbsim.plant import JSBSimPlant, _bank_and_flight_path
+    sc = paper_b
+    n = sc.n_uav
+    plant = JSBSimPlant(sc, GustField(sc.gust, n, 2), 2)
+
+    def bits(state, angles):
+        return [state.p.tobytes(), state.v.tobytes(), *((k, x.tobytes()) for k, x in state.extras.items()),
+                *(a.tobytes() for a in angles)]
+
+    for k in range(20):
+        cmd = Command(np.zeros((n, 3)), np.full(n, 1.1), np.full(n, 0.05 * k - 0.5), np.full(n, 30.0))
+        assert plant.advance(cmd, 0.05 * k, 0.05) is None
+        state = plant.state()
+        assert bits(*plant.state_and_angles()) == bits(state, flight_angles(state.v))
+    row = plant._rows[0]
+    for v in ((0.0, 0.0, 0.0), (float("nan"), 1.0, 1.0)):
+        bank, speeds, sines = _bank_and_flight_path([row, row[:3] + v + row[6:]], plant._v_factors)
+        assert speeds is None and bank.shape == (2,)

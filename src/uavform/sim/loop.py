@@ -193,10 +193,11 @@ class Simulation:
         self._h_nav = hist.get("nav_error_m")
         self._h_active = None
         self._fault: Fault | None = None
-        self._state = state = plant.state()
         # the flight angles of each state, formed once: the tick's guidance and logging use them,
-        # and the prefilter of the tick that reached the state uses its speeds
-        self._angles = flight_angles(state.v)
+        # and the prefilter of the tick that reached the state uses its speeds (a plant that can
+        # form them with its state does: the same floats)
+        self._state_and_angles = getattr(plant, "state_and_angles", None) or self._plant_state_and_angles
+        self._state, self._angles = self._state_and_angles()
         self._top_speed = np.maximum.reduce(self._angles[0])  # the state's fastest UAV, for the prefilter
         self._failed_ends: list[dict] = []
         return self
@@ -261,8 +262,8 @@ class Simulation:
             self._progress(t)
 
         fault = plant.advance(Command(accel, n_g, phi, thrust), t, dt)
-        new_state = plant.state()
-        angles = self._angles = flight_angles(new_state.v)
+        new_state, angles = self._state_and_angles()
+        self._angles = angles
         # Only pairs that can close to the collision radius within the tick need the segment test.
         # (angles[0] is np.linalg.norm(new_state.v, axis=1), the same sum and square root)
         new_top_speed = np.maximum.reduce(angles[0])
@@ -288,6 +289,10 @@ class Simulation:
         self._fault = fault
         self._state = new_state
         return False
+
+    def _plant_state_and_angles(self) -> tuple[PlantState, tuple]:
+        state = self.plant.state()
+        return state, flight_angles(state.v)
 
     def _log_rows(self, k: int, rows: tuple) -> None:
         """Log tick ``k``'s floats, in ``_row_keys`` order, into their block: one copy, the

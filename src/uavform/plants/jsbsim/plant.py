@@ -44,6 +44,7 @@ from pathlib import Path
 import numpy as np
 
 from uavform import streams
+from uavform.guidance.inverse_map import MIN_SPEED_FOR_ANGLES, flight_angles
 from uavform.guidance.sensing import autopilot_sensor_noise
 from uavform.plants.base import Command, Fault, PlantState
 from uavform.plants.spec import as_spec
@@ -100,6 +101,35 @@ def wind_axis_bank_of_read_rows(rows) -> np.ndarray:
     except ValueError:  # an infinite angle, whose sine math refuses (numpy's is NaN)
         return wind_axis_bank_of_rows(np.array([row[6:10] for row in rows]))
     return np.arctan2(sin_mu_cos_gamma, cos_mu_cos_gamma)
+
+
+def _bank_and_flight_path(rows, v_factors) -> tuple:
+    """:func:`wind_axis_bank_of_read_rows` of ``rows`` and, in the same pass, the speeds and
+    clamped flight-path sines ``flight_angles`` forms of their velocities (v_n, v_e, v_d at
+    3..5, times ``v_factors``: the same floats as the converted array's): (bank, speeds,
+    sines), the last two None where a speed is below ``MIN_SPEED_FOR_ANGLES`` or not finite."""
+    sin, cos, sqrt = math.sin, math.cos, math.sqrt
+    f_n, f_e, f_d = v_factors
+    sin_mu_cos_gamma, cos_mu_cos_gamma, speeds, sin_gamma = [], [], [], []
+    try:
+        for row in rows:
+            a, b, t, p = row[6], row[7], row[8], row[9]
+            sa, sb, st, sp = sin(a), sin(b), sin(t), sin(p)
+            ca, cb, ct, cp = cos(a), cos(b), cos(t), cos(p)
+            sin_mu_cos_gamma.append(ca * sb * st + cb * sp * ct - sa * sb * cp * ct)
+            cos_mu_cos_gamma.append(sa * st + ca * cp * ct)
+            x, y, z = row[3] * f_n, row[4] * f_e, row[5] * f_d
+            speed = sqrt((x * x + y * y) + z * z)  # numpy's add.reduce order, as flight_angles sums
+            if not speed >= MIN_SPEED_FOR_ANGLES:  # (a NaN too): flight_angles' own masked path
+                speeds = None
+            if speeds is not None:
+                q = z / speed  # clamped to [-1, 1] as np.minimum(np.maximum(q, -1), 1) does (NaN kept)
+                q = q if q > -1.0 or q != q else -1.0
+                speeds.append(speed)
+                sin_gamma.append(q if q < 1.0 or q != q else 1.0)
+    except ValueError:  # an infinite angle (or an overflow): the array formulas, flight_angles itself
+        return wind_axis_bank_of_rows(np.array([row[6:10] for row in rows])), None, None
+    return np.arctan2(sin_mu_cos_gamma, cos_mu_cos_gamma), speeds, sin_gamma
 
 
 def states_of(plants: list, factors: np.ndarray | None = None) -> tuple[list[PlantState], np.ndarray, np.ndarray]:
@@ -249,6 +279,7 @@ class JSBSimPlant:
         self._raw_offset = np.array([ORIGIN_LAT_RAD] + [0.0] * 12)
         self._raw_to_si = np.array([r, r * math.cos(ORIGIN_LAT_RAD), self._h_si, *self._v_si[:2], -self._v_si[2],
                                     1.0, 1.0, 1.0, 1.0, self._vt_si, 1.0, self._thrust_si])
+        self._v_factors = tuple(self._raw_to_si[3:6].tolist())  # the velocity's, as floats (state_and_angles)
         # the same for all rows at once, flat (state() converts one flat array of every row)
         self._raw_offsets, self._raw_to_si_flat = np.tile(self._raw_offset, spec.n), np.tile(self._raw_to_si, spec.n)
         # [north, east, up] in SI -> [north, east, down] in JSBSim's unit
@@ -257,6 +288,8 @@ class JSBSimPlant:
         # each axis's (gust direction, unit factor) as floats: _winds forms (speed x direction) x
         # factor, the products GustField.vector and the array conversion form, on floats
         self._wind_axes = tuple(zip(wind.direction.tolist(), self._wind_to_jsbsim.tolist()))
+        # (hold interval, field, the turbulence held over it as floats) of the last advance
+        self._turbulence: tuple = (None, None, None)
         self._steps_done = 0
         n = spec.n
         self.thrust_fraction = np.ones(n)
@@ -329,6 +362,17 @@ class JSBSimPlant:
 
         Each aircraft as of its last JSBSim step (read right after it): a property written
         into an airframe between :meth:`advance` and this call shows from its next step on."""
+        return self._state(False)[0]
+
+    def state_and_angles(self) -> tuple[PlantState, tuple]:
+        """:meth:`state` and ``flight_angles(state.v)`` of it (speed, chi, gamma), the same
+        floats: the speeds and flight-path sines formed on the read rows' floats in the pass
+        that forms the wind-axis bank (``flight_angles`` itself where a UAV is retired or slower
+        than it takes, or a value is not finite)."""
+        state, angles = self._state(True)
+        return state, angles if angles is not None else flight_angles(state.v)
+
+    def _state(self, with_angles: bool) -> tuple[PlantState, tuple | None]:
         rows = self._rows
         if None in rows:  # an aircraft not stepped since its row was dropped: read it now
             rows = [row if row is not None else a.read() for a, row in zip(self.aircraft, rows)]
@@ -346,10 +390,17 @@ class JSBSimPlant:
             v[self.frozen] = 0.0
         self._altitude_m = p[:, 2].copy()  # the wind at the next advance is set at these altitudes
         col = si.T  # its rows: the columns of si, as views
-        extras = {"n_g_achieved": col[11], "phi_achieved": wind_axis_bank_of_read_rows(rows),
+        angles = None
+        if with_angles and not self.retired:
+            bank, speed, sin_gamma = _bank_and_flight_path(rows, self._v_factors)
+            if speed is not None:
+                angles = (np.array(speed), np.arctan2(v[..., 1], v[..., 0]), np.arcsin(sin_gamma))
+        else:
+            bank = wind_axis_bank_of_read_rows(rows)
+        extras = {"n_g_achieved": col[11], "phi_achieved": bank,
                   "thrust_achieved": col[12], "alpha": col[6], "beta": col[7], "theta": col[8],
                   "euler_phi": col[9], "airspeed_mps": col[10]}
-        return PlantState(p=p, v=v, extras=extras)
+        return PlantState(p=p, v=v, extras=extras), angles
 
     def _winds(self, t: float) -> list:
         """The wind at each aircraft at ``t``, [north, east, down] in JSBSim's unit, as floats:
@@ -360,7 +411,22 @@ class JSBSimPlant:
         if altitude is None:  # stepped since the last state(): read the altitudes afresh
             altitude = np.array([a.h() for a in self.aircraft]) * self._h_si
         (d_n, f_n), (d_e, f_e), (d_u, f_d) = self._wind_axes  # [north, east, up] -> NED
-        return [(s * d_n * f_n, s * d_e * f_e, s * d_u * f_d) for s in self.wind.shared_speed(t, altitude).tolist()]
+        return [(s * d_n * f_n, s * d_e * f_e, s * d_u * f_d) for s in self._speeds(t, altitude)]
+
+    def _speeds(self, t: float, altitude: np.ndarray) -> list[float]:
+        """``wind.speed(t, altitude).tolist()``, the same floats with two numpy calls: its shear
+        ``gain * log10(max(h, 1)) + base`` (numpy's log10: math's differs in the last bit) and
+        its held turbulence added on floats, the turbulence taken once per hold interval."""
+        wind = self.wind
+        if not wind.enabled:
+            return [0.0] * len(altitude)
+        k = wind._interval(t)
+        held_k, held_wind, held = self._turbulence
+        if held_k != k or held_wind is not wind:
+            held = wind.turbulence(t).tolist()
+            self._turbulence = (k, wind, held)
+        gain, base = wind._shear_gain, wind._shear_base  # (formed once by the field, as its speed() uses them)
+        return [gain * lg + base + w for lg, w in zip(np.log10(np.maximum(altitude, 1.0)).tolist(), held)]
 
     def _set_wind(self, t: float) -> None:
         for a, (wn, we, wd) in zip(self.aircraft, self._winds(t)):
