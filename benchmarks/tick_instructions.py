@@ -28,7 +28,9 @@ TREE's ``src`` too (a checkout of an earlier commit, ``git worktree add TREE COM
 ``--part MODULE:NAME ...``: instead, the instructions inside each named function or method
 (``NAME`` an attribute path, looked up and replaced where the run's code looks it up: a
 function the loop imported by name is ``uavform.sim.loop:flight_angles``) during the ``run``
-kind's ticks, per tick, less the cost of the toggles around a no-op (``calibration``).
+kind's ticks, per tick, less the cost of the toggles around a no-op (``calibration``); with
+``--lockstep K`` during the ``lockstep`` kind's, per aircraft-tick (a part called once per run
+and tick also counts K - 1 toggles' cost per tick: about 2,000 instructions each).
 Prints one JSON line: instructions per tick (per aircraft-tick for the lockstep kinds) and
 each flown kind over its bare kind. Needs valgrind, its headers and a C compiler; about a
 minute per kind.
@@ -189,14 +191,20 @@ def main() -> None:
         child(kind, int(ticks), int(runs), helper, *part)
         return
     if args.part:
+        # with --lockstep K: inside each part during the lockstep kind's ticks, per aircraft-tick
+        kind, runs = ("lockstep", args.lockstep) if args.lockstep else ("run", 1)
+        per = args.ticks * (4 * runs if args.lockstep else 1)
         with tempfile.TemporaryDirectory() as folder:
             helper = _helper(folder)
-            toggles = count("run", args.ticks, 1, helper, ROOT / "src", folder, CALIBRATION)[0] / args.ticks
-            out = {"figure": "instructions per 6-DOF tick inside each part (callgrind)",
-                   "scenario": "scenarios/paper_a.yaml", "ticks": args.ticks, "calibration": round(toggles)}
+            toggles = count(kind, args.ticks, runs, helper, ROOT / "src", folder, CALIBRATION)[0] / args.ticks
+            out = {"figure": f"instructions per {'aircraft-tick of K runs in lockstep' if args.lockstep else '6-DOF tick'}"
+                             " inside each part (callgrind)",
+                   "scenario": "scenarios/paper_a.yaml", "ticks": args.ticks, "calibration per tick": round(toggles),
+                   **({"lockstep": runs} if args.lockstep else {})}
             for part in args.part:
-                out[part] = round(count("run", args.ticks, 1, helper, ROOT / "src", folder, part)[0] / args.ticks
-                                  - toggles)
+                inside = count(kind, args.ticks, runs, helper, ROOT / "src", folder, part)[0]
+                # (the toggles are counted once per tick per call of the part; here taken once per tick)
+                out[part] = round((inside - toggles * args.ticks) / per)
         print(json.dumps(out))
         return
     trees = {"": ROOT / "src", **({"@before": args.before.resolve() / "src"} if args.before else {})}

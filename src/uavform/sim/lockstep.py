@@ -33,8 +33,8 @@ from uavform.config.scenario import Scenario
 from uavform.errors import UavformError
 from uavform.guidance.inverse_map import flight_angles
 from uavform.guidance.wind import GustField
-from uavform.plants.base import Command, PlantState
-from uavform.plants.jsbsim.plant import JSBSimPlant, states_of
+from uavform.plants.base import PlantState
+from uavform.plants.jsbsim.plant import JSBSimPlant, advance_plants, states_of
 from uavform.setup import RunSetup, resolve
 from uavform.sim.ensemble import EnsembleSimulation, unsupported
 from uavform.sim.loop import RunResult, Simulation, simulate
@@ -102,15 +102,15 @@ class _SixDofEnsemble(EnsembleSimulation):
     def _advance_double_integrator(self, accel, t, dt):
         """The JSBSim plants of the live runs over the tick (the double integrator's slot)."""
         cmd, rows = self._command, self._command_runs
-        at = {int(r): j for j, r in enumerate(rows)}
-        faults = {}
         live = self._live.tolist()
         plants = [self.plants[r] for r in live]
-        for j, (r, plant) in enumerate(zip(live, plants)):
-            i = at[r]
-            fault = plant.advance(Command(accel[j], cmd.n_g[i], cmd.phi_rad[i], cmd.thrust_n[i]), t, dt)
-            if fault is not None:
-                faults[j] = fault
+        if rows.tolist() == live:  # the command's rows are the live runs' (no run ended at this tick)
+            n_g, phi, thrust = cmd.n_g, cmd.phi_rad, cmd.thrust_n
+        else:
+            at = {int(r): j for j, r in enumerate(rows)}
+            i = [at[r] for r in live]
+            n_g, phi, thrust = cmd.n_g[i], cmd.phi_rad[i], cmd.thrust_n[i]
+        faults = advance_plants(plants, n_g, phi, thrust, t, dt)
         # every live run's state at once (each plant's own state() to the bit); the ensemble gets
         # (K, n, 3) copies, the states keep theirs
         factors = (self._si_factors if len(live) == self.R else self._si_factors[self._live]).reshape(-1)

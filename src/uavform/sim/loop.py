@@ -179,17 +179,15 @@ class Simulation:
         self._logged = plant.extra_names + (("nav_error_m",) if guidance.navigation is not None else ())
         self._hist = hist = _allocate(self._n_ticks, sc.n_uav, len(labels), self._logged)
         # every float the tick logs but t (its (n,) rows: flight angles, commands, wind, the plant's
-        # extras; then its (n, 3) and (n, m) arrays) side by side in one block, and its two boolean
-        # arrays in another, each key's history a view of its block: a tick logs each block with one
-        # copy (_log_rows), _finish hands each key out contiguous
+        # extras; then its (n, 3) and (n, m) arrays) side by side in one block, each key's history
+        # a view of it: a tick logs them with one copy (_log_rows), _finish hands each key out contiguous
         self._row_keys = _ROW_KEYS + plant.extra_names + _ARRAY_KEYS
-        self._h_rows = _blocked(hist, self._n_ticks, sc.n_uav, len(labels), self._row_keys, np.nan)
-        self._h_flags = _blocked(hist, self._n_ticks, sc.n_uav, len(labels), _FLAG_KEYS, False)
+        self._h_rows = _blocked(hist, self._n_ticks, self._row_keys)
         self._no_avoid = np.full((sc.n_uav, 3), np.nan)  # logged where the law does not split it out
         names = plant.extra_names
         self._extras_of = operator.itemgetter(*names) if len(names) > 1 else lambda e: tuple(e[x] for x in names)
         # every other logged array bound once: a tick writes rows, it looks up no key
-        self._h_t, self._h_detection = hist["t"], hist["in_detection"]
+        self._h_t, self._h_saturated, self._h_detection = hist["t"], hist["saturated"], hist["in_detection"]
         self._h_nav = hist.get("nav_error_m")
         self._h_active = None
         self._fault: Fault | None = None
@@ -247,8 +245,9 @@ class Simulation:
         else:
             distance = g.centre_distance
         self._log_rows(k, (speed, gamma, chi, raw.n_g, raw.phi_rad, raw.thrust_n, n_g, phi, thrust, g.wind_along,
-                           *self._extras_of(state.extras), p, v, accel, avoid, distance))
-        self._log_flags(k, (cmd.saturated, g.visible))
+                           *self._extras_of(state.extras)), (p, v, accel, avoid, distance))
+        self._h_saturated[k] = cmd.saturated
+        self._h_detection[k] = g.visible
         if out.active is not None:
             if self._h_active is None:  # allocated on the first tick: only laws that report it
                 self._h_active = self._hist["law_active"] = np.zeros(self._h_detection.shape, dtype=bool)
@@ -294,25 +293,21 @@ class Simulation:
         state = self.plant.state()
         return state, flight_angles(state.v)
 
-    def _log_rows(self, k: int, rows: tuple) -> None:
-        """Log tick ``k``'s floats, in ``_row_keys`` order, into their block: one copy, the
-        values the rows' own assignments would write (the same float64 conversion); anything of
-        another size than its key's (a scalar, a shape to broadcast) takes those assignments."""
+    def _log_rows(self, k: int, rows: tuple, arrays: tuple) -> None:
+        """Log tick ``k``'s (n,) rows and then its arrays, in ``_row_keys`` order, into their
+        block: one copy of them all (each array flattened to its row of the block), the values
+        their own assignments would write (the same float64 conversion); anything of another
+        size than its key's (a scalar, a shape to broadcast) takes those assignments."""
         try:
-            np.concatenate(rows, axis=None, out=self._h_rows[k])
-        except (ValueError, TypeError):
-            hist = self._hist
-            for key, row in zip(self._row_keys, rows, strict=True):
-                hist[key][k] = row
-
-    def _log_flags(self, k: int, flags: tuple) -> None:
-        """:meth:`_log_rows` of tick ``k``'s boolean arrays (``_FLAG_KEYS``)."""
-        try:
-            np.concatenate(flags, axis=None, out=self._h_flags[k], casting="no")
-        except (ValueError, TypeError):
-            hist = self._hist
-            for key, flag in zip(_FLAG_KEYS, flags, strict=True):
-                hist[key][k] = flag
+            p, v, accel, avoid, distance = arrays
+            np.concatenate((*rows, p.reshape(-1), v.reshape(-1), accel.reshape(-1), avoid.reshape(-1),
+                            distance.reshape(-1)), out=self._h_rows[k])
+            return
+        except (ValueError, TypeError, AttributeError):
+            pass
+        hist = self._hist
+        for key, value in zip(self._row_keys, (*rows, *arrays), strict=True):
+            hist[key][k] = value
 
     def _finish(self, logged_ticks: int, law_error: LawError | None = None) -> None:
         setup, sc, hist = self.setup, self.setup.scenario, self._hist
@@ -358,18 +353,17 @@ class Simulation:
 # the (n,) values every tick logs besides the plant's extras, in the order of the tick's block
 _ROW_KEYS = ("V", "gamma", "chi", "n_g_raw", "phi_raw", "thrust_raw", "n_g", "phi", "thrust", "wind_along")
 
-# the arrays logged after the rows in the float block, and the boolean block's (each key's per-tick shape: _blocked)
+# the arrays logged after the rows in the float block (each key's per-tick shape: _blocked)
 _ARRAY_KEYS = ("p", "v", "accel_cmd", "accel_avoid", "distance")
-_FLAG_KEYS = ("saturated", "in_detection")
 
 
-def _blocked(hist: dict, n_ticks: int, n: int, m: int, keys: tuple, fill) -> np.ndarray:
-    """One (n_ticks, width) block for ``keys``' histories side by side (each tick's values of a key
-    contiguous: (n,), (n, 3) or (n, m), as :func:`_allocate` shapes it), filled with ``fill``; each
+def _blocked(hist: dict, n_ticks: int, keys: tuple) -> np.ndarray:
+    """One (n_ticks, width) block of NaN for ``keys``' float histories side by side (each tick's
+    values of a key contiguous: (n,), (n, 3) or (n, m), as :func:`_allocate` shapes it); each
     key's history in ``hist`` replaced by its view of the block."""
     shapes = [hist[key].shape[1:] for key in keys]
     sizes = [int(np.prod(shape)) for shape in shapes]
-    block = np.full((n_ticks, sum(sizes)), fill, dtype=type(fill) if isinstance(fill, bool) else float)
+    block = np.full((n_ticks, sum(sizes)), np.nan)
     at = 0
     for key, shape, size in zip(keys, shapes, sizes):
         view = block[:, at:at + size]

@@ -164,6 +164,32 @@ def states_of(plants: list, factors: np.ndarray | None = None) -> tuple[list[Pla
     return states, p, v
 
 
+def advance_plants(plants: list, n_g: np.ndarray, phi: np.ndarray, thrust: np.ndarray, t: float,
+                   dt: float) -> dict[int, Fault]:
+    """Each of ``plants`` (of one UAV count) advanced as ``plant.advance(Command(_, n_g[j],
+    phi[j], thrust[j]), t, dt)`` advances it, the same writes, steps and floats: the (K, n)
+    commands taken to floats at once and the wind's log10(max(h, 1)) of every plant's altitudes
+    in one pair of numpy calls (elementwise: each value's own). The faults by plant index."""
+    commands = n_g, phi, thrust
+    n_g, phi, thrust = n_g.tolist(), phi.tolist(), thrust.tolist()
+    altitudes = [plant._altitude_m for plant in plants]
+    logs = None
+    if plants and all(a is not None for a in altitudes) and all(plant.wind.enabled for plant in plants):
+        n = len(altitudes[0])
+        flat = np.log10(np.maximum(np.concatenate(altitudes), 1.0)).tolist()
+        logs = [flat[j * n:(j + 1) * n] for j in range(len(plants))]
+    faults = {}
+    for j, plant in enumerate(plants):
+        if plant._motor_failed:  # its own path: the thrust scaled first
+            fault = plant.advance(Command(None, *(c[j] for c in commands)), t, dt)
+        else:
+            winds = plant._winds(t) if logs is None else plant._winds_of(plant._speeds(t, altitudes[j], logs[j]))
+            fault = plant._advance(winds, n_g[j], phi[j], thrust[j], t, dt)
+        if fault is not None:
+            faults[j] = fault
+    return faults
+
+
 # each surface's servo malfunction, position, pilot input, the other inputs of its summer, and
 # the gain that scales the summed command to radians (its full-scale deflection, in the XML)
 SURFACES = props.SURFACES
@@ -410,23 +436,30 @@ class JSBSimPlant:
         altitude = self._altitude_m
         if altitude is None:  # stepped since the last state(): read the altitudes afresh
             altitude = np.array([a.h() for a in self.aircraft]) * self._h_si
-        (d_n, f_n), (d_e, f_e), (d_u, f_d) = self._wind_axes  # [north, east, up] -> NED
-        return [(s * d_n * f_n, s * d_e * f_e, s * d_u * f_d) for s in self._speeds(t, altitude)]
+        return self._winds_of(self._speeds(t, altitude))
 
-    def _speeds(self, t: float, altitude: np.ndarray) -> list[float]:
+    def _winds_of(self, speeds: list) -> list:
+        """The wind vectors of :meth:`_winds` of the speeds along the gust direction."""
+        (d_n, f_n), (d_e, f_e), (d_u, f_d) = self._wind_axes  # [north, east, up] -> NED
+        return [(s * d_n * f_n, s * d_e * f_e, s * d_u * f_d) for s in speeds]
+
+    def _speeds(self, t: float, altitude: np.ndarray, log_altitude: list | None = None) -> list[float]:
         """``wind.speed(t, altitude).tolist()``, the same floats with two numpy calls: its shear
         ``gain * log10(max(h, 1)) + base`` (numpy's log10: math's differs in the last bit) and
-        its held turbulence added on floats, the turbulence taken once per hold interval."""
+        its held turbulence added on floats, the turbulence taken once per hold interval.
+        ``log_altitude``: the log10(max(h, 1)) of ``altitude``, if the caller has them."""
         wind = self.wind
         if not wind.enabled:
             return [0.0] * len(altitude)
+        if log_altitude is None:
+            log_altitude = np.log10(np.maximum(altitude, 1.0)).tolist()
         k = wind._interval(t)
         held_k, held_wind, held = self._turbulence
         if held_k != k or held_wind is not wind:
             held = wind.turbulence(t).tolist()
             self._turbulence = (k, wind, held)
         gain, base = wind._shear_gain, wind._shear_base  # (formed once by the field, as its speed() uses them)
-        return [gain * lg + base + w for lg, w in zip(np.log10(np.maximum(altitude, 1.0)).tolist(), held)]
+        return [gain * lg + base + w for lg, w in zip(log_altitude, held)]
 
     def _set_wind(self, t: float) -> None:
         for a, (wn, we, wd) in zip(self.aircraft, self._winds(t)):
@@ -437,12 +470,16 @@ class JSBSimPlant:
     def advance(self, command: Command, t: float, dt: float) -> Fault | None:
         """Set the wind and the autopilot commands and step every airframe to t + dt; a fault
         if an envelope monitor trips."""
-        winds = self._winds(t)
+        thrust_cmd = command.thrust_n * self.thrust_fraction if self._motor_failed else command.thrust_n
+        return self._advance(self._winds(t), command.n_g.tolist(), command.phi_rad.tolist(), thrust_cmd.tolist(),
+                             t, dt)
+
+    def _advance(self, winds: list, n_g: list, phi: list, thrust: list, t: float, dt: float) -> Fault | None:
+        """:meth:`advance` with the tick's winds (:meth:`_winds`) and commands (the thrust's
+        after any motor failure) as floats."""
         self._altitude_m = None
         target = int(round((t + dt) / self.dt))
         steps = range(target - self._steps_done)
-        thrust_cmd = command.thrust_n * self.thrust_fraction if self._motor_failed else command.thrust_n
-        n_g, phi, thrust = command.n_g.tolist(), command.phi_rad.tolist(), thrust_cmd.tolist()
         if self.retired or self._driving:  # an aircraft frozen or a surface being driven: the general path
             fault = self._advance_each(winds, n_g, phi, thrust, t, dt, steps)
             if fault is None:
