@@ -153,13 +153,14 @@ def states_of(plants: list, factors: np.ndarray | None = None) -> tuple[list[Pla
     v = si[:, :, 3:6].copy()
     altitude = p[:, :, 2].copy()
     bank = wind_axis_bank_of_rows(si.reshape(k * n, 13)[:, 6:10]).reshape(k, n)
-    col = si.transpose(2, 0, 1)  # col[c, r]: plant r's column c, as state()'s si.T[c]
+    cols = si.transpose(0, 2, 1)  # cols[r][c]: plant r's column c, as state()'s si.T[c]
     states = []
     for r, plant in enumerate(plants):
         plant._altitude_m = altitude[r]  # the wind at the next advance is set at these altitudes
-        extras = {"n_g_achieved": col[11, r], "phi_achieved": bank[r], "thrust_achieved": col[12, r],
-                  "alpha": col[6, r], "beta": col[7, r], "theta": col[8, r], "euler_phi": col[9, r],
-                  "airspeed_mps": col[10, r]}
+        col = cols[r]  # (one index per plant, then plain ones: cheaper than a pair of indices per extra)
+        extras = {"n_g_achieved": col[11], "phi_achieved": bank[r], "thrust_achieved": col[12],
+                  "alpha": col[6], "beta": col[7], "theta": col[8], "euler_phi": col[9],
+                  "airspeed_mps": col[10]}
         states.append(PlantState(p=p[r], v=v[r], extras=extras))
     return states, p, v
 
