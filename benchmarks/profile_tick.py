@@ -221,10 +221,13 @@ def profile_lockstep(path: str, runs: int, repeat: int = 3, duration_s: float = 
 
     spent: dict[str, float] = {}
     # the plants' states: each plant's state(), or, in a checkout since, every run's at once
-    # (lockstep.states_of), which calls state() itself only where a run needs its own
+    # (lockstep.states_of), which calls state() itself only where a run needs its own; likewise
+    # their advance (lockstep.advance_plants, which calls advance() only for a failed motor)
     wrapped = [(JSBSimPlant, "advance", "plant advance"), (JSBSimPlant, "state", "plant state")]
     if hasattr(lockstep, "states_of"):
         wrapped.append((lockstep, "states_of", "plant state"))
+    if hasattr(lockstep, "advance_plants"):  # every run's plant advanced by one call, in a checkout since
+        wrapped.append((lockstep, "advance_plants", "plant advance"))
     for owner, name, part in wrapped:
         inner = getattr(owner, name)
 
