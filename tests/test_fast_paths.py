@@ -258,3 +258,36 @@ def test_jsbsim_state_and_angles_are_the_state_and_its_flight_angles(paper_b):
     for v in ((0.0, 0.0, 0.0), (float("nan"), 1.0, 1.0)):
         bank, speeds, sines = _bank_and_flight_path([row, row[:3] + v + row[6:]], plant._v_factors)
         assert speeds is None and bank.shape == (2,)
+
+
+def test_jsbsim_advance_plants_is_each_plants_own_advance(paper_b):
+    """Lockstep's advance of many plants at once (the commands to floats once, one log10 of
+    every plant's altitudes) steps each plant as its own advance() does, to the bit: with the
+    gust on and off, and for a plant whose motor has failed (its own path)."""
+    from types import SimpleNamespace
+
+    from uavform.plants.jsbsim.plant import JSBSimPlant, advance_plants, states_of
+    sc = paper_b
+    n = sc.n_uav
+    calm = sc.gust.model_copy(update={"enabled": False})
+    for gust in (sc.gust, calm):
+        twins = [[JSBSimPlant(sc, GustField(gust, n, seed), seed) for seed in (1, 2, 3)] for _ in range(2)]
+        motor = SimpleNamespace(kind="motor_failure", thrust_fraction=0.5, at_s=0.0)
+        for plants in twins:
+            assert plants[2].apply_fault(motor, 1)[0]
+        together, alone = twins
+        states_of(together)
+        for plant in alone:
+            plant.state()
+        for k in range(10):
+            n_g = np.array([np.full(n, 1.0 + 0.02 * j) for j in range(3)])
+            phi = np.array([np.full(n, 0.1 * k - 0.4 + 0.01 * j) for j in range(3)])
+            thrust = np.full((3, n), 30.0)
+            assert advance_plants(together, n_g, phi, thrust, 0.05 * k, 0.05) == {}
+            for j, plant in enumerate(alone):
+                assert plant.advance(Command(np.zeros((n, 3)), n_g[j], phi[j], thrust[j]), 0.05 * k, 0.05) is None
+            states_of(together)
+            for plant in alone:
+                plant.state()
+            assert [p._rows for p in together] == [p._rows for p in alone]
+        assert together[0]._rows != together[1]._rows
