@@ -31,3 +31,16 @@ def test_wind_axis_bank_of_read_rows_on_flight_like_angles():
     assert got.tobytes() == np.concatenate([wind_axis_bank_of_rows(rows[k:k + 4, 6:10])
                                             for k in range(0, len(rows), 4)]).tobytes()
     assert np.isfinite(got).all() and np.ptp(got) > 3.0
+
+
+@settings(max_examples=100, deadline=None)
+@given(arrays(float, st.tuples(st.integers(1, 40), st.just(4)), elements=ANGLES))
+def test_wind_axis_bank_of_many_rows_is_the_float_pass_to_the_bit(angles):
+    """From ARRAY_ROWS rows on the bank's products are array operations: the same floats as
+    the float pass over the rows a few at a time."""
+    from uavform.plants.jsbsim.autopilot import ARRAY_ROWS
+    with np.errstate(invalid="ignore", over="ignore"):
+        got = wind_axis_bank_of_rows(angles)
+        few = ARRAY_ROWS - 1
+        expected = np.concatenate([wind_axis_bank_of_rows(angles[k:k + few]) for k in range(0, len(angles), few)])
+    assert got.tobytes() == expected.tobytes()

@@ -51,12 +51,19 @@ def wind_axis_bank(alpha, beta, theta, phi):
     return np.arctan2(sin_mu_cos_gamma, cos_mu_cos_gamma)
 
 
+ARRAY_ROWS = 12  # from this many rows on, the products as array operations: a call per product pays off
+
+
 def wind_axis_bank_of_rows(angles: np.ndarray) -> np.ndarray:
     """:func:`wind_axis_bank` of the rows of ``angles`` (n, 4): alpha, beta, theta, phi. One
     sine and one cosine call for all four columns, the products on plain floats (a handful
-    per row, where numpy would pay a call per product): the same floats as the arrays."""
-    sin_mu_cos_gamma, cos_mu_cos_gamma = [], []
+    per row, where numpy would pay a call per product; from ``ARRAY_ROWS`` rows on, on the
+    columns as arrays): the same floats as the arrays."""
     angles = np.ascontiguousarray(angles)  # a block of columns: sin and cos at half the cost of strided
+    if len(angles) >= ARRAY_ROWS:
+        (sa, sb, st, sp), (ca, cb, ct, cp) = np.sin(angles).T, np.cos(angles).T
+        return np.arctan2(ca * sb * st + cb * sp * ct - sa * sb * cp * ct, sa * st + ca * cp * ct)
+    sin_mu_cos_gamma, cos_mu_cos_gamma = [], []
     for (sa, sb, st, sp), (ca, cb, ct, cp) in zip(np.sin(angles).tolist(), np.cos(angles).tolist()):
         sin_mu_cos_gamma.append(ca * sb * st + cb * sp * ct - sa * sb * cp * ct)
         cos_mu_cos_gamma.append(sa * st + ca * cp * ct)
