@@ -44,6 +44,7 @@ from pathlib import Path
 import numpy as np
 
 from uavform import streams
+from uavform.guidance.inverse_map import MIN_SPEED_FOR_ANGLES, flight_angles
 from uavform.guidance.sensing import autopilot_sensor_noise
 from uavform.plants.base import Command, Fault, PlantState
 from uavform.plants.spec import as_spec
@@ -102,6 +103,35 @@ def wind_axis_bank_of_read_rows(rows) -> np.ndarray:
     return np.arctan2(sin_mu_cos_gamma, cos_mu_cos_gamma)
 
 
+def _bank_and_flight_path(rows, v_factors) -> tuple:
+    """:func:`wind_axis_bank_of_read_rows` of ``rows`` and, in the same pass, the speeds and
+    clamped flight-path sines ``flight_angles`` forms of their velocities (v_n, v_e, v_d at
+    3..5, times ``v_factors``: the same floats as the converted array's): (bank, speeds,
+    sines), the last two None where a speed is below ``MIN_SPEED_FOR_ANGLES`` or not finite."""
+    sin, cos, sqrt = math.sin, math.cos, math.sqrt
+    f_n, f_e, f_d = v_factors
+    sin_mu_cos_gamma, cos_mu_cos_gamma, speeds, sin_gamma = [], [], [], []
+    try:
+        for row in rows:
+            a, b, t, p = row[6], row[7], row[8], row[9]
+            sa, sb, st, sp = sin(a), sin(b), sin(t), sin(p)
+            ca, cb, ct, cp = cos(a), cos(b), cos(t), cos(p)
+            sin_mu_cos_gamma.append(ca * sb * st + cb * sp * ct - sa * sb * cp * ct)
+            cos_mu_cos_gamma.append(sa * st + ca * cp * ct)
+            x, y, z = row[3] * f_n, row[4] * f_e, row[5] * f_d
+            speed = sqrt((x * x + y * y) + z * z)  # numpy's add.reduce order, as flight_angles sums
+            if not speed >= MIN_SPEED_FOR_ANGLES:  # (a NaN too): flight_angles' own masked path
+                speeds = None
+            if speeds is not None:
+                q = z / speed  # clamped to [-1, 1] as np.minimum(np.maximum(q, -1), 1) does (NaN kept)
+                q = q if q > -1.0 or q != q else -1.0
+                speeds.append(speed)
+                sin_gamma.append(q if q < 1.0 or q != q else 1.0)
+    except ValueError:  # an infinite angle (or an overflow): the array formulas, flight_angles itself
+        return wind_axis_bank_of_rows(np.array([row[6:10] for row in rows])), None, None
+    return np.arctan2(sin_mu_cos_gamma, cos_mu_cos_gamma), speeds, sin_gamma
+
+
 def states_of(plants: list, factors: np.ndarray | None = None) -> tuple[list[PlantState], np.ndarray, np.ndarray]:
     """:meth:`JSBSimPlant.state` of each of ``plants`` (of one UAV count), and their positions
     and velocities stacked (K, n, 3), fresh arrays: the same floats as each plant's own, with
@@ -123,15 +153,42 @@ def states_of(plants: list, factors: np.ndarray | None = None) -> tuple[list[Pla
     v = si[:, :, 3:6].copy()
     altitude = p[:, :, 2].copy()
     bank = wind_axis_bank_of_rows(si.reshape(k * n, 13)[:, 6:10]).reshape(k, n)
-    col = si.transpose(2, 0, 1)  # col[c, r]: plant r's column c, as state()'s si.T[c]
+    cols = si.transpose(0, 2, 1)  # cols[r][c]: plant r's column c, as state()'s si.T[c]
     states = []
     for r, plant in enumerate(plants):
         plant._altitude_m = altitude[r]  # the wind at the next advance is set at these altitudes
-        extras = {"n_g_achieved": col[11, r], "phi_achieved": bank[r], "thrust_achieved": col[12, r],
-                  "alpha": col[6, r], "beta": col[7, r], "theta": col[8, r], "euler_phi": col[9, r],
-                  "airspeed_mps": col[10, r]}
+        col = cols[r]  # (one index per plant, then plain ones: cheaper than a pair of indices per extra)
+        extras = {"n_g_achieved": col[11], "phi_achieved": bank[r], "thrust_achieved": col[12],
+                  "alpha": col[6], "beta": col[7], "theta": col[8], "euler_phi": col[9],
+                  "airspeed_mps": col[10]}
         states.append(PlantState(p=p[r], v=v[r], extras=extras))
     return states, p, v
+
+
+def advance_plants(plants: list, n_g: np.ndarray, phi: np.ndarray, thrust: np.ndarray, t: float,
+                   dt: float) -> dict[int, Fault]:
+    """Each of ``plants`` (of one UAV count) advanced as ``plant.advance(Command(_, n_g[j],
+    phi[j], thrust[j]), t, dt)`` advances it, the same writes, steps and floats: the (K, n)
+    commands taken to floats at once and the wind's log10(max(h, 1)) of every plant's altitudes
+    in one pair of numpy calls (elementwise: each value's own). The faults by plant index."""
+    commands = n_g, phi, thrust
+    n_g, phi, thrust = n_g.tolist(), phi.tolist(), thrust.tolist()
+    altitudes = [plant._altitude_m for plant in plants]
+    logs = None
+    if plants and all(a is not None for a in altitudes) and all(plant.wind.enabled for plant in plants):
+        n = len(altitudes[0])
+        flat = np.log10(np.maximum(np.concatenate(altitudes), 1.0)).tolist()
+        logs = [flat[j * n:(j + 1) * n] for j in range(len(plants))]
+    faults = {}
+    for j, plant in enumerate(plants):
+        if plant._motor_failed:  # its own path: the thrust scaled first
+            fault = plant.advance(Command(None, *(c[j] for c in commands)), t, dt)
+        else:
+            winds = plant._winds(t) if logs is None else plant._winds_of(plant._speeds(t, altitudes[j], logs[j]))
+            fault = plant._advance(winds, n_g[j], phi[j], thrust[j], t, dt)
+        if fault is not None:
+            faults[j] = fault
+    return faults
 
 
 # each surface's servo malfunction, position, pilot input, the other inputs of its summer, and
@@ -249,6 +306,7 @@ class JSBSimPlant:
         self._raw_offset = np.array([ORIGIN_LAT_RAD] + [0.0] * 12)
         self._raw_to_si = np.array([r, r * math.cos(ORIGIN_LAT_RAD), self._h_si, *self._v_si[:2], -self._v_si[2],
                                     1.0, 1.0, 1.0, 1.0, self._vt_si, 1.0, self._thrust_si])
+        self._v_factors = tuple(self._raw_to_si[3:6].tolist())  # the velocity's, as floats (state_and_angles)
         # the same for all rows at once, flat (state() converts one flat array of every row)
         self._raw_offsets, self._raw_to_si_flat = np.tile(self._raw_offset, spec.n), np.tile(self._raw_to_si, spec.n)
         # [north, east, up] in SI -> [north, east, down] in JSBSim's unit
@@ -257,6 +315,8 @@ class JSBSimPlant:
         # each axis's (gust direction, unit factor) as floats: _winds forms (speed x direction) x
         # factor, the products GustField.vector and the array conversion form, on floats
         self._wind_axes = tuple(zip(wind.direction.tolist(), self._wind_to_jsbsim.tolist()))
+        # (hold interval, field, the turbulence held over it as floats) of the last advance
+        self._turbulence: tuple = (None, None, None)
         self._steps_done = 0
         n = spec.n
         self.thrust_fraction = np.ones(n)
@@ -329,6 +389,17 @@ class JSBSimPlant:
 
         Each aircraft as of its last JSBSim step (read right after it): a property written
         into an airframe between :meth:`advance` and this call shows from its next step on."""
+        return self._state(False)[0]
+
+    def state_and_angles(self) -> tuple[PlantState, tuple]:
+        """:meth:`state` and ``flight_angles(state.v)`` of it (speed, chi, gamma), the same
+        floats: the speeds and flight-path sines formed on the read rows' floats in the pass
+        that forms the wind-axis bank (``flight_angles`` itself where a UAV is retired or slower
+        than it takes, or a value is not finite)."""
+        state, angles = self._state(True)
+        return state, angles if angles is not None else flight_angles(state.v)
+
+    def _state(self, with_angles: bool) -> tuple[PlantState, tuple | None]:
         rows = self._rows
         if None in rows:  # an aircraft not stepped since its row was dropped: read it now
             rows = [row if row is not None else a.read() for a, row in zip(self.aircraft, rows)]
@@ -346,10 +417,17 @@ class JSBSimPlant:
             v[self.frozen] = 0.0
         self._altitude_m = p[:, 2].copy()  # the wind at the next advance is set at these altitudes
         col = si.T  # its rows: the columns of si, as views
-        extras = {"n_g_achieved": col[11], "phi_achieved": wind_axis_bank_of_read_rows(rows),
+        angles = None
+        if with_angles and not self.retired:
+            bank, speed, sin_gamma = _bank_and_flight_path(rows, self._v_factors)
+            if speed is not None:
+                angles = (np.array(speed), np.arctan2(v[..., 1], v[..., 0]), np.arcsin(sin_gamma))
+        else:
+            bank = wind_axis_bank_of_read_rows(rows)
+        extras = {"n_g_achieved": col[11], "phi_achieved": bank,
                   "thrust_achieved": col[12], "alpha": col[6], "beta": col[7], "theta": col[8],
                   "euler_phi": col[9], "airspeed_mps": col[10]}
-        return PlantState(p=p, v=v, extras=extras)
+        return PlantState(p=p, v=v, extras=extras), angles
 
     def _winds(self, t: float) -> list:
         """The wind at each aircraft at ``t``, [north, east, down] in JSBSim's unit, as floats:
@@ -359,8 +437,30 @@ class JSBSimPlant:
         altitude = self._altitude_m
         if altitude is None:  # stepped since the last state(): read the altitudes afresh
             altitude = np.array([a.h() for a in self.aircraft]) * self._h_si
+        return self._winds_of(self._speeds(t, altitude))
+
+    def _winds_of(self, speeds: list) -> list:
+        """The wind vectors of :meth:`_winds` of the speeds along the gust direction."""
         (d_n, f_n), (d_e, f_e), (d_u, f_d) = self._wind_axes  # [north, east, up] -> NED
-        return [(s * d_n * f_n, s * d_e * f_e, s * d_u * f_d) for s in self.wind.shared_speed(t, altitude).tolist()]
+        return [(s * d_n * f_n, s * d_e * f_e, s * d_u * f_d) for s in speeds]
+
+    def _speeds(self, t: float, altitude: np.ndarray, log_altitude: list | None = None) -> list[float]:
+        """``wind.speed(t, altitude).tolist()``, the same floats with two numpy calls: its shear
+        ``gain * log10(max(h, 1)) + base`` (numpy's log10: math's differs in the last bit) and
+        its held turbulence added on floats, the turbulence taken once per hold interval.
+        ``log_altitude``: the log10(max(h, 1)) of ``altitude``, if the caller has them."""
+        wind = self.wind
+        if not wind.enabled:
+            return [0.0] * len(altitude)
+        if log_altitude is None:
+            log_altitude = np.log10(np.maximum(altitude, 1.0)).tolist()
+        k = wind._interval(t)
+        held_k, held_wind, held = self._turbulence
+        if held_k != k or held_wind is not wind:
+            held = wind.turbulence(t).tolist()
+            self._turbulence = (k, wind, held)
+        gain, base = wind._shear_gain, wind._shear_base  # (formed once by the field, as its speed() uses them)
+        return [gain * lg + base + w for lg, w in zip(log_altitude, held)]
 
     def _set_wind(self, t: float) -> None:
         for a, (wn, we, wd) in zip(self.aircraft, self._winds(t)):
@@ -371,12 +471,16 @@ class JSBSimPlant:
     def advance(self, command: Command, t: float, dt: float) -> Fault | None:
         """Set the wind and the autopilot commands and step every airframe to t + dt; a fault
         if an envelope monitor trips."""
-        winds = self._winds(t)
+        thrust_cmd = command.thrust_n * self.thrust_fraction if self._motor_failed else command.thrust_n
+        return self._advance(self._winds(t), command.n_g.tolist(), command.phi_rad.tolist(), thrust_cmd.tolist(),
+                             t, dt)
+
+    def _advance(self, winds: list, n_g: list, phi: list, thrust: list, t: float, dt: float) -> Fault | None:
+        """:meth:`advance` with the tick's winds (:meth:`_winds`) and commands (the thrust's
+        after any motor failure) as floats."""
         self._altitude_m = None
         target = int(round((t + dt) / self.dt))
         steps = range(target - self._steps_done)
-        thrust_cmd = command.thrust_n * self.thrust_fraction if self._motor_failed else command.thrust_n
-        n_g, phi, thrust = command.n_g.tolist(), command.phi_rad.tolist(), thrust_cmd.tolist()
         if self.retired or self._driving:  # an aircraft frozen or a surface being driven: the general path
             fault = self._advance_each(winds, n_g, phi, thrust, t, dt, steps)
             if fault is None:
