@@ -15,7 +15,9 @@ import json
 import os
 import re
 import shutil
+import sys
 import tempfile
+from concurrent.futures import wait
 from contextlib import contextmanager
 from pathlib import Path
 
@@ -67,21 +69,131 @@ def write_text(path, text: str) -> None:
 
 def write_json(path, obj) -> None:
     """Write ``obj`` as indented JSON to ``path`` atomically."""
-    write_text(path, json.dumps(obj, indent=2, allow_nan=True) + "\n")
+    write_text(path, json_text(obj))
 
 
-def write_npz(path, arrays: dict) -> None:
-    """Write ``arrays`` as a compressed npz to ``path`` atomically."""
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp.npz")
-    os.fchmod(fd, FILE_MODE)
-    os.close(fd)
+# the slices a batch of files is flushed in (write_many): concurrent flushes share the file
+# system's journal commits, one file's flush after the other waits for a commit each
+FLUSH_SLICES = 16
+
+
+def write_many(files, executor=None) -> None:
+    """Write each ``(path, data)`` of ``files`` atomically, as :func:`write_bytes` does, each
+    flushed to disk before it is renamed into place (once there, it is whole and on disk).
+    All are written first, their write-back started, then flushed in up to
+    :data:`FLUSH_SLICES` slices at once in the threads of ``executor`` (one after the other
+    without one), then renamed: flushed so, a file costs about a third of the CPU that a
+    file written and flushed alone does, and its flush's wait is shared.
+    On an error or an interruption the temporary files not renamed yet are removed; the
+    ones renamed stay."""
+    staged = []  # [fd (None once closed), temporary path, target]
+    futures = []
+    renamed = 0
     try:
-        np.savez_compressed(tmp, **arrays)
-        _fsync_replace(Path(tmp), path)
+        for path, data in files:
+            path = Path(path)
+            fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+            staged.append([fd, tmp, path])
+            os.fchmod(fd, FILE_MODE)
+            view = memoryview(data)
+            while view:
+                view = view[os.write(fd, view):]
+            if _START_WRITEBACK is not None:  # (Linux: the page cache starts writing it out)
+                os.posix_fadvise(fd, 0, 0, _START_WRITEBACK)
+        fds = [entry[0] for entry in staged]
+        if executor is None or len(fds) == 1:
+            _fsync_each(fds)
+        else:
+            k = min(FLUSH_SLICES, len(fds))
+            try:
+                futures = [executor.submit(_fsync_each, fds[j::k]) for j in range(k)]
+            finally:
+                wait(futures)
+            for future in futures:
+                future.result()
+        for entry in staged:
+            os.close(entry[0])
+            entry[0] = None
+        for _, tmp, path in staged:
+            os.replace(tmp, path)
+            renamed += 1
     except BaseException:
-        Path(tmp).unlink(missing_ok=True)
+        wait(futures)  # (interrupted while they flush: no file is closed under them)
+        for fd, tmp, _ in staged[renamed:]:
+            if fd is not None:
+                os.close(fd)
+            Path(tmp).unlink(missing_ok=True)
         raise
+
+
+# POSIX_FADV_DONTNEED on a file being written starts its write-back (Linux; the dirty pages
+# stay cached): the flushes that follow find the data on its way
+_START_WRITEBACK = getattr(os, "POSIX_FADV_DONTNEED", None) if sys.platform.startswith("linux") else None
+
+
+def _fsync_each(fds: list[int]) -> None:
+    for fd in fds:
+        os.fsync(fd)
+
+
+# json.dumps(indent=2) encodes in Python; the C encoder has no indent, but its separators can
+# lay out a container whose items are all scalars as indent=2 does at a given depth (each item
+# on a line of its own, indented): one encoder per depth
+_FLAT_ENCODERS: dict = {}
+_PLAIN = frozenset((str, int, float, bool, type(None)))
+_encode_str = json.encoder.encode_basestring_ascii
+
+
+class _Unusual(Exception):
+    """What json_text leaves to json.dumps: a non-str key beside containers, a cycle."""
+
+
+def _flat_encoder(depth: int):
+    encode = _FLAT_ENCODERS.get(depth)
+    if encode is None:
+        separator = ",\n" + "  " * (depth + 1)
+        encode = _FLAT_ENCODERS.setdefault(depth, json.JSONEncoder(separators=(separator, ": ")).encode)
+    return encode
+
+
+def json_text(obj) -> str:
+    """What :func:`write_json` writes: ``json.dumps(obj, indent=2, allow_nan=True)`` and a
+    newline, the same text, formed by json's C encoder (with an indent json.dumps encodes in
+    Python: ~2x the time on a batch run's record, ~130 metrics in one flat dict)."""
+    try:
+        return _indented(obj, 0, set()) + "\n"
+    except _Unusual:
+        return json.dumps(obj, indent=2, allow_nan=True) + "\n"
+
+
+def _indented(obj, depth: int, path: set) -> str:
+    if type(obj) is str:
+        return _encode_str(obj)
+    if isinstance(obj, dict):
+        values = obj.values()
+    elif isinstance(obj, (list, tuple)):
+        values = obj
+    else:  # a scalar (a float or int subclass as its base), or what json.dumps refuses, as it does
+        return _flat_encoder(0)(obj)
+    if not obj:
+        return "{}" if isinstance(obj, dict) else "[]"
+    if set(map(type, values)) <= _PLAIN:  # every item a scalar: the C encoder lays them out
+        text = _flat_encoder(depth)(obj)
+        return text[0] + "\n" + "  " * (depth + 1) + text[1:-1] + "\n" + "  " * depth + text[-1]
+    if id(obj) in path:  # a cycle: json.dumps says so
+        raise _Unusual
+    path.add(id(obj))
+    inner = "\n" + "  " * (depth + 1)
+    if isinstance(obj, dict):
+        if not all(type(k) is str for k in obj):
+            raise _Unusual
+        body = ("," + inner).join([_encode_str(k) + ": " + _indented(v, depth + 1, path) for k, v in obj.items()])
+        text = "{" + inner + body + "\n" + "  " * depth + "}"
+    else:
+        body = ("," + inner).join([_indented(v, depth + 1, path) for v in obj])
+        text = "[" + inner + body + "\n" + "  " * depth + "]"
+    path.discard(id(obj))
+    return text
 
 
 def prepare_output(path, force: bool) -> Path:

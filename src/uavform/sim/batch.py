@@ -49,7 +49,10 @@ cannot stop a running task) and is dropped.
 
 from __future__ import annotations
 
+import csv
 import dataclasses
+import io
+import itertools
 import json
 import logging
 import multiprocessing
@@ -82,7 +85,7 @@ from uavform.sim.ensemble import (ENSEMBLE_LEVELS, VARYING_UAV_FIELDS, EnsembleS
                                   simulate_ensemble, unsupported)
 from uavform.sim.metrics import apply_escape_bounds, compute_metrics_many
 from uavform.sim.provenance import changed_parts, fingerprint, provenance, scenario_digest, spec_provenance
-from uavform.sim.record import FAILED_STATUSES, Run, csv_table, decimated_history, flatten_metrics, write_files
+from uavform.sim.record import FAILED_STATUSES, Run, csv_cell, decimated_history, flatten_metrics, write_files
 
 FIRST_COLUMNS = ["index", "run_id", "level", "seed"]
 RESULT_COLUMNS = ["status", "status_reason", "end_time_s"]
@@ -395,7 +398,40 @@ def table_text(rows: list[dict]) -> str:
                 keys.append(k)
     params = sorted(k for k in keys if k.startswith(("param.", "input.")))
     rest = [k for k in keys if not k.startswith(("param.", "input.")) and k not in RESULT_COLUMNS]
-    return csv_table(FIRST_COLUMNS + params + RESULT_COLUMNS + sorted(rest), rows)
+    return _csv_text(FIRST_COLUMNS + params + RESULT_COLUMNS + sorted(rest), rows)
+
+
+def _csv_text(columns: list[str], rows: list[dict]) -> str:
+    """``record.csv_table(columns, rows)``, the same text: a line whose cells need no quoting
+    (no comma, quote or line break in any: the line has one comma fewer than cells, and
+    none of the others) is its cells joined, the others are the csv writer's (~1/3 of the
+    time on a batch's table, whose cells are numbers and names)."""
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    lines = []
+    n = len(columns)
+    for cells in itertools.chain([columns], ([v if type(v) is str else _cell(v) for v in map(row.get, columns)]
+                                            for row in rows)):
+        line = ",".join(cells)
+        if n > 1 and line.count(",") == n - 1 and '"' not in line and "\n" not in line and "\r" not in line:
+            lines.append(line + "\n")
+        else:  # a cell the writer quotes (or a table of one column: an empty cell is quoted)
+            writer.writerow(cells)
+            lines.append(buf.getvalue())
+            buf.seek(0)
+            buf.truncate()
+    return "".join(lines)
+
+
+def _cell(value) -> str:
+    """A cell's text as the csv writer writes ``csv_table``'s values: floats by repr, None empty."""
+    if value is None:
+        return ""
+    if type(value) is float:
+        return repr(value)
+    if type(value) is int:
+        return str(value)
+    return csv_cell(value)
 
 
 def _portable_path(path: Path) -> str:
@@ -408,10 +444,12 @@ def _portable_path(path: Path) -> str:
         return str(path)
 
 
-def _study_manifest(study: Study) -> dict:
+def _study_manifest(study: Study, digests: list[str] | None = None) -> dict:
+    """study.json's record; ``digests``: the runs' ``RunSpec.digest()``, when formed already."""
+    digests = [r.digest() for r in study.runs] if digests is None else digests
     return {"name": study.name, "study_file": _portable_path(study.path),
             "runs": [{"index": r.index, "run_id": r.run_id, "level": r.level, "seed": r.seed,
-                      "params": r.params, "digest": r.digest()} for r in study.runs]}
+                      "params": r.params, "digest": digest} for r, digest in zip(study.runs, digests)]}
 
 
 def _same_study(manifest_file: Path, manifest: dict) -> bool:
@@ -421,8 +459,8 @@ def _same_study(manifest_file: Path, manifest: dict) -> bool:
         return False
 
 
-def _prepare_folder(study: Study, out: Path, force: bool) -> None:
-    manifest = _study_manifest(study)
+def _prepare_folder(study: Study, out: Path, force: bool, digests: list[str] | None = None) -> None:
+    manifest = _study_manifest(study, digests)
     existing = out / "study.json"
     if out.exists():
         same = _same_study(existing, manifest)
@@ -440,52 +478,77 @@ def _prepare_folder(study: Study, out: Path, force: bool) -> None:
     atomic.write_json(existing, manifest)
 
 
-# runs of a chunk committed at once: concurrent fsyncs share the file system's journal commits
-# (one run file at a time costs the driver a disk flush each: milliseconds per run, a ceiling on
-# a batch's runs per second)
-COMMIT_THREADS = 16
+# the threads that commit a chunk's runs at once: its kept histories (each run folder's npz
+# compressed and flushed in a thread: zlib and fsync let the others run), and its run files'
+# flushes (atomic.write_many: concurrent flushes share the file system's journal commits; one
+# run file after the other costs the driver a disk flush each, milliseconds per run, a ceiling
+# on a batch's runs per second): a slice of the flushes per thread
+COMMIT_THREADS = atomic.FLUSH_SLICES
 
 
 def _commit_all(out: Path, pairs: list, provenance: dict, pool: ThreadPoolExecutor | None = None) -> None:
-    """:func:`_commit` of the (spec, result) ``pairs`` of a task, each atomic and flushed as
-    one alone is, in the threads of ``pool`` (one pool for a batch: starting a task's threads
-    anew cost the driver more than its writes); returns when every file is written (even
-    when interrupted)."""
-    if len(pairs) == 1 or pool is None:
-        for spec, result in pairs:
-            _commit(out, spec, result, provenance[spec.run_id])
-        return
-    futures = []
-    try:
-        for spec, result in pairs:
-            futures.append(pool.submit(_commit, out, spec, result, provenance[spec.run_id]))
-    finally:
-        wait(futures)  # every submitted write ends before the driver goes on, or stops
-    for future in futures:
-        future.result()  # a write's failure raised here
+    """Commit the (spec, result) ``pairs`` of a task: each kept history's run folder (in the
+    threads of ``pool``, one pool for a batch: starting a task's threads anew cost the driver
+    more than its writes), then every run file, each atomic and flushed before it is renamed
+    into place (the run is done from there: ``atomic.write_many``). Returns when every file is
+    written; on an interruption, the run files not renamed yet are not there (their runs are
+    committed again from the pool's results, or flown again)."""
+    kept = [(spec, result) for spec, result in pairs if result["history"] is not None]
+    if len(kept) == 1 or (kept and pool is None):
+        for spec, result in kept:
+            write_files(out / "histories" / spec.run_id, result["history"])
+    elif kept:
+        futures = []
+        try:
+            for spec, result in kept:
+                futures.append(pool.submit(write_files, out / "histories" / spec.run_id, result["history"]))
+        finally:
+            wait(futures)  # every submitted write ends before the driver goes on, or stops
+        for future in futures:
+            future.result()  # a write's failure raised here
+    runs = out / "runs"
+    atomic.write_many([(runs / f"{spec.run_id}.json", _record_text(result, provenance[spec.run_id]))
+                       for spec, result in pairs], pool)
 
 
 def _commit(out: Path, spec: RunSpec, result: dict, provenance: dict | None = None) -> None:
+    """Commit one run: its kept history, then its run file (the run is done from there)."""
     if result["history"] is not None:
         write_files(out / "histories" / spec.run_id, result["history"])
+    atomic.write_bytes(out / "runs" / f"{spec.run_id}.json", _record_text(result, provenance))
+
+
+def _record_text(result: dict, provenance: dict | None) -> bytes:
+    """A run file's bytes: the run's row, wall time, how it was flown and its provenance."""
     record = {"row": result["row"], "wall_time_s": result["wall_time_s"]}
     if "flown" in result:  # in an ensemble, or run by run and why (not a column: the table is the same)
         record["flown"] = result["flown"]
     if provenance is not None:  # what decided the run, as the driver saw it: the resume key
         record["fingerprint"] = fingerprint(provenance)
         record["provenance"] = provenance
-    atomic.write_json(out / "runs" / f"{spec.run_id}.json", record)  # the run is done from here
+    return atomic.json_text(record).encode()
 
 
-def assemble(study: Study, out: Path) -> tuple[list[dict], int]:
-    """Rebuild results.csv and timings.csv from the finished runs; returns rows, missing."""
+# a run file's floats as their text: json writes a float as its repr, and so does the table, so
+# the cells need no float parsed and formatted again (results.csv the same, in ~half the time)
+_read_as_text = json.JSONDecoder(parse_float=str).decode
+
+
+def assemble(study: Study, out: Path, numbers: bool = True) -> tuple[list[dict], int]:
+    """Rebuild results.csv and timings.csv from the finished runs; returns rows, missing.
+    Without ``numbers`` the rows' floats are their text (the table's cells): for a caller that
+    reads no metric from them."""
     rows, timings, missing = [], [], 0
+    decode = json.loads if numbers else _read_as_text
+    runs = str(out / "runs")
     for spec in study.runs:
-        f = out / "runs" / f"{spec.run_id}.json"
-        if not f.is_file():
+        try:
+            with open(f"{runs}/{spec.run_id}.json", "rb") as fh:
+                text = fh.read()
+        except (FileNotFoundError, IsADirectoryError, NotADirectoryError):
             missing += 1
             continue
-        record = json.loads(f.read_text())
+        record = decode(text.decode())
         rows.append(record["row"])
         timings.append({"index": spec.index, "run_id": spec.run_id, "wall_time_s": record["wall_time_s"]})
     atomic.write_text(out / "results.csv", table_text(rows))
@@ -737,13 +800,15 @@ def _run_dask(todo, workers, scheduler, on_done, is_done):
                 cluster.close()
 
 
-def _plan(study: Study, out: Path, retry: bool) -> tuple[list, dict, dict]:
+def _plan(study: Study, out: Path, retry: bool, digests: list[str] | None = None) -> tuple[list, dict, dict]:
     """What to fly: (the runs to fly, each run's provenance, why each finished run is flown
     again: reason -> count). A finished run is flown again when its fingerprint changed (or
-    none was recorded) and, with ``retry``, when it failed with an error."""
+    none was recorded) and, with ``retry``, when it failed with an error. ``digests``: the
+    runs' ``RunSpec.digest()`` when formed already (the scenario's digest of its provenance)."""
     law_cache: dict = {}
-    provenance = {spec.run_id: spec_provenance(spec.scenario, spec.level, spec.seed, law_cache)
-                  for spec in study.runs}
+    digests = [None] * len(study.runs) if digests is None else digests
+    provenance = {spec.run_id: spec_provenance(spec.scenario, spec.level, spec.seed, law_cache, digest)
+                  for spec, digest in zip(study.runs, digests)}
     todo, again = [], {}
     for spec in study.runs:
         f = out / "runs" / f"{spec.run_id}.json"
@@ -881,8 +946,10 @@ def run_batch(study: Study, out, workers: int | None = None, executor: str = "lo
     Raises ``BatchInterrupted`` on a ``KeyboardInterrupt``, after keeping the finished runs."""
     out = Path(out)
     workers = workers or os.cpu_count() or 1
-    _prepare_folder(study, out, force)
-    todo, provenance, again = _plan(study, out, retry)
+    # each run's digest formed once: the manifest's, and its provenance's scenario_sha256 (the same)
+    digests = [spec.digest() for spec in study.runs]
+    _prepare_folder(study, out, force, digests)
+    todo, provenance, again = _plan(study, out, retry, digests)
     reflown = sum(again.values())
     skipped = len(study.runs) - len(todo)
     if reflown and notify is not None:
@@ -914,7 +981,7 @@ def run_batch(study: Study, out, workers: int | None = None, executor: str = "lo
                     flown["compiled"] = flown.get("compiled", 0) + 1
             elif how is not None:
                 flown["run_by_run"][how] = flown["run_by_run"].get(how, 0) + 1
-            bar.update(1)
+        bar.update(len(pairs))
 
     t0 = time.perf_counter()
     interrupted = False
@@ -933,7 +1000,7 @@ def run_batch(study: Study, out, workers: int | None = None, executor: str = "lo
     finally:
         committer.shutdown()  # (every task's writes have ended: _commit_all waits for them)
         bar.close()
-        rows, missing = assemble(study, out)
+        rows, missing = assemble(study, out, numbers=study.refine is not None)  # (refine reads the metrics)
         summary = {"runs": len(study.runs), "done": counts["ok"] + counts["faulted"] + counts["failed"],
                    **counts, "skipped": skipped, "reflown": reflown, "reflown_because": again,
                    "missing": missing, "interrupted": interrupted, "failures": _failures(rows),

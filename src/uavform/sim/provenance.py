@@ -116,11 +116,14 @@ def provenance(scenario, level: str, seed: int) -> dict:
             "versions": versions()}
 
 
-def spec_provenance(data: dict, level: str, seed: int, law_cache: dict | None = None) -> dict:
+def spec_provenance(data: dict, level: str, seed: int, law_cache: dict | None = None,
+                    scenario_sha256: str | None = None) -> dict:
     """The provenance parts of a run given as a scenario dict (a study's expanded run, as
     validated at load). ``law_cache``: the law parts (by law name), the airframe identities (by
     airframe and params) and the versions shared across the runs of one plan, each read from its files once: a
-    10,000-run study's plan would otherwise walk the airframe's folder 10,000 times."""
+    10,000-run study's plan would otherwise walk the airframe's folder 10,000 times.
+    ``scenario_sha256``: :func:`scenario_digest` of the run when known (a study's
+    ``RunSpec.digest()`` is the same digest)."""
     law = data.get("law") or {}
     name = law.get("name", DEFAULT_LAW)
     cache = {} if law_cache is None else law_cache
@@ -132,7 +135,9 @@ def spec_provenance(data: dict, level: str, seed: int, law_cache: dict | None = 
         cache[key] = airframe_identity(key[1], af.get("params"))
     if "versions" not in cache:  # asked once per plan (whether numba imports: a file system search)
         cache["versions"] = versions()
-    return {"scenario_sha256": scenario_digest(data, level, seed), "law": cache[name],
+    if scenario_sha256 is None:
+        scenario_sha256 = scenario_digest(data, level, seed)
+    return {"scenario_sha256": scenario_sha256, "law": cache[name],
             "airframe": cache[key], "versions": cache["versions"]}
 
 

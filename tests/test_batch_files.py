@@ -1,0 +1,165 @@
+"""The batch driver's files, formed faster and the same: ``atomic.json_text`` is
+``json.dumps(indent=2)``'s text, ``atomic.write_many`` leaves each file whole and flushed
+before it is renamed into place (and nothing half-written when it stops), the table's fast
+lines are the csv writer's, and a batch's results.csv is the one its rows as numbers give."""
+
+from __future__ import annotations
+
+import enum
+import json
+import math
+import os
+import random
+from concurrent.futures import ThreadPoolExecutor
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from conftest import PAPER_FILES, write_yaml
+from uavform.config.study import load_study
+from uavform.sim import atomic, batch
+from uavform.sim.provenance import scenario_digest
+from uavform.sim.record import csv_table
+
+
+class _Level(enum.IntEnum):
+    HIGH = 3
+
+
+SCALARS = [0, -7, 10**30, 1.5, -0.0, 1e-300, 1e16, 0.1 + 0.2, math.nan, math.inf, -math.inf, True, False, None,
+           "", "a,b", "\u00fcn\u00ef\u2028", 'q"\\\n\t', np.float64(2.5), _Level.HIGH]
+
+
+def _value(rng: random.Random, depth: int = 0):
+    r = rng.random()
+    if depth > 4 or r < 0.5:
+        return rng.choice(SCALARS)
+    if r < 0.75:
+        return {rng.choice(["k", "\u00e9", "a b", "", "x" * rng.randint(1, 5)]) + str(i): _value(rng, depth + 1)
+                for i in range(rng.randint(0, 5))}
+    items = [_value(rng, depth + 1) for _ in range(rng.randint(0, 5))]
+    return items if rng.random() < 0.8 else tuple(items)
+
+
+def test_json_text_is_the_indented_json_dumps_text():
+    rng = random.Random(29)
+    values = [_value(rng) for _ in range(3000)]
+    values += [{1: 2, 2.5: [1, {3: 4}]}, {True: 1, None: 2, 1.5: 3}, {"a": {1: {"b": [1]}}}, [[]], [{}], {"a": {}},
+               {"row": {f"m[{i}]": i * 0.37 for i in range(130)}, "provenance": {"law": {"files": ["a.py"]}}}]
+    for value in values:
+        assert atomic.json_text(value) == json.dumps(value, indent=2, allow_nan=True) + "\n"
+
+
+def test_json_text_refuses_what_json_dumps_refuses_and_says_the_same():
+    cycle: list = []
+    cycle.append(cycle)
+    loop: dict = {"x": [1]}
+    loop["y"] = loop
+    for value in (cycle, loop, {"z": np.zeros(2)}, [object()], {(1, 2): 3}):
+        with pytest.raises((TypeError, ValueError)) as expected:
+            json.dumps(value, indent=2)
+        with pytest.raises(type(expected.value)) as got:
+            atomic.json_text(value)
+        assert str(got.value) == str(expected.value)
+
+
+@pytest.mark.parametrize("threads", [None, 4])
+def test_write_many_writes_each_file_whole_with_the_usual_mode(tmp_path, threads):
+    files = [(tmp_path / f"{k}.json", f"file {k}\n".encode() * (k + 1)) for k in range(40)]
+    executor = ThreadPoolExecutor(threads) if threads else None
+    try:
+        atomic.write_many(files, executor)
+    finally:
+        if executor:
+            executor.shutdown()
+    assert sorted(p.name for p in tmp_path.iterdir()) == sorted(p.name for p, _ in files)  # no temporary left
+    for path, data in files:
+        assert path.read_bytes() == data
+        assert path.stat().st_mode & 0o777 == atomic.FILE_MODE
+
+
+@pytest.mark.skipif(not Path("/proc/self/fd").is_dir(), reason="names a file descriptor's file through /proc")
+def test_write_many_flushes_each_file_before_it_is_renamed_into_place(tmp_path, monkeypatch):
+    events = []
+    real_fsync, real_replace = os.fsync, os.replace
+
+    def fsync(fd):
+        events.append(("flushed", os.readlink(f"/proc/self/fd/{fd}")))
+        real_fsync(fd)
+
+    def replace(src, dst):
+        events.append(("renamed", str(src)))
+        real_replace(src, dst)
+
+    monkeypatch.setattr(atomic.os, "fsync", fsync)
+    monkeypatch.setattr(atomic.os, "replace", replace)
+    with ThreadPoolExecutor(3) as executor:
+        atomic.write_many([(tmp_path / f"{k}.json", b"{}\n") for k in range(10)], executor)
+    renamed = [name for what, name in events if what == "renamed"]
+    assert len(renamed) == 10
+    for name in renamed:
+        assert events.index(("flushed", name)) < events.index(("renamed", name))
+
+
+@pytest.mark.parametrize("stop", [KeyboardInterrupt, OSError])
+def test_write_many_stopped_midway_leaves_whole_files_or_none(tmp_path, monkeypatch, stop):
+    real_replace = os.replace
+    calls = []
+
+    def replace(src, dst):
+        calls.append(dst)
+        if len(calls) == 4:
+            raise stop("stopped")
+        real_replace(src, dst)
+
+    monkeypatch.setattr(atomic.os, "replace", replace)
+    files = [(tmp_path / f"{k}.json", f"{k}\n".encode()) for k in range(8)]
+    with pytest.raises(stop):
+        atomic.write_many(files)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["0.json", "1.json", "2.json"]
+    assert all((tmp_path / f"{k}.json").read_bytes() == f"{k}\n".encode() for k in range(3))
+
+
+def test_write_many_that_fails_to_flush_leaves_nothing(tmp_path, monkeypatch):
+    def full(fds):
+        raise OSError(28, "No space left on device")
+
+    monkeypatch.setattr(atomic, "_fsync_each", full)
+    with ThreadPoolExecutor(2) as executor, pytest.raises(OSError, match="No space"):
+        atomic.write_many([(tmp_path / f"{k}.json", b"{}\n") for k in range(5)], executor)
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_the_tables_fast_lines_are_the_csv_writers():
+    rows = [{"index": 0, "run_id": "a", "x": 1.5, "y": None, "z": "plain"},
+            {"index": 1, "run_id": "b", "x": "2.25", "y": "has,comma", "z": 'a "quote"'},
+            {"index": 2, "run_id": "c", "x": math.nan, "y": True, "z": "line\nbreak"},
+            {"index": 3, "run_id": "d", "x": -math.inf, "y": [1.0, 2.0], "z": "carriage\rreturn"},
+            {"index": 4, "run_id": "e", "x": np.float64(0.1), "y": _Level.HIGH, "w": "", "z": 10**20}]
+    columns = ["index", "run_id", "w", "x", "y", "z", "missing"]
+    assert batch._csv_text(columns, rows) == csv_table(columns, rows)
+    assert batch._csv_text(["only"], [{"only": ""}, {"only": None}, {"only": "x"}]) == \
+        csv_table(["only"], [{"only": ""}, {"only": None}, {"only": "x"}])
+    assert batch._csv_text(["a,b", "c"], rows) == csv_table(["a,b", "c"], rows)
+
+
+def test_a_study_runs_digest_is_its_provenances_scenario_digest(tmp_path):
+    f = write_yaml(tmp_path / "st.yaml", {"name": "st", "base": str(PAPER_FILES["paper_a"]),
+                                          "levels": ["double-integrator", "point-mass"], "seeds": [1, 2],
+                                          "samples": {"count": 2, "seed": 3, "position_sigma_m": 1.0}})
+    for spec in load_study(f).runs:
+        assert spec.digest() == scenario_digest(spec.scenario, spec.level, spec.seed)
+
+
+def test_a_batchs_table_is_the_one_its_rows_read_as_numbers_give(tmp_path):
+    f = write_yaml(tmp_path / "st.yaml", {"name": "st", "base": str(PAPER_FILES["paper_a"]),
+                                          "levels": ["double-integrator"], "seeds": [1, 2],
+                                          "overrides": {"timing": {"duration_s": 2.0}}})
+    study = load_study(f)
+    out = tmp_path / "out"
+    batch.run_batch(study, out, workers=1)
+    written = {name: (out / name).read_bytes() for name in ("results.csv", "timings.csv")}
+    rows, missing = batch.assemble(study, out, numbers=True)
+    assert missing == 0 and all(isinstance(row["end_time_s"], float) for row in rows)
+    assert {name: (out / name).read_bytes() for name in written} == written
