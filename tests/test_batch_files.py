@@ -163,3 +163,35 @@ def test_a_batchs_table_is_the_one_its_rows_read_as_numbers_give(tmp_path):
     rows, missing = batch.assemble(study, out, numbers=True)
     assert missing == 0 and all(isinstance(row["end_time_s"], float) for row in rows)
     assert {name: (out / name).read_bytes() for name in written} == written
+
+
+def test_a_pool_worker_starts_with_what_it_inherits_out_of_the_collectors_sight():
+    import gc
+    from concurrent.futures import ProcessPoolExecutor
+
+    with ProcessPoolExecutor(1, initializer=batch._worker_signals) as pool:
+        assert pool.submit(gc.get_freeze_count).result() > 0
+    assert gc.get_freeze_count() == 0  # the driver's own collector as it was
+
+
+def test_the_driver_loads_the_compiled_kernel_before_its_pool_forks(tmp_path):
+    """In a fresh process (the kernel not loaded yet): after ``_load_kernel_before_fork`` the
+    kernel's machine code is in the driver (its numba functions hold compiled signatures), for
+    the forked workers to start with; with the compiled kernel off, nothing is loaded."""
+    import subprocess
+    import sys
+
+    pytest.importorskip("numba")
+    f = write_yaml(tmp_path / "st.yaml", {"name": "st", "base": str(PAPER_FILES["paper_a"]),
+                                          "levels": ["point-mass"], "seeds": [1],
+                                          "overrides": {"timing": {"duration_s": 2.0}},
+                                          "samples": {"count": 32, "seed": 3, "position_sigma_m": 1.0}})
+    code = ("import sys; from uavform.config.study import load_study; from uavform.sim import batch; "
+            f"tasks = batch.ensemble_chunks(load_study({str(f)!r}).runs, 2); "
+            "assert max(map(len, tasks)) > 1; batch._load_kernel_before_fork(tasks); "
+            "k = sys.modules.get('uavform.sim.compiled_kernels'); "
+            "print(0 if k is None else sum(len(getattr(f, 'signatures', ())) for f in vars(k).values()))")
+    for env, loaded in ({"UAVFORM_COMPILED": "1"}, True), ({"UAVFORM_COMPILED": "0"}, False):
+        out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
+                             env={**os.environ, **env}, check=True).stdout
+        assert (int(out) > 0) is loaded, (env, out)

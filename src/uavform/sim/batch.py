@@ -51,6 +51,7 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import gc
 import io
 import itertools
 import json
@@ -572,6 +573,10 @@ def _worker_signals() -> None:
     ends it at once (a forked worker would otherwise inherit the driver's handlers)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    # what a forked worker inherits (the study, the loaded modules) lives as long as it does:
+    # out of the garbage collector's sight, its collections traverse only its own objects (and
+    # do not write to the inherited pages, each a copy made for the worker when written)
+    gc.freeze()
 
 
 def _stop_pool(pool: ProcessPoolExecutor) -> None:
@@ -604,6 +609,24 @@ def _pool_results(futures: dict):
             yield from zip(task, fut.result())
 
 
+def _load_kernel_before_fork(todo) -> None:
+    """Load the compiled kernel (:mod:`uavform.sim.compiled`: numba's import and its cached
+    machine code, ~0.4 s of CPU) in the driver, by flying the first run of the first ensemble
+    chunk it can fly, when the pool forks its workers: each worker then starts with it loaded
+    instead of loading it on its first task (on a machine without the kernel's cache the
+    driver compiles it once, rather than every worker at once). Nothing is kept of the run;
+    a run that fails here is its worker's to report."""
+    if compiled.available() is not None or multiprocessing.get_start_method() != "fork":
+        return
+    spec = next((task[0] for task in todo if len(task) > 1 and task[0].level in compiled.LEVELS), None)
+    if spec is None:
+        return
+    try:
+        compiled.simulate_chunk([resolve(scenario_from_dict(spec.scenario, spec.source), spec.level, spec.seed)])
+    except Exception:  # noqa: BLE001 (flown again by its worker, which records the failure)
+        pass
+
+
 def _run_local(todo, workers, on_done, is_done):
     """Fly the tasks ``todo`` (lists of runs, :func:`ensemble_chunks`); ``on_done(pairs)``
     commits a task's (spec, result) pairs."""
@@ -611,6 +634,7 @@ def _run_local(todo, workers, on_done, is_done):
         for task in todo:
             on_done(list(zip(task, run_chunk(task))))
         return
+    _load_kernel_before_fork(todo)
     pool = ProcessPoolExecutor(max_workers=workers, initializer=_worker_signals)
     futures = {}
     try:
