@@ -10,7 +10,8 @@ study's expansion to results.csv), and reported as
                                   (the figure to read on a shared machine)
     driver CPU s                  the driver's own CPU time (driver_cpu_s: the plan, the commits, the tables)
     peak RSS                      the largest sum of the resident memory of the driver and
-                                  its workers, sampled every 0.1 s
+                                  its workers, sampled every 0.1 s (the sampling thread's own
+                                  CPU, rss_sampler_cpu_s, is not in the CPU figures above)
 
 with the load average (``uptime``) before and after, since the machine is shared.
 
@@ -67,8 +68,10 @@ class _PeakRSS:
     def __init__(self, every_s: float = 0.1):
         self.peak, self._stop, self._every = 0, threading.Event(), every_s
         self._me = psutil.Process()
+        self.cpu_s = 0.0  # the sampling thread's own CPU time (in the driver process's)
 
     def _sample(self):
+        cpu0 = time.thread_time()
         while not self._stop.is_set():
             total = 0
             for p in [self._me, *self._me.children(recursive=True)]:
@@ -77,6 +80,7 @@ class _PeakRSS:
                 except psutil.Error:
                     pass
             self.peak = max(self.peak, total)
+            self.cpu_s = time.thread_time() - cpu0
             self._stop.wait(self._every)
 
     def __enter__(self):
@@ -228,7 +232,7 @@ def main() -> None:
         with _PeakRSS() as rss:
             summary = run_batch(study, Path(tmp) / "out", workers=args.workers, force=True,
                                 ensemble=not args.run_by_run)
-        wall, cpu, driver = time.perf_counter() - t0, _cpu() - cpu0, _driver_cpu() - driver0
+        wall, cpu, driver = time.perf_counter() - t0, _cpu() - cpu0 - rss.cpu_s, _driver_cpu() - driver0 - rss.cpu_s
         kept = sum(f.stat().st_size for f in (Path(tmp) / "out" / "histories").rglob("*") if f.is_file())
         load_after = subprocess.run(["uptime"], capture_output=True, text=True).stdout.strip()
     run_seconds = len(study.runs) * study.runs[0].scenario["timing"]["duration_s"]
@@ -237,7 +241,7 @@ def main() -> None:
         "path": "run by run" if args.run_by_run else "ensembles", "keep_every": args.keep_every,
         "ok": summary["ok"], "faulted": summary["faulted"], "failed": summary["failed"],
         "ensemble": summary.get("ensemble"), "wall_s": round(wall, 2), "cpu_s": round(cpu, 2),
-        "driver_cpu_s": round(driver, 2),
+        "driver_cpu_s": round(driver, 2), "rss_sampler_cpu_s": round(rss.cpu_s, 2),
         "run_seconds_per_wall_second": round(run_seconds / wall), "run_seconds_per_cpu_second": round(run_seconds / cpu),
         "peak_rss_mb": round(rss.peak / 2**20), "kept_histories_mb": round(kept / 2**20), "cpus": os.cpu_count(),
         "load_before": load_before.split("load average:")[-1].strip(),

@@ -834,11 +834,12 @@ def _plan(study: Study, out: Path, retry: bool, digests: list[str] | None = None
     provenance = {spec.run_id: spec_provenance(spec.scenario, spec.level, spec.seed, law_cache, digest)
                   for spec, digest in zip(study.runs, digests)}
     todo, again = [], {}
+    finished = _run_files(out / "runs")
     for spec in study.runs:
-        f = out / "runs" / f"{spec.run_id}.json"
-        if not f.is_file():
+        if f"{spec.run_id}.json" not in finished:
             todo.append(spec)
             continue
+        f = out / "runs" / f"{spec.run_id}.json"
         try:
             record = json.loads(f.read_text())
         except (OSError, ValueError):
@@ -855,6 +856,16 @@ def _plan(study: Study, out: Path, retry: bool, digests: list[str] | None = None
             key = "; ".join(reasons)
             again[key] = again.get(key, 0) + 1
     return todo, provenance, again
+
+
+def _run_files(folder: Path) -> set[str]:
+    """The names of the files in ``folder`` (none if it is not there): one read of the folder
+    rather than a look-up per run."""
+    try:
+        with os.scandir(folder) as entries:
+            return {entry.name for entry in entries if entry.is_file()}
+    except (FileNotFoundError, NotADirectoryError):
+        return set()
 
 
 REFINE_COLUMNS = ("status", "min_obstacle_distance_m", "min_separation_m", "formation_error_final_m",
