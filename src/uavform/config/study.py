@@ -155,7 +155,9 @@ class RunSpec:
 
     def digest(self) -> str:
         """What the run computes: a folder whose runs have other digests holds another study
-        (the id alone does not see edits to the base scenario or the overrides)."""
+        (the id alone does not see edits to the base scenario or the overrides). The same digest
+        as its provenance's ``scenario_sha256`` (``uavform.sim.provenance.scenario_digest``):
+        a batch forms it once for both."""
         key = json.dumps({"level": self.level, "seed": self.seed, "scenario": self.scenario}, sort_keys=True)
         return hashlib.sha256(key.encode()).hexdigest()[:16]
 
