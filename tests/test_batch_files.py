@@ -1,7 +1,8 @@
 """The batch driver's files, formed faster and the same: ``atomic.json_text`` is
 ``json.dumps(indent=2)``'s text, ``atomic.write_many`` leaves each file whole and flushed
 before it is renamed into place (and nothing half-written when it stops), the table's fast
-lines are the csv writer's, and a batch's results.csv is the one its rows as numbers give."""
+lines are the csv writer's (a batch's results.csv among them), and a pool's worker starts
+with the compiled kernel loaded and what it inherits frozen."""
 
 from __future__ import annotations
 
@@ -152,17 +153,18 @@ def test_a_study_runs_digest_is_its_provenances_scenario_digest(tmp_path):
         assert spec.digest() == scenario_digest(spec.scenario, spec.level, spec.seed)
 
 
-def test_a_batchs_table_is_the_one_its_rows_read_as_numbers_give(tmp_path):
+def test_a_batchs_table_with_a_vector_axis_is_the_csv_writers(tmp_path):
     f = write_yaml(tmp_path / "st.yaml", {"name": "st", "base": str(PAPER_FILES["paper_a"]),
-                                          "levels": ["double-integrator"], "seeds": [1, 2],
-                                          "overrides": {"timing": {"duration_s": 2.0}}})
+                                          "levels": ["double-integrator"], "seeds": [1],
+                                          "overrides": {"timing": {"duration_s": 2.0}},
+                                          "grid": {"uavs.0.position_m": [[0.0, -200.0, 70.0], [0.0, -210.0, 70.5]]}})
     study = load_study(f)
     out = tmp_path / "out"
     batch.run_batch(study, out, workers=1)
-    written = {name: (out / name).read_bytes() for name in ("results.csv", "timings.csv")}
-    rows, missing = batch.assemble(study, out, numbers=True)
-    assert missing == 0 and all(isinstance(row["end_time_s"], float) for row in rows)
-    assert {name: (out / name).read_bytes() for name in written} == written
+    rows = [json.loads((out / "runs" / f"{spec.run_id}.json").read_text())["row"] for spec in study.runs]
+    table = (out / "results.csv").read_text()
+    assert table == csv_table(table.splitlines()[0].split(","), rows)
+    assert '"[0.0, -210.0, 70.5]"' in table
 
 
 def test_a_pool_worker_starts_with_what_it_inherits_out_of_the_collectors_sight():

@@ -530,17 +530,9 @@ def _record_text(result: dict, provenance: dict | None) -> bytes:
     return atomic.json_text(record).encode()
 
 
-# a run file's floats as their text: json writes a float as its repr, and so does the table, so
-# the cells need no float parsed and formatted again (results.csv the same, in ~half the time)
-_read_as_text = json.JSONDecoder(parse_float=str).decode
-
-
-def assemble(study: Study, out: Path, numbers: bool = True) -> tuple[list[dict], int]:
-    """Rebuild results.csv and timings.csv from the finished runs; returns rows, missing.
-    Without ``numbers`` the rows' floats are their text (the table's cells): for a caller that
-    reads no metric from them."""
+def assemble(study: Study, out: Path) -> tuple[list[dict], int]:
+    """Rebuild results.csv and timings.csv from the finished runs; returns rows, missing."""
     rows, timings, missing = [], [], 0
-    decode = json.loads if numbers else _read_as_text
     runs = str(out / "runs")
     for spec in study.runs:
         try:
@@ -549,7 +541,7 @@ def assemble(study: Study, out: Path, numbers: bool = True) -> tuple[list[dict],
         except (FileNotFoundError, IsADirectoryError, NotADirectoryError):
             missing += 1
             continue
-        record = decode(text.decode())
+        record = json.loads(text)
         rows.append(record["row"])
         timings.append({"index": spec.index, "run_id": spec.run_id, "wall_time_s": record["wall_time_s"]})
     atomic.write_text(out / "results.csv", table_text(rows))
@@ -1035,7 +1027,7 @@ def run_batch(study: Study, out, workers: int | None = None, executor: str = "lo
     finally:
         committer.shutdown()  # (every task's writes have ended: _commit_all waits for them)
         bar.close()
-        rows, missing = assemble(study, out, numbers=study.refine is not None)  # (refine reads the metrics)
+        rows, missing = assemble(study, out)
         summary = {"runs": len(study.runs), "done": counts["ok"] + counts["faulted"] + counts["failed"],
                    **counts, "skipped": skipped, "reflown": reflown, "reflown_because": again,
                    "missing": missing, "interrupted": interrupted, "failures": _failures(rows),
