@@ -49,7 +49,11 @@ cannot stop a running task) and is dropped.
 
 from __future__ import annotations
 
+import csv
 import dataclasses
+import gc
+import io
+import itertools
 import json
 import logging
 import multiprocessing
@@ -82,7 +86,7 @@ from uavform.sim.ensemble import (ENSEMBLE_LEVELS, VARYING_UAV_FIELDS, EnsembleS
                                   simulate_ensemble, unsupported)
 from uavform.sim.metrics import apply_escape_bounds, compute_metrics_many
 from uavform.sim.provenance import changed_parts, fingerprint, provenance, scenario_digest, spec_provenance
-from uavform.sim.record import FAILED_STATUSES, Run, csv_table, decimated_history, flatten_metrics, write_files
+from uavform.sim.record import FAILED_STATUSES, Run, csv_cell, decimated_history, flatten_metrics, write_files
 
 FIRST_COLUMNS = ["index", "run_id", "level", "seed"]
 RESULT_COLUMNS = ["status", "status_reason", "end_time_s"]
@@ -397,7 +401,40 @@ def table_text(rows: list[dict]) -> str:
                 keys.append(k)
     params = sorted(k for k in keys if k.startswith(("param.", "input.")))
     rest = [k for k in keys if not k.startswith(("param.", "input.")) and k not in RESULT_COLUMNS]
-    return csv_table(FIRST_COLUMNS + params + RESULT_COLUMNS + sorted(rest), rows)
+    return _csv_text(FIRST_COLUMNS + params + RESULT_COLUMNS + sorted(rest), rows)
+
+
+def _csv_text(columns: list[str], rows: list[dict]) -> str:
+    """``record.csv_table(columns, rows)``, the same text: a line whose cells need no quoting
+    (no comma, quote or line break in any: the line has one comma fewer than cells, and
+    none of the others) is its cells joined, the others are the csv writer's (~1/3 of the
+    time on a batch's table, whose cells are numbers and names)."""
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    lines = []
+    n = len(columns)
+    for cells in itertools.chain([columns], ([v if type(v) is str else _cell(v) for v in map(row.get, columns)]
+                                            for row in rows)):
+        line = ",".join(cells)
+        if n > 1 and line.count(",") == n - 1 and '"' not in line and "\n" not in line and "\r" not in line:
+            lines.append(line + "\n")
+        else:  # a cell the writer quotes (or a table of one column: an empty cell is quoted)
+            writer.writerow(cells)
+            lines.append(buf.getvalue())
+            buf.seek(0)
+            buf.truncate()
+    return "".join(lines)
+
+
+def _cell(value) -> str:
+    """A cell's text as the csv writer writes ``csv_table``'s values: floats by repr, None empty."""
+    if value is None:
+        return ""
+    if type(value) is float:
+        return repr(value)
+    if type(value) is int:
+        return str(value)
+    return csv_cell(value)
 
 
 def _portable_path(path: Path) -> str:
@@ -410,10 +447,12 @@ def _portable_path(path: Path) -> str:
         return str(path)
 
 
-def _study_manifest(study: Study) -> dict:
+def _study_manifest(study: Study, digests: list[str] | None = None) -> dict:
+    """study.json's record; ``digests``: the runs' ``RunSpec.digest()``, when formed already."""
+    digests = [r.digest() for r in study.runs] if digests is None else digests
     return {"name": study.name, "study_file": _portable_path(study.path),
             "runs": [{"index": r.index, "run_id": r.run_id, "level": r.level, "seed": r.seed,
-                      "params": r.params, "digest": r.digest()} for r in study.runs]}
+                      "params": r.params, "digest": digest} for r, digest in zip(study.runs, digests)]}
 
 
 def _same_study(manifest_file: Path, manifest: dict) -> bool:
@@ -423,8 +462,8 @@ def _same_study(manifest_file: Path, manifest: dict) -> bool:
         return False
 
 
-def _prepare_folder(study: Study, out: Path, force: bool) -> None:
-    manifest = _study_manifest(study)
+def _prepare_folder(study: Study, out: Path, force: bool, digests: list[str] | None = None) -> None:
+    manifest = _study_manifest(study, digests)
     existing = out / "study.json"
     if out.exists():
         same = _same_study(existing, manifest)
@@ -442,52 +481,69 @@ def _prepare_folder(study: Study, out: Path, force: bool) -> None:
     atomic.write_json(existing, manifest)
 
 
-# runs of a chunk committed at once: concurrent fsyncs share the file system's journal commits
-# (one run file at a time costs the driver a disk flush each: milliseconds per run, a ceiling on
-# a batch's runs per second)
-COMMIT_THREADS = 16
+# the threads that commit a chunk's runs at once: its kept histories (each run folder's npz
+# compressed and flushed in a thread: zlib and fsync let the others run), and its run files'
+# flushes (atomic.write_many: concurrent flushes share the file system's journal commits; one
+# run file after the other costs the driver a disk flush each, milliseconds per run, a ceiling
+# on a batch's runs per second): a slice of the flushes per thread
+COMMIT_THREADS = atomic.FLUSH_SLICES
 
 
 def _commit_all(out: Path, pairs: list, provenance: dict, pool: ThreadPoolExecutor | None = None) -> None:
-    """:func:`_commit` of the (spec, result) ``pairs`` of a task, each atomic and flushed as
-    one alone is, in the threads of ``pool`` (one pool for a batch: starting a task's threads
-    anew cost the driver more than its writes); returns when every file is written (even
-    when interrupted)."""
-    if len(pairs) == 1 or pool is None:
-        for spec, result in pairs:
-            _commit(out, spec, result, provenance[spec.run_id])
-        return
-    futures = []
-    try:
-        for spec, result in pairs:
-            futures.append(pool.submit(_commit, out, spec, result, provenance[spec.run_id]))
-    finally:
-        wait(futures)  # every submitted write ends before the driver goes on, or stops
-    for future in futures:
-        future.result()  # a write's failure raised here
+    """Commit the (spec, result) ``pairs`` of a task: each kept history's run folder (in the
+    threads of ``pool``, one pool for a batch: starting a task's threads anew cost the driver
+    more than its writes), then every run file, each atomic and flushed before it is renamed
+    into place (the run is done from there: ``atomic.write_many``). Returns when every file is
+    written; on an interruption, the run files not renamed yet are not there (their runs are
+    committed again from the pool's results, or flown again)."""
+    kept = [(spec, result) for spec, result in pairs if result["history"] is not None]
+    if len(kept) == 1 or (kept and pool is None):
+        for spec, result in kept:
+            write_files(out / "histories" / spec.run_id, result["history"])
+    elif kept:
+        futures = []
+        try:
+            for spec, result in kept:
+                futures.append(pool.submit(write_files, out / "histories" / spec.run_id, result["history"]))
+        finally:
+            wait(futures)  # every submitted write ends before the driver goes on, or stops
+        for future in futures:
+            future.result()  # a write's failure raised here
+    runs = out / "runs"
+    atomic.write_many([(runs / f"{spec.run_id}.json", _record_text(result, provenance[spec.run_id]))
+                       for spec, result in pairs], pool)
 
 
 def _commit(out: Path, spec: RunSpec, result: dict, provenance: dict | None = None) -> None:
+    """Commit one run: its kept history, then its run file (the run is done from there)."""
     if result["history"] is not None:
         write_files(out / "histories" / spec.run_id, result["history"])
+    atomic.write_bytes(out / "runs" / f"{spec.run_id}.json", _record_text(result, provenance))
+
+
+def _record_text(result: dict, provenance: dict | None) -> bytes:
+    """A run file's bytes: the run's row, wall time, how it was flown and its provenance."""
     record = {"row": result["row"], "wall_time_s": result["wall_time_s"]}
     if "flown" in result:  # in an ensemble, or run by run and why (not a column: the table is the same)
         record["flown"] = result["flown"]
     if provenance is not None:  # what decided the run, as the driver saw it: the resume key
         record["fingerprint"] = fingerprint(provenance)
         record["provenance"] = provenance
-    atomic.write_json(out / "runs" / f"{spec.run_id}.json", record)  # the run is done from here
+    return atomic.json_text(record).encode()
 
 
 def assemble(study: Study, out: Path) -> tuple[list[dict], int]:
     """Rebuild results.csv and timings.csv from the finished runs; returns rows, missing."""
     rows, timings, missing = [], [], 0
+    runs = str(out / "runs")
     for spec in study.runs:
-        f = out / "runs" / f"{spec.run_id}.json"
-        if not f.is_file():
+        try:
+            with open(f"{runs}/{spec.run_id}.json", "rb") as fh:
+                text = fh.read()
+        except (FileNotFoundError, IsADirectoryError, NotADirectoryError):
             missing += 1
             continue
-        record = json.loads(f.read_text())
+        record = json.loads(text)
         rows.append(record["row"])
         timings.append({"index": spec.index, "run_id": spec.run_id, "wall_time_s": record["wall_time_s"]})
     atomic.write_text(out / "results.csv", table_text(rows))
@@ -520,6 +576,10 @@ def _worker_signals() -> None:
     _WORKER_BUFFERS = HistoryBuffers()
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    # what a forked worker inherits (the study, the loaded modules) lives as long as it does:
+    # out of the garbage collector's sight, its collections traverse only its own objects (and
+    # do not write to the inherited pages, each a copy made for the worker when written)
+    gc.freeze()
 
 
 def _stop_pool(pool: ProcessPoolExecutor) -> None:
@@ -552,6 +612,24 @@ def _pool_results(futures: dict):
             yield from zip(task, fut.result())
 
 
+def _load_kernel_before_fork(todo) -> None:
+    """Load the compiled kernel (:mod:`uavform.sim.compiled`: numba's import and its cached
+    machine code, ~0.4 s of CPU) in the driver, by flying the first run of the first ensemble
+    chunk it can fly, when the pool forks its workers: each worker then starts with it loaded
+    instead of loading it on its first task (on a machine without the kernel's cache the
+    driver compiles it once, rather than every worker at once). Nothing is kept of the run;
+    a run that fails here is its worker's to report."""
+    if compiled.available() is not None or multiprocessing.get_start_method() != "fork":
+        return
+    spec = next((task[0] for task in todo if len(task) > 1 and task[0].level in compiled.LEVELS), None)
+    if spec is None:
+        return
+    try:
+        compiled.simulate_chunk([resolve(scenario_from_dict(spec.scenario, spec.source), spec.level, spec.seed)])
+    except Exception:  # noqa: BLE001 (flown again by its worker, which records the failure)
+        pass
+
+
 def _run_local(todo, workers, on_done, is_done):
     """Fly the tasks ``todo`` (lists of runs, :func:`ensemble_chunks`); ``on_done(pairs)``
     commits a task's (spec, result) pairs."""
@@ -559,6 +637,7 @@ def _run_local(todo, workers, on_done, is_done):
         for task in todo:
             on_done(list(zip(task, run_chunk(task))))
         return
+    _load_kernel_before_fork(todo)
     pool = ProcessPoolExecutor(max_workers=workers, initializer=_worker_signals)
     futures = {}
     try:
@@ -748,19 +827,22 @@ def _run_dask(todo, workers, scheduler, on_done, is_done):
                 cluster.close()
 
 
-def _plan(study: Study, out: Path, retry: bool) -> tuple[list, dict, dict]:
+def _plan(study: Study, out: Path, retry: bool, digests: list[str] | None = None) -> tuple[list, dict, dict]:
     """What to fly: (the runs to fly, each run's provenance, why each finished run is flown
     again: reason -> count). A finished run is flown again when its fingerprint changed (or
-    none was recorded) and, with ``retry``, when it failed with an error."""
+    none was recorded) and, with ``retry``, when it failed with an error. ``digests``: the
+    runs' ``RunSpec.digest()`` when formed already (the scenario's digest of its provenance)."""
     law_cache: dict = {}
-    provenance = {spec.run_id: spec_provenance(spec.scenario, spec.level, spec.seed, law_cache)
-                  for spec in study.runs}
+    digests = [None] * len(study.runs) if digests is None else digests
+    provenance = {spec.run_id: spec_provenance(spec.scenario, spec.level, spec.seed, law_cache, digest)
+                  for spec, digest in zip(study.runs, digests)}
     todo, again = [], {}
+    finished = _run_files(out / "runs")
     for spec in study.runs:
-        f = out / "runs" / f"{spec.run_id}.json"
-        if not f.is_file():
+        if f"{spec.run_id}.json" not in finished:
             todo.append(spec)
             continue
+        f = out / "runs" / f"{spec.run_id}.json"
         try:
             record = json.loads(f.read_text())
         except (OSError, ValueError):
@@ -777,6 +859,16 @@ def _plan(study: Study, out: Path, retry: bool) -> tuple[list, dict, dict]:
             key = "; ".join(reasons)
             again[key] = again.get(key, 0) + 1
     return todo, provenance, again
+
+
+def _run_files(folder: Path) -> set[str]:
+    """The names of the files in ``folder`` (none if it is not there): one read of the folder
+    rather than a look-up per run."""
+    try:
+        with os.scandir(folder) as entries:
+            return {entry.name for entry in entries if entry.is_file()}
+    except (FileNotFoundError, NotADirectoryError):
+        return set()
 
 
 REFINE_COLUMNS = ("status", "min_obstacle_distance_m", "min_separation_m", "formation_error_final_m",
@@ -892,8 +984,10 @@ def run_batch(study: Study, out, workers: int | None = None, executor: str = "lo
     Raises ``BatchInterrupted`` on a ``KeyboardInterrupt``, after keeping the finished runs."""
     out = Path(out)
     workers = workers or os.cpu_count() or 1
-    _prepare_folder(study, out, force)
-    todo, provenance, again = _plan(study, out, retry)
+    # each run's digest formed once: the manifest's, and its provenance's scenario_sha256 (the same)
+    digests = [spec.digest() for spec in study.runs]
+    _prepare_folder(study, out, force, digests)
+    todo, provenance, again = _plan(study, out, retry, digests)
     reflown = sum(again.values())
     skipped = len(study.runs) - len(todo)
     if reflown and notify is not None:
@@ -925,7 +1019,7 @@ def run_batch(study: Study, out, workers: int | None = None, executor: str = "lo
                     flown["compiled"] = flown.get("compiled", 0) + 1
             elif how is not None:
                 flown["run_by_run"][how] = flown["run_by_run"].get(how, 0) + 1
-            bar.update(1)
+        bar.update(len(pairs))
 
     t0 = time.perf_counter()
     interrupted = False
