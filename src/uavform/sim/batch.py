@@ -570,8 +570,8 @@ _WORKER_BUFFERS: HistoryBuffers | None = None
 def _worker_signals() -> None:
     """Pool worker set-up: SIGINT is the driver's to handle (a Ctrl-C at the terminal
     reaches every process of the group), and SIGTERM, how the driver stops a worker,
-    ends it at once (a forked worker would otherwise inherit the driver's handlers); and
-    the worker's :data:`_WORKER_BUFFERS`."""
+    ends it at once (a forked worker would otherwise inherit the driver's handlers); the
+    worker's :data:`_WORKER_BUFFERS`; what it inherits frozen out of the collector's sight."""
     global _WORKER_BUFFERS
     _WORKER_BUFFERS = HistoryBuffers()
     signal.signal(signal.SIGINT, signal.SIG_IGN)
