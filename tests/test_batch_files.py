@@ -179,7 +179,8 @@ def test_a_pool_worker_starts_with_what_it_inherits_out_of_the_collectors_sight(
 def test_the_driver_loads_the_compiled_kernel_before_its_pool_forks(tmp_path):
     """In a fresh process (the kernel not loaded yet): after ``_load_kernel_before_fork`` the
     kernel's machine code is in the driver (its numba functions hold compiled signatures), for
-    the forked workers to start with; with the compiled kernel off, nothing is loaded."""
+    the forked workers to start with; with the compiled kernel off, nothing is loaded; the
+    caller's multiprocessing start method is left unfixed either way."""
     import subprocess
     import sys
 
@@ -191,6 +192,7 @@ def test_the_driver_loads_the_compiled_kernel_before_its_pool_forks(tmp_path):
     code = ("import sys; from uavform.config.study import load_study; from uavform.sim import batch; "
             f"tasks = batch.ensemble_chunks(load_study({str(f)!r}).runs, 2); "
             "assert max(map(len, tasks)) > 1; batch._load_kernel_before_fork(tasks); "
+            "import multiprocessing; assert multiprocessing.get_start_method(allow_none=True) is None; "
             "k = sys.modules.get('uavform.sim.compiled_kernels'); "
             "print(0 if k is None else sum(len(getattr(f, 'signatures', ())) for f in vars(k).values()))")
     for env, loaded in ({"UAVFORM_COMPILED": "1"}, True), ({"UAVFORM_COMPILED": "0"}, False):

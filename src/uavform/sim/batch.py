@@ -49,6 +49,7 @@ cannot stop a running task) and is dropped.
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import dataclasses
 import gc
@@ -619,15 +620,15 @@ def _load_kernel_before_fork(todo) -> None:
     instead of loading it on its first task (on a machine without the kernel's cache the
     driver compiles it once, rather than every worker at once). Nothing is kept of the run;
     a run that fails here is its worker's to report."""
-    if compiled.available() is not None or multiprocessing.get_start_method() != "fork":
+    # (the start method asked without fixing it: get_start_method() would fix the caller's default)
+    method = multiprocessing.get_start_method(allow_none=True) or multiprocessing.get_all_start_methods()[0]
+    if compiled.available() is not None or method != "fork":
         return
     spec = next((task[0] for task in todo if len(task) > 1 and task[0].level in compiled.LEVELS), None)
     if spec is None:
         return
-    try:
+    with contextlib.suppress(Exception):  # (flown again by its worker, which records the failure)
         compiled.simulate_chunk([resolve(scenario_from_dict(spec.scenario, spec.source), spec.level, spec.seed)])
-    except Exception:  # noqa: BLE001 (flown again by its worker, which records the failure)
-        pass
 
 
 def _run_local(todo, workers, on_done, is_done):
