@@ -113,15 +113,24 @@ def breakdown(level: str, runs: int = 2000, workers: int = 2) -> dict:
     """CPU ms per run of one task of a ``runs``-run batch on ``workers`` workers, in this
     process, warm (the task before it flown first): the worker's whole task (``run_chunk``:
     setup, stepping, each run's record and row), its ensemble stepping alone, and one run
-    flown alone with its record. Uses only what every version with ensembles has, so that
-    the same command measures an older checkout (``PYTHONPATH=<checkout>/src``)."""
+    flown alone with its record. As a pool worker flies them: with the worker's history
+    buffers where the version has them (``uavform.sim.batch._WORKER_BUFFERS``, which a pool's
+    worker set-up makes; the stepping alone flies into them too). Uses only what every version
+    with ensembles has, so that the same command measures an older checkout
+    (``PYTHONPATH=<checkout>/src``)."""
     import dataclasses
 
     import uavform
     from uavform.config.scenario import scenario_from_dict
     from uavform.setup import resolve
+    from uavform.sim import batch as batch_module
     from uavform.sim.batch import ensemble_chunks, run_chunk
     from uavform.sim.ensemble import EnsembleSimulation
+
+    buffers = {}
+    if hasattr(batch_module, "_WORKER_BUFFERS"):  # the worker's own, as its set-up makes them
+        from uavform.sim.ensemble import HistoryBuffers
+        batch_module._WORKER_BUFFERS = buffers["buffers"] = HistoryBuffers()
     from uavform.sim.loop import simulate
     from uavform.sim.record import Run
 
@@ -136,7 +145,7 @@ def breakdown(level: str, runs: int = 2000, workers: int = 2) -> dict:
     first = resolve(scenario_from_dict(task[0].scenario, task[0].source), level, task[0].seed)
     setups = [dataclasses.replace(first, scenario=scenario_from_dict(r.scenario, r.source), seed=r.seed) for r in task]
     try:  # the history a batch that keeps none logs (versions that have the choice)
-        sim = EnsembleSimulation(setups, on_result=lambda *_: None, history=None)
+        sim = EnsembleSimulation(setups, on_result=lambda *_: None, history=None, **buffers)
     except TypeError:
         sim = EnsembleSimulation(setups, on_result=lambda *_: None)
     c2 = time.process_time()
