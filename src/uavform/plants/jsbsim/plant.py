@@ -89,28 +89,20 @@ def wind_axis_bank_of_read_rows(rows) -> np.ndarray:
     ``cos`` loops do, the products on the same floats in the same order, and numpy's
     ``arctan2`` (whose SIMD loop differs from the C library's ``atan2``): the same floats, with
     no array made before the last call."""
-    sin, cos = math.sin, math.cos
-    sin_mu_cos_gamma, cos_mu_cos_gamma = [], []
-    try:
-        for row in rows:
-            a, b, t, p = row[6], row[7], row[8], row[9]
-            sa, sb, st, sp = sin(a), sin(b), sin(t), sin(p)
-            ca, cb, ct, cp = cos(a), cos(b), cos(t), cos(p)
-            sin_mu_cos_gamma.append(ca * sb * st + cb * sp * ct - sa * sb * cp * ct)
-            cos_mu_cos_gamma.append(sa * st + ca * cp * ct)
-    except ValueError:  # an infinite angle, whose sine math refuses (numpy's is NaN)
-        return wind_axis_bank_of_rows(np.array([row[6:10] for row in rows]))
-    return np.arctan2(sin_mu_cos_gamma, cos_mu_cos_gamma)
+    return _bank_and_flight_path(rows, None)[0]
 
 
 def _bank_and_flight_path(rows, v_factors) -> tuple:
     """:func:`wind_axis_bank_of_read_rows` of ``rows`` and, in the same pass, the speeds and
     clamped flight-path sines ``flight_angles`` forms of their velocities (v_n, v_e, v_d at
     3..5, times ``v_factors``: the same floats as the converted array's): (bank, speeds,
-    sines), the last two None where a speed is below ``MIN_SPEED_FOR_ANGLES`` or not finite."""
+    sines), the last two None where a speed is below ``MIN_SPEED_FOR_ANGLES`` or not finite,
+    or when ``v_factors`` is None (the bank alone)."""
     sin, cos, sqrt = math.sin, math.cos, math.sqrt
-    f_n, f_e, f_d = v_factors
-    sin_mu_cos_gamma, cos_mu_cos_gamma, speeds, sin_gamma = [], [], [], []
+    bank_only = v_factors is None
+    f_n, f_e, f_d = (1.0, 1.0, 1.0) if bank_only else v_factors
+    sin_mu_cos_gamma, cos_mu_cos_gamma, sin_gamma = [], [], []
+    speeds = None if bank_only else []
     try:
         for row in rows:
             a, b, t, p = row[6], row[7], row[8], row[9]
@@ -118,6 +110,8 @@ def _bank_and_flight_path(rows, v_factors) -> tuple:
             ca, cb, ct, cp = cos(a), cos(b), cos(t), cos(p)
             sin_mu_cos_gamma.append(ca * sb * st + cb * sp * ct - sa * sb * cp * ct)
             cos_mu_cos_gamma.append(sa * st + ca * cp * ct)
+            if bank_only:
+                continue
             x, y, z = row[3] * f_n, row[4] * f_e, row[5] * f_d
             speed = sqrt((x * x + y * y) + z * z)  # numpy's add.reduce order, as flight_angles sums
             if not speed >= MIN_SPEED_FOR_ANGLES:  # (a NaN too): flight_angles' own masked path
