@@ -10,6 +10,7 @@ flight shares memory with the arrays a later one writes.
 from __future__ import annotations
 
 import copy
+import importlib
 
 import numpy as np
 import pytest
@@ -130,3 +131,24 @@ def test_a_workers_chunks_recorded_through_kept_arrays_give_the_rows_of_fresh_on
     monkeypatch.setattr(batch, "_WORKER_BUFFERS", None)
     batch.run_batch(study, tmp_path / "one", workers=1)
     assert (tmp_path / "two" / "results.csv").read_text() == (tmp_path / "one" / "results.csv").read_text()
+
+
+def test_the_workers_of_a_local_dask_cluster_keep_history_buffers_as_the_pools_do():
+    """What the batch runs on the workers of the LocalCluster it starts (_keep_history_buffers):
+    each worker process then has its buffers; the driver's process keeps none."""
+    pytest.importorskip("distributed")
+    from dask.distributed import Client, LocalCluster
+
+    from uavform.sim import batch
+
+    with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
+                      dashboard_address=None) as cluster, Client(cluster) as client:
+        def kept():  # (run in each worker: its own module's buffers)
+            return type(importlib.import_module("uavform.sim.batch")._WORKER_BUFFERS).__name__
+
+        before = client.run(kept)
+        client.run(batch._keep_history_buffers)
+        after = client.run(kept)
+    assert len(before) == 2 and set(before.values()) == {"NoneType"}
+    assert set(after.values()) == {"HistoryBuffers"}
+    assert batch._WORKER_BUFFERS is None

@@ -568,13 +568,21 @@ def _progress(total: int, initial: int):
 _WORKER_BUFFERS: HistoryBuffers | None = None
 
 
+def _keep_history_buffers() -> None:
+    """Make this worker process's :data:`_WORKER_BUFFERS` (once): in a pool's workers, and in
+    those of a Dask LocalCluster the batch started itself (its own processes; a cluster given by
+    address is the user's, and keeps nothing of ours between tasks)."""
+    global _WORKER_BUFFERS
+    if _WORKER_BUFFERS is None:
+        _WORKER_BUFFERS = HistoryBuffers()
+
+
 def _worker_signals() -> None:
     """Pool worker set-up: SIGINT is the driver's to handle (a Ctrl-C at the terminal
     reaches every process of the group), and SIGTERM, how the driver stops a worker,
     ends it at once (a forked worker would otherwise inherit the driver's handlers); the
     worker's :data:`_WORKER_BUFFERS`; what it inherits frozen out of the collector's sight."""
-    global _WORKER_BUFFERS
-    _WORKER_BUFFERS = HistoryBuffers()
+    _keep_history_buffers()
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
     # what a forked worker inherits (the study, the loaded modules) lives as long as it does:
@@ -792,6 +800,7 @@ def _run_dask(todo, workers, scheduler, on_done, is_done):
                                        silence_logs=logging.ERROR)
                 client = Client(cluster)
             _start_workers(cluster, workers)
+            client.run(_keep_history_buffers)  # (a worker Dask restarts later flies without them)
         _ship_laws(client, [spec for task in todo for spec in task])
         for task in todo:
             # a single run's key names it; an ensemble chunk's names its first run and its size
