@@ -21,7 +21,6 @@ from concurrent.futures import wait
 from contextlib import contextmanager
 from pathlib import Path
 
-
 from uavform.errors import UavformError
 
 
