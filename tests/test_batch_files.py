@@ -6,7 +6,9 @@ with the compiled kernel loaded and what it inherits frozen."""
 
 from __future__ import annotations
 
+import csv
 import enum
+import io
 import json
 import math
 import os
@@ -21,7 +23,7 @@ from conftest import PAPER_FILES, write_yaml
 from uavform.config.study import load_study
 from uavform.sim import atomic, batch
 from uavform.sim.provenance import scenario_digest
-from uavform.sim.record import csv_table
+from uavform.sim.record import csv_cell, csv_table
 
 
 class _Level(enum.IntEnum):
@@ -132,6 +134,16 @@ def test_write_many_that_fails_to_flush_leaves_nothing(tmp_path, monkeypatch):
     assert list(tmp_path.iterdir()) == []
 
 
+def _written_by_the_csv_writer(columns, rows) -> str:
+    """The table as the csv writer writes it, every line (the cells by csv_cell)."""
+    buf = io.StringIO()
+    writer = csv.writer(buf, lineterminator="\n")
+    writer.writerow(columns)
+    for row in rows:
+        writer.writerow([csv_cell(row.get(c)) for c in columns])
+    return buf.getvalue()
+
+
 def test_the_tables_fast_lines_are_the_csv_writers():
     rows = [{"index": 0, "run_id": "a", "x": 1.5, "y": None, "z": "plain"},
             {"index": 1, "run_id": "b", "x": "2.25", "y": "has,comma", "z": 'a "quote"'},
@@ -139,10 +151,10 @@ def test_the_tables_fast_lines_are_the_csv_writers():
             {"index": 3, "run_id": "d", "x": -math.inf, "y": [1.0, 2.0], "z": "carriage\rreturn"},
             {"index": 4, "run_id": "e", "x": np.float64(0.1), "y": _Level.HIGH, "w": "", "z": 10**20}]
     columns = ["index", "run_id", "w", "x", "y", "z", "missing"]
-    assert batch._csv_text(columns, rows) == csv_table(columns, rows)
-    assert batch._csv_text(["only"], [{"only": ""}, {"only": None}, {"only": "x"}]) == \
-        csv_table(["only"], [{"only": ""}, {"only": None}, {"only": "x"}])
-    assert batch._csv_text(["a,b", "c"], rows) == csv_table(["a,b", "c"], rows)
+    assert csv_table(columns, rows) == _written_by_the_csv_writer(columns, rows)
+    assert csv_table(["only"], [{"only": ""}, {"only": None}, {"only": "x"}]) == \
+        _written_by_the_csv_writer(["only"], [{"only": ""}, {"only": None}, {"only": "x"}])
+    assert csv_table(["a,b", "c"], rows) == _written_by_the_csv_writer(["a,b", "c"], rows)
 
 
 def test_a_study_runs_digest_is_its_provenances_scenario_digest(tmp_path):

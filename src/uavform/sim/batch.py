@@ -50,11 +50,8 @@ cannot stop a running task) and is dropped.
 from __future__ import annotations
 
 import contextlib
-import csv
 import dataclasses
 import gc
-import io
-import itertools
 import json
 import logging
 import multiprocessing
@@ -87,7 +84,7 @@ from uavform.sim.ensemble import (ENSEMBLE_LEVELS, VARYING_UAV_FIELDS, EnsembleS
                                   simulate_ensemble, unsupported)
 from uavform.sim.metrics import apply_escape_bounds, compute_metrics_many
 from uavform.sim.provenance import changed_parts, fingerprint, provenance, scenario_digest, spec_provenance
-from uavform.sim.record import FAILED_STATUSES, Run, csv_cell, decimated_history, flatten_metrics, write_files
+from uavform.sim.record import FAILED_STATUSES, Run, csv_table, decimated_history, flatten_metrics, write_files
 
 FIRST_COLUMNS = ["index", "run_id", "level", "seed"]
 RESULT_COLUMNS = ["status", "status_reason", "end_time_s"]
@@ -402,40 +399,8 @@ def table_text(rows: list[dict]) -> str:
                 keys.append(k)
     params = sorted(k for k in keys if k.startswith(("param.", "input.")))
     rest = [k for k in keys if not k.startswith(("param.", "input.")) and k not in RESULT_COLUMNS]
-    return _csv_text(FIRST_COLUMNS + params + RESULT_COLUMNS + sorted(rest), rows)
+    return csv_table(FIRST_COLUMNS + params + RESULT_COLUMNS + sorted(rest), rows)
 
-
-def _csv_text(columns: list[str], rows: list[dict]) -> str:
-    """``record.csv_table(columns, rows)``, the same text: a line whose cells need no quoting
-    (no comma, quote or line break in any: the line has one comma fewer than cells, and
-    none of the others) is its cells joined, the others are the csv writer's (~1/3 of the
-    time on a batch's table, whose cells are numbers and names)."""
-    buf = io.StringIO()
-    writer = csv.writer(buf, lineterminator="\n")
-    lines = []
-    n = len(columns)
-    for cells in itertools.chain([columns], ([v if type(v) is str else _cell(v) for v in map(row.get, columns)]
-                                            for row in rows)):
-        line = ",".join(cells)
-        if n > 1 and line.count(",") == n - 1 and '"' not in line and "\n" not in line and "\r" not in line:
-            lines.append(line + "\n")
-        else:  # a cell the writer quotes (or a table of one column: an empty cell is quoted)
-            writer.writerow(cells)
-            lines.append(buf.getvalue())
-            buf.seek(0)
-            buf.truncate()
-    return "".join(lines)
-
-
-def _cell(value) -> str:
-    """A cell's text as the csv writer writes ``csv_table``'s values: floats by repr, None empty."""
-    if value is None:
-        return ""
-    if type(value) is float:
-        return repr(value)
-    if type(value) is int:
-        return str(value)
-    return csv_cell(value)
 
 
 def _portable_path(path: Path) -> str:

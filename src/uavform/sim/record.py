@@ -68,6 +68,7 @@ from __future__ import annotations
 
 import csv
 import io
+import itertools
 import json
 import math
 import re
@@ -223,18 +224,37 @@ def indexed_values(row: dict, metric: str, field_name: str | None = None) -> dic
 
 def csv_table(columns: list[str], rows: list[dict]) -> str:
     """A CSV text of ``rows`` (dicts) in ``columns``, each cell by :func:`csv_cell` (a missing
-    key empty): results.csv and the benchmark scorecard write through here."""
+    key empty), as the csv writer writes it: results.csv and the benchmark scorecard write
+    through here. A line whose cells need no quoting (no comma, quote or line break in any:
+    the line has one comma fewer than cells) is its cells joined, the others are the writer's
+    (~1/3 of the time on a batch's table, whose cells are numbers and names)."""
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
-    writer.writerow(columns)
-    for row in rows:
-        writer.writerow([v if type(v) in _WRITTEN_AS_IS else csv_cell(v) for v in map(row.get, columns)])
-    return buf.getvalue()
+    lines = []
+    n = len(columns)
+    for cells in itertools.chain([columns], ([v if type(v) is str else _cell_text(v) for v in map(row.get, columns)]
+                                            for row in rows)):
+        line = ",".join(cells)
+        if n > 1 and line.count(",") == n - 1 and '"' not in line and "\n" not in line and "\r" not in line:
+            lines.append(line + "\n")
+        else:  # a cell the writer quotes (or a table of one column: an empty cell is quoted)
+            writer.writerow(cells)
+            lines.append(buf.getvalue())
+            buf.seek(0)
+            buf.truncate()
+    return "".join(lines)
 
 
-# the cells the csv writer itself writes as csv_cell would (floats by repr, None empty): a
-# 10,000-run table has over a million cells
-_WRITTEN_AS_IS = frozenset((float, int, str, type(None)))
+def _cell_text(value) -> str:
+    """:func:`csv_cell`, with the common types first (a 10,000-run table has over a million
+    cells): floats by repr (the csv writer's own text for them), None empty."""
+    if value is None:
+        return ""
+    if type(value) is float:
+        return repr(value)
+    if type(value) is int:
+        return str(value)
+    return csv_cell(value)
 
 
 def csv_cell(value) -> str:
